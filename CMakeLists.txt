@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.22)
+project(trailbed VERSION 0.1.0 LANGUAGES CXX)
+
+# Build options. TRAIL_WERROR turns every warning into an error (on in CI).
+option(TRAIL_WERROR "Treat compiler warnings as errors" OFF)
+option(TRAIL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TRAIL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(TrailHelpers)
+
+# Third-party dependencies, all from Debian packages.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(Bullet REQUIRED)   # CMake's FindBullet, not Bullet's CONFIG file
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(assimp REQUIRED)
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK TRUE)
+find_package(PCL 1.10 QUIET REQUIRED COMPONENTS common)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(tracker)
+add_subdirectory(worlds)
+add_subdirectory(sim)
+
+# The module rule of DESIGN.md: the tracker must run on a real robot's logs.
+trail_check_tracker_isolation()
+
+if(TRAIL_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(TRAIL_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,34 @@
+# The default scenario: a 250 m summer field trail of packed dirt through
+# grass under a mid-morning sun, driven by the seed-000 triangle tracker at
+# the paper's walking pace. `trailbed run` with no argument runs this file
+# (embedded in the binary at build time).
+name: default
+seed: 1
+world:
+  trail:
+    length_m: 250
+    width_mean_m: 1.2
+    width_min_m: 0.8
+    width_max_m: 1.6
+    curvature_max_per_m: 0.06
+  terrain:
+    undulation_amplitude_m: 1.2
+    undulation_wavelength_m: 80
+light:
+  sun_azimuth_deg: 135
+  sun_elevation_deg: 45
+camera:
+  width: 640
+  height: 480
+  hfov_deg: 60
+  pitch_deg: 18
+  rate_hz: 10
+tracker:
+  processing_size: [80, 60]
+  particles: 100
+  confidence_threshold: 0.6
+planner:
+  speed_mps: 0.75
+run:
+  physics_rate_hz: 200
+  max_time_s: 900

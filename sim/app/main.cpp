@@ -1,0 +1,228 @@
+// trailbed: the command line of the test bed.
+//   trailbed run [SCENARIO] [--out DIR]      closed-loop run, report.json + trace.csv + overlays
+//   trailbed find-trail IMAGE... --json OUT  seed-000 single-image mode on photographs
+//   trailbed eval-images --images DIR --masks DIR   overlap against segmentation masks
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "trail/sim/bed.hpp"
+#include "trail/sim/scenario.hpp"
+#include "trail/tracker/triangle_tracker.hpp"
+
+namespace fs = std::filesystem;
+using trail::tracker::Triangle;
+using trail::tracker::TriangleEstimate;
+using trail::tracker::TriangleTracker;
+
+namespace {
+
+// Bad input: printed as "trailbed: <message>" with exit code 2.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+cv::Mat ReadImage(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw InputError(path + ": image file not found");
+  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+  if (img.empty())
+    throw InputError(path + ": cannot decode image (allowed: any format OpenCV reads, e.g. JPEG, PNG)");
+  return img;
+}
+
+void WriteAtomically(const fs::path& path, const std::string& text) {
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw InputError(path.string() + ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+nlohmann::json EstimateJson(const std::string& file, const TriangleEstimate& e) {
+  const auto v = e.triangle.Vertices(e.image_size.height);
+  return {{"file", file},
+          {"triangle", {{v[0].x, v[0].y}, {v[1].x, v[1].y}, {v[2].x, v[2].y}}},
+          {"cue", std::string(trail::tracker::CueName(e.cue))},
+          {"likelihood", e.likelihood},
+          {"trail", e.trail}};
+}
+
+int Run(const std::string& scenario_path, std::string out_dir) {
+  const trail::sim::Scenario scenario =
+      scenario_path.empty() ? trail::sim::DefaultScenario() : trail::sim::LoadScenario(scenario_path);
+  if (out_dir.empty()) out_dir = (fs::path("trailbed-out") / scenario.name).string();
+  std::printf("trailbed: running scenario '%s' (%s)\n", scenario.name.c_str(),
+              scenario_path.empty() ? "embedded default" : scenario_path.c_str());
+  std::fflush(stdout);
+  const trail::sim::RunResult r = trail::sim::RunScenario(scenario, out_dir);
+  std::printf("autonomous distance: %.1f m (stopped by %s after %.1f s simulated)\n",
+              r.autonomous_distance_m, r.failure_reason.c_str(), r.sim_time_s);
+  std::printf("median overlap: %.3f   real-time factor: %.1f (%.1f s wall)\n", r.median_overlap,
+              r.real_time_factor, r.wall_time_s);
+  std::printf("report: %s\n", (fs::path(out_dir) / "report.json").string().c_str());
+  return 0;
+}
+
+int FindTrail(const std::vector<std::string>& images, const std::string& json_out, int iterations,
+              std::uint64_t seed) {
+  trail::tracker::TriangleTrackerOptions options;
+  options.single_image_iterations = iterations;
+  options.seed = seed;
+  TriangleTracker tracker(options);
+  nlohmann::json out;
+  out["images"] = nlohmann::json::array();
+  for (const auto& path : images) {
+    const cv::Mat img = ReadImage(path);
+    const TriangleEstimate e = tracker.FindInImage(img);
+    out["images"].push_back(EstimateJson(path, e));
+    std::printf("%s: %s L=%.3f trail=%s\n", path.c_str(), std::string(trail::tracker::CueName(e.cue)).c_str(),
+                e.likelihood, e.trail ? "yes" : "no");
+  }
+  WriteAtomically(json_out, out.dump(2) + "\n");
+  std::printf("wrote %s\n", json_out.c_str());
+  return 0;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+int EvalImages(const std::string& image_dir, const std::string& mask_dir, const std::string& json_out,
+               const std::string& overlay_dir, int iterations, std::uint64_t seed) {
+  if (!fs::is_directory(image_dir)) throw InputError(image_dir + ": --images is not a directory");
+  if (!fs::is_directory(mask_dir)) throw InputError(mask_dir + ": --masks is not a directory");
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(image_dir)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".JPG" || ext == ".PNG")
+      files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw InputError(image_dir + ": no .jpg/.jpeg/.png images");
+  trail::tracker::TriangleTrackerOptions options;
+  options.single_image_iterations = iterations;
+  options.seed = seed;
+  TriangleTracker tracker(options);
+  std::vector<double> overlaps, baseline;
+  int no_trail_images = 0, no_trail_correct = 0, trail_detected = 0;
+  nlohmann::json rows = nlohmann::json::array();
+  if (!overlay_dir.empty()) fs::create_directories(overlay_dir);
+  for (const auto& file : files) {
+    const fs::path mask_path = fs::path(mask_dir) / (file.stem().string() + ".png");
+    const cv::Mat img = ReadImage(file.string());
+    const cv::Mat mask_bgr = ReadImage(mask_path.string());
+    if (mask_bgr.size() != img.size())
+      throw InputError(mask_path.string() + ": mask size differs from its image " + file.string());
+    cv::Mat mask;
+    cv::inRange(mask_bgr, cv::Scalar(170, 170, 170), cv::Scalar(170, 170, 170), mask);
+    const TriangleEstimate e = tracker.FindInImage(img);
+    const bool has_trail = cv::countNonZero(mask) > 0;
+    nlohmann::json row = EstimateJson(file.filename().string(), e);
+    if (has_trail) {
+      const double ov = trail::tracker::Overlap(trail::tracker::TriangleMask(e.triangle, img.size()), mask);
+      // The fixed centre-bottom triangle of seed 000's discussion, for scale.
+      const Triangle fixed{0.5 * img.cols, 0.5 * img.rows, 0.25 * img.cols, 0.75 * img.cols};
+      const double ov_fixed = trail::tracker::Overlap(trail::tracker::TriangleMask(fixed, img.size()), mask);
+      overlaps.push_back(ov);
+      baseline.push_back(ov_fixed);
+      trail_detected += e.trail ? 1 : 0;
+      row["overlap"] = ov;
+      std::printf("%-24s overlap %.3f  %-3s L=%.3f trail=%s\n", file.filename().string().c_str(), ov,
+                  std::string(trail::tracker::CueName(e.cue)).c_str(), e.likelihood, e.trail ? "yes" : "no");
+    } else {
+      ++no_trail_images;
+      no_trail_correct += e.trail ? 0 : 1;
+      row["overlap"] = nullptr;
+      std::printf("%-24s (no trail in mask)  %-3s L=%.3f trail=%s\n", file.filename().string().c_str(),
+                  std::string(trail::tracker::CueName(e.cue)).c_str(), e.likelihood, e.trail ? "yes" : "no");
+    }
+    rows.push_back(row);
+    if (!overlay_dir.empty()) {
+      char caption[128];
+      std::snprintf(caption, sizeof caption, "%s L=%.2f", std::string(trail::tracker::CueName(e.cue)).c_str(),
+                    e.likelihood);
+      cv::imwrite((fs::path(overlay_dir) / (file.stem().string() + ".png")).string(),
+                  trail::sim::DrawOverlay(img, mask, e, caption));
+    }
+  }
+  const double median = Median(overlaps);
+  std::printf("\nimages with trail: %zu   median overlap: %.3f   (fixed centre-bottom triangle: %.3f)\n",
+              overlaps.size(), median, Median(baseline));
+  std::printf("trail reported on %d of %zu trail images; 'no trail' on %d of %d images without trail\n",
+              trail_detected, overlaps.size(), no_trail_correct, no_trail_images);
+  if (!json_out.empty()) {
+    nlohmann::json j{{"images", rows},
+                     {"median_overlap", median},
+                     {"median_overlap_fixed_triangle", Median(baseline)},
+                     {"trail_images", overlaps.size()},
+                     {"no_trail_images", no_trail_images},
+                     {"no_trail_correct", no_trail_correct}};
+    WriteAtomically(json_out, j.dump(2) + "\n");
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"trailbed: closed-loop test bed for vision-based trail following"};
+  app.require_subcommand(1);
+
+  std::string scenario_path, out_dir;
+  auto* run = app.add_subcommand("run", "Run a scenario in closed loop (default: the embedded default scenario)");
+  run->add_option("scenario", scenario_path, "Scenario YAML file");
+  run->add_option("--out", out_dir, "Output directory (default: trailbed-out/<scenario name>)");
+
+  std::vector<std::string> images;
+  std::string json_out;
+  int iterations = 100;
+  std::uint64_t seed = 1;
+  auto* find = app.add_subcommand("find-trail", "Find the trail triangle in photographs (single-image mode)");
+  find->add_option("images", images, "JPEG/PNG files")->required();
+  find->add_option("--json", json_out, "Output JSON file")->required();
+  find->add_option("--iterations", iterations, "Particle filter iterations per image")->check(CLI::Range(1, 100000));
+  find->add_option("--seed", seed, "Seed of the particle stream");
+
+  std::string image_dir, mask_dir, overlay_dir;
+  auto* eval = app.add_subcommand("eval-images", "Median overlap of single-image triangles with trail masks");
+  eval->add_option("--images", image_dir, "Directory of photographs")->required();
+  eval->add_option("--masks", mask_dir, "Directory of masks <stem>.png, trail = RGB 170,170,170")->required();
+  eval->add_option("--json", json_out, "Also write per-image results to this JSON file");
+  eval->add_option("--overlays", overlay_dir, "Write overlay PNGs into this directory");
+  eval->add_option("--iterations", iterations, "Particle filter iterations per image")->check(CLI::Range(1, 100000));
+  eval->add_option("--seed", seed, "Seed of the particle stream");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (*run) return Run(scenario_path, out_dir);
+    if (*find) return FindTrail(images, json_out, iterations, seed);
+    if (*eval) return EvalImages(image_dir, mask_dir, json_out, overlay_dir, iterations, seed);
+  } catch (const trail::sim::ScenarioError& e) {
+    std::fprintf(stderr, "trailbed: %s\n", e.what());
+    return 2;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "trailbed: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "trailbed: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

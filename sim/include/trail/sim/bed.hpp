@@ -1,0 +1,60 @@
+#pragma once
+/// The closed loop: world -> OSMesa camera -> seed-000 tracker -> planner ->
+/// Bullet RMP 400, stepped in simulated time at fixed rates, with the
+/// ground-truth metrics and the report of one run.
+
+#include <string>
+#include <vector>
+
+#include "trail/sim/scenario.hpp"
+
+namespace trail::sim {
+
+/// One camera frame of a run, as written to trace.csv.
+struct FrameRecord {
+  double t_s{0};
+  double x_m{0}, y_m{0}, z_m{0}, yaw_rad{0};        // vehicle pose (truth)
+  double s_m{0}, lateral_m{0}, heading_error_rad{0}, width_m{0};  // truth vs trail
+  tracker::Triangle triangle;                        // estimate (image px)
+  tracker::Cue cue{tracker::Cue::kLab};
+  double likelihood{0};
+  bool trail{false};
+  double v_mps{0}, omega_radps{0};                   // command
+  double overlap{0};                                 // estimate vs true mask
+};
+
+/// Wall time (s) spent per stage; reported, never used inside the loop.
+struct StageTimes {
+  double world_s{0}, render_s{0}, tracker_s{0}, physics_s{0};
+};
+
+/// Outcome of one run.
+struct RunResult {
+  /// Arc length (m) covered along the centreline before the run ended.
+  double autonomous_distance_m{0};
+  /// off_trail, no_progress, tracker_lost, tipped_over, end_of_trail, time_limit.
+  std::string failure_reason;
+  double sim_time_s{0};
+  double wall_time_s{0};
+  /// sim_time_s / wall_time_s.
+  double real_time_factor{0};
+  /// Median per-frame overlap of the estimated triangle with the true trail.
+  double median_overlap{0};
+  /// Fraction of frames in which the tracker reported a trail.
+  double trail_reported_fraction{0};
+  StageTimes stages;
+  std::vector<FrameRecord> frames;
+  std::uint64_t world_hash{0};
+};
+
+/// Runs `scenario` until its first failure. When `out_dir` is not empty, it
+/// holds afterwards: camera.yaml (the calibration the tracker read),
+/// trace.csv, overlays/*.png and report.json (written last, atomically).
+RunResult RunScenario(const Scenario& scenario, const std::string& out_dir);
+
+/// Draws the estimated triangle (red LAB, green AB, blue L) and the true
+/// trail's outline (yellow) on a copy of `bgr`.
+cv::Mat DrawOverlay(const cv::Mat& bgr, const cv::Mat& trail_mask,
+                    const tracker::TriangleEstimate& estimate, const std::string& caption);
+
+}  // namespace trail::sim

@@ -1,0 +1,48 @@
+#pragma once
+/// The simulated perspective camera: its mount on the robot and its ideal
+/// pinhole projection. This is the renderer's own lens model, written apart
+/// from the tracker's calibrated model (tracker/pinhole_camera.hpp) so that
+/// a test can check one against the other.
+
+#include <Eigen/Geometry>
+
+namespace trail::sim {
+
+struct CameraSpec {
+  /// Image width (px). In [16, 4096].
+  int width{640};
+  /// Image height (px). In [16, 4096].
+  int height{480};
+  /// Horizontal field of view (deg). In [10, 150].
+  double hfov_deg{60.0};
+  /// Lens position in the vehicle frame (m): x forward, y left, z up from
+  /// the ground under the robot's centre.
+  Eigen::Vector3d position_m{0.45, 0.0, 1.0};
+  /// Downward tilt of the optical axis (deg). In [-30, 89].
+  double pitch_deg{18.0};
+  /// Frame rate (Hz); must divide the physics rate. In (0, 100].
+  double rate_hz{10.0};
+  /// Near and far clipping distances (m). 0 < near < far <= 5000.
+  double near_m{0.05};
+  double far_m{400.0};
+
+  void Validate() const;
+};
+
+/// Pinhole intrinsics (px), pixel centres at integer coordinates.
+struct Intrinsics {
+  int width{0}, height{0};
+  double fx{0}, fy{0}, cx{0}, cy{0};
+};
+
+/// Square pixels, principal point at the image centre.
+Intrinsics IntrinsicsOf(const CameraSpec& spec);
+
+/// Pose of the camera (OpenCV frame: x right, y down, z forward) in the
+/// vehicle frame (x forward, y left, z up).
+Eigen::Isometry3d CameraMount(const CameraSpec& spec);
+
+/// Pixel of p_C (camera coordinates); false behind the camera.
+bool ProjectPinhole(const Intrinsics& k, const Eigen::Vector3d& p_C, Eigen::Vector2d* uv);
+
+}  // namespace trail::sim

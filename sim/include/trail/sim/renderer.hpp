@@ -1,0 +1,73 @@
+#pragma once
+/// Rasterises a World with OpenGL (OSMesa llvmpipe) into a perspective
+/// camera: sun-lit textured terrain with the trail's tread, a sky, distance
+/// haze, and in the same pass the ground-truth trail mask.
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <opencv2/core.hpp>
+
+#include "trail/sim/camera.hpp"
+#include "trail/worlds/world.hpp"
+
+namespace trail::sim {
+
+class GlContext;
+
+/// Sun and sky, and the camera's fixed exposure.
+struct LightSpec {
+  /// Sun azimuth (deg), clockwise from north (+y), east = 90. In [-360, 360].
+  double sun_azimuth_deg{135.0};
+  /// Sun elevation above the horizon (deg). In [-90, 90].
+  double sun_elevation_deg{45.0};
+  /// Irradiance of the sun relative to a clear noon. In [0, 10].
+  double sun_intensity{1.0};
+  /// Irradiance of the sky dome relative to a clear noon. In [0, 10].
+  double sky_intensity{0.45};
+  /// Camera exposure: scene radiance to sensor value. In (0, 100].
+  double exposure{1.6};
+  /// Distance (m) at which haze has taken 63 % of the colour. In [1, 1e5].
+  double haze_distance_m{350.0};
+
+  void Validate() const;
+  /// Unit vector towards the sun in the world frame (x east, y north, z up).
+  Eigen::Vector3d SunDirection() const;
+};
+
+/// One rendered view.
+struct RenderedView {
+  cv::Mat bgr;         ///< CV_8UC3 colour image
+  cv::Mat trail_mask;  ///< CV_8UC1, 255 where the trail's tread is seen
+};
+
+/// Rendering statistics of the last frame.
+struct RenderStats {
+  int tiles_drawn{0};
+  long triangles_drawn{0};
+};
+
+class Renderer {
+ public:
+  /// Uploads the world's terrain (tiled, with levels of detail) to a new
+  /// OSMesa context. The world must outlive the renderer.
+  Renderer(const worlds::World& world, const LightSpec& light);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Renders the view of a camera at X_WC (OpenCV camera frame in the world)
+  /// with intrinsics `k`, clipping at [near_m, far_m].
+  RenderedView Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m,
+                      double far_m);
+  const RenderStats& stats() const { return stats_; }
+  /// GL_VERSION of the context, e.g. "4.5 (Core Profile) Mesa 22.3.6".
+  std::string GlVersion() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<GlContext> context_;
+  std::unique_ptr<Impl> impl_;
+  RenderStats stats_;
+};
+
+}  // namespace trail::sim

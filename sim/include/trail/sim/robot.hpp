@@ -1,0 +1,86 @@
+#pragma once
+/// Bullet model of a Segway RMP 400: a chassis box on four driven wheels,
+/// each on a motorised hinge, skid-steered on a btHeightfieldTerrainShape
+/// built from the same heightfield the renderer draws.
+
+#include <Eigen/Geometry>
+#include <memory>
+
+#include "trail/worlds/world.hpp"
+
+namespace trail::sim {
+
+struct RobotSpec {
+  /// Wheel radius (m). In [0.05, 1].
+  double wheel_radius_m{0.26};
+  /// Distance between left and right wheel centres (m). In [0.2, 3].
+  double track_m{0.62};
+  /// Distance between front and rear axles (m). In [0.2, 3].
+  double wheelbase_m{0.6};
+  /// Mass of the chassis with payload (kg). In [1, 2000].
+  double chassis_mass_kg{100.0};
+  /// Mass of one wheel (kg). In [0.1, 100].
+  double wheel_mass_kg{5.0};
+  /// Chassis box length, width, height (m).
+  Eigen::Vector3d chassis_size_m{1.0, 0.5, 0.3};
+  /// Tyre-ground friction coefficient (combined with the ground's 1.0). In [0, 3].
+  double wheel_friction{0.8};
+  /// Largest motor torque per wheel (N m). In (0, 2000].
+  double max_wheel_torque_nm{120.0};
+  /// Top speed (m/s). In (0, 20].
+  double max_speed_mps{8.0};
+  /// Acceleration and deceleration limits (m/s^2) of the wheel-speed ramp.
+  double max_accel_mps2{2.0};
+  double max_decel_mps2{4.0};
+  /// Turn rate (v, omega) -> wheel speeds uses this effective track (m) =
+  /// track_m * skid_track_factor, since a skid-steer robot slips sideways
+  /// when it turns. In [1, 4].
+  double skid_track_factor{1.0};
+  /// Outline of the robot on the ground (m): length and width.
+  Eigen::Vector2d footprint_m{1.1, 0.76};
+
+  void Validate() const;
+};
+
+/// The physics of one run: the terrain and the robot on it, stepped at a
+/// fixed rate with one Bullet sub-step per call.
+class Physics {
+ public:
+  /// Builds the Bullet world from `world`'s heightfield and places the robot
+  /// with its centre over `start` (x, y), heading `yaw` (rad), just above
+  /// the local ground. The world must outlive the physics.
+  Physics(const worlds::World& world, const RobotSpec& robot, const Eigen::Vector2d& start,
+          double yaw, double rate_hz);
+  ~Physics();
+  Physics(const Physics&) = delete;
+  Physics& operator=(const Physics&) = delete;
+
+  /// Sets the commanded forward speed (m/s) and turn rate (rad/s).
+  void SetCommand(double v_mps, double omega_radps);
+  /// Sets the left and right wheel surface speeds (m/s) directly.
+  void SetWheelSpeeds(double left_mps, double right_mps);
+  /// Advances one fixed step of 1 / rate_hz.
+  void Step();
+
+  /// Pose of the vehicle frame V (x forward, y left, z up, origin on the
+  /// ground under the chassis centre) in the world.
+  Eigen::Isometry3d VehiclePose() const;
+  /// Linear velocity (m/s) of the chassis in the world frame.
+  Eigen::Vector3d Velocity() const;
+  /// Yaw rate (rad/s) about the world's z axis.
+  double YawRate() const;
+  /// Angle (rad) of each wheel as its encoder reads it: FL, FR, RL, RR.
+  std::array<double, 4> WheelAngles() const;
+  double time() const { return time_; }
+  double step_size() const { return dt_; }
+  const RobotSpec& spec() const { return spec_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  RobotSpec spec_;
+  double dt_;
+  double time_{0};
+};
+
+}  // namespace trail::sim

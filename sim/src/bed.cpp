@@ -1,0 +1,266 @@
+#include "trail/sim/bed.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "trail/sim/renderer.hpp"
+#include "trail/sim/robot.hpp"
+
+namespace trail::sim {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+double WrapAngle(double a) { return std::remainder(a, 2 * std::numbers::pi); }
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(mid), v.end());
+  double m = v[mid];
+  if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + static_cast<long>(mid)));
+  return m;
+}
+
+void WriteAtomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw std::runtime_error(path.string() + ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+// Where the robot is relative to the trail, searched near the last arc length
+// so that a trail folding back on itself is not mistaken for progress.
+worlds::TrailPoint Locate(const worlds::Trail& trail, const Eigen::Vector2d& p, double s_hint) {
+  return trail.Nearest(p, s_hint - 6.0, s_hint + 6.0);
+}
+
+std::string TraceHeader() {
+  return "t_s,x_m,y_m,z_m,yaw_rad,s_m,lateral_m,heading_error_rad,width_m,"
+         "x_top,y_top,x_left,x_right,cue,likelihood,trail,v_mps,omega_radps,overlap\n";
+}
+
+std::string TraceRow(const FrameRecord& f) {
+  char buf[768];
+  std::snprintf(buf, sizeof buf,
+                "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+                "%s,%.17g,%d,%.17g,%.17g,%.17g\n",
+                f.t_s, f.x_m, f.y_m, f.z_m, f.yaw_rad, f.s_m, f.lateral_m, f.heading_error_rad,
+                f.width_m, f.triangle.x_top, f.triangle.y_top, f.triangle.x_left, f.triangle.x_right,
+                std::string(tracker::CueName(f.cue)).c_str(), f.likelihood, f.trail ? 1 : 0, f.v_mps,
+                f.omega_radps, f.overlap);
+  return buf;
+}
+
+}  // namespace
+
+cv::Mat DrawOverlay(const cv::Mat& bgr, const cv::Mat& trail_mask,
+                    const tracker::TriangleEstimate& estimate, const std::string& caption) {
+  cv::Mat out = bgr.clone();
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(trail_mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::drawContours(out, contours, -1, cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
+  static const cv::Scalar kCueColour[] = {cv::Scalar(0, 0, 255), cv::Scalar(0, 200, 0),
+                                          cv::Scalar(255, 0, 0)};
+  const auto v = estimate.triangle.Vertices(estimate.image_size.height);
+  std::vector<cv::Point> poly;
+  for (const auto& p : v) poly.emplace_back(cvRound(p.x), cvRound(p.y));
+  const cv::Scalar colour = kCueColour[static_cast<int>(estimate.cue)];
+  cv::polylines(out, poly, true, colour, estimate.trail ? 2 : 1, cv::LINE_AA);
+  cv::putText(out, caption, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(out, caption, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  return out;
+}
+
+RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
+  scenario.Validate();
+  const auto wall_start = Clock::now();
+  RunResult result;
+  const bool writing = !out_dir.empty();
+  const fs::path out(out_dir);
+  if (writing) {
+    fs::create_directories(out);
+    if (scenario.run.overlay_every_s > 0) fs::create_directories(out / "overlays");
+  }
+
+  // The world and the simulator side.
+  const worlds::World world = worlds::World::Generate(scenario.world);
+  result.world_hash = world.Hash();
+  const worlds::Trail& trail = world.trail();
+  const double s0 = scenario.run.start_s_m;
+  Physics physics(world, scenario.robot, trail.PointAt(s0), trail.HeadingAt(s0),
+                  scenario.run.physics_rate_hz);
+  Renderer renderer(world, scenario.light);
+  const Intrinsics intrinsics = IntrinsicsOf(scenario.camera);
+  const Eigen::Isometry3d X_VC = CameraMount(scenario.camera);
+  const auto after_world = Clock::now();
+  result.stages.world_s = Seconds(wall_start, after_world);
+
+  // The robot side knows only its calibration file, as on a real robot.
+  tracker::PinholeCamera calibration;
+  calibration.width = intrinsics.width;
+  calibration.height = intrinsics.height;
+  calibration.fx = intrinsics.fx;
+  calibration.fy = intrinsics.fy;
+  calibration.cx = intrinsics.cx;
+  calibration.cy = intrinsics.cy;
+  calibration.X_VC = X_VC;
+  tracker::PinholeCamera camera = calibration;
+  if (writing) {
+    calibration.Save((out / "camera.yaml").string());
+    camera = tracker::PinholeCamera::Load((out / "camera.yaml").string());
+  }
+  tracker::TriangleTracker tracker(scenario.tracker);
+  const tracker::TrianglePlanner planner(scenario.planner, scenario.tracker.confidence_threshold);
+
+  std::ostringstream trace;
+  trace << TraceHeader();
+  const RunSpec& run = scenario.run;
+  const int steps_per_frame = static_cast<int>(std::lround(run.physics_rate_hz / scenario.camera.rate_hz));
+  const double s_end = trail.length() - run.end_margin_m;
+  double s_now = s0, s_best = s0;
+  double progress_mark_s = s0, progress_mark_t = 0;
+  double lost_since = -1;
+  double next_overlay_t = 0;
+  std::vector<double> overlaps;
+  int reported = 0;
+  const Eigen::Vector2d half = 0.5 * scenario.robot.footprint_m;
+  const Eigen::Vector2d corners[4] = {{half.x(), half.y()}, {half.x(), -half.y()},
+                                      {-half.x(), half.y()}, {-half.x(), -half.y()}};
+
+  for (long step = 0;; ++step) {
+    const double t = static_cast<double>(step) / run.physics_rate_hz;
+    const Eigen::Isometry3d X_WV = physics.VehiclePose();
+    const Eigen::Vector2d p = X_WV.translation().head<2>();
+    const worlds::TrailPoint here = Locate(trail, p, s_now);
+    s_now = here.s;
+    s_best = std::max(s_best, s_now);
+
+    // Failures are checked on every physics step, on the true pose.
+    std::string failure;
+    const Eigen::Vector3d up = X_WV.linear().col(2);
+    if (std::acos(std::clamp(up.z(), -1.0, 1.0)) > run.tip_over_deg * std::numbers::pi / 180.0)
+      failure = "tipped_over";
+    for (const auto& c : corners) {
+      if (!failure.empty()) break;
+      const Eigen::Vector2d pc = (X_WV * Eigen::Vector3d(c.x(), c.y(), 0)).head<2>();
+      const worlds::TrailPoint tp = Locate(trail, pc, s_now);
+      if (std::abs(tp.lateral) - 0.5 * tp.width > run.off_trail_margin_m) failure = "off_trail";
+    }
+    if (failure.empty() && s_now >= s_end) failure = "end_of_trail";
+    if (failure.empty() && s_best - progress_mark_s >= run.no_progress_distance_m) {
+      progress_mark_s = s_best;
+      progress_mark_t = t;
+    }
+    if (failure.empty() && t - progress_mark_t > run.no_progress_time_s) failure = "no_progress";
+    if (failure.empty() && lost_since >= 0 && t - lost_since > run.lost_time_s) failure = "tracker_lost";
+    if (failure.empty() && t >= run.max_time_s) failure = "time_limit";
+    if (!failure.empty()) {
+      result.failure_reason = failure;
+      result.sim_time_s = t;
+      break;
+    }
+
+    if (step % steps_per_frame == 0) {
+      // Camera frame: render at the true pose, track, plan.
+      const auto t0 = Clock::now();
+      const Eigen::Isometry3d X_WC = X_WV * X_VC;
+      const RenderedView view =
+          renderer.Render(X_WC, intrinsics, scenario.camera.near_m, scenario.camera.far_m);
+      const auto t1 = Clock::now();
+      const tracker::TriangleEstimate estimate = tracker.Track(view.bgr);
+      const tracker::Command cmd = planner.Plan(estimate, camera);
+      const auto t2 = Clock::now();
+      result.stages.render_s += Seconds(t0, t1);
+      result.stages.tracker_s += Seconds(t1, t2);
+      physics.SetCommand(cmd.v_mps, cmd.omega_radps);
+
+      FrameRecord f;
+      f.t_s = t;
+      f.x_m = X_WV.translation().x();
+      f.y_m = X_WV.translation().y();
+      f.z_m = X_WV.translation().z();
+      const Eigen::Vector3d fwd = X_WV.linear().col(0);
+      f.yaw_rad = std::atan2(fwd.y(), fwd.x());
+      f.s_m = here.s;
+      f.lateral_m = here.lateral;
+      f.heading_error_rad = WrapAngle(f.yaw_rad - here.heading);
+      f.width_m = here.width;
+      f.triangle = estimate.triangle;
+      f.cue = estimate.cue;
+      f.likelihood = estimate.likelihood;
+      f.trail = estimate.trail;
+      f.v_mps = cmd.v_mps;
+      f.omega_radps = cmd.omega_radps;
+      f.overlap = tracker::Overlap(tracker::TriangleMask(estimate.triangle, view.bgr.size()), view.trail_mask);
+      overlaps.push_back(f.overlap);
+      reported += estimate.trail ? 1 : 0;
+      trace << TraceRow(f);
+      result.frames.push_back(f);
+      if (estimate.trail)
+        lost_since = -1;
+      else if (lost_since < 0)
+        lost_since = t;
+
+      if (writing && run.overlay_every_s > 0 && t >= next_overlay_t) {
+        char name[64], caption[160];
+        std::snprintf(name, sizeof name, "frame_%07.1fs.png", t);
+        std::snprintf(caption, sizeof caption, "t=%.1fs s=%.1fm %s L=%.2f overlap=%.2f", t, here.s,
+                      std::string(tracker::CueName(estimate.cue)).c_str(), estimate.likelihood, f.overlap);
+        cv::imwrite((out / "overlays" / name).string(), DrawOverlay(view.bgr, view.trail_mask, estimate, caption));
+        next_overlay_t += run.overlay_every_s;
+      }
+    }
+    const auto p0 = Clock::now();
+    physics.Step();
+    result.stages.physics_s += Seconds(p0, Clock::now());
+  }
+
+  result.autonomous_distance_m = s_best - s0;
+  result.median_overlap = Median(overlaps);
+  result.trail_reported_fraction = overlaps.empty() ? 0 : static_cast<double>(reported) / static_cast<double>(overlaps.size());
+  result.wall_time_s = Seconds(wall_start, Clock::now());
+  result.real_time_factor = result.wall_time_s > 0 ? result.sim_time_s / result.wall_time_s : 0;
+
+  if (writing) {
+    WriteAtomically(out / "trace.csv", trace.str());
+    nlohmann::json j;
+    j["scenario"] = scenario.name;
+    j["seed"] = scenario.seed;
+    j["world_hash"] = result.world_hash;
+    j["autonomous_distance_m"] = result.autonomous_distance_m;
+    j["failure_reason"] = result.failure_reason;
+    j["sim_time_s"] = result.sim_time_s;
+    j["wall_time_s"] = result.wall_time_s;
+    j["real_time_factor"] = result.real_time_factor;
+    j["median_overlap"] = result.median_overlap;
+    j["trail_reported_fraction"] = result.trail_reported_fraction;
+    j["frames"] = result.frames.size();
+    j["trail_length_m"] = trail.length();
+    j["stage_wall_time_s"] = {{"world", result.stages.world_s},
+                              {"render", result.stages.render_s},
+                              {"tracker", result.stages.tracker_s},
+                              {"physics", result.stages.physics_s}};
+    j["renderer"] = renderer.GlVersion();
+    WriteAtomically(out / "report.json", j.dump(2) + "\n");
+  }
+  return result;
+}
+
+}  // namespace trail::sim

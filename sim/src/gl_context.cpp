@@ -1,0 +1,53 @@
+#include "trail/sim/gl_context.hpp"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <malloc.h>
+
+#include <stdexcept>
+
+namespace trail::sim {
+namespace {
+constexpr int kPlaceholderSize = 16;
+}
+
+GlContext::GlContext() : placeholder_(kPlaceholderSize * kPlaceholderSize * 4) {
+  // llvmpipe allocates and frees large buffers every frame; glibc's default
+  // trim threshold returns them to the kernel each time and makes rendering
+  // about 3x slower (DESIGN.md, measured facts).
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS, 24,
+                         OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION, 3,
+                         OSMESA_CONTEXT_MINOR_VERSION, 3,
+                         0};
+  context_ = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (!context_)
+    throw std::runtime_error("OSMesa: cannot create an OpenGL 3.3 core context (is libosmesa6 installed?)");
+  MakeCurrent();
+}
+
+GlContext::~GlContext() {
+  if (context_) OSMesaDestroyContext(static_cast<OSMesaContext>(context_));
+}
+
+void GlContext::MakeCurrent() {
+  if (!OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), placeholder_.data(),
+                         GL_UNSIGNED_BYTE, kPlaceholderSize, kPlaceholderSize))
+    throw std::runtime_error("OSMesa: OSMesaMakeCurrent failed");
+}
+
+std::string GlContext::Version() const {
+  const auto* s = glGetString(GL_VERSION);
+  return s ? reinterpret_cast<const char*>(s) : "";
+}
+
+std::string GlContext::RendererName() const {
+  const auto* s = glGetString(GL_RENDERER);
+  return s ? reinterpret_cast<const char*>(s) : "";
+}
+
+}  // namespace trail::sim

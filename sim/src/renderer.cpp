@@ -1,0 +1,513 @@
+#include "trail/sim/renderer.hpp"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "trail/sim/gl_context.hpp"
+
+namespace trail::sim {
+namespace {
+
+constexpr int kTileCells = 64;                  // cells per tile side
+constexpr int kTileVerts = kTileCells + 1;      // vertices per tile side
+constexpr int kGridVerts = kTileVerts * kTileVerts;
+constexpr int kLevels = 5;                      // strides 1, 2, 4, 8, 16
+constexpr float kSkirtDepth = 0.5f;             // hides cracks between levels (m)
+constexpr double kTrailFieldRadius = 6.0;       // m
+
+const char* kTerrainVs = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec2 a_trail;
+uniform mat4 u_view_proj;
+out vec3 v_pos;
+out vec3 v_normal;
+out vec2 v_trail;
+void main() {
+  v_pos = a_pos;
+  v_normal = a_normal;
+  v_trail = a_trail;
+  gl_Position = u_view_proj * vec4(a_pos, 1.0);
+}
+)";
+
+// Albedo texture is value noise hashed from world position (integer hash, so
+// every frame and every run sees the same ground); octaves finer than the
+// pixel footprint fade out instead of aliasing.
+const char* kTerrainFs = R"(#version 330 core
+in vec3 v_pos;
+in vec3 v_normal;
+in vec2 v_trail;
+uniform vec3 u_sun_dir;
+uniform vec3 u_sun_rgb;
+uniform vec3 u_sky_rgb;
+uniform vec3 u_tread;
+uniform vec3 u_grass;
+uniform float u_contrast;
+uniform float u_exposure;
+uniform vec3 u_eye;
+uniform vec3 u_haze_rgb;
+uniform float u_haze_dist;
+layout(location = 0) out vec4 o_color;
+
+uint hash2(ivec2 p, uint salt) {
+  uint h = uint(p.x) * 0x8da6b343u ^ uint(p.y) * 0xd8163841u ^ salt * 0xcb1ab31fu;
+  h ^= h >> 16; h *= 0x7feb352du; h ^= h >> 15; h *= 0x846ca68bu; h ^= h >> 16;
+  return h;
+}
+float lattice(ivec2 p, uint salt) { return float(hash2(p, salt) & 0xffffu) / 32767.5 - 1.0; }
+float vnoise(vec2 x, uint salt) {
+  vec2 f = floor(x);
+  vec2 t = x - f;
+  vec2 u = t * t * (3.0 - 2.0 * t);
+  ivec2 i = ivec2(f);
+  float a = lattice(i, salt), b = lattice(i + ivec2(1, 0), salt);
+  float c = lattice(i + ivec2(0, 1), salt), d = lattice(i + ivec2(1, 1), salt);
+  return mix(mix(a, b, u.x), mix(c, d, u.x), u.y);
+}
+// Octaves from `base` (cycles per metre) upwards, faded by pixel footprint.
+float texture_noise(vec2 q, float base, uint salt) {
+  float footprint = max(length(dFdx(q)), length(dFdy(q)));
+  float sum = 0.0, norm = 0.0, freq = base, amp = 1.0;
+  for (int o = 0; o < 5; ++o) {
+    float fade = clamp(1.5 - 2.0 * footprint * freq, 0.0, 1.0);
+    sum += fade * amp * vnoise(q * freq, salt + uint(o));
+    norm += amp;
+    freq *= 2.17;
+    amp *= 0.6;
+  }
+  return sum / norm;
+}
+vec3 to_srgb(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
+}
+void main() {
+  bool tread = v_trail.x < 0.0;
+  vec3 n = normalize(v_normal);
+  vec2 q = v_pos.xy;
+  vec3 albedo;
+  if (tread) {
+    float g = texture_noise(q, 1.3, 11u);
+    float stones = texture_noise(q, 9.0, 23u);
+    albedo = u_tread * (1.0 + u_contrast * (0.8 * g + 0.5 * stones));
+  } else {
+    float patch = texture_noise(q, 0.35, 37u);
+    float blades = texture_noise(q, 7.0, 53u);
+    albedo = u_grass * (1.0 + u_contrast * (0.9 * patch + 0.7 * blades));
+    albedo.r *= 1.0 + 0.4 * u_contrast * texture_noise(q, 0.15, 71u);
+  }
+  albedo = max(albedo, vec3(0.0));
+  vec3 irradiance = u_sun_rgb * max(dot(n, u_sun_dir), 0.0) + u_sky_rgb * (0.6 + 0.4 * n.z);
+  vec3 radiance = albedo * irradiance * u_exposure;
+  float haze = exp(-length(v_pos - u_eye) / u_haze_dist);
+  o_color = vec4(to_srgb(mix(u_haze_rgb, radiance, haze)), tread ? 1.0 : 0.0);
+}
+)";
+
+const char* kSkyVs = R"(#version 330 core
+out vec2 v_ndc;
+void main() {
+  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2)) * 2.0 - 1.0;
+  v_ndc = p;
+  gl_Position = vec4(p, 1.0, 1.0);
+}
+)";
+
+const char* kSkyFs = R"(#version 330 core
+in vec2 v_ndc;
+uniform mat4 u_inv_view_proj;
+uniform vec3 u_sun_dir;
+uniform vec3 u_zenith_rgb;
+uniform vec3 u_horizon_rgb;
+uniform vec3 u_sun_rgb;
+layout(location = 0) out vec4 o_color;
+vec3 to_srgb(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
+}
+void main() {
+  vec4 a = u_inv_view_proj * vec4(v_ndc, -1.0, 1.0);
+  vec4 b = u_inv_view_proj * vec4(v_ndc, 1.0, 1.0);
+  vec3 d = normalize(b.xyz / b.w - a.xyz / a.w);
+  float up = clamp(d.z, 0.0, 1.0);
+  vec3 sky = mix(u_horizon_rgb, u_zenith_rgb, pow(up, 0.6));
+  float cos_sun = max(dot(d, u_sun_dir), 0.0);
+  sky += u_sun_rgb * (0.25 * pow(cos_sun, 8.0) + 4.0 * step(0.99996, cos_sun));
+  o_color = vec4(to_srgb(sky), 0.0);
+}
+)";
+
+GLuint Compile(GLenum type, const char* source) {
+  const GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[4096];
+    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("renderer: shader compile error: ") + log);
+  }
+  return shader;
+}
+
+GLuint Link(const char* vs, const char* fs) {
+  const GLuint program = glCreateProgram();
+  const GLuint v = Compile(GL_VERTEX_SHADER, vs), f = Compile(GL_FRAGMENT_SHADER, fs);
+  glAttachShader(program, v);
+  glAttachShader(program, f);
+  glLinkProgram(program);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[4096];
+    glGetProgramInfoLog(program, sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("renderer: shader link error: ") + log);
+  }
+  return program;
+}
+
+struct Vertex {
+  float pos[3];
+  float normal[3];
+  float trail[2];  // edge distance (m, < 0 on the tread), arc length s (m)
+};
+
+// Index lists for one tile at stride 2^level: grid triangles split along the
+// (i+1, j)-(i, j+1) diagonal like the heightfield, and skirts on the border.
+std::vector<GLuint> TileIndices(int stride) {
+  std::vector<GLuint> idx;
+  auto g = [](int i, int j) { return static_cast<GLuint>(j * kTileVerts + i); };
+  for (int j = 0; j < kTileCells; j += stride) {
+    for (int i = 0; i < kTileCells; i += stride) {
+      const GLuint a = g(i, j), b = g(i + stride, j), c = g(i, j + stride),
+                   d = g(i + stride, j + stride);
+      idx.insert(idx.end(), {a, c, b, b, c, d});
+    }
+  }
+  // Skirt vertices follow the grid: bottom row, top row, left column, right
+  // column, kTileVerts each, hanging kSkirtDepth below their border vertex.
+  auto skirt = [](int side, int k) { return static_cast<GLuint>(kGridVerts + side * kTileVerts + k); };
+  for (int k = 0; k < kTileCells; k += stride) {
+    const int k2 = k + stride;
+    const std::array<std::array<GLuint, 4>, 4> quads = {{
+        {g(k, 0), g(k2, 0), skirt(0, k), skirt(0, k2)},
+        {g(k, kTileCells), g(k2, kTileCells), skirt(1, k), skirt(1, k2)},
+        {g(0, k), g(0, k2), skirt(2, k), skirt(2, k2)},
+        {g(kTileCells, k), g(kTileCells, k2), skirt(3, k), skirt(3, k2)},
+    }};
+    for (const auto& q : quads) idx.insert(idx.end(), {q[0], q[1], q[2], q[1], q[3], q[2]});
+  }
+  return idx;
+}
+
+struct Tile {
+  GLuint vao{0}, vbo{0};
+  Eigen::Vector3f lo, hi;  // bounding box (m)
+};
+
+Eigen::Matrix4f ViewProjection(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double n,
+                               double f) {
+  // OpenCV camera frame -> GL eye frame (y up, looking down -z).
+  Eigen::Matrix4d cv_to_gl = Eigen::Matrix4d::Identity();
+  cv_to_gl(1, 1) = -1;
+  cv_to_gl(2, 2) = -1;
+  const Eigen::Matrix4d view = cv_to_gl * X_WC.inverse().matrix();
+  // Projection that puts pixel centre (u, v) of the pinhole model at window
+  // (u + 0.5, v + 0.5), with image row 0 in the framebuffer's first row (so
+  // glReadPixels returns the image top row first).
+  const double w = k.width, h = k.height;
+  Eigen::Matrix4d p = Eigen::Matrix4d::Zero();
+  p(0, 0) = 2 * k.fx / w;
+  p(0, 2) = 1 - 2 * (k.cx + 0.5) / w;
+  p(1, 1) = -2 * k.fy / h;
+  p(1, 2) = -(2 * (k.cy + 0.5) / h - 1);
+  p(2, 2) = -(f + n) / (f - n);
+  p(2, 3) = -2 * f * n / (f - n);
+  p(3, 2) = -1;
+  return (p * view).cast<float>();
+}
+
+// Gribb-Hartmann frustum planes; a box is culled when it lies wholly outside one.
+bool BoxInFrustum(const Eigen::Matrix4f& m, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+  const Eigen::Vector4f planes[6] = {m.row(3) + m.row(0), m.row(3) - m.row(0),
+                                     m.row(3) + m.row(1), m.row(3) - m.row(1),
+                                     m.row(3) + m.row(2), m.row(3) - m.row(2)};
+  for (const auto& pl : planes) {
+    const Eigen::Vector3f pv(pl.x() >= 0 ? hi.x() : lo.x(), pl.y() >= 0 ? hi.y() : lo.y(),
+                             pl.z() >= 0 ? hi.z() : lo.z());
+    if (pl.head<3>().dot(pv) + pl.w() < 0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void LightSpec::Validate() const {
+  auto check = [](bool ok, const char* key, double v, const char* rule) {
+    if (!ok)
+      throw std::invalid_argument(std::string("light.") + key + " = " + std::to_string(v) +
+                                  " is invalid: must be " + rule);
+  };
+  check(sun_azimuth_deg >= -360 && sun_azimuth_deg <= 360, "sun_azimuth_deg", sun_azimuth_deg,
+        "in [-360, 360]");
+  check(sun_elevation_deg >= -90 && sun_elevation_deg <= 90, "sun_elevation_deg",
+        sun_elevation_deg, "in [-90, 90]");
+  check(sun_intensity >= 0 && sun_intensity <= 10, "sun_intensity", sun_intensity, "in [0, 10]");
+  check(sky_intensity >= 0 && sky_intensity <= 10, "sky_intensity", sky_intensity, "in [0, 10]");
+  check(exposure > 0 && exposure <= 100, "exposure", exposure, "in (0, 100]");
+  check(haze_distance_m >= 1 && haze_distance_m <= 1e5, "haze_distance_m", haze_distance_m,
+        "in [1, 1e5]");
+}
+
+Eigen::Vector3d LightSpec::SunDirection() const {
+  const double az = sun_azimuth_deg * std::numbers::pi / 180.0;
+  const double el = sun_elevation_deg * std::numbers::pi / 180.0;
+  return {std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el)};
+}
+
+struct Renderer::Impl {
+  LightSpec light;
+  worlds::AppearanceSpec appearance;
+  GLuint terrain_program{0}, sky_program{0}, sky_vao{0};
+  GLuint ibo[kLevels]{};
+  GLsizei index_count[kLevels]{};
+  long triangles_per_level[kLevels]{};
+  std::vector<Tile> tiles;
+  GLuint fbo{0}, color_rb{0}, depth_rb{0};
+  int fb_width{0}, fb_height{0};
+
+  void BuildTiles(const worlds::World& world);
+  void EnsureFramebuffer(int w, int h);
+};
+
+void Renderer::Impl::BuildTiles(const worlds::World& world) {
+  const auto& hf = world.terrain();
+  const auto field = world.ComputeTrailField(kTrailFieldRadius);
+  const int nx = hf.nx(), ny = hf.ny();
+  auto vertex = [&](int i, int j) {
+    // Out-of-grid vertices collapse onto the border: zero-area triangles.
+    i = std::clamp(i, 0, nx - 1);
+    j = std::clamp(j, 0, ny - 1);
+    Vertex v{};
+    const Eigen::Vector3d p = hf.Vertex(i, j);
+    // Normal by central differences of the heightfield.
+    const double hx = hf.at(std::min(i + 1, nx - 1), j) - hf.at(std::max(i - 1, 0), j);
+    const double hy = hf.at(i, std::min(j + 1, ny - 1)) - hf.at(i, std::max(j - 1, 0));
+    const double sx = (std::min(i + 1, nx - 1) - std::max(i - 1, 0)) * hf.cell();
+    const double sy = (std::min(j + 1, ny - 1) - std::max(j - 1, 0)) * hf.cell();
+    const Eigen::Vector3d n = Eigen::Vector3d(-hx / sx, -hy / sy, 1.0).normalized();
+    const size_t idx = static_cast<size_t>(j) * nx + i;
+    for (int c = 0; c < 3; ++c) {
+      v.pos[c] = static_cast<float>(p[c]);
+      v.normal[c] = static_cast<float>(n[c]);
+    }
+    v.trail[0] = field.edge_distance_m[idx];
+    v.trail[1] = field.s_m[idx];
+    return v;
+  };
+  std::vector<Vertex> verts(kGridVerts + 4 * kTileVerts);
+  for (int tj = 0; tj < ny - 1; tj += kTileCells) {
+    for (int ti = 0; ti < nx - 1; ti += kTileCells) {
+      Tile tile;
+      tile.lo.setConstant(1e30f);
+      tile.hi.setConstant(-1e30f);
+      for (int j = 0; j < kTileVerts; ++j) {
+        for (int i = 0; i < kTileVerts; ++i) {
+          const Vertex v = vertex(ti + i, tj + j);
+          verts[j * kTileVerts + i] = v;
+          const Eigen::Vector3f p(v.pos[0], v.pos[1], v.pos[2]);
+          tile.lo = tile.lo.cwiseMin(p);
+          tile.hi = tile.hi.cwiseMax(p);
+        }
+      }
+      for (int k = 0; k < kTileVerts; ++k) {
+        const int border[4] = {k, kTileCells * kTileVerts + k, k * kTileVerts,
+                               k * kTileVerts + kTileCells};
+        for (int side = 0; side < 4; ++side) {
+          Vertex v = verts[border[side]];
+          v.pos[2] -= kSkirtDepth;
+          verts[kGridVerts + side * kTileVerts + k] = v;
+        }
+      }
+      tile.lo.z() -= kSkirtDepth;
+      glGenVertexArrays(1, &tile.vao);
+      glBindVertexArray(tile.vao);
+      glGenBuffers(1, &tile.vbo);
+      glBindBuffer(GL_ARRAY_BUFFER, tile.vbo);
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(Vertex)),
+                   verts.data(), GL_STATIC_DRAW);
+      glEnableVertexAttribArray(0);
+      glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                            reinterpret_cast<void*>(offsetof(Vertex, pos)));
+      glEnableVertexAttribArray(1);
+      glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                            reinterpret_cast<void*>(offsetof(Vertex, normal)));
+      glEnableVertexAttribArray(2);
+      glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                            reinterpret_cast<void*>(offsetof(Vertex, trail)));
+      tiles.push_back(tile);
+    }
+  }
+  glBindVertexArray(0);
+}
+
+void Renderer::Impl::EnsureFramebuffer(int w, int h) {
+  if (fbo && w == fb_width && h == fb_height) return;
+  if (fbo) {
+    glDeleteFramebuffers(1, &fbo);
+    glDeleteRenderbuffers(1, &color_rb);
+    glDeleteRenderbuffers(1, &depth_rb);
+  }
+  glGenFramebuffers(1, &fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glGenRenderbuffers(1, &color_rb);
+  glBindRenderbuffer(GL_RENDERBUFFER, color_rb);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb);
+  glGenRenderbuffers(1, &depth_rb);
+  glBindRenderbuffer(GL_RENDERBUFFER, depth_rb);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw std::runtime_error("renderer: framebuffer incomplete");
+  fb_width = w;
+  fb_height = h;
+}
+
+Renderer::Renderer(const worlds::World& world, const LightSpec& light)
+    : context_(std::make_unique<GlContext>()), impl_(std::make_unique<Impl>()) {
+  light.Validate();
+  impl_->light = light;
+  impl_->appearance = world.spec().appearance;
+  impl_->terrain_program = Link(kTerrainVs, kTerrainFs);
+  impl_->sky_program = Link(kSkyVs, kSkyFs);
+  glGenVertexArrays(1, &impl_->sky_vao);
+  for (int level = 0; level < kLevels; ++level) {
+    const std::vector<GLuint> idx = TileIndices(1 << level);
+    glGenBuffers(1, &impl_->ibo[level]);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, impl_->ibo[level]);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(GLuint)),
+                 idx.data(), GL_STATIC_DRAW);
+    impl_->index_count[level] = static_cast<GLsizei>(idx.size());
+    impl_->triangles_per_level[level] = static_cast<long>(idx.size() / 3);
+  }
+  impl_->BuildTiles(world);
+}
+
+Renderer::~Renderer() {
+  if (!impl_) return;
+  context_->MakeCurrent();
+  for (auto& t : impl_->tiles) {
+    glDeleteBuffers(1, &t.vbo);
+    glDeleteVertexArrays(1, &t.vao);
+  }
+  glDeleteBuffers(kLevels, impl_->ibo);
+  glDeleteVertexArrays(1, &impl_->sky_vao);
+  glDeleteProgram(impl_->terrain_program);
+  glDeleteProgram(impl_->sky_program);
+  if (impl_->fbo) {
+    glDeleteFramebuffers(1, &impl_->fbo);
+    glDeleteRenderbuffers(1, &impl_->color_rb);
+    glDeleteRenderbuffers(1, &impl_->depth_rb);
+  }
+}
+
+std::string Renderer::GlVersion() const { return context_->Version(); }
+
+RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m,
+                              double far_m) {
+  context_->MakeCurrent();
+  Impl& m = *impl_;
+  m.EnsureFramebuffer(k.width, k.height);
+  glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
+  glViewport(0, 0, k.width, k.height);
+  glDisable(GL_CULL_FACE);  // the projection flips rows, hence winding
+
+  const Eigen::Matrix4f view_proj = ViewProjection(X_WC, k, near_m, far_m);
+  const Eigen::Vector3f sun = m.light.SunDirection().cast<float>();
+  const float sun_scale = static_cast<float>(m.light.sun_intensity * std::max(0.0, std::min(1.0, 5.0 * sun.z())));
+  const Eigen::Vector3f sun_rgb = Eigen::Vector3f(1.0f, 0.96f, 0.88f) * sun_scale;
+  const Eigen::Vector3f sky_rgb = Eigen::Vector3f(0.55f, 0.68f, 0.95f) * static_cast<float>(m.light.sky_intensity);
+  const float exposure = static_cast<float>(m.light.exposure);
+  const Eigen::Vector3f zenith = Eigen::Vector3f(0.16f, 0.32f, 0.70f) * (static_cast<float>(m.light.sky_intensity) / 0.45f);
+  const Eigen::Vector3f horizon = Eigen::Vector3f(0.62f, 0.72f, 0.85f) * (static_cast<float>(m.light.sky_intensity) / 0.45f);
+
+  // Sky first, with depth writes off; the terrain is drawn over it.
+  glDisable(GL_DEPTH_TEST);
+  glDepthMask(GL_FALSE);
+  glUseProgram(m.sky_program);
+  const Eigen::Matrix4f inv = view_proj.inverse();
+  glUniformMatrix4fv(glGetUniformLocation(m.sky_program, "u_inv_view_proj"), 1, GL_FALSE, inv.data());
+  glUniform3fv(glGetUniformLocation(m.sky_program, "u_sun_dir"), 1, sun.data());
+  glUniform3fv(glGetUniformLocation(m.sky_program, "u_zenith_rgb"), 1, zenith.data());
+  glUniform3fv(glGetUniformLocation(m.sky_program, "u_horizon_rgb"), 1, horizon.data());
+  glUniform3fv(glGetUniformLocation(m.sky_program, "u_sun_rgb"), 1, sun_rgb.data());
+  glBindVertexArray(m.sky_vao);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  const GLuint prog = m.terrain_program;
+  glUseProgram(prog);
+  const Eigen::Vector3f eye = X_WC.translation().cast<float>();
+  const Eigen::Vector3f tread = m.appearance.tread_albedo.cast<float>();
+  const Eigen::Vector3f grass = m.appearance.grass_albedo.cast<float>();
+  glUniformMatrix4fv(glGetUniformLocation(prog, "u_view_proj"), 1, GL_FALSE, view_proj.data());
+  glUniform3fv(glGetUniformLocation(prog, "u_sun_dir"), 1, sun.data());
+  glUniform3fv(glGetUniformLocation(prog, "u_sun_rgb"), 1, sun_rgb.data());
+  glUniform3fv(glGetUniformLocation(prog, "u_sky_rgb"), 1, sky_rgb.data());
+  glUniform3fv(glGetUniformLocation(prog, "u_tread"), 1, tread.data());
+  glUniform3fv(glGetUniformLocation(prog, "u_grass"), 1, grass.data());
+  glUniform1f(glGetUniformLocation(prog, "u_contrast"), static_cast<float>(m.appearance.texture_contrast));
+  glUniform1f(glGetUniformLocation(prog, "u_exposure"), exposure);
+  glUniform3fv(glGetUniformLocation(prog, "u_eye"), 1, eye.data());
+  const Eigen::Vector3f haze = horizon * exposure * 0.9f;
+  glUniform3fv(glGetUniformLocation(prog, "u_haze_rgb"), 1, haze.data());
+  glUniform1f(glGetUniformLocation(prog, "u_haze_dist"), static_cast<float>(m.light.haze_distance_m));
+
+  stats_ = {};
+  for (const Tile& tile : m.tiles) {
+    if (!BoxInFrustum(view_proj, tile.lo, tile.hi)) continue;
+    // Level of detail from the distance to the tile's box: full resolution
+    // within 24 m, then each level doubles the stride and the range.
+    const Eigen::Vector3f nearest = eye.cwiseMax(tile.lo).cwiseMin(tile.hi);
+    const float dist = (nearest - eye).norm();
+    if (dist > far_m) continue;
+    int level = 0;
+    for (float range = 24.0f; level + 1 < kLevels && dist > range; range *= 2.0f) ++level;
+    glBindVertexArray(tile.vao);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo[level]);
+    glDrawElements(GL_TRIANGLES, m.index_count[level], GL_UNSIGNED_INT, nullptr);
+    ++stats_.tiles_drawn;
+    stats_.triangles_drawn += m.triangles_per_level[level];
+  }
+  glBindVertexArray(0);
+
+  cv::Mat rgba(k.height, k.width, CV_8UC4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, k.width, k.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+  RenderedView view;
+  view.bgr.create(k.height, k.width, CV_8UC3);
+  view.trail_mask.create(k.height, k.width, CV_8UC1);
+  cv::Mat outs[] = {view.bgr, view.trail_mask};
+  const int from_to[] = {0, 2, 1, 1, 2, 0, 3, 3};
+  cv::mixChannels(&rgba, 1, outs, 2, from_to, 4);
+  return view;
+}
+
+}  // namespace trail::sim

@@ -1,0 +1,211 @@
+#include "trail/sim/robot.hpp"
+
+#include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace trail::sim {
+namespace {
+
+btVector3 ToBt(const Eigen::Vector3d& v) {
+  return {static_cast<btScalar>(v.x()), static_cast<btScalar>(v.y()), static_cast<btScalar>(v.z())};
+}
+Eigen::Vector3d ToEigen(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+
+double RampTowards(double current, double target, double up, double down) {
+  // Speeding up (in magnitude) is limited by `up`, slowing down by `down`.
+  const double delta = target - current;
+  const bool slowing = std::abs(target) < std::abs(current) || target * current < 0;
+  const double limit = slowing ? down : up;
+  return current + std::clamp(delta, -limit, limit);
+}
+
+}  // namespace
+
+void RobotSpec::Validate() const {
+  auto check = [](bool ok, const char* key, double v, const char* rule) {
+    if (!ok)
+      throw std::invalid_argument(std::string("robot.") + key + " = " + std::to_string(v) +
+                                  " is invalid: must be " + rule);
+  };
+  check(wheel_radius_m >= 0.05 && wheel_radius_m <= 1, "wheel_radius_m", wheel_radius_m, "in [0.05, 1]");
+  check(track_m >= 0.2 && track_m <= 3, "track_m", track_m, "in [0.2, 3]");
+  check(wheelbase_m >= 0.2 && wheelbase_m <= 3, "wheelbase_m", wheelbase_m, "in [0.2, 3]");
+  check(chassis_mass_kg >= 1 && chassis_mass_kg <= 2000, "chassis_mass_kg", chassis_mass_kg, "in [1, 2000]");
+  check(wheel_mass_kg >= 0.1 && wheel_mass_kg <= 100, "wheel_mass_kg", wheel_mass_kg, "in [0.1, 100]");
+  for (int i = 0; i < 3; ++i)
+    check(chassis_size_m[i] > 0.05 && chassis_size_m[i] < 5, "chassis_size_m", chassis_size_m[i],
+          "each in (0.05, 5)");
+  check(wheel_friction >= 0 && wheel_friction <= 3, "wheel_friction", wheel_friction, "in [0, 3]");
+  check(max_wheel_torque_nm > 0 && max_wheel_torque_nm <= 2000, "max_wheel_torque_nm",
+        max_wheel_torque_nm, "in (0, 2000]");
+  check(max_speed_mps > 0 && max_speed_mps <= 20, "max_speed_mps", max_speed_mps, "in (0, 20]");
+  check(max_accel_mps2 > 0 && max_accel_mps2 <= 50, "max_accel_mps2", max_accel_mps2, "in (0, 50]");
+  check(max_decel_mps2 > 0 && max_decel_mps2 <= 50, "max_decel_mps2", max_decel_mps2, "in (0, 50]");
+  check(skid_track_factor >= 1 && skid_track_factor <= 4, "skid_track_factor", skid_track_factor, "in [1, 4]");
+  check(footprint_m.x() > 0 && footprint_m.y() > 0, "footprint_m", footprint_m.minCoeff(), "positive");
+}
+
+struct Physics::Impl {
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld dynamics{&dispatcher, &broadphase, &solver, &config};
+  std::vector<float> heights;  // Bullet keeps a pointer: must outlive the shape
+  std::unique_ptr<btHeightfieldTerrainShape> terrain_shape;
+  std::unique_ptr<btRigidBody> terrain;
+  std::unique_ptr<btBoxShape> chassis_shape;
+  std::unique_ptr<btSphereShape> wheel_shape;
+  std::unique_ptr<btDefaultMotionState> chassis_state;
+  std::unique_ptr<btRigidBody> chassis;
+  std::array<std::unique_ptr<btDefaultMotionState>, 4> wheel_states;
+  std::array<std::unique_ptr<btRigidBody>, 4> wheels;
+  std::array<std::unique_ptr<btHingeConstraint>, 4> hinges;
+  double target_left{0}, target_right{0};  // wheel surface speeds (m/s)
+  double left{0}, right{0};                // after the acceleration ramp
+
+  Impl() : dispatcher(&config) {}
+  ~Impl() {
+    for (auto& h : hinges)
+      if (h) dynamics.removeConstraint(h.get());
+    for (auto& w : wheels)
+      if (w) dynamics.removeRigidBody(w.get());
+    if (chassis) dynamics.removeRigidBody(chassis.get());
+    if (terrain) dynamics.removeRigidBody(terrain.get());
+  }
+};
+
+Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen::Vector2d& start,
+                 double yaw, double rate_hz)
+    : impl_(std::make_unique<Impl>()), spec_(robot), dt_(1.0 / rate_hz) {
+  spec_.Validate();
+  if (!(rate_hz >= 50 && rate_hz <= 5000))
+    throw std::invalid_argument("run.physics_rate_hz = " + std::to_string(rate_hz) +
+                                " is invalid: must be in [50, 5000]");
+  Impl& m = *impl_;
+  m.dynamics.setGravity(btVector3(0, 0, -9.81f));
+
+  // Terrain: Bullet centres a heightfield on its bounding box.
+  const auto& hf = world.terrain();
+  m.heights = hf.data();
+  const float lo = hf.min_height(), hi = hf.max_height() + 1e-3f;
+  m.terrain_shape = std::make_unique<btHeightfieldTerrainShape>(hf.nx(), hf.ny(), m.heights.data(),
+                                                                lo, hi, 2, false);
+  m.terrain_shape->setLocalScaling(btVector3(static_cast<btScalar>(hf.cell()),
+                                             static_cast<btScalar>(hf.cell()), 1));
+  m.terrain_shape->buildAccelerator();
+  btTransform terrain_pose;
+  terrain_pose.setIdentity();
+  terrain_pose.setOrigin(btVector3(static_cast<btScalar>(hf.origin().x() + 0.5 * (hf.nx() - 1) * hf.cell()),
+                                   static_cast<btScalar>(hf.origin().y() + 0.5 * (hf.ny() - 1) * hf.cell()),
+                                   0.5f * (lo + hi)));
+  m.terrain = std::make_unique<btRigidBody>(
+      btRigidBody::btRigidBodyConstructionInfo(0, nullptr, m.terrain_shape.get()));
+  m.terrain->setWorldTransform(terrain_pose);
+  m.terrain->setFriction(1.0f);
+  m.terrain->setRollingFriction(0.0f);
+  m.dynamics.addRigidBody(m.terrain.get());
+
+  // Chassis, with its centre at axle height above the ground at the start.
+  const double r = spec_.wheel_radius_m;
+  const double ground = world.terrain().HeightAt(start.x(), start.y());
+  const Eigen::Vector3d centre(start.x(), start.y(), ground + r + 0.02);
+  const btQuaternion q(btVector3(0, 0, 1), static_cast<btScalar>(yaw));
+  m.chassis_shape = std::make_unique<btBoxShape>(ToBt(0.5 * spec_.chassis_size_m));
+  btVector3 inertia;
+  m.chassis_shape->calculateLocalInertia(static_cast<btScalar>(spec_.chassis_mass_kg), inertia);
+  m.chassis_state = std::make_unique<btDefaultMotionState>(btTransform(q, ToBt(centre)));
+  btRigidBody::btRigidBodyConstructionInfo chassis_info(static_cast<btScalar>(spec_.chassis_mass_kg),
+                                                        m.chassis_state.get(), m.chassis_shape.get(),
+                                                        inertia);
+  m.chassis = std::make_unique<btRigidBody>(chassis_info);
+  m.chassis->setActivationState(DISABLE_DEACTIVATION);
+  m.dynamics.addRigidBody(m.chassis.get());
+
+  // Wheels: spheres on hinges about the chassis' y axis, FL, FR, RL, RR.
+  m.wheel_shape = std::make_unique<btSphereShape>(static_cast<btScalar>(r));
+  btVector3 wheel_inertia;
+  m.wheel_shape->calculateLocalInertia(static_cast<btScalar>(spec_.wheel_mass_kg), wheel_inertia);
+  const double hx = 0.5 * spec_.wheelbase_m, hy = 0.5 * spec_.track_m;
+  const std::array<Eigen::Vector3d, 4> offsets = {Eigen::Vector3d(hx, hy, 0), Eigen::Vector3d(hx, -hy, 0),
+                                                  Eigen::Vector3d(-hx, hy, 0), Eigen::Vector3d(-hx, -hy, 0)};
+  const btTransform chassis_pose(q, ToBt(centre));
+  for (int w = 0; w < 4; ++w) {
+    const btVector3 p = chassis_pose * ToBt(offsets[w]);
+    m.wheel_states[w] = std::make_unique<btDefaultMotionState>(btTransform(q, p));
+    btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(spec_.wheel_mass_kg),
+                                                  m.wheel_states[w].get(), m.wheel_shape.get(),
+                                                  wheel_inertia);
+    info.m_friction = static_cast<btScalar>(spec_.wheel_friction);
+    info.m_rollingFriction = 0.0f;
+    m.wheels[w] = std::make_unique<btRigidBody>(info);
+    m.wheels[w]->setActivationState(DISABLE_DEACTIVATION);
+    m.dynamics.addRigidBody(m.wheels[w].get());
+    const btVector3 axis(0, 1, 0);
+    m.hinges[w] = std::make_unique<btHingeConstraint>(*m.chassis, *m.wheels[w], ToBt(offsets[w]),
+                                                      btVector3(0, 0, 0), axis, axis);
+    m.dynamics.addConstraint(m.hinges[w].get(), true);  // no chassis-wheel contacts
+  }
+}
+
+Physics::~Physics() = default;
+
+void Physics::SetCommand(double v_mps, double omega_radps) {
+  const double half = 0.5 * spec_.track_m * spec_.skid_track_factor;
+  SetWheelSpeeds(v_mps - omega_radps * half, v_mps + omega_radps * half);
+}
+
+void Physics::SetWheelSpeeds(double left_mps, double right_mps) {
+  // Keep the ratio of the sides when the faster one exceeds the top speed.
+  const double top = std::max(std::abs(left_mps), std::abs(right_mps));
+  const double scale = top > spec_.max_speed_mps ? spec_.max_speed_mps / top : 1.0;
+  impl_->target_left = left_mps * scale;
+  impl_->target_right = right_mps * scale;
+}
+
+void Physics::Step() {
+  Impl& m = *impl_;
+  // Motor controller: ramp the wheel speeds within the acceleration limits,
+  // then drive each hinge motor to its speed with at most the motor torque.
+  m.left = RampTowards(m.left, m.target_left, spec_.max_accel_mps2 * dt_, spec_.max_decel_mps2 * dt_);
+  m.right = RampTowards(m.right, m.target_right, spec_.max_accel_mps2 * dt_, spec_.max_decel_mps2 * dt_);
+  const auto max_impulse = static_cast<btScalar>(spec_.max_wheel_torque_nm * dt_);
+  for (int w = 0; w < 4; ++w) {
+    const double surface = (w % 2 == 0) ? m.left : m.right;
+    // A positive hinge rate about the chassis' +y axis rolls the wheel backwards.
+    const auto rate = static_cast<btScalar>(-surface / spec_.wheel_radius_m);
+    m.hinges[w]->enableAngularMotor(true, rate, max_impulse);
+  }
+  m.dynamics.stepSimulation(static_cast<btScalar>(dt_), 0);
+  time_ += dt_;
+}
+
+Eigen::Isometry3d Physics::VehiclePose() const {
+  const btTransform& t = impl_->chassis->getWorldTransform();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  const btMatrix3x3& b = t.getBasis();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) X.linear()(r, c) = b[r][c];
+  // The vehicle origin lies on the ground, one wheel radius below the axles.
+  X.translation() = ToEigen(t.getOrigin()) - spec_.wheel_radius_m * X.linear().col(2);
+  return X;
+}
+
+Eigen::Vector3d Physics::Velocity() const { return ToEigen(impl_->chassis->getLinearVelocity()); }
+
+double Physics::YawRate() const { return impl_->chassis->getAngularVelocity().z(); }
+
+std::array<double, 4> Physics::WheelAngles() const {
+  std::array<double, 4> a{};
+  for (int w = 0; w < 4; ++w) a[w] = -impl_->hinges[w]->getHingeAngle();
+  return a;
+}
+
+}  // namespace trail::sim

@@ -1,0 +1,372 @@
+#include "trail/sim/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "trail/worlds/random.hpp"
+
+namespace trail::sim {
+
+// Defined in the generated default_scenario.cpp (scenarios/default.yaml).
+extern const char* const kDefaultScenarioYaml;
+
+namespace {
+
+std::string Where(const std::string& source, const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  if (mark.line < 0) return source;
+  return source + ":" + std::to_string(mark.line + 1);
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+// Reads one YAML map into struct fields, remembering which keys it knows so
+// that any other key is reported as unknown, with the allowed ones.
+class Reader {
+ public:
+  Reader(const YAML::Node& node, std::string prefix, const std::string& source)
+      : node_(node), prefix_(std::move(prefix)), source_(source) {
+    if (node_ && !node_.IsNull() && !node_.IsMap())
+      throw ScenarioError(Where(source_, node_) + ": key '" + Trim(prefix_) +
+                          "' must be a map of keys to values");
+  }
+
+  template <class T>
+  void operator()(const char* key, T& value) {
+    known_.emplace_back(key);
+    if (!node_ || node_.IsNull()) return;
+    const YAML::Node child = Const()[key];
+    if (!child) return;
+    Parse(child, prefix_ + key, value);
+  }
+
+  template <class F>
+  void Section(const char* key, F&& describe) {
+    known_.emplace_back(key);
+    // Copy-construct: assigning to a YAML::Node would assign its content.
+    const YAML::Node child = node_ && node_.IsMap() ? Const()[key] : YAML::Node(YAML::NodeType::Undefined);
+    Reader sub(child, prefix_ + key + ".", source_);
+    describe(sub);
+    sub.Finish();
+  }
+
+  // Lookups through a const node never insert the key they look for.
+  const YAML::Node& Const() const { return node_; }
+
+  void Finish() const {
+    if (!node_ || !node_.IsMap()) return;
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>();
+      if (std::find(known_.begin(), known_.end(), key) == known_.end())
+        throw ScenarioError(Where(source_, kv.first) + ": unknown key '" + prefix_ + key +
+                            "' (allowed: " + Join(known_) + ")");
+    }
+  }
+
+ private:
+  static std::string Trim(const std::string& p) {
+    return p.empty() ? "(top level)" : p.substr(0, p.size() - 1);
+  }
+  std::string Bad(const YAML::Node& n, const std::string& key, const char* expected) const {
+    std::string text = n.IsScalar() ? "'" + n.Scalar() + "'" : n.IsSequence() ? "a list" : "a map";
+    return Where(source_, n) + ": key '" + key + "': value " + text + " is not " + expected;
+  }
+  void Parse(const YAML::Node& n, const std::string& key, double& out) const {
+    if (!n.IsScalar()) throw ScenarioError(Bad(n, key, "a number"));
+    try {
+      out = n.as<double>();
+    } catch (const YAML::Exception&) {
+      throw ScenarioError(Bad(n, key, "a number"));
+    }
+  }
+  void Parse(const YAML::Node& n, const std::string& key, int& out) const {
+    double v = 0;
+    Parse(n, key, v);
+    if (v != std::floor(v) || std::abs(v) > 1e9) throw ScenarioError(Bad(n, key, "an integer"));
+    out = static_cast<int>(v);
+  }
+  void Parse(const YAML::Node& n, const std::string& key, std::uint64_t& out) const {
+    if (!n.IsScalar()) throw ScenarioError(Bad(n, key, "a non-negative integer"));
+    try {
+      out = n.as<std::uint64_t>();
+    } catch (const YAML::Exception&) {
+      throw ScenarioError(Bad(n, key, "a non-negative integer"));
+    }
+  }
+  void Parse(const YAML::Node& n, const std::string& key, bool& out) const {
+    if (!n.IsScalar()) throw ScenarioError(Bad(n, key, "true or false"));
+    try {
+      out = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      throw ScenarioError(Bad(n, key, "true or false"));
+    }
+  }
+  void Parse(const YAML::Node& n, const std::string& key, std::string& out) const {
+    if (!n.IsScalar()) throw ScenarioError(Bad(n, key, "a string"));
+    out = n.Scalar();
+  }
+  template <int N>
+  void Parse(const YAML::Node& n, const std::string& key, Eigen::Matrix<double, N, 1>& out) const {
+    const std::string what = "a list of " + std::to_string(N) + " numbers";
+    if (!n.IsSequence() || n.size() != N) throw ScenarioError(Bad(n, key, what.c_str()));
+    for (int i = 0; i < N; ++i) Parse(n[i], key + "[" + std::to_string(i) + "]", out[i]);
+  }
+  void Parse(const YAML::Node& n, const std::string& key, Eigen::Matrix4d& out) const {
+    if (!n.IsSequence() || n.size() != 4)
+      throw ScenarioError(Bad(n, key, "a 4x4 matrix (a list of 4 lists of 4 numbers)"));
+    for (int r = 0; r < 4; ++r) {
+      Eigen::Vector4d row;
+      Parse(n[r], key + "[" + std::to_string(r) + "]", row);
+      out.row(r) = row.transpose();
+    }
+  }
+  void Parse(const YAML::Node& n, const std::string& key, cv::Size& out) const {
+    Eigen::Vector2d v;
+    Parse(n, key, v);
+    if (v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
+      throw ScenarioError(Bad(n, key, "a list [width, height] of integers"));
+    out = cv::Size(static_cast<int>(v[0]), static_cast<int>(v[1]));
+  }
+  void Parse(const YAML::Node& n, const std::string& key, tracker::TrianglePrior::Kind& out) const {
+    std::string s;
+    Parse(n, key, s);
+    if (s == "uniform")
+      out = tracker::TrianglePrior::Kind::kUniform;
+    else if (s == "gaussian")
+      out = tracker::TrianglePrior::Kind::kGaussian;
+    else
+      throw ScenarioError(Bad(n, key, "one of: uniform, gaussian"));
+  }
+
+  YAML::Node node_;
+  std::string prefix_;
+  const std::string& source_;
+  std::vector<std::string> known_;
+};
+
+template <class V>
+void Describe(V& v, worlds::WorldSpec& w) {
+  v("seed", w.seed);
+  v.Section("terrain", [&](auto& t) {
+    t("cell_size_m", w.terrain.cell_size_m);
+    t("margin_m", w.terrain.margin_m);
+    t("undulation_amplitude_m", w.terrain.undulation_amplitude_m);
+    t("undulation_wavelength_m", w.terrain.undulation_wavelength_m);
+    t("roughness_amplitude_m", w.terrain.roughness_amplitude_m);
+    t("roughness_wavelength_m", w.terrain.roughness_wavelength_m);
+  });
+  v.Section("trail", [&](auto& t) {
+    t("length_m", w.trail.length_m);
+    t("sample_spacing_m", w.trail.sample_spacing_m);
+    t("width_mean_m", w.trail.width_mean_m);
+    t("width_min_m", w.trail.width_min_m);
+    t("width_max_m", w.trail.width_max_m);
+    t("width_wavelength_m", w.trail.width_wavelength_m);
+    t("curvature_max_per_m", w.trail.curvature_max_per_m);
+    t("curvature_wavelength_m", w.trail.curvature_wavelength_m);
+    t("straight_start_m", w.trail.straight_start_m);
+  });
+  v.Section("appearance", [&](auto& a) {
+    a("tread_albedo", w.appearance.tread_albedo);
+    a("grass_albedo", w.appearance.grass_albedo);
+    a("texture_contrast", w.appearance.texture_contrast);
+  });
+}
+
+template <class V>
+void Describe(V& v, LightSpec& l) {
+  v("sun_azimuth_deg", l.sun_azimuth_deg);
+  v("sun_elevation_deg", l.sun_elevation_deg);
+  v("sun_intensity", l.sun_intensity);
+  v("sky_intensity", l.sky_intensity);
+  v("exposure", l.exposure);
+  v("haze_distance_m", l.haze_distance_m);
+}
+
+template <class V>
+void Describe(V& v, CameraSpec& c) {
+  v("width", c.width);
+  v("height", c.height);
+  v("hfov_deg", c.hfov_deg);
+  v("position_m", c.position_m);
+  v("pitch_deg", c.pitch_deg);
+  v("rate_hz", c.rate_hz);
+  v("near_m", c.near_m);
+  v("far_m", c.far_m);
+}
+
+template <class V>
+void Describe(V& v, RobotSpec& r) {
+  v("wheel_radius_m", r.wheel_radius_m);
+  v("track_m", r.track_m);
+  v("wheelbase_m", r.wheelbase_m);
+  v("chassis_mass_kg", r.chassis_mass_kg);
+  v("wheel_mass_kg", r.wheel_mass_kg);
+  v("chassis_size_m", r.chassis_size_m);
+  v("wheel_friction", r.wheel_friction);
+  v("max_wheel_torque_nm", r.max_wheel_torque_nm);
+  v("max_speed_mps", r.max_speed_mps);
+  v("max_accel_mps2", r.max_accel_mps2);
+  v("max_decel_mps2", r.max_decel_mps2);
+  v("skid_track_factor", r.skid_track_factor);
+  v("footprint_m", r.footprint_m);
+}
+
+template <class V>
+void Describe(V& v, tracker::TriangleTrackerOptions& t) {
+  v("processing_size", t.processing_size);
+  v("particles", t.particles);
+  v("iterations_per_generation", t.iterations_per_generation);
+  v("single_image_iterations", t.single_image_iterations);
+  v("sequence_iterations", t.sequence_iterations);
+  v("confidence_threshold", t.confidence_threshold);
+  v("weight_exponent", t.weight_exponent);
+  v("diffusion", t.diffusion);
+  v("reinit_fraction", t.reinit_fraction);
+  v("seed", t.seed);
+  v.Section("textons", [&](auto& s) {
+    s("k", t.textons.k);
+    s("over_saturated", t.textons.over_saturated);
+    s("under_saturated", t.textons.under_saturated);
+    s("max_iterations", t.textons.max_iterations);
+    s("epsilon", t.textons.epsilon);
+  });
+  v.Section("appearance", [&](auto& s) {
+    s("min_neighbour_fraction", t.appearance.min_neighbour_fraction);
+    s("min_neighbour_pixels", t.appearance.min_neighbour_pixels);
+    s("min_trail_pixels", t.appearance.min_trail_pixels);
+  });
+  v.Section("prior", [&](auto& s) {
+    s("kind", t.prior.kind);
+    s("mean", t.prior.mean);
+    s("covariance", t.prior.covariance);
+  });
+}
+
+template <class V>
+void Describe(V& v, tracker::PlannerOptions& p) {
+  v("speed_mps", p.speed_mps);
+  v("lookahead_m", p.lookahead_m);
+  v("max_range_m", p.max_range_m);
+  v("max_turn_rate_radps", p.max_turn_rate_radps);
+  v("full_speed_confidence", p.full_speed_confidence);
+  v("min_speed_fraction", p.min_speed_fraction);
+}
+
+template <class V>
+void Describe(V& v, RunSpec& r) {
+  v("physics_rate_hz", r.physics_rate_hz);
+  v("max_time_s", r.max_time_s);
+  v("start_s_m", r.start_s_m);
+  v("off_trail_margin_m", r.off_trail_margin_m);
+  v("no_progress_time_s", r.no_progress_time_s);
+  v("no_progress_distance_m", r.no_progress_distance_m);
+  v("lost_time_s", r.lost_time_s);
+  v("end_margin_m", r.end_margin_m);
+  v("tip_over_deg", r.tip_over_deg);
+  v("overlay_every_s", r.overlay_every_s);
+}
+
+}  // namespace
+
+void RunSpec::Validate() const {
+  auto check = [](bool ok, const char* key, double v, const char* rule) {
+    if (!ok)
+      throw std::invalid_argument(std::string("run.") + key + " = " + std::to_string(v) +
+                                  " is invalid: must be " + rule);
+  };
+  check(physics_rate_hz >= 200 && physics_rate_hz <= 5000, "physics_rate_hz", physics_rate_hz,
+        "in [200, 5000]");
+  check(max_time_s > 0 && max_time_s <= 1e6, "max_time_s", max_time_s, "in (0, 1e6]");
+  check(start_s_m >= 0 && std::isfinite(start_s_m), "start_s_m", start_s_m, ">= 0");
+  check(off_trail_margin_m >= 0 && off_trail_margin_m < 100, "off_trail_margin_m", off_trail_margin_m, "in [0, 100)");
+  check(no_progress_time_s > 0, "no_progress_time_s", no_progress_time_s, "> 0");
+  check(no_progress_distance_m >= 0, "no_progress_distance_m", no_progress_distance_m, ">= 0");
+  check(lost_time_s >= 0, "lost_time_s", lost_time_s, ">= 0");
+  check(end_margin_m >= 0, "end_margin_m", end_margin_m, ">= 0");
+  check(tip_over_deg > 0 && tip_over_deg <= 90, "tip_over_deg", tip_over_deg, "in (0, 90]");
+  check(overlay_every_s >= 0, "overlay_every_s", overlay_every_s, ">= 0");
+}
+
+void Scenario::Validate() const {
+  world.Validate();
+  light.Validate();
+  camera.Validate();
+  robot.Validate();
+  tracker.Validate();
+  planner.Validate();
+  run.Validate();
+  const double steps = run.physics_rate_hz / camera.rate_hz;
+  if (std::abs(steps - std::round(steps)) > 1e-9)
+    throw std::invalid_argument("camera.rate_hz = " + std::to_string(camera.rate_hz) +
+                                " is invalid: must divide run.physics_rate_hz (" +
+                                std::to_string(run.physics_rate_hz) + ")");
+  if (run.start_s_m + run.end_margin_m >= world.trail.length_m)
+    throw std::invalid_argument("run.start_s_m = " + std::to_string(run.start_s_m) +
+                                " is invalid: start_s_m + end_margin_m must be below world.trail.length_m");
+}
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ScenarioError(source + ":" + std::to_string(e.mark.line + 1) + ":" +
+                        std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+  }
+  if (root && !root.IsNull() && !root.IsMap())
+    throw ScenarioError(source + ": a scenario must be a map of keys to values");
+  Scenario s;
+  Reader top(root, "", source);
+  top("name", s.name);
+  top("seed", s.seed);
+  top.Section("world", [&](auto& v) { Describe(v, s.world); });
+  top.Section("light", [&](auto& v) { Describe(v, s.light); });
+  top.Section("camera", [&](auto& v) { Describe(v, s.camera); });
+  top.Section("robot", [&](auto& v) { Describe(v, s.robot); });
+  top.Section("tracker", [&](auto& v) { Describe(v, s.tracker); });
+  top.Section("planner", [&](auto& v) { Describe(v, s.planner); });
+  top.Section("run", [&](auto& v) { Describe(v, s.run); });
+  top.Finish();
+  // Streams not given a seed of their own derive theirs from the scenario's.
+  const bool world_seeded = root && root.IsMap() && root["world"] && root["world"].IsMap() &&
+                            root["world"]["seed"];
+  const bool tracker_seeded = root && root.IsMap() && root["tracker"] && root["tracker"].IsMap() &&
+                              root["tracker"]["seed"];
+  if (!world_seeded) s.world.seed = s.seed;
+  if (!tracker_seeded) s.tracker.seed = worlds::StreamSeed(s.seed, "tracker");
+  try {
+    s.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(source + ": " + e.what());
+  }
+  return s;
+}
+
+Scenario LoadScenario(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path))
+    throw ScenarioError(path + ": scenario file not found");
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot read scenario file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseScenario(text.str(), path);
+}
+
+const std::string& DefaultScenarioText() {
+  static const std::string text(kDefaultScenarioYaml);
+  return text;
+}
+
+Scenario DefaultScenario() { return ParseScenario(DefaultScenarioText(), "<embedded scenarios/default.yaml>"); }
+
+}  // namespace trail::sim

@@ -1,0 +1,13 @@
+# trail::tracker is the robot's own software: it reads images, calibration
+# files and odometry, never anything of sim/ or worlds/ (checked at configure).
+add_library(trail_tracker
+  src/appearance.cpp
+  src/pinhole_camera.cpp
+  src/textons.cpp
+  src/triangle.cpp
+  src/triangle_planner.cpp
+  src/triangle_tracker.cpp)
+add_library(trail::tracker ALIAS trail_tracker)
+trail_target_defaults(trail_tracker)
+target_include_directories(trail_tracker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(trail_tracker PUBLIC opencv_core opencv_imgproc opencv_calib3d Eigen3::Eigen)

@@ -1,0 +1,5 @@
+add_library(trail_worlds src/world.cpp)
+add_library(trail::worlds ALIAS trail_worlds)
+trail_target_defaults(trail_worlds)
+target_include_directories(trail_worlds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(trail_worlds PUBLIC Eigen3::Eigen)

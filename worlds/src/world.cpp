@@ -1,0 +1,375 @@
+#include "trail/worlds/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "trail/worlds/random.hpp"
+
+namespace trail::worlds {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+void Require(bool ok, const char* key, double value, const char* rule) {
+  if (ok) return;
+  std::ostringstream msg;
+  msg << "world." << key << " = " << value << " is invalid: must be " << rule;
+  throw std::invalid_argument(msg.str());
+}
+
+bool In(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
+
+// A smooth, bounded random function of one variable: a normalised sum of
+// sinusoids with wavelengths spread around `wavelength`. Values in [-1, 1].
+class SmoothProcess {
+ public:
+  SmoothProcess(Rng& rng, double wavelength) {
+    for (auto& term : terms_) {
+      const double lambda = wavelength * std::exp2(rng.Uniform(-1.0, 1.0));
+      term = {2.0 * kPi / lambda, rng.Uniform(0.0, 2.0 * kPi), rng.Uniform(0.5, 1.0)};
+      norm_ += term.amplitude;
+    }
+  }
+  double operator()(double t) const {
+    double v = 0;
+    for (const auto& term : terms_) v += term.amplitude * std::sin(term.omega * t + term.phase);
+    return v / norm_;
+  }
+
+ private:
+  struct Term {
+    double omega, phase, amplitude;
+  };
+  Term terms_[4];
+  double norm_{0};
+};
+
+// Value noise on an integer lattice, hashed from the seed: smooth, in [-1, 1].
+double LatticeValue(std::uint64_t seed, std::int64_t ix, std::int64_t iy) {
+  std::uint64_t h = seed ^ (static_cast<std::uint64_t>(ix) * 0x9e3779b97f4a7c15ull) ^
+                    (static_cast<std::uint64_t>(iy) * 0xc2b2ae3d27d4eb4full);
+  h = (h ^ (h >> 31)) * 0xbf58476d1ce4e5b9ull;
+  h = (h ^ (h >> 29)) * 0x94d049bb133111ebull;
+  h ^= h >> 32;
+  return static_cast<double>(h & 0xffffffull) / static_cast<double>(0xffffff) * 2.0 - 1.0;
+}
+
+double ValueNoise(std::uint64_t seed, double x, double y) {
+  const double fx = std::floor(x), fy = std::floor(y);
+  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
+  const double tx = x - fx, ty = y - fy;
+  // Quintic fade keeps slopes continuous across lattice cells.
+  const double ux = tx * tx * tx * (tx * (tx * 6 - 15) + 10);
+  const double uy = ty * ty * ty * (ty * (ty * 6 - 15) + 10);
+  const double a = LatticeValue(seed, ix, iy), b = LatticeValue(seed, ix + 1, iy);
+  const double c = LatticeValue(seed, ix, iy + 1), d = LatticeValue(seed, ix + 1, iy + 1);
+  return (a + (b - a) * ux) * (1 - uy) + (c + (d - c) * ux) * uy;
+}
+
+// Fractal sum of `octaves` value-noise layers, normalised to about [-1, 1].
+double Fbm(std::uint64_t seed, double x, double y, int octaves) {
+  double sum = 0, amp = 1, norm = 0, freq = 1;
+  for (int o = 0; o < octaves; ++o) {
+    sum += amp * ValueNoise(seed + static_cast<std::uint64_t>(o) * 7919u, x * freq, y * freq);
+    norm += amp;
+    amp *= 0.5;
+    freq *= 2.03;
+  }
+  return sum / norm;
+}
+
+Trail MakeTrail(const TrailSpec& spec, Rng& rng) {
+  const SmoothProcess curvature(rng, spec.curvature_wavelength_m);
+  const SmoothProcess width(rng, spec.width_wavelength_m);
+  const int n = static_cast<int>(std::ceil(spec.length_m / spec.sample_spacing_m)) + 1;
+  const double ds = spec.length_m / (n - 1);
+  std::vector<Eigen::Vector2d> points(static_cast<size_t>(n));
+  std::vector<double> widths(static_cast<size_t>(n));
+  const double half_range = 0.5 * (spec.width_max_m - spec.width_min_m);
+  double heading = 0;
+  Eigen::Vector2d p(0, 0);
+  for (int i = 0; i < n; ++i) {
+    const double s = i * ds;
+    points[i] = p;
+    // The width wanders around its mean and stays in [min, max].
+    widths[i] = std::clamp(spec.width_mean_m + half_range * width(s), spec.width_min_m,
+                           spec.width_max_m);
+    // Curvature ramps in smoothly after the straight start (10 m blend), so
+    // the robot begins on a straight trail.
+    const double ramp = std::clamp((s - spec.straight_start_m) / 10.0, 0.0, 1.0);
+    const double kappa = spec.curvature_max_per_m * curvature(s) * ramp * ramp * (3 - 2 * ramp);
+    // Midpoint integration of the heading keeps the spacing exact.
+    const double mid = heading + 0.5 * kappa * ds;
+    p += ds * Eigen::Vector2d(std::cos(mid), std::sin(mid));
+    heading += kappa * ds;
+  }
+  return Trail(std::move(points), std::move(widths), ds);
+}
+
+Heightfield MakeTerrain(const TerrainSpec& spec, const Trail& trail, std::uint64_t seed) {
+  Eigen::Vector2d lo = trail.points().front(), hi = lo;
+  for (const auto& p : trail.points()) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  lo.array() -= spec.margin_m;
+  hi.array() += spec.margin_m;
+  const double cell = spec.cell_size_m;
+  const int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell)) + 1;
+  const int ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / cell)) + 1;
+  Heightfield hf(lo, cell, nx, ny);
+  const std::uint64_t long_seed = StreamSeed(seed, "undulation");
+  const std::uint64_t rough_seed = StreamSeed(seed, "roughness");
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      const double x = lo.x() + i * cell, y = lo.y() + j * cell;
+      const double big = Fbm(long_seed, x / spec.undulation_wavelength_m,
+                             y / spec.undulation_wavelength_m, 3);
+      const double fine = Fbm(rough_seed, x / spec.roughness_wavelength_m,
+                              y / spec.roughness_wavelength_m, 2);
+      hf.at(i, j) = static_cast<float>(spec.undulation_amplitude_m * big +
+                                       spec.roughness_amplitude_m * fine);
+    }
+  }
+  return hf;
+}
+
+}  // namespace
+
+void WorldSpec::Validate() const {
+  Require(In(terrain.cell_size_m, 0.05, 2.0), "terrain.cell_size_m", terrain.cell_size_m,
+          "in [0.05, 2]");
+  Require(In(terrain.margin_m, 5.0, 1000.0), "terrain.margin_m", terrain.margin_m, "in [5, 1000]");
+  Require(In(terrain.undulation_amplitude_m, 0, 20), "terrain.undulation_amplitude_m",
+          terrain.undulation_amplitude_m, "in [0, 20]");
+  Require(In(terrain.undulation_wavelength_m, 10, 1000), "terrain.undulation_wavelength_m",
+          terrain.undulation_wavelength_m, "in [10, 1000]");
+  Require(In(terrain.roughness_amplitude_m, 0, 0.5), "terrain.roughness_amplitude_m",
+          terrain.roughness_amplitude_m, "in [0, 0.5]");
+  Require(In(terrain.roughness_wavelength_m, 0.5, 20), "terrain.roughness_wavelength_m",
+          terrain.roughness_wavelength_m, "in [0.5, 20]");
+  Require(In(trail.length_m, 10, 20000), "trail.length_m", trail.length_m, "in [10, 20000]");
+  Require(In(trail.sample_spacing_m, 0.05, 2), "trail.sample_spacing_m", trail.sample_spacing_m,
+          "in [0.05, 2]");
+  Require(In(trail.width_min_m, 1e-3, 10), "trail.width_min_m", trail.width_min_m,
+          "positive and at most 10");
+  Require(In(trail.width_max_m, trail.width_min_m, 10), "trail.width_max_m", trail.width_max_m,
+          "in [width_min_m, 10]");
+  Require(In(trail.width_mean_m, trail.width_min_m, trail.width_max_m), "trail.width_mean_m",
+          trail.width_mean_m, "in [width_min_m, width_max_m]");
+  Require(In(trail.width_wavelength_m, 1, 1000), "trail.width_wavelength_m",
+          trail.width_wavelength_m, "in [1, 1000]");
+  Require(In(trail.curvature_max_per_m, 0, 1), "trail.curvature_max_per_m",
+          trail.curvature_max_per_m, "in [0, 1]");
+  Require(In(trail.curvature_wavelength_m, 5, 2000), "trail.curvature_wavelength_m",
+          trail.curvature_wavelength_m, "in [5, 2000]");
+  Require(In(trail.straight_start_m, 0, trail.length_m), "trail.straight_start_m",
+          trail.straight_start_m, "in [0, length_m]");
+  const char* names[] = {"appearance.tread_albedo", "appearance.grass_albedo"};
+  const Eigen::Vector3d* albedos[] = {&appearance.tread_albedo, &appearance.grass_albedo};
+  for (int k = 0; k < 2; ++k)
+    for (int c = 0; c < 3; ++c)
+      Require(In((*albedos[k])[c], 0, 1), names[k], (*albedos[k])[c], "in [0, 1] per channel");
+  Require(In(appearance.texture_contrast, 0, 1), "appearance.texture_contrast",
+          appearance.texture_contrast, "in [0, 1]");
+}
+
+// ---------------------------------------------------------------- Heightfield
+
+Heightfield::Heightfield(Eigen::Vector2d origin, double cell, int nx, int ny)
+    : origin_(origin), cell_(cell), nx_(nx), ny_(ny),
+      heights_(static_cast<size_t>(nx) * static_cast<size_t>(ny), 0.0f) {}
+
+float Heightfield::min_height() const { return *std::min_element(heights_.begin(), heights_.end()); }
+float Heightfield::max_height() const { return *std::max_element(heights_.begin(), heights_.end()); }
+
+Eigen::Vector3d Heightfield::Vertex(int i, int j) const {
+  return {origin_.x() + i * cell_, origin_.y() + j * cell_, at(i, j)};
+}
+
+double Heightfield::HeightAt(double x, double y) const {
+  const double gx = std::clamp((x - origin_.x()) / cell_, 0.0, nx_ - 1.000001);
+  const double gy = std::clamp((y - origin_.y()) / cell_, 0.0, ny_ - 1.000001);
+  const int i = static_cast<int>(gx), j = static_cast<int>(gy);
+  const double fx = gx - i, fy = gy - j;
+  const double h00 = at(i, j), h10 = at(i + 1, j), h01 = at(i, j + 1), h11 = at(i + 1, j + 1);
+  // Split along the (i+1, j)-(i, j+1) diagonal, as Bullet does.
+  if (fx + fy <= 1.0) return h00 + fx * (h10 - h00) + fy * (h01 - h00);
+  return h11 + (1 - fx) * (h01 - h11) + (1 - fy) * (h10 - h11);
+}
+
+Eigen::Vector3d Heightfield::NormalAt(double x, double y) const {
+  const double gx = std::clamp((x - origin_.x()) / cell_, 0.0, nx_ - 1.000001);
+  const double gy = std::clamp((y - origin_.y()) / cell_, 0.0, ny_ - 1.000001);
+  const int i = static_cast<int>(gx), j = static_cast<int>(gy);
+  const double fx = gx - i, fy = gy - j;
+  const double h00 = at(i, j), h10 = at(i + 1, j), h01 = at(i, j + 1), h11 = at(i + 1, j + 1);
+  double dzdx, dzdy;
+  if (fx + fy <= 1.0) {
+    dzdx = (h10 - h00) / cell_;
+    dzdy = (h01 - h00) / cell_;
+  } else {
+    dzdx = (h11 - h01) / cell_;
+    dzdy = (h11 - h10) / cell_;
+  }
+  return Eigen::Vector3d(-dzdx, -dzdy, 1.0).normalized();
+}
+
+// ---------------------------------------------------------------------- Trail
+
+Trail::Trail(std::vector<Eigen::Vector2d> points, std::vector<double> widths, double spacing)
+    : points_(std::move(points)), widths_(std::move(widths)), spacing_(spacing) {
+  if (points_.size() < 2 || widths_.size() != points_.size() || !(spacing_ > 0))
+    throw std::invalid_argument("Trail: needs >= 2 points, one width per point, spacing > 0");
+}
+
+Eigen::Vector2d Trail::PointAt(double s) const {
+  const double g = std::clamp(s / spacing_, 0.0, static_cast<double>(points_.size() - 1));
+  const size_t i = std::min(static_cast<size_t>(g), points_.size() - 2);
+  const double t = g - static_cast<double>(i);
+  return points_[i] + t * (points_[i + 1] - points_[i]);
+}
+
+double Trail::HeadingAt(double s) const {
+  const double g = std::clamp(s / spacing_, 0.0, static_cast<double>(points_.size() - 1));
+  const size_t i = std::min(static_cast<size_t>(g), points_.size() - 2);
+  const Eigen::Vector2d d = points_[i + 1] - points_[i];
+  return std::atan2(d.y(), d.x());
+}
+
+double Trail::WidthAt(double s) const {
+  const double g = std::clamp(s / spacing_, 0.0, static_cast<double>(points_.size() - 1));
+  const size_t i = std::min(static_cast<size_t>(g), points_.size() - 2);
+  const double t = g - static_cast<double>(i);
+  return widths_[i] + t * (widths_[i + 1] - widths_[i]);
+}
+
+TrailPoint Trail::Nearest(const Eigen::Vector2d& p) const { return Nearest(p, 0.0, length()); }
+
+TrailPoint Trail::Nearest(const Eigen::Vector2d& p, double s_lo, double s_hi) const {
+  const long last = static_cast<long>(points_.size()) - 2;
+  const long i_lo = std::clamp(static_cast<long>(std::floor(s_lo / spacing_)), 0L, last);
+  const long i_hi = std::clamp(static_cast<long>(std::ceil(s_hi / spacing_)), i_lo, last);
+  double best = std::numeric_limits<double>::infinity();
+  long best_i = i_lo;
+  double best_t = 0;
+  for (long i = i_lo; i <= i_hi; ++i) {
+    const Eigen::Vector2d a = points_[i], d = points_[i + 1] - a;
+    const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    const double dist2 = (a + t * d - p).squaredNorm();
+    if (dist2 < best) {
+      best = dist2;
+      best_i = i;
+      best_t = t;
+    }
+  }
+  const Eigen::Vector2d a = points_[best_i], d = points_[best_i + 1] - a;
+  TrailPoint out;
+  out.s = (static_cast<double>(best_i) + best_t) * spacing_;
+  out.centre = a + best_t * d;
+  out.heading = std::atan2(d.y(), d.x());
+  const Eigen::Vector2d r = p - out.centre;
+  const double cross = d.x() * r.y() - d.y() * r.x();
+  out.lateral = (cross >= 0 ? 1.0 : -1.0) * r.norm();
+  out.width = WidthAt(out.s);
+  return out;
+}
+
+bool Trail::IsOnTrail(const Eigen::Vector2d& p) const {
+  const TrailPoint tp = Nearest(p);
+  // Past either end the nearest point is an end point and the offset is not
+  // perpendicular to the trail: such points are not on it.
+  const Eigen::Vector2d r = p - tp.centre;
+  const Eigen::Vector2d t(std::cos(tp.heading), std::sin(tp.heading));
+  if ((tp.s <= 0.0 || tp.s >= length()) && std::abs(r.dot(t)) > 1e-9) return false;
+  return std::abs(tp.lateral) <= 0.5 * tp.width;
+}
+
+// ---------------------------------------------------------------------- World
+
+World::World(WorldSpec spec, Heightfield terrain, Trail trail)
+    : spec_(std::move(spec)), terrain_(std::move(terrain)), trail_(std::move(trail)) {}
+
+World World::Generate(const WorldSpec& spec) {
+  spec.Validate();
+  Rng trail_rng(StreamSeed(spec.seed, "trail"));
+  Trail trail = MakeTrail(spec.trail, trail_rng);
+  Heightfield terrain = MakeTerrain(spec.terrain, trail, StreamSeed(spec.seed, "terrain"));
+  return World(spec, std::move(terrain), std::move(trail));
+}
+
+Eigen::Vector3d World::GroundAt(const Eigen::Vector2d& p) const {
+  return {p.x(), p.y(), terrain_.HeightAt(p.x(), p.y())};
+}
+
+World::TrailField World::ComputeTrailField(double radius_m) const {
+  const int nx = terrain_.nx(), ny = terrain_.ny();
+  const size_t n = static_cast<size_t>(nx) * ny;
+  TrailField field;
+  field.edge_distance_m.assign(n, static_cast<float>(radius_m));
+  field.s_m.assign(n, -1.0f);
+  std::vector<double> best(n, radius_m * radius_m);
+  const auto& pts = trail_.points();
+  const double cell = terrain_.cell();
+  const Eigen::Vector2d origin = terrain_.origin();
+  const size_t last = pts.size() - 2;
+  // Splat every centreline segment into the vertices within radius_m of it,
+  // keeping each vertex's nearest segment.
+  for (size_t k = 0; k <= last; ++k) {
+    const Eigen::Vector2d a = pts[k], d = pts[k + 1] - a;
+    const double len2 = d.squaredNorm();
+    const Eigen::Vector2d lo = a.cwiseMin(pts[k + 1]).array() - radius_m;
+    const Eigen::Vector2d hi = a.cwiseMax(pts[k + 1]).array() + radius_m;
+    const int i0 = std::max(0, static_cast<int>(std::floor((lo.x() - origin.x()) / cell)));
+    const int i1 = std::min(nx - 1, static_cast<int>(std::ceil((hi.x() - origin.x()) / cell)));
+    const int j0 = std::max(0, static_cast<int>(std::floor((lo.y() - origin.y()) / cell)));
+    const int j1 = std::min(ny - 1, static_cast<int>(std::ceil((hi.y() - origin.y()) / cell)));
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) {
+        const Eigen::Vector2d p(origin.x() + i * cell, origin.y() + j * cell);
+        const double t_raw = (p - a).dot(d) / len2;
+        const double t = std::clamp(t_raw, 0.0, 1.0);
+        const double dist2 = (a + t * d - p).squaredNorm();
+        const size_t idx = static_cast<size_t>(j) * nx + i;
+        if (dist2 >= best[idx]) continue;
+        best[idx] = dist2;
+        const double s = (static_cast<double>(k) + t) * trail_.spacing();
+        // Perpendicular offset, and how far the point lies beyond an end of
+        // the trail (square ends, as IsOnTrail).
+        const double seg_len = std::sqrt(len2);
+        double lateral = std::sqrt(dist2);
+        double beyond = -std::numeric_limits<double>::infinity();
+        if ((k == 0 && t_raw < 0) || (k == last && t_raw > 1)) {
+          lateral = std::abs(d.x() * (p - a).y() - d.y() * (p - a).x()) / seg_len;
+          beyond = (t_raw < 0 ? -t_raw : t_raw - 1) * seg_len;
+        }
+        const double edge = std::max(lateral - 0.5 * trail_.WidthAt(s), beyond);
+        field.edge_distance_m[idx] = static_cast<float>(std::min(edge, radius_m));
+        field.s_m[idx] = static_cast<float>(s);
+      }
+    }
+  }
+  return field;
+}
+
+std::uint64_t World::Hash() const {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* data, size_t n) {
+    const auto* bytes = static_cast<const unsigned char*>(data);
+    for (size_t k = 0; k < n; ++k) {
+      h ^= bytes[k];
+      h *= 1099511628211ull;
+    }
+  };
+  mix(terrain_.data().data(), terrain_.data().size() * sizeof(float));
+  for (const auto& p : trail_.points()) mix(p.data(), 2 * sizeof(double));
+  mix(trail_.widths().data(), trail_.widths().size() * sizeof(double));
+  return h;
+}
+
+}  // namespace trail::worlds
