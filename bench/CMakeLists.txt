@@ -1,1 +1,8 @@
+# Speed is measured here (Google Benchmark), never by timed tests.
+function(trail_add_benchmark name)
+  add_executable(${name} ${ARGN})
+  trail_target_defaults(${name})
+  target_link_libraries(${name} PRIVATE trail::sim benchmark::benchmark_main)
+endfunction()
 
+trail_add_benchmark(bench_renderer bench_renderer.cpp)

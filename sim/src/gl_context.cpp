@@ -17,7 +17,11 @@ GlContext::GlContext() : placeholder_(kPlaceholderSize * kPlaceholderSize * 4) {
   // llvmpipe allocates and frees large buffers every frame; glibc's default
   // trim threshold returns them to the kernel each time and makes rendering
   // about 3x slower (DESIGN.md, measured facts).
+  // Setting the trim threshold also freezes glibc's adaptive mmap threshold
+  // at 128 kB, which would send every frame-sized buffer to mmap/munmap and
+  // page-fault it anew: raise that too.
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
   const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA,
                          OSMESA_DEPTH_BITS, 24,
                          OSMESA_PROFILE, OSMESA_CORE_PROFILE,

@@ -17,100 +17,78 @@
 namespace trail::sim {
 namespace {
 
-constexpr int kTileCells = 64;                  // cells per tile side
+constexpr int kTileCells = 32;                  // cells per tile side
 constexpr int kTileVerts = kTileCells + 1;      // vertices per tile side
 constexpr int kGridVerts = kTileVerts * kTileVerts;
-constexpr int kLevels = 5;                      // strides 1, 2, 4, 8, 16
+constexpr int kLevels = 6;                      // strides 1, 2, 4, 8, 16, 32
+constexpr float kFullDetailRange = 10.0f;       // m; each level doubles it
+constexpr int kNoiseSize = 256;                 // texels per side of the noise texture
 constexpr float kSkirtDepth = 0.5f;             // hides cracks between levels (m)
 constexpr double kTrailFieldRadius = 6.0;       // m
 
+// Lighting and haze vary slowly over the ground and are computed per vertex;
+// the fragment shader only adds the albedo texture.
 const char* kTerrainVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_trail;
 uniform mat4 u_view_proj;
-out vec3 v_pos;
-out vec3 v_normal;
-out vec2 v_trail;
+uniform vec3 u_sun_dir;
+uniform vec3 u_sun_rgb;
+uniform vec3 u_sky_rgb;
+uniform float u_exposure;
+uniform vec3 u_eye;
+uniform float u_haze_dist;
+out vec2 v_xy;
+out vec3 v_irradiance;
+out float v_haze;
+out float v_edge;
 void main() {
-  v_pos = a_pos;
-  v_normal = a_normal;
-  v_trail = a_trail;
+  v_xy = a_pos.xy;
+  v_edge = a_trail.x;
+  vec3 n = normalize(a_normal);
+  v_irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) + u_sky_rgb * (0.6 + 0.4 * n.z)) * u_exposure;
+  v_haze = exp(-length(a_pos - u_eye) / u_haze_dist);
   gl_Position = u_view_proj * vec4(a_pos, 1.0);
 }
 )";
 
-// Albedo texture is value noise hashed from world position (integer hash, so
-// every frame and every run sees the same ground); octaves finer than the
-// pixel footprint fade out instead of aliasing.
+// Albedo variation comes from a tileable value-noise texture (made once on
+// the CPU from a fixed hash, so every run sees the same ground), sampled at
+// several scales with trilinear mipmapping: texture filtering fades detail
+// finer than a pixel instead of aliasing it.
 const char* kTerrainFs = R"(#version 330 core
-in vec3 v_pos;
-in vec3 v_normal;
-in vec2 v_trail;
-uniform vec3 u_sun_dir;
-uniform vec3 u_sun_rgb;
-uniform vec3 u_sky_rgb;
+in vec2 v_xy;
+in vec3 v_irradiance;
+in float v_haze;
+in float v_edge;
+uniform sampler2D u_noise;
 uniform vec3 u_tread;
 uniform vec3 u_grass;
 uniform float u_contrast;
-uniform float u_exposure;
-uniform vec3 u_eye;
 uniform vec3 u_haze_rgb;
-uniform float u_haze_dist;
 layout(location = 0) out vec4 o_color;
-
-uint hash2(ivec2 p, uint salt) {
-  uint h = uint(p.x) * 0x8da6b343u ^ uint(p.y) * 0xd8163841u ^ salt * 0xcb1ab31fu;
-  h ^= h >> 16; h *= 0x7feb352du; h ^= h >> 15; h *= 0x846ca68bu; h ^= h >> 16;
-  return h;
-}
-float lattice(ivec2 p, uint salt) { return float(hash2(p, salt) & 0xffffu) / 32767.5 - 1.0; }
-float vnoise(vec2 x, uint salt) {
-  vec2 f = floor(x);
-  vec2 t = x - f;
-  vec2 u = t * t * (3.0 - 2.0 * t);
-  ivec2 i = ivec2(f);
-  float a = lattice(i, salt), b = lattice(i + ivec2(1, 0), salt);
-  float c = lattice(i + ivec2(0, 1), salt), d = lattice(i + ivec2(1, 1), salt);
-  return mix(mix(a, b, u.x), mix(c, d, u.x), u.y);
-}
-// Octaves from `base` (cycles per metre) upwards, faded by pixel footprint.
-float texture_noise(vec2 q, float base, uint salt) {
-  float footprint = max(length(dFdx(q)), length(dFdy(q)));
-  float sum = 0.0, norm = 0.0, freq = base, amp = 1.0;
-  for (int o = 0; o < 5; ++o) {
-    float fade = clamp(1.5 - 2.0 * footprint * freq, 0.0, 1.0);
-    sum += fade * amp * vnoise(q * freq, salt + uint(o));
-    norm += amp;
-    freq *= 2.17;
-    amp *= 0.6;
-  }
-  return sum / norm;
-}
+// sRGB encoding with three square roots instead of pow (I. Taylor's fit of
+// c^(1/2.4); within 0.5 % of the exact curve above 0.003).
 vec3 to_srgb(vec3 c) {
   c = clamp(c, 0.0, 1.0);
-  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
+  vec3 s1 = sqrt(c), s2 = sqrt(s1), s3 = sqrt(s2);
+  return mix(12.92 * c, clamp(0.585122381 * s1 + 0.783140355 * s2 - 0.368262736 * s3, 0.0, 1.0),
+             step(0.0031308, c));
 }
 void main() {
-  bool tread = v_trail.x < 0.0;
-  vec3 n = normalize(v_normal);
-  vec2 q = v_pos.xy;
+  bool tread = v_edge < 0.0;
+  vec4 coarse = texture(u_noise, v_xy * 0.031) * 2.0 - 1.0;   // ~8 m patches
+  vec4 fine = texture(u_noise, v_xy * 0.61) * 2.0 - 1.0;      // ~0.4 m grain
   vec3 albedo;
   if (tread) {
-    float g = texture_noise(q, 1.3, 11u);
-    float stones = texture_noise(q, 9.0, 23u);
-    albedo = u_tread * (1.0 + u_contrast * (0.8 * g + 0.5 * stones));
+    albedo = u_tread * (1.0 + u_contrast * (0.7 * coarse.r + 0.6 * fine.g));
   } else {
-    float patch = texture_noise(q, 0.35, 37u);
-    float blades = texture_noise(q, 7.0, 53u);
-    albedo = u_grass * (1.0 + u_contrast * (0.9 * patch + 0.7 * blades));
-    albedo.r *= 1.0 + 0.4 * u_contrast * texture_noise(q, 0.15, 71u);
+    albedo = u_grass * (1.0 + u_contrast * (0.8 * coarse.g + 0.8 * fine.r));
+    albedo.r *= 1.0 + 0.5 * u_contrast * coarse.b;
   }
-  albedo = max(albedo, vec3(0.0));
-  vec3 irradiance = u_sun_rgb * max(dot(n, u_sun_dir), 0.0) + u_sky_rgb * (0.6 + 0.4 * n.z);
-  vec3 radiance = albedo * irradiance * u_exposure;
-  float haze = exp(-length(v_pos - u_eye) / u_haze_dist);
-  o_color = vec4(to_srgb(mix(u_haze_rgb, radiance, haze)), tread ? 1.0 : 0.0);
+  vec3 radiance = max(albedo, vec3(0.0)) * v_irradiance;
+  o_color = vec4(to_srgb(mix(u_haze_rgb, radiance, v_haze)), tread ? 1.0 : 0.0);
 }
 )";
 
@@ -131,9 +109,13 @@ uniform vec3 u_zenith_rgb;
 uniform vec3 u_horizon_rgb;
 uniform vec3 u_sun_rgb;
 layout(location = 0) out vec4 o_color;
+// sRGB encoding with three square roots instead of pow (I. Taylor's fit of
+// c^(1/2.4); within 0.5 % of the exact curve above 0.003).
 vec3 to_srgb(vec3 c) {
   c = clamp(c, 0.0, 1.0);
-  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
+  vec3 s1 = sqrt(c), s2 = sqrt(s1), s3 = sqrt(s2);
+  return mix(12.92 * c, clamp(0.585122381 * s1 + 0.783140355 * s2 - 0.368262736 * s3, 0.0, 1.0),
+             step(0.0031308, c));
 }
 void main() {
   vec4 a = u_inv_view_proj * vec4(v_ndc, -1.0, 1.0);
@@ -146,6 +128,45 @@ void main() {
   o_color = vec4(to_srgb(sky), 0.0);
 }
 )";
+
+// Tileable value noise, four independent octave sums in RGBA (8 bit).
+std::vector<unsigned char> MakeNoiseTexture() {
+  auto lattice = [](int x, int y, unsigned salt) {
+    unsigned h = static_cast<unsigned>(x) * 0x8da6b343u ^ static_cast<unsigned>(y) * 0xd8163841u ^
+                 salt * 0xcb1ab31fu;
+    h ^= h >> 16;
+    h *= 0x7feb352du;
+    h ^= h >> 15;
+    h *= 0x846ca68bu;
+    h ^= h >> 16;
+    return static_cast<double>(h & 0xffffu) / 65535.0;
+  };
+  auto noise = [&](double x, double y, int period, unsigned salt) {
+    const int ix = static_cast<int>(std::floor(x)), iy = static_cast<int>(std::floor(y));
+    const double tx = x - ix, ty = y - iy;
+    const double ux = tx * tx * (3 - 2 * tx), uy = ty * ty * (3 - 2 * ty);
+    auto v = [&](int a, int b) { return lattice(((a % period) + period) % period, ((b % period) + period) % period, salt); };
+    const double a = v(ix, iy), b = v(ix + 1, iy), c = v(ix, iy + 1), d = v(ix + 1, iy + 1);
+    return (a + (b - a) * ux) * (1 - uy) + (c + (d - c) * ux) * uy;
+  };
+  std::vector<unsigned char> texels(static_cast<size_t>(kNoiseSize) * kNoiseSize * 4);
+  for (int y = 0; y < kNoiseSize; ++y) {
+    for (int x = 0; x < kNoiseSize; ++x) {
+      for (int c = 0; c < 4; ++c) {
+        double sum = 0, norm = 0, amp = 1;
+        for (int o = 0, period = 8; o < 4; ++o, period *= 2, amp *= 0.55) {
+          const double scale = static_cast<double>(period) / kNoiseSize;
+          sum += amp * noise(x * scale, y * scale, period, static_cast<unsigned>(c * 16 + o));
+          norm += amp;
+        }
+        // Stretch the sum's contrast around 0.5 (a sum of octaves regresses to the mean).
+        const double v = std::clamp(0.5 + 1.8 * (sum / norm - 0.5), 0.0, 1.0);
+        texels[(static_cast<size_t>(y) * kNoiseSize + x) * 4 + c] = static_cast<unsigned char>(std::lround(v * 255));
+      }
+    }
+  }
+  return texels;
+}
 
 GLuint Compile(GLenum type, const char* source) {
   const GLuint shader = glCreateShader(type);
@@ -281,12 +302,14 @@ Eigen::Vector3d LightSpec::SunDirection() const {
 struct Renderer::Impl {
   LightSpec light;
   worlds::AppearanceSpec appearance;
-  GLuint terrain_program{0}, sky_program{0}, sky_vao{0};
+  GLuint terrain_program{0}, sky_program{0}, sky_vao{0}, noise_texture{0};
   GLuint ibo[kLevels]{};
   GLsizei index_count[kLevels]{};
   long triangles_per_level[kLevels]{};
   std::vector<Tile> tiles;
   GLuint fbo{0}, color_rb{0}, depth_rb{0};
+  cv::Mat rgba;  // read-back buffer, reused frame to frame
+  std::vector<std::pair<float, const Tile*>> visible;
   int fb_width{0}, fb_height{0};
 
   void BuildTiles(const worlds::World& world);
@@ -395,6 +418,15 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   impl_->terrain_program = Link(kTerrainVs, kTerrainFs);
   impl_->sky_program = Link(kSkyVs, kSkyFs);
   glGenVertexArrays(1, &impl_->sky_vao);
+  const std::vector<unsigned char> noise = MakeNoiseTexture();
+  glGenTextures(1, &impl_->noise_texture);
+  glBindTexture(GL_TEXTURE_2D, impl_->noise_texture);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, kNoiseSize, kNoiseSize, 0, GL_RGBA, GL_UNSIGNED_BYTE, noise.data());
+  glGenerateMipmap(GL_TEXTURE_2D);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   for (int level = 0; level < kLevels; ++level) {
     const std::vector<GLuint> idx = TileIndices(1 << level);
     glGenBuffers(1, &impl_->ibo[level]);
@@ -416,6 +448,7 @@ Renderer::~Renderer() {
   }
   glDeleteBuffers(kLevels, impl_->ibo);
   glDeleteVertexArrays(1, &impl_->sky_vao);
+  glDeleteTextures(1, &impl_->noise_texture);
   glDeleteProgram(impl_->terrain_program);
   glDeleteProgram(impl_->sky_program);
   if (impl_->fbo) {
@@ -445,22 +478,10 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   const Eigen::Vector3f zenith = Eigen::Vector3f(0.16f, 0.32f, 0.70f) * (static_cast<float>(m.light.sky_intensity) / 0.45f);
   const Eigen::Vector3f horizon = Eigen::Vector3f(0.62f, 0.72f, 0.85f) * (static_cast<float>(m.light.sky_intensity) / 0.45f);
 
-  // Sky first, with depth writes off; the terrain is drawn over it.
-  glDisable(GL_DEPTH_TEST);
-  glDepthMask(GL_FALSE);
-  glUseProgram(m.sky_program);
-  const Eigen::Matrix4f inv = view_proj.inverse();
-  glUniformMatrix4fv(glGetUniformLocation(m.sky_program, "u_inv_view_proj"), 1, GL_FALSE, inv.data());
-  glUniform3fv(glGetUniformLocation(m.sky_program, "u_sun_dir"), 1, sun.data());
-  glUniform3fv(glGetUniformLocation(m.sky_program, "u_zenith_rgb"), 1, zenith.data());
-  glUniform3fv(glGetUniformLocation(m.sky_program, "u_horizon_rgb"), 1, horizon.data());
-  glUniform3fv(glGetUniformLocation(m.sky_program, "u_sun_rgb"), 1, sun_rgb.data());
-  glBindVertexArray(m.sky_vao);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
+  glClearDepth(1.0);
   glClear(GL_DEPTH_BUFFER_BIT);
   const GLuint prog = m.terrain_program;
   glUseProgram(prog);
@@ -468,6 +489,9 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   const Eigen::Vector3f tread = m.appearance.tread_albedo.cast<float>();
   const Eigen::Vector3f grass = m.appearance.grass_albedo.cast<float>();
   glUniformMatrix4fv(glGetUniformLocation(prog, "u_view_proj"), 1, GL_FALSE, view_proj.data());
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, m.noise_texture);
+  glUniform1i(glGetUniformLocation(prog, "u_noise"), 0);
   glUniform3fv(glGetUniformLocation(prog, "u_sun_dir"), 1, sun.data());
   glUniform3fv(glGetUniformLocation(prog, "u_sun_rgb"), 1, sun_rgb.data());
   glUniform3fv(glGetUniformLocation(prog, "u_sky_rgb"), 1, sky_rgb.data());
@@ -481,24 +505,49 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   glUniform1f(glGetUniformLocation(prog, "u_haze_dist"), static_cast<float>(m.light.haze_distance_m));
 
   stats_ = {};
+  // Visible tiles, drawn near to far so the early depth test rejects hidden
+  // fragments before they are shaded.
+  std::vector<std::pair<float, const Tile*>>& visible = m.visible;
+  visible.clear();
   for (const Tile& tile : m.tiles) {
     if (!BoxInFrustum(view_proj, tile.lo, tile.hi)) continue;
-    // Level of detail from the distance to the tile's box: full resolution
-    // within 24 m, then each level doubles the stride and the range.
     const Eigen::Vector3f nearest = eye.cwiseMax(tile.lo).cwiseMin(tile.hi);
     const float dist = (nearest - eye).norm();
-    if (dist > far_m) continue;
+    if (dist <= far_m) visible.emplace_back(dist, &tile);
+  }
+  std::sort(visible.begin(), visible.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [dist, tile_ptr] : visible) {
+    const Tile& tile = *tile_ptr;
+    // Level of detail from the distance to the tile's box: full resolution
+    // within kFullDetailRange, then each level doubles the stride and the range.
     int level = 0;
-    for (float range = 24.0f; level + 1 < kLevels && dist > range; range *= 2.0f) ++level;
+    for (float range = kFullDetailRange; level + 1 < kLevels && dist > range; range *= 2.0f) ++level;
     glBindVertexArray(tile.vao);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo[level]);
     glDrawElements(GL_TRIANGLES, m.index_count[level], GL_UNSIGNED_INT, nullptr);
     ++stats_.tiles_drawn;
     stats_.triangles_drawn += m.triangles_per_level[level];
   }
-  glBindVertexArray(0);
+  // Sky last, at the far plane, so only pixels the terrain left empty pay
+  // for its shading (early depth test).
+  glDepthFunc(GL_LEQUAL);
+  glDepthMask(GL_FALSE);
+  glUseProgram(m.sky_program);
+  const Eigen::Matrix4f inv = view_proj.inverse();
+  glUniformMatrix4fv(glGetUniformLocation(m.sky_program, "u_inv_view_proj"), 1, GL_FALSE, inv.data());
+  glUniform3fv(glGetUniformLocation(m.sky_program, "u_sun_dir"), 1, sun.data());
+  glUniform3fv(glGetUniformLocation(m.sky_program, "u_zenith_rgb"), 1, zenith.data());
+  glUniform3fv(glGetUniformLocation(m.sky_program, "u_horizon_rgb"), 1, horizon.data());
+  glUniform3fv(glGetUniformLocation(m.sky_program, "u_sun_rgb"), 1, sun_rgb.data());
+  glBindVertexArray(m.sky_vao);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
 
-  cv::Mat rgba(k.height, k.width, CV_8UC4);
+  glBindVertexArray(0);
+  glDepthMask(GL_TRUE);
+
+  cv::Mat& rgba = m.rgba;
+  rgba.create(k.height, k.width, CV_8UC4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, k.width, k.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
   RenderedView view;
