@@ -1,1 +1,23 @@
+include(GoogleTest)
 
+trail_add_test(test_tracker
+  SOURCES tracker/test_appearance.cpp tracker/test_triangle_tracker.cpp
+          tracker/test_pinhole_camera.cpp tracker/synthetic.cpp
+  LIBS trail::tracker opencv_imgproc)
+
+trail_add_test(test_worlds SOURCES worlds/test_world.cpp LIBS trail::worlds)
+
+trail_add_test(test_sim
+  SOURCES sim/test_renderer.cpp sim/test_physics.cpp sim/test_scenario.cpp
+  LIBS trail::sim opencv_calib3d)
+
+# The closed loop: long (tens of seconds), labelled so a short set can skip it.
+trail_add_test(test_loop SOURCES integration/test_loop.cpp LIBS trail::sim
+               LABELS "integration;scenario" TIMEOUT 900)
+
+# The command line as a user meets it: bad input, exit codes, no output left.
+add_test(NAME cli_bad_input
+         COMMAND ${CMAKE_COMMAND} -DTRAILBED=$<TARGET_FILE:trailbed>
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_bad_input.cmake)
+set_tests_properties(cli_bad_input PROPERTIES LABELS "integration")

@@ -242,17 +242,12 @@ TriangleEstimate TriangleTracker::Track(const cv::Mat& bgr) {
   }
   Best best;
   const Cue cue = RunGeneration(options_.sequence_iterations, best);
-  // The estimate is the weighted mean of the kept clone's last weighted set.
-  double total = 0;
-  Eigen::Vector4d mean = Eigen::Vector4d::Zero();
-  for (size_t i = 0; i < particles_.size(); ++i) {
-    const Triangle& t = particles_[i];
-    mean += weights_[i] * Eigen::Vector4d(t.x_top, t.y_top, t.x_left, t.x_right);
-    total += weights_[i];
-  }
-  if (total <= 0) return Report(best.triangle, best.cue, 0.0);
-  mean /= total;
-  const Triangle estimate = Clamp({mean[0], mean[1], mean[2], mean[3]});
+  // The estimate is taken directly from the filter state (seed 000 II): the
+  // heaviest particle of the kept clone's last weighted set. Its weighted
+  // mean would blur a multi-modal set into a triangle that fits neither mode.
+  const auto heaviest = std::max_element(weights_.begin(), weights_.end());
+  if (heaviest == weights_.end() || *heaviest <= 0) return Report(best.triangle, best.cue, 0.0);
+  const Triangle& estimate = particles_[static_cast<size_t>(heaviest - weights_.begin())];
   return Report(estimate, cue, Likelihood(estimate, cue));
 }
 

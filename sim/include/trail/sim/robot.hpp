@@ -34,8 +34,8 @@ struct RobotSpec {
   double max_decel_mps2{4.0};
   /// Turn rate (v, omega) -> wheel speeds uses this effective track (m) =
   /// track_m * skid_track_factor, since a skid-steer robot slips sideways
-  /// when it turns. In [1, 4].
-  double skid_track_factor{1.0};
+  /// when it turns (1.5-2 on loose ground: Mandow et al. 2007). In [1, 4].
+  double skid_track_factor{1.6};
   /// Outline of the robot on the ground (m): length and width.
   Eigen::Vector2d footprint_m{1.1, 0.76};
 

@@ -22,10 +22,11 @@ struct AppearanceOptions {
   /// its visible area is at least this fraction of the trail triangle's
   /// visible area. In [0, 10].
   double min_neighbour_fraction{0.3};
-  /// ... and at least this many pixels. >= 1.
-  int min_neighbour_pixels{12};
-  /// The trail triangle itself needs this many visible pixels. >= 1.
-  int min_trail_pixels{12};
+  /// ... and at least this many pixels (of the processing image). >= 1.
+  int min_neighbour_pixels{40};
+  /// The trail triangle itself needs this many visible pixels (of the
+  /// processing image): histograms of fewer labels differ by chance. >= 1.
+  int min_trail_pixels{60};
 
   void Validate() const;
 };

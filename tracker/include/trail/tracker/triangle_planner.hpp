@@ -16,7 +16,7 @@ struct PlannerOptions {
   /// Cruise speed (m/s) at full confidence. In [0, 8].
   double speed_mps{0.75};
   /// Pure-pursuit look-ahead (m) along the estimated centreline. In [0.2, 50].
-  double lookahead_m{3.0};
+  double lookahead_m{2.5};
   /// An apex whose ray meets the ground farther than this (or not at all)
   /// gives only the centreline's direction (m). In [1, 500].
   double max_range_m{15.0};

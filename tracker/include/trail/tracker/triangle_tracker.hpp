@@ -90,7 +90,8 @@ class TriangleTracker {
   /// estimate is the best particle seen in single_image_iterations.
   TriangleEstimate FindInImage(const cv::Mat& bgr);
   /// Sequence mode: carries the filter over from the previous frame and runs
-  /// one generation; the estimate is the particle set's weighted mean.
+  /// one generation; the estimate is the heaviest particle of its last
+  /// weighted set.
   TriangleEstimate Track(const cv::Mat& bgr);
   /// Forgets all state (particles, k-means centres, random stream).
   void Reset();

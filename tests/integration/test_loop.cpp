@@ -1,0 +1,55 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "trail/sim/bed.hpp"
+
+namespace trail::sim {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path OutDir(const std::string& name) {
+  const fs::path dir = fs::path(TRAIL_BINARY_DIR) / "test_out" / name;
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(Loop, DefaultScenarioDrivesAtLeast100mWithoutFailure) {
+  const fs::path out = OutDir("default");
+  const RunResult r = RunScenario(DefaultScenario(), out.string());
+  EXPECT_GE(r.autonomous_distance_m, 100.0) << "stopped by " << r.failure_reason;
+  EXPECT_GT(r.median_overlap, 0.6);
+  // The report a user reads.
+  const auto report = nlohmann::json::parse(Slurp(out / "report.json"));
+  for (const char* key : {"autonomous_distance_m", "failure_reason", "sim_time_s", "wall_time_s",
+                          "real_time_factor", "median_overlap"})
+    EXPECT_TRUE(report.contains(key)) << key;
+  EXPECT_DOUBLE_EQ(report["autonomous_distance_m"].get<double>(), r.autonomous_distance_m);
+  EXPECT_TRUE(fs::exists(out / "trace.csv"));
+  EXPECT_TRUE(fs::exists(out / "camera.yaml"));
+  EXPECT_FALSE(fs::is_empty(out / "overlays"));
+}
+
+TEST(Loop, RunningTwiceGivesABitIdenticalTrace) {
+  Scenario s = DefaultScenario();
+  s.run.max_time_s = 30;
+  const fs::path a = OutDir("twice_a"), b = OutDir("twice_b");
+  RunScenario(s, a.string());
+  RunScenario(s, b.string());
+  const std::string ta = Slurp(a / "trace.csv"), tb = Slurp(b / "trace.csv");
+  EXPECT_GT(ta.size(), 1000u);
+  EXPECT_EQ(ta, tb);
+}
+
+}  // namespace
+}  // namespace trail::sim

@@ -1,0 +1,67 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "trail/tracker/pinhole_camera.hpp"
+
+namespace trail::tracker {
+namespace {
+
+std::string TempPath(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "trailbed_test_pinhole";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+PinholeCamera ForwardCamera() {
+  PinholeCamera cam;
+  // Looking along the vehicle's x axis, 1 m above the ground, level.
+  Eigen::Matrix3d r;
+  r.col(0) = Eigen::Vector3d(0, -1, 0);
+  r.col(1) = Eigen::Vector3d(0, 0, -1);
+  r.col(2) = Eigen::Vector3d(1, 0, 0);
+  cam.X_VC.linear() = r;
+  cam.X_VC.translation() = Eigen::Vector3d(0, 0, 1.0);
+  return cam;
+}
+
+TEST(PinholeCamera, SaveLoadRoundTrip) {
+  PinholeCamera cam = ForwardCamera();
+  cam.distortion = {0.01, -0.002, 0.0005, 0.0001, 0.0};
+  const std::string path = TempPath("cam.yaml");
+  cam.Save(path);
+  const PinholeCamera back = PinholeCamera::Load(path);
+  EXPECT_EQ(back.width, cam.width);
+  EXPECT_DOUBLE_EQ(back.fx, cam.fx);
+  EXPECT_DOUBLE_EQ(back.distortion[2], cam.distortion[2]);
+  EXPECT_TRUE(back.X_VC.isApprox(cam.X_VC));
+}
+
+TEST(PinholeCamera, GroundPointOfAProjectedPointIsThatPoint) {
+  const PinholeCamera cam = ForwardCamera();
+  const Eigen::Vector3d p_V(4.0, -0.7, 0.0);
+  const auto uv = cam.Project(cam.X_VC.inverse() * p_V);
+  ASSERT_TRUE(uv.has_value());
+  const auto back = cam.GroundPoint(*uv);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_NEAR((*back - p_V).norm(), 0.0, 1e-9);
+  // The horizon row and above do not meet the ground.
+  EXPECT_FALSE(cam.GroundPoint({320, cam.cy - 5}).has_value());
+}
+
+TEST(PinholeCamera, BadFilesNameTheFileAndKey) {
+  EXPECT_THROW(PinholeCamera::Load(TempPath("missing.yaml")), std::runtime_error);
+  const std::string path = TempPath("bad.yaml");
+  std::ofstream(path) << "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n";
+  try {
+    PinholeCamera::Load(path);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("camera_matrix"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace trail::tracker
