@@ -6,3 +6,5 @@ function(trail_add_benchmark name)
 endfunction()
 
 trail_add_benchmark(bench_renderer bench_renderer.cpp)
+trail_add_benchmark(bench_tracker bench_tracker.cpp)
+trail_add_benchmark(bench_loop bench_loop.cpp)

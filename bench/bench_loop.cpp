@@ -1,0 +1,28 @@
+// Whole-loop speed: the default scenario for 60 s of simulated time
+// (render + track + plan + physics + metrics); reports the real-time factor.
+#include <benchmark/benchmark.h>
+
+#include "trail/sim/bed.hpp"
+
+namespace {
+
+void BM_DefaultScenario60s(benchmark::State& state) {
+  trail::sim::Scenario sc = trail::sim::DefaultScenario();
+  sc.run.max_time_s = 60;
+  double sim = 0, wall = 0, render = 0, track = 0, physics = 0;
+  for (auto _ : state) {
+    const trail::sim::RunResult r = trail::sim::RunScenario(sc, "");
+    sim += r.sim_time_s;
+    wall += r.wall_time_s;
+    render += r.stages.render_s;
+    track += r.stages.tracker_s;
+    physics += r.stages.physics_s;
+  }
+  state.counters["real_time_factor"] = sim / wall;
+  state.counters["render_ms_per_frame"] = 1e3 * render / (sim * sc.camera.rate_hz);
+  state.counters["tracker_ms_per_frame"] = 1e3 * track / (sim * sc.camera.rate_hz);
+  state.counters["physics_us_per_step"] = 1e6 * physics / (sim * sc.run.physics_rate_hz);
+}
+BENCHMARK(BM_DefaultScenario60s)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+}  // namespace
