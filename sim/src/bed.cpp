@@ -113,14 +113,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   result.stages.world_s = Seconds(wall_start, after_world);
 
   // The robot side knows only its calibration file, as on a real robot.
-  tracker::PinholeCamera calibration;
-  calibration.width = intrinsics.width;
-  calibration.height = intrinsics.height;
-  calibration.fx = intrinsics.fx;
-  calibration.fy = intrinsics.fy;
-  calibration.cx = intrinsics.cx;
-  calibration.cy = intrinsics.cy;
-  calibration.X_VC = X_VC;
+  const tracker::PinholeCamera calibration = CalibrationOf(scenario.camera);
   tracker::PinholeCamera camera = calibration;
   if (writing) {
     calibration.Save((out / "camera.yaml").string());

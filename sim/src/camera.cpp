@@ -50,6 +50,19 @@ Eigen::Isometry3d CameraMount(const CameraSpec& spec) {
   return X_VC;
 }
 
+tracker::PinholeCamera CalibrationOf(const CameraSpec& spec) {
+  const Intrinsics k = IntrinsicsOf(spec);
+  tracker::PinholeCamera cam;
+  cam.width = k.width;
+  cam.height = k.height;
+  cam.fx = k.fx;
+  cam.fy = k.fy;
+  cam.cx = k.cx;
+  cam.cy = k.cy;
+  cam.X_VC = CameraMount(spec);
+  return cam;
+}
+
 bool ProjectPinhole(const Intrinsics& k, const Eigen::Vector3d& p_C, Eigen::Vector2d* uv) {
   if (p_C.z() <= 1e-9) return false;
   *uv = {k.fx * p_C.x() / p_C.z() + k.cx, k.fy * p_C.y() / p_C.z() + k.cy};

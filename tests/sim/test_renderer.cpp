@@ -12,19 +12,8 @@ namespace trail::sim {
 namespace {
 
 // The tracker's calibrated model, filled from the sim's camera spec as the
-// calibration file would be.
-tracker::PinholeCamera Calibration(const CameraSpec& spec) {
-  const Intrinsics k = IntrinsicsOf(spec);
-  tracker::PinholeCamera cam;
-  cam.width = k.width;
-  cam.height = k.height;
-  cam.fx = k.fx;
-  cam.fy = k.fy;
-  cam.cx = k.cx;
-  cam.cy = k.cy;
-  cam.X_VC = CameraMount(spec);
-  return cam;
-}
+// calibration file is; its projection code is the tracker's own.
+tracker::PinholeCamera Calibration(const CameraSpec& spec) { return CalibrationOf(spec); }
 
 Eigen::Isometry3d PoseOnTrail(const worlds::World& world, double s) {
   Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();

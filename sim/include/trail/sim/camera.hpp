@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 
+#include "trail/tracker/pinhole_camera.hpp"
+
 namespace trail::sim {
 
 struct CameraSpec {
@@ -41,6 +43,10 @@ Intrinsics IntrinsicsOf(const CameraSpec& spec);
 /// Pose of the camera (OpenCV frame: x right, y down, z forward) in the
 /// vehicle frame (x forward, y left, z up).
 Eigen::Isometry3d CameraMount(const CameraSpec& spec);
+
+/// The calibration a robot would carry for this camera (what the bed writes
+/// to camera.yaml): intrinsics, zero distortion, mount pose.
+tracker::PinholeCamera CalibrationOf(const CameraSpec& spec);
 
 /// Pixel of p_C (camera coordinates); false behind the camera.
 bool ProjectPinhole(const Intrinsics& k, const Eigen::Vector3d& p_C, Eigen::Vector2d* uv);
