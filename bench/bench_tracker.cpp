@@ -29,21 +29,14 @@ std::vector<cv::Mat> Frames(cv::Size size) {
   return frames;
 }
 
-void BM_TrackerSequenceFrame80x60(benchmark::State& state) {
-  const auto frames = Frames({80, 60});
+// Arguments: the input image size (the filter always works at 80x60).
+void BM_TrackerSequenceFrame(benchmark::State& state) {
+  const auto frames = Frames({static_cast<int>(state.range(0)), static_cast<int>(state.range(1))});
   trail::tracker::TriangleTracker tracker(trail::sim::DefaultScenario().tracker);
   size_t i = 0;
   for (auto _ : state) benchmark::DoNotOptimize(tracker.Track(frames[i++ % frames.size()]).likelihood);
 }
-BENCHMARK(BM_TrackerSequenceFrame80x60)->Unit(benchmark::kMillisecond);
-
-void BM_TrackerSequenceFrame640x480(benchmark::State& state) {
-  const auto frames = Frames({640, 480});
-  trail::tracker::TriangleTracker tracker(trail::sim::DefaultScenario().tracker);
-  size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(tracker.Track(frames[i++ % frames.size()]).likelihood);
-}
-BENCHMARK(BM_TrackerSequenceFrame640x480)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackerSequenceFrame)->Args({80, 60})->Args({640, 480})->Unit(benchmark::kMillisecond);
 
 void BM_TrackerSingleImage100Iterations(benchmark::State& state) {
   const auto frames = Frames({640, 480});

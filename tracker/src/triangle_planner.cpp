@@ -48,8 +48,8 @@ TrailLine TriangleToTrailLine(const TriangleEstimate& estimate, const PinholeCam
   if (d.norm() < 1e-6) return line;
   line.direction = d.normalized();
   line.heading_rad = std::atan2(line.direction.y(), line.direction.x());
-  // Signed distance of the vehicle origin from the line, + when the line
-  // lies to the vehicle's left... expressed as the vehicle's offset: + left.
+  // The vehicle origin's signed distance from the centreline: + when the
+  // vehicle is left of it.
   const Eigen::Vector2d r = -line.near;
   line.lateral_offset_m = line.direction.x() * r.y() - line.direction.y() * r.x();
   line.valid = true;
