@@ -11,7 +11,10 @@ void BM_RenderDefaultWorld(benchmark::State& state) {
   const trail::sim::Scenario scenario = trail::sim::DefaultScenario();
   const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
   trail::sim::Renderer renderer(world, scenario.light);
-  const trail::sim::Intrinsics k = trail::sim::IntrinsicsOf(scenario.camera);
+  trail::sim::CameraSpec camera = scenario.camera;
+  camera.width = static_cast<int>(state.range(0));
+  camera.height = static_cast<int>(state.range(1));
+  const trail::sim::Intrinsics k = trail::sim::IntrinsicsOf(camera);
   const Eigen::Isometry3d X_VC = trail::sim::CameraMount(scenario.camera);
   std::vector<Eigen::Isometry3d> poses;
   for (double s = 5; s < world.trail().length() - 10; s += 20) {
@@ -29,6 +32,7 @@ void BM_RenderDefaultWorld(benchmark::State& state) {
   }
   state.counters["triangles"] = static_cast<double>(triangles) / static_cast<double>(state.iterations());
 }
-BENCHMARK(BM_RenderDefaultWorld)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Arguments: image width and height (the figure is 640x480).
+BENCHMARK(BM_RenderDefaultWorld)->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
+#include <future>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -137,6 +139,21 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   const Eigen::Vector2d corners[4] = {{half.x(), half.y()}, {half.x(), -half.y()},
                                       {-half.x(), half.y()}, {-half.x(), -half.y()}};
 
+  // Frames rendered whose tracker output has not yet taken effect.
+  struct RobotOutput {
+    tracker::TriangleEstimate estimate;
+    tracker::Command command;
+    double wall_s{0};
+  };
+  struct Pending {
+    long apply_step{0};
+    FrameRecord record;
+    RenderedView view;
+    std::future<RobotOutput> result;
+  };
+  std::deque<Pending> pending;
+  const long latency_steps = std::lround(run.command_latency_s * run.physics_rate_hz);
+
   for (long step = 0;; ++step) {
     const double t = static_cast<double>(step) / run.physics_rate_hz;
     const Eigen::Isometry3d X_WV = physics.VehiclePose();
@@ -171,20 +188,17 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     }
 
     if (step % steps_per_frame == 0) {
-      // Camera frame: render at the true pose, track, plan.
+      // Camera frame: render at the true pose now; the robot's software then
+      // works on it while the simulation goes on, and its command takes
+      // effect command_latency_s later (in simulated time, so the result
+      // does not depend on how fast either side ran).
       const auto t0 = Clock::now();
       const Eigen::Isometry3d X_WC = X_WV * X_VC;
-      const RenderedView view =
-          renderer.Render(X_WC, intrinsics, scenario.camera.near_m, scenario.camera.far_m);
-      const auto t1 = Clock::now();
-      const tracker::TriangleEstimate estimate = tracker.Track(view.bgr);
-      const tracker::Command cmd = planner.Plan(estimate, camera);
-      const auto t2 = Clock::now();
-      result.stages.render_s += Seconds(t0, t1);
-      result.stages.tracker_s += Seconds(t1, t2);
-      physics.SetCommand(cmd.v_mps, cmd.omega_radps);
-
-      FrameRecord f;
+      Pending frame;
+      frame.view = renderer.Render(X_WC, intrinsics, scenario.camera.near_m, scenario.camera.far_m);
+      result.stages.render_s += Seconds(t0, Clock::now());
+      frame.apply_step = step + latency_steps;
+      FrameRecord& f = frame.record;
       f.t_s = t;
       f.x_m = X_WV.translation().x();
       f.y_m = X_WV.translation().y();
@@ -195,12 +209,36 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       f.lateral_m = here.lateral;
       f.heading_error_rad = WrapAngle(f.yaw_rad - here.heading);
       f.width_m = here.width;
+      // One tracker, frames in order: the previous frame's work must be done.
+      if (!pending.empty()) pending.back().result.wait();
+      frame.result = std::async(std::launch::async, [&tracker, &planner, &camera, bgr = frame.view.bgr] {
+        const auto a = Clock::now();
+        RobotOutput output;
+        output.estimate = tracker.Track(bgr);
+        output.command = planner.Plan(output.estimate, camera);
+        output.wall_s = Seconds(a, Clock::now());
+        return output;
+      });
+      pending.push_back(std::move(frame));
+    }
+
+    // Apply every command whose time has come (waiting for the tracker if it
+    // is still working), and record its frame.
+    while (!pending.empty() && pending.front().apply_step <= step) {
+      Pending frame = std::move(pending.front());
+      pending.pop_front();
+      const RobotOutput output = frame.result.get();
+      result.stages.tracker_s += output.wall_s;
+      physics.SetCommand(output.command.v_mps, output.command.omega_radps);
+      const tracker::TriangleEstimate& estimate = output.estimate;
+      FrameRecord& f = frame.record;
+      const RenderedView& view = frame.view;
       f.triangle = estimate.triangle;
       f.cue = estimate.cue;
       f.likelihood = estimate.likelihood;
       f.trail = estimate.trail;
-      f.v_mps = cmd.v_mps;
-      f.omega_radps = cmd.omega_radps;
+      f.v_mps = output.command.v_mps;
+      f.omega_radps = output.command.omega_radps;
       f.overlap = tracker::Overlap(tracker::TriangleMask(estimate.triangle, view.bgr.size()), view.trail_mask);
       overlaps.push_back(f.overlap);
       reported += estimate.trail ? 1 : 0;
@@ -209,12 +247,12 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       if (estimate.trail)
         lost_since = -1;
       else if (lost_since < 0)
-        lost_since = t;
+        lost_since = f.t_s;
 
-      if (writing && run.overlay_every_s > 0 && t >= next_overlay_t) {
+      if (writing && run.overlay_every_s > 0 && f.t_s >= next_overlay_t) {
         char name[64], caption[160];
-        std::snprintf(name, sizeof name, "frame_%07.1fs.png", t);
-        std::snprintf(caption, sizeof caption, "t=%.1fs s=%.1fm %s L=%.2f overlap=%.2f", t, here.s,
+        std::snprintf(name, sizeof name, "frame_%07.1fs.png", f.t_s);
+        std::snprintf(caption, sizeof caption, "t=%.1fs s=%.1fm %s L=%.2f overlap=%.2f", f.t_s, f.s_m,
                       std::string(tracker::CueName(estimate.cue)).c_str(), estimate.likelihood, f.overlap);
         cv::imwrite((out / "overlays" / name).string(), DrawOverlay(view.bgr, view.trail_mask, estimate, caption));
         next_overlay_t += run.overlay_every_s;

@@ -32,6 +32,7 @@ const char* kTerrainVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_trail;
+layout(location = 3) in vec3 a_patch;
 uniform mat4 u_view_proj;
 uniform vec3 u_sun_dir;
 uniform vec3 u_sun_rgb;
@@ -39,16 +40,29 @@ uniform vec3 u_sky_rgb;
 uniform float u_exposure;
 uniform vec3 u_eye;
 uniform float u_haze_dist;
-out vec2 v_xy;
+uniform float u_texels_per_pixel_at_1m;  // noise texels (at 1 cycle/m) per pixel, 1 m away
+uniform float u_grain_cycles_per_m;
+out vec2 v_uv;
+out float v_lod;
+out vec3 v_patch;
 out vec3 v_irradiance;
 out float v_haze;
 out float v_edge;
 void main() {
-  v_xy = a_pos.xy;
+  v_uv = a_pos.xy * u_grain_cycles_per_m;
+  v_patch = a_patch;
   v_edge = a_trail.x;
   vec3 n = normalize(a_normal);
   v_irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) + u_sky_rgb * (0.6 + 0.4 * n.z)) * u_exposure;
-  v_haze = exp(-length(a_pos - u_eye) / u_haze_dist);
+  // Mip level of the noise texture from the footprint of a pixel on the
+  // ground (distance, foreshortened by the grazing angle): the same choice
+  // the GPU makes from screen-space derivatives (here the geometric mean of
+  // the along- and across-view footprints), without their cost.
+  float dist = length(a_pos - u_eye);
+  v_haze = exp(-dist / u_haze_dist);
+  float grazing = max(abs(dot(n, (u_eye - a_pos) / max(dist, 1e-3))), 0.15);
+  float footprint = u_texels_per_pixel_at_1m * dist / sqrt(grazing);
+  v_lod = log2(max(footprint * u_grain_cycles_per_m, 1e-6));
   gl_Position = u_view_proj * vec4(a_pos, 1.0);
 }
 )";
@@ -58,9 +72,11 @@ void main() {
 // several scales with trilinear mipmapping: texture filtering fades detail
 // finer than a pixel instead of aliasing it.
 const char* kTerrainFs = R"(#version 330 core
-in vec2 v_xy;
+in vec2 v_uv;
 in vec3 v_irradiance;
 in float v_haze;
+in float v_lod;
+in vec3 v_patch;
 in float v_edge;
 uniform sampler2D u_noise;
 uniform vec3 u_tread;
@@ -78,8 +94,8 @@ vec3 to_srgb(vec3 c) {
 }
 void main() {
   bool tread = v_edge < 0.0;
-  vec4 coarse = texture(u_noise, v_xy * 0.031) * 2.0 - 1.0;   // ~8 m patches
-  vec4 fine = texture(u_noise, v_xy * 0.61) * 2.0 - 1.0;      // ~0.4 m grain
+  vec3 coarse = v_patch;                                     // ~8 m patches
+  vec4 fine = textureLod(u_noise, v_uv, v_lod) * 2.0 - 1.0;  // ~0.4 m grain
   vec3 albedo;
   if (tread) {
     albedo = u_tread * (1.0 + u_contrast * (0.7 * coarse.r + 0.6 * fine.g));
@@ -204,7 +220,32 @@ struct Vertex {
   float pos[3];
   float normal[3];
   float trail[2];  // edge distance (m, < 0 on the tread), arc length s (m)
+  float patch[3];  // coarse albedo variation in [-1, 1] (~8 m patches)
 };
+
+constexpr double kPatchCyclesPerM = 0.031;  // noise texture repeats every 32 m
+constexpr double kGrainCyclesPerM = 0.61;   // and every 1.6 m for the grain
+
+// Bilinear, wrapping lookup of the noise texture at texture coordinates (u, v),
+// mapped to [-1, 1]; the same lookup the GPU does at mip level 0.
+std::array<float, 3> SampleNoise(const std::vector<unsigned char>& texels, double u, double v) {
+  const double x = u * kNoiseSize - 0.5, y = v * kNoiseSize - 0.5;
+  const double fx = std::floor(x), fy = std::floor(y);
+  const double tx = x - fx, ty = y - fy;
+  auto wrap = [](double c) {
+    const long i = static_cast<long>(c) % kNoiseSize;
+    return static_cast<size_t>(i < 0 ? i + kNoiseSize : i);
+  };
+  const size_t x0 = wrap(fx), x1 = wrap(fx + 1), y0 = wrap(fy), y1 = wrap(fy + 1);
+  std::array<float, 3> out{};
+  for (int c = 0; c < 3; ++c) {
+    auto at = [&](size_t xi, size_t yi) { return texels[(yi * kNoiseSize + xi) * 4 + c] / 255.0; };
+    const double value = (at(x0, y0) * (1 - tx) + at(x1, y0) * tx) * (1 - ty) +
+                         (at(x0, y1) * (1 - tx) + at(x1, y1) * tx) * ty;
+    out[c] = static_cast<float>(2 * value - 1);
+  }
+  return out;
+}
 
 // Index lists for one tile at stride 2^level: grid triangles split along the
 // (i+1, j)-(i, j+1) diagonal like the heightfield, and skirts on the border.
@@ -312,11 +353,11 @@ struct Renderer::Impl {
   std::vector<std::pair<float, const Tile*>> visible;
   int fb_width{0}, fb_height{0};
 
-  void BuildTiles(const worlds::World& world);
+  void BuildTiles(const worlds::World& world, const std::vector<unsigned char>& noise);
   void EnsureFramebuffer(int w, int h);
 };
 
-void Renderer::Impl::BuildTiles(const worlds::World& world) {
+void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<unsigned char>& noise) {
   const auto& hf = world.terrain();
   const auto field = world.ComputeTrailField(kTrailFieldRadius);
   const int nx = hf.nx(), ny = hf.ny();
@@ -339,6 +380,10 @@ void Renderer::Impl::BuildTiles(const worlds::World& world) {
     }
     v.trail[0] = field.edge_distance_m[idx];
     v.trail[1] = field.s_m[idx];
+    // Coarse albedo patches vary over metres: per vertex is enough, and saves
+    // the fragment shader a texture lookup.
+    const auto patch = SampleNoise(noise, p.x() * kPatchCyclesPerM, p.y() * kPatchCyclesPerM);
+    for (int c = 0; c < 3; ++c) v.patch[c] = patch[c];
     return v;
   };
   std::vector<Vertex> verts(kGridVerts + 4 * kTileVerts);
@@ -381,6 +426,9 @@ void Renderer::Impl::BuildTiles(const worlds::World& world) {
       glEnableVertexAttribArray(2);
       glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex),
                             reinterpret_cast<void*>(offsetof(Vertex, trail)));
+      glEnableVertexAttribArray(3);
+      glVertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                            reinterpret_cast<void*>(offsetof(Vertex, patch)));
       tiles.push_back(tile);
     }
   }
@@ -436,7 +484,7 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
     impl_->index_count[level] = static_cast<GLsizei>(idx.size());
     impl_->triangles_per_level[level] = static_cast<long>(idx.size() / 3);
   }
-  impl_->BuildTiles(world);
+  impl_->BuildTiles(world, noise);
 }
 
 Renderer::~Renderer() {
@@ -503,6 +551,9 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   const Eigen::Vector3f haze = horizon * exposure * 0.9f;
   glUniform3fv(glGetUniformLocation(prog, "u_haze_rgb"), 1, haze.data());
   glUniform1f(glGetUniformLocation(prog, "u_haze_dist"), static_cast<float>(m.light.haze_distance_m));
+  glUniform1f(glGetUniformLocation(prog, "u_grain_cycles_per_m"), static_cast<float>(kGrainCyclesPerM));
+  glUniform1f(glGetUniformLocation(prog, "u_texels_per_pixel_at_1m"),
+              static_cast<float>(kNoiseSize / std::min(k.fx, k.fy)));
 
   stats_ = {};
   // Visible tiles, drawn near to far so the early depth test rejects hidden

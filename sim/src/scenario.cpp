@@ -265,6 +265,7 @@ void Describe(V& v, tracker::PlannerOptions& p) {
 template <class V>
 void Describe(V& v, RunSpec& r) {
   v("physics_rate_hz", r.physics_rate_hz);
+  v("command_latency_s", r.command_latency_s);
   v("max_time_s", r.max_time_s);
   v("start_s_m", r.start_s_m);
   v("off_trail_margin_m", r.off_trail_margin_m);
@@ -287,6 +288,10 @@ void RunSpec::Validate() const {
   check(physics_rate_hz >= 200 && physics_rate_hz <= 5000, "physics_rate_hz", physics_rate_hz,
         "in [200, 5000]");
   check(max_time_s > 0 && max_time_s <= 1e6, "max_time_s", max_time_s, "in (0, 1e6]");
+  const double latency_steps = command_latency_s * physics_rate_hz;
+  check(command_latency_s >= 0 && command_latency_s <= 2 &&
+            std::abs(latency_steps - std::round(latency_steps)) < 1e-6,
+        "command_latency_s", command_latency_s, "in [0, 2] and a multiple of 1 / physics_rate_hz");
   check(start_s_m >= 0 && std::isfinite(start_s_m), "start_s_m", start_s_m, ">= 0");
   check(off_trail_margin_m >= 0 && off_trail_margin_m < 100, "off_trail_margin_m", off_trail_margin_m, "in [0, 100)");
   check(no_progress_time_s > 0, "no_progress_time_s", no_progress_time_s, "> 0");

@@ -21,6 +21,13 @@ namespace trail::sim {
 struct RunSpec {
   /// Physics rate (Hz); one Bullet sub-step per step. In [200, 5000].
   double physics_rate_hz{200.0};
+  /// Time (s) from a camera frame to the moment the command computed from it
+  /// takes effect: the robot's compute and actuation latency. A multiple of
+  /// the physics step, in [0, 2]. While the command is pending the
+  /// simulation goes on with the previous one (and the bed renders the next
+  /// frame while the tracker works: with at least one camera period of
+  /// latency, both cores are kept busy).
+  double command_latency_s{0.1};
   /// Simulated time limit (s). In (0, 1e6].
   double max_time_s{900.0};
   /// Arc length (m) along the trail where the robot starts. >= 0.
