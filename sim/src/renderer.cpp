@@ -21,7 +21,7 @@ constexpr int kTileCells = 32;                  // cells per tile side
 constexpr int kTileVerts = kTileCells + 1;      // vertices per tile side
 constexpr int kGridVerts = kTileVerts * kTileVerts;
 constexpr int kLevels = 6;                      // strides 1, 2, 4, 8, 16, 32
-constexpr float kFullDetailRange = 10.0f;       // m; each level doubles it
+constexpr float kFullDetailRange = 7.0f;        // m; each level doubles it
 constexpr int kNoiseSize = 256;                 // texels per side of the noise texture
 constexpr float kSkirtDepth = 0.5f;             // hides cracks between levels (m)
 constexpr double kTrailFieldRadius = 6.0;       // m
@@ -108,18 +108,23 @@ void main() {
 }
 )";
 
+// A full-screen triangle. Points of the far plane are an affine function of
+// the pixel (w is constant there), so the viewing ray, computed per vertex,
+// interpolates exactly; the fragment shader only normalises it.
 const char* kSkyVs = R"(#version 330 core
-out vec2 v_ndc;
+uniform mat4 u_inv_view_proj;
+uniform vec3 u_eye;
+out vec3 v_ray;
 void main() {
   vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2)) * 2.0 - 1.0;
-  v_ndc = p;
+  vec4 far_point = u_inv_view_proj * vec4(p, 1.0, 1.0);
+  v_ray = far_point.xyz / far_point.w - u_eye;
   gl_Position = vec4(p, 1.0, 1.0);
 }
 )";
 
 const char* kSkyFs = R"(#version 330 core
-in vec2 v_ndc;
-uniform mat4 u_inv_view_proj;
+in vec3 v_ray;
 uniform vec3 u_sun_dir;
 uniform vec3 u_zenith_rgb;
 uniform vec3 u_horizon_rgb;
@@ -134,9 +139,7 @@ vec3 to_srgb(vec3 c) {
              step(0.0031308, c));
 }
 void main() {
-  vec4 a = u_inv_view_proj * vec4(v_ndc, -1.0, 1.0);
-  vec4 b = u_inv_view_proj * vec4(v_ndc, 1.0, 1.0);
-  vec3 d = normalize(b.xyz / b.w - a.xyz / a.w);
+  vec3 d = normalize(v_ray);
   float up = clamp(d.z, 0.0, 1.0);
   vec3 sky = mix(u_horizon_rgb, u_zenith_rgb, pow(up, 0.6));
   float cos_sun = max(dot(d, u_sun_dir), 0.0);
@@ -247,10 +250,19 @@ std::array<float, 3> SampleNoise(const std::vector<unsigned char>& texels, doubl
   return out;
 }
 
-// Index lists for one tile at stride 2^level: grid triangles split along the
-// (i+1, j)-(i, j+1) diagonal like the heightfield, and skirts on the border.
-std::vector<GLuint> TileIndices(int stride) {
+// Index list for one tile at stride 2^level: grid triangles split along the
+// (i+1, j)-(i, j+1) diagonal like the heightfield, then a skirt for each of
+// the four sides (bottom, top, left, right), drawn only where the neighbour
+// across that side has another level of detail (the only place a crack can
+// open).
+struct TileIndexList {
   std::vector<GLuint> idx;
+  std::array<GLsizei, 5> start{}, count{};  // grid, then sides 0..3
+};
+
+TileIndexList TileIndices(int stride) {
+  TileIndexList out;
+  auto& idx = out.idx;
   auto g = [](int i, int j) { return static_cast<GLuint>(j * kTileVerts + i); };
   for (int j = 0; j < kTileCells; j += stride) {
     for (int i = 0; i < kTileCells; i += stride) {
@@ -259,23 +271,32 @@ std::vector<GLuint> TileIndices(int stride) {
       idx.insert(idx.end(), {a, c, b, b, c, d});
     }
   }
+  out.count[0] = static_cast<GLsizei>(idx.size());
   // Skirt vertices follow the grid: bottom row, top row, left column, right
   // column, kTileVerts each, hanging kSkirtDepth below their border vertex.
   auto skirt = [](int side, int k) { return static_cast<GLuint>(kGridVerts + side * kTileVerts + k); };
-  for (int k = 0; k < kTileCells; k += stride) {
-    const int k2 = k + stride;
-    const std::array<std::array<GLuint, 4>, 4> quads = {{
-        {g(k, 0), g(k2, 0), skirt(0, k), skirt(0, k2)},
-        {g(k, kTileCells), g(k2, kTileCells), skirt(1, k), skirt(1, k2)},
-        {g(0, k), g(0, k2), skirt(2, k), skirt(2, k2)},
-        {g(kTileCells, k), g(kTileCells, k2), skirt(3, k), skirt(3, k2)},
-    }};
-    for (const auto& q : quads) idx.insert(idx.end(), {q[0], q[1], q[2], q[1], q[3], q[2]});
+  auto border = [g](int side, int k) {
+    switch (side) {
+      case 0: return g(k, 0);
+      case 1: return g(k, kTileCells);
+      case 2: return g(0, k);
+      default: return g(kTileCells, k);
+    }
+  };
+  for (int side = 0; side < 4; ++side) {
+    out.start[side + 1] = static_cast<GLsizei>(idx.size());
+    for (int k = 0; k < kTileCells; k += stride) {
+      const GLuint a = border(side, k), b = border(side, k + stride);
+      const GLuint sa = skirt(side, k), sb = skirt(side, k + stride);
+      idx.insert(idx.end(), {a, b, sa, b, sb, sa});
+    }
+    out.count[side + 1] = static_cast<GLsizei>(idx.size()) - out.start[side + 1];
   }
-  return idx;
+  return out;
 }
 
 struct Tile {
+  int tx{0}, ty{0};  // position in the grid of tiles
   GLuint vao{0}, vbo{0};
   Eigen::Vector3f lo, hi;  // bounding box (m)
 };
@@ -345,8 +366,9 @@ struct Renderer::Impl {
   worlds::AppearanceSpec appearance;
   GLuint terrain_program{0}, sky_program{0}, sky_vao{0}, noise_texture{0};
   GLuint ibo[kLevels]{};
-  GLsizei index_count[kLevels]{};
-  long triangles_per_level[kLevels]{};
+  std::array<GLsizei, 5> index_start[kLevels]{}, index_count[kLevels]{};
+  int tiles_x{0}, tiles_y{0};
+  std::vector<int> level_of;  // per tile, this frame; -1 when not drawn
   std::vector<Tile> tiles;
   GLuint fbo{0}, color_rb{0}, depth_rb{0};
   cv::Mat rgba;  // read-back buffer, reused frame to frame
@@ -390,6 +412,8 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<un
   for (int tj = 0; tj < ny - 1; tj += kTileCells) {
     for (int ti = 0; ti < nx - 1; ti += kTileCells) {
       Tile tile;
+      tile.tx = ti / kTileCells;
+      tile.ty = tj / kTileCells;
       tile.lo.setConstant(1e30f);
       tile.hi.setConstant(-1e30f);
       for (int j = 0; j < kTileVerts; ++j) {
@@ -432,6 +456,9 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<un
       tiles.push_back(tile);
     }
   }
+  tiles_x = (nx - 2) / kTileCells + 1;
+  tiles_y = (ny - 2) / kTileCells + 1;
+  level_of.assign(tiles.size(), -1);
   glBindVertexArray(0);
 }
 
@@ -476,13 +503,14 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   for (int level = 0; level < kLevels; ++level) {
-    const std::vector<GLuint> idx = TileIndices(1 << level);
+    const TileIndexList list = TileIndices(1 << level);
+    const std::vector<GLuint>& idx = list.idx;
     glGenBuffers(1, &impl_->ibo[level]);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, impl_->ibo[level]);
     glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(GLuint)),
                  idx.data(), GL_STATIC_DRAW);
-    impl_->index_count[level] = static_cast<GLsizei>(idx.size());
-    impl_->triangles_per_level[level] = static_cast<long>(idx.size() / 3);
+    impl_->index_start[level] = list.start;
+    impl_->index_count[level] = list.count;
   }
   impl_->BuildTiles(world, noise);
 }
@@ -560,25 +588,41 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   // fragments before they are shaded.
   std::vector<std::pair<float, const Tile*>>& visible = m.visible;
   visible.clear();
+  std::fill(m.level_of.begin(), m.level_of.end(), -1);
   for (const Tile& tile : m.tiles) {
     if (!BoxInFrustum(view_proj, tile.lo, tile.hi)) continue;
     const Eigen::Vector3f nearest = eye.cwiseMax(tile.lo).cwiseMin(tile.hi);
     const float dist = (nearest - eye).norm();
-    if (dist <= far_m) visible.emplace_back(dist, &tile);
-  }
-  std::sort(visible.begin(), visible.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
-  for (const auto& [dist, tile_ptr] : visible) {
-    const Tile& tile = *tile_ptr;
+    if (dist > far_m) continue;
+    visible.emplace_back(dist, &tile);
     // Level of detail from the distance to the tile's box: full resolution
     // within kFullDetailRange, then each level doubles the stride and the range.
     int level = 0;
     for (float range = kFullDetailRange; level + 1 < kLevels && dist > range; range *= 2.0f) ++level;
+    m.level_of[static_cast<size_t>(tile.ty * m.tiles_x + tile.tx)] = level;
+  }
+  std::sort(visible.begin(), visible.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  auto level_at = [&m](int tx, int ty) {
+    if (tx < 0 || ty < 0 || tx >= m.tiles_x || ty >= m.tiles_y) return -1;
+    return m.level_of[static_cast<size_t>(ty * m.tiles_x + tx)];
+  };
+  for (const auto& [dist, tile_ptr] : visible) {
+    const Tile& tile = *tile_ptr;
+    const int level = level_at(tile.tx, tile.ty);
     glBindVertexArray(tile.vao);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo[level]);
-    glDrawElements(GL_TRIANGLES, m.index_count[level], GL_UNSIGNED_INT, nullptr);
+    auto draw = [&](int part) {
+      glDrawElements(GL_TRIANGLES, m.index_count[level][part], GL_UNSIGNED_INT,
+                     reinterpret_cast<void*>(static_cast<size_t>(m.index_start[level][part]) * sizeof(GLuint)));
+      stats_.triangles_drawn += m.index_count[level][part] / 3;
+    };
+    draw(0);
+    const int neighbour[4] = {level_at(tile.tx, tile.ty - 1), level_at(tile.tx, tile.ty + 1),
+                              level_at(tile.tx - 1, tile.ty), level_at(tile.tx + 1, tile.ty)};
+    for (int side = 0; side < 4; ++side)
+      if (neighbour[side] >= 0 && neighbour[side] != level) draw(side + 1);
     ++stats_.tiles_drawn;
-    stats_.triangles_drawn += m.triangles_per_level[level];
   }
   // Sky last, at the far plane, so only pixels the terrain left empty pay
   // for its shading (early depth test).
@@ -587,6 +631,7 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   glUseProgram(m.sky_program);
   const Eigen::Matrix4f inv = view_proj.inverse();
   glUniformMatrix4fv(glGetUniformLocation(m.sky_program, "u_inv_view_proj"), 1, GL_FALSE, inv.data());
+  glUniform3fv(glGetUniformLocation(m.sky_program, "u_eye"), 1, eye.data());
   glUniform3fv(glGetUniformLocation(m.sky_program, "u_sun_dir"), 1, sun.data());
   glUniform3fv(glGetUniformLocation(m.sky_program, "u_zenith_rgb"), 1, zenith.data());
   glUniform3fv(glGetUniformLocation(m.sky_program, "u_horizon_rgb"), 1, horizon.data());
