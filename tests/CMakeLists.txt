@@ -21,3 +21,11 @@ add_test(NAME cli_bad_input
                  -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_bad_input.cmake)
 set_tests_properties(cli_bad_input PROPERTIES LABELS "integration")
+
+# Same scenario + same build = the same trace, whatever the renderer's thread
+# count (llvmpipe's LP_NUM_THREADS) and however the tracker thread is timed.
+add_test(NAME determinism_across_threads
+         COMMAND ${CMAKE_COMMAND} -DTRAILBED=$<TARGET_FILE:trailbed>
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/determinism
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/determinism_across_threads.cmake)
+set_tests_properties(determinism_across_threads PROPERTIES LABELS "integration;scenario" TIMEOUT 600)

@@ -99,6 +99,32 @@ TEST(Renderer, ImageLooksLikeSunlitGroundAndSky) {
   EXPECT_GT(grass_sd[1], 3.0);
 }
 
+TEST(Renderer, NoCracksBetweenLevelsOfDetail) {
+  // Sky showing through the ground (a crack between tiles of different
+  // detail) would be a bright blue pixel well below the horizon.
+  const Scenario sc = DefaultScenario();
+  const worlds::World world = worlds::World::Generate(sc.world);
+  Renderer renderer(world, sc.light);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const Eigen::Isometry3d X_VC = CameraMount(sc.camera);
+  // The horizon row of a level camera tilted down by pitch_deg, plus a margin
+  // for the terrain's undulation.
+  const int first_row = static_cast<int>(k.cy - k.fy * std::tan(sc.camera.pitch_deg * M_PI / 180.0)) + 60;
+  int sky_pixels = 0, ground_pixels = 0;
+  for (double s = 5; s < 230; s += 15) {
+    const RenderedView v = renderer.Render(PoseOnTrail(world, s) * X_VC, k, 0.05, 400);
+    for (int y = first_row; y < k.height; ++y)
+      for (int x = 0; x < k.width; ++x) {
+        const cv::Vec3b p = v.bgr.at<cv::Vec3b>(y, x);
+        const bool sky = p[0] > p[2] + 25 && p[0] > p[1] && p[0] > 150;
+        sky_pixels += sky ? 1 : 0;
+        ++ground_pixels;
+      }
+  }
+  EXPECT_GT(ground_pixels, 1000000);
+  EXPECT_EQ(sky_pixels, 0);
+}
+
 TEST(Renderer, SameViewSameImage) {
   const Scenario sc = DefaultScenario();
   const worlds::World world = worlds::World::Generate(sc.world);

@@ -65,6 +65,7 @@ TEST(Scenario, OutOfRangeValueNamesKeyValueAndRule) {
   EXPECT_TRUE(Contains(e, "-1")) << e;
   EXPECT_TRUE(Contains(e, "must be")) << e;
   EXPECT_TRUE(Contains(ErrorOf("camera: {rate_hz: 7}\n"), "must divide run.physics_rate_hz"));
+  EXPECT_TRUE(Contains(ErrorOf("run: {command_latency_s: 0.0123}\n"), "run.command_latency_s"));
 }
 
 TEST(Scenario, BrokenYamlAndMissingFile) {
