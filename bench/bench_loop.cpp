@@ -1,14 +1,14 @@
-// Whole-loop speed: the default scenario for 60 s of simulated time
-// (render + track + plan + physics + metrics); reports the real-time factor.
+// Whole-loop speed: the whole default scenario (world generation, GL set-up,
+// then render + track + plan + physics + metrics until it ends); reports the
+// real-time factor = simulated time / wall time.
 #include <benchmark/benchmark.h>
 
 #include "trail/sim/bed.hpp"
 
 namespace {
 
-void BM_DefaultScenario60s(benchmark::State& state) {
-  trail::sim::Scenario sc = trail::sim::DefaultScenario();
-  sc.run.max_time_s = 60;
+void BM_DefaultScenario(benchmark::State& state) {
+  const trail::sim::Scenario sc = trail::sim::DefaultScenario();
   double sim = 0, wall = 0, render = 0, track = 0, physics = 0;
   for (auto _ : state) {
     const trail::sim::RunResult r = trail::sim::RunScenario(sc, "");
@@ -19,10 +19,11 @@ void BM_DefaultScenario60s(benchmark::State& state) {
     physics += r.stages.physics_s;
   }
   state.counters["real_time_factor"] = sim / wall;
+  state.counters["sim_time_s"] = sim / static_cast<double>(state.iterations());
   state.counters["render_ms_per_frame"] = 1e3 * render / (sim * sc.camera.rate_hz);
   state.counters["tracker_ms_per_frame"] = 1e3 * track / (sim * sc.camera.rate_hz);
   state.counters["physics_us_per_step"] = 1e6 * physics / (sim * sc.run.physics_rate_hz);
 }
-BENCHMARK(BM_DefaultScenario60s)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_DefaultScenario)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace

@@ -55,29 +55,38 @@ LabelIntegral::LabelIntegral(const cv::Mat& labels, int label_count)
   }
 }
 
-std::array<int, 3> LabelIntegral::Histograms(const Triangle& t, int* left, int* trail,
-                                             int* right) const {
-  const int k = label_count_;
+namespace {
+
+// The per-row loop of LabelIntegral::Histograms. kLabels > 0 fixes the label
+// count at compile time (the default k = 8 gives 10 labels), so the inner loop
+// is unrolled and vectorised; kLabels = 0 handles any count.
+template <int kLabels>
+std::array<int, 3> AccumulateTriangles(const std::vector<int>& prefix, int width, int height,
+                                       int labels, const Triangle& t, int* left, int* trail,
+                                       int* right) {
+  const int k = kLabels > 0 ? kLabels : labels;
   std::fill(left, left + k, 0);
   std::fill(trail, trail + k, 0);
   std::fill(right, right + k, 0);
   std::array<int, 3> area{0, 0, 0};
-  const double yb = height_ - 1;
-  const double base = t.x_right - t.x_left;
+  const double yb = height - 1;
   const int y0 = std::max(0, static_cast<int>(std::ceil(t.y_top)));
-  const size_t row_stride = static_cast<size_t>(width_ + 1) * k;
-  auto column = [this](double x) {
-    return std::clamp(static_cast<int>(std::ceil(x)), 0, width_);
-  };
-  for (int y = y0; y < height_; ++y) {
+  if (y0 >= height) return area;
+  const size_t row_stride = static_cast<size_t>(width + 1) * k;
+  // Edges move linearly with the row: step them instead of re-deriving.
+  const double inv = yb > t.y_top ? 1.0 / (yb - t.y_top) : 0.0;
+  const double dxl = (t.x_left - t.x_top) * inv, dxr = (t.x_right - t.x_top) * inv;
+  const double dw = (t.x_right - t.x_left) * inv;
+  const double f0 = yb > t.y_top ? (y0 - t.y_top) * inv : 1.0;
+  double xl = t.x_top + (t.x_left - t.x_top) * f0;
+  double xr = t.x_top + (t.x_right - t.x_top) * f0;
+  double w = (t.x_right - t.x_left) * f0;
+  auto column = [width](double x) { return std::clamp(static_cast<int>(std::ceil(x)), 0, width); };
+  const int* row = prefix.data() + row_stride * y0;
+  for (int y = y0; y < height; ++y, row += row_stride, xl += dxl, xr += dxr, w += dw) {
     // The four edges at this row: left neighbour's outer edge, the trail's
     // left and right edges, the right neighbour's outer edge.
-    const double f = yb > t.y_top ? (y - t.y_top) / (yb - t.y_top) : 1.0;
-    const double xl = t.x_top + (t.x_left - t.x_top) * f;
-    const double xr = t.x_top + (t.x_right - t.x_top) * f;
-    const double w = base * f;
     const int c0 = column(xl - w), c1 = column(xl), c2 = column(xr), c3 = column(xr + w);
-    const int* row = prefix_.data() + row_stride * y;
     const int* p0 = row + static_cast<size_t>(c0) * k;
     const int* p1 = row + static_cast<size_t>(c1) * k;
     const int* p2 = row + static_cast<size_t>(c2) * k;
@@ -92,6 +101,15 @@ std::array<int, 3> LabelIntegral::Histograms(const Triangle& t, int* left, int* 
     area[2] += c3 - c2;
   }
   return area;
+}
+
+}  // namespace
+
+std::array<int, 3> LabelIntegral::Histograms(const Triangle& t, int* left, int* trail,
+                                             int* right) const {
+  if (label_count_ == 10)
+    return AccumulateTriangles<10>(prefix_, width_, height_, label_count_, t, left, trail, right);
+  return AccumulateTriangles<0>(prefix_, width_, height_, label_count_, t, left, trail, right);
 }
 
 double AppearanceLikelihood(const Triangle& t, const LabelIntegral& integral,
