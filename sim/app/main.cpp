@@ -132,10 +132,10 @@ int EvalImages(const std::string& image_dir, const std::string& mask_dir, const 
     const bool has_trail = cv::countNonZero(mask) > 0;
     nlohmann::json row = EstimateJson(file.filename().string(), e);
     if (has_trail) {
-      const double ov = trail::tracker::Overlap(trail::tracker::TriangleMask(e.triangle, img.size()), mask);
+      const double ov = trail::tracker::TriangleOverlap(e.triangle, mask);
       // The fixed centre-bottom triangle of seed 000's discussion, for scale.
       const Triangle fixed{0.5 * img.cols, 0.5 * img.rows, 0.25 * img.cols, 0.75 * img.cols};
-      const double ov_fixed = trail::tracker::Overlap(trail::tracker::TriangleMask(fixed, img.size()), mask);
+      const double ov_fixed = trail::tracker::TriangleOverlap(fixed, mask);
       overlaps.push_back(ov);
       baseline.push_back(ov_fixed);
       trail_detected += e.trail ? 1 : 0;

@@ -239,7 +239,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       f.trail = estimate.trail;
       f.v_mps = output.command.v_mps;
       f.omega_radps = output.command.omega_radps;
-      f.overlap = tracker::Overlap(tracker::TriangleMask(estimate.triangle, view.bgr.size()), view.trail_mask);
+      f.overlap = tracker::TriangleOverlap(estimate.triangle, view.trail_mask);
       overlaps.push_back(f.overlap);
       reported += estimate.trail ? 1 : 0;
       trace << TraceRow(f);

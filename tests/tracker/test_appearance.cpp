@@ -83,5 +83,13 @@ TEST(Overlap, Formula) {
   EXPECT_DOUBLE_EQ(Overlap(a, cv::Mat(10, 10, CV_8UC1, cv::Scalar(0))), 0.0);
 }
 
+TEST(Overlap, TriangleOverlapEqualsMaskOverlap) {
+  cv::Mat mask = TriangleMask({30, 10, 5, 70}, {80, 60});
+  mask.rowRange(40, 60).colRange(50, 80).setTo(255);
+  for (const Triangle t : {Triangle{40, 5, 10, 60}, Triangle{70, 30, 40, 110}, Triangle{0, 58, -20, 3}}) {
+    EXPECT_DOUBLE_EQ(TriangleOverlap(t, mask), Overlap(TriangleMask(t, mask.size()), mask));
+  }
+}
+
 }  // namespace
 }  // namespace trail::tracker

@@ -25,6 +25,10 @@ struct Triangle {
 /// pixel-centre rule the likelihood uses.
 cv::Mat TriangleMask(const Triangle& t, cv::Size size);
 
+/// Overlap (as below) of triangle `t` with a binary mask, row by row without
+/// rasterising the triangle into an image; the same pixels as TriangleMask.
+double TriangleOverlap(const Triangle& t, const cv::Mat& mask);
+
 /// Seed 001's region overlap A(R1 n R2)^2 / (A(R1) A(R2)) of two binary masks
 /// (non-zero = inside); 0 when either is empty.
 double Overlap(const cv::Mat& mask_a, const cv::Mat& mask_b);
