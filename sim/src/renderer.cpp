@@ -25,14 +25,19 @@ constexpr float kFullDetailRange = 7.0f;        // m; each level doubles it
 constexpr int kNoiseSize = 256;                 // texels per side of the noise texture
 constexpr float kSkirtDepth = 0.5f;             // hides cracks between levels (m)
 constexpr double kTrailFieldRadius = 6.0;       // m
+constexpr float kExactRange = 2.5f;             // m from the centreline
+constexpr int kEdgeTextureWidth = 4096;         // texels per row of the border texture
 
 // Lighting and haze vary slowly over the ground and are computed per vertex;
 // the fragment shader only adds the albedo texture.
 const char* kTerrainVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
-layout(location = 2) in vec2 a_trail;
+layout(location = 2) in vec4 a_trail;
+layout(location = 6) in float a_exact;
 layout(location = 3) in vec3 a_patch;
+layout(location = 4) in vec3 a_tread;
+layout(location = 5) in vec3 a_border;
 uniform mat4 u_view_proj;
 uniform vec3 u_sun_dir;
 uniform vec3 u_sun_rgb;
@@ -45,13 +50,19 @@ uniform float u_grain_cycles_per_m;
 out vec2 v_uv;
 out float v_lod;
 out vec3 v_patch;
+out vec3 v_tread;
+out vec3 v_border;
 out vec3 v_irradiance;
 out float v_haze;
-out float v_edge;
+out vec4 v_trail;
+out float v_exact;
 void main() {
   v_uv = a_pos.xy * u_grain_cycles_per_m;
   v_patch = a_patch;
-  v_edge = a_trail.x;
+  v_tread = a_tread;
+  v_border = a_border;
+  v_trail = a_trail;
+  v_exact = a_exact;
   vec3 n = normalize(a_normal);
   v_irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) + u_sky_rgb * (0.6 + 0.4 * n.z)) * u_exposure;
   // Mip level of the noise texture from the footprint of a pixel on the
@@ -77,10 +88,14 @@ in vec3 v_irradiance;
 in float v_haze;
 in float v_lod;
 in vec3 v_patch;
-in float v_edge;
+in vec4 v_trail;   // edge distance, s, signed lateral offset, distance beyond an end (m)
+in float v_exact;  // 1 where all three vertices are near the trail
+uniform sampler2D u_edges;  // left and right border distances per centreline sample
+uniform float u_spacing;
+uniform int u_points;
 uniform sampler2D u_noise;
-uniform vec3 u_tread;
-uniform vec3 u_grass;
+in vec3 v_tread;
+in vec3 v_border;
 uniform float u_contrast;
 uniform vec3 u_haze_rgb;
 layout(location = 0) out vec4 o_color;
@@ -93,14 +108,28 @@ vec3 to_srgb(vec3 c) {
              step(0.0031308, c));
 }
 void main() {
-  bool tread = v_edge < 0.0;
+  // Near the trail the border is evaluated per fragment from the lateral
+  // offset and the ragged border distances at s (interpolated like
+  // worlds::Trail::EdgesAt), so the tread is as fine as the world, not as
+  // the mesh; farther away the per-vertex edge distance suffices.
+  bool tread;
+  if (v_exact > 0.999) {
+    float g = clamp(v_trail.y / u_spacing, 0.0, float(u_points - 1));
+    int i = min(int(g), u_points - 2);
+    vec2 a = texelFetch(u_edges, ivec2(i % 4096, i / 4096), 0).rg;
+    vec2 b = texelFetch(u_edges, ivec2((i + 1) % 4096, (i + 1) / 4096), 0).rg;
+    vec2 e = mix(a, b, g - float(i));
+    tread = v_trail.w <= 0.0 && (v_trail.z >= 0.0 ? v_trail.z <= e.x : -v_trail.z <= e.y);
+  } else {
+    tread = v_trail.x < 0.0;
+  }
   vec3 coarse = v_patch;                                     // ~8 m patches
   vec4 fine = textureLod(u_noise, v_uv, v_lod) * 2.0 - 1.0;  // ~0.4 m grain
   vec3 albedo;
   if (tread) {
-    albedo = u_tread * (1.0 + u_contrast * (0.7 * coarse.r + 0.6 * fine.g));
+    albedo = v_tread * (1.0 + u_contrast * (0.7 * coarse.r + 0.6 * fine.g));
   } else {
-    albedo = u_grass * (1.0 + u_contrast * (0.8 * coarse.g + 0.8 * fine.r));
+    albedo = v_border * (1.0 + u_contrast * (0.8 * coarse.g + 0.8 * fine.r));
     albedo.r *= 1.0 + 0.5 * u_contrast * coarse.b;
   }
   vec3 radiance = max(albedo, vec3(0.0)) * v_irradiance;
@@ -222,8 +251,12 @@ GLuint Link(const char* vs, const char* fs) {
 struct Vertex {
   float pos[3];
   float normal[3];
-  float trail[2];  // edge distance (m, < 0 on the tread), arc length s (m)
+  float trail[4];  // edge distance (m, < 0 on the tread), arc length s (m),
+                   // signed lateral offset (m), distance beyond an end (m)
+  float exact;     // 1 within kExactRange of the centreline
   float patch[3];  // coarse albedo variation in [-1, 1] (~8 m patches)
+  float tread[3];  // albedo of the tread and of the ground beside it at the
+  float border[3]; // nearest trail section (linear RGB)
 };
 
 constexpr double kPatchCyclesPerM = 0.031;  // noise texture repeats every 32 m
@@ -364,7 +397,9 @@ Eigen::Vector3d LightSpec::SunDirection() const {
 struct Renderer::Impl {
   LightSpec light;
   worlds::AppearanceSpec appearance;
-  GLuint terrain_program{0}, sky_program{0}, sky_vao{0}, noise_texture{0};
+  GLuint terrain_program{0}, sky_program{0}, sky_vao{0}, noise_texture{0}, edge_texture{0};
+  float trail_spacing{1};
+  int trail_points{0};
   GLuint ibo[kLevels]{};
   std::array<GLsizei, 5> index_start[kLevels]{}, index_count[kLevels]{};
   int tiles_x{0}, tiles_y{0};
@@ -383,6 +418,33 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<un
   const auto& hf = world.terrain();
   const auto field = world.ComputeTrailField(kTrailFieldRadius);
   const int nx = hf.nx(), ny = hf.ny();
+  // Arc length of the nearest trail point for every vertex, for its section's
+  // albedos: exact within the trail field's radius; beyond it, flooded out
+  // over a coarse lattice from the vertices that have one.
+  constexpr int kCoarse = 8;
+  const int cx = (nx - 1) / kCoarse + 1, cy = (ny - 1) / kCoarse + 1;
+  std::vector<float> coarse_s(static_cast<size_t>(cx) * cy, -1.0f);
+  std::vector<int> queue;
+  for (int j = 0; j < cy; ++j)
+    for (int i = 0; i < cx; ++i) {
+      const float sv = field.s_m[static_cast<size_t>(j * kCoarse) * nx + i * kCoarse];
+      if (sv >= 0) {
+        coarse_s[static_cast<size_t>(j) * cx + i] = sv;
+        queue.push_back(j * cx + i);
+      }
+    }
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const int c = queue[q], i = c % cx, j = c / cx;
+    const int next[4][2] = {{i + 1, j}, {i - 1, j}, {i, j + 1}, {i, j - 1}};
+    for (const auto& n : next) {
+      if (n[0] < 0 || n[1] < 0 || n[0] >= cx || n[1] >= cy) continue;
+      float& t = coarse_s[static_cast<size_t>(n[1]) * cx + n[0]];
+      if (t < 0) {
+        t = coarse_s[static_cast<size_t>(c)];
+        queue.push_back(n[1] * cx + n[0]);
+      }
+    }
+  }
   auto vertex = [&](int i, int j) {
     // Out-of-grid vertices collapse onto the border: zero-area triangles.
     i = std::clamp(i, 0, nx - 1);
@@ -402,10 +464,23 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<un
     }
     v.trail[0] = field.edge_distance_m[idx];
     v.trail[1] = field.s_m[idx];
+    v.trail[2] = field.lateral_m[idx];
+    v.trail[3] = field.beyond_end_m[idx];
+    v.exact = field.s_m[idx] >= 0 && std::abs(field.lateral_m[idx]) <= kExactRange ? 1.0f : 0.0f;
     // Coarse albedo patches vary over metres: per vertex is enough, and saves
     // the fragment shader a texture lookup.
     const auto patch = SampleNoise(noise, p.x() * kPatchCyclesPerM, p.y() * kPatchCyclesPerM);
     for (int c = 0; c < 3; ++c) v.patch[c] = patch[c];
+    float s = field.s_m[idx];
+    if (s < 0) {
+      const int ci = std::min(cx - 1, (i + kCoarse / 2) / kCoarse), cj = std::min(cy - 1, (j + kCoarse / 2) / kCoarse);
+      s = std::max(0.0f, coarse_s[static_cast<size_t>(cj) * cx + ci]);
+    }
+    const Eigen::Vector3d tread = world.TreadAlbedoAt(s), border = world.BorderAlbedoAt(s);
+    for (int c = 0; c < 3; ++c) {
+      v.tread[c] = static_cast<float>(tread[c]);
+      v.border[c] = static_cast<float>(border[c]);
+    }
     return v;
   };
   std::vector<Vertex> verts(kGridVerts + 4 * kTileVerts);
@@ -448,11 +523,20 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<un
       glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
                             reinterpret_cast<void*>(offsetof(Vertex, normal)));
       glEnableVertexAttribArray(2);
-      glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+      glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, sizeof(Vertex),
                             reinterpret_cast<void*>(offsetof(Vertex, trail)));
+      glEnableVertexAttribArray(6);
+      glVertexAttribPointer(6, 1, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                            reinterpret_cast<void*>(offsetof(Vertex, exact)));
       glEnableVertexAttribArray(3);
       glVertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
                             reinterpret_cast<void*>(offsetof(Vertex, patch)));
+      glEnableVertexAttribArray(4);
+      glVertexAttribPointer(4, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                            reinterpret_cast<void*>(offsetof(Vertex, tread)));
+      glEnableVertexAttribArray(5);
+      glVertexAttribPointer(5, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                            reinterpret_cast<void*>(offsetof(Vertex, border)));
       tiles.push_back(tile);
     }
   }
@@ -502,6 +586,25 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  // The trail's ragged border distances, one texel (left, right) per sample.
+  {
+    const auto& trail = world.trail();
+    const int n = static_cast<int>(trail.points().size());
+    const int rows = (n + kEdgeTextureWidth - 1) / kEdgeTextureWidth;
+    std::vector<float> edges(static_cast<size_t>(rows) * kEdgeTextureWidth * 2, 0.0f);
+    for (int i = 0; i < n; ++i) {
+      const auto [left, right] = trail.EdgesAt(i * trail.spacing());
+      edges[2 * static_cast<size_t>(i)] = static_cast<float>(left);
+      edges[2 * static_cast<size_t>(i) + 1] = static_cast<float>(right);
+    }
+    glGenTextures(1, &impl_->edge_texture);
+    glBindTexture(GL_TEXTURE_2D, impl_->edge_texture);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RG32F, kEdgeTextureWidth, rows, 0, GL_RG, GL_FLOAT, edges.data());
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    impl_->trail_spacing = static_cast<float>(trail.spacing());
+    impl_->trail_points = n;
+  }
   for (int level = 0; level < kLevels; ++level) {
     const TileIndexList list = TileIndices(1 << level);
     const std::vector<GLuint>& idx = list.idx;
@@ -525,6 +628,7 @@ Renderer::~Renderer() {
   glDeleteBuffers(kLevels, impl_->ibo);
   glDeleteVertexArrays(1, &impl_->sky_vao);
   glDeleteTextures(1, &impl_->noise_texture);
+  glDeleteTextures(1, &impl_->edge_texture);
   glDeleteProgram(impl_->terrain_program);
   glDeleteProgram(impl_->sky_program);
   if (impl_->fbo) {
@@ -562,17 +666,19 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   const GLuint prog = m.terrain_program;
   glUseProgram(prog);
   const Eigen::Vector3f eye = X_WC.translation().cast<float>();
-  const Eigen::Vector3f tread = m.appearance.tread_albedo.cast<float>();
-  const Eigen::Vector3f grass = m.appearance.grass_albedo.cast<float>();
   glUniformMatrix4fv(glGetUniformLocation(prog, "u_view_proj"), 1, GL_FALSE, view_proj.data());
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, m.noise_texture);
   glUniform1i(glGetUniformLocation(prog, "u_noise"), 0);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, m.edge_texture);
+  glUniform1i(glGetUniformLocation(prog, "u_edges"), 1);
+  glUniform1f(glGetUniformLocation(prog, "u_spacing"), m.trail_spacing);
+  glUniform1i(glGetUniformLocation(prog, "u_points"), m.trail_points);
+  glActiveTexture(GL_TEXTURE0);
   glUniform3fv(glGetUniformLocation(prog, "u_sun_dir"), 1, sun.data());
   glUniform3fv(glGetUniformLocation(prog, "u_sun_rgb"), 1, sun_rgb.data());
   glUniform3fv(glGetUniformLocation(prog, "u_sky_rgb"), 1, sky_rgb.data());
-  glUniform3fv(glGetUniformLocation(prog, "u_tread"), 1, tread.data());
-  glUniform3fv(glGetUniformLocation(prog, "u_grass"), 1, grass.data());
   glUniform1f(glGetUniformLocation(prog, "u_contrast"), static_cast<float>(m.appearance.texture_contrast));
   glUniform1f(glGetUniformLocation(prog, "u_exposure"), exposure);
   glUniform3fv(glGetUniformLocation(prog, "u_eye"), 1, eye.data());

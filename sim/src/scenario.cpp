@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -136,6 +137,44 @@ class Reader {
       throw ScenarioError(Bad(n, key, "a list [width, height] of integers"));
     out = cv::Size(static_cast<int>(v[0]), static_cast<int>(v[1]));
   }
+  template <class E>
+  void ParseEnum(const YAML::Node& n, const std::string& key, E& out, std::optional<E> (*parse)(std::string_view)) const {
+    std::string name;
+    Parse(n, key, name);
+    const auto value = parse(name);
+    if (!value) throw ScenarioError(Bad(n, key, ("one of: " + worlds::AllowedNames<E>()).c_str()));
+    out = *value;
+  }
+  void Parse(const YAML::Node& n, const std::string& key, worlds::Season& out) const {
+    ParseEnum(n, key, out, worlds::ParseSeason);
+  }
+  void Parse(const YAML::Node& n, const std::string& key, worlds::SectionType& out) const {
+    ParseEnum(n, key, out, worlds::ParseSectionType);
+  }
+  void Parse(const YAML::Node& n, const std::string& key, std::optional<worlds::Material>& out) const {
+    worlds::Material m{};
+    ParseEnum(n, key, m, worlds::ParseMaterial);
+    out = m;
+  }
+  // A list of sections, each a map {type, length_m, material}.
+  void Parse(const YAML::Node& n, const std::string& key, std::vector<worlds::SectionSpec>& out) const {
+    if (!n.IsSequence())
+      throw ScenarioError(Bad(n, key, "a list of sections ({type, length_m, material})"));
+    out.clear();
+    for (size_t i = 0; i < n.size(); ++i) {
+      const std::string item = key + "[" + std::to_string(i) + "]";
+      if (!n[i].IsMap()) throw ScenarioError(Bad(n[i], item, "a map {type, length_m, material}"));
+      worlds::SectionSpec sec;
+      Reader r(n[i], item + ".", source_);
+      r("type", sec.type);
+      r("length_m", sec.length_m);
+      r("material", sec.material);
+      r.Finish();
+      if (!n[i]["type"]) throw ScenarioError(Where(source_, n[i]) + ": key '" + item + ".type' is required (one of: " +
+                                             worlds::AllowedNames<worlds::SectionType>() + ")");
+      out.push_back(sec);
+    }
+  }
   void Parse(const YAML::Node& n, const std::string& key, tracker::TrianglePrior::Kind& out) const {
     std::string s;
     Parse(n, key, s);
@@ -174,11 +213,16 @@ void Describe(V& v, worlds::WorldSpec& w) {
     t("curvature_max_per_m", w.trail.curvature_max_per_m);
     t("curvature_wavelength_m", w.trail.curvature_wavelength_m);
     t("straight_start_m", w.trail.straight_start_m);
+    t("trough_depth_m", w.trail.trough_depth_m);
+    t("border_raggedness_m", w.trail.border_raggedness_m);
+    t("border_ragged_wavelength_m", w.trail.border_ragged_wavelength_m);
   });
+  v("season", w.season);
+  v("sections", w.sections);
+  v("section_length_mean_m", w.section_length_mean_m);
   v.Section("appearance", [&](auto& a) {
-    a("tread_albedo", w.appearance.tread_albedo);
-    a("grass_albedo", w.appearance.grass_albedo);
     a("texture_contrast", w.appearance.texture_contrast);
+    a("section_blend_m", w.appearance.section_blend_m);
   });
 }
 

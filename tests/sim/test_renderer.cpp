@@ -57,8 +57,9 @@ TEST(Renderer, TrailMaskAgreesWithProjectedGroundTruth) {
       const Eigen::Vector2d c = world.trail().PointAt(s);
       const double h = world.trail().HeadingAt(s);
       const Eigen::Vector2d n(-std::sin(h), std::cos(h));
+      const auto [left, right] = world.trail().EdgesAt(s);
       for (double side : {-1.0, 1.0}) {
-        const Eigen::Vector2d e = c + side * 0.5 * world.trail().WidthAt(s) * n;
+        const Eigen::Vector2d e = c + (side > 0 ? left : -right) * n;
         const Eigen::Vector3d p_W = world.GroundAt(e);
         const auto uv = cam.Project(X_WC.inverse() * p_W);
         if (!uv || uv->x() < 3 || uv->y() < 3 || uv->x() > k.width - 4 || uv->y() > k.height - 4) continue;

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <tuple>
 #include <stdexcept>
 
 #include "trail/worlds/random.hpp"
@@ -83,6 +84,20 @@ double Fbm(std::uint64_t seed, double x, double y, int octaves) {
   return sum / norm;
 }
 
+
+template <class E, size_t N>
+std::optional<E> ParseName(std::string_view name, const E (&values)[N]) {
+  for (E v : values)
+    if (Name(v) == name) return v;
+  return std::nullopt;
+}
+
+constexpr SectionType kSectionTypes[] = {SectionType::kField, SectionType::kMixed, SectionType::kForest,
+                                         SectionType::kCampus, SectionType::kPark};
+constexpr Material kMaterials[] = {Material::kDirt, Material::kGravel, Material::kAsphalt,
+                                   Material::kLeafLitter, Material::kSnow};
+constexpr Season kSeasons[] = {Season::kSummer, Season::kWinter};
+
 Trail MakeTrail(const TrailSpec& spec, Rng& rng) {
   const SmoothProcess curvature(rng, spec.curvature_wavelength_m);
   const SmoothProcess width(rng, spec.width_wavelength_m);
@@ -108,7 +123,101 @@ Trail MakeTrail(const TrailSpec& spec, Rng& rng) {
     p += ds * Eigen::Vector2d(std::cos(mid), std::sin(mid));
     heading += kappa * ds;
   }
-  return Trail(std::move(points), std::move(widths), ds);
+  // Each border wanders about its nominal line: value noise along s, one
+  // stream per side.
+  std::vector<double> ragged_left(static_cast<size_t>(n)), ragged_right(static_cast<size_t>(n));
+  const std::uint64_t left_seed = rng.Bits(), right_seed = rng.Bits();
+  for (int i = 0; i < n; ++i) {
+    const double u = i * ds / spec.border_ragged_wavelength_m;
+    ragged_left[i] = spec.border_raggedness_m * Fbm(left_seed, u, 0.5, 3);
+    ragged_right[i] = spec.border_raggedness_m * Fbm(right_seed, u, 0.5, 3);
+  }
+  return Trail(std::move(points), std::move(widths), ds, std::move(ragged_left), std::move(ragged_right));
+}
+
+// Per heightfield vertex: signed distance to the (ragged) trail border,
+// negative on the tread, and the arc length of the nearest centreline point;
+// by splatting every segment into the vertices within radius_m of it.
+World::TrailField FieldOf(const Heightfield& hf, const Trail& trail, double radius_m) {
+  const int nx = hf.nx(), ny = hf.ny();
+  const size_t n = static_cast<size_t>(nx) * ny;
+  World::TrailField field;
+  field.edge_distance_m.assign(n, static_cast<float>(radius_m));
+  field.s_m.assign(n, -1.0f);
+  field.lateral_m.assign(n, static_cast<float>(radius_m));
+  field.beyond_end_m.assign(n, -1.0f);
+  std::vector<double> best(n, radius_m * radius_m);
+  const auto& pts = trail.points();
+  const double cell = hf.cell();
+  const Eigen::Vector2d origin = hf.origin();
+  const size_t last = pts.size() - 2;
+  for (size_t k = 0; k <= last; ++k) {
+    const Eigen::Vector2d a = pts[k], d = pts[k + 1] - a;
+    const double len2 = d.squaredNorm();
+    const Eigen::Vector2d lo = a.cwiseMin(pts[k + 1]).array() - radius_m;
+    const Eigen::Vector2d hi = a.cwiseMax(pts[k + 1]).array() + radius_m;
+    const int i0 = std::max(0, static_cast<int>(std::floor((lo.x() - origin.x()) / cell)));
+    const int i1 = std::min(nx - 1, static_cast<int>(std::ceil((hi.x() - origin.x()) / cell)));
+    const int j0 = std::max(0, static_cast<int>(std::floor((lo.y() - origin.y()) / cell)));
+    const int j1 = std::min(ny - 1, static_cast<int>(std::ceil((hi.y() - origin.y()) / cell)));
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) {
+        const Eigen::Vector2d p(origin.x() + i * cell, origin.y() + j * cell);
+        const double t_raw = (p - a).dot(d) / len2;
+        const double t = std::clamp(t_raw, 0.0, 1.0);
+        const double dist2 = (a + t * d - p).squaredNorm();
+        const size_t idx = static_cast<size_t>(j) * nx + i;
+        if (dist2 >= best[idx]) continue;
+        best[idx] = dist2;
+        const double s = (static_cast<double>(k) + t) * trail.spacing();
+        // Distance from the centreline, and how far the point lies beyond an
+        // end of the trail (square ends, as IsOnTrail).
+        const double seg_len = std::sqrt(len2);
+        const double cross = d.x() * (p - a).y() - d.y() * (p - a).x();
+        double lateral = std::sqrt(dist2);
+        double beyond = -std::numeric_limits<double>::infinity();
+        if ((k == 0 && t_raw < 0) || (k == last && t_raw > 1)) {
+          lateral = std::abs(cross) / seg_len;
+          beyond = (t_raw < 0 ? -t_raw : t_raw - 1) * seg_len;
+        }
+        const auto [left, right] = trail.EdgesAt(s);
+        const double edge = std::max(lateral - (cross >= 0 ? left : right), beyond);
+        field.edge_distance_m[idx] = static_cast<float>(std::min(edge, radius_m));
+        field.s_m[idx] = static_cast<float>(s);
+        field.lateral_m[idx] = static_cast<float>(cross >= 0 ? lateral : -lateral);
+        field.beyond_end_m[idx] = static_cast<float>(std::max(beyond, -1.0));
+      }
+    }
+  }
+  return field;
+}
+
+// Sections from the spec, or a random sequence of field, mixed and forest.
+std::vector<SectionRun> MakeSections(const WorldSpec& spec, double length, Rng& rng) {
+  std::vector<SectionRun> runs;
+  double s = 0;
+  if (!spec.sections.empty()) {
+    for (size_t i = 0; i < spec.sections.size() && s < length; ++i) {
+      const SectionSpec& sec = spec.sections[i];
+      const double end = i + 1 == spec.sections.size() ? length : std::min(length, s + sec.length_m);
+      runs.push_back({s, end, sec.type, sec.material.value_or(DefaultMaterial(sec.type, spec.season))});
+      s = end;
+    }
+    return runs;
+  }
+  const SectionType kinds[] = {SectionType::kField, SectionType::kMixed, SectionType::kForest};
+  int previous = -1;
+  while (s < length) {
+    // A different kind from the previous section, of length 0.5-1.5 x mean.
+    int kind = static_cast<int>(rng.Uniform() * 3);
+    if (kind == previous) kind = (kind + 1 + static_cast<int>(rng.Uniform() * 2)) % 3;
+    previous = kind;
+    const double end = std::min(length, s + spec.section_length_mean_m * rng.Uniform(0.5, 1.5));
+    const SectionType type = kinds[kind];
+    runs.push_back({s, end, type, DefaultMaterial(type, spec.season)});
+    s = end;
+  }
+  return runs;
 }
 
 Heightfield MakeTerrain(const TerrainSpec& spec, const Trail& trail, std::uint64_t seed) {
@@ -141,6 +250,87 @@ Heightfield MakeTerrain(const TerrainSpec& spec, const Trail& trail, std::uint64
 
 }  // namespace
 
+std::string_view Name(SectionType type) {
+  switch (type) {
+    case SectionType::kField: return "field";
+    case SectionType::kMixed: return "mixed";
+    case SectionType::kForest: return "forest";
+    case SectionType::kCampus: return "campus";
+    case SectionType::kPark: return "park";
+  }
+  return "?";
+}
+
+std::string_view Name(Material material) {
+  switch (material) {
+    case Material::kDirt: return "dirt";
+    case Material::kGravel: return "gravel";
+    case Material::kAsphalt: return "asphalt";
+    case Material::kLeafLitter: return "leaf_litter";
+    case Material::kSnow: return "snow";
+  }
+  return "?";
+}
+
+std::string_view Name(Season season) { return season == Season::kSummer ? "summer" : "winter"; }
+
+std::optional<SectionType> ParseSectionType(std::string_view name) { return ParseName(name, kSectionTypes); }
+std::optional<Material> ParseMaterial(std::string_view name) { return ParseName(name, kMaterials); }
+std::optional<Season> ParseSeason(std::string_view name) { return ParseName(name, kSeasons); }
+
+namespace {
+template <class E, size_t N>
+std::string JoinNames(const E (&values)[N]) {
+  std::string out;
+  for (E v : values) out += (out.empty() ? "" : ", ") + std::string(Name(v));
+  return out;
+}
+}  // namespace
+
+template <>
+std::string AllowedNames<SectionType>() { return JoinNames(kSectionTypes); }
+template <>
+std::string AllowedNames<Material>() { return JoinNames(kMaterials); }
+template <>
+std::string AllowedNames<Season>() { return JoinNames(kSeasons); }
+
+Material DefaultMaterial(SectionType type, Season season) {
+  switch (type) {
+    case SectionType::kCampus: return Material::kAsphalt;
+    case SectionType::kPark: return Material::kGravel;
+    // Leaf fall covers forest trails in winter (seed 001).
+    case SectionType::kForest: return season == Season::kWinter ? Material::kLeafLitter : Material::kDirt;
+    default: return Material::kDirt;
+  }
+}
+
+Eigen::Vector3d MaterialAlbedo(Material material) {
+  switch (material) {
+    case Material::kDirt: return {0.34, 0.26, 0.18};
+    case Material::kGravel: return {0.42, 0.40, 0.36};
+    case Material::kAsphalt: return {0.11, 0.11, 0.12};
+    case Material::kLeafLitter: return {0.30, 0.20, 0.11};
+    case Material::kSnow: return {0.80, 0.82, 0.86};
+  }
+  return {0.3, 0.3, 0.3};
+}
+
+Eigen::Vector3d BorderAlbedo(SectionType type, Season season) {
+  const bool winter = season == Season::kWinter;
+  switch (type) {
+    case SectionType::kField:
+    case SectionType::kPark:
+      return winter ? Eigen::Vector3d(0.26, 0.22, 0.13) : Eigen::Vector3d(0.10, 0.19, 0.05);
+    case SectionType::kMixed:
+      return winter ? Eigen::Vector3d(0.20, 0.17, 0.11) : Eigen::Vector3d(0.08, 0.15, 0.05);
+    case SectionType::kForest:
+      return winter ? Eigen::Vector3d(0.22, 0.16, 0.10) : Eigen::Vector3d(0.11, 0.12, 0.06);
+    case SectionType::kCampus:
+      return winter ? Eigen::Vector3d(0.16, 0.18, 0.09) : Eigen::Vector3d(0.09, 0.21, 0.05);
+  }
+  return {0.1, 0.2, 0.05};
+}
+
 void WorldSpec::Validate() const {
   Require(In(terrain.cell_size_m, 0.05, 2.0), "terrain.cell_size_m", terrain.cell_size_m,
           "in [0.05, 2]");
@@ -170,13 +360,21 @@ void WorldSpec::Validate() const {
           trail.curvature_wavelength_m, "in [5, 2000]");
   Require(In(trail.straight_start_m, 0, trail.length_m), "trail.straight_start_m",
           trail.straight_start_m, "in [0, length_m]");
-  const char* names[] = {"appearance.tread_albedo", "appearance.grass_albedo"};
-  const Eigen::Vector3d* albedos[] = {&appearance.tread_albedo, &appearance.grass_albedo};
-  for (int k = 0; k < 2; ++k)
-    for (int c = 0; c < 3; ++c)
-      Require(In((*albedos[k])[c], 0, 1), names[k], (*albedos[k])[c], "in [0, 1] per channel");
   Require(In(appearance.texture_contrast, 0, 1), "appearance.texture_contrast",
           appearance.texture_contrast, "in [0, 1]");
+  Require(In(appearance.section_blend_m, 0, 100), "appearance.section_blend_m",
+          appearance.section_blend_m, "in [0, 100]");
+  Require(In(trail.trough_depth_m, 0, 0.5), "trail.trough_depth_m", trail.trough_depth_m, "in [0, 0.5]");
+  Require(In(trail.border_raggedness_m, 0, std::min(0.5, 0.25 * trail.width_min_m)),
+          "trail.border_raggedness_m", trail.border_raggedness_m, "in [0, min(0.5, width_min_m / 4)]");
+  Require(In(trail.border_ragged_wavelength_m, 0.2, 20), "trail.border_ragged_wavelength_m",
+          trail.border_ragged_wavelength_m, "in [0.2, 20]");
+  Require(In(section_length_mean_m, 5, 20000), "section_length_mean_m", section_length_mean_m,
+          "in [5, 20000]");
+  for (size_t i = 0; i < sections.size(); ++i) {
+    const std::string key = "sections[" + std::to_string(i) + "].length_m";
+    Require(In(sections[i].length_m, 1e-3, 20000), key.c_str(), sections[i].length_m, "in (0, 20000]");
+  }
 }
 
 // ---------------------------------------------------------------- Heightfield
@@ -222,10 +420,25 @@ Eigen::Vector3d Heightfield::NormalAt(double x, double y) const {
 
 // ---------------------------------------------------------------------- Trail
 
-Trail::Trail(std::vector<Eigen::Vector2d> points, std::vector<double> widths, double spacing)
-    : points_(std::move(points)), widths_(std::move(widths)), spacing_(spacing) {
+Trail::Trail(std::vector<Eigen::Vector2d> points, std::vector<double> widths, double spacing,
+             std::vector<double> ragged_left, std::vector<double> ragged_right)
+    : points_(std::move(points)), widths_(std::move(widths)), ragged_left_(std::move(ragged_left)),
+      ragged_right_(std::move(ragged_right)), spacing_(spacing) {
   if (points_.size() < 2 || widths_.size() != points_.size() || !(spacing_ > 0))
     throw std::invalid_argument("Trail: needs >= 2 points, one width per point, spacing > 0");
+  if (ragged_left_.empty()) ragged_left_.assign(points_.size(), 0.0);
+  if (ragged_right_.empty()) ragged_right_.assign(points_.size(), 0.0);
+  if (ragged_left_.size() != points_.size() || ragged_right_.size() != points_.size())
+    throw std::invalid_argument("Trail: needs one border offset per point on each side");
+}
+
+std::pair<double, double> Trail::EdgesAt(double s) const {
+  const double g = std::clamp(s / spacing_, 0.0, static_cast<double>(points_.size() - 1));
+  const size_t i = std::min(static_cast<size_t>(g), points_.size() - 2);
+  const double t = g - static_cast<double>(i);
+  const double half = 0.5 * (widths_[i] + t * (widths_[i + 1] - widths_[i]));
+  return {half + ragged_left_[i] + t * (ragged_left_[i + 1] - ragged_left_[i]),
+          half + ragged_right_[i] + t * (ragged_right_[i + 1] - ragged_right_[i])};
 }
 
 Eigen::Vector2d Trail::PointAt(double s) const {
@@ -277,6 +490,7 @@ TrailPoint Trail::Nearest(const Eigen::Vector2d& p, double s_lo, double s_hi) co
   const double cross = d.x() * r.y() - d.y() * r.x();
   out.lateral = (cross >= 0 ? 1.0 : -1.0) * r.norm();
   out.width = WidthAt(out.s);
+  std::tie(out.left_edge, out.right_edge) = EdgesAt(out.s);
   return out;
 }
 
@@ -287,20 +501,74 @@ bool Trail::IsOnTrail(const Eigen::Vector2d& p) const {
   const Eigen::Vector2d r = p - tp.centre;
   const Eigen::Vector2d t(std::cos(tp.heading), std::sin(tp.heading));
   if ((tp.s <= 0.0 || tp.s >= length()) && std::abs(r.dot(t)) > 1e-9) return false;
-  return std::abs(tp.lateral) <= 0.5 * tp.width;
+  return tp.lateral >= 0 ? tp.lateral <= tp.left_edge : -tp.lateral <= tp.right_edge;
 }
 
 // ---------------------------------------------------------------------- World
 
-World::World(WorldSpec spec, Heightfield terrain, Trail trail)
-    : spec_(std::move(spec)), terrain_(std::move(terrain)), trail_(std::move(trail)) {}
+World::World(WorldSpec spec, Heightfield terrain, Trail trail, std::vector<SectionRun> sections)
+    : spec_(std::move(spec)), terrain_(std::move(terrain)), trail_(std::move(trail)),
+      sections_(std::move(sections)) {
+  if (sections_.empty()) sections_.push_back({0.0, trail_.length(), SectionType::kField, Material::kDirt});
+}
 
 World World::Generate(const WorldSpec& spec) {
   spec.Validate();
   Rng trail_rng(StreamSeed(spec.seed, "trail"));
   Trail trail = MakeTrail(spec.trail, trail_rng);
   Heightfield terrain = MakeTerrain(spec.terrain, trail, StreamSeed(spec.seed, "terrain"));
-  return World(spec, std::move(terrain), std::move(trail));
+  // The tread is worn a few centimetres into the ground; the trough's sides
+  // slope over ~25 cm across the border.
+  if (spec.trail.trough_depth_m > 0) {
+    const TrailField field = FieldOf(terrain, trail, 1.0);
+    for (int j = 0; j < terrain.ny(); ++j)
+      for (int i = 0; i < terrain.nx(); ++i) {
+        const double d = field.edge_distance_m[static_cast<size_t>(j) * terrain.nx() + i];
+        const double u = std::clamp((0.15 - d) / 0.25, 0.0, 1.0);
+        terrain.at(i, j) -= static_cast<float>(spec.trail.trough_depth_m * u * u * (3 - 2 * u));
+      }
+  }
+  Rng section_rng(StreamSeed(spec.seed, "sections"));
+  std::vector<SectionRun> sections = MakeSections(spec, trail.length(), section_rng);
+  return World(spec, std::move(terrain), std::move(trail), std::move(sections));
+}
+
+const SectionRun& World::SectionAt(double s) const {
+  const auto it = std::upper_bound(sections_.begin(), sections_.end(), s,
+                                   [](double v, const SectionRun& r) { return v < r.s_end; });
+  return it == sections_.end() ? sections_.back() : *it;
+}
+
+namespace {
+// Albedo of `of(section)` at s, blended linearly with the neighbouring
+// section over `blend` metres centred on each boundary.
+template <class F>
+Eigen::Vector3d Blend(const std::vector<SectionRun>& runs, const World& world, double s, double blend, F of) {
+  const SectionRun& here = world.SectionAt(s);
+  const Eigen::Vector3d a = of(here);
+  if (blend <= 0) return a;
+  const size_t i = static_cast<size_t>(&here - runs.data());
+  if (i + 1 < runs.size() && s > here.s_end - 0.5 * blend) {
+    const double u = (s - (here.s_end - 0.5 * blend)) / blend;
+    return (1 - u) * a + u * of(runs[i + 1]);
+  }
+  if (i > 0 && s < here.s_begin + 0.5 * blend) {
+    const double u = ((here.s_begin + 0.5 * blend) - s) / blend;
+    return (1 - u) * a + u * of(runs[i - 1]);
+  }
+  return a;
+}
+}  // namespace
+
+Eigen::Vector3d World::TreadAlbedoAt(double s) const {
+  return Blend(sections_, *this, s, spec_.appearance.section_blend_m,
+               [](const SectionRun& r) { return MaterialAlbedo(r.material); });
+}
+
+Eigen::Vector3d World::BorderAlbedoAt(double s) const {
+  const Season season = spec_.season;
+  return Blend(sections_, *this, s, spec_.appearance.section_blend_m,
+               [season](const SectionRun& r) { return BorderAlbedo(r.type, season); });
 }
 
 Eigen::Vector3d World::GroundAt(const Eigen::Vector2d& p) const {
@@ -308,53 +576,7 @@ Eigen::Vector3d World::GroundAt(const Eigen::Vector2d& p) const {
 }
 
 World::TrailField World::ComputeTrailField(double radius_m) const {
-  const int nx = terrain_.nx(), ny = terrain_.ny();
-  const size_t n = static_cast<size_t>(nx) * ny;
-  TrailField field;
-  field.edge_distance_m.assign(n, static_cast<float>(radius_m));
-  field.s_m.assign(n, -1.0f);
-  std::vector<double> best(n, radius_m * radius_m);
-  const auto& pts = trail_.points();
-  const double cell = terrain_.cell();
-  const Eigen::Vector2d origin = terrain_.origin();
-  const size_t last = pts.size() - 2;
-  // Splat every centreline segment into the vertices within radius_m of it,
-  // keeping each vertex's nearest segment.
-  for (size_t k = 0; k <= last; ++k) {
-    const Eigen::Vector2d a = pts[k], d = pts[k + 1] - a;
-    const double len2 = d.squaredNorm();
-    const Eigen::Vector2d lo = a.cwiseMin(pts[k + 1]).array() - radius_m;
-    const Eigen::Vector2d hi = a.cwiseMax(pts[k + 1]).array() + radius_m;
-    const int i0 = std::max(0, static_cast<int>(std::floor((lo.x() - origin.x()) / cell)));
-    const int i1 = std::min(nx - 1, static_cast<int>(std::ceil((hi.x() - origin.x()) / cell)));
-    const int j0 = std::max(0, static_cast<int>(std::floor((lo.y() - origin.y()) / cell)));
-    const int j1 = std::min(ny - 1, static_cast<int>(std::ceil((hi.y() - origin.y()) / cell)));
-    for (int j = j0; j <= j1; ++j) {
-      for (int i = i0; i <= i1; ++i) {
-        const Eigen::Vector2d p(origin.x() + i * cell, origin.y() + j * cell);
-        const double t_raw = (p - a).dot(d) / len2;
-        const double t = std::clamp(t_raw, 0.0, 1.0);
-        const double dist2 = (a + t * d - p).squaredNorm();
-        const size_t idx = static_cast<size_t>(j) * nx + i;
-        if (dist2 >= best[idx]) continue;
-        best[idx] = dist2;
-        const double s = (static_cast<double>(k) + t) * trail_.spacing();
-        // Perpendicular offset, and how far the point lies beyond an end of
-        // the trail (square ends, as IsOnTrail).
-        const double seg_len = std::sqrt(len2);
-        double lateral = std::sqrt(dist2);
-        double beyond = -std::numeric_limits<double>::infinity();
-        if ((k == 0 && t_raw < 0) || (k == last && t_raw > 1)) {
-          lateral = std::abs(d.x() * (p - a).y() - d.y() * (p - a).x()) / seg_len;
-          beyond = (t_raw < 0 ? -t_raw : t_raw - 1) * seg_len;
-        }
-        const double edge = std::max(lateral - 0.5 * trail_.WidthAt(s), beyond);
-        field.edge_distance_m[idx] = static_cast<float>(std::min(edge, radius_m));
-        field.s_m[idx] = static_cast<float>(s);
-      }
-    }
-  }
-  return field;
+  return FieldOf(terrain_, trail_, radius_m);
 }
 
 std::uint64_t World::Hash() const {
@@ -369,6 +591,16 @@ std::uint64_t World::Hash() const {
   mix(terrain_.data().data(), terrain_.data().size() * sizeof(float));
   for (const auto& p : trail_.points()) mix(p.data(), 2 * sizeof(double));
   mix(trail_.widths().data(), trail_.widths().size() * sizeof(double));
+  for (double s : {0.25, 0.5, 0.75}) {
+    const auto edges = trail_.EdgesAt(s * trail_.length());
+    mix(&edges.first, sizeof(double));
+    mix(&edges.second, sizeof(double));
+  }
+  for (const auto& r : sections_) {
+    mix(&r.s_end, sizeof(double));
+    const int codes[2] = {static_cast<int>(r.type), static_cast<int>(r.material)};
+    mix(codes, sizeof codes);
+  }
   return h;
 }
 

@@ -1,14 +1,53 @@
 #pragma once
 /// A procedural trail world: terrain heightfield, trail centreline with a
-/// width profile, and the colours of tread and grass. Pure data and geometry,
-/// deterministic from WorldSpec::seed; no GL, no physics.
+/// width profile and ragged borders sunk into a shallow trough, sections
+/// (field, mixed, forest, campus, park) with their tread materials, and the
+/// season. Pure data and geometry, deterministic from WorldSpec::seed; no GL,
+/// no physics.
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace trail::worlds {
+
+/// Kinds of trail section: seed 001's field, mixed and forest, and the live
+/// runs' campus (asphalt path through lawn) and park (gravel path).
+enum class SectionType { kField, kMixed, kForest, kCampus, kPark };
+/// Tread materials.
+enum class Material { kDirt, kGravel, kAsphalt, kLeafLitter, kSnow };
+/// Seasons of the papers' runs: late summer, late winter (dormant vegetation).
+enum class Season { kSummer, kWinter };
+
+std::string_view Name(SectionType type);
+std::string_view Name(Material material);
+std::string_view Name(Season season);
+/// The value named `name`, or nullopt; AllowedNames lists the names.
+std::optional<SectionType> ParseSectionType(std::string_view name);
+std::optional<Material> ParseMaterial(std::string_view name);
+std::optional<Season> ParseSeason(std::string_view name);
+/// "field, mixed, ..." for SectionType, Material or Season.
+template <class E>
+std::string AllowedNames();
+template <>
+std::string AllowedNames<SectionType>();
+template <>
+std::string AllowedNames<Material>();
+template <>
+std::string AllowedNames<Season>();
+
+/// The tread material a section has unless told otherwise.
+Material DefaultMaterial(SectionType type, Season season);
+/// Diffuse albedo (linear RGB) of a tread material: packed dirt ~0.2-0.35,
+/// gravel ~0.4, asphalt ~0.1, leaf litter ~0.2, old snow ~0.8.
+Eigen::Vector3d MaterialAlbedo(Material material);
+/// Albedo of the ground beside the trail: green grass or moss in summer,
+/// dormant straw-coloured grass and leaf fall in winter (low contrast with
+/// dirt, as in seed 001's winter runs).
+Eigen::Vector3d BorderAlbedo(SectionType type, Season season);
 
 /// Terrain shape. Heights are in metres above the world origin's datum.
 struct TerrainSpec {
@@ -46,16 +85,32 @@ struct TrailSpec {
   double curvature_wavelength_m{50.0};
   /// Straight run (m) at the start, where the robot is placed. In [0, length_m].
   double straight_start_m{8.0};
+  /// Depth (m) of the tread below its borders (seed 001: trails are worn a
+  /// few centimetres into the ground). In [0, 0.5].
+  double trough_depth_m{0.04};
+  /// Amplitude (m) of each border's wander about its nominal line (ragged,
+  /// indistinct edges). In [0, 0.5], below width_min_m / 4.
+  double border_raggedness_m{0.05};
+  /// Wavelength (m) of that wander. In [0.2, 20].
+  double border_ragged_wavelength_m{0.7};
+};
+
+/// One section of the trail, in order from its start.
+struct SectionSpec {
+  SectionType type{SectionType::kField};
+  /// Length (m) along the trail; the last section runs to the trail's end.
+  /// In (0, 20000].
+  double length_m{100.0};
+  /// Tread material; the section type's default when not given.
+  std::optional<Material> material;
 };
 
 /// Surface albedos (linear RGB in [0, 1]).
 struct AppearanceSpec {
-  /// Albedo of the trail tread (dirt).
-  Eigen::Vector3d tread_albedo{0.34, 0.26, 0.18};
-  /// Albedo of the grass beside the trail.
-  Eigen::Vector3d grass_albedo{0.10, 0.19, 0.05};
   /// Relative amplitude of the albedo's spatial variation. In [0, 1].
   double texture_contrast{0.35};
+  /// Length (m) over which albedos blend at a section boundary. In [0, 100].
+  double section_blend_m{6.0};
 };
 
 /// Everything that defines a world. Same spec -> same world, bit for bit.
@@ -65,6 +120,12 @@ struct WorldSpec {
   TerrainSpec terrain;
   TrailSpec trail;
   AppearanceSpec appearance;
+  Season season{Season::kSummer};
+  /// Sections along the trail. Empty: a random sequence of field, mixed and
+  /// forest sections of mean length section_length_mean_m.
+  std::vector<SectionSpec> sections;
+  /// Mean length (m) of generated sections. In [5, 20000].
+  double section_length_mean_m{80.0};
 
   /// Throws std::invalid_argument naming the key, the value and the rule.
   void Validate() const;
@@ -116,8 +177,18 @@ struct TrailPoint {
   double lateral{0};
   /// Heading (rad) of the centreline at s, counter-clockwise from +x.
   double heading{0};
-  /// Trail width (m) at s.
+  /// Nominal trail width (m) at s.
   double width{0};
+  /// Distances (m) from the centreline to the left and right borders at s,
+  /// ragged: about width / 2 each.
+  double left_edge{0}, right_edge{0};
+};
+
+/// A stretch of trail with one section type and tread material.
+struct SectionRun {
+  double s_begin{0}, s_end{0};
+  SectionType type{SectionType::kField};
+  Material material{Material::kDirt};
 };
 
 /// A trail centreline sampled at equal arc-length steps, with its width.
@@ -125,7 +196,10 @@ class Trail {
  public:
   Trail() = default;
   /// `points` are centreline samples `spacing` apart; `widths` one per point.
-  Trail(std::vector<Eigen::Vector2d> points, std::vector<double> widths, double spacing);
+  /// `ragged_left` / `ragged_right` (one per point, or empty for straight
+  /// borders) move each border outwards (m) from width / 2.
+  Trail(std::vector<Eigen::Vector2d> points, std::vector<double> widths, double spacing,
+        std::vector<double> ragged_left = {}, std::vector<double> ragged_right = {});
 
   /// Total arc length (m).
   double length() const { return spacing_ * static_cast<double>(points_.size() - 1); }
@@ -139,6 +213,8 @@ class Trail {
   double HeadingAt(double s) const;
   /// Width (m) at arc length s.
   double WidthAt(double s) const;
+  /// Distances (m) of the left and right borders from the centreline at s.
+  std::pair<double, double> EdgesAt(double s) const;
   /// Nearest centreline point to p over the whole trail.
   TrailPoint Nearest(const Eigen::Vector2d& p) const;
   /// Nearest centreline point to p among arc lengths [s_lo, s_hi].
@@ -150,6 +226,7 @@ class Trail {
  private:
   std::vector<Eigen::Vector2d> points_;
   std::vector<double> widths_;
+  std::vector<double> ragged_left_, ragged_right_;
   double spacing_{1.0};
 };
 
@@ -159,12 +236,20 @@ class World {
   /// Builds the world of `spec`; throws std::invalid_argument if the spec is
   /// invalid.
   static World Generate(const WorldSpec& spec);
-  /// Assembles a world from given parts (hand-made worlds in tests and tools).
-  World(WorldSpec spec, Heightfield terrain, Trail trail);
+  /// Assembles a world from given parts (hand-made worlds in tests and
+  /// tools). No sections given: one field section of dirt.
+  World(WorldSpec spec, Heightfield terrain, Trail trail, std::vector<SectionRun> sections = {});
 
   const WorldSpec& spec() const { return spec_; }
   const Heightfield& terrain() const { return terrain_; }
   const Trail& trail() const { return trail_; }
+  const std::vector<SectionRun>& sections() const { return sections_; }
+  /// The section at arc length s (clamped to the trail).
+  const SectionRun& SectionAt(double s) const;
+  /// Albedo of the tread at s and of the ground beside it, blended over
+  /// appearance.section_blend_m across section boundaries.
+  Eigen::Vector3d TreadAlbedoAt(double s) const;
+  Eigen::Vector3d BorderAlbedoAt(double s) const;
 
   /// Ground point (m) at (x, y).
   Eigen::Vector3d GroundAt(const Eigen::Vector2d& p) const;
@@ -172,10 +257,13 @@ class World {
   /// the trail's edge (negative on the tread; the trail's ends are cut square)
   /// and the arc length s (m) of the nearest centreline point. Vertices
   /// farther than `radius_m` from the centreline get edge distance
-  /// `radius_m` and s = -1.
+  /// `radius_m` and s = -1. Also the signed lateral offset (m, + left) and
+  /// how far (m) the vertex lies beyond an end of the trail (< 0 when not).
   struct TrailField {
     std::vector<float> edge_distance_m;
     std::vector<float> s_m;
+    std::vector<float> lateral_m;
+    std::vector<float> beyond_end_m;
   };
   TrailField ComputeTrailField(double radius_m) const;
   /// 64-bit FNV-1a hash of every height and centreline sample: two worlds
@@ -186,6 +274,7 @@ class World {
   WorldSpec spec_;
   Heightfield terrain_;
   Trail trail_;
+  std::vector<SectionRun> sections_;
 };
 
 }  // namespace trail::worlds
