@@ -68,6 +68,28 @@ TEST(Scenario, OutOfRangeValueNamesKeyValueAndRule) {
   EXPECT_TRUE(Contains(ErrorOf("run: {command_latency_s: 0.0123}\n"), "run.command_latency_s"));
 }
 
+TEST(Scenario, SectionsSeasonAndMaterials) {
+  const Scenario s = ParseScenario(
+      "world:\n  season: winter\n  sections:\n    - {type: forest, length_m: 50}\n"
+      "    - {type: park, length_m: 60, material: gravel}\n",
+      "x");
+  EXPECT_EQ(s.world.season, worlds::Season::kWinter);
+  ASSERT_EQ(s.world.sections.size(), 2u);
+  EXPECT_EQ(s.world.sections[0].type, worlds::SectionType::kForest);
+  EXPECT_FALSE(s.world.sections[0].material.has_value());
+  EXPECT_EQ(*s.world.sections[1].material, worlds::Material::kGravel);
+  const std::string e = ErrorOf("world:\n  sections:\n    - {type: jungle, length_m: 5}\n");
+  EXPECT_TRUE(Contains(e, "world.sections[0].type")) << e;
+  EXPECT_TRUE(Contains(e, "'jungle'")) << e;
+  EXPECT_TRUE(Contains(e, "field, mixed, forest, campus, park")) << e;
+  const std::string m = ErrorOf("world:\n  sections:\n    - {type: field, material: lava}\n");
+  EXPECT_TRUE(Contains(m, "dirt, gravel, asphalt, leaf_litter, snow")) << m;
+  EXPECT_TRUE(Contains(ErrorOf("world:\n  sections:\n    - {length_m: 5}\n"), "type' is required"));
+  EXPECT_TRUE(Contains(ErrorOf("world:\n  sections:\n    - {type: field, lenght_m: 5}\n"),
+                       "unknown key 'world.sections[0].lenght_m'"));
+  EXPECT_TRUE(Contains(ErrorOf("world: {season: spring}\n"), "one of: summer, winter"));
+}
+
 TEST(Scenario, BrokenYamlAndMissingFile) {
   const std::string e = ErrorOf("world: [unclosed\n");
   EXPECT_TRUE(Contains(e, "YAML syntax error")) << e;

@@ -128,3 +128,137 @@ TEST(WorldSpec, ValidationNamesTheKey) {
 
 }  // namespace
 }  // namespace trail::worlds
+
+namespace trail::worlds {
+namespace {
+
+TEST(Sections, ExplicitSectionsAndDefaultMaterials) {
+  WorldSpec spec;
+  spec.trail.length_m = 200;
+  spec.sections = {{SectionType::kField, 40, std::nullopt},
+                   {SectionType::kCampus, 40, std::nullopt},
+                   {SectionType::kPark, 40, Material::kSnow},
+                   {SectionType::kForest, 1, std::nullopt}};  // the last runs to the end
+  const World w = World::Generate(spec);
+  ASSERT_EQ(w.sections().size(), 4u);
+  EXPECT_EQ(w.SectionAt(10).type, SectionType::kField);
+  EXPECT_EQ(w.SectionAt(10).material, Material::kDirt);
+  EXPECT_EQ(w.SectionAt(50).material, Material::kAsphalt);  // campus default
+  EXPECT_EQ(w.SectionAt(100).material, Material::kSnow);    // given
+  EXPECT_EQ(w.SectionAt(199).type, SectionType::kForest);
+  EXPECT_DOUBLE_EQ(w.sections().back().s_end, w.trail().length());
+  // Albedos follow the sections and blend across a boundary.
+  EXPECT_TRUE(w.TreadAlbedoAt(60).isApprox(MaterialAlbedo(Material::kAsphalt)));
+  const Eigen::Vector3d mid = w.TreadAlbedoAt(40);
+  EXPECT_TRUE(mid.isApprox(0.5 * (MaterialAlbedo(Material::kDirt) + MaterialAlbedo(Material::kAsphalt))));
+}
+
+TEST(Sections, GeneratedSequenceCoversTheTrailWithEveryKind) {
+  WorldSpec spec;
+  spec.trail.length_m = 1000;
+  spec.terrain.margin_m = 10;
+  const World w = World::Generate(spec);
+  double covered = 0;
+  bool seen[3] = {false, false, false};
+  for (size_t i = 0; i < w.sections().size(); ++i) {
+    const SectionRun& r = w.sections()[i];
+    covered += r.s_end - r.s_begin;
+    if (i > 0) {
+      EXPECT_DOUBLE_EQ(r.s_begin, w.sections()[i - 1].s_end);
+      EXPECT_NE(r.type, w.sections()[i - 1].type);
+    }
+    ASSERT_LE(static_cast<int>(r.type), 2);  // field, mixed or forest
+    seen[static_cast<int>(r.type)] = true;
+  }
+  EXPECT_NEAR(covered, 1000, 1e-9);
+  EXPECT_TRUE(seen[0] && seen[1] && seen[2]);
+}
+
+TEST(Seasons, WinterBordersContrastLessWithDirt) {
+  for (SectionType t : {SectionType::kField, SectionType::kMixed, SectionType::kForest}) {
+    const Eigen::Vector3d dirt = MaterialAlbedo(Material::kDirt);
+    const double summer = (BorderAlbedo(t, Season::kSummer) - dirt).norm();
+    const double winter = (BorderAlbedo(t, Season::kWinter) - dirt).norm();
+    EXPECT_LT(winter, summer) << Name(t);
+  }
+  EXPECT_EQ(DefaultMaterial(SectionType::kForest, Season::kWinter), Material::kLeafLitter);
+}
+
+TEST(Names, RoundTripAndListAllowedValues) {
+  for (const char* n : {"field", "mixed", "forest", "campus", "park"})
+    EXPECT_EQ(Name(*ParseSectionType(n)), n);
+  for (const char* n : {"dirt", "gravel", "asphalt", "leaf_litter", "snow"}) EXPECT_EQ(Name(*ParseMaterial(n)), n);
+  EXPECT_FALSE(ParseMaterial("lava").has_value());
+  EXPECT_EQ(AllowedNames<Season>(), "summer, winter");
+}
+
+TEST(Trail, TroughLowersTheTreadByItsDepth) {
+  WorldSpec flat;
+  flat.trail.length_m = 60;
+  flat.terrain.roughness_amplitude_m = 0;
+  WorldSpec sunk = flat;
+  flat.trail.trough_depth_m = 0;
+  sunk.trail.trough_depth_m = 0.05;
+  const World a = World::Generate(flat), b = World::Generate(sunk);
+  for (double s : {10.0, 30.0, 50.0}) {
+    const Eigen::Vector2d c = a.trail().PointAt(s);
+    const double h = a.trail().HeadingAt(s);
+    const Eigen::Vector2d n(-std::sin(h), std::cos(h));
+    EXPECT_NEAR(a.GroundAt(c).z() - b.GroundAt(c).z(), 0.05, 1e-4);             // centre: full depth
+    EXPECT_NEAR(a.GroundAt(c + 2.0 * n).z() - b.GroundAt(c + 2.0 * n).z(), 0.0, 1e-6);  // 2 m aside: none
+  }
+}
+
+TEST(Trail, RaggedBordersStayWithinTheirAmplitude) {
+  WorldSpec spec;
+  spec.trail.length_m = 300;
+  spec.trail.border_raggedness_m = 0.08;
+  const World w = World::Generate(spec);
+  double max_dev = 0, sum_dev = 0;
+  int n = 0;
+  for (double s = 0; s < 300; s += 0.1, ++n) {
+    const auto [left, right] = w.trail().EdgesAt(s);
+    const double half = 0.5 * w.trail().WidthAt(s);
+    max_dev = std::max({max_dev, std::abs(left - half), std::abs(right - half)});
+    sum_dev += std::abs(left - half);
+  }
+  EXPECT_LE(max_dev, 0.08 + 1e-12);
+  EXPECT_GT(sum_dev / n, 0.005);  // they are ragged, not straight
+}
+
+TEST(World, OneKilometreMatchesItsSpec) {
+  WorldSpec spec;
+  spec.trail.length_m = 1000;
+  spec.terrain.margin_m = 10;
+  const World w = World::Generate(spec);
+  const Trail& t = w.trail();
+  double sum_w = 0, max_k = 0, sum_abs_k = 0;
+  const size_t n = t.points().size();
+  for (size_t i = 0; i < n; ++i) sum_w += t.widths()[i];
+  for (size_t i = 1; i + 1 < n; ++i) {
+    const Eigen::Vector2d a = t.points()[i] - t.points()[i - 1], b = t.points()[i + 1] - t.points()[i];
+    const double k = std::abs(std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b))) / t.spacing();
+    max_k = std::max(max_k, k);
+    sum_abs_k += k;
+  }
+  EXPECT_NEAR(sum_w / static_cast<double>(n), spec.trail.width_mean_m, 0.15);
+  EXPECT_LE(max_k, spec.trail.curvature_max_per_m * 1.01);
+  EXPECT_GT(sum_abs_k / static_cast<double>(n), 0.2 * spec.trail.curvature_max_per_m);
+}
+
+TEST(WorldSpec, BadSectionsAndTrailKeysNameKeyAndValue) {
+  WorldSpec spec;
+  spec.sections = {{SectionType::kField, -3, std::nullopt}};
+  try {
+    spec.Validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("world.sections[0].length_m = -3"), std::string::npos) << e.what();
+  }
+  spec = {};
+  spec.trail.border_raggedness_m = 0.4;  // more than a quarter of the narrowest width
+  EXPECT_THROW(spec.Validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace trail::worlds
