@@ -5,6 +5,9 @@
 name: default
 seed: 1
 world:
+  season: summer
+  sections:
+    - {type: field, length_m: 250}
   trail:
     length_m: 250
     width_mean_m: 1.2

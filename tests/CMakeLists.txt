@@ -8,8 +8,8 @@ trail_add_test(test_tracker
 trail_add_test(test_worlds SOURCES worlds/test_world.cpp LIBS trail::worlds)
 
 trail_add_test(test_sim
-  SOURCES sim/test_renderer.cpp sim/test_physics.cpp sim/test_scenario.cpp
-  LIBS trail::sim opencv_calib3d)
+  SOURCES sim/test_renderer.cpp sim/test_physics.cpp sim/test_scenario.cpp sim/test_world_map.cpp
+  LIBS trail::sim opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 # The closed loop: long (tens of seconds), labelled so a short set can skip it.
 trail_add_test(test_loop SOURCES integration/test_loop.cpp LIBS trail::sim

@@ -1,5 +1,6 @@
 // trailbed: the command line of the test bed.
 //   trailbed run [SCENARIO] [--out DIR]      closed-loop run, report.json + trace.csv + overlays
+//   trailbed world [SCENARIO] [--out DIR]    overhead map + statistics of the world
 //   trailbed find-trail IMAGE... --json OUT  seed-000 single-image mode on photographs
 //   trailbed eval-images --images DIR --masks DIR   overlap against segmentation masks
 
@@ -15,6 +16,7 @@
 
 #include "trail/sim/bed.hpp"
 #include "trail/sim/scenario.hpp"
+#include "trail/sim/world_map.hpp"
 #include "trail/tracker/triangle_tracker.hpp"
 
 namespace fs = std::filesystem;
@@ -70,6 +72,19 @@ int Run(const std::string& scenario_path, std::string out_dir) {
   std::printf("median overlap: %.3f   real-time factor: %.1f (%.1f s wall)\n", r.median_overlap,
               r.real_time_factor, r.wall_time_s);
   std::printf("report: %s\n", (fs::path(out_dir) / "report.json").string().c_str());
+  return 0;
+}
+
+int World(const std::string& scenario_path, std::string out_dir) {
+  const trail::sim::Scenario scenario =
+      scenario_path.empty() ? trail::sim::DefaultScenario() : trail::sim::LoadScenario(scenario_path);
+  if (out_dir.empty()) out_dir = (fs::path("trailbed-out") / scenario.name / "world").string();
+  const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
+  trail::sim::WriteWorldReport(world, out_dir);
+  std::printf("world of '%s': %.0f m of trail in %zu sections (hash %llu)\n", scenario.name.c_str(),
+              world.trail().length(), world.sections().size(), static_cast<unsigned long long>(world.Hash()));
+  std::printf("map: %s\nstatistics: %s\n", (fs::path(out_dir) / "map.png").string().c_str(),
+              (fs::path(out_dir) / "world.json").string().c_str());
   return 0;
 }
 
@@ -186,6 +201,11 @@ int main(int argc, char** argv) {
   run->add_option("scenario", scenario_path, "Scenario YAML file");
   run->add_option("--out", out_dir, "Output directory (default: trailbed-out/<scenario name>)");
 
+  std::string world_scenario, world_out;
+  auto* world = app.add_subcommand("world", "Write an overhead map and statistics of a scenario's world");
+  world->add_option("scenario", world_scenario, "Scenario YAML file (default: the embedded default)");
+  world->add_option("--out", world_out, "Output directory (default: trailbed-out/<scenario name>/world)");
+
   std::vector<std::string> images;
   std::string json_out;
   int iterations = 100;
@@ -212,6 +232,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return Run(scenario_path, out_dir);
+    if (*world) return World(world_scenario, world_out);
     if (*find) return FindTrail(images, json_out, iterations, seed);
     if (*eval) return EvalImages(image_dir, mask_dir, json_out, overlay_dir, iterations, seed);
   } catch (const trail::sim::ScenarioError& e) {

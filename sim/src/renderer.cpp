@@ -419,32 +419,8 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<un
   const auto field = world.ComputeTrailField(kTrailFieldRadius);
   const int nx = hf.nx(), ny = hf.ny();
   // Arc length of the nearest trail point for every vertex, for its section's
-  // albedos: exact within the trail field's radius; beyond it, flooded out
-  // over a coarse lattice from the vertices that have one.
-  constexpr int kCoarse = 8;
-  const int cx = (nx - 1) / kCoarse + 1, cy = (ny - 1) / kCoarse + 1;
-  std::vector<float> coarse_s(static_cast<size_t>(cx) * cy, -1.0f);
-  std::vector<int> queue;
-  for (int j = 0; j < cy; ++j)
-    for (int i = 0; i < cx; ++i) {
-      const float sv = field.s_m[static_cast<size_t>(j * kCoarse) * nx + i * kCoarse];
-      if (sv >= 0) {
-        coarse_s[static_cast<size_t>(j) * cx + i] = sv;
-        queue.push_back(j * cx + i);
-      }
-    }
-  for (size_t q = 0; q < queue.size(); ++q) {
-    const int c = queue[q], i = c % cx, j = c / cx;
-    const int next[4][2] = {{i + 1, j}, {i - 1, j}, {i, j + 1}, {i, j - 1}};
-    for (const auto& n : next) {
-      if (n[0] < 0 || n[1] < 0 || n[0] >= cx || n[1] >= cy) continue;
-      float& t = coarse_s[static_cast<size_t>(n[1]) * cx + n[0]];
-      if (t < 0) {
-        t = coarse_s[static_cast<size_t>(c)];
-        queue.push_back(n[1] * cx + n[0]);
-      }
-    }
-  }
+  // albedos.
+  const std::vector<float> arc_length = world.ArcLengthEverywhere(field);
   auto vertex = [&](int i, int j) {
     // Out-of-grid vertices collapse onto the border: zero-area triangles.
     i = std::clamp(i, 0, nx - 1);
@@ -471,11 +447,7 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<un
     // the fragment shader a texture lookup.
     const auto patch = SampleNoise(noise, p.x() * kPatchCyclesPerM, p.y() * kPatchCyclesPerM);
     for (int c = 0; c < 3; ++c) v.patch[c] = patch[c];
-    float s = field.s_m[idx];
-    if (s < 0) {
-      const int ci = std::min(cx - 1, (i + kCoarse / 2) / kCoarse), cj = std::min(cy - 1, (j + kCoarse / 2) / kCoarse);
-      s = std::max(0.0f, coarse_s[static_cast<size_t>(cj) * cx + ci]);
-    }
+    const float s = arc_length[idx];
     const Eigen::Vector3d tread = world.TreadAlbedoAt(s), border = world.BorderAlbedoAt(s);
     for (int c = 0; c < 3; ++c) {
       v.tread[c] = static_cast<float>(tread[c]);

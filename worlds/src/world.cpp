@@ -579,6 +579,44 @@ World::TrailField World::ComputeTrailField(double radius_m) const {
   return FieldOf(terrain_, trail_, radius_m);
 }
 
+std::vector<float> World::ArcLengthEverywhere(const TrailField& field, int coarse) const {
+  const int nx = terrain_.nx(), ny = terrain_.ny();
+  const int cx = (nx - 1) / coarse + 1, cy = (ny - 1) / coarse + 1;
+  std::vector<float> coarse_s(static_cast<size_t>(cx) * cy, -1.0f);
+  std::vector<int> queue;
+  for (int j = 0; j < cy; ++j)
+    for (int i = 0; i < cx; ++i) {
+      const float sv = field.s_m[static_cast<size_t>(j * coarse) * nx + i * coarse];
+      if (sv >= 0) {
+        coarse_s[static_cast<size_t>(j) * cx + i] = sv;
+        queue.push_back(j * cx + i);
+      }
+    }
+  // Breadth-first flood: each lattice node takes the arc length of the
+  // nearest (in lattice steps) node that has one.
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const int c = queue[q], i = c % cx, j = c / cx;
+    const int next[4][2] = {{i + 1, j}, {i - 1, j}, {i, j + 1}, {i, j - 1}};
+    for (const auto& nb : next) {
+      if (nb[0] < 0 || nb[1] < 0 || nb[0] >= cx || nb[1] >= cy) continue;
+      float& t = coarse_s[static_cast<size_t>(nb[1]) * cx + nb[0]];
+      if (t < 0) {
+        t = coarse_s[static_cast<size_t>(c)];
+        queue.push_back(nb[1] * cx + nb[0]);
+      }
+    }
+  }
+  std::vector<float> out(field.s_m);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      float& v = out[static_cast<size_t>(j) * nx + i];
+      if (v >= 0) continue;
+      const int ci = std::min(cx - 1, (i + coarse / 2) / coarse), cj = std::min(cy - 1, (j + coarse / 2) / coarse);
+      v = std::max(0.0f, coarse_s[static_cast<size_t>(cj) * cx + ci]);
+    }
+  return out;
+}
+
 std::uint64_t World::Hash() const {
   std::uint64_t h = 1469598103934665603ull;
   auto mix = [&h](const void* data, size_t n) {

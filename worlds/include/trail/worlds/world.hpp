@@ -266,6 +266,11 @@ class World {
     std::vector<float> beyond_end_m;
   };
   TrailField ComputeTrailField(double radius_m) const;
+  /// Arc length (m) of the nearest trail point for every heightfield vertex
+  /// (x fastest): `field.s_m` where it has one, elsewhere flooded outwards
+  /// over a lattice of every `coarse`-th vertex (so far-away ground belongs
+  /// to the nearest stretch of trail, for its section's look).
+  std::vector<float> ArcLengthEverywhere(const TrailField& field, int coarse = 8) const;
   /// 64-bit FNV-1a hash of every height and centreline sample: two worlds
   /// with the same hash are, for all practical purposes, the same world.
   std::uint64_t Hash() const;
