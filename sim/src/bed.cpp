@@ -210,7 +210,9 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       f.heading_error_rad = WrapAngle(f.yaw_rad - here.heading);
       f.width_m = here.width;
       // One tracker, frames in order: the previous frame's work must be done.
+      const auto w0 = Clock::now();
       if (!pending.empty()) pending.back().result.wait();
+      result.stages.waiting_for_tracker_s += Seconds(w0, Clock::now());
       frame.result = std::async(std::launch::async, [&tracker, &planner, &camera, bgr = frame.view.bgr] {
         const auto a = Clock::now();
         RobotOutput output;
@@ -227,7 +229,9 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     while (!pending.empty() && pending.front().apply_step <= step) {
       Pending frame = std::move(pending.front());
       pending.pop_front();
+      const auto w1 = Clock::now();
       const RobotOutput output = frame.result.get();
+      result.stages.waiting_for_tracker_s += Seconds(w1, Clock::now());
       result.stages.tracker_s += output.wall_s;
       physics.SetCommand(output.command.v_mps, output.command.omega_radps);
       const tracker::TriangleEstimate& estimate = output.estimate;
@@ -287,7 +291,8 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     j["stage_wall_time_s"] = {{"world", result.stages.world_s},
                               {"render", result.stages.render_s},
                               {"tracker", result.stages.tracker_s},
-                              {"physics", result.stages.physics_s}};
+                              {"physics", result.stages.physics_s},
+                              {"waiting_for_tracker", result.stages.waiting_for_tracker_s}};
     j["renderer"] = renderer.GlVersion();
     WriteAtomically(out / "report.json", j.dump(2) + "\n");
   }

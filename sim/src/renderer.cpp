@@ -28,49 +28,53 @@ constexpr double kTrailFieldRadius = 6.0;       // m
 constexpr float kExactRange = 2.5f;             // m from the centreline
 constexpr int kEdgeTextureWidth = 4096;         // texels per row of the border texture
 
-// Lighting and haze vary slowly over the ground and are computed per vertex;
-// the fragment shader only adds the albedo texture.
+// Everything that varies slowly over the ground is computed per vertex: the
+// irradiance, the haze, the coarse albedo patches and the section albedos, so
+// the fragment shader only adds the fine grain, decides tread or not, and
+// encodes sRGB.
 const char* kTerrainVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec4 a_trail;
-layout(location = 6) in float a_exact;
 layout(location = 3) in vec3 a_patch;
 layout(location = 4) in vec3 a_tread;
 layout(location = 5) in vec3 a_border;
+layout(location = 6) in float a_exact;
 uniform mat4 u_view_proj;
 uniform vec3 u_sun_dir;
 uniform vec3 u_sun_rgb;
 uniform vec3 u_sky_rgb;
 uniform float u_exposure;
+uniform float u_contrast;
 uniform vec3 u_eye;
+uniform vec3 u_haze_rgb;
 uniform float u_haze_dist;
 uniform float u_texels_per_pixel_at_1m;  // noise texels (at 1 cycle/m) per pixel, 1 m away
 uniform float u_grain_cycles_per_m;
 out vec2 v_uv;
 out float v_lod;
-out vec3 v_patch;
-out vec3 v_tread;
-out vec3 v_border;
-out vec3 v_irradiance;
-out float v_haze;
+out vec3 v_tread;   // radiance of the tread here, before the fine grain
+out vec3 v_border;  // radiance of the ground beside it
+out vec3 v_haze;    // haze added on top
 out vec4 v_trail;
 out float v_exact;
 void main() {
   v_uv = a_pos.xy * u_grain_cycles_per_m;
-  v_patch = a_patch;
-  v_tread = a_tread;
-  v_border = a_border;
   v_trail = a_trail;
   v_exact = a_exact;
   vec3 n = normalize(a_normal);
-  v_irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) + u_sky_rgb * (0.6 + 0.4 * n.z)) * u_exposure;
+  vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) + u_sky_rgb * (0.6 + 0.4 * n.z)) * u_exposure;
+  float dist = length(a_pos - u_eye);
+  float haze = exp(-dist / u_haze_dist);
+  v_haze = (1.0 - haze) * u_haze_rgb;
+  v_tread = a_tread * (1.0 + 0.7 * u_contrast * a_patch.r) * irradiance * haze;
+  vec3 border = a_border * (1.0 + 0.8 * u_contrast * a_patch.g);
+  border.r *= 1.0 + 0.5 * u_contrast * a_patch.b;
+  v_border = border * irradiance * haze;
   // Mip level of the noise texture from the footprint of a pixel on the
   // ground (distance, foreshortened by the grazing angle): the same choice
   // the GPU makes from screen-space derivatives (here the geometric mean of
   // the along- and across-view footprints), without their cost.
-  float dist = length(a_pos - u_eye);
-  v_haze = exp(-dist / u_haze_dist);
   float grazing = max(abs(dot(n, (u_eye - a_pos) / max(dist, 1e-3))), 0.15);
   float footprint = u_texels_per_pixel_at_1m * dist / sqrt(grazing);
   v_lod = log2(max(footprint * u_grain_cycles_per_m, 1e-6));
@@ -78,26 +82,22 @@ void main() {
 }
 )";
 
-// Albedo variation comes from a tileable value-noise texture (made once on
-// the CPU from a fixed hash, so every run sees the same ground), sampled at
-// several scales with trilinear mipmapping: texture filtering fades detail
-// finer than a pixel instead of aliasing it.
+// The fine grain comes from a tileable value-noise texture (made once on the
+// CPU from a fixed hash, so every run sees the same ground), mipmapped so
+// that detail finer than a pixel fades instead of aliasing.
 const char* kTerrainFs = R"(#version 330 core
 in vec2 v_uv;
-in vec3 v_irradiance;
-in float v_haze;
 in float v_lod;
-in vec3 v_patch;
+in vec3 v_tread;
+in vec3 v_border;
+in vec3 v_haze;
 in vec4 v_trail;   // edge distance, s, signed lateral offset, distance beyond an end (m)
 in float v_exact;  // 1 where all three vertices are near the trail
 uniform sampler2D u_edges;  // left and right border distances per centreline sample
 uniform float u_spacing;
 uniform int u_points;
 uniform sampler2D u_noise;
-in vec3 v_tread;
-in vec3 v_border;
 uniform float u_contrast;
-uniform vec3 u_haze_rgb;
 layout(location = 0) out vec4 o_color;
 // sRGB encoding with three square roots instead of pow (I. Taylor's fit of
 // c^(1/2.4); within 0.5 % of the exact curve above 0.003).
@@ -123,23 +123,13 @@ void main() {
   } else {
     tread = v_trail.x < 0.0;
   }
-  vec3 coarse = v_patch;                                     // ~8 m patches
   vec4 fine = textureLod(u_noise, v_uv, v_lod) * 2.0 - 1.0;  // ~0.4 m grain
-  vec3 albedo;
-  if (tread) {
-    albedo = v_tread * (1.0 + u_contrast * (0.7 * coarse.r + 0.6 * fine.g));
-  } else {
-    albedo = v_border * (1.0 + u_contrast * (0.8 * coarse.g + 0.8 * fine.r));
-    albedo.r *= 1.0 + 0.5 * u_contrast * coarse.b;
-  }
-  vec3 radiance = max(albedo, vec3(0.0)) * v_irradiance;
-  o_color = vec4(to_srgb(mix(u_haze_rgb, radiance, v_haze)), tread ? 1.0 : 0.0);
+  vec3 radiance = tread ? v_tread * (1.0 + 0.6 * u_contrast * fine.g)
+                        : v_border * (1.0 + 0.8 * u_contrast * fine.r);
+  o_color = vec4(to_srgb(max(radiance, vec3(0.0)) + v_haze), tread ? 1.0 : 0.0);
 }
 )";
 
-// A full-screen triangle. Points of the far plane are an affine function of
-// the pixel (w is constant there), so the viewing ray, computed per vertex,
-// interpolates exactly; the fragment shader only normalises it.
 const char* kSkyVs = R"(#version 330 core
 uniform mat4 u_inv_view_proj;
 uniform vec3 u_eye;

@@ -26,6 +26,8 @@ struct FrameRecord {
 /// Wall time (s) spent per stage; reported, never used inside the loop.
 struct StageTimes {
   double world_s{0}, render_s{0}, tracker_s{0}, physics_s{0};
+  /// Time the loop stood still for the tracker's result (its critical path).
+  double waiting_for_tracker_s{0};
 };
 
 /// Outcome of one run.
