@@ -26,7 +26,7 @@ constexpr int kNoiseSize = 256;                 // texels per side of the noise 
 constexpr float kSkirtDepth = 0.5f;             // hides cracks between levels (m)
 constexpr double kTrailFieldRadius = 6.0;       // m
 constexpr float kExactRange = 2.5f;             // m from the centreline
-constexpr int kEdgeTextureWidth = 4096;         // texels per row of the border texture
+constexpr int kEdgeTextureWidth = 4096;         // texels per row of the border texture (2^12)
 
 // Everything that varies slowly over the ground is computed per vertex: the
 // irradiance, the haze, the coarse albedo patches and the section albedos, so
@@ -114,11 +114,11 @@ void main() {
   // the mesh; farther away the per-vertex edge distance suffices.
   bool tread;
   if (v_exact > 0.999) {
+    // Texel i holds the border distances at samples i and i + 1.
     float g = clamp(v_trail.y / u_spacing, 0.0, float(u_points - 1));
     int i = min(int(g), u_points - 2);
-    vec2 a = texelFetch(u_edges, ivec2(i % 4096, i / 4096), 0).rg;
-    vec2 b = texelFetch(u_edges, ivec2((i + 1) % 4096, (i + 1) / 4096), 0).rg;
-    vec2 e = mix(a, b, g - float(i));
+    vec4 ab = texelFetch(u_edges, ivec2(i & 4095, i >> 12), 0);
+    vec2 e = mix(ab.xy, ab.zw, g - float(i));
     tread = v_trail.w <= 0.0 && (v_trail.z >= 0.0 ? v_trail.z <= e.x : -v_trail.z <= e.y);
   } else {
     tread = v_trail.x < 0.0;
@@ -548,20 +548,23 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  // The trail's ragged border distances, one texel (left, right) per sample.
+  // The trail's ragged border distances: texel i holds (left, right) at
+  // sample i and at sample i + 1, so one fetch serves a fragment.
   {
     const auto& trail = world.trail();
     const int n = static_cast<int>(trail.points().size());
     const int rows = (n + kEdgeTextureWidth - 1) / kEdgeTextureWidth;
-    std::vector<float> edges(static_cast<size_t>(rows) * kEdgeTextureWidth * 2, 0.0f);
+    std::vector<float> edges(static_cast<size_t>(rows) * kEdgeTextureWidth * 4, 0.0f);
     for (int i = 0; i < n; ++i) {
       const auto [left, right] = trail.EdgesAt(i * trail.spacing());
-      edges[2 * static_cast<size_t>(i)] = static_cast<float>(left);
-      edges[2 * static_cast<size_t>(i) + 1] = static_cast<float>(right);
+      const auto [left1, right1] = trail.EdgesAt(std::min(i + 1, n - 1) * trail.spacing());
+      const float texel[4] = {static_cast<float>(left), static_cast<float>(right), static_cast<float>(left1),
+                              static_cast<float>(right1)};
+      std::copy(texel, texel + 4, edges.begin() + 4 * static_cast<long>(i));
     }
     glGenTextures(1, &impl_->edge_texture);
     glBindTexture(GL_TEXTURE_2D, impl_->edge_texture);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RG32F, kEdgeTextureWidth, rows, 0, GL_RG, GL_FLOAT, edges.data());
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, kEdgeTextureWidth, rows, 0, GL_RGBA, GL_FLOAT, edges.data());
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     impl_->trail_spacing = static_cast<float>(trail.spacing());
