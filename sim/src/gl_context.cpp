@@ -6,7 +6,12 @@
 #include <GL/glext.h>
 #include <malloc.h>
 
+#include <algorithm>
+
+#include <cstdlib>
 #include <stdexcept>
+#include <string>
+#include <thread>
 
 namespace trail::sim {
 namespace {
@@ -22,6 +27,14 @@ GlContext::GlContext() : placeholder_(kPlaceholderSize * kPlaceholderSize * 4) {
   // page-fault it anew: raise that too.
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  // In the loop the tracker's thread shares the cores with llvmpipe's
+  // rasteriser threads; with one rasteriser thread more than cores, the
+  // frame's tiles keep flowing while the tracker holds a core (measured on 2
+  // cores: real-time factor 11.3-12.0 with 3 threads against 9.6-10.4 with
+  // 2, interleaved runs). Only a default: a set LP_NUM_THREADS is kept. The
+  // images do not depend on it (tests/integration/determinism_across_threads).
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  setenv("LP_NUM_THREADS", std::to_string(cores + 1).c_str(), 0);
   const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA,
                          OSMESA_DEPTH_BITS, 24,
                          OSMESA_PROFILE, OSMESA_CORE_PROFILE,
