@@ -202,6 +202,15 @@ void Describe(V& v, worlds::WorldSpec& w) {
     t("undulation_wavelength_m", w.terrain.undulation_wavelength_m);
     t("roughness_amplitude_m", w.terrain.roughness_amplitude_m);
     t("roughness_wavelength_m", w.terrain.roughness_wavelength_m);
+    t("max_grade", w.terrain.max_grade);
+    t("crests_per_km", w.terrain.crests_per_km);
+    t("crest_height_m", w.terrain.crest_height_m);
+    t("crest_length_m", w.terrain.crest_length_m);
+    t("side_slope_max", w.terrain.side_slope_max);
+    t("dropoff_depth_m", w.terrain.dropoff_depth_m);
+    t("dropoff_offset_m", w.terrain.dropoff_offset_m);
+    t("dropoff_width_m", w.terrain.dropoff_width_m);
+    t("dropoff_fraction", w.terrain.dropoff_fraction);
   });
   v.Section("trail", [&](auto& t) {
     t("length_m", w.trail.length_m);

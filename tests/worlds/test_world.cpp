@@ -262,3 +262,85 @@ TEST(WorldSpec, BadSectionsAndTrailKeysNameKeyAndValue) {
 
 }  // namespace
 }  // namespace trail::worlds
+
+namespace trail::worlds {
+namespace {
+
+WorldSpec PlainSpec() {
+  WorldSpec spec;
+  spec.trail.length_m = 400;
+  spec.terrain.margin_m = 15;
+  spec.terrain.crests_per_km = 0;
+  spec.terrain.side_slope_max = 0;
+  spec.terrain.dropoff_depth_m = 0;
+  spec.trail.trough_depth_m = 0;
+  return spec;
+}
+
+double GradeOver4m(const World& w, double s) {
+  const Eigen::Vector2d a = w.trail().PointAt(s), b = w.trail().PointAt(s + 4);
+  return (w.GroundAt(b).z() - w.GroundAt(a).z()) / 4.0;
+}
+
+TEST(Terrain, AlongTrailGradeIsLimited) {
+  WorldSpec spec = PlainSpec();
+  spec.terrain.undulation_amplitude_m = 8;  // far too steep unless scaled
+  spec.terrain.max_grade = 0.06;
+  const World w = World::Generate(spec);
+  double steepest = 0;
+  for (double s = 0; s + 4 <= w.trail().length(); s += 0.5) steepest = std::max(steepest, std::abs(GradeOver4m(w, s)));
+  EXPECT_LE(steepest, 0.06 * 1.05);
+  EXPECT_GT(steepest, 0.03);  // scaled to the limit, not flattened
+}
+
+TEST(Terrain, CrestsGiveGroundstrikesForALidarHalfAMetreUp) {
+  WorldSpec spec = PlainSpec();
+  spec.terrain.undulation_amplitude_m = 0;
+  spec.terrain.roughness_amplitude_m = 0;
+  spec.terrain.crests_per_km = 10;
+  spec.terrain.crest_height_m = 0.8;
+  const World w = World::Generate(spec);
+  // A level beam 0.5 m above the trail, looking 8 m ahead along it, hits the
+  // ground somewhere: the incline before a crest.
+  int strikes = 0;
+  for (double s = 0; s + 8 < w.trail().length(); s += 1.0) {
+    const double beam = w.GroundAt(w.trail().PointAt(s)).z() + 0.5;
+    for (double d = 1; d <= 8; d += 0.25)
+      if (w.GroundAt(w.trail().PointAt(s + d)).z() > beam) {
+        ++strikes;
+        break;
+      }
+  }
+  EXPECT_GT(strikes, 5);
+  // And on flat ground without crests there is none.
+  spec.terrain.crests_per_km = 0;
+  const World flat = World::Generate(spec);
+  EXPECT_NEAR(flat.GroundAt(flat.trail().PointAt(100)).z(), flat.GroundAt(flat.trail().PointAt(300)).z(), 1e-6);
+}
+
+TEST(Terrain, SideSlopesAndDropOffsBesideTheTrail) {
+  WorldSpec spec = PlainSpec();
+  spec.terrain.undulation_amplitude_m = 0;
+  spec.terrain.roughness_amplitude_m = 0;
+  spec.terrain.side_slope_max = 0.1;
+  spec.terrain.dropoff_depth_m = 1.0;
+  spec.terrain.dropoff_fraction = 1.0;
+  const World w = World::Generate(spec);
+  double max_cross = 0, max_drop = 0;
+  for (double s = 30; s < 370; s += 2) {
+    const Eigen::Vector2d c = w.trail().PointAt(s);
+    const double h = w.trail().HeadingAt(s);
+    const Eigen::Vector2d left(-std::sin(h), std::cos(h));
+    const double zl = w.GroundAt(c + 1.0 * left).z(), zr = w.GroundAt(c - 1.0 * left).z();
+    max_cross = std::max(max_cross, std::abs(zl - zr) / 2.0);
+    // The ditch: 3.5 m to the right is lower than 1.5 m to the right.
+    max_drop = std::max(max_drop, w.GroundAt(c - 1.5 * left).z() - w.GroundAt(c - 3.5 * left).z());
+    EXPECT_TRUE(w.trail().IsOnTrail(c));
+  }
+  EXPECT_GT(max_cross, 0.05);
+  EXPECT_LE(max_cross, 0.1 + 1e-6);
+  EXPECT_GT(max_drop, 0.8);
+}
+
+}  // namespace
+}  // namespace trail::worlds

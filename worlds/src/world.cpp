@@ -192,6 +192,71 @@ World::TrailField FieldOf(const Heightfield& hf, const Trail& trail, double radi
   return field;
 }
 
+// Terrain features that follow the trail: the along-trail grade limit, crests
+// across the trail, a wandering side slope and ditches beside it.
+void ShapeAlongTrail(const TerrainSpec& spec, const Trail& trail, std::uint64_t seed, Heightfield& hf) {
+  // Scale the undulations about their mean until the steepest 4 m stretch of
+  // the trail is within max_grade.
+  double steepest = 0;
+  for (double s = 0; s + 4 <= trail.length(); s += 1) {
+    const Eigen::Vector2d a = trail.PointAt(s), b = trail.PointAt(s + 4);
+    steepest = std::max(steepest, std::abs(hf.HeightAt(b.x(), b.y()) - hf.HeightAt(a.x(), a.y())) / 4.0);
+  }
+  // Crests add up to pi * height / length of grade: leave them room.
+  const double crest_grade = spec.crests_per_km > 0 ? std::numbers::pi * spec.crest_height_m / spec.crest_length_m : 0;
+  const double budget = std::max(0.2 * spec.max_grade, spec.max_grade - crest_grade);
+  if (steepest > budget) {
+    const double mean = 0.5 * (hf.min_height() + hf.max_height());
+    const float scale = static_cast<float>(budget / steepest);
+    for (int j = 0; j < hf.ny(); ++j)
+      for (int i = 0; i < hf.nx(); ++i) hf.at(i, j) = static_cast<float>(mean + (hf.at(i, j) - mean) * scale);
+  }
+  Rng rng(seed);
+  // Crest positions: spaced crest_length_m at least, Poisson-like in between.
+  std::vector<std::pair<double, double>> crests;  // (s, height)
+  if (spec.crests_per_km > 0 && spec.crest_height_m > 0) {
+    const double mean_gap = 1000.0 / spec.crests_per_km;
+    for (double s = 15 + mean_gap * rng.Uniform(); s < trail.length() - 5;
+         s += spec.crest_length_m + (mean_gap - spec.crest_length_m) * 2 * rng.Uniform())
+      crests.emplace_back(s, spec.crest_height_m * rng.Uniform(0.5, 1.0));
+  }
+  const SmoothProcess side(rng, 60.0);
+  const SmoothProcess ditch(rng, 80.0);
+  // The side slope and ditch fade in after the start, like the curvature.
+  constexpr double kReach = 12.0;  // m from the centreline that these reach
+  const World::TrailField field = FieldOf(hf, trail, kReach);
+  const double ditch_threshold = 1.0 - 2.0 * spec.dropoff_fraction;  // of a process in [-1, 1]
+  for (int j = 0; j < hf.ny(); ++j) {
+    for (int i = 0; i < hf.nx(); ++i) {
+      const size_t idx = static_cast<size_t>(j) * hf.nx() + i;
+      const double s = field.s_m[idx];
+      if (s < 0) continue;
+      const double lateral = field.lateral_m[idx];
+      // Everything fades out towards kReach (from the centreline, or from an
+      // end of the trail) so the far terrain is untouched.
+      const double beyond = std::max(0.0, static_cast<double>(field.beyond_end_m[idx]));
+      const double fade = std::clamp((kReach - std::hypot(lateral, beyond)) / 4.0, 0.0, 1.0);
+      const double ramp = std::clamp((s - 10.0) / 10.0, 0.0, 1.0);
+      double dz = 0;
+      for (const auto& [sc, height] : crests) {
+        const double u = (s - sc) / spec.crest_length_m;
+        if (std::abs(u) < 0.5) dz += height * 0.5 * (1 + std::cos(2 * std::numbers::pi * u));
+      }
+      // Cross grade, + raising the left side.
+      dz += ramp * spec.side_slope_max * side(s) * std::clamp(lateral, -kReach + 4, kReach - 4);
+      // Ditch on the right where the ditch process is high.
+      const double presence = std::clamp((ditch(s) - ditch_threshold) / 0.1, 0.0, 1.0) * ramp;
+      if (presence > 0 && lateral < -spec.dropoff_offset_m) {
+        const double into = -lateral - spec.dropoff_offset_m;  // m into the ditch
+        const double wall = 0.3;  // m over which its sides fall
+        const double u = std::clamp(std::min(into, spec.dropoff_width_m - into) / wall, 0.0, 1.0);
+        dz -= presence * spec.dropoff_depth_m * u * u * (3 - 2 * u);
+      }
+      hf.at(i, j) += static_cast<float>(fade * dz);
+    }
+  }
+}
+
 // Sections from the spec, or a random sequence of field, mixed and forest.
 std::vector<SectionRun> MakeSections(const WorldSpec& spec, double length, Rng& rng) {
   std::vector<SectionRun> runs;
@@ -343,6 +408,17 @@ void WorldSpec::Validate() const {
           terrain.roughness_amplitude_m, "in [0, 0.5]");
   Require(In(terrain.roughness_wavelength_m, 0.5, 20), "terrain.roughness_wavelength_m",
           terrain.roughness_wavelength_m, "in [0.5, 20]");
+  Require(In(terrain.max_grade, 1e-3, 1), "terrain.max_grade", terrain.max_grade, "in (0, 1]");
+  Require(In(terrain.crests_per_km, 0, 100), "terrain.crests_per_km", terrain.crests_per_km, "in [0, 100]");
+  Require(In(terrain.crest_height_m, 0, 5), "terrain.crest_height_m", terrain.crest_height_m, "in [0, 5]");
+  Require(In(terrain.crest_length_m, 2, 200), "terrain.crest_length_m", terrain.crest_length_m, "in [2, 200]");
+  Require(In(terrain.side_slope_max, 0, 1), "terrain.side_slope_max", terrain.side_slope_max, "in [0, 1]");
+  Require(In(terrain.dropoff_depth_m, 0, 5), "terrain.dropoff_depth_m", terrain.dropoff_depth_m, "in [0, 5]");
+  Require(In(terrain.dropoff_offset_m, 0, 8), "terrain.dropoff_offset_m", terrain.dropoff_offset_m, "in [0, 8]");
+  Require(In(terrain.dropoff_width_m, 0.5, 4), "terrain.dropoff_width_m", terrain.dropoff_width_m, "in [0.5, 4]");
+  Require(In(terrain.dropoff_fraction, 0, 1), "terrain.dropoff_fraction", terrain.dropoff_fraction, "in [0, 1]");
+  Require(trail.width_max_m / 2 + 0.3 <= terrain.dropoff_offset_m || terrain.dropoff_depth_m == 0,
+          "terrain.dropoff_offset_m", terrain.dropoff_offset_m, "at least width_max_m / 2 + 0.3 (off the trail)");
   Require(In(trail.length_m, 10, 20000), "trail.length_m", trail.length_m, "in [10, 20000]");
   Require(In(trail.sample_spacing_m, 0.05, 2), "trail.sample_spacing_m", trail.sample_spacing_m,
           "in [0.05, 2]");
@@ -517,6 +593,7 @@ World World::Generate(const WorldSpec& spec) {
   Rng trail_rng(StreamSeed(spec.seed, "trail"));
   Trail trail = MakeTrail(spec.trail, trail_rng);
   Heightfield terrain = MakeTerrain(spec.terrain, trail, StreamSeed(spec.seed, "terrain"));
+  ShapeAlongTrail(spec.terrain, trail, StreamSeed(spec.seed, "shape"), terrain);
   // The tread is worn a few centimetres into the ground; the trough's sides
   // slope over ~25 cm across the border.
   if (spec.trail.trough_depth_m > 0) {

@@ -63,6 +63,27 @@ struct TerrainSpec {
   double roughness_amplitude_m{0.02};
   /// Wavelength (m) of the short-scale roughness. In [0.5, 20].
   double roughness_wavelength_m{2.0};
+  /// The undulations are scaled down until no 4 m stretch of the trail is
+  /// steeper than this grade (rise over run). In (0, 1].
+  double max_grade{0.12};
+  /// Crests across the trail per km: a raised-cosine hump that gives the
+  /// incline ahead where a horizontal lidar 0.5 m up strikes the ground
+  /// (seed 000 III-A) and the crest beyond it. In [0, 100].
+  double crests_per_km{6.0};
+  /// Height (m) and length along the trail (m) of a crest. Height in [0, 5],
+  /// length in [2, 200].
+  double crest_height_m{0.5};
+  double crest_length_m{12.0};
+  /// Largest cross grade of the ground across the trail (side slope); its
+  /// sign and size wander along the trail. In [0, 1].
+  double side_slope_max{0.04};
+  /// Drop-offs beside the trail: a ditch of this depth (m) beginning
+  /// dropoff_offset_m from the centreline on the right, dropoff_width_m wide,
+  /// present along a fraction dropoff_fraction of the trail. Depth in [0, 5].
+  double dropoff_depth_m{0.8};
+  double dropoff_offset_m{2.0};
+  double dropoff_width_m{3.0};
+  double dropoff_fraction{0.15};
 };
 
 /// Trail centreline and width profile.
