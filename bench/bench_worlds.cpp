@@ -1,0 +1,22 @@
+// World generation speed: the default world spec at 1 km and 2 km of trail.
+#include <benchmark/benchmark.h>
+
+#include "trail/worlds/world.hpp"
+
+namespace {
+
+void BM_GenerateWorld(benchmark::State& state) {
+  trail::worlds::WorldSpec spec;
+  spec.trail.length_m = static_cast<double>(state.range(0));
+  size_t vertices = 0;
+  for (auto _ : state) {
+    const trail::worlds::World w = trail::worlds::World::Generate(spec);
+    vertices = static_cast<size_t>(w.terrain().nx()) * static_cast<size_t>(w.terrain().ny());
+    benchmark::DoNotOptimize(w.Hash());
+  }
+  state.counters["heightfield_vertices"] = static_cast<double>(vertices);
+}
+// Argument: trail length (m).
+BENCHMARK(BM_GenerateWorld)->Arg(1000)->Arg(2000)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+}  // namespace
