@@ -79,6 +79,22 @@ TEST(Trail, GroundTruthQueriesOnAHandMadeTrail) {
   EXPECT_NEAR(t.HeadingAt(4.5), 0.0, 1e-12);
 }
 
+TEST(Trail, PolygonOverAnArcLengthRange) {
+  const World w = StraightWorld();
+  const auto poly = w.trail().Polygon(2.0, 7.0, 0.5);
+  ASSERT_GE(poly.size(), 4u);
+  // Shoelace area: 5 m long, 2 m wide, counter-clockwise.
+  double area = 0;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    const auto& a = poly[i];
+    const auto& b = poly[(i + 1) % poly.size()];
+    area += a.x() * b.y() - b.x() * a.y();
+  }
+  EXPECT_NEAR(0.5 * area, 10.0, 1e-9);
+  EXPECT_NEAR(poly.front().y(), -1.0, 1e-12);  // starts on the right border
+  EXPECT_TRUE(w.trail().Polygon(5.0, 5.0).empty());
+}
+
 TEST(Heightfield, HeightAndNormalOfThePlanarSurface) {
   const World w = StraightWorld();
   // h = 0.1 * i = 0.2 (x + 5) on a 0.5 m grid.

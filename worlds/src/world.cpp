@@ -538,6 +538,26 @@ double Trail::WidthAt(double s) const {
   return widths_[i] + t * (widths_[i + 1] - widths_[i]);
 }
 
+std::vector<Eigen::Vector2d> Trail::Polygon(double s0, double s1, double step) const {
+  s0 = std::clamp(s0, 0.0, length());
+  s1 = std::clamp(s1, 0.0, length());
+  if (!(s1 > s0) || !(step > 0)) return {};
+  const int n = std::max(1, static_cast<int>(std::ceil((s1 - s0) / step)));
+  std::vector<Eigen::Vector2d> left, right;
+  for (int k = 0; k <= n; ++k) {
+    const double s = s0 + (s1 - s0) * k / n;
+    const double h = HeadingAt(s);
+    const Eigen::Vector2d normal(-std::sin(h), std::cos(h));
+    const auto [l, r] = EdgesAt(s);
+    left.push_back(PointAt(s) + l * normal);
+    right.push_back(PointAt(s) - r * normal);
+  }
+  // Right border forward, then the left border back: counter-clockwise.
+  std::vector<Eigen::Vector2d> polygon(right);
+  polygon.insert(polygon.end(), left.rbegin(), left.rend());
+  return polygon;
+}
+
 TrailPoint Trail::Nearest(const Eigen::Vector2d& p) const { return Nearest(p, 0.0, length()); }
 
 TrailPoint Trail::Nearest(const Eigen::Vector2d& p, double s_lo, double s_hi) const {

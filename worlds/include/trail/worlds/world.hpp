@@ -236,6 +236,10 @@ class Trail {
   double WidthAt(double s) const;
   /// Distances (m) of the left and right borders from the centreline at s.
   std::pair<double, double> EdgesAt(double s) const;
+  /// The trail's outline between arc lengths s0 < s1, sampled every `step`
+  /// metres: the right border from s0 to s1, then the left border back, a
+  /// closed counter-clockwise polygon in the ground plane.
+  std::vector<Eigen::Vector2d> Polygon(double s0, double s1, double step = 0.25) const;
   /// Nearest centreline point to p over the whole trail.
   TrailPoint Nearest(const Eigen::Vector2d& p) const;
   /// Nearest centreline point to p among arc lengths [s_lo, s_hi].
