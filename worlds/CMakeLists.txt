@@ -1,4 +1,4 @@
-add_library(trail_worlds src/world.cpp)
+add_library(trail_worlds src/world.cpp src/objects.cpp)
 add_library(trail::worlds ALIAS trail_worlds)
 trail_target_defaults(trail_worlds)
 target_include_directories(trail_worlds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -175,6 +175,50 @@ class Reader {
       out.push_back(sec);
     }
   }
+  void Parse(const YAML::Node& n, const std::string& key, worlds::ObstacleType& out) const {
+    ParseEnum(n, key, out, worlds::ParseObstacleType);
+  }
+  // A list of maps, each read by `describe(reader, item)`; `required` must be given.
+  template <class T, class F>
+  void ParseList(const YAML::Node& n, const std::string& key, std::vector<T>& out, const char* what,
+                 const char* required, F describe) const {
+    if (!n.IsSequence()) throw ScenarioError(Bad(n, key, (std::string("a list of ") + what).c_str()));
+    out.clear();
+    for (size_t i = 0; i < n.size(); ++i) {
+      const std::string item = key + "[" + std::to_string(i) + "]";
+      if (!n[i].IsMap()) throw ScenarioError(Bad(n[i], item, what));
+      T value;
+      Reader r(n[i], item + ".", source_);
+      describe(r, value);
+      r.Finish();
+      if (!n[i][required])
+        throw ScenarioError(Where(source_, n[i]) + ": key '" + item + "." + required + "' is required");
+      out.push_back(value);
+    }
+  }
+  void Parse(const YAML::Node& n, const std::string& key, std::vector<worlds::ObstacleSpec>& out) const {
+    ParseList(n, key, out, "obstacles ({type, s_m, lateral_m, yaw_deg, height_m, scale})", "type",
+              [](Reader& r, worlds::ObstacleSpec& o) {
+                r("type", o.type);
+                r("s_m", o.s_m);
+                r("lateral_m", o.lateral_m);
+                r("yaw_deg", o.yaw_deg);
+                r("height_m", o.height_m);
+                r("scale", o.scale);
+              });
+  }
+  void Parse(const YAML::Node& n, const std::string& key, std::vector<worlds::PropSpec>& out) const {
+    ParseList(n, key, out, "props ({mesh, s_m, lateral_m, yaw_deg, scale, solid_radius_m, solid_height_m})", "mesh",
+              [](Reader& r, worlds::PropSpec& p) {
+                r("mesh", p.mesh);
+                r("s_m", p.s_m);
+                r("lateral_m", p.lateral_m);
+                r("yaw_deg", p.yaw_deg);
+                r("scale", p.scale);
+                r("solid_radius_m", p.solid_radius_m);
+                r("solid_height_m", p.solid_height_m);
+              });
+  }
   void Parse(const YAML::Node& n, const std::string& key, tracker::TrianglePrior::Kind& out) const {
     std::string s;
     Parse(n, key, s);
@@ -225,7 +269,44 @@ void Describe(V& v, worlds::WorldSpec& w) {
     t("trough_depth_m", w.trail.trough_depth_m);
     t("border_raggedness_m", w.trail.border_raggedness_m);
     t("border_ragged_wavelength_m", w.trail.border_ragged_wavelength_m);
+    t("sharp_turns_per_km", w.trail.sharp_turns_per_km);
+    t("sharp_turn_radius_m", w.trail.sharp_turn_radius_m);
+    t("sharp_turn_angle_deg", w.trail.sharp_turn_angle_deg);
+    t("puddles_per_km", w.trail.puddles_per_km);
+    t("mud_patches_per_km", w.trail.mud_patches_per_km);
   });
+  v.Section("vegetation", [&](auto& g) {
+    g("enabled", w.vegetation.enabled);
+    g("tree_band_m", w.vegetation.tree_band_m);
+    g("grass_band_m", w.vegetation.grass_band_m);
+    const std::pair<const char*, worlds::VegetationSpec*> kinds[] = {
+        {"field", &w.vegetation.field}, {"mixed", &w.vegetation.mixed}, {"forest", &w.vegetation.forest},
+        {"campus", &w.vegetation.campus}, {"park", &w.vegetation.park}};
+    for (const auto& [name, spec] : kinds)
+      g.Section(name, [&](auto& k) {
+        k("trees_per_ha", spec->trees_per_ha);
+        k("bushes_per_ha", spec->bushes_per_ha);
+        k("grass_tufts_per_m2", spec->grass_tufts_per_m2);
+        k("tall_grass_per_m", spec->tall_grass_per_m);
+        k("tree_clearance_m", spec->tree_clearance_m);
+        k("bush_clearance_m", spec->bush_clearance_m);
+      });
+  });
+  v.Section("bridge", [&](auto& b) {
+    b("length_m", w.bridge.length_m);
+    b("s_m", w.bridge.s_m);
+    b("width_m", w.bridge.width_m);
+    b("gully_depth_m", w.bridge.gully_depth_m);
+    b("railing_height_m", w.bridge.railing_height_m);
+    b("post_spacing_m", w.bridge.post_spacing_m);
+  });
+  v.Section("obstacle_scatter", [&](auto& o) {
+    o("per_km", w.obstacle_scatter.per_km);
+    o("min_offset_m", w.obstacle_scatter.min_offset_m);
+    o("max_offset_m", w.obstacle_scatter.max_offset_m);
+  });
+  v("obstacles", w.obstacles);
+  v("props", w.props);
   v("season", w.season);
   v("sections", w.sections);
   v("section_length_mean_m", w.section_length_mean_m);
@@ -417,7 +498,18 @@ Scenario LoadScenario(const std::string& path) {
   if (!in) throw ScenarioError(path + ": cannot read scenario file");
   std::ostringstream text;
   text << in.rdbuf();
-  return ParseScenario(text.str(), path);
+  Scenario s = ParseScenario(text.str(), path);
+  // A prop's mesh path is relative to the scenario file, and must exist.
+  const std::filesystem::path base = std::filesystem::path(path).parent_path();
+  for (size_t i = 0; i < s.world.props.size(); ++i) {
+    std::filesystem::path mesh(s.world.props[i].mesh);
+    if (mesh.is_relative()) mesh = base / mesh;
+    if (!std::filesystem::is_regular_file(mesh))
+      throw ScenarioError(path + ": key 'world.props[" + std::to_string(i) + "].mesh': mesh file '" +
+                          s.world.props[i].mesh + "' not found (looked for " + mesh.string() + ")");
+    s.world.props[i].mesh = mesh.lexically_normal().string();
+  }
+  return s;
 }
 
 const std::string& DefaultScenarioText() {

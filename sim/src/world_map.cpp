@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -109,11 +110,68 @@ cv::Mat DrawWorldMap(const worlds::World& world, int max_side) {
     cv::putText(map, std::to_string(static_cast<int>(s)) + " m", p + cv::Point(5, -5), cv::FONT_HERSHEY_SIMPLEX,
                 font, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
+  // Objects: canopies as translucent discs (trees dark green, bushes
+  // lighter), grass as single pixels, obstacles in red, the bridge in brown,
+  // puddles blue and mud dark brown, the tree of each sharp turn ringed.
+  const double px_per_m = 1.0 / (hf.cell() * stride);
+  {
+    cv::Mat canopy = map.clone();
+    for (const auto& in : world.instances()) {
+      if (in.asset >= worlds::BuiltinAssets().size()) continue;
+      const worlds::AssetInfo& a = worlds::BuiltinAssets()[in.asset];
+      const cv::Point p = to_px(in.position.head<2>().cast<double>());
+      const int r = std::max(1, cvRound(a.radius_m * in.scale.x() * px_per_m));
+      if (a.asset_class == worlds::AssetClass::kTree)
+        cv::circle(canopy, p, r, cv::Scalar(20, 70, 20), cv::FILLED, cv::LINE_AA);
+      else if (a.asset_class == worlds::AssetClass::kBush)
+        cv::circle(canopy, p, r, cv::Scalar(40, 120, 60), cv::FILLED, cv::LINE_AA);
+      else if (a.asset_class == worlds::AssetClass::kGrass && px_per_m >= 2)
+        canopy.at<cv::Vec3b>(std::clamp(p.y, 0, h - 1), std::clamp(p.x, 0, w - 1)) =
+            a.name == "tall_grass" ? cv::Vec3b(60, 170, 200) : cv::Vec3b(40, 150, 70);
+    }
+    cv::addWeighted(canopy, 0.7, map, 0.3, 0, map);
+  }
+  for (const auto& patch : world.tread_patches()) {
+    const cv::Point p = to_px(patch.centre);
+    const cv::Size axes(std::max(1, cvRound(patch.radius_along_m * px_per_m)),
+                        std::max(1, cvRound(patch.radius_across_m * px_per_m)));
+    cv::ellipse(map, p, axes, -patch.heading * 180 / std::numbers::pi, 0, 360,
+                patch.kind == worlds::TreadPatch::Kind::kPuddle ? cv::Scalar(200, 120, 40) : cv::Scalar(30, 50, 80),
+                cv::FILLED, cv::LINE_AA);
+  }
+  for (const auto& solid : world.solids()) {
+    if (!solid.bridge) continue;
+    const double c = std::cos(solid.yaw), s = std::sin(solid.yaw);
+    std::vector<cv::Point> corners;
+    for (const auto& [u, v] : {std::pair{1, 1}, {-1, 1}, {-1, -1}, {1, -1}})
+      corners.push_back(to_px(solid.centre.head<2>() + Eigen::Vector2d(c * u * solid.half_extents.x() - s * v * solid.half_extents.y(),
+                                                                           s * u * solid.half_extents.x() + c * v * solid.half_extents.y())));
+    cv::fillConvexPoly(map, corners, cv::Scalar(40, 80, 130), cv::LINE_AA);
+  }
+  for (const auto& ob : world.obstacles()) {
+    const worlds::Solid& solid = world.solids()[ob.solid];
+    const cv::Point p = to_px(solid.centre.head<2>());
+    const double c = std::cos(solid.yaw), s = std::sin(solid.yaw);
+    if (solid.shape == worlds::Solid::Shape::kCylinderX || solid.shape == worlds::Solid::Shape::kBox) {
+      const Eigen::Vector2d half = solid.half_extents.x() * Eigen::Vector2d(c, s);
+      cv::line(map, to_px(solid.centre.head<2>() - half), to_px(solid.centre.head<2>() + half),
+               cv::Scalar(0, 0, 230), std::max(2, cvRound(2 * solid.half_extents.y() * px_per_m)), cv::LINE_AA);
+    } else {
+      cv::circle(map, p, std::max(2, cvRound(solid.half_extents.x() * px_per_m)), cv::Scalar(0, 0, 230), cv::FILLED,
+                 cv::LINE_AA);
+    }
+  }
+  for (const auto& turn : world.sharp_turns()) {
+    if (turn.tree_instance < 0) continue;
+    const auto& in = world.instances()[turn.tree_instance];
+    cv::circle(map, to_px(in.position.head<2>().cast<double>()), std::max(4, cvRound(1.5 * px_per_m)),
+               cv::Scalar(0, 220, 255), 2, cv::LINE_AA);
+  }
   cv::circle(map, to_px(trail.PointAt(0)), 6, cv::Scalar(0, 200, 0), cv::FILLED);
   cv::circle(map, to_px(trail.PointAt(trail.length())), 6, cv::Scalar(0, 0, 220), cv::FILLED);
   // Legend, on a white panel.
-  cv::rectangle(map, {4, 4}, {190, 216}, cv::Scalar(255, 255, 255), cv::FILLED);
-  cv::rectangle(map, {4, 4}, {190, 216}, cv::Scalar(0, 0, 0), 1);
+  cv::rectangle(map, {4, 4}, {190, 342}, cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::rectangle(map, {4, 4}, {190, 342}, cv::Scalar(0, 0, 0), 1);
   int y = 20;
   auto legend = [&](const cv::Scalar& colour, const std::string& text) {
     cv::rectangle(map, {10, y - 10}, {24, y + 2}, colour, cv::FILLED);
@@ -129,6 +187,13 @@ cv::Mat DrawWorldMap(const worlds::World& world, int max_side) {
   for (auto m : {worlds::Material::kDirt, worlds::Material::kGravel, worlds::Material::kAsphalt,
                  worlds::Material::kLeafLitter, worlds::Material::kSnow})
     legend(MaterialColour(m), std::string("tread ") + std::string(worlds::Name(m)));
+  legend(cv::Scalar(20, 70, 20), "tree canopy");
+  legend(cv::Scalar(40, 120, 60), "bush");
+  legend(cv::Scalar(0, 0, 230), "obstacle");
+  legend(cv::Scalar(40, 80, 130), "bridge");
+  legend(cv::Scalar(200, 120, 40), "puddle");
+  legend(cv::Scalar(30, 50, 80), "mud");
+  legend(cv::Scalar(0, 220, 255), "sharp-turn tree");
   cv::putText(map, std::string("season: ") + std::string(worlds::Name(world.spec().season)) + ", " +
                        std::to_string(hf.cell() * stride).substr(0, 4) + " m/px",
               {10, y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
@@ -173,7 +238,31 @@ nlohmann::json WorldStatistics(const worlds::World& world) {
                   {"cell_size_m", hf.cell()},
                   {"vertices", static_cast<long>(hf.nx()) * hf.ny()},
                   {"height_range_m", {hf.min_height(), hf.max_height()}}};
-  j["assets"] = nlohmann::json::object();  // vegetation and obstacle instances: none yet
+  j["assets"] = nlohmann::json::object();
+  for (const auto& [name, count] : world.InstanceCounts()) j["assets"][name] = count;
+  j["instances"] = world.instances().size();
+  j["solids"] = world.solids().size();
+  j["obstacles"] = nlohmann::json::array();
+  for (const auto& ob : world.obstacles())
+    j["obstacles"].push_back({{"type", std::string(worlds::Name(ob.type))},
+                              {"s_m", ob.s},
+                              {"lateral_m", ob.lateral},
+                              {"bottom_m", ob.bottom_m},
+                              {"top_m", ob.top_m},
+                              {"on_trail", ob.on_trail},
+                              {"placed", ob.placed}});
+  int puddles = 0, mud = 0;
+  for (const auto& p : world.tread_patches()) (p.kind == worlds::TreadPatch::Kind::kPuddle ? puddles : mud)++;
+  j["tread_patches"] = {{"puddles", puddles}, {"mud", mud}};
+  j["sharp_turns"] = nlohmann::json::array();
+  for (const auto& t : world.sharp_turns())
+    j["sharp_turns"].push_back({{"s_begin_m", t.s_begin}, {"s_end_m", t.s_end}, {"curvature_per_m", t.curvature}});
+  if (world.bridge())
+    j["bridge"] = {{"s_begin_m", world.bridge()->s_begin},
+                   {"s_end_m", world.bridge()->s_end},
+                   {"width_m", world.bridge()->width_m}};
+  else
+    j["bridge"] = nullptr;
   return j;
 }
 

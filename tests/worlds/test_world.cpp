@@ -27,6 +27,10 @@ TEST(World, GeneratedTrailRespectsItsSpec) {
   for (size_t i = 1; i + 1 < t.points().size(); ++i) {
     const double h0 = std::atan2((t.points()[i] - t.points()[i - 1]).y(), (t.points()[i] - t.points()[i - 1]).x());
     const double h1 = std::atan2((t.points()[i + 1] - t.points()[i]).y(), (t.points()[i + 1] - t.points()[i]).x());
+    const double s = static_cast<double>(i) * t.spacing();
+    bool in_turn = false;
+    for (const auto& turn : w.sharp_turns()) in_turn = in_turn || (s > turn.s_begin - 1.5 && s < turn.s_end + 1.5);
+    if (in_turn) continue;  // sharp turns are sharper than the process's maximum on purpose
     max_kappa = std::max(max_kappa, std::abs(std::remainder(h1 - h0, 2 * std::numbers::pi)) / t.spacing());
   }
   EXPECT_LE(max_kappa, spec.trail.curvature_max_per_m * 1.01);
@@ -253,13 +257,30 @@ TEST(World, OneKilometreMatchesItsSpec) {
   for (size_t i = 0; i < n; ++i) sum_w += t.widths()[i];
   for (size_t i = 1; i + 1 < n; ++i) {
     const Eigen::Vector2d a = t.points()[i] - t.points()[i - 1], b = t.points()[i + 1] - t.points()[i];
-    const double k = std::abs(std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b))) / t.spacing();
-    max_k = std::max(max_k, k);
-    sum_abs_k += k;
+    const double k = std::atan2(a.x() * b.y() - a.y() * b.x(), a.dot(b)) / t.spacing();
+    const double s = static_cast<double>(i) * t.spacing();
+    const SharpTurn* turn = nullptr;
+    for (const auto& st : w.sharp_turns())
+      if (s > st.s_begin - 1.5 && s < st.s_end + 1.5) turn = &st;
+    if (turn) {
+      // Inside a sharp turn the curvature is the turn's.
+      if (s > turn->s_begin + 1 && s < turn->s_end - 1) EXPECT_NEAR(k, turn->curvature, 1e-6);
+      continue;
+    }
+    max_k = std::max(max_k, std::abs(k));
+    sum_abs_k += std::abs(k);
   }
   EXPECT_NEAR(sum_w / static_cast<double>(n), spec.trail.width_mean_m, 0.15);
   EXPECT_LE(max_k, spec.trail.curvature_max_per_m * 1.01);
   EXPECT_GT(sum_abs_k / static_cast<double>(n), 0.2 * spec.trail.curvature_max_per_m);
+  // Sharp turns: about sharp_turns_per_km of them, each through its angle.
+  EXPECT_GE(w.sharp_turns().size(), 1u);
+  EXPECT_LE(w.sharp_turns().size(), 5u);
+  for (const auto& st : w.sharp_turns()) {
+    EXPECT_NEAR(std::abs(st.curvature), 1.0 / spec.trail.sharp_turn_radius_m, 1e-12);
+    EXPECT_NEAR((st.s_end - st.s_begin) * std::abs(st.curvature), spec.trail.sharp_turn_angle_deg * std::numbers::pi / 180,
+                1e-9);
+  }
 }
 
 TEST(WorldSpec, BadSectionsAndTrailKeysNameKeyAndValue) {

@@ -98,7 +98,42 @@ constexpr Material kMaterials[] = {Material::kDirt, Material::kGravel, Material:
                                    Material::kLeafLitter, Material::kSnow};
 constexpr Season kSeasons[] = {Season::kSummer, Season::kWinter};
 
-Trail MakeTrail(const TrailSpec& spec, Rng& rng) {
+// A stretch of arc length [s0, s1] forced straight (the bridge), with
+// `ramp` metres outside it over which the curvature fades out.
+struct StraightZone {
+  double s0, s1, ramp;
+  double Weight(double s) const {
+    if (s >= s0 && s <= s1) return 1.0;
+    const double d = s < s0 ? s0 - s : s - s1;
+    const double u = std::clamp(1.0 - d / ramp, 0.0, 1.0);
+    return u * u * (3 - 2 * u);
+  }
+};
+
+// Sharp turns around a tree: where they begin, spaced at least 30 m apart,
+// clear of the start, the end and any straight zone.
+std::vector<SharpTurn> PlanSharpTurns(const TrailSpec& spec, const std::vector<StraightZone>& zones, Rng& rng) {
+  std::vector<SharpTurn> turns;
+  if (spec.sharp_turns_per_km <= 0) return turns;
+  const double arc = spec.sharp_turn_radius_m * spec.sharp_turn_angle_deg * kPi / 180.0;
+  const double mean_gap = 1000.0 / spec.sharp_turns_per_km;
+  for (double s = spec.straight_start_m + 25 + mean_gap * rng.Uniform(); s + arc < spec.length_m - 25;
+       s += arc + std::max(30.0, 2 * mean_gap * rng.Uniform())) {
+    const double sign = rng.Uniform() < 0.5 ? -1.0 : 1.0;
+    bool clear = true;
+    for (const auto& z : zones) clear = clear && (s + arc < z.s0 - z.ramp - 5 || s > z.s1 + z.ramp + 5);
+    if (!clear) continue;
+    SharpTurn t;
+    t.s_begin = s;
+    t.s_end = s + arc;
+    t.curvature = sign / spec.sharp_turn_radius_m;
+    turns.push_back(t);
+  }
+  return turns;
+}
+
+Trail MakeTrail(const TrailSpec& spec, Rng& rng, const std::vector<StraightZone>& zones,
+                const std::vector<SharpTurn>& turns) {
   const SmoothProcess curvature(rng, spec.curvature_wavelength_m);
   const SmoothProcess width(rng, spec.width_wavelength_m);
   const int n = static_cast<int>(std::ceil(spec.length_m / spec.sample_spacing_m)) + 1;
@@ -117,7 +152,14 @@ Trail MakeTrail(const TrailSpec& spec, Rng& rng) {
     // Curvature ramps in smoothly after the straight start (10 m blend), so
     // the robot begins on a straight trail.
     const double ramp = std::clamp((s - spec.straight_start_m) / 10.0, 0.0, 1.0);
-    const double kappa = spec.curvature_max_per_m * curvature(s) * ramp * ramp * (3 - 2 * ramp);
+    double kappa = spec.curvature_max_per_m * curvature(s) * ramp * ramp * (3 - 2 * ramp);
+    for (const auto& z : zones) kappa *= 1.0 - z.Weight(s);
+    // A sharp turn's curvature takes over within 1 m of its ends.
+    for (const auto& t : turns) {
+      const double d = std::max(t.s_begin - s, s - t.s_end);
+      const double w = std::clamp(0.5 - d, 0.0, 1.0);
+      if (w > 0) kappa = (1 - w) * kappa + w * t.curvature;
+    }
     // Midpoint integration of the heading keeps the spacing exact.
     const double mid = heading + 0.5 * kappa * ds;
     p += ds * Eigen::Vector2d(std::cos(mid), std::sin(mid));
@@ -283,6 +325,34 @@ std::vector<SectionRun> MakeSections(const WorldSpec& spec, double length, Rng& 
     s = end;
   }
   return runs;
+}
+
+// The gully the bridge spans: up to `depth` below the straight line between
+// the deck's ends, zero at the ends, fading out 6-25 m to either side.
+void CutGully(const Trail& trail, const Bridge& bridge, double depth, Heightfield& hf) {
+  if (depth <= 0) return;
+  const Eigen::Vector2d p0 = trail.PointAt(bridge.s_begin), p1 = trail.PointAt(bridge.s_end);
+  const double length = (p1 - p0).norm();
+  const Eigen::Vector2d d = (p1 - p0) / length;
+  constexpr double kFull = 6.0, kReach = 25.0;
+  const Eigen::Vector2d lo = p0.cwiseMin(p1).array() - kReach, hi = p0.cwiseMax(p1).array() + kReach;
+  const int i0 = std::max(0, static_cast<int>((lo.x() - hf.origin().x()) / hf.cell()));
+  const int i1 = std::min(hf.nx() - 1, static_cast<int>((hi.x() - hf.origin().x()) / hf.cell()) + 1);
+  const int j0 = std::max(0, static_cast<int>((lo.y() - hf.origin().y()) / hf.cell()));
+  const int j1 = std::min(hf.ny() - 1, static_cast<int>((hi.y() - hf.origin().y()) / hf.cell()) + 1);
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      const Eigen::Vector3d v = hf.Vertex(i, j);
+      const Eigen::Vector2d r = v.head<2>() - p0;
+      const double u = r.dot(d) / length;
+      const double lateral = std::abs(d.x() * r.y() - d.y() * r.x());
+      if (u <= 0 || u >= 1 || lateral >= kReach) continue;
+      const double bump = std::pow(std::sin(kPi * u), 0.6);
+      const double f = std::clamp((kReach - lateral) / (kReach - kFull), 0.0, 1.0);
+      const double fade = f * f * (3 - 2 * f);
+      const double floor = bridge.deck_z_begin + u * (bridge.deck_z_end - bridge.deck_z_begin) - depth * bump;
+      hf.at(i, j) -= static_cast<float>(fade * std::max(0.0, v.z() - floor));
+    }
 }
 
 Heightfield MakeTerrain(const TerrainSpec& spec, const Trail& trail, std::uint64_t seed) {
@@ -451,6 +521,61 @@ void WorldSpec::Validate() const {
     const std::string key = "sections[" + std::to_string(i) + "].length_m";
     Require(In(sections[i].length_m, 1e-3, 20000), key.c_str(), sections[i].length_m, "in (0, 20000]");
   }
+  Require(In(trail.sharp_turns_per_km, 0, 50), "trail.sharp_turns_per_km", trail.sharp_turns_per_km, "in [0, 50]");
+  Require(In(trail.sharp_turn_radius_m, std::max(2.0, trail.width_max_m), 50), "trail.sharp_turn_radius_m",
+          trail.sharp_turn_radius_m, "in [max(2, width_max_m), 50]");
+  Require(In(trail.sharp_turn_angle_deg, 10, 180), "trail.sharp_turn_angle_deg", trail.sharp_turn_angle_deg,
+          "in [10, 180]");
+  Require(In(trail.puddles_per_km, 0, 500), "trail.puddles_per_km", trail.puddles_per_km, "in [0, 500]");
+  Require(In(trail.mud_patches_per_km, 0, 500), "trail.mud_patches_per_km", trail.mud_patches_per_km, "in [0, 500]");
+  const std::pair<const char*, const VegetationSpec*> veg[] = {
+      {"field", &vegetation.field}, {"mixed", &vegetation.mixed}, {"forest", &vegetation.forest},
+      {"campus", &vegetation.campus}, {"park", &vegetation.park}};
+  for (const auto& [name, v] : veg) {
+    const std::string k = std::string("vegetation.") + name + ".";
+    Require(In(v->trees_per_ha, 0, 2500), (k + "trees_per_ha").c_str(), v->trees_per_ha,
+            "in [0, 2500] (at most one tree per 4 m^2)");
+    Require(In(v->bushes_per_ha, 0, 10000), (k + "bushes_per_ha").c_str(), v->bushes_per_ha,
+            "in [0, 10000] (at most one bush per m^2)");
+    Require(In(v->grass_tufts_per_m2, 0, 30), (k + "grass_tufts_per_m2").c_str(), v->grass_tufts_per_m2, "in [0, 30]");
+    Require(In(v->tall_grass_per_m, 0, 50), (k + "tall_grass_per_m").c_str(), v->tall_grass_per_m, "in [0, 50]");
+    Require(In(v->tree_clearance_m, 0, 50), (k + "tree_clearance_m").c_str(), v->tree_clearance_m, "in [0, 50]");
+    Require(In(v->bush_clearance_m, 0, 50), (k + "bush_clearance_m").c_str(), v->bush_clearance_m, "in [0, 50]");
+  }
+  Require(In(vegetation.tree_band_m, 5, 500), "vegetation.tree_band_m", vegetation.tree_band_m, "in [5, 500]");
+  Require(In(vegetation.grass_band_m, 1, 100), "vegetation.grass_band_m", vegetation.grass_band_m, "in [1, 100]");
+  Require(In(bridge.length_m, 0, 500), "bridge.length_m", bridge.length_m, "in [0, 500]");
+  Require(bridge.s_m < 0 || In(bridge.s_m + bridge.length_m, 0, trail.length_m - 5), "bridge.s_m", bridge.s_m,
+          "negative (automatic) or such that the deck ends 5 m before the trail's end");
+  Require(In(bridge.width_m, 1, 5), "bridge.width_m", bridge.width_m, "in [1, 5]");
+  Require(In(bridge.gully_depth_m, 0, 20), "bridge.gully_depth_m", bridge.gully_depth_m, "in [0, 20]");
+  Require(In(bridge.railing_height_m, 0.5, 2), "bridge.railing_height_m", bridge.railing_height_m, "in [0.5, 2]");
+  Require(In(bridge.post_spacing_m, 0.5, 10), "bridge.post_spacing_m", bridge.post_spacing_m, "in [0.5, 10]");
+  Require(In(obstacle_scatter.per_km, 0, 1000), "obstacle_scatter.per_km", obstacle_scatter.per_km, "in [0, 1000]");
+  Require(In(obstacle_scatter.min_offset_m, 0, 20), "obstacle_scatter.min_offset_m", obstacle_scatter.min_offset_m,
+          "in [0, 20]");
+  Require(In(obstacle_scatter.max_offset_m, obstacle_scatter.min_offset_m, 50), "obstacle_scatter.max_offset_m",
+          obstacle_scatter.max_offset_m, "in [min_offset_m, 50]");
+  for (size_t i = 0; i < obstacles.size(); ++i) {
+    const ObstacleSpec& o = obstacles[i];
+    const std::string k = "obstacles[" + std::to_string(i) + "].";
+    Require(In(o.s_m, 0, trail.length_m), (k + "s_m").c_str(), o.s_m, "in [0, trail.length_m]");
+    Require(In(o.lateral_m, -50, 50), (k + "lateral_m").c_str(), o.lateral_m, "in [-50, 50]");
+    Require(In(o.yaw_deg, -360, 360), (k + "yaw_deg").c_str(), o.yaw_deg, "in [-360, 360]");
+    Require(In(o.height_m, -1, 2), (k + "height_m").c_str(), o.height_m, "in [-1, 2] (negative: the type's default)");
+    Require(In(o.scale, 0.2, 5), (k + "scale").c_str(), o.scale, "in [0.2, 5]");
+  }
+  for (size_t i = 0; i < props.size(); ++i) {
+    const PropSpec& p = props[i];
+    const std::string k = "props[" + std::to_string(i) + "].";
+    if (p.mesh.empty()) throw std::invalid_argument("world." + k + "mesh is empty: must name a mesh file");
+    Require(In(p.s_m, 0, trail.length_m), (k + "s_m").c_str(), p.s_m, "in [0, trail.length_m]");
+    Require(In(p.lateral_m, -100, 100), (k + "lateral_m").c_str(), p.lateral_m, "in [-100, 100]");
+    Require(In(p.yaw_deg, -360, 360), (k + "yaw_deg").c_str(), p.yaw_deg, "in [-360, 360]");
+    Require(In(p.scale, 1e-6, 100), (k + "scale").c_str(), p.scale, "in (0, 100]");
+    Require(In(p.solid_radius_m, 0, 50), (k + "solid_radius_m").c_str(), p.solid_radius_m, "in [0, 50]");
+    Require(In(p.solid_height_m, 0, 50), (k + "solid_height_m").c_str(), p.solid_height_m, "in [0, 50]");
+  }
 }
 
 // ---------------------------------------------------------------- Heightfield
@@ -558,6 +683,18 @@ std::vector<Eigen::Vector2d> Trail::Polygon(double s0, double s1, double step) c
   return polygon;
 }
 
+void Trail::SetStraightWidth(double s0, double s1, double width) {
+  for (size_t i = 0; i < points_.size(); ++i) {
+    const double s = static_cast<double>(i) * spacing_;
+    const double d = std::max(s0 - s, s - s1);
+    const double w = std::clamp(1.0 - d, 0.0, 1.0);
+    if (w <= 0) continue;
+    widths_[i] = (1 - w) * widths_[i] + w * width;
+    ragged_left_[i] *= 1 - w;
+    ragged_right_[i] *= 1 - w;
+  }
+}
+
 TrailPoint Trail::Nearest(const Eigen::Vector2d& p) const { return Nearest(p, 0.0, length()); }
 
 TrailPoint Trail::Nearest(const Eigen::Vector2d& p, double s_lo, double s_hi) const {
@@ -606,12 +743,39 @@ World::World(WorldSpec spec, Heightfield terrain, Trail trail, std::vector<Secti
     : spec_(std::move(spec)), terrain_(std::move(terrain)), trail_(std::move(trail)),
       sections_(std::move(sections)) {
   if (sections_.empty()) sections_.push_back({0.0, trail_.length(), SectionType::kField, Material::kDirt});
+  for (const auto& a : BuiltinAssets()) asset_names_.emplace_back(a.name);
+  for (const auto& prop : spec_.props) asset_names_.push_back(prop.mesh);
 }
+
+namespace {
+// Where the bridge goes: [s_begin, s_end], or nullopt.
+std::optional<std::pair<double, double>> BridgeSpan(const WorldSpec& spec, const std::vector<SectionRun>& sections) {
+  const BridgeSpec& b = spec.bridge;
+  if (b.length_m <= 0) return std::nullopt;
+  if (b.s_m >= 0) return std::make_pair(b.s_m, b.s_m + b.length_m);
+  for (const auto& r : sections)
+    if (r.type == SectionType::kPark && r.s_end - r.s_begin >= b.length_m + 20) {
+      const double mid = 0.5 * (r.s_begin + r.s_end);
+      return std::make_pair(mid - 0.5 * b.length_m, mid + 0.5 * b.length_m);
+    }
+  return std::nullopt;
+}
+}  // namespace
 
 World World::Generate(const WorldSpec& spec) {
   spec.Validate();
+  // Sections depend only on the trail's length, so they come first: the
+  // bridge they hold keeps the trail straight under its deck.
+  Rng section_rng(StreamSeed(spec.seed, "sections"));
+  std::vector<SectionRun> sections = MakeSections(spec, spec.trail.length_m, section_rng);
+  const auto span = BridgeSpan(spec, sections);
+  std::vector<StraightZone> zones;
+  if (span) zones.push_back({span->first - 3, span->second + 3, 8});
+  Rng turn_rng(StreamSeed(spec.seed, "sharp_turns"));
+  std::vector<SharpTurn> turns = PlanSharpTurns(spec.trail, zones, turn_rng);
   Rng trail_rng(StreamSeed(spec.seed, "trail"));
-  Trail trail = MakeTrail(spec.trail, trail_rng);
+  Trail trail = MakeTrail(spec.trail, trail_rng, zones, turns);
+  if (span) trail.SetStraightWidth(span->first, span->second, spec.bridge.width_m);
   Heightfield terrain = MakeTerrain(spec.terrain, trail, StreamSeed(spec.seed, "terrain"));
   ShapeAlongTrail(spec.terrain, trail, StreamSeed(spec.seed, "shape"), terrain);
   // The tread is worn a few centimetres into the ground; the trough's sides
@@ -625,9 +789,22 @@ World World::Generate(const WorldSpec& spec) {
         terrain.at(i, j) -= static_cast<float>(spec.trail.trough_depth_m * u * u * (3 - 2 * u));
       }
   }
-  Rng section_rng(StreamSeed(spec.seed, "sections"));
-  std::vector<SectionRun> sections = MakeSections(spec, trail.length(), section_rng);
-  return World(spec, std::move(terrain), std::move(trail), std::move(sections));
+  World world(spec, std::move(terrain), std::move(trail), std::move(sections));
+  world.turns_ = std::move(turns);
+  if (span) {
+    Bridge b;
+    b.s_begin = span->first;
+    b.s_end = span->second;
+    b.width_m = spec.bridge.width_m;
+    // The deck's ends sit a few centimetres above the tread they join.
+    const Eigen::Vector2d p0 = world.trail_.PointAt(b.s_begin), p1 = world.trail_.PointAt(b.s_end);
+    b.deck_z_begin = world.terrain_.HeightAt(p0.x(), p0.y()) + 0.03;
+    b.deck_z_end = world.terrain_.HeightAt(p1.x(), p1.y()) + 0.03;
+    world.bridge_ = b;
+    CutGully(world.trail_, b, spec.bridge.gully_depth_m, world.terrain_);
+  }
+  world.PlaceObjects();
+  return world;
 }
 
 const SectionRun& World::SectionAt(double s) const {
@@ -735,6 +912,16 @@ std::uint64_t World::Hash() const {
     mix(&r.s_end, sizeof(double));
     const int codes[2] = {static_cast<int>(r.type), static_cast<int>(r.material)};
     mix(codes, sizeof codes);
+  }
+  for (const auto& in : instances_) {
+    mix(&in.asset, sizeof in.asset);
+    mix(in.position.data(), 3 * sizeof(float));
+    mix(&in.yaw, sizeof in.yaw);
+    mix(in.scale.data(), 3 * sizeof(float));
+  }
+  for (const auto& p : patches_) {
+    mix(p.centre.data(), 2 * sizeof(double));
+    mix(&p.radius_along_m, sizeof(double));
   }
   return h;
 }

@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "trail/worlds/objects.hpp"
+
 namespace trail::worlds {
 
 /// Kinds of trail section: seed 001's field, mixed and forest, and the live
@@ -114,6 +116,18 @@ struct TrailSpec {
   double border_raggedness_m{0.05};
   /// Wavelength (m) of that wander. In [0.2, 20].
   double border_ragged_wavelength_m{0.7};
+  /// Sharp turns around a tree per km: arcs of sharp_turn_radius_m through
+  /// sharp_turn_angle_deg, sharper than curvature_max_per_m, with a tree on
+  /// the inside. In [0, 50].
+  double sharp_turns_per_km{2.0};
+  /// Radius (m) of a sharp turn. In [2, 50], above width_max_m.
+  double sharp_turn_radius_m{4.0};
+  /// Angle (deg) a sharp turn turns through. In [10, 180].
+  double sharp_turn_angle_deg{90.0};
+  /// Puddles and mud patches on the tread per km (none on asphalt or snow).
+  /// Each in [0, 500].
+  double puddles_per_km{6.0};
+  double mud_patches_per_km{8.0};
 };
 
 /// One section of the trail, in order from its start.
@@ -147,6 +161,15 @@ struct WorldSpec {
   std::vector<SectionSpec> sections;
   /// Mean length (m) of generated sections. In [5, 20000].
   double section_length_mean_m{80.0};
+  /// Vegetation rules per section type.
+  VegetationSpecs vegetation;
+  /// Obstacles placed on purpose, and scattered ones.
+  std::vector<ObstacleSpec> obstacles;
+  ObstacleScatterSpec obstacle_scatter;
+  /// The park's bridge.
+  BridgeSpec bridge;
+  /// The user's own meshes.
+  std::vector<PropSpec> props;
 
   /// Throws std::invalid_argument naming the key, the value and the rule.
   void Validate() const;
@@ -240,6 +263,9 @@ class Trail {
   /// metres: the right border from s0 to s1, then the left border back, a
   /// closed counter-clockwise polygon in the ground plane.
   std::vector<Eigen::Vector2d> Polygon(double s0, double s1, double step = 0.25) const;
+  /// Sets the width to `width` and straightens both borders over [s0, s1]
+  /// (a bridge deck), blending back over 1 m at each end.
+  void SetStraightWidth(double s0, double s1, double width);
   /// Nearest centreline point to p over the whole trail.
   TrailPoint Nearest(const Eigen::Vector2d& p) const;
   /// Nearest centreline point to p among arc lengths [s_lo, s_hi].
@@ -296,15 +322,61 @@ class World {
   /// over a lattice of every `coarse`-th vertex (so far-away ground belongs
   /// to the nearest stretch of trail, for its section's look).
   std::vector<float> ArcLengthEverywhere(const TrailField& field, int coarse = 8) const;
-  /// 64-bit FNV-1a hash of every height and centreline sample: two worlds
-  /// with the same hash are, for all practical purposes, the same world.
+  /// 64-bit FNV-1a hash of every height, centreline sample, section and
+  /// placed object: two worlds with the same hash are, for all practical
+  /// purposes, the same world.
   std::uint64_t Hash() const;
 
+  // ------------------------------------------------------------ objects
+  /// Asset names by index: the built-in catalogue, then each user mesh path
+  /// (as given in the spec's props).
+  const std::vector<std::string>& asset_names() const { return asset_names_; }
+  /// Every placed mesh: vegetation, obstacles, the bridge's parts, props.
+  const std::vector<Instance>& instances() const { return instances_; }
+  /// Solid shapes (tree trunks, rocks, logs, the bridge, solid props).
+  const std::vector<Solid>& solids() const { return solids_; }
+  const std::vector<Obstacle>& obstacles() const { return obstacles_; }
+  const std::vector<TreadPatch>& tread_patches() const { return patches_; }
+  const std::vector<SharpTurn>& sharp_turns() const { return turns_; }
+  const std::optional<Bridge>& bridge() const { return bridge_; }
+  /// How many instances of each asset (by name) the world holds.
+  std::vector<std::pair<std::string, int>> InstanceCounts() const;
+
+  /// Height (m) of whatever a wheel would stand on at (x, y): the ground,
+  /// the bridge deck, or the top of a solid there.
+  double SurfaceHeightAt(double x, double y) const;
+  /// True when a solid occupies any point of the vertical segment at (x, y)
+  /// from z_lo to z_hi (m, world heights).
+  bool IsOccupied(double x, double y, double z_lo, double z_hi) const;
+  /// Indices of the solids whose footprint comes within `radius` (m) of p.
+  std::vector<int> SolidsNear(const Eigen::Vector2d& p, double radius) const;
+  /// Mud and puddle cover (each 0..1) of the tread at p, whose nearest
+  /// trail point has arc length s (m).
+  std::pair<double, double> MudAndPuddleAt(const Eigen::Vector2d& p, double s) const;
+
+  /// Places the world's objects (done by Generate; public for hand-made
+  /// worlds in tests). Replaces any placed before.
+  void PlaceObjects();
+
  private:
+  friend class ObjectPlacer;
+  void IndexSolids();
+
   WorldSpec spec_;
   Heightfield terrain_;
   Trail trail_;
   std::vector<SectionRun> sections_;
+  std::vector<std::string> asset_names_;
+  std::vector<Instance> instances_;
+  std::vector<Solid> solids_;
+  std::vector<Obstacle> obstacles_;
+  std::vector<TreadPatch> patches_;
+  std::vector<SharpTurn> turns_;
+  std::optional<Bridge> bridge_;
+  // Solids bucketed on a square grid of kSolidCell metres.
+  Eigen::Vector2d solid_origin_{0, 0};
+  int solid_nx_{0}, solid_ny_{0};
+  std::vector<std::vector<int>> solid_cells_;
 };
 
 }  // namespace trail::worlds

@@ -1,0 +1,760 @@
+// Objects of a world: the asset catalogue, solids, and the rules that place
+// vegetation, obstacles, the bridge, puddles and mud.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+
+#include "trail/worlds/random.hpp"
+#include "trail/worlds/world.hpp"
+
+namespace trail::worlds {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kSolidCell = 4.0;  // m, side of the solids' grid cells
+
+// Sizes at scale 1; the asset generator builds its meshes to these.
+constexpr AssetInfo kAssets[] = {
+    {"spruce_small", AssetClass::kTree, 6.0, 1.6, 0.10, 0},
+    {"spruce_large", AssetClass::kTree, 18.0, 3.2, 0.25, 0},
+    {"beech_small", AssetClass::kTree, 7.0, 2.6, 0.10, 0},
+    {"beech_large", AssetClass::kTree, 20.0, 5.5, 0.30, 0},
+    {"birch", AssetClass::kTree, 12.0, 2.2, 0.12, 0},
+    {"bush_round", AssetClass::kBush, 1.3, 0.9, 0, 0},
+    {"bush_wide", AssetClass::kBush, 0.9, 1.3, 0, 0},
+    {"grass_tuft", AssetClass::kGrass, 0.35, 0.15, 0, 0},
+    {"tall_grass", AssetClass::kGrass, 0.8, 0.25, 0, 0},
+    {"rock_small", AssetClass::kRock, 0.25, 0.30, 0.30, 0},
+    {"rock_large", AssetClass::kRock, 0.60, 0.70, 0.70, 0},
+    {"log", AssetClass::kLog, 0.18, 2.0, 0.18, 4.0},
+    {"branch", AssetClass::kBranch, 0.05, 1.5, 0.05, 3.0},
+    {"split_log", AssetClass::kSplitLog, 0.20, 0.6, 0.20, 1.2},
+    {"bridge_deck", AssetClass::kBridge, 0.0, 1.35, 0.0, 2.0},
+    {"bridge_post", AssetClass::kBridge, 1.0, 0.07, 0.05, 0},
+    {"bridge_rail", AssetClass::kBridge, 0.04, 1.0, 0.04, 2.0},
+    {"rmp400", AssetClass::kRobot, 1.1, 0.75, 0, 1.2},
+};
+
+int Asset(std::string_view name) {
+  const auto found = FindBuiltinAsset(name);
+  if (!found) throw std::logic_error("worlds: no built-in asset " + std::string(name));
+  return *found;
+}
+
+constexpr ObstacleType kObstacleTypes[] = {ObstacleType::kRock, ObstacleType::kLog, ObstacleType::kBranch,
+                                           ObstacleType::kSplitLog};
+
+// Poisson-distributed count of mean `mean` (Knuth's method; a rounded
+// normal above 60, where the difference does not matter here).
+int Poisson(Rng& rng, double mean) {
+  if (mean <= 0) return 0;
+  if (mean > 60) return std::max(0, static_cast<int>(std::lround(mean + std::sqrt(mean) * rng.Normal())));
+  const double limit = std::exp(-mean);
+  int k = 0;
+  for (double p = rng.Uniform(); p > limit; p *= rng.Uniform()) ++k;
+  return k;
+}
+
+// Picks an index by weights.
+template <size_t N>
+int Pick(Rng& rng, const std::array<double, N>& weights) {
+  double total = 0;
+  for (double w : weights) total += w;
+  double u = rng.Uniform() * total;
+  for (size_t i = 0; i < N; ++i) {
+    if (u < weights[i]) return static_cast<int>(i);
+    u -= weights[i];
+  }
+  return static_cast<int>(N - 1);
+}
+
+// Centreline segments bucketed on a grid, for nearest-trail queries
+// anywhere in a large world.
+class TrailIndex {
+ public:
+  TrailIndex(const Trail& trail, double cell) : trail_(trail), cell_(cell) {
+    const auto& pts = trail.points();
+    lo_ = hi_ = pts.front();
+    for (const auto& p : pts) {
+      lo_ = lo_.cwiseMin(p);
+      hi_ = hi_.cwiseMax(p);
+    }
+    nx_ = static_cast<int>((hi_.x() - lo_.x()) / cell_) + 1;
+    ny_ = static_cast<int>((hi_.y() - lo_.y()) / cell_) + 1;
+    cells_.resize(static_cast<size_t>(nx_) * ny_);
+    for (size_t k = 0; k + 1 < pts.size(); ++k) {
+      const Eigen::Vector2d a = pts[k].cwiseMin(pts[k + 1]), b = pts[k].cwiseMax(pts[k + 1]);
+      for (int j = Cy(a.y()); j <= Cy(b.y()); ++j)
+        for (int i = Cx(a.x()); i <= Cx(b.x()); ++i) cells_[static_cast<size_t>(j) * nx_ + i].push_back(static_cast<int>(k));
+    }
+  }
+
+  struct Hit {
+    double s, lateral, distance, edge_distance;  // edge distance < 0 on the tread
+    bool beyond_end;
+  };
+  // Nearest centreline point within `radius` of p.
+  std::optional<Hit> Nearest(const Eigen::Vector2d& p, double radius) const {
+    const auto& pts = trail_.points();
+    double best = radius * radius;
+    int best_k = -1;
+    double best_t = 0;
+    const int i0 = Cx(p.x() - radius), i1 = Cx(p.x() + radius), j0 = Cy(p.y() - radius), j1 = Cy(p.y() + radius);
+    if (p.x() + radius < lo_.x() || p.x() - radius > hi_.x() || p.y() + radius < lo_.y() || p.y() - radius > hi_.y())
+      return std::nullopt;
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i)
+        for (int k : cells_[static_cast<size_t>(j) * nx_ + i]) {
+          const Eigen::Vector2d a = pts[k], d = pts[k + 1] - a;
+          const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+          const double dist2 = (a + t * d - p).squaredNorm();
+          if (dist2 < best || (dist2 == best && best_k >= 0 && k < best_k)) {
+            best = dist2;
+            best_k = k;
+            best_t = t;
+          }
+        }
+    if (best_k < 0) return std::nullopt;
+    const Eigen::Vector2d a = pts[best_k], d = pts[best_k + 1] - a;
+    Hit hit;
+    hit.s = (best_k + best_t) * trail_.spacing();
+    const Eigen::Vector2d r = p - (a + best_t * d);
+    const double cross = d.x() * r.y() - d.y() * r.x();
+    hit.distance = std::sqrt(best);
+    hit.lateral = cross >= 0 ? hit.distance : -hit.distance;
+    const double along = r.dot(d) / d.norm();
+    hit.beyond_end = (best_k == 0 && best_t == 0 && along < -1e-9) ||
+                     (best_k + 2 == static_cast<int>(pts.size()) && best_t == 1 && along > 1e-9);
+    const auto [left, right] = trail_.EdgesAt(hit.s);
+    hit.edge_distance = hit.beyond_end ? hit.distance : hit.distance - (cross >= 0 ? left : right);
+    return hit;
+  }
+
+ private:
+  int Cx(double x) const { return std::clamp(static_cast<int>((x - lo_.x()) / cell_), 0, nx_ - 1); }
+  int Cy(double y) const { return std::clamp(static_cast<int>((y - lo_.y()) / cell_), 0, ny_ - 1); }
+  const Trail& trail_;
+  double cell_;
+  Eigen::Vector2d lo_, hi_;
+  int nx_{0}, ny_{0};
+  std::vector<std::vector<int>> cells_;
+};
+
+Eigen::Vector2d Normal(double heading) { return {-std::sin(heading), std::cos(heading)}; }
+
+}  // namespace
+
+// ------------------------------------------------------------------ catalogue
+
+std::span<const AssetInfo> BuiltinAssets() { return kAssets; }
+
+std::optional<int> FindBuiltinAsset(std::string_view name) {
+  for (size_t i = 0; i < std::size(kAssets); ++i)
+    if (kAssets[i].name == name) return static_cast<int>(i);
+  return std::nullopt;
+}
+
+std::string_view Name(ObstacleType type) {
+  switch (type) {
+    case ObstacleType::kRock: return "rock";
+    case ObstacleType::kLog: return "log";
+    case ObstacleType::kBranch: return "branch";
+    case ObstacleType::kSplitLog: return "split_log";
+  }
+  return "?";
+}
+
+std::optional<ObstacleType> ParseObstacleType(std::string_view name) {
+  for (ObstacleType t : kObstacleTypes)
+    if (Name(t) == name) return t;
+  return std::nullopt;
+}
+
+template <>
+std::string AllowedNames<ObstacleType>() {
+  std::string out;
+  for (ObstacleType t : kObstacleTypes) out += (out.empty() ? "" : ", ") + std::string(Name(t));
+  return out;
+}
+
+const VegetationSpec& VegetationSpecs::For(SectionType type) const {
+  switch (type) {
+    case SectionType::kField: return field;
+    case SectionType::kMixed: return mixed;
+    case SectionType::kForest: return forest;
+    case SectionType::kCampus: return campus;
+    case SectionType::kPark: return park;
+  }
+  return field;
+}
+
+// --------------------------------------------------------------------- solids
+
+std::optional<std::pair<double, double>> Solid::ColumnAt(double x, double y) const {
+  const Eigen::Vector2d r(x - centre.x(), y - centre.y());
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const double u = c * r.x() + s * r.y(), v = -s * r.x() + c * r.y();
+  double half = 0;
+  switch (shape) {
+    case Shape::kCylinderZ:
+      if (r.squaredNorm() > half_extents.x() * half_extents.x()) return std::nullopt;
+      half = half_extents.z();
+      break;
+    case Shape::kCylinderX:
+      if (std::abs(u) > half_extents.x() || std::abs(v) > half_extents.y()) return std::nullopt;
+      half = std::sqrt(half_extents.y() * half_extents.y() - v * v);
+      break;
+    case Shape::kBox:
+      if (std::abs(u) > half_extents.x() || std::abs(v) > half_extents.y()) return std::nullopt;
+      half = half_extents.z();
+      break;
+    case Shape::kSphere:
+      if (r.squaredNorm() > half_extents.x() * half_extents.x()) return std::nullopt;
+      half = std::sqrt(half_extents.x() * half_extents.x() - r.squaredNorm());
+      break;
+  }
+  return std::make_pair(centre.z() - half, centre.z() + half);
+}
+
+bool Solid::Contains(const Eigen::Vector3d& p) const {
+  const auto column = ColumnAt(p.x(), p.y());
+  return column && p.z() >= column->first && p.z() <= column->second;
+}
+
+double TreadPatch::CoverAt(const Eigen::Vector2d& p) const {
+  const Eigen::Vector2d r = p - centre;
+  const double c = std::cos(heading), sn = std::sin(heading);
+  const double u = (c * r.x() + sn * r.y()) / radius_along_m, v = (-sn * r.x() + c * r.y()) / radius_across_m;
+  const double d2 = u * u + v * v;
+  if (d2 > 2.0) return 0.0;
+  // An irregular outline: the radius wobbles by +-18 % around the ellipse.
+  const double angle = std::atan2(v, u);
+  const double edge = 1.0 + 0.12 * std::sin(3 * angle + phase) + 0.06 * std::sin(5 * angle + 2 * phase);
+  const double t = std::clamp((edge - std::sqrt(d2)) / 0.25 + 0.5, 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
+double Bridge::DeckHeightAt(double s) const {
+  const double u = std::clamp((s - s_begin) / (s_end - s_begin), 0.0, 1.0);
+  return deck_z_begin + u * (deck_z_end - deck_z_begin);
+}
+
+// ------------------------------------------------------------------ placement
+
+class ObjectPlacer {
+ public:
+  explicit ObjectPlacer(World& world) : w_(world), spec_(world.spec_), index_(world.trail_, 8.0) {}
+
+  void Run() {
+    w_.asset_names_.clear();
+    for (const auto& a : kAssets) w_.asset_names_.emplace_back(a.name);
+    for (const auto& prop : spec_.props) w_.asset_names_.push_back(prop.mesh);
+    w_.instances_.clear();
+    w_.solids_.clear();
+    w_.obstacles_.clear();
+    w_.patches_.clear();
+    Patches();
+    TurnTrees();
+    BridgeParts();
+    Obstacles();
+    Props();
+    if (spec_.vegetation.enabled) {
+      TallGrass();
+      Scatter();
+    }
+  }
+
+ private:
+  // Adds an instance at (x, y) on the ground (+ dz), returns its index.
+  int Add(int asset, const Eigen::Vector2d& p, double dz, double yaw, const Eigen::Vector3d& scale, double tint) {
+    Instance in;
+    in.asset = static_cast<std::uint16_t>(asset);
+    in.position = Eigen::Vector3f(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                  static_cast<float>(w_.terrain_.HeightAt(p.x(), p.y()) + dz));
+    in.yaw = static_cast<float>(yaw);
+    in.scale = scale.cast<float>();
+    in.tint = static_cast<float>(tint);
+    w_.instances_.push_back(in);
+    return static_cast<int>(w_.instances_.size()) - 1;
+  }
+
+  int AddSolid(Solid solid) {
+    w_.solids_.push_back(solid);
+    return static_cast<int>(w_.solids_.size()) - 1;
+  }
+
+  Eigen::Vector2d AtTrail(double s, double lateral) const {
+    return w_.trail_.PointAt(s) + lateral * Normal(w_.trail_.HeadingAt(s));
+  }
+
+  bool OnBridge(double s, double margin) const {
+    return w_.bridge_ && s > w_.bridge_->s_begin - margin && s < w_.bridge_->s_end + margin;
+  }
+
+  // A tree with its trunk as an upright cylinder up to 60 % of its height.
+  int AddTree(int asset, const Eigen::Vector2d& p, double yaw, double scale, double tint) {
+    const AssetInfo& a = kAssets[asset];
+    const double z_scale = scale;
+    const int inst = Add(asset, p, 0.0, yaw, {scale, scale, z_scale}, tint);
+    Solid trunk;
+    trunk.shape = Solid::Shape::kCylinderZ;
+    const double height = 0.6 * a.height_m * z_scale;
+    trunk.centre = w_.instances_[inst].position.cast<double>() + Eigen::Vector3d(0, 0, 0.5 * height - 0.2);
+    trunk.half_extents = {a.solid_radius_m * scale, a.solid_radius_m * scale, 0.5 * height + 0.2};
+    trunk.instance = inst;
+    AddSolid(trunk);
+    tree_cells_[TreeCell(p)].push_back({p, a.solid_radius_m * scale});
+    return inst;
+  }
+
+  // Puddles and mud patches on the tread, never on asphalt, snow or the bridge.
+  void Patches() {
+    Rng rng(StreamSeed(spec_.seed, "tread_patches"));
+    const double length = w_.trail_.length();
+    for (int kind = 0; kind < 2; ++kind) {
+      const double per_km = kind == 0 ? spec_.trail.puddles_per_km : spec_.trail.mud_patches_per_km;
+      const int n = Poisson(rng, per_km * length / 1000.0);
+      for (int k = 0; k < n; ++k) {
+        TreadPatch patch;
+        patch.kind = kind == 0 ? TreadPatch::Kind::kPuddle : TreadPatch::Kind::kMud;
+        patch.s = rng.Uniform(std::min(length, spec_.trail.straight_start_m + 5), std::max(0.0, length - 5));
+        const double width = w_.trail_.WidthAt(patch.s);
+        const double lateral = rng.Uniform(-0.3, 0.3) * width;
+        patch.radius_along_m = rng.Uniform(0.4, 1.6);
+        patch.radius_across_m = std::min(patch.radius_along_m, rng.Uniform(0.25, 0.55) * width);
+        patch.phase = rng.Uniform(0, 2 * kPi);
+        const Material m = w_.SectionAt(patch.s).material;
+        if (m == Material::kAsphalt || m == Material::kSnow || OnBridge(patch.s, 3)) continue;
+        patch.centre = AtTrail(patch.s, lateral);
+        patch.heading = w_.trail_.HeadingAt(patch.s);
+        w_.patches_.push_back(patch);
+      }
+    }
+    std::sort(w_.patches_.begin(), w_.patches_.end(), [](const TreadPatch& a, const TreadPatch& b) { return a.s < b.s; });
+  }
+
+  // The tree each sharp turn winds around, on its inside at the apex.
+  void TurnTrees() {
+    Rng rng(StreamSeed(spec_.seed, "turn_trees"));
+    for (SharpTurn& turn : w_.turns_) {
+      const double s = 0.5 * (turn.s_begin + turn.s_end);
+      const SectionType type = w_.SectionAt(s).type;
+      const int asset = Asset(type == SectionType::kForest || type == SectionType::kMixed ? "spruce_large" : "beech_large");
+      const double scale = rng.Uniform(0.8, 1.1);
+      const auto [left, right] = w_.trail_.EdgesAt(s);
+      const double side = turn.curvature > 0 ? 1.0 : -1.0;
+      const double offset = (side > 0 ? left : right) + 0.5 + kAssets[asset].solid_radius_m * scale;
+      turn.tree_instance = AddTree(asset, AtTrail(s, side * offset), rng.Uniform(0, 2 * kPi), scale, rng.Uniform(0.85, 1.15));
+    }
+  }
+
+  // Deck pieces, posts either side every post_spacing_m, a top and a middle
+  // rail between them (both above the SICK plane, which sees only the posts,
+  // as in seed 001's forest 4890).
+  void BridgeParts() {
+    if (!w_.bridge_) return;
+    const Bridge& b = *w_.bridge_;
+    const BridgeSpec& bs = spec_.bridge;
+    const double length = b.s_end - b.s_begin;
+    const double heading = w_.trail_.HeadingAt(0.5 * (b.s_begin + b.s_end));
+    const Eigen::Vector2d dir(std::cos(heading), std::sin(heading)), normal = Normal(heading);
+    const Eigen::Vector2d p0 = w_.trail_.PointAt(b.s_begin);
+    auto place = [&](int asset, double u, double lateral, double top, const Eigen::Vector3d& scale) {
+      Instance in;
+      in.asset = static_cast<std::uint16_t>(asset);
+      const Eigen::Vector2d p = p0 + u * dir + lateral * normal;
+      in.position = Eigen::Vector3f(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(top));
+      in.yaw = static_cast<float>(heading);
+      in.scale = scale.cast<float>();
+      w_.instances_.push_back(in);
+      return static_cast<int>(w_.instances_.size()) - 1;
+    };
+    auto box = [&](int inst, double u, double lateral, double z, const Eigen::Vector3d& half) {
+      Solid solid;
+      solid.shape = Solid::Shape::kBox;
+      const Eigen::Vector2d p = p0 + u * dir + lateral * normal;
+      solid.centre = {p.x(), p.y(), z};
+      solid.half_extents = half;
+      solid.yaw = heading;
+      solid.instance = inst;
+      solid.bridge = true;
+      AddSolid(solid);
+    };
+    const int deck = Asset("bridge_deck"), post = Asset("bridge_post"), rail = Asset("bridge_rail");
+    const int pieces = std::max(1, static_cast<int>(std::ceil(length / 2.0)));
+    const double piece = length / pieces;
+    for (int k = 0; k < pieces; ++k) {
+      const double u = (k + 0.5) * piece;
+      const double top = b.DeckHeightAt(b.s_begin + u);
+      const int inst = place(deck, u, 0, top, {piece / 2.0, b.width_m / 1.8, 1.0});
+      box(inst, u, 0, top - 0.04, {0.5 * piece, 0.5 * b.width_m, 0.04});
+    }
+    const int posts = std::max(1, static_cast<int>(std::round(length / bs.post_spacing_m)));
+    const double spacing = length / posts;
+    const double h = bs.railing_height_m;
+    for (double side : {-1.0, 1.0}) {
+      const double lateral = side * (0.5 * b.width_m + 0.05);
+      for (int k = 0; k <= posts; ++k) {
+        const double u = k * spacing;
+        const double top = b.DeckHeightAt(b.s_begin + u);
+        const int inst = place(post, u, lateral, top, {1, 1, h});
+        // The post reaches down to the gully floor (3 m at scale 1).
+        box(inst, u, lateral, top + 0.5 * (h - 3.0 * h), {0.05, 0.05, 0.5 * (h + 3.0 * h)});
+        if (k == posts) continue;
+        for (double level : {1.0, 0.6}) {
+          const double uc = u + 0.5 * spacing;
+          const double z = b.DeckHeightAt(b.s_begin + uc) + level * h - 0.04;
+          const int r = place(rail, uc, lateral, z, {spacing / 2.0, 1, 1});
+          box(r, uc, lateral, z, {0.5 * spacing, 0.03, 0.04});
+        }
+      }
+    }
+  }
+
+  // One obstacle: its instance, its solid, its record.
+  void AddObstacle(ObstacleType type, double s, double lateral, double yaw_rel, double height, double scale,
+                   bool placed, Rng& rng) {
+    const double heading = w_.trail_.HeadingAt(s);
+    const double yaw = heading + yaw_rel;
+    const Eigen::Vector2d p = AtTrail(s, lateral);
+    const double tint = rng.Uniform(0.85, 1.15);
+    Solid solid;
+    solid.yaw = yaw;
+    Obstacle ob;
+    ob.type = type;
+    ob.s = s;
+    ob.lateral = lateral;
+    ob.placed = placed;
+    const double ground = w_.terrain_.HeightAt(p.x(), p.y());
+    int asset = 0;
+    switch (type) {
+      case ObstacleType::kRock: {
+        // Placed rocks are the large mesh at their scale; scattered small
+        // ones use the other mesh (0.3 m radius for 0.7 m) for variety.
+        const bool large = placed || scale > 0.7;
+        asset = Asset(large ? "rock_large" : "rock_small");
+        const AssetInfo& a = kAssets[asset];
+        const double sc = large ? scale : scale * (0.7 / 0.3);
+        // A sphere of the rock's radius whose top is at the rock's height.
+        solid.shape = Solid::Shape::kSphere;
+        const double r = a.solid_radius_m * sc;
+        const double bottom = std::max(0.0, height);
+        solid.centre = {p.x(), p.y(), ground + bottom + a.height_m * sc - r};
+        solid.half_extents = {r, r, r};
+        ob.instance = Add(asset, p, bottom, yaw, {sc, sc, sc}, tint);
+        ob.bottom_m = bottom;
+        ob.top_m = bottom + a.height_m * sc;
+        break;
+      }
+      case ObstacleType::kLog:
+      case ObstacleType::kBranch: {
+        asset = Asset(type == ObstacleType::kLog ? "log" : "branch");
+        const AssetInfo& a = kAssets[asset];
+        const double r = a.solid_radius_m * scale;
+        const double bottom = height >= 0 ? height : (type == ObstacleType::kBranch ? 0.3 : 0.0);
+        solid.shape = Solid::Shape::kCylinderX;
+        solid.centre = {p.x(), p.y(), ground + bottom + r};
+        solid.half_extents = {0.5 * a.length_m * scale, r, r};
+        ob.instance = Add(asset, p, bottom + r, yaw, {scale, scale, scale}, tint);
+        ob.bottom_m = bottom;
+        ob.top_m = bottom + 2 * r;
+        break;
+      }
+      case ObstacleType::kSplitLog: {
+        asset = Asset("split_log");
+        const AssetInfo& a = kAssets[asset];
+        const double bottom = std::max(0.0, height);
+        solid.shape = Solid::Shape::kBox;
+        solid.centre = {p.x(), p.y(), ground + bottom + 0.5 * a.height_m * scale};
+        solid.half_extents = {0.5 * a.length_m * scale, a.solid_radius_m * scale, 0.5 * a.height_m * scale};
+        ob.instance = Add(asset, p, bottom, yaw, {scale, scale, scale}, tint);
+        ob.bottom_m = bottom;
+        ob.top_m = bottom + a.height_m * scale;
+        break;
+      }
+    }
+    solid.instance = ob.instance;
+    ob.solid = AddSolid(solid);
+    // On the trail when any point of its footprint's outline or axis is.
+    const Solid& so = w_.solids_[ob.solid];
+    const double c = std::cos(so.yaw), sn = std::sin(so.yaw);
+    for (int iu = -4; iu <= 4 && !ob.on_trail; ++iu)
+      for (int iv = -1; iv <= 1 && !ob.on_trail; ++iv) {
+        const double u = so.half_extents.x() * iu / 4.0, v = so.half_extents.y() * iv;
+        const Eigen::Vector2d q(so.centre.x() + c * u - sn * v, so.centre.y() + sn * u + c * v);
+        const auto hit = index_.Nearest(q, 3.0);
+        ob.on_trail = hit && hit->edge_distance <= 0;
+      }
+    w_.obstacles_.push_back(ob);
+  }
+
+  void Obstacles() {
+    Rng rng(StreamSeed(spec_.seed, "obstacles"));
+    for (const ObstacleSpec& o : spec_.obstacles)
+      AddObstacle(o.type, o.s_m, o.lateral_m, o.yaw_deg * kPi / 180.0, o.height_m, o.scale, true, rng);
+    const ObstacleScatterSpec& sc = spec_.obstacle_scatter;
+    const double length = w_.trail_.length();
+    const int n = Poisson(rng, sc.per_km * length / 1000.0);
+    for (int k = 0; k < n; ++k) {
+      const std::array<double, 3> weights{0.55, 0.3, 0.15};
+      const int kind = Pick(rng, weights);
+      const ObstacleType type = kind == 0 ? ObstacleType::kRock : kind == 1 ? ObstacleType::kLog : ObstacleType::kSplitLog;
+      const double s = rng.Uniform(0, length);
+      const double side = rng.Uniform() < 0.5 ? -1.0 : 1.0;
+      const double scale = type == ObstacleType::kRock ? rng.Uniform(0.3, 1.2) : rng.Uniform(0.6, 1.2);
+      // Logs lie roughly along the trail beside it; rocks anyhow.
+      const double yaw = type == ObstacleType::kRock ? rng.Uniform(0, 2 * kPi) : rng.Uniform(-0.4, 0.4);
+      const double offset = rng.Uniform(sc.min_offset_m, sc.max_offset_m);
+      if (OnBridge(s, 4)) continue;
+      const auto [left, right] = w_.trail_.EdgesAt(s);
+      // Keep the whole footprint outside the edge: half a log's length
+      // lying at up to 0.4 rad reaches ~0.4 x its length sideways... plus
+      // the cross-section's radius.
+      double reach = 0.7 * scale;
+      if (type == ObstacleType::kLog) reach = 0.5 * 4.0 * scale * std::sin(std::abs(yaw)) + 0.18 * scale;
+      if (type == ObstacleType::kSplitLog) reach = 0.6 * scale * std::sin(std::abs(yaw)) + 0.2 * scale;
+      const double lateral = side * ((side > 0 ? left : right) + offset + reach);
+      // Not where the trail passes again (a bend folding back).
+      const auto hit = index_.Nearest(AtTrail(s, lateral), reach + sc.min_offset_m + 4.0 * scale);
+      if (hit && hit->edge_distance < reach + sc.min_offset_m - 1e-9) continue;
+      AddObstacle(type, s, lateral, yaw, 0.0, scale, false, rng);
+    }
+  }
+
+  void Props() {
+    for (size_t k = 0; k < spec_.props.size(); ++k) {
+      const PropSpec& prop = spec_.props[k];
+      const int asset = static_cast<int>(std::size(kAssets) + k);
+      const double yaw = w_.trail_.HeadingAt(prop.s_m) + prop.yaw_deg * kPi / 180.0;
+      const Eigen::Vector2d p = AtTrail(prop.s_m, prop.lateral_m);
+      const int inst = Add(asset, p, 0.0, yaw, Eigen::Vector3d::Constant(prop.scale), 1.0);
+      if (prop.solid_radius_m <= 0) continue;
+      Solid solid;
+      solid.shape = Solid::Shape::kCylinderZ;
+      solid.centre = w_.instances_[inst].position.cast<double>() + Eigen::Vector3d(0, 0, 0.5 * prop.solid_height_m);
+      solid.half_extents = {prop.solid_radius_m, prop.solid_radius_m, 0.5 * prop.solid_height_m};
+      solid.instance = inst;
+      AddSolid(solid);
+    }
+  }
+
+  // Tall yellow grass right beside the tread, both sides.
+  void TallGrass() {
+    Rng rng(StreamSeed(spec_.seed, "tall_grass"));
+    const int asset = Asset("tall_grass");
+    const double ds = 1.0, length = w_.trail_.length();
+    for (double s0 = 0; s0 < length; s0 += ds) {
+      const VegetationSpec& v = spec_.vegetation.For(w_.SectionAt(s0).type);
+      for (double side : {-1.0, 1.0}) {
+        const int n = Poisson(rng, v.tall_grass_per_m * ds);
+        for (int k = 0; k < n; ++k) {
+          const double s = std::min(length, s0 + rng.Uniform() * ds);
+          const double offset = rng.Uniform(0.03, 0.6);
+          const double scale = rng.Uniform(0.6, 1.3), yaw = rng.Uniform(0, 2 * kPi), tint = rng.Uniform(0.85, 1.15);
+          if (OnBridge(s, 1)) continue;
+          const auto [left, right] = w_.trail_.EdgesAt(s);
+          const Eigen::Vector2d p = AtTrail(s, side * ((side > 0 ? left : right) + offset));
+          const auto hit = index_.Nearest(p, 3.0);
+          if (!hit || hit->edge_distance < 0.02) continue;
+          Add(asset, p, 0.0, yaw, {scale, scale, scale}, tint);
+        }
+      }
+    }
+  }
+
+  // Trunks on a 4 m grid; `gap` (m) must stay below 4 m minus a trunk radius.
+  static std::int64_t TreeCell(const Eigen::Vector2d& p, int di = 0, int dj = 0) {
+    const auto i = static_cast<std::int64_t>(std::floor(p.x() / 4.0)) + di;
+    const auto j = static_cast<std::int64_t>(std::floor(p.y() / 4.0)) + dj;
+    return i * 1000003 + j;
+  }
+  bool NearTree(const Eigen::Vector2d& p, double gap) const {
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) {
+        const auto it = tree_cells_.find(TreeCell(p, di, dj));
+        if (it == tree_cells_.end()) continue;
+        for (const auto& [q, r] : it->second)
+          if ((q - p).squaredNorm() < (r + gap) * (r + gap)) return true;
+      }
+    return false;
+  }
+
+  // Trees, bushes and grass over the ground near the trail, in 4 m blocks,
+  // each block with its own random stream (so a block's plants do not
+  // depend on the order of the others).
+  void Scatter() {
+    const VegetationSpecs& veg = spec_.vegetation;
+    const std::uint64_t seed = StreamSeed(spec_.seed, "vegetation");
+    const Heightfield& hf = w_.terrain_;
+    constexpr double kBlock = 4.0;
+    const int bx = static_cast<int>((hf.nx() - 1) * hf.cell() / kBlock);
+    const int by = static_cast<int>((hf.ny() - 1) * hf.cell() / kBlock);
+    const int grass = Asset("grass_tuft");
+    const int bushes[2] = {Asset("bush_round"), Asset("bush_wide")};
+    const int trees[5] = {Asset("spruce_small"), Asset("spruce_large"), Asset("beech_small"), Asset("beech_large"),
+                          Asset("birch")};
+    // Species mix per section type: spruce small/large, beech small/large, birch.
+    auto species = [](SectionType t) -> std::array<double, 5> {
+      switch (t) {
+        case SectionType::kForest: return {0.2, 0.45, 0.1, 0.2, 0.05};
+        case SectionType::kMixed: return {0.25, 0.05, 0.35, 0.1, 0.25};
+        case SectionType::kField: return {0.05, 0.15, 0.1, 0.4, 0.3};
+        case SectionType::kCampus: return {0, 0, 0.1, 0.5, 0.4};
+        case SectionType::kPark: return {0.1, 0.3, 0.1, 0.3, 0.2};
+      }
+      return {0.2, 0.2, 0.2, 0.2, 0.2};
+    };
+    std::vector<std::pair<Eigen::Vector2d, int>> bush_spots;
+    for (int j = 0; j < by; ++j) {
+      for (int i = 0; i < bx; ++i) {
+        const Eigen::Vector2d corner = hf.origin() + Eigen::Vector2d(i * kBlock, j * kBlock);
+        const Eigen::Vector2d centre = corner + Eigen::Vector2d::Constant(0.5 * kBlock);
+        const auto near = index_.Nearest(centre, veg.tree_band_m + kBlock);
+        if (!near) continue;
+        Rng rng(StreamSeed(seed ^ (static_cast<std::uint64_t>(j) << 32 | static_cast<std::uint32_t>(i)), "block"));
+        const SectionType type = w_.SectionAt(near->s).type;
+        VegetationSpec v = veg.For(type);
+        // Sun to shade near the bridge (seed 001's park): past its far end
+        // the park is wooded like a forest.
+        if (type == SectionType::kPark && w_.bridge_ && near->s > w_.bridge_->s_end)
+          v.trees_per_ha = std::max(v.trees_per_ha, veg.forest.trees_per_ha);
+        const double area = kBlock * kBlock;
+        auto candidate = [&](double band, double clearance) -> std::optional<std::pair<Eigen::Vector2d, TrailIndex::Hit>> {
+          const Eigen::Vector2d p = corner + Eigen::Vector2d(rng.Uniform(0, kBlock), rng.Uniform(0, kBlock));
+          const auto hit = index_.Nearest(p, band);
+          if (!hit || hit->edge_distance < clearance ||
+              (OnBridge(hit->s, 2.0) && hit->distance < 0.5 * w_.bridge_->width_m + 1.5))
+            return std::nullopt;
+          return std::make_pair(p, *hit);
+        };
+        const int n_trees = Poisson(rng, v.trees_per_ha * area / 1e4);
+        for (int k = 0; k < n_trees; ++k) {
+          const auto c = candidate(veg.tree_band_m, v.tree_clearance_m);
+          const int pick = Pick(rng, species(type));
+          const double scale = rng.Uniform(0.75, 1.25), yaw = rng.Uniform(0, 2 * kPi), tint = rng.Uniform(0.85, 1.15);
+          if (!c) continue;
+          const double r = kAssets[trees[pick]].solid_radius_m * scale;
+          if (c->second.edge_distance < v.tree_clearance_m + r || NearTree(c->first, r + 1.0)) continue;
+          AddTree(trees[pick], c->first, yaw, scale, tint);
+        }
+        const int n_bushes = Poisson(rng, v.bushes_per_ha * area / 1e4);
+        for (int k = 0; k < n_bushes; ++k) {
+          const auto c = candidate(veg.tree_band_m, v.bush_clearance_m);
+          const int pick = rng.Uniform() < 0.5 ? 0 : 1;
+          const double scale = rng.Uniform(0.6, 1.4), yaw = rng.Uniform(0, 2 * kPi), tint = rng.Uniform(0.85, 1.15);
+          if (!c || NearTree(c->first, 0.4)) continue;
+          Add(bushes[pick], c->first, 0.0, yaw, {scale, scale, scale}, tint);
+        }
+        if (near->distance > veg.grass_band_m + kBlock) continue;
+        const int n_grass = Poisson(rng, v.grass_tufts_per_m2 * area);
+        for (int k = 0; k < n_grass; ++k) {
+          const auto c = candidate(veg.grass_band_m, 0.05);
+          const double scale = rng.Uniform(0.6, 1.5), yaw = rng.Uniform(0, 2 * kPi), tint = rng.Uniform(0.8, 1.2);
+          if (!c) continue;
+          Add(grass, c->first, 0.0, yaw, {scale, scale, scale}, tint);
+        }
+      }
+    }
+  }
+
+  World& w_;
+  const WorldSpec& spec_;
+  TrailIndex index_;
+  std::map<std::int64_t, std::vector<std::pair<Eigen::Vector2d, double>>> tree_cells_;  // trunks and radii
+};
+
+void World::PlaceObjects() {
+  ObjectPlacer(*this).Run();
+  IndexSolids();
+}
+
+void World::IndexSolids() {
+  const Heightfield& hf = terrain_;
+  solid_origin_ = hf.origin();
+  solid_nx_ = static_cast<int>((hf.nx() - 1) * hf.cell() / kSolidCell) + 1;
+  solid_ny_ = static_cast<int>((hf.ny() - 1) * hf.cell() / kSolidCell) + 1;
+  solid_cells_.assign(static_cast<size_t>(solid_nx_) * solid_ny_, {});
+  for (size_t k = 0; k < solids_.size(); ++k) {
+    const Solid& s = solids_[k];
+    const double reach = s.shape == Solid::Shape::kCylinderZ || s.shape == Solid::Shape::kSphere
+                             ? s.half_extents.x()
+                             : std::hypot(s.half_extents.x(), s.half_extents.y());
+    const int i0 = std::clamp(static_cast<int>((s.centre.x() - reach - solid_origin_.x()) / kSolidCell), 0, solid_nx_ - 1);
+    const int i1 = std::clamp(static_cast<int>((s.centre.x() + reach - solid_origin_.x()) / kSolidCell), 0, solid_nx_ - 1);
+    const int j0 = std::clamp(static_cast<int>((s.centre.y() - reach - solid_origin_.y()) / kSolidCell), 0, solid_ny_ - 1);
+    const int j1 = std::clamp(static_cast<int>((s.centre.y() + reach - solid_origin_.y()) / kSolidCell), 0, solid_ny_ - 1);
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) solid_cells_[static_cast<size_t>(j) * solid_nx_ + i].push_back(static_cast<int>(k));
+  }
+}
+
+std::vector<int> World::SolidsNear(const Eigen::Vector2d& p, double radius) const {
+  std::vector<int> out;
+  if (solid_cells_.empty()) return out;
+  const int i0 = std::clamp(static_cast<int>((p.x() - radius - solid_origin_.x()) / kSolidCell), 0, solid_nx_ - 1);
+  const int i1 = std::clamp(static_cast<int>((p.x() + radius - solid_origin_.x()) / kSolidCell), 0, solid_nx_ - 1);
+  const int j0 = std::clamp(static_cast<int>((p.y() - radius - solid_origin_.y()) / kSolidCell), 0, solid_ny_ - 1);
+  const int j1 = std::clamp(static_cast<int>((p.y() + radius - solid_origin_.y()) / kSolidCell), 0, solid_ny_ - 1);
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i)
+      for (int k : solid_cells_[static_cast<size_t>(j) * solid_nx_ + i]) {
+        const Solid& s = solids_[k];
+        const double reach = s.shape == Solid::Shape::kCylinderZ || s.shape == Solid::Shape::kSphere
+                                 ? s.half_extents.x()
+                                 : std::hypot(s.half_extents.x(), s.half_extents.y());
+        if ((s.centre.head<2>() - p).norm() <= reach + radius) out.push_back(k);
+      }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+double World::SurfaceHeightAt(double x, double y) const {
+  double top = -std::numeric_limits<double>::infinity();
+  bool over_bridge = false;
+  for (int k : SolidsNear({x, y}, 0.0)) {
+    const auto column = solids_[k].ColumnAt(x, y);
+    if (!column) continue;
+    top = std::max(top, column->second);
+    over_bridge = over_bridge || solids_[k].bridge;
+  }
+  const double ground = terrain_.HeightAt(x, y);
+  return over_bridge ? top : std::max(ground, top);
+}
+
+bool World::IsOccupied(double x, double y, double z_lo, double z_hi) const {
+  for (int k : SolidsNear({x, y}, 0.0)) {
+    const auto column = solids_[k].ColumnAt(x, y);
+    if (column && column->first <= z_hi && column->second >= z_lo) return true;
+  }
+  return false;
+}
+
+std::pair<double, double> World::MudAndPuddleAt(const Eigen::Vector2d& p, double s) const {
+  double mud = 0, puddle = 0;
+  auto it = std::lower_bound(patches_.begin(), patches_.end(), s - 3.5,
+                             [](const TreadPatch& a, double v) { return a.s < v; });
+  for (; it != patches_.end() && it->s <= s + 3.5; ++it) {
+    const double cover = it->CoverAt(p);
+    if (it->kind == TreadPatch::Kind::kMud)
+      mud = std::max(mud, cover);
+    else
+      puddle = std::max(puddle, cover);
+  }
+  return {mud, puddle};
+}
+
+std::vector<std::pair<std::string, int>> World::InstanceCounts() const {
+  std::vector<int> counts(asset_names_.size(), 0);
+  for (const auto& in : instances_) ++counts[in.asset];
+  std::vector<std::pair<std::string, int>> out;
+  for (size_t k = 0; k < counts.size(); ++k)
+    if (counts[k] > 0) out.emplace_back(asset_names_[k], counts[k]);
+  return out;
+}
+
+}  // namespace trail::worlds
