@@ -35,6 +35,7 @@ find_package(Threads REQUIRED)
 add_subdirectory(tracker)
 add_subdirectory(worlds)
 add_subdirectory(sim)
+add_subdirectory(assets)
 
 # The module rule of DESIGN.md: the tracker must run on a real robot's logs.
 trail_check_tracker_isolation()

@@ -9,6 +9,7 @@ add_library(trail_sim
   src/bed.cpp
   src/camera.cpp
   src/gl_context.cpp
+  src/mesh_library.cpp
   src/renderer.cpp
   src/robot.cpp
   src/scenario.cpp
@@ -21,7 +22,9 @@ target_include_directories(trail_sim SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
 target_link_libraries(trail_sim
   PUBLIC trail::worlds trail::tracker opencv_core
   PRIVATE PkgConfig::OSMESA ${BULLET_LIBRARIES} opencv_imgproc opencv_imgcodecs
-          yaml-cpp nlohmann_json::nlohmann_json)
+          yaml-cpp nlohmann_json::nlohmann_json assimp::assimp)
+# Where the built-in meshes live (overridable at run time by TRAILBED_ASSETS).
+target_compile_definitions(trail_sim PRIVATE TRAIL_BUILTIN_MESH_DIR="${PROJECT_SOURCE_DIR}/assets/meshes")
 
 add_executable(trailbed app/main.cpp)
 trail_target_defaults(trailbed)

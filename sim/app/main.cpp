@@ -1,6 +1,7 @@
 // trailbed: the command line of the test bed.
 //   trailbed run [SCENARIO] [--out DIR]      closed-loop run, report.json + trace.csv + overlays
 //   trailbed world [SCENARIO] [--out DIR]    overhead map + statistics of the world
+//   trailbed view [SCENARIO] --s S --out PNG  the robot camera's image at arc length S
 //   trailbed find-trail IMAGE... --json OUT  seed-000 single-image mode on photographs
 //   trailbed eval-images --images DIR --masks DIR   overlap against segmentation masks
 
@@ -15,6 +16,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "trail/sim/bed.hpp"
+#include "trail/sim/mesh_library.hpp"
+#include "trail/sim/renderer.hpp"
 #include "trail/sim/scenario.hpp"
 #include "trail/sim/world_map.hpp"
 #include "trail/tracker/triangle_tracker.hpp"
@@ -85,6 +88,37 @@ int World(const std::string& scenario_path, std::string out_dir) {
               world.trail().length(), world.sections().size(), static_cast<unsigned long long>(world.Hash()));
   std::printf("map: %s\nstatistics: %s\n", (fs::path(out_dir) / "map.png").string().c_str(),
               (fs::path(out_dir) / "world.json").string().c_str());
+  return 0;
+}
+
+// The camera's view from a robot standing on the trail at arc length s,
+// `lateral` metres left of the centreline, facing along the trail.
+int View(const std::string& scenario_path, double s, double lateral, const std::string& out_png,
+         const std::string& mask_png) {
+  const trail::sim::Scenario scenario =
+      scenario_path.empty() ? trail::sim::DefaultScenario() : trail::sim::LoadScenario(scenario_path);
+  const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
+  if (!(s >= 0 && s <= world.trail().length()))
+    throw InputError("--s = " + std::to_string(s) + " is invalid: must be in [0, " +
+                     std::to_string(world.trail().length()) + "] (the trail's length)");
+  const double heading = world.trail().HeadingAt(s);
+  const Eigen::Vector2d p = world.trail().PointAt(s) + lateral * Eigen::Vector2d(-std::sin(heading), std::cos(heading));
+  Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+  X_WV.translation() = Eigen::Vector3d(p.x(), p.y(), world.SurfaceHeightAt(p.x(), p.y()));
+  X_WV.linear() = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  trail::sim::Renderer renderer(world, scenario.light);
+  const trail::sim::RenderedView view =
+      renderer.Render(X_WV * trail::sim::CameraMount(scenario.camera), trail::sim::IntrinsicsOf(scenario.camera),
+                      scenario.camera.near_m, scenario.camera.far_m);
+  std::vector<uchar> png;
+  cv::imencode(".png", view.bgr, png);
+  WriteAtomically(out_png, std::string(png.begin(), png.end()));
+  if (!mask_png.empty()) {
+    cv::imencode(".png", view.trail_mask, png);
+    WriteAtomically(mask_png, std::string(png.begin(), png.end()));
+  }
+  std::printf("view at s = %.1f m: %ld terrain + %ld mesh triangles -> %s\n", s, renderer.stats().triangles_drawn,
+              renderer.stats().mesh_triangles_drawn, out_png.c_str());
   return 0;
 }
 
@@ -206,6 +240,15 @@ int main(int argc, char** argv) {
   world->add_option("scenario", world_scenario, "Scenario YAML file (default: the embedded default)");
   world->add_option("--out", world_out, "Output directory (default: trailbed-out/<scenario name>/world)");
 
+  std::string view_scenario, view_out, view_mask;
+  double view_s = 10, view_lateral = 0;
+  auto* view = app.add_subcommand("view", "Render the robot camera's view at a point of a scenario's trail");
+  view->add_option("scenario", view_scenario, "Scenario YAML file (default: the embedded default)");
+  view->add_option("--s", view_s, "Arc length along the trail (m)")->required();
+  view->add_option("--lateral", view_lateral, "Offset left of the centreline (m)");
+  view->add_option("--out", view_out, "Output PNG")->required();
+  view->add_option("--mask", view_mask, "Also write the ground-truth trail mask PNG");
+
   std::vector<std::string> images;
   std::string json_out;
   int iterations = 100;
@@ -233,9 +276,13 @@ int main(int argc, char** argv) {
   try {
     if (*run) return Run(scenario_path, out_dir);
     if (*world) return World(world_scenario, world_out);
+    if (*view) return View(view_scenario, view_s, view_lateral, view_out, view_mask);
     if (*find) return FindTrail(images, json_out, iterations, seed);
     if (*eval) return EvalImages(image_dir, mask_dir, json_out, overlay_dir, iterations, seed);
   } catch (const trail::sim::ScenarioError& e) {
+    std::fprintf(stderr, "trailbed: %s\n", e.what());
+    return 2;
+  } catch (const trail::sim::MeshError& e) {
     std::fprintf(stderr, "trailbed: %s\n", e.what());
     return 2;
   } catch (const InputError& e) {

@@ -7,12 +7,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "trail/sim/gl_context.hpp"
+#include "trail/sim/mesh_library.hpp"
 
 namespace trail::sim {
 namespace {
@@ -40,7 +42,9 @@ layout(location = 3) in vec3 a_patch;
 layout(location = 4) in vec3 a_tread;
 layout(location = 5) in vec3 a_border;
 layout(location = 6) in float a_exact;
+layout(location = 7) in float a_puddle;
 uniform mat4 u_view_proj;
+uniform vec3 u_sky_reflect;
 uniform vec3 u_sun_dir;
 uniform vec3 u_sun_rgb;
 uniform vec3 u_sky_rgb;
@@ -68,6 +72,13 @@ void main() {
   float haze = exp(-dist / u_haze_dist);
   v_haze = (1.0 - haze) * u_haze_rgb;
   v_tread = a_tread * (1.0 + 0.7 * u_contrast * a_patch.r) * irradiance * haze;
+  // Standing water mirrors the sky, more at grazing angles (Schlick's
+  // Fresnel term for water, 2 % head-on).
+  if (a_puddle > 0.0) {
+    float cos_view = abs(dot(n, (u_eye - a_pos) / max(dist, 1e-3)));
+    float fresnel = 0.02 + 0.98 * pow(1.0 - cos_view, 5.0);
+    v_tread += a_puddle * fresnel * u_sky_reflect * haze;
+  }
   vec3 border = a_border * (1.0 + 0.8 * u_contrast * a_patch.g);
   border.r *= 1.0 + 0.5 * u_contrast * a_patch.b;
   v_border = border * irradiance * haze;
@@ -167,6 +178,84 @@ void main() {
 }
 )";
 
+// Instanced meshes (vegetation, obstacles, bridge, props): per-instance
+// position, yaw, scale and tint; lit per vertex like the terrain, with
+// wrapped (translucent) lighting for leaves and grass, season colours, and
+// a fine grain per fragment so canopies are not flat-shaded blobs.
+const char* kMeshVs = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec3 a_albedo;
+layout(location = 3) in float a_role;
+layout(location = 4) in vec4 i_pos_yaw;
+layout(location = 5) in vec4 i_scale_tint;
+uniform mat4 u_view_proj;
+uniform vec3 u_sun_dir;
+uniform vec3 u_sun_rgb;
+uniform vec3 u_sky_rgb;
+uniform float u_exposure;
+uniform vec3 u_eye;
+uniform vec3 u_haze_rgb;
+uniform float u_haze_dist;
+uniform int u_winter;
+out vec3 v_radiance;
+out vec3 v_haze;
+out vec3 v_grain_pos;
+out float v_tread;
+out float v_grain;
+void main() {
+  float c = cos(i_pos_yaw.w), s = sin(i_pos_yaw.w);
+  vec3 local = a_pos * i_scale_tint.xyz;
+  vec3 world = vec3(c * local.x - s * local.y, s * local.x + c * local.y, local.z) + i_pos_yaw.xyz;
+  vec3 ln = a_normal / i_scale_tint.xyz;
+  vec3 n = normalize(vec3(c * ln.x - s * ln.y, s * ln.x + c * ln.y, ln.z));
+  int role = int(a_role + 0.5);
+  vec3 albedo = a_albedo * i_scale_tint.w;
+  if (u_winter == 1) {
+    // Dormant vegetation (seed 001's late winter): beech keeps dry brown
+    // leaves, conifers darken, grass turns to straw.
+    if (role == 1) albedo = vec3(0.21, 0.14, 0.08) * i_scale_tint.w;
+    if (role == 2) albedo *= vec3(0.85, 0.75, 0.8);
+    if (role == 3) albedo = mix(albedo, vec3(0.30, 0.25, 0.15) * i_scale_tint.w, 0.85);
+  }
+  float ndl = dot(n, u_sun_dir);
+  bool leafy = role >= 1 && role <= 3;
+  // Leaves and blades pass light through: wrap the cosine.
+  float direct = leafy ? max((ndl + 0.6) / 1.6, 0.0) * 0.8 : max(ndl, 0.0);
+  float sky = leafy ? 0.75 : 0.6 + 0.4 * n.z;
+  vec3 irradiance = (u_sun_rgb * direct + u_sky_rgb * sky) * u_exposure;
+  float dist = length(world - u_eye);
+  float haze = exp(-dist / u_haze_dist);
+  v_haze = (1.0 - haze) * u_haze_rgb;
+  v_radiance = albedo * irradiance * haze;
+  v_tread = role == 4 ? 1.0 : 0.0;
+  v_grain = leafy ? 0.45 : 0.25;
+  v_grain_pos = world;
+  gl_Position = u_view_proj * vec4(world, 1.0);
+}
+)";
+
+const char* kMeshFs = R"(#version 330 core
+in vec3 v_radiance;
+in vec3 v_haze;
+in vec3 v_grain_pos;
+in float v_tread;
+in float v_grain;
+uniform sampler2D u_noise;
+layout(location = 0) out vec4 o_color;
+vec3 to_srgb(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  vec3 s1 = sqrt(c), s2 = sqrt(s1), s3 = sqrt(s2);
+  return mix(12.92 * c, clamp(0.585122381 * s1 + 0.783140355 * s2 - 0.368262736 * s3, 0.0, 1.0),
+             step(0.0031308, c));
+}
+void main() {
+  vec2 uv = (v_grain_pos.xy + v_grain_pos.zz * vec2(0.7, -0.6)) * 1.7;
+  float fine = texture(u_noise, uv).r * 2.0 - 1.0;
+  o_color = vec4(to_srgb(max(v_radiance * (1.0 + v_grain * fine), vec3(0.0)) + v_haze), v_tread);
+}
+)";
+
 // Tileable value noise, four independent octave sums in RGBA (8 bit).
 std::vector<unsigned char> MakeNoiseTexture() {
   auto lattice = [](int x, int y, unsigned salt) {
@@ -247,6 +336,7 @@ struct Vertex {
   float patch[3];  // coarse albedo variation in [-1, 1] (~8 m patches)
   float tread[3];  // albedo of the tread and of the ground beside it at the
   float border[3]; // nearest trail section (linear RGB)
+  float puddle;    // 0..1 water cover: reflects the sky
 };
 
 constexpr double kPatchCyclesPerM = 0.031;  // noise texture repeats every 32 m
@@ -400,9 +490,207 @@ struct Renderer::Impl {
   std::vector<std::pair<float, const Tile*>> visible;
   int fb_width{0}, fb_height{0};
 
+  // Instanced meshes: per asset up to two levels of detail, and the
+  // instances bucketed in square cells for culling.
+  struct MeshGpu {
+    GLuint vao{0}, vbo{0}, ibo{0}, instance_vbo{0};
+    GLsizei index_count{0};
+    std::vector<float> batch;  // this frame's instances, 8 floats each
+    std::vector<std::pair<float, int>> order;
+  };
+  struct AssetGpu {
+    bool loaded{false};
+    MeshGpu lod[2];
+    bool has_lod1{false};
+    float lod0_range{0}, max_range{0};  // m
+    float bound_radius{1}, bound_centre_z{0};  // at scale 1
+  };
+  struct Cell {
+    Eigen::Vector3f lo, hi;
+    float max_range{0};
+    std::vector<int> instances;
+  };
+  GLuint mesh_program{0};
+  std::vector<AssetGpu> assets;
+  std::vector<Cell> cells;
+  std::vector<float> instance_data;  // 8 floats per world instance
+  const worlds::World* world_{nullptr};
+  bool winter{false};
+
   void BuildTiles(const worlds::World& world, const std::vector<unsigned char>& noise);
+  void BuildMeshes(const worlds::World& world);
+  long DrawMeshes(const Eigen::Matrix4f& view_proj, const Eigen::Vector3f& eye, float far_m);
   void EnsureFramebuffer(int w, int h);
 };
+
+namespace {
+constexpr float kMeshCell = 16.0f;  // m, side of an instance cell
+
+// Distances (m) to switch to the coarse mesh and to stop drawing, by class:
+// grass only near the camera, trees out to the haze.
+std::pair<float, float> DrawRanges(worlds::AssetClass c, std::string_view name) {
+  switch (c) {
+    case worlds::AssetClass::kTree: return {35, 400};
+    case worlds::AssetClass::kBush: return {18, 120};
+    case worlds::AssetClass::kGrass: return name == "tall_grass" ? std::pair{10.0f, 40.0f} : std::pair{6.0f, 14.0f};
+    case worlds::AssetClass::kRock: return {15, 90};
+    case worlds::AssetClass::kBridge: return {400, 400};
+    default: return {150, 400};
+  }
+}
+
+void UploadMesh(const MeshData& mesh, GLuint& vao, GLuint& vbo, GLuint& ibo, GLuint& instance_vbo, GLsizei& count) {
+  std::vector<float> verts;
+  verts.reserve(mesh.positions.size() * 10);
+  for (size_t k = 0; k < mesh.positions.size(); ++k) {
+    for (int c = 0; c < 3; ++c) verts.push_back(mesh.positions[k][c]);
+    for (int c = 0; c < 3; ++c) verts.push_back(mesh.normals[k][c]);
+    for (int c = 0; c < 3; ++c) verts.push_back(mesh.albedos[k][c]);
+    verts.push_back(static_cast<float>(mesh.roles[k]));
+  }
+  glGenVertexArrays(1, &vao);
+  glBindVertexArray(vao);
+  glGenBuffers(1, &vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(float)), verts.data(), GL_STATIC_DRAW);
+  const GLsizei stride = 10 * sizeof(float);
+  for (int a = 0; a < 4; ++a) {
+    glEnableVertexAttribArray(a);
+    glVertexAttribPointer(a, a == 3 ? 1 : 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(static_cast<size_t>(a * 3) * sizeof(float)));
+  }
+  glGenBuffers(1, &ibo);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.indices.size() * sizeof(std::uint32_t)),
+               mesh.indices.data(), GL_STATIC_DRAW);
+  count = static_cast<GLsizei>(mesh.indices.size());
+  glGenBuffers(1, &instance_vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, instance_vbo);
+  for (int a = 4; a < 6; ++a) {
+    glEnableVertexAttribArray(a);
+    glVertexAttribPointer(a, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float), reinterpret_cast<void*>(static_cast<size_t>((a - 4) * 4) * sizeof(float)));
+    glVertexAttribDivisor(a, 1);
+  }
+  glBindVertexArray(0);
+}
+}  // namespace
+
+void Renderer::Impl::BuildMeshes(const worlds::World& w) {
+  world_ = &w;
+  const auto& names = w.asset_names();
+  const auto builtin = worlds::BuiltinAssets();
+  assets.assign(names.size(), {});
+  std::vector<int> used(names.size(), 0);
+  for (const auto& in : w.instances()) used[in.asset] = 1;
+  const std::string dir = BuiltinMeshDirectory();
+  for (size_t a = 0; a < names.size(); ++a) {
+    if (!used[a]) continue;
+    AssetGpu& gpu = assets[a];
+    const bool is_builtin = a < builtin.size();
+    const std::string path = is_builtin ? dir + "/" + names[a] + ".obj" : names[a];
+    const MeshData full = LoadMesh(path);
+    UploadMesh(full, gpu.lod[0].vao, gpu.lod[0].vbo, gpu.lod[0].ibo, gpu.lod[0].instance_vbo, gpu.lod[0].index_count);
+    const std::string lod1 = dir + "/" + names[a] + "_lod1.obj";
+    if (is_builtin && std::filesystem::is_regular_file(lod1)) {
+      const MeshData coarse = LoadMesh(lod1);
+      UploadMesh(coarse, gpu.lod[1].vao, gpu.lod[1].vbo, gpu.lod[1].ibo, gpu.lod[1].instance_vbo, gpu.lod[1].index_count);
+      gpu.has_lod1 = true;
+    }
+    const auto [lod0, max_range] =
+        is_builtin ? DrawRanges(builtin[a].asset_class, builtin[a].name) : std::pair{400.0f, 400.0f};
+    gpu.lod0_range = lod0;
+    gpu.max_range = max_range;
+    gpu.bound_centre_z = full.bounds.center().z();
+    gpu.bound_radius = 0.5f * full.bounds.sizes().norm();
+    gpu.loaded = true;
+  }
+  // Instances in cells; each cell's box covers its instances' bounds.
+  const auto& hf = w.terrain();
+  const int cx = static_cast<int>((hf.nx() - 1) * hf.cell() / kMeshCell) + 1;
+  const int cy = static_cast<int>((hf.ny() - 1) * hf.cell() / kMeshCell) + 1;
+  std::vector<Cell> grid(static_cast<size_t>(cx) * cy);
+  for (auto& c : grid) {
+    c.lo.setConstant(1e30f);
+    c.hi.setConstant(-1e30f);
+  }
+  instance_data.resize(w.instances().size() * 8);
+  for (size_t k = 0; k < w.instances().size(); ++k) {
+    const worlds::Instance& in = w.instances()[k];
+    float* d = &instance_data[k * 8];
+    d[0] = in.position.x();
+    d[1] = in.position.y();
+    d[2] = in.position.z();
+    d[3] = in.yaw;
+    d[4] = in.scale.x();
+    d[5] = in.scale.y();
+    d[6] = in.scale.z();
+    d[7] = in.tint;
+    const AssetGpu& gpu = assets[in.asset];
+    const int i = std::clamp(static_cast<int>((in.position.x() - hf.origin().x()) / kMeshCell), 0, cx - 1);
+    const int j = std::clamp(static_cast<int>((in.position.y() - hf.origin().y()) / kMeshCell), 0, cy - 1);
+    Cell& cell = grid[static_cast<size_t>(j) * cx + i];
+    const float r = gpu.bound_radius * in.scale.maxCoeff();
+    const Eigen::Vector3f centre = in.position + Eigen::Vector3f(0, 0, gpu.bound_centre_z * in.scale.z());
+    cell.lo = cell.lo.cwiseMin((centre.array() - r).matrix());
+    cell.hi = cell.hi.cwiseMax((centre.array() + r).matrix());
+    cell.max_range = std::max(cell.max_range, gpu.max_range);
+    cell.instances.push_back(static_cast<int>(k));
+  }
+  cells.clear();
+  for (auto& c : grid)
+    if (!c.instances.empty()) cells.push_back(std::move(c));
+}
+
+long Renderer::Impl::DrawMeshes(const Eigen::Matrix4f& view_proj, const Eigen::Vector3f& eye, float far_m) {
+  if (cells.empty()) return 0;
+  for (auto& a : assets)
+    for (auto& l : a.lod) {
+      l.batch.clear();
+      l.order.clear();
+    }
+  const Eigen::Vector4f planes[6] = {view_proj.row(3) + view_proj.row(0), view_proj.row(3) - view_proj.row(0),
+                                     view_proj.row(3) + view_proj.row(1), view_proj.row(3) - view_proj.row(1),
+                                     view_proj.row(3) + view_proj.row(2), view_proj.row(3) - view_proj.row(2)};
+  for (const Cell& cell : cells) {
+    const Eigen::Vector3f nearest = eye.cwiseMax(cell.lo).cwiseMin(cell.hi);
+    if ((nearest - eye).norm() > std::min(far_m, cell.max_range)) continue;
+    if (!BoxInFrustum(view_proj, cell.lo, cell.hi)) continue;
+    for (int k : cell.instances) {
+      const worlds::Instance& in = world_->instances()[k];
+      AssetGpu& gpu = assets[in.asset];
+      const float dist = (in.position - eye).norm();
+      if (dist > gpu.max_range || dist > far_m) continue;
+      // Bounding sphere against the frustum.
+      const float r = gpu.bound_radius * in.scale.maxCoeff();
+      const Eigen::Vector4f c(in.position.x(), in.position.y(), in.position.z() + gpu.bound_centre_z * in.scale.z(), 1);
+      bool inside = true;
+      for (const auto& pl : planes) inside = inside && pl.dot(c) >= -r * pl.head<3>().norm();
+      if (!inside) continue;
+      MeshGpu& lod = gpu.lod[gpu.has_lod1 && dist > gpu.lod0_range ? 1 : 0];
+      lod.order.emplace_back(dist, k);
+    }
+  }
+  long triangles = 0;
+  glUseProgram(mesh_program);
+  for (auto& a : assets) {
+    if (!a.loaded) continue;
+    for (auto& lod : a.lod) {
+      if (lod.order.empty()) continue;
+      // Near to far, so nearer leaves hide farther ones before shading.
+      std::sort(lod.order.begin(), lod.order.end());
+      lod.batch.resize(lod.order.size() * 8);
+      for (size_t i = 0; i < lod.order.size(); ++i)
+        std::copy_n(&instance_data[static_cast<size_t>(lod.order[i].second) * 8], 8, &lod.batch[i * 8]);
+      glBindVertexArray(lod.vao);
+      glBindBuffer(GL_ARRAY_BUFFER, lod.instance_vbo);
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(lod.batch.size() * sizeof(float)), lod.batch.data(),
+                   GL_STREAM_DRAW);
+      const auto n = static_cast<GLsizei>(lod.order.size());
+      glDrawElementsInstanced(GL_TRIANGLES, lod.index_count, GL_UNSIGNED_INT, nullptr, n);
+      triangles += static_cast<long>(lod.index_count / 3) * n;
+    }
+  }
+  return triangles;
+}
 
 void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<unsigned char>& noise) {
   const auto& hf = world.terrain();
@@ -411,6 +699,7 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<un
   // Arc length of the nearest trail point for every vertex, for its section's
   // albedos.
   const std::vector<float> arc_length = world.ArcLengthEverywhere(field);
+  const auto& bridge = world.bridge();
   auto vertex = [&](int i, int j) {
     // Out-of-grid vertices collapse onto the border: zero-area triangles.
     i = std::clamp(i, 0, nx - 1);
@@ -438,7 +727,22 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<un
     const auto patch = SampleNoise(noise, p.x() * kPatchCyclesPerM, p.y() * kPatchCyclesPerM);
     for (int c = 0; c < 3; ++c) v.patch[c] = patch[c];
     const float s = arc_length[idx];
-    const Eigen::Vector3d tread = world.TreadAlbedoAt(s), border = world.BorderAlbedoAt(s);
+    Eigen::Vector3d tread = world.TreadAlbedoAt(s);
+    const Eigen::Vector3d border = world.BorderAlbedoAt(s);
+    // Mud darkens the tread; a puddle shows its dark bottom through the
+    // water and, in the shader, the sky's reflection.
+    if (field.s_m[idx] >= 0 && std::abs(field.lateral_m[idx]) < 3.0f && !world.tread_patches().empty()) {
+      const auto [mud, puddle] = world.MudAndPuddleAt(p.head<2>(), field.s_m[idx]);
+      tread = tread + 0.85 * mud * (Eigen::Vector3d(0.11, 0.08, 0.055) - tread);
+      tread = tread + puddle * (Eigen::Vector3d(0.05, 0.05, 0.055) - tread);
+      v.puddle = static_cast<float>(puddle);
+    }
+    // Under the bridge the ground is the gully's, not the trail's: the deck
+    // is the tread there.
+    if (bridge && field.s_m[idx] > bridge->s_begin && field.s_m[idx] < bridge->s_end) {
+      v.trail[0] = static_cast<float>(kTrailFieldRadius);
+      v.exact = 0.0f;
+    }
     for (int c = 0; c < 3; ++c) {
       v.tread[c] = static_cast<float>(tread[c]);
       v.border[c] = static_cast<float>(border[c]);
@@ -499,6 +803,9 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<un
       glEnableVertexAttribArray(5);
       glVertexAttribPointer(5, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
                             reinterpret_cast<void*>(offsetof(Vertex, border)));
+      glEnableVertexAttribArray(7);
+      glVertexAttribPointer(7, 1, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                            reinterpret_cast<void*>(offsetof(Vertex, puddle)));
       tiles.push_back(tile);
     }
   }
@@ -581,6 +888,9 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
     impl_->index_count[level] = list.count;
   }
   impl_->BuildTiles(world, noise);
+  impl_->mesh_program = Link(kMeshVs, kMeshFs);
+  impl_->BuildMeshes(world);
+  impl_->winter = world.spec().season == worlds::Season::kWinter;
 }
 
 Renderer::~Renderer() {
@@ -594,6 +904,15 @@ Renderer::~Renderer() {
   glDeleteVertexArrays(1, &impl_->sky_vao);
   glDeleteTextures(1, &impl_->noise_texture);
   glDeleteTextures(1, &impl_->edge_texture);
+  for (auto& a : impl_->assets)
+    for (auto& l : a.lod) {
+      if (!l.vao) continue;
+      glDeleteBuffers(1, &l.vbo);
+      glDeleteBuffers(1, &l.ibo);
+      glDeleteBuffers(1, &l.instance_vbo);
+      glDeleteVertexArrays(1, &l.vao);
+    }
+  glDeleteProgram(impl_->mesh_program);
   glDeleteProgram(impl_->terrain_program);
   glDeleteProgram(impl_->sky_program);
   if (impl_->fbo) {
@@ -628,9 +947,32 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   glDepthMask(GL_TRUE);
   glClearDepth(1.0);
   glClear(GL_DEPTH_BUFFER_BIT);
+  const Eigen::Vector3f eye = X_WC.translation().cast<float>();
+  const Eigen::Vector3f haze = horizon * exposure * 0.9f;
+  stats_ = {};
+  // Meshes first: trees and grass hide much of the ground, and the early
+  // depth test then spares the terrain's costlier fragments behind them.
+  {
+    const GLuint mp = m.mesh_program;
+    glUseProgram(mp);
+    glUniformMatrix4fv(glGetUniformLocation(mp, "u_view_proj"), 1, GL_FALSE, view_proj.data());
+    glUniform3fv(glGetUniformLocation(mp, "u_sun_dir"), 1, sun.data());
+    glUniform3fv(glGetUniformLocation(mp, "u_sun_rgb"), 1, sun_rgb.data());
+    glUniform3fv(glGetUniformLocation(mp, "u_sky_rgb"), 1, sky_rgb.data());
+    glUniform1f(glGetUniformLocation(mp, "u_exposure"), exposure);
+    glUniform3fv(glGetUniformLocation(mp, "u_eye"), 1, eye.data());
+    glUniform3fv(glGetUniformLocation(mp, "u_haze_rgb"), 1, haze.data());
+    glUniform1f(glGetUniformLocation(mp, "u_haze_dist"), static_cast<float>(m.light.haze_distance_m));
+    glUniform1i(glGetUniformLocation(mp, "u_winter"), m.winter ? 1 : 0);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, m.noise_texture);
+    glUniform1i(glGetUniformLocation(mp, "u_noise"), 0);
+    stats_.mesh_triangles_drawn = m.DrawMeshes(view_proj, eye, static_cast<float>(far_m));
+  }
   const GLuint prog = m.terrain_program;
   glUseProgram(prog);
-  const Eigen::Vector3f eye = X_WC.translation().cast<float>();
+  const Eigen::Vector3f sky_reflect = 0.5f * (zenith + horizon) * exposure;
+  glUniform3fv(glGetUniformLocation(prog, "u_sky_reflect"), 1, sky_reflect.data());
   glUniformMatrix4fv(glGetUniformLocation(prog, "u_view_proj"), 1, GL_FALSE, view_proj.data());
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, m.noise_texture);
@@ -647,14 +989,12 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   glUniform1f(glGetUniformLocation(prog, "u_contrast"), static_cast<float>(m.appearance.texture_contrast));
   glUniform1f(glGetUniformLocation(prog, "u_exposure"), exposure);
   glUniform3fv(glGetUniformLocation(prog, "u_eye"), 1, eye.data());
-  const Eigen::Vector3f haze = horizon * exposure * 0.9f;
   glUniform3fv(glGetUniformLocation(prog, "u_haze_rgb"), 1, haze.data());
   glUniform1f(glGetUniformLocation(prog, "u_haze_dist"), static_cast<float>(m.light.haze_distance_m));
   glUniform1f(glGetUniformLocation(prog, "u_grain_cycles_per_m"), static_cast<float>(kGrainCyclesPerM));
   glUniform1f(glGetUniformLocation(prog, "u_texels_per_pixel_at_1m"),
               static_cast<float>(kNoiseSize / std::min(k.fx, k.fy)));
 
-  stats_ = {};
   // Visible tiles, drawn near to far so the early depth test rejects hidden
   // fragments before they are shaded.
   std::vector<std::pair<float, const Tile*>>& visible = m.visible;

@@ -43,12 +43,15 @@ struct RenderedView {
 /// Rendering statistics of the last frame.
 struct RenderStats {
   int tiles_drawn{0};
-  long triangles_drawn{0};
+  long triangles_drawn{0};       ///< terrain
+  long mesh_triangles_drawn{0};  ///< vegetation, obstacles, bridge, props
 };
 
 class Renderer {
  public:
-  /// Uploads the world's terrain (tiled, with levels of detail) to a new
+  /// Uploads the world's terrain (tiled, with levels of detail) and its
+  /// meshes (loaded with assimp: built-in assets from BuiltinMeshDirectory(),
+  /// props from their paths; throws MeshError for a bad file) to a new
   /// OSMesa context. The world must outlive the renderer.
   Renderer(const worlds::World& world, const LightSpec& light);
   ~Renderer();
