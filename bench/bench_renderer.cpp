@@ -1,5 +1,6 @@
-// Renderer speed: one 640x480 frame of the default world, seen from the
-// robot's camera at several places along the trail.
+// Renderer speed: one frame seen from the robot's camera at several places
+// along the trail, in the default (field) world and in a forest world with
+// its trees, bushes and grass.
 #include <benchmark/benchmark.h>
 
 #include "trail/sim/renderer.hpp"
@@ -7,8 +8,16 @@
 
 namespace {
 
-void BM_RenderDefaultWorld(benchmark::State& state) {
-  const trail::sim::Scenario scenario = trail::sim::DefaultScenario();
+trail::sim::Scenario ScenarioOf(int kind) {
+  trail::sim::Scenario scenario = trail::sim::DefaultScenario();
+  if (kind == 1) {
+    scenario.world.sections = {{trail::worlds::SectionType::kForest, 250, std::nullopt}};
+  }
+  return scenario;
+}
+
+void BM_Render(benchmark::State& state) {
+  const trail::sim::Scenario scenario = ScenarioOf(static_cast<int>(state.range(2)));
   const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
   trail::sim::Renderer renderer(world, scenario.light);
   trail::sim::CameraSpec camera = scenario.camera;
@@ -17,22 +26,39 @@ void BM_RenderDefaultWorld(benchmark::State& state) {
   const trail::sim::Intrinsics k = trail::sim::IntrinsicsOf(camera);
   const Eigen::Isometry3d X_VC = trail::sim::CameraMount(scenario.camera);
   std::vector<Eigen::Isometry3d> poses;
-  for (double s = 5; s < world.trail().length() - 10; s += 20) {
+  // The camera walks the trail 0.25 m per frame (2.5 m/s at 10 Hz), so the
+  // cost of building mesh batches as they come into range is amortised as
+  // in a run.
+  for (double s = 5; s < world.trail().length() - 10; s += 0.25) {
     Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
     X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
     X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     poses.push_back(X_WV * X_VC);
   }
   size_t i = 0;
-  long triangles = 0;
+  long triangles = 0, mesh_triangles = 0, tiles = 0;
   for (auto _ : state) {
     auto view = renderer.Render(poses[i++ % poses.size()], k, scenario.camera.near_m, scenario.camera.far_m);
     benchmark::DoNotOptimize(view.bgr.data);
     triangles += renderer.stats().triangles_drawn;
+    mesh_triangles += renderer.stats().mesh_triangles_drawn;
+    tiles += renderer.stats().tiles_drawn;
   }
-  state.counters["triangles"] = static_cast<double>(triangles) / static_cast<double>(state.iterations());
+  state.counters["terrain_tris"] = static_cast<double>(triangles) / static_cast<double>(state.iterations());
+  state.counters["tiles"] = static_cast<double>(tiles) / static_cast<double>(state.iterations());
+  state.counters["mesh_tris"] = static_cast<double>(mesh_triangles) / static_cast<double>(state.iterations());
+  state.SetLabel(state.range(2) == 0 ? "field (default)" : "forest");
 }
-// Arguments: image width and height (the figure is 640x480).
-BENCHMARK(BM_RenderDefaultWorld)->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+// Arguments: image width, height (the figure is 640x480), world
+// (0: the default field scenario, 1: the same trail as one forest section).
+BENCHMARK(BM_Render)
+    ->ArgNames({"w", "h", "world"})
+    ->Args({640, 480, 0})
+    ->Args({320, 240, 0})
+    ->Args({640, 480, 1})
+    ->Args({320, 240, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 
 }  // namespace

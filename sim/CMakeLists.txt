@@ -10,6 +10,7 @@ add_library(trail_sim
   src/camera.cpp
   src/gl_context.cpp
   src/mesh_library.cpp
+  src/mesh_layer.cpp
   src/renderer.cpp
   src/robot.cpp
   src/scenario.cpp

@@ -5,8 +5,9 @@
 //
 //   trailbed-assets OUT_DIR
 //
-// Each asset comes at full detail (<name>.obj) and, where a coarse version
-// pays off at a distance, at a lower level of detail (<name>_lod1.obj). The
+// Each asset comes at full detail (<name>.obj) and, where coarse versions
+// pay off at a distance, at lower levels of detail (<name>_lod1.obj,
+// <name>_lod2.obj). The
 // origin and size of each mesh follow worlds::BuiltinAssets(). Albedos are
 // linear diffuse reflectances within the ranges measured for such surfaces
 // (bark 0.1-0.35, white birch bark ~0.6, green leaves 0.05-0.2 in the
@@ -242,7 +243,7 @@ Mesh Blade(const Vector3d& root, double height, double width, const Vector3d& le
 
 struct Asset {
   std::string name;
-  Mesh full, lod1;  // lod1 empty: no coarse version
+  Mesh full, lod1, lod2;  // coarser versions; empty: none
 };
 
 const trail::worlds::AssetInfo& Info(const std::string& name) {
@@ -294,7 +295,7 @@ Mesh Broadleaf(const std::string& name, const std::string& bark, const std::stri
   const double crown_base = crown_base_fraction * h;
   Mesh m = Frustum({0, 0, -0.3}, {0, 0, crown_base + 0.3 + 0.25 * (h - crown_base)}, a.solid_radius_m,
                    0.45 * a.solid_radius_m, levels > 0 ? 8 : 5, bark_m);
-  const int limbs = levels > 0 ? 3 : 0;
+  const int limbs = clusters > 1 ? 3 : 0;  // hidden inside a single-blob crown
   for (int k = 0; k < limbs; ++k) {
     const double ang = 2 * kPi * (k + rng.Uniform(0, 0.5)) / limbs;
     const Vector3d dir(std::cos(ang) * 0.55 * r, std::sin(ang) * 0.55 * r, 0.35 * (h - crown_base));
@@ -335,7 +336,7 @@ Mesh Bush(const std::string& name, int clusters, int levels) {
   return m;
 }
 
-Mesh Grass(const std::string& name, const std::string& material, int blades) {
+Mesh Grass(const std::string& name, const std::string& material, int blades, int segments) {
   const auto& a = Info(name);
   Rng rng = RngFor(name + std::to_string(blades));
   const int mat = MaterialIndex(material);
@@ -346,7 +347,7 @@ Mesh Grass(const std::string& name, const std::string& material, int blades) {
     const Vector3d root(spread * std::cos(ang), spread * std::sin(ang), -0.02);
     const double lean = rng.Uniform(0.15, 0.45);
     m.Append(Blade(root, a.height_m * rng.Uniform(0.7, 1.0), rng.Uniform(0.012, 0.025) * (a.height_m / 0.35),
-                   Vector3d(std::cos(ang), std::sin(ang), 0) * lean, 3, mat));
+                   Vector3d(std::cos(ang), std::sin(ang), 0) * lean, segments, mat));
   }
   return m;
 }
@@ -444,27 +445,31 @@ Mesh Robot() {
 
 std::vector<Asset> MakeAssets() {
   std::vector<Asset> out;
-  out.push_back({"spruce_small", Spruce("spruce_small", 5, 10), Spruce("spruce_small", 3, 6)});
-  out.push_back({"spruce_large", Spruce("spruce_large", 7, 12), Spruce("spruce_large", 3, 6)});
-  out.push_back({"beech_small", Broadleaf("beech_small", "bark_beech", "foliage_broadleaf", 5, 1, 0.3, 1.0),
-                 Broadleaf("beech_small", "bark_beech", "foliage_broadleaf", 1, 1, 0.3, 1.0)});
-  out.push_back({"beech_large", Broadleaf("beech_large", "bark_beech", "foliage_broadleaf", 7, 1, 0.3, 1.0),
-                 Broadleaf("beech_large", "bark_beech", "foliage_broadleaf", 1, 1, 0.3, 1.0)});
-  out.push_back({"birch", Broadleaf("birch", "bark_birch", "foliage_birch", 5, 1, 0.35, 1.3),
-                 Broadleaf("birch", "bark_birch", "foliage_birch", 1, 1, 0.35, 1.3)});
-  out.push_back({"bush_round", Bush("bush_round", 3, 1), Bush("bush_round", 1, 1)});
-  out.push_back({"bush_wide", Bush("bush_wide", 4, 1), Bush("bush_wide", 1, 1)});
-  out.push_back({"grass_tuft", Grass("grass_tuft", "grass_short", 7), Grass("grass_tuft", "grass_short", 3)});
-  out.push_back({"tall_grass", Grass("tall_grass", "grass_tall", 12), Grass("tall_grass", "grass_tall", 5)});
-  out.push_back({"rock_small", Rock("rock_small", 2), Rock("rock_small", 1)});
-  out.push_back({"rock_large", Rock("rock_large", 2), Rock("rock_large", 1)});
-  out.push_back({"log", Log("log", 12, 0), {}});
-  out.push_back({"branch", Log("branch", 6, 4), {}});
-  out.push_back({"split_log", SplitLog(8), {}});
-  out.push_back({"bridge_deck", Deck(), {}});
-  out.push_back({"bridge_post", Box({-0.05, -0.05, -3.0}, {0.05, 0.05, 1.0}, MaterialIndex("wood_railing")), {}});
-  out.push_back({"bridge_rail", Box({-1.0, -0.03, -0.04}, {1.0, 0.03, 0.04}, MaterialIndex("wood_railing")), {}});
-  out.push_back({"rmp400", Robot(), {}});
+  // Far trees and bushes (lod2): one cone or one lumpy icosahedron.
+  out.push_back({"spruce_small", Spruce("spruce_small", 5, 10), Spruce("spruce_small", 3, 6), Spruce("spruce_small", 1, 5)});
+  out.push_back({"spruce_large", Spruce("spruce_large", 7, 12), Spruce("spruce_large", 3, 6), Spruce("spruce_large", 1, 5)});
+  auto broadleaf = [](const char* name, const char* bark, const char* leaves, int clusters, double base, double slender) {
+    return Asset{name, Broadleaf(name, bark, leaves, clusters, 1, base, slender), Broadleaf(name, bark, leaves, 1, 1, base, slender),
+                 Broadleaf(name, bark, leaves, 1, 0, base, slender)};
+  };
+  out.push_back(broadleaf("beech_small", "bark_beech", "foliage_broadleaf", 4, 0.3, 1.0));
+  out.push_back(broadleaf("beech_large", "bark_beech", "foliage_broadleaf", 5, 0.3, 1.0));
+  out.push_back(broadleaf("birch", "bark_birch", "foliage_birch", 4, 0.35, 1.3));
+  out.push_back({"bush_round", Bush("bush_round", 3, 1), Bush("bush_round", 1, 1), Bush("bush_round", 1, 0)});
+  out.push_back({"bush_wide", Bush("bush_wide", 4, 1), Bush("bush_wide", 1, 1), Bush("bush_wide", 1, 0)});
+  // Grass is the most numerous mesh: few triangles per tuft (llvmpipe pays
+  // ~0.15 us per small triangle on screen).
+  out.push_back({"grass_tuft", Grass("grass_tuft", "grass_short", 6, 2), Grass("grass_tuft", "grass_short", 3, 1), {}});
+  out.push_back({"tall_grass", Grass("tall_grass", "grass_tall", 9, 2), Grass("tall_grass", "grass_tall", 4, 1), {}});
+  out.push_back({"rock_small", Rock("rock_small", 2), Rock("rock_small", 1), {}});
+  out.push_back({"rock_large", Rock("rock_large", 2), Rock("rock_large", 1), {}});
+  out.push_back({"log", Log("log", 12, 0), {}, {}});
+  out.push_back({"branch", Log("branch", 6, 4), {}, {}});
+  out.push_back({"split_log", SplitLog(8), {}, {}});
+  out.push_back({"bridge_deck", Deck(), {}, {}});
+  out.push_back({"bridge_post", Box({-0.05, -0.05, -3.0}, {0.05, 0.05, 1.0}, MaterialIndex("wood_railing")), {}, {}});
+  out.push_back({"bridge_rail", Box({-1.0, -0.03, -0.04}, {1.0, 0.03, 0.04}, MaterialIndex("wood_railing")), {}, {}});
+  out.push_back({"rmp400", Robot(), {}, {}});
   return out;
 }
 
@@ -533,6 +538,10 @@ int main(int argc, char** argv) {
       ++files;
       if (!a.lod1.f.empty()) {
         Write(dir / (a.name + "_lod1.obj"), ObjText(a.lod1, a.name + "_lod1"));
+        ++files;
+      }
+      if (!a.lod2.f.empty()) {
+        Write(dir / (a.name + "_lod2.obj"), ObjText(a.lod2, a.name + "_lod2"));
         ++files;
       }
     }

@@ -1,8 +1,6 @@
 #include "trail/sim/renderer.hpp"
 
-#define GL_GLEXT_PROTOTYPES 1
-#include <GL/gl.h>
-#include <GL/glext.h>
+#include "gl_program.hpp"
 
 #include <algorithm>
 #include <array>
@@ -14,7 +12,7 @@
 #include <vector>
 
 #include "trail/sim/gl_context.hpp"
-#include "trail/sim/mesh_library.hpp"
+#include "mesh_layer.hpp"
 
 namespace trail::sim {
 namespace {
@@ -23,12 +21,15 @@ constexpr int kTileCells = 32;                  // cells per tile side
 constexpr int kTileVerts = kTileCells + 1;      // vertices per tile side
 constexpr int kGridVerts = kTileVerts * kTileVerts;
 constexpr int kLevels = 6;                      // strides 1, 2, 4, 8, 16, 32
-constexpr float kFullDetailRange = 7.0f;        // m; each level doubles it
+constexpr float kFullDetailRange = 5.0f;        // m; each level doubles it
 constexpr int kNoiseSize = 256;                 // texels per side of the noise texture
 constexpr float kSkirtDepth = 0.5f;             // hides cracks between levels (m)
 constexpr double kTrailFieldRadius = 6.0;       // m
 constexpr float kExactRange = 2.5f;             // m from the centreline
 constexpr int kEdgeTextureWidth = 4096;         // texels per row of the border texture (2^12)
+constexpr int kCoarse = 4;                      // fine tiles per coarse tile side
+constexpr int kCovered = 1000;                  // level_of: drawn by the other tile set
+constexpr float kFreeTilesBeyond = 160.0f;      // m: fine tiles of coarse tiles this far are freed
 
 // Everything that varies slowly over the ground is computed per vertex: the
 // irradiance, the haze, the coarse albedo patches and the section albedos, so
@@ -178,84 +179,6 @@ void main() {
 }
 )";
 
-// Instanced meshes (vegetation, obstacles, bridge, props): per-instance
-// position, yaw, scale and tint; lit per vertex like the terrain, with
-// wrapped (translucent) lighting for leaves and grass, season colours, and
-// a fine grain per fragment so canopies are not flat-shaded blobs.
-const char* kMeshVs = R"(#version 330 core
-layout(location = 0) in vec3 a_pos;
-layout(location = 1) in vec3 a_normal;
-layout(location = 2) in vec3 a_albedo;
-layout(location = 3) in float a_role;
-layout(location = 4) in vec4 i_pos_yaw;
-layout(location = 5) in vec4 i_scale_tint;
-uniform mat4 u_view_proj;
-uniform vec3 u_sun_dir;
-uniform vec3 u_sun_rgb;
-uniform vec3 u_sky_rgb;
-uniform float u_exposure;
-uniform vec3 u_eye;
-uniform vec3 u_haze_rgb;
-uniform float u_haze_dist;
-uniform int u_winter;
-out vec3 v_radiance;
-out vec3 v_haze;
-out vec3 v_grain_pos;
-out float v_tread;
-out float v_grain;
-void main() {
-  float c = cos(i_pos_yaw.w), s = sin(i_pos_yaw.w);
-  vec3 local = a_pos * i_scale_tint.xyz;
-  vec3 world = vec3(c * local.x - s * local.y, s * local.x + c * local.y, local.z) + i_pos_yaw.xyz;
-  vec3 ln = a_normal / i_scale_tint.xyz;
-  vec3 n = normalize(vec3(c * ln.x - s * ln.y, s * ln.x + c * ln.y, ln.z));
-  int role = int(a_role + 0.5);
-  vec3 albedo = a_albedo * i_scale_tint.w;
-  if (u_winter == 1) {
-    // Dormant vegetation (seed 001's late winter): beech keeps dry brown
-    // leaves, conifers darken, grass turns to straw.
-    if (role == 1) albedo = vec3(0.21, 0.14, 0.08) * i_scale_tint.w;
-    if (role == 2) albedo *= vec3(0.85, 0.75, 0.8);
-    if (role == 3) albedo = mix(albedo, vec3(0.30, 0.25, 0.15) * i_scale_tint.w, 0.85);
-  }
-  float ndl = dot(n, u_sun_dir);
-  bool leafy = role >= 1 && role <= 3;
-  // Leaves and blades pass light through: wrap the cosine.
-  float direct = leafy ? max((ndl + 0.6) / 1.6, 0.0) * 0.8 : max(ndl, 0.0);
-  float sky = leafy ? 0.75 : 0.6 + 0.4 * n.z;
-  vec3 irradiance = (u_sun_rgb * direct + u_sky_rgb * sky) * u_exposure;
-  float dist = length(world - u_eye);
-  float haze = exp(-dist / u_haze_dist);
-  v_haze = (1.0 - haze) * u_haze_rgb;
-  v_radiance = albedo * irradiance * haze;
-  v_tread = role == 4 ? 1.0 : 0.0;
-  v_grain = leafy ? 0.45 : 0.25;
-  v_grain_pos = world;
-  gl_Position = u_view_proj * vec4(world, 1.0);
-}
-)";
-
-const char* kMeshFs = R"(#version 330 core
-in vec3 v_radiance;
-in vec3 v_haze;
-in vec3 v_grain_pos;
-in float v_tread;
-in float v_grain;
-uniform sampler2D u_noise;
-layout(location = 0) out vec4 o_color;
-vec3 to_srgb(vec3 c) {
-  c = clamp(c, 0.0, 1.0);
-  vec3 s1 = sqrt(c), s2 = sqrt(s1), s3 = sqrt(s2);
-  return mix(12.92 * c, clamp(0.585122381 * s1 + 0.783140355 * s2 - 0.368262736 * s3, 0.0, 1.0),
-             step(0.0031308, c));
-}
-void main() {
-  vec2 uv = (v_grain_pos.xy + v_grain_pos.zz * vec2(0.7, -0.6)) * 1.7;
-  float fine = texture(u_noise, uv).r * 2.0 - 1.0;
-  o_color = vec4(to_srgb(max(v_radiance * (1.0 + v_grain * fine), vec3(0.0)) + v_haze), v_tread);
-}
-)";
-
 // Tileable value noise, four independent octave sums in RGBA (8 bit).
 std::vector<unsigned char> MakeNoiseTexture() {
   auto lattice = [](int x, int y, unsigned salt) {
@@ -293,38 +216,6 @@ std::vector<unsigned char> MakeNoiseTexture() {
     }
   }
   return texels;
-}
-
-GLuint Compile(GLenum type, const char* source) {
-  const GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[4096];
-    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-    throw std::runtime_error(std::string("renderer: shader compile error: ") + log);
-  }
-  return shader;
-}
-
-GLuint Link(const char* vs, const char* fs) {
-  const GLuint program = glCreateProgram();
-  const GLuint v = Compile(GL_VERTEX_SHADER, vs), f = Compile(GL_FRAGMENT_SHADER, fs);
-  glAttachShader(program, v);
-  glAttachShader(program, f);
-  glLinkProgram(program);
-  glDeleteShader(v);
-  glDeleteShader(f);
-  GLint ok = 0;
-  glGetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[4096];
-    glGetProgramInfoLog(program, sizeof log, nullptr, log);
-    throw std::runtime_error(std::string("renderer: shader link error: ") + log);
-  }
-  return program;
 }
 
 struct Vertex {
@@ -436,6 +327,42 @@ Eigen::Matrix4f ViewProjection(const Eigen::Isometry3d& X_WC, const Intrinsics& 
   return (p * view).cast<float>();
 }
 
+}  // namespace
+
+namespace gl {
+
+static GLuint Compile(GLenum type, const char* source) {
+  const GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[4096];
+    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("renderer: shader compile error: ") + log);
+  }
+  return shader;
+}
+
+GLuint Link(const char* vs, const char* fs) {
+  const GLuint program = glCreateProgram();
+  const GLuint v = Compile(GL_VERTEX_SHADER, vs), f = Compile(GL_FRAGMENT_SHADER, fs);
+  glAttachShader(program, v);
+  glAttachShader(program, f);
+  glLinkProgram(program);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[4096];
+    glGetProgramInfoLog(program, sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("renderer: shader link error: ") + log);
+  }
+  return program;
+}
+
 // Gribb-Hartmann frustum planes; a box is culled when it lies wholly outside one.
 bool BoxInFrustum(const Eigen::Matrix4f& m, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
   const Eigen::Vector4f planes[6] = {m.row(3) + m.row(0), m.row(3) - m.row(0),
@@ -449,7 +376,7 @@ bool BoxInFrustum(const Eigen::Matrix4f& m, const Eigen::Vector3f& lo, const Eig
   return true;
 }
 
-}  // namespace
+}  // namespace gl
 
 void LightSpec::Validate() const {
   auto check = [](bool ok, const char* key, double v, const char* rule) {
@@ -482,337 +409,181 @@ struct Renderer::Impl {
   int trail_points{0};
   GLuint ibo[kLevels]{};
   std::array<GLsizei, 5> index_start[kLevels]{}, index_count[kLevels]{};
-  int tiles_x{0}, tiles_y{0};
-  std::vector<int> level_of;  // per tile, this frame; -1 when not drawn
-  std::vector<Tile> tiles;
+  // Fine tiles (kTileCells cells a side; vao 0 until built) and coarse
+  // tiles (kCoarse x kCoarse fine tiles each, every kCoarse-th vertex).
+  int tiles_x{0}, tiles_y{0}, coarse_x{0}, coarse_y{0};
+  std::vector<Tile> tiles, coarse;
+  // Per tile, this frame: its level of detail, -1 when not drawn, kCovered
+  // when a coarse tile stands for it (or, for a coarse tile, when its fine
+  // tiles are drawn instead).
+  std::vector<int> level_of, coarse_level_of;
   GLuint fbo{0}, color_rb{0}, depth_rb{0};
   cv::Mat rgba;  // read-back buffer, reused frame to frame
-  std::vector<std::pair<float, const Tile*>> visible;
+  struct Visible {
+    float dist;
+    const Tile* tile;
+    bool is_coarse;
+  };
+  std::vector<Visible> visible;
   int fb_width{0}, fb_height{0};
-
-  // Instanced meshes: per asset up to two levels of detail, and the
-  // instances bucketed in square cells for culling.
-  struct MeshGpu {
-    GLuint vao{0}, vbo{0}, ibo{0}, instance_vbo{0};
-    GLsizei index_count{0};
-    std::vector<float> batch;  // this frame's instances, 8 floats each
-    std::vector<std::pair<float, int>> order;
-  };
-  struct AssetGpu {
-    bool loaded{false};
-    MeshGpu lod[2];
-    bool has_lod1{false};
-    float lod0_range{0}, max_range{0};  // m
-    float bound_radius{1}, bound_centre_z{0};  // at scale 1
-  };
-  struct Cell {
-    Eigen::Vector3f lo, hi;
-    float max_range{0};
-    std::vector<int> instances;
-  };
-  GLuint mesh_program{0};
-  std::vector<AssetGpu> assets;
-  std::vector<Cell> cells;
-  std::vector<float> instance_data;  // 8 floats per world instance
+  // What fine tiles are built from.
   const worlds::World* world_{nullptr};
+  std::vector<unsigned char> noise_;
+  worlds::World::TrailField field_;
+  std::vector<float> arc_length_;
+
+  std::unique_ptr<MeshLayer> meshes;
   bool winter{false};
 
-  void BuildTiles(const worlds::World& world, const std::vector<unsigned char>& noise);
-  void BuildMeshes(const worlds::World& world);
-  long DrawMeshes(const Eigen::Matrix4f& view_proj, const Eigen::Vector3f& eye, float far_m);
+  void BuildTiles(const worlds::World& world, std::vector<unsigned char> noise);
+  Vertex VertexAt(int i, int j) const;
+  Tile MakeTile(int ti, int tj, int step) const;
+  static void FreeTile(Tile& tile);
   void EnsureFramebuffer(int w, int h);
 };
 
-namespace {
-constexpr float kMeshCell = 16.0f;  // m, side of an instance cell
-
-// Distances (m) to switch to the coarse mesh and to stop drawing, by class:
-// grass only near the camera, trees out to the haze.
-std::pair<float, float> DrawRanges(worlds::AssetClass c, std::string_view name) {
-  switch (c) {
-    case worlds::AssetClass::kTree: return {35, 400};
-    case worlds::AssetClass::kBush: return {18, 120};
-    case worlds::AssetClass::kGrass: return name == "tall_grass" ? std::pair{10.0f, 40.0f} : std::pair{6.0f, 14.0f};
-    case worlds::AssetClass::kRock: return {15, 90};
-    case worlds::AssetClass::kBridge: return {400, 400};
-    default: return {150, 400};
-  }
-}
-
-void UploadMesh(const MeshData& mesh, GLuint& vao, GLuint& vbo, GLuint& ibo, GLuint& instance_vbo, GLsizei& count) {
-  std::vector<float> verts;
-  verts.reserve(mesh.positions.size() * 10);
-  for (size_t k = 0; k < mesh.positions.size(); ++k) {
-    for (int c = 0; c < 3; ++c) verts.push_back(mesh.positions[k][c]);
-    for (int c = 0; c < 3; ++c) verts.push_back(mesh.normals[k][c]);
-    for (int c = 0; c < 3; ++c) verts.push_back(mesh.albedos[k][c]);
-    verts.push_back(static_cast<float>(mesh.roles[k]));
-  }
-  glGenVertexArrays(1, &vao);
-  glBindVertexArray(vao);
-  glGenBuffers(1, &vbo);
-  glBindBuffer(GL_ARRAY_BUFFER, vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(float)), verts.data(), GL_STATIC_DRAW);
-  const GLsizei stride = 10 * sizeof(float);
-  for (int a = 0; a < 4; ++a) {
-    glEnableVertexAttribArray(a);
-    glVertexAttribPointer(a, a == 3 ? 1 : 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(static_cast<size_t>(a * 3) * sizeof(float)));
-  }
-  glGenBuffers(1, &ibo);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.indices.size() * sizeof(std::uint32_t)),
-               mesh.indices.data(), GL_STATIC_DRAW);
-  count = static_cast<GLsizei>(mesh.indices.size());
-  glGenBuffers(1, &instance_vbo);
-  glBindBuffer(GL_ARRAY_BUFFER, instance_vbo);
-  for (int a = 4; a < 6; ++a) {
-    glEnableVertexAttribArray(a);
-    glVertexAttribPointer(a, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float), reinterpret_cast<void*>(static_cast<size_t>((a - 4) * 4) * sizeof(float)));
-    glVertexAttribDivisor(a, 1);
-  }
-  glBindVertexArray(0);
-}
-}  // namespace
-
-void Renderer::Impl::BuildMeshes(const worlds::World& w) {
-  world_ = &w;
-  const auto& names = w.asset_names();
-  const auto builtin = worlds::BuiltinAssets();
-  assets.assign(names.size(), {});
-  std::vector<int> used(names.size(), 0);
-  for (const auto& in : w.instances()) used[in.asset] = 1;
-  const std::string dir = BuiltinMeshDirectory();
-  for (size_t a = 0; a < names.size(); ++a) {
-    if (!used[a]) continue;
-    AssetGpu& gpu = assets[a];
-    const bool is_builtin = a < builtin.size();
-    const std::string path = is_builtin ? dir + "/" + names[a] + ".obj" : names[a];
-    const MeshData full = LoadMesh(path);
-    UploadMesh(full, gpu.lod[0].vao, gpu.lod[0].vbo, gpu.lod[0].ibo, gpu.lod[0].instance_vbo, gpu.lod[0].index_count);
-    const std::string lod1 = dir + "/" + names[a] + "_lod1.obj";
-    if (is_builtin && std::filesystem::is_regular_file(lod1)) {
-      const MeshData coarse = LoadMesh(lod1);
-      UploadMesh(coarse, gpu.lod[1].vao, gpu.lod[1].vbo, gpu.lod[1].ibo, gpu.lod[1].instance_vbo, gpu.lod[1].index_count);
-      gpu.has_lod1 = true;
-    }
-    const auto [lod0, max_range] =
-        is_builtin ? DrawRanges(builtin[a].asset_class, builtin[a].name) : std::pair{400.0f, 400.0f};
-    gpu.lod0_range = lod0;
-    gpu.max_range = max_range;
-    gpu.bound_centre_z = full.bounds.center().z();
-    gpu.bound_radius = 0.5f * full.bounds.sizes().norm();
-    gpu.loaded = true;
-  }
-  // Instances in cells; each cell's box covers its instances' bounds.
-  const auto& hf = w.terrain();
-  const int cx = static_cast<int>((hf.nx() - 1) * hf.cell() / kMeshCell) + 1;
-  const int cy = static_cast<int>((hf.ny() - 1) * hf.cell() / kMeshCell) + 1;
-  std::vector<Cell> grid(static_cast<size_t>(cx) * cy);
-  for (auto& c : grid) {
-    c.lo.setConstant(1e30f);
-    c.hi.setConstant(-1e30f);
-  }
-  instance_data.resize(w.instances().size() * 8);
-  for (size_t k = 0; k < w.instances().size(); ++k) {
-    const worlds::Instance& in = w.instances()[k];
-    float* d = &instance_data[k * 8];
-    d[0] = in.position.x();
-    d[1] = in.position.y();
-    d[2] = in.position.z();
-    d[3] = in.yaw;
-    d[4] = in.scale.x();
-    d[5] = in.scale.y();
-    d[6] = in.scale.z();
-    d[7] = in.tint;
-    const AssetGpu& gpu = assets[in.asset];
-    const int i = std::clamp(static_cast<int>((in.position.x() - hf.origin().x()) / kMeshCell), 0, cx - 1);
-    const int j = std::clamp(static_cast<int>((in.position.y() - hf.origin().y()) / kMeshCell), 0, cy - 1);
-    Cell& cell = grid[static_cast<size_t>(j) * cx + i];
-    const float r = gpu.bound_radius * in.scale.maxCoeff();
-    const Eigen::Vector3f centre = in.position + Eigen::Vector3f(0, 0, gpu.bound_centre_z * in.scale.z());
-    cell.lo = cell.lo.cwiseMin((centre.array() - r).matrix());
-    cell.hi = cell.hi.cwiseMax((centre.array() + r).matrix());
-    cell.max_range = std::max(cell.max_range, gpu.max_range);
-    cell.instances.push_back(static_cast<int>(k));
-  }
-  cells.clear();
-  for (auto& c : grid)
-    if (!c.instances.empty()) cells.push_back(std::move(c));
-}
-
-long Renderer::Impl::DrawMeshes(const Eigen::Matrix4f& view_proj, const Eigen::Vector3f& eye, float far_m) {
-  if (cells.empty()) return 0;
-  for (auto& a : assets)
-    for (auto& l : a.lod) {
-      l.batch.clear();
-      l.order.clear();
-    }
-  const Eigen::Vector4f planes[6] = {view_proj.row(3) + view_proj.row(0), view_proj.row(3) - view_proj.row(0),
-                                     view_proj.row(3) + view_proj.row(1), view_proj.row(3) - view_proj.row(1),
-                                     view_proj.row(3) + view_proj.row(2), view_proj.row(3) - view_proj.row(2)};
-  for (const Cell& cell : cells) {
-    const Eigen::Vector3f nearest = eye.cwiseMax(cell.lo).cwiseMin(cell.hi);
-    if ((nearest - eye).norm() > std::min(far_m, cell.max_range)) continue;
-    if (!BoxInFrustum(view_proj, cell.lo, cell.hi)) continue;
-    for (int k : cell.instances) {
-      const worlds::Instance& in = world_->instances()[k];
-      AssetGpu& gpu = assets[in.asset];
-      const float dist = (in.position - eye).norm();
-      if (dist > gpu.max_range || dist > far_m) continue;
-      // Bounding sphere against the frustum.
-      const float r = gpu.bound_radius * in.scale.maxCoeff();
-      const Eigen::Vector4f c(in.position.x(), in.position.y(), in.position.z() + gpu.bound_centre_z * in.scale.z(), 1);
-      bool inside = true;
-      for (const auto& pl : planes) inside = inside && pl.dot(c) >= -r * pl.head<3>().norm();
-      if (!inside) continue;
-      MeshGpu& lod = gpu.lod[gpu.has_lod1 && dist > gpu.lod0_range ? 1 : 0];
-      lod.order.emplace_back(dist, k);
-    }
-  }
-  long triangles = 0;
-  glUseProgram(mesh_program);
-  for (auto& a : assets) {
-    if (!a.loaded) continue;
-    for (auto& lod : a.lod) {
-      if (lod.order.empty()) continue;
-      // Near to far, so nearer leaves hide farther ones before shading.
-      std::sort(lod.order.begin(), lod.order.end());
-      lod.batch.resize(lod.order.size() * 8);
-      for (size_t i = 0; i < lod.order.size(); ++i)
-        std::copy_n(&instance_data[static_cast<size_t>(lod.order[i].second) * 8], 8, &lod.batch[i * 8]);
-      glBindVertexArray(lod.vao);
-      glBindBuffer(GL_ARRAY_BUFFER, lod.instance_vbo);
-      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(lod.batch.size() * sizeof(float)), lod.batch.data(),
-                   GL_STREAM_DRAW);
-      const auto n = static_cast<GLsizei>(lod.order.size());
-      glDrawElementsInstanced(GL_TRIANGLES, lod.index_count, GL_UNSIGNED_INT, nullptr, n);
-      triangles += static_cast<long>(lod.index_count / 3) * n;
-    }
-  }
-  return triangles;
-}
-
-void Renderer::Impl::BuildTiles(const worlds::World& world, const std::vector<unsigned char>& noise) {
-  const auto& hf = world.terrain();
-  const auto field = world.ComputeTrailField(kTrailFieldRadius);
+Vertex Renderer::Impl::VertexAt(int i, int j) const {
+  const auto& hf = world_->terrain();
   const int nx = hf.nx(), ny = hf.ny();
-  // Arc length of the nearest trail point for every vertex, for its section's
-  // albedos.
-  const std::vector<float> arc_length = world.ArcLengthEverywhere(field);
+  const worlds::World& world = *world_;
   const auto& bridge = world.bridge();
-  auto vertex = [&](int i, int j) {
-    // Out-of-grid vertices collapse onto the border: zero-area triangles.
-    i = std::clamp(i, 0, nx - 1);
-    j = std::clamp(j, 0, ny - 1);
-    Vertex v{};
-    const Eigen::Vector3d p = hf.Vertex(i, j);
-    // Normal by central differences of the heightfield.
-    const double hx = hf.at(std::min(i + 1, nx - 1), j) - hf.at(std::max(i - 1, 0), j);
-    const double hy = hf.at(i, std::min(j + 1, ny - 1)) - hf.at(i, std::max(j - 1, 0));
-    const double sx = (std::min(i + 1, nx - 1) - std::max(i - 1, 0)) * hf.cell();
-    const double sy = (std::min(j + 1, ny - 1) - std::max(j - 1, 0)) * hf.cell();
-    const Eigen::Vector3d n = Eigen::Vector3d(-hx / sx, -hy / sy, 1.0).normalized();
-    const size_t idx = static_cast<size_t>(j) * nx + i;
-    for (int c = 0; c < 3; ++c) {
-      v.pos[c] = static_cast<float>(p[c]);
-      v.normal[c] = static_cast<float>(n[c]);
-    }
-    v.trail[0] = field.edge_distance_m[idx];
-    v.trail[1] = field.s_m[idx];
-    v.trail[2] = field.lateral_m[idx];
-    v.trail[3] = field.beyond_end_m[idx];
-    v.exact = field.s_m[idx] >= 0 && std::abs(field.lateral_m[idx]) <= kExactRange ? 1.0f : 0.0f;
-    // Coarse albedo patches vary over metres: per vertex is enough, and saves
-    // the fragment shader a texture lookup.
-    const auto patch = SampleNoise(noise, p.x() * kPatchCyclesPerM, p.y() * kPatchCyclesPerM);
-    for (int c = 0; c < 3; ++c) v.patch[c] = patch[c];
-    const float s = arc_length[idx];
-    Eigen::Vector3d tread = world.TreadAlbedoAt(s);
-    const Eigen::Vector3d border = world.BorderAlbedoAt(s);
-    // Mud darkens the tread; a puddle shows its dark bottom through the
-    // water and, in the shader, the sky's reflection.
-    if (field.s_m[idx] >= 0 && std::abs(field.lateral_m[idx]) < 3.0f && !world.tread_patches().empty()) {
-      const auto [mud, puddle] = world.MudAndPuddleAt(p.head<2>(), field.s_m[idx]);
-      tread = tread + 0.85 * mud * (Eigen::Vector3d(0.11, 0.08, 0.055) - tread);
-      tread = tread + puddle * (Eigen::Vector3d(0.05, 0.05, 0.055) - tread);
-      v.puddle = static_cast<float>(puddle);
-    }
-    // Under the bridge the ground is the gully's, not the trail's: the deck
-    // is the tread there.
-    if (bridge && field.s_m[idx] > bridge->s_begin && field.s_m[idx] < bridge->s_end) {
-      v.trail[0] = static_cast<float>(kTrailFieldRadius);
-      v.exact = 0.0f;
-    }
-    for (int c = 0; c < 3; ++c) {
-      v.tread[c] = static_cast<float>(tread[c]);
-      v.border[c] = static_cast<float>(border[c]);
-    }
-    return v;
-  };
-  std::vector<Vertex> verts(kGridVerts + 4 * kTileVerts);
-  for (int tj = 0; tj < ny - 1; tj += kTileCells) {
-    for (int ti = 0; ti < nx - 1; ti += kTileCells) {
-      Tile tile;
-      tile.tx = ti / kTileCells;
-      tile.ty = tj / kTileCells;
-      tile.lo.setConstant(1e30f);
-      tile.hi.setConstant(-1e30f);
-      for (int j = 0; j < kTileVerts; ++j) {
-        for (int i = 0; i < kTileVerts; ++i) {
-          const Vertex v = vertex(ti + i, tj + j);
-          verts[j * kTileVerts + i] = v;
-          const Eigen::Vector3f p(v.pos[0], v.pos[1], v.pos[2]);
-          tile.lo = tile.lo.cwiseMin(p);
-          tile.hi = tile.hi.cwiseMax(p);
-        }
-      }
-      for (int k = 0; k < kTileVerts; ++k) {
-        const int border[4] = {k, kTileCells * kTileVerts + k, k * kTileVerts,
-                               k * kTileVerts + kTileCells};
-        for (int side = 0; side < 4; ++side) {
-          Vertex v = verts[border[side]];
-          v.pos[2] -= kSkirtDepth;
-          verts[kGridVerts + side * kTileVerts + k] = v;
-        }
-      }
-      tile.lo.z() -= kSkirtDepth;
-      glGenVertexArrays(1, &tile.vao);
-      glBindVertexArray(tile.vao);
-      glGenBuffers(1, &tile.vbo);
-      glBindBuffer(GL_ARRAY_BUFFER, tile.vbo);
-      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(Vertex)),
-                   verts.data(), GL_STATIC_DRAW);
-      glEnableVertexAttribArray(0);
-      glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
-                            reinterpret_cast<void*>(offsetof(Vertex, pos)));
-      glEnableVertexAttribArray(1);
-      glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
-                            reinterpret_cast<void*>(offsetof(Vertex, normal)));
-      glEnableVertexAttribArray(2);
-      glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, sizeof(Vertex),
-                            reinterpret_cast<void*>(offsetof(Vertex, trail)));
-      glEnableVertexAttribArray(6);
-      glVertexAttribPointer(6, 1, GL_FLOAT, GL_FALSE, sizeof(Vertex),
-                            reinterpret_cast<void*>(offsetof(Vertex, exact)));
-      glEnableVertexAttribArray(3);
-      glVertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
-                            reinterpret_cast<void*>(offsetof(Vertex, patch)));
-      glEnableVertexAttribArray(4);
-      glVertexAttribPointer(4, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
-                            reinterpret_cast<void*>(offsetof(Vertex, tread)));
-      glEnableVertexAttribArray(5);
-      glVertexAttribPointer(5, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
-                            reinterpret_cast<void*>(offsetof(Vertex, border)));
-      glEnableVertexAttribArray(7);
-      glVertexAttribPointer(7, 1, GL_FLOAT, GL_FALSE, sizeof(Vertex),
-                            reinterpret_cast<void*>(offsetof(Vertex, puddle)));
-      tiles.push_back(tile);
+  // Out-of-grid vertices collapse onto the border: zero-area triangles.
+  i = std::clamp(i, 0, nx - 1);
+  j = std::clamp(j, 0, ny - 1);
+  Vertex v{};
+  const Eigen::Vector3d p = hf.Vertex(i, j);
+  // Normal by central differences of the heightfield_.
+  const double hx = hf.at(std::min(i + 1, nx - 1), j) - hf.at(std::max(i - 1, 0), j);
+  const double hy = hf.at(i, std::min(j + 1, ny - 1)) - hf.at(i, std::max(j - 1, 0));
+  const double sx = (std::min(i + 1, nx - 1) - std::max(i - 1, 0)) * hf.cell();
+  const double sy = (std::min(j + 1, ny - 1) - std::max(j - 1, 0)) * hf.cell();
+  const Eigen::Vector3d n = Eigen::Vector3d(-hx / sx, -hy / sy, 1.0).normalized();
+  const size_t idx = static_cast<size_t>(j) * nx + i;
+  for (int c = 0; c < 3; ++c) {
+    v.pos[c] = static_cast<float>(p[c]);
+    v.normal[c] = static_cast<float>(n[c]);
+  }
+  v.trail[0] = field_.edge_distance_m[idx];
+  v.trail[1] = field_.s_m[idx];
+  v.trail[2] = field_.lateral_m[idx];
+  v.trail[3] = field_.beyond_end_m[idx];
+  v.exact = field_.s_m[idx] >= 0 && std::abs(field_.lateral_m[idx]) <= kExactRange ? 1.0f : 0.0f;
+  // Coarse albedo patches vary over metres: per vertex is enough, and saves
+  // the fragment shader a texture lookup.
+  const auto patch = SampleNoise(noise_, p.x() * kPatchCyclesPerM, p.y() * kPatchCyclesPerM);
+  for (int c = 0; c < 3; ++c) v.patch[c] = patch[c];
+  const float s = arc_length_[idx];
+  Eigen::Vector3d tread = world.TreadAlbedoAt(s);
+  const Eigen::Vector3d border = world.BorderAlbedoAt(s);
+  // Mud darkens the tread; a puddle shows its dark bottom through the
+  // water and, in the shader, the sky's reflection.
+  if (field_.s_m[idx] >= 0 && std::abs(field_.lateral_m[idx]) < 3.0f && !world.tread_patches().empty()) {
+    const auto [mud, puddle] = world.MudAndPuddleAt(p.head<2>(), field_.s_m[idx]);
+    tread = tread + 0.85 * mud * (Eigen::Vector3d(0.11, 0.08, 0.055) - tread);
+    tread = tread + puddle * (Eigen::Vector3d(0.05, 0.05, 0.055) - tread);
+    v.puddle = static_cast<float>(puddle);
+  }
+  // Under the bridge the ground is the gully's, not the trail's: the deck
+  // is the tread there.
+  if (bridge && field_.s_m[idx] > bridge->s_begin && field_.s_m[idx] < bridge->s_end) {
+    v.trail[0] = static_cast<float>(kTrailFieldRadius);
+    v.exact = 0.0f;
+  }
+  for (int c = 0; c < 3; ++c) {
+    v.tread[c] = static_cast<float>(tread[c]);
+    v.border[c] = static_cast<float>(border[c]);
+  }
+  return v;
+}
+
+// Builds the tile whose first vertex is (ti, tj), sampling every `step`-th
+// heightfield vertex: fine tiles (step 1) near the camera, coarse ones
+// (step kCoarse) that stand for kCoarse x kCoarse fine tiles farther away.
+// At level L a coarse tile draws exactly the triangles of its fine tiles at
+// level L + 2 (the same lattice), so switching costs no change in the image.
+Tile Renderer::Impl::MakeTile(int ti, int tj, int step) const {
+  static thread_local std::vector<Vertex> verts(kGridVerts + 4 * kTileVerts);
+  Tile tile;
+  tile.lo.setConstant(1e30f);
+  tile.hi.setConstant(-1e30f);
+  for (int j = 0; j < kTileVerts; ++j) {
+    for (int i = 0; i < kTileVerts; ++i) {
+      const Vertex v = VertexAt(ti + i * step, tj + j * step);
+      verts[j * kTileVerts + i] = v;
+      const Eigen::Vector3f p(v.pos[0], v.pos[1], v.pos[2]);
+      tile.lo = tile.lo.cwiseMin(p);
+      tile.hi = tile.hi.cwiseMax(p);
     }
   }
-  tiles_x = (nx - 2) / kTileCells + 1;
-  tiles_y = (ny - 2) / kTileCells + 1;
-  level_of.assign(tiles.size(), -1);
+  for (int k = 0; k < kTileVerts; ++k) {
+    const int border[4] = {k, kTileCells * kTileVerts + k, k * kTileVerts, k * kTileVerts + kTileCells};
+    for (int side = 0; side < 4; ++side) {
+      Vertex v = verts[border[side]];
+      v.pos[2] -= kSkirtDepth * static_cast<float>(step);
+      verts[kGridVerts + side * kTileVerts + k] = v;
+    }
+  }
+  tile.lo.z() -= kSkirtDepth * static_cast<float>(step);
+  glGenVertexArrays(1, &tile.vao);
+  glBindVertexArray(tile.vao);
+  glGenBuffers(1, &tile.vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, tile.vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(Vertex)), verts.data(), GL_STATIC_DRAW);
+  struct Attribute {
+    GLuint location;
+    GLint size;
+    size_t offset;
+  };
+  const Attribute attributes[] = {{0, 3, offsetof(Vertex, pos)},   {1, 3, offsetof(Vertex, normal)},
+                                  {2, 4, offsetof(Vertex, trail)}, {3, 3, offsetof(Vertex, patch)},
+                                  {4, 3, offsetof(Vertex, tread)}, {5, 3, offsetof(Vertex, border)},
+                                  {6, 1, offsetof(Vertex, exact)}, {7, 1, offsetof(Vertex, puddle)}};
+  for (const Attribute& a : attributes) {
+    glEnableVertexAttribArray(a.location);
+    glVertexAttribPointer(a.location, a.size, GL_FLOAT, GL_FALSE, sizeof(Vertex), reinterpret_cast<void*>(a.offset));
+  }
   glBindVertexArray(0);
+  return tile;
+}
+
+void Renderer::Impl::FreeTile(Tile& tile) {
+  if (!tile.vao) return;
+  glDeleteBuffers(1, &tile.vbo);
+  glDeleteVertexArrays(1, &tile.vao);
+  tile.vao = tile.vbo = 0;
+}
+
+void Renderer::Impl::BuildTiles(const worlds::World& world, std::vector<unsigned char> noise) {
+  world_ = &world;
+  noise_ = std::move(noise);
+  const auto& hf = world.terrain();
+  field_ = world.ComputeTrailField(kTrailFieldRadius);
+  // Arc length of the nearest trail point for every vertex, for its
+  // section's albedos.
+  arc_length_ = world.ArcLengthEverywhere(field_);
+  tiles_x = (hf.nx() - 2) / kTileCells + 1;
+  tiles_y = (hf.ny() - 2) / kTileCells + 1;
+  tiles.assign(static_cast<size_t>(tiles_x) * tiles_y, Tile{});
+  for (int ty = 0; ty < tiles_y; ++ty)
+    for (int tx = 0; tx < tiles_x; ++tx) {
+      Tile& t = tiles[static_cast<size_t>(ty) * tiles_x + tx];
+      t.tx = tx;
+      t.ty = ty;
+    }
+  level_of.assign(tiles.size(), -1);
+  // Coarse tiles cover the whole terrain from the start; fine ones are built
+  // when the camera comes near and freed when it has gone.
+  coarse_x = (tiles_x + kCoarse - 1) / kCoarse;
+  coarse_y = (tiles_y + kCoarse - 1) / kCoarse;
+  coarse.clear();
+  for (int cy = 0; cy < coarse_y; ++cy)
+    for (int cx = 0; cx < coarse_x; ++cx) {
+      Tile t = MakeTile(cx * kCoarse * kTileCells, cy * kCoarse * kTileCells, kCoarse);
+      t.tx = cx;
+      t.ty = cy;
+      coarse.push_back(t);
+    }
+  coarse_level_of.assign(coarse.size(), -1);
 }
 
 void Renderer::Impl::EnsureFramebuffer(int w, int h) {
@@ -843,8 +614,8 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   light.Validate();
   impl_->light = light;
   impl_->appearance = world.spec().appearance;
-  impl_->terrain_program = Link(kTerrainVs, kTerrainFs);
-  impl_->sky_program = Link(kSkyVs, kSkyFs);
+  impl_->terrain_program = gl::Link(kTerrainVs, kTerrainFs);
+  impl_->sky_program = gl::Link(kSkyVs, kSkyFs);
   glGenVertexArrays(1, &impl_->sky_vao);
   const std::vector<unsigned char> noise = MakeNoiseTexture();
   glGenTextures(1, &impl_->noise_texture);
@@ -887,32 +658,21 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
     impl_->index_start[level] = list.start;
     impl_->index_count[level] = list.count;
   }
-  impl_->BuildTiles(world, noise);
-  impl_->mesh_program = Link(kMeshVs, kMeshFs);
-  impl_->BuildMeshes(world);
+  impl_->BuildTiles(world, noise);  // keeps a copy of the noise for fine tiles
+  impl_->meshes = std::make_unique<MeshLayer>(world);
   impl_->winter = world.spec().season == worlds::Season::kWinter;
 }
 
 Renderer::~Renderer() {
   if (!impl_) return;
   context_->MakeCurrent();
-  for (auto& t : impl_->tiles) {
-    glDeleteBuffers(1, &t.vbo);
-    glDeleteVertexArrays(1, &t.vao);
-  }
+  for (auto& t : impl_->tiles) Impl::FreeTile(t);
+  for (auto& t : impl_->coarse) Impl::FreeTile(t);
   glDeleteBuffers(kLevels, impl_->ibo);
   glDeleteVertexArrays(1, &impl_->sky_vao);
   glDeleteTextures(1, &impl_->noise_texture);
   glDeleteTextures(1, &impl_->edge_texture);
-  for (auto& a : impl_->assets)
-    for (auto& l : a.lod) {
-      if (!l.vao) continue;
-      glDeleteBuffers(1, &l.vbo);
-      glDeleteBuffers(1, &l.ibo);
-      glDeleteBuffers(1, &l.instance_vbo);
-      glDeleteVertexArrays(1, &l.vao);
-    }
-  glDeleteProgram(impl_->mesh_program);
+  impl_->meshes.reset();
   glDeleteProgram(impl_->terrain_program);
   glDeleteProgram(impl_->sky_program);
   if (impl_->fbo) {
@@ -953,21 +713,18 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   // Meshes first: trees and grass hide much of the ground, and the early
   // depth test then spares the terrain's costlier fragments behind them.
   {
-    const GLuint mp = m.mesh_program;
-    glUseProgram(mp);
-    glUniformMatrix4fv(glGetUniformLocation(mp, "u_view_proj"), 1, GL_FALSE, view_proj.data());
-    glUniform3fv(glGetUniformLocation(mp, "u_sun_dir"), 1, sun.data());
-    glUniform3fv(glGetUniformLocation(mp, "u_sun_rgb"), 1, sun_rgb.data());
-    glUniform3fv(glGetUniformLocation(mp, "u_sky_rgb"), 1, sky_rgb.data());
-    glUniform1f(glGetUniformLocation(mp, "u_exposure"), exposure);
-    glUniform3fv(glGetUniformLocation(mp, "u_eye"), 1, eye.data());
-    glUniform3fv(glGetUniformLocation(mp, "u_haze_rgb"), 1, haze.data());
-    glUniform1f(glGetUniformLocation(mp, "u_haze_dist"), static_cast<float>(m.light.haze_distance_m));
-    glUniform1i(glGetUniformLocation(mp, "u_winter"), m.winter ? 1 : 0);
-    glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D, m.noise_texture);
-    glUniform1i(glGetUniformLocation(mp, "u_noise"), 0);
-    stats_.mesh_triangles_drawn = m.DrawMeshes(view_proj, eye, static_cast<float>(far_m));
+    MeshLighting ml;
+    ml.sun_dir = sun;
+    ml.sun_rgb = sun_rgb;
+    ml.sky_rgb = sky_rgb;
+    ml.haze_rgb = haze;
+    ml.eye = eye;
+    ml.exposure = exposure;
+    ml.haze_distance_m = static_cast<float>(m.light.haze_distance_m);
+    ml.winter = m.winter;
+    ml.noise_texture = m.noise_texture;
+    ml.texels_per_pixel_at_1m = static_cast<float>(kNoiseSize / std::min(k.fx, k.fy));
+    stats_.mesh_triangles_drawn = m.meshes->Draw(view_proj, ml, static_cast<float>(far_m));
   }
   const GLuint prog = m.terrain_program;
   glUseProgram(prog);
@@ -996,41 +753,74 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
               static_cast<float>(kNoiseSize / std::min(k.fx, k.fy)));
 
   // Visible tiles, drawn near to far so the early depth test rejects hidden
-  // fragments before they are shaded.
-  std::vector<std::pair<float, const Tile*>>& visible = m.visible;
+  // fragments before they are shaded. Level of detail from the distance to a
+  // tile's box: full resolution within kFullDetailRange, then each level
+  // doubles the stride and the range. Where a whole coarse tile would draw
+  // its fine tiles at level 2 or coarser, it stands for them (one draw
+  // instead of sixteen).
+  auto level_for = [](float dist) {
+    int level = 0;
+    for (float range = kFullDetailRange; level + 1 < kLevels + 2 && dist > range; range *= 2.0f) ++level;
+    return level;
+  };
+  std::vector<Impl::Visible>& visible = m.visible;
   visible.clear();
   std::fill(m.level_of.begin(), m.level_of.end(), -1);
-  for (const Tile& tile : m.tiles) {
-    if (!BoxInFrustum(view_proj, tile.lo, tile.hi)) continue;
-    const Eigen::Vector3f nearest = eye.cwiseMax(tile.lo).cwiseMin(tile.hi);
-    const float dist = (nearest - eye).norm();
-    if (dist > far_m) continue;
-    visible.emplace_back(dist, &tile);
-    // Level of detail from the distance to the tile's box: full resolution
-    // within kFullDetailRange, then each level doubles the stride and the range.
-    int level = 0;
-    for (float range = kFullDetailRange; level + 1 < kLevels && dist > range; range *= 2.0f) ++level;
-    m.level_of[static_cast<size_t>(tile.ty * m.tiles_x + tile.tx)] = level;
+  std::fill(m.coarse_level_of.begin(), m.coarse_level_of.end(), -1);
+  for (size_t c = 0; c < m.coarse.size(); ++c) {
+    const Tile& ct = m.coarse[c];
+    const float dist = (eye.cwiseMax(ct.lo).cwiseMin(ct.hi) - eye).norm();
+    const int tx0 = ct.tx * kCoarse, ty0 = ct.ty * kCoarse;
+    const int tx1 = std::min(m.tiles_x, tx0 + kCoarse), ty1 = std::min(m.tiles_y, ty0 + kCoarse);
+    if (dist > kFreeTilesBeyond)
+      for (int ty = ty0; ty < ty1; ++ty)
+        for (int tx = tx0; tx < tx1; ++tx) Impl::FreeTile(m.tiles[static_cast<size_t>(ty) * m.tiles_x + tx]);
+    if (dist > far_m || !gl::BoxInFrustum(view_proj, ct.lo, ct.hi)) continue;
+    const int level = level_for(dist);
+    if (level >= 2) {
+      m.coarse_level_of[c] = std::min(level - 2, kLevels - 1);
+      for (int ty = ty0; ty < ty1; ++ty)
+        for (int tx = tx0; tx < tx1; ++tx) m.level_of[static_cast<size_t>(ty) * m.tiles_x + tx] = kCovered;
+      visible.push_back({dist, &ct, true});
+      continue;
+    }
+    m.coarse_level_of[c] = kCovered;
+    for (int ty = ty0; ty < ty1; ++ty)
+      for (int tx = tx0; tx < tx1; ++tx) {
+        Tile& tile = m.tiles[static_cast<size_t>(ty) * m.tiles_x + tx];
+        if (!tile.vao) {
+          Tile built = m.MakeTile(tx * kTileCells, ty * kTileCells, 1);
+          built.tx = tx;
+          built.ty = ty;
+          tile = built;
+        }
+        const float d = (eye.cwiseMax(tile.lo).cwiseMin(tile.hi) - eye).norm();
+        if (d > far_m || !gl::BoxInFrustum(view_proj, tile.lo, tile.hi)) continue;
+        m.level_of[static_cast<size_t>(ty) * m.tiles_x + tx] = std::min(level_for(d), kLevels - 1);
+        visible.push_back({d, &tile, false});
+      }
   }
-  std::sort(visible.begin(), visible.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
-  auto level_at = [&m](int tx, int ty) {
-    if (tx < 0 || ty < 0 || tx >= m.tiles_x || ty >= m.tiles_y) return -1;
-    return m.level_of[static_cast<size_t>(ty * m.tiles_x + tx)];
+  std::sort(visible.begin(), visible.end(), [](const Impl::Visible& a, const Impl::Visible& b) {
+    return a.dist < b.dist || (a.dist == b.dist && a.tile < b.tile);
+  });
+  auto level_at = [&m](bool is_coarse, int tx, int ty) {
+    const int w = is_coarse ? m.coarse_x : m.tiles_x, h = is_coarse ? m.coarse_y : m.tiles_y;
+    if (tx < 0 || ty < 0 || tx >= w || ty >= h) return -1;
+    return (is_coarse ? m.coarse_level_of : m.level_of)[static_cast<size_t>(ty * w + tx)];
   };
-  for (const auto& [dist, tile_ptr] : visible) {
-    const Tile& tile = *tile_ptr;
-    const int level = level_at(tile.tx, tile.ty);
+  for (const Impl::Visible& v : visible) {
+    const Tile& tile = *v.tile;
+    const int level = level_at(v.is_coarse, tile.tx, tile.ty);
     glBindVertexArray(tile.vao);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo[level]);
     auto draw = [&](int part) {
-      glDrawElements(GL_TRIANGLES, m.index_count[level][part], GL_UNSIGNED_INT,
-                     reinterpret_cast<void*>(static_cast<size_t>(m.index_start[level][part]) * sizeof(GLuint)));
+      glDrawRangeElements(GL_TRIANGLES, 0, kGridVerts + 4 * kTileVerts - 1, m.index_count[level][part], GL_UNSIGNED_INT,
+                          reinterpret_cast<void*>(static_cast<size_t>(m.index_start[level][part]) * sizeof(GLuint)));
       stats_.triangles_drawn += m.index_count[level][part] / 3;
     };
     draw(0);
-    const int neighbour[4] = {level_at(tile.tx, tile.ty - 1), level_at(tile.tx, tile.ty + 1),
-                              level_at(tile.tx - 1, tile.ty), level_at(tile.tx + 1, tile.ty)};
+    const int neighbour[4] = {level_at(v.is_coarse, tile.tx, tile.ty - 1), level_at(v.is_coarse, tile.tx, tile.ty + 1),
+                              level_at(v.is_coarse, tile.tx - 1, tile.ty), level_at(v.is_coarse, tile.tx + 1, tile.ty)};
     for (int side = 0; side < 4; ++side)
       if (neighbour[side] >= 0 && neighbour[side] != level) draw(side + 1);
     ++stats_.tiles_drawn;

@@ -35,7 +35,11 @@ TEST(Renderer, CoreProfileContext) {
 }
 
 TEST(Renderer, TrailMaskAgreesWithProjectedGroundTruth) {
-  const Scenario sc = DefaultScenario();
+  // Bare ground: the tall grass beside the tread would hide its edges (the
+  // mask is where the tread is seen; that is tested below).
+  Scenario sc = DefaultScenario();
+  sc.world.vegetation.enabled = false;
+  sc.world.obstacle_scatter.per_km = 0;
   const worlds::World world = worlds::World::Generate(sc.world);
   Renderer renderer(world, sc.light);
   const Intrinsics k = IntrinsicsOf(sc.camera);

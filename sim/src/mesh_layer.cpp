@@ -1,0 +1,376 @@
+#include "mesh_layer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+namespace trail::sim {
+namespace {
+
+// Lit per vertex like the terrain, with wrapped (translucent) lighting for
+// leaves and grass, season colours, and a fine grain per fragment so
+// canopies are not flat-shaded blobs. Albedo arrives square-root encoded in
+// 8 bits (fine steps where dark foliage needs them), the role in alpha.
+const char* kMeshVs = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec4 a_normal;
+layout(location = 2) in vec4 a_albedo_role;
+uniform mat4 u_view_proj;
+uniform vec3 u_sun_dir;
+uniform vec3 u_sun_rgb;
+uniform vec3 u_sky_rgb;
+uniform float u_exposure;
+uniform vec3 u_eye;
+uniform vec3 u_haze_rgb;
+uniform float u_haze_dist;
+uniform int u_winter;
+uniform float u_texels_per_pixel_at_1m;
+out vec3 v_color;   // sRGB, haze included
+out vec2 v_uv;
+out float v_lod;
+out float v_grain;
+out float v_tread;
+// sRGB encoding with three square roots instead of pow (I. Taylor's fit of
+// c^(1/2.4); within 0.5 % of the exact curve above 0.003).
+vec3 to_srgb(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  vec3 s1 = sqrt(c), s2 = sqrt(s1), s3 = sqrt(s2);
+  return mix(12.92 * c, clamp(0.585122381 * s1 + 0.783140355 * s2 - 0.368262736 * s3, 0.0, 1.0),
+             step(0.0031308, c));
+}
+void main() {
+  vec3 n = normalize(a_normal.xyz);
+  int role = int(a_albedo_role.a * 255.0 + 0.5);
+  vec3 albedo = a_albedo_role.rgb * a_albedo_role.rgb;
+  if (u_winter == 1) {
+    // Dormant vegetation (seed 001's late winter): beech keeps dry brown
+    // leaves, conifers darken, grass turns to straw; the instance's tint
+    // rides in the normal's w.
+    float tint = a_normal.w * 0.5 + 1.0;
+    if (role == 1) albedo = vec3(0.21, 0.14, 0.08) * tint;
+    if (role == 2) albedo *= vec3(0.85, 0.75, 0.8);
+    if (role == 3) albedo = mix(albedo, vec3(0.30, 0.25, 0.15) * tint, 0.85);
+  }
+  float ndl = dot(n, u_sun_dir);
+  bool leafy = role >= 1 && role <= 3;
+  // Leaves and blades pass light through: wrap the cosine.
+  float direct = leafy ? max((ndl + 0.6) / 1.6, 0.0) * 0.8 : max(ndl, 0.0);
+  float sky = leafy ? 0.75 : 0.6 + 0.4 * n.z;
+  vec3 irradiance = (u_sun_rgb * direct + u_sky_rgb * sky) * u_exposure;
+  float dist = length(a_pos - u_eye);
+  float haze = exp(-dist / u_haze_dist);
+  v_color = to_srgb(albedo * irradiance * haze + (1.0 - haze) * u_haze_rgb);
+  v_tread = role == 4 ? 1.0 : 0.0;
+  // The grain's amplitude in sRGB (about the linear one over 2.2), and its
+  // mip level from the pixel footprint at this distance (no derivatives).
+  v_grain = (leafy ? 0.45 : 0.25) * haze / 2.2;
+  // Grain mapped along the plane the surface faces most (no streaks on
+  // the sides of crowns and trunks).
+  vec3 an = abs(n);
+  vec2 plane = an.z > max(an.x, an.y) ? a_pos.xy : an.x > an.y ? a_pos.yz : a_pos.xz;
+  v_uv = plane * 1.7;
+  v_lod = log2(max(u_texels_per_pixel_at_1m * dist * 1.7, 1e-6));
+  gl_Position = u_view_proj * vec4(a_pos, 1.0);
+}
+)";
+
+const char* kMeshFs = R"(#version 330 core
+in vec3 v_color;
+in vec2 v_uv;
+in float v_lod;
+in float v_grain;
+in float v_tread;
+uniform sampler2D u_noise;
+layout(location = 0) out vec4 o_color;
+void main() {
+  float fine = textureLod(u_noise, v_uv, v_lod).r * 2.0 - 1.0;
+  o_color = vec4(v_color * (1.0 + v_grain * fine), v_tread);
+}
+)";
+
+constexpr int kLods = 3;
+constexpr float kBlockCell = 4.0f;        // m
+constexpr float kMaxOpticalDepth = 6.0f;  // transmittance exp(-6) = 0.25 %
+constexpr float kOcclusionFrom = 40.0f;   // m: nearer batches are always drawn
+
+// Asset groups: cell size (m), the distances (m, from the camera to the
+// cell's box) beyond which the next coarser mesh is drawn, and beyond which
+// nothing is. Grass only near the camera; trees out to the haze.
+struct Group {
+  float cell, lod1, lod2, max;
+  bool closed;  // every mesh of the group is closed: back faces can go
+};
+constexpr Group kGroups[] = {
+    {8, 3, 8, 12, false},        // 0: short grass tufts
+    {16, 6, 25, 35, false},      // 1: tall grass
+    {16, 10, 30, 110, true},     // 2: bushes, rocks
+    {8, 6, 25, 400, true},       // 3: trees
+    {32, 400, 400, 400, false},  // 4: logs, branches, the bridge, props, anything else
+};
+
+int GroupOf(size_t asset, const std::string& name) {
+  const auto builtin = worlds::BuiltinAssets();
+  if (asset >= builtin.size()) return 4;
+  switch (builtin[asset].asset_class) {
+    case worlds::AssetClass::kGrass: return name == "tall_grass" ? 1 : 0;
+    case worlds::AssetClass::kBush:
+    case worlds::AssetClass::kRock: return 2;
+    case worlds::AssetClass::kTree: return 3;
+    default: return 4;
+  }
+}
+
+// A baked vertex: world position, normal (snorm8) with the instance tint in
+// w, sqrt-encoded albedo (unorm8) with the surface role in alpha.
+struct BakedVertex {
+  float pos[3];
+  std::int8_t normal[4];
+  std::uint8_t albedo_role[4];
+};
+static_assert(sizeof(BakedVertex) == 20);
+
+std::int8_t Snorm(float v) { return static_cast<std::int8_t>(std::lround(std::clamp(v, -1.0f, 1.0f) * 127.0f)); }
+std::uint8_t Unorm(float v) { return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
+
+}  // namespace
+
+struct MeshLayer::Batch {
+  int group{0};
+  Eigen::Vector3f lo{Eigen::Vector3f::Constant(1e30f)}, hi{Eigen::Vector3f::Constant(-1e30f)};
+  std::vector<int> instances;
+  GLuint vao{0}, vbo{0}, ibo{0};
+  GLsizei start[kLods]{}, count[kLods]{};
+  GLuint first_vertex[kLods]{}, last_vertex[kLods]{};  // each level's vertex range
+  size_t bytes{0};
+};
+
+MeshLayer::MeshLayer(const worlds::World& world) : world_(world) {
+  program_ = gl::Link(kMeshVs, kMeshFs);
+  const auto& names = world.asset_names();
+  const auto builtin = worlds::BuiltinAssets();
+  lods_.assign(names.size(), {});
+  group_of_.assign(names.size(), 4);
+  std::vector<char> used(names.size(), 0);
+  for (const auto& in : world.instances()) used[in.asset] = 1;
+  const std::string dir = BuiltinMeshDirectory();
+  for (size_t a = 0; a < names.size(); ++a) {
+    group_of_[a] = GroupOf(a, names[a]);
+    if (!used[a]) continue;
+    const bool is_builtin = a < builtin.size();
+    lods_[a].push_back(LoadMesh(is_builtin ? dir + "/" + names[a] + ".obj" : names[a]));
+    for (int l = 1; is_builtin && l < kLods; ++l) {
+      const std::string path = dir + "/" + names[a] + "_lod" + std::to_string(l) + ".obj";
+      if (!std::filesystem::is_regular_file(path)) break;
+      lods_[a].push_back(LoadMesh(path));
+    }
+  }
+  const auto& hf = world.terrain();
+  // Blocking near the ground: trunk diameters and bush widths per unit area.
+  blocking_origin_ = hf.origin().cast<float>();
+  blocking_nx_ = static_cast<int>((hf.nx() - 1) * hf.cell() / kBlockCell) + 1;
+  blocking_ny_ = static_cast<int>((hf.ny() - 1) * hf.cell() / kBlockCell) + 1;
+  blocking_.assign(static_cast<size_t>(blocking_nx_) * blocking_ny_, 0.0f);
+  for (const auto& in : world.instances()) {
+    if (in.asset >= builtin.size()) continue;
+    const worlds::AssetInfo& info = builtin[in.asset];
+    float width = 0;
+    if (info.asset_class == worlds::AssetClass::kTree) width = 2.0f * static_cast<float>(info.solid_radius_m) * in.scale.x();
+    if (info.asset_class == worlds::AssetClass::kBush) width = 2.0f * static_cast<float>(info.radius_m) * in.scale.x();
+    if (width <= 0) continue;
+    const int i = std::clamp(static_cast<int>((in.position.x() - blocking_origin_.x()) / kBlockCell), 0, blocking_nx_ - 1);
+    const int j = std::clamp(static_cast<int>((in.position.y() - blocking_origin_.y()) / kBlockCell), 0, blocking_ny_ - 1);
+    blocking_[static_cast<size_t>(j) * blocking_nx_ + i] += width / (kBlockCell * kBlockCell);
+  }
+  // Instances into cells per group; a batch's box bounds its instances.
+  std::vector<std::vector<int>> grid_index(std::size(kGroups));
+  std::vector<int> nx(std::size(kGroups)), ny(std::size(kGroups));
+  for (size_t g = 0; g < std::size(kGroups); ++g) {
+    nx[g] = static_cast<int>((hf.nx() - 1) * hf.cell() / kGroups[g].cell) + 1;
+    ny[g] = static_cast<int>((hf.ny() - 1) * hf.cell() / kGroups[g].cell) + 1;
+    grid_index[g].assign(static_cast<size_t>(nx[g]) * ny[g], -1);
+  }
+  for (size_t k = 0; k < world.instances().size(); ++k) {
+    const worlds::Instance& in = world.instances()[k];
+    const int g = group_of_[in.asset];
+    const int i = std::clamp(static_cast<int>((in.position.x() - hf.origin().x()) / kGroups[g].cell), 0, nx[g] - 1);
+    const int j = std::clamp(static_cast<int>((in.position.y() - hf.origin().y()) / kGroups[g].cell), 0, ny[g] - 1);
+    int& b = grid_index[g][static_cast<size_t>(j) * nx[g] + i];
+    if (b < 0) {
+      b = static_cast<int>(batches_.size());
+      batches_.emplace_back();
+      batches_.back().group = g;
+    }
+    Batch& batch = batches_[b];
+    const Eigen::AlignedBox3f& box = lods_[in.asset].front().bounds;
+    const Eigen::Vector3f centre = in.position + Eigen::Vector3f(0, 0, box.center().z() * in.scale.z());
+    const float r = 0.5f * box.sizes().norm() * in.scale.maxCoeff();
+    batch.lo = batch.lo.cwiseMin((centre.array() - r).matrix());
+    batch.hi = batch.hi.cwiseMax((centre.array() + r).matrix());
+    batch.instances.push_back(static_cast<int>(k));
+  }
+}
+
+MeshLayer::~MeshLayer() {
+  for (Batch& b : batches_) Free(b);
+  glDeleteProgram(program_);
+}
+
+void MeshLayer::Build(Batch& batch) {
+  std::vector<BakedVertex> verts;
+  std::vector<std::uint32_t> idx;
+  for (int l = 0; l < kLods; ++l) {
+    batch.start[l] = static_cast<GLsizei>(idx.size());
+    batch.first_vertex[l] = static_cast<GLuint>(verts.size());
+    for (int k : batch.instances) {
+      const worlds::Instance& in = world_.instances()[k];
+      const std::vector<MeshData>& levels = lods_[in.asset];
+      const MeshData& mesh = levels[std::min<size_t>(l, levels.size() - 1)];
+      const float c = std::cos(in.yaw), s = std::sin(in.yaw);
+      const auto base = static_cast<std::uint32_t>(verts.size());
+      for (size_t v = 0; v < mesh.positions.size(); ++v) {
+        const Eigen::Vector3f p = mesh.positions[v].cwiseProduct(in.scale);
+        const Eigen::Vector3f ln = mesh.normals[v].cwiseQuotient(in.scale);
+        const Eigen::Vector3f n = Eigen::Vector3f(c * ln.x() - s * ln.y(), s * ln.x() + c * ln.y(), ln.z()).normalized();
+        BakedVertex bv;
+        bv.pos[0] = c * p.x() - s * p.y() + in.position.x();
+        bv.pos[1] = s * p.x() + c * p.y() + in.position.y();
+        bv.pos[2] = p.z() + in.position.z();
+        bv.normal[0] = Snorm(n.x());
+        bv.normal[1] = Snorm(n.y());
+        bv.normal[2] = Snorm(n.z());
+        bv.normal[3] = Snorm(2.0f * (in.tint - 1.0f));
+        const Eigen::Vector3f albedo = (mesh.albedos[v] * in.tint).cwiseSqrt();
+        bv.albedo_role[0] = Unorm(albedo.x());
+        bv.albedo_role[1] = Unorm(albedo.y());
+        bv.albedo_role[2] = Unorm(albedo.z());
+        bv.albedo_role[3] = static_cast<std::uint8_t>(mesh.roles[v]);
+        verts.push_back(bv);
+      }
+      for (std::uint32_t i : mesh.indices) idx.push_back(base + i);
+    }
+    batch.count[l] = static_cast<GLsizei>(idx.size()) - batch.start[l];
+    batch.last_vertex[l] = static_cast<GLuint>(std::max<size_t>(verts.size(), 1) - 1);
+  }
+  glGenVertexArrays(1, &batch.vao);
+  glBindVertexArray(batch.vao);
+  glGenBuffers(1, &batch.vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, batch.vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(BakedVertex)), verts.data(),
+               GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(BakedVertex), reinterpret_cast<void*>(offsetof(BakedVertex, pos)));
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 4, GL_BYTE, GL_TRUE, sizeof(BakedVertex), reinterpret_cast<void*>(offsetof(BakedVertex, normal)));
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(BakedVertex),
+                        reinterpret_cast<void*>(offsetof(BakedVertex, albedo_role)));
+  glGenBuffers(1, &batch.ibo);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, batch.ibo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(std::uint32_t)), idx.data(),
+               GL_STATIC_DRAW);
+  glBindVertexArray(0);
+  batch.bytes = verts.size() * sizeof(BakedVertex) + idx.size() * sizeof(std::uint32_t);
+  resident_bytes_ += batch.bytes;
+  ++resident_;
+}
+
+float MeshLayer::OpticalDepth(const Eigen::Vector2f& from, const Eigen::Vector2f& to) const {
+  const Eigen::Vector2f d = to - from;
+  const float length = d.norm();
+  // Half a cell at a time, leaving out the camera's own surroundings and
+  // the target's own cell.
+  const float step = 0.5f * kBlockCell;
+  float tau = 0;
+  for (float t = 3.0f; t < length - kBlockCell; t += step) {
+    const Eigen::Vector2f p = from + d * (t / length);
+    const int i = static_cast<int>((p.x() - blocking_origin_.x()) / kBlockCell);
+    const int j = static_cast<int>((p.y() - blocking_origin_.y()) / kBlockCell);
+    if (i < 0 || j < 0 || i >= blocking_nx_ || j >= blocking_ny_) continue;
+    tau += blocking_[static_cast<size_t>(j) * blocking_nx_ + i] * step;
+    if (tau > kMaxOpticalDepth) break;
+  }
+  return tau;
+}
+
+void MeshLayer::Free(Batch& batch) {
+  if (!batch.vao) return;
+  glDeleteBuffers(1, &batch.vbo);
+  glDeleteBuffers(1, &batch.ibo);
+  glDeleteVertexArrays(1, &batch.vao);
+  batch.vao = batch.vbo = batch.ibo = 0;
+  resident_bytes_ -= batch.bytes;
+  --resident_;
+}
+
+long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light, float far_m) {
+  visible_.clear();
+  for (size_t b = 0; b < batches_.size(); ++b) {
+    Batch& batch = batches_[b];
+    const Group& g = kGroups[batch.group];
+    const Eigen::Vector3f nearest = light.eye.cwiseMax(batch.lo).cwiseMin(batch.hi);
+    const float dist = (nearest - light.eye).norm();
+    // Far behind the camera's range: give the memory back.
+    if (dist > 1.5f * g.max + 20.0f) {
+      Free(batch);
+      continue;
+    }
+    if (dist > std::min(g.max, far_m) || !gl::BoxInFrustum(view_proj, batch.lo, batch.hi)) continue;
+    if (g.closed && dist > kOcclusionFrom) {
+      // Lines of sight to the box's footprint corners and centre.
+      const Eigen::Vector2f eye = light.eye.head<2>();
+      const Eigen::Vector2f targets[5] = {{batch.lo.x(), batch.lo.y()}, {batch.hi.x(), batch.lo.y()},
+                                          {batch.lo.x(), batch.hi.y()}, {batch.hi.x(), batch.hi.y()},
+                                          0.5f * (batch.lo + batch.hi).head<2>()};
+      bool seen = false;
+      for (const auto& t : targets) seen = seen || OpticalDepth(eye, t) <= kMaxOpticalDepth;
+      if (!seen) continue;
+    }
+    visible_.emplace_back(dist, static_cast<int>(b));
+  }
+  // Nearest first, so near leaves hide farther ones before those are shaded.
+  std::sort(visible_.begin(), visible_.end());
+  glUseProgram(program_);
+  glUniformMatrix4fv(glGetUniformLocation(program_, "u_view_proj"), 1, GL_FALSE, view_proj.data());
+  glUniform3fv(glGetUniformLocation(program_, "u_sun_dir"), 1, light.sun_dir.data());
+  glUniform3fv(glGetUniformLocation(program_, "u_sun_rgb"), 1, light.sun_rgb.data());
+  glUniform3fv(glGetUniformLocation(program_, "u_sky_rgb"), 1, light.sky_rgb.data());
+  glUniform1f(glGetUniformLocation(program_, "u_exposure"), light.exposure);
+  glUniform3fv(glGetUniformLocation(program_, "u_eye"), 1, light.eye.data());
+  glUniform3fv(glGetUniformLocation(program_, "u_haze_rgb"), 1, light.haze_rgb.data());
+  glUniform1f(glGetUniformLocation(program_, "u_haze_dist"), light.haze_distance_m);
+  glUniform1i(glGetUniformLocation(program_, "u_winter"), light.winter ? 1 : 0);
+  glUniform1f(glGetUniformLocation(program_, "u_texels_per_pixel_at_1m"), light.texels_per_pixel_at_1m);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, light.noise_texture);
+  glUniform1i(glGetUniformLocation(program_, "u_noise"), 0);
+  long triangles = 0;
+  // Closed meshes (bushes, rocks, trees) drop their back faces: half the
+  // triangles never reach the rasteriser. The projection flips image rows,
+  // so front faces wind clockwise on screen. Grass blades and whatever a
+  // user brings are drawn two-sided.
+  glFrontFace(GL_CW);
+  glCullFace(GL_BACK);
+  for (const auto& [dist, b] : visible_) {
+    Batch& batch = batches_[b];
+    if (!batch.vao) Build(batch);
+    const Group& g = kGroups[batch.group];
+    if (g.closed)
+      glEnable(GL_CULL_FACE);
+    else
+      glDisable(GL_CULL_FACE);
+    const int lod = dist > g.lod2 ? 2 : dist > g.lod1 ? 1 : 0;
+    glBindVertexArray(batch.vao);
+    // The vertex range spares the driver a scan of the indices for it.
+    glDrawRangeElements(GL_TRIANGLES, batch.first_vertex[lod], batch.last_vertex[lod], batch.count[lod],
+                        GL_UNSIGNED_INT,
+                        reinterpret_cast<void*>(static_cast<size_t>(batch.start[lod]) * sizeof(std::uint32_t)));
+    triangles += batch.count[lod] / 3;
+  }
+  glBindVertexArray(0);
+  glDisable(GL_CULL_FACE);
+  glFrontFace(GL_CCW);
+  return triangles;
+}
+
+}  // namespace trail::sim

@@ -1,0 +1,77 @@
+#pragma once
+// The renderer's mesh layer (internal to sim/): every instance of a world's
+// assets, baked into static batches per cell and level of detail.
+//
+// llvmpipe runs its whole vertex pipeline once per instance of an instanced
+// draw (measured: ~10 us per instance), so hundreds of grass tufts cost more
+// as instances than as one pre-transformed batch. Each batch holds one
+// group of assets (short grass, tall grass, bushes and rocks, trees, the
+// rest) in one square cell, at up to three levels of detail, and is built
+// when the camera first comes within its group's range and freed when the
+// camera has left it far behind: a long world never sits on the GPU whole.
+//
+// Deep in a forest, far trees are hidden behind near trunks and bushes yet
+// cost as much to rasterise. A batch of trees or bushes is skipped when every
+// line of sight from the camera to its box crosses more than kMaxOpticalDepth
+// optical depths of trunks and bushes (Beer-Lambert with the stand's
+// density: transmittance below 0.25 %); in open fields nothing is skipped.
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "gl_program.hpp"
+#include "trail/sim/mesh_library.hpp"
+#include "trail/worlds/world.hpp"
+
+namespace trail::sim {
+
+/// What one frame of the mesh layer needs to know about the light.
+struct MeshLighting {
+  Eigen::Vector3f sun_dir, sun_rgb, sky_rgb, haze_rgb, eye;
+  float exposure{1}, haze_distance_m{350};
+  /// Noise texels (at 1 cycle/m) per pixel 1 m away, for the grain's mip level.
+  float texels_per_pixel_at_1m{0.5};
+  bool winter{false};
+  GLuint noise_texture{0};
+};
+
+class MeshLayer {
+ public:
+  /// Loads every asset the world uses (built-in meshes from
+  /// BuiltinMeshDirectory(), props from their paths); throws MeshError.
+  /// Needs a current GL context; the world must outlive the layer.
+  explicit MeshLayer(const worlds::World& world);
+  ~MeshLayer();
+  MeshLayer(const MeshLayer&) = delete;
+  MeshLayer& operator=(const MeshLayer&) = delete;
+
+  /// Draws the batches in view, nearest first; returns the triangles drawn.
+  long Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light, float far_m);
+  /// Batches currently on the GPU, and their bytes.
+  int resident_batches() const { return resident_; }
+  size_t resident_bytes() const { return resident_bytes_; }
+
+ private:
+  struct Batch;
+  void Build(Batch& batch);
+  void Free(Batch& batch);
+
+  // Optical depth near the ground: the summed width (m) of trunks and bushes
+  // per m^2, on a grid of kBlockCell cells.
+  float OpticalDepth(const Eigen::Vector2f& from, const Eigen::Vector2f& to) const;
+  std::vector<float> blocking_;
+  Eigen::Vector2f blocking_origin_{0, 0};
+  int blocking_nx_{0}, blocking_ny_{0};
+
+  const worlds::World& world_;
+  std::vector<std::vector<MeshData>> lods_;  // per asset: its levels of detail (empty: unused)
+  std::vector<int> group_of_;                // per asset
+  std::vector<Batch> batches_;
+  std::vector<std::pair<float, int>> visible_;
+  GLuint program_{0};
+  int resident_{0};
+  size_t resident_bytes_{0};
+};
+
+}  // namespace trail::sim
