@@ -173,6 +173,15 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const worlds::TrailPoint tp = Locate(trail, pc, s_now);
       if (std::abs(tp.lateral) - 0.5 * tp.width > run.off_trail_margin_m) failure = "off_trail";
     }
+    if (failure.empty()) {
+      // Running into a trunk, rock, log or railing with the body.
+      if (const auto hit = physics.ChassisContact()) {
+        failure = "collision";
+        const worlds::Solid& solid = world.solids()[*hit];
+        const auto& names = world.asset_names();
+        result.collision_with = solid.instance >= 0 ? names[world.instances()[solid.instance].asset] : "solid";
+      }
+    }
     if (failure.empty() && s_now >= s_end) failure = "end_of_trail";
     if (failure.empty() && s_best - progress_mark_s >= run.no_progress_distance_m) {
       progress_mark_s = s_best;
@@ -281,6 +290,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     j["world_hash"] = result.world_hash;
     j["autonomous_distance_m"] = result.autonomous_distance_m;
     j["failure_reason"] = result.failure_reason;
+    if (!result.collision_with.empty()) j["collision_with"] = result.collision_with;
     j["sim_time_s"] = result.sim_time_s;
     j["wall_time_s"] = result.wall_time_s;
     j["real_time_factor"] = result.real_time_factor;

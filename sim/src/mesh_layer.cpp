@@ -102,8 +102,8 @@ struct Group {
   bool closed;  // every mesh of the group is closed: back faces can go
 };
 constexpr Group kGroups[] = {
-    {8, 3, 8, 12, false},        // 0: short grass tufts
-    {16, 6, 25, 35, false},      // 1: tall grass
+    {8, 1, 8, 12, false},        // 0: short grass tufts
+    {16, 3, 25, 35, false},      // 1: tall grass
     {16, 10, 30, 110, true},     // 2: bushes, rocks
     {8, 6, 25, 400, true},       // 3: trees
     {32, 400, 400, 400, false},  // 4: logs, branches, the bridge, props, anything else

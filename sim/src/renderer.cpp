@@ -33,8 +33,11 @@ constexpr float kFreeTilesBeyond = 160.0f;      // m: fine tiles of coarse tiles
 
 // Everything that varies slowly over the ground is computed per vertex: the
 // irradiance, the haze, the coarse albedo patches and the section albedos, so
-// the fragment shader only adds the fine grain, decides tread or not, and
-// encodes sRGB.
+// the fragment shader only decides tread or not and adds the fine grain.
+// Colours leave the vertex shader already sRGB-encoded with the haze: the
+// grain's relative amplitude x on linear radiance r under haze h becomes
+// about x r / (2.2 (r + h)) on the encoded value (the curve's slope in log
+// terms), which saves three square roots per fragment.
 const char* kTerrainVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
@@ -58,11 +61,23 @@ uniform float u_texels_per_pixel_at_1m;  // noise texels (at 1 cycle/m) per pixe
 uniform float u_grain_cycles_per_m;
 out vec2 v_uv;
 out float v_lod;
-out vec3 v_tread;   // radiance of the tread here, before the fine grain
-out vec3 v_border;  // radiance of the ground beside it
-out vec3 v_haze;    // haze added on top
+out vec4 v_tread;   // sRGB of the tread here with haze; w: the grain's gain
+out vec4 v_border;  // the same for the ground beside it
 out vec4 v_trail;
 out float v_exact;
+// sRGB encoding with three square roots instead of pow (I. Taylor's fit of
+// c^(1/2.4); within 0.5 % of the exact curve above 0.003).
+vec3 to_srgb(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  vec3 s1 = sqrt(c), s2 = sqrt(s1), s3 = sqrt(s2);
+  return mix(12.92 * c, clamp(0.585122381 * s1 + 0.783140355 * s2 - 0.368262736 * s3, 0.0, 1.0),
+             step(0.0031308, c));
+}
+// Encoded colour and grain gain of linear radiance r under haze h.
+vec4 encode(vec3 r, vec3 h, float amplitude) {
+  float share = dot(r, vec3(1.0)) / max(dot(r + h, vec3(1.0)), 1e-6);
+  return vec4(to_srgb(r + h), amplitude * share / 2.2);
+}
 void main() {
   v_uv = a_pos.xy * u_grain_cycles_per_m;
   v_trail = a_trail;
@@ -71,18 +86,19 @@ void main() {
   vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) + u_sky_rgb * (0.6 + 0.4 * n.z)) * u_exposure;
   float dist = length(a_pos - u_eye);
   float haze = exp(-dist / u_haze_dist);
-  v_haze = (1.0 - haze) * u_haze_rgb;
-  v_tread = a_tread * (1.0 + 0.7 * u_contrast * a_patch.r) * irradiance * haze;
+  vec3 haze_rgb = (1.0 - haze) * u_haze_rgb;
+  vec3 tread = a_tread * (1.0 + 0.7 * u_contrast * a_patch.r) * irradiance * haze;
   // Standing water mirrors the sky, more at grazing angles (Schlick's
   // Fresnel term for water, 2 % head-on).
   if (a_puddle > 0.0) {
     float cos_view = abs(dot(n, (u_eye - a_pos) / max(dist, 1e-3)));
     float fresnel = 0.02 + 0.98 * pow(1.0 - cos_view, 5.0);
-    v_tread += a_puddle * fresnel * u_sky_reflect * haze;
+    tread += a_puddle * fresnel * u_sky_reflect * haze;
   }
   vec3 border = a_border * (1.0 + 0.8 * u_contrast * a_patch.g);
   border.r *= 1.0 + 0.5 * u_contrast * a_patch.b;
-  v_border = border * irradiance * haze;
+  v_tread = encode(tread, haze_rgb, 0.6 * u_contrast);
+  v_border = encode(border * irradiance * haze, haze_rgb, 0.8 * u_contrast);
   // Mip level of the noise texture from the footprint of a pixel on the
   // ground (distance, foreshortened by the grazing angle): the same choice
   // the GPU makes from screen-space derivatives (here the geometric mean of
@@ -100,9 +116,8 @@ void main() {
 const char* kTerrainFs = R"(#version 330 core
 in vec2 v_uv;
 in float v_lod;
-in vec3 v_tread;
-in vec3 v_border;
-in vec3 v_haze;
+in vec4 v_tread;
+in vec4 v_border;
 in vec4 v_trail;   // edge distance, s, signed lateral offset, distance beyond an end (m)
 in float v_exact;  // 1 where all three vertices are near the trail
 uniform sampler2D u_edges;  // left and right border distances per centreline sample
@@ -111,14 +126,6 @@ uniform int u_points;
 uniform sampler2D u_noise;
 uniform float u_contrast;
 layout(location = 0) out vec4 o_color;
-// sRGB encoding with three square roots instead of pow (I. Taylor's fit of
-// c^(1/2.4); within 0.5 % of the exact curve above 0.003).
-vec3 to_srgb(vec3 c) {
-  c = clamp(c, 0.0, 1.0);
-  vec3 s1 = sqrt(c), s2 = sqrt(s1), s3 = sqrt(s2);
-  return mix(12.92 * c, clamp(0.585122381 * s1 + 0.783140355 * s2 - 0.368262736 * s3, 0.0, 1.0),
-             step(0.0031308, c));
-}
 void main() {
   // Near the trail the border is evaluated per fragment from the lateral
   // offset and the ragged border distances at s (interpolated like
@@ -136,9 +143,8 @@ void main() {
     tread = v_trail.x < 0.0;
   }
   vec4 fine = textureLod(u_noise, v_uv, v_lod) * 2.0 - 1.0;  // ~0.4 m grain
-  vec3 radiance = tread ? v_tread * (1.0 + 0.6 * u_contrast * fine.g)
-                        : v_border * (1.0 + 0.8 * u_contrast * fine.r);
-  o_color = vec4(to_srgb(max(radiance, vec3(0.0)) + v_haze), tread ? 1.0 : 0.0);
+  vec3 colour = tread ? v_tread.rgb * (1.0 + v_tread.w * fine.g) : v_border.rgb * (1.0 + v_border.w * fine.r);
+  o_color = vec4(colour, tread ? 1.0 : 0.0);
 }
 )";
 

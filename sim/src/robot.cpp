@@ -68,6 +68,9 @@ struct Physics::Impl {
   std::array<std::unique_ptr<btDefaultMotionState>, 4> wheel_states;
   std::array<std::unique_ptr<btRigidBody>, 4> wheels;
   std::array<std::unique_ptr<btHingeConstraint>, 4> hinges;
+  // The world's solids near the trail: trunks, rocks, logs, the bridge.
+  std::vector<std::unique_ptr<btCollisionShape>> solid_shapes;
+  std::vector<std::unique_ptr<btCollisionObject>> solids;
   double target_left{0}, target_right{0};  // wheel surface speeds (m/s)
   double left{0}, right{0};                // after the acceleration ramp
 
@@ -79,6 +82,7 @@ struct Physics::Impl {
       if (w) dynamics.removeRigidBody(w.get());
     if (chassis) dynamics.removeRigidBody(chassis.get());
     if (terrain) dynamics.removeRigidBody(terrain.get());
+    for (auto& o : solids) dynamics.removeCollisionObject(o.get());
   }
 };
 
@@ -113,9 +117,42 @@ Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen
   m.terrain->setRollingFriction(0.0f);
   m.dynamics.addRigidBody(m.terrain.get());
 
-  // Chassis, with its centre at axle height above the ground at the start.
+  // Solids within reach of the trail (the robot cannot go farther without
+  // leaving it): upright and lying cylinders, boxes, spheres, yawed.
+  {
+    std::vector<int> near;
+    for (double s = 0; s <= world.trail().length(); s += 4.0) {
+      const std::vector<int> ids = world.SolidsNear(world.trail().PointAt(s), 12.0);
+      near.insert(near.end(), ids.begin(), ids.end());
+    }
+    std::sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
+    for (int id : near) {
+      const worlds::Solid& solid = world.solids()[id];
+      const Eigen::Vector3d& h = solid.half_extents;
+      std::unique_ptr<btCollisionShape> shape;
+      switch (solid.shape) {
+        case worlds::Solid::Shape::kCylinderZ: shape = std::make_unique<btCylinderShapeZ>(ToBt(h)); break;
+        case worlds::Solid::Shape::kCylinderX: shape = std::make_unique<btCylinderShapeX>(ToBt(h)); break;
+        case worlds::Solid::Shape::kBox: shape = std::make_unique<btBoxShape>(ToBt(h)); break;
+        case worlds::Solid::Shape::kSphere: shape = std::make_unique<btSphereShape>(static_cast<btScalar>(h.x())); break;
+      }
+      auto object = std::make_unique<btCollisionObject>();
+      object->setCollisionShape(shape.get());
+      object->setWorldTransform(
+          btTransform(btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(solid.yaw)), ToBt(solid.centre)));
+      object->setFriction(0.8f);
+      object->setUserIndex(id);
+      m.dynamics.addCollisionObject(object.get());
+      m.solid_shapes.push_back(std::move(shape));
+      m.solids.push_back(std::move(object));
+    }
+  }
+
+  // Chassis, with its centre at axle height above the ground (or the deck)
+  // at the start.
   const double r = spec_.wheel_radius_m;
-  const double ground = world.terrain().HeightAt(start.x(), start.y());
+  const double ground = world.SurfaceHeightAt(start.x(), start.y());
   const Eigen::Vector3d centre(start.x(), start.y(), ground + r + 0.02);
   const btQuaternion q(btVector3(0, 0, 1), static_cast<btScalar>(yaw));
   m.chassis_shape = std::make_unique<btBoxShape>(ToBt(0.5 * spec_.chassis_size_m));
@@ -196,6 +233,21 @@ Eigen::Isometry3d Physics::VehiclePose() const {
   // The vehicle origin lies on the ground, one wheel radius below the axles.
   X.translation() = ToEigen(t.getOrigin()) - spec_.wheel_radius_m * X.linear().col(2);
   return X;
+}
+
+std::optional<int> Physics::ChassisContact() const {
+  const Impl& m = *impl_;
+  const int n = m.dispatcher.getNumManifolds();
+  for (int k = 0; k < n; ++k) {
+    const btPersistentManifold* manifold = m.dispatcher.getManifoldByIndexInternal(k);
+    const btCollisionObject* a = manifold->getBody0();
+    const btCollisionObject* b = manifold->getBody1();
+    const btCollisionObject* other = a == m.chassis.get() ? b : b == m.chassis.get() ? a : nullptr;
+    if (!other || other == m.terrain.get()) continue;
+    for (int c = 0; c < manifold->getNumContacts(); ++c)
+      if (manifold->getContactPoint(c).getDistance() < 0.005f) return other->getUserIndex();
+  }
+  return std::nullopt;
 }
 
 Eigen::Vector3d Physics::Velocity() const { return ToEigen(impl_->chassis->getLinearVelocity()); }

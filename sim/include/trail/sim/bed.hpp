@@ -34,8 +34,11 @@ struct StageTimes {
 struct RunResult {
   /// Arc length (m) covered along the centreline before the run ended.
   double autonomous_distance_m{0};
-  /// off_trail, no_progress, tracker_lost, tipped_over, end_of_trail, time_limit.
+  /// off_trail, collision, no_progress, tracker_lost, tipped_over,
+  /// end_of_trail, time_limit.
   std::string failure_reason;
+  /// For a collision: the asset the robot's body ran into (e.g. "log").
+  std::string collision_with;
   double sim_time_s{0};
   double wall_time_s{0};
   /// sim_time_s / wall_time_s.

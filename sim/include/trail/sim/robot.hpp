@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 
 #include "trail/worlds/world.hpp"
 
@@ -46,7 +47,8 @@ struct RobotSpec {
 /// fixed rate with one Bullet sub-step per call.
 class Physics {
  public:
-  /// Builds the Bullet world from `world`'s heightfield and places the robot
+  /// Builds the Bullet world from `world`'s heightfield and its solids near
+  /// the trail (trunks, rocks, logs, the bridge) and places the robot
   /// with its centre over `start` (x, y), heading `yaw` (rad), just above
   /// the local ground. The world must outlive the physics.
   Physics(const worlds::World& world, const RobotSpec& robot, const Eigen::Vector2d& start,
@@ -65,6 +67,10 @@ class Physics {
   /// Pose of the vehicle frame V (x forward, y left, z up, origin on the
   /// ground under the chassis centre) in the world.
   Eigen::Isometry3d VehiclePose() const;
+  /// Index (in World::solids()) of a solid the chassis touches: a trunk,
+  /// rock, log or railing it has run into; wheels climbing over something
+  /// do not count.
+  std::optional<int> ChassisContact() const;
   /// Linear velocity (m/s) of the chassis in the world frame.
   Eigen::Vector3d Velocity() const;
   /// Yaw rate (rad/s) about the world's z axis.
