@@ -5,7 +5,7 @@ trail_add_test(test_tracker
           tracker/test_pinhole_camera.cpp tracker/synthetic.cpp
   LIBS trail::tracker opencv_imgproc)
 
-trail_add_test(test_worlds SOURCES worlds/test_world.cpp LIBS trail::worlds)
+trail_add_test(test_worlds SOURCES worlds/test_world.cpp worlds/test_objects.cpp LIBS trail::worlds)
 
 trail_add_test(test_sim
   SOURCES sim/test_renderer.cpp sim/test_physics.cpp sim/test_scenario.cpp sim/test_world_map.cpp
@@ -29,3 +29,11 @@ add_test(NAME determinism_across_threads
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/determinism
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/determinism_across_threads.cmake)
 set_tests_properties(determinism_across_threads PROPERTIES LABELS "integration;scenario" TIMEOUT 600)
+
+# The committed meshes load, and the generator still writes them exactly.
+trail_add_test(test_assets SOURCES assets/test_meshes.cpp LIBS trail::sim)
+add_test(NAME assets_generator_reproduces_committed_files
+         COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:trailbed-assets>
+                 -DMESH_DIR=${PROJECT_SOURCE_DIR}/assets/meshes -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/assets_out
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/assets/generator_reproduces.cmake)
+set_tests_properties(assets_generator_reproduces_committed_files PROPERTIES LABELS "unit")

@@ -29,7 +29,7 @@ constexpr float kExactRange = 2.5f;             // m from the centreline
 constexpr int kEdgeTextureWidth = 4096;         // texels per row of the border texture (2^12)
 constexpr int kCoarse = 4;                      // fine tiles per coarse tile side
 constexpr int kCovered = 1000;                  // level_of: drawn by the other tile set
-constexpr float kFreeTilesBeyond = 160.0f;      // m: fine tiles of coarse tiles this far are freed
+constexpr float kFreeTilesBeyond = 90.0f;       // m: fine tiles of coarse tiles this far are freed
 
 // Everything that varies slowly over the ground is computed per vertex: the
 // irradiance, the haze, the coarse albedo patches and the section albedos, so
@@ -731,6 +731,8 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
     ml.noise_texture = m.noise_texture;
     ml.texels_per_pixel_at_1m = static_cast<float>(kNoiseSize / std::min(k.fx, k.fy));
     stats_.mesh_triangles_drawn = m.meshes->Draw(view_proj, ml, static_cast<float>(far_m));
+    stats_.mesh_batches_resident = m.meshes->resident_batches();
+    stats_.resident_bytes = m.meshes->resident_bytes();
   }
   const GLuint prog = m.terrain_program;
   glUseProgram(prog);
@@ -831,6 +833,9 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
       if (neighbour[side] >= 0 && neighbour[side] != level) draw(side + 1);
     ++stats_.tiles_drawn;
   }
+  for (const Tile& t : m.tiles) stats_.fine_tiles_resident += t.vao ? 1 : 0;
+  stats_.resident_bytes += static_cast<size_t>(stats_.fine_tiles_resident + static_cast<int>(m.coarse.size())) *
+                           (kGridVerts + 4 * kTileVerts) * sizeof(Vertex);
   // Sky last, at the far plane, so only pixels the terrain left empty pay
   // for its shading (early depth test).
   glDepthFunc(GL_LEQUAL);

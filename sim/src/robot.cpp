@@ -243,9 +243,24 @@ std::optional<int> Physics::ChassisContact() const {
     const btCollisionObject* a = manifold->getBody0();
     const btCollisionObject* b = manifold->getBody1();
     const btCollisionObject* other = a == m.chassis.get() ? b : b == m.chassis.get() ? a : nullptr;
-    if (!other || other == m.terrain.get()) continue;
-    for (int c = 0; c < manifold->getNumContacts(); ++c)
-      if (manifold->getContactPoint(c).getDistance() < 0.005f) return other->getUserIndex();
+    if (other && other != m.terrain.get()) {
+      for (int c = 0; c < manifold->getNumContacts(); ++c)
+        if (manifold->getContactPoint(c).getDistance() < 0.005f) return other->getUserIndex();
+      continue;
+    }
+    // A wheel meeting a solid above half its radius cannot roll over it.
+    for (const auto& wheel : m.wheels) {
+      const btCollisionObject* w = wheel.get();
+      other = a == w ? b : b == w ? a : nullptr;
+      if (!other || other == m.terrain.get() || other == m.chassis.get()) continue;
+      const btScalar bottom = w->getWorldTransform().getOrigin().z() - static_cast<btScalar>(spec_.wheel_radius_m);
+      for (int c = 0; c < manifold->getNumContacts(); ++c) {
+        const btManifoldPoint& pt = manifold->getContactPoint(c);
+        const btVector3 on_wheel = a == w ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB();
+        if (pt.getDistance() < 0.005f && on_wheel.z() - bottom > 0.5f * static_cast<btScalar>(spec_.wheel_radius_m))
+          return other->getUserIndex();
+      }
+    }
   }
   return std::nullopt;
 }

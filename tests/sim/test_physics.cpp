@@ -79,3 +79,79 @@ TEST(Physics, SameInputsSameTrajectory) {
 
 }  // namespace
 }  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+TEST(Physics, DrivingIntoALogAcrossTheTrailIsACollision) {
+  // Flat ground, a straight trail, a 0.36 m log lying across it 6 m ahead:
+  // higher than the chassis' ground clearance, so the body hits it.
+  worlds::WorldSpec spec;
+  spec.trail.length_m = 40;
+  spec.trail.curvature_max_per_m = 0;
+  spec.trail.sharp_turns_per_km = 0;
+  spec.terrain.undulation_amplitude_m = 0;
+  spec.terrain.roughness_amplitude_m = 0;
+  spec.terrain.crests_per_km = 0;
+  spec.terrain.side_slope_max = 0;
+  spec.terrain.dropoff_depth_m = 0;
+  spec.vegetation.enabled = false;
+  spec.obstacle_scatter.per_km = 0;
+  spec.obstacles = {{worlds::ObstacleType::kLog, 8.0, 0.0, 90, -1, 1.6}};
+  const worlds::World world = worlds::World::Generate(spec);
+  Physics physics(world, RobotSpec{}, world.trail().PointAt(2.0), world.trail().HeadingAt(2.0), 200);
+  physics.SetCommand(0.75, 0.0);
+  std::optional<int> hit;
+  double x_at_hit = 0;
+  for (int i = 0; i < 200 * 15 && !hit; ++i) {
+    physics.Step();
+    hit = physics.ChassisContact();
+    x_at_hit = physics.VehiclePose().translation().x();
+  }
+  ASSERT_TRUE(hit.has_value()) << "drove through the log";
+  EXPECT_EQ(*hit, world.obstacles()[0].solid);
+  // Stopped by it: the front wheels (0.27 m radius, ahead of the centre) or
+  // the chassis front at the log (0.29 m radius) 8 m along.
+  const double centre = x_at_hit - world.trail().PointAt(0).x();
+  EXPECT_GT(centre, 8.0 - 0.29 - 1.0);
+  EXPECT_LT(centre, 8.0 - 0.29 - 0.3);
+  // The same drive without the log goes on.
+  spec.obstacles.clear();
+  const worlds::World open = worlds::World::Generate(spec);
+  Physics free_run(open, RobotSpec{}, open.trail().PointAt(2.0), open.trail().HeadingAt(2.0), 200);
+  free_run.SetCommand(0.75, 0.0);
+  for (int i = 0; i < 200 * 15; ++i) {
+    free_run.Step();
+    ASSERT_FALSE(free_run.ChassisContact().has_value());
+  }
+  EXPECT_GT(free_run.VehiclePose().translation().x() - open.trail().PointAt(0).x(), 10.0);
+}
+
+TEST(Physics, TheRobotCrossesTheBridgeOnItsDeck) {
+  worlds::WorldSpec spec;
+  spec.trail.length_m = 120;
+  spec.sections = {{worlds::SectionType::kPark, 120, std::nullopt}};
+  spec.bridge.length_m = 30;
+  spec.bridge.s_m = 20;
+  spec.vegetation.enabled = false;
+  spec.obstacle_scatter.per_km = 0;
+  const worlds::World world = worlds::World::Generate(spec);
+  ASSERT_TRUE(world.bridge().has_value());
+  const double s0 = 24;
+  Physics physics(world, RobotSpec{}, world.trail().PointAt(s0), world.trail().HeadingAt(s0), 200);
+  physics.SetCommand(0.75, 0.0);
+  for (int i = 0; i < 200 * 12; ++i) {
+    physics.Step();
+    ASSERT_FALSE(physics.ChassisContact().has_value());
+  }
+  // 9 m along the deck, on it (not down in the gully).
+  const Eigen::Vector3d p = physics.VehiclePose().translation();
+  const worlds::TrailPoint tp = world.trail().Nearest(p.head<2>());
+  ASSERT_GT(tp.s, s0 + 5);
+  ASSERT_LT(tp.s, world.bridge()->s_end);
+  EXPECT_NEAR(p.z(), world.bridge()->DeckHeightAt(tp.s), 0.06);
+  EXPECT_LT(world.terrain().HeightAt(p.x(), p.y()), p.z() - 1.0);
+}
+
+}  // namespace
+}  // namespace trail::sim

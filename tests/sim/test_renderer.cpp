@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -161,6 +163,107 @@ TEST(CameraModels, SimTrackerAndOpenCvProjectAlike) {
     EXPECT_NEAR(sim_uv.x(), cv_uv[0].x, 1e-9);
     EXPECT_NEAR(sim_uv.y(), cv_uv[0].y, 1e-9);
   }
+}
+
+}  // namespace
+}  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+TEST(Renderer, VegetationHidesTheTreadInTheMaskAndTheDeckIsTread) {
+  Scenario sc = DefaultScenario();
+  sc.world.trail.length_m = 200;
+  sc.world.sections = {{worlds::SectionType::kField, 60, std::nullopt}, {worlds::SectionType::kPark, 140, std::nullopt}};
+  sc.world.obstacle_scatter.per_km = 0;
+  const worlds::World with = worlds::World::Generate(sc.world);
+  sc.world.vegetation.enabled = false;
+  const worlds::World bare = worlds::World::Generate(sc.world);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const Eigen::Isometry3d X_VC = CameraMount(sc.camera);
+  Renderer r_with(with, sc.light), r_bare(bare, sc.light);
+  // In the field, tall grass leans over the border: the tread seen shrinks,
+  // and never grows.
+  const Eigen::Isometry3d X_WC = PoseOnTrail(with, 20) * X_VC;
+  const RenderedView a = r_with.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m);
+  const RenderedView b = r_bare.Render(PoseOnTrail(bare, 20) * X_VC, k, sc.camera.near_m, sc.camera.far_m);
+  EXPECT_GT(r_with.stats().mesh_triangles_drawn, 1000);
+  const int seen_with = cv::countNonZero(a.trail_mask), seen_bare = cv::countNonZero(b.trail_mask);
+  EXPECT_LT(seen_with, seen_bare);
+  EXPECT_GT(seen_with, seen_bare / 2);
+  cv::Mat grown;
+  cv::bitwise_and(a.trail_mask, ~b.trail_mask, grown);
+  EXPECT_LT(cv::countNonZero(grown), 50);
+  // On the bridge the planks are tread: the mask covers the deck ahead.
+  ASSERT_TRUE(with.bridge().has_value());
+  const double s = with.bridge()->s_begin + 5;
+  Eigen::Isometry3d X_WV = PoseOnTrail(with, s);
+  X_WV.translation().z() = with.bridge()->DeckHeightAt(s);
+  const RenderedView deck = r_with.Render(X_WV * X_VC, k, sc.camera.near_m, sc.camera.far_m);
+  const cv::Mat bottom = deck.trail_mask(cv::Rect(k.width / 4, k.height - 40, k.width / 2, 30));
+  EXPECT_GT(cv::countNonZero(bottom), 0.95 * static_cast<double>(bottom.total()));
+}
+
+TEST(Renderer, MeshBatchesAndFineTilesAreFreedBehindTheCamera) {
+  Scenario sc = DefaultScenario();
+  sc.world.trail.length_m = 1300;
+  sc.world.trail.curvature_max_per_m = 0.005;  // nearly straight: the far end lies > 700 m away
+  sc.world.trail.sharp_turns_per_km = 0;
+  sc.world.sections = {{worlds::SectionType::kField, 1300, std::nullopt}};
+  sc.world.terrain.margin_m = 10;
+  const worlds::World world = worlds::World::Generate(sc.world);
+  ASSERT_GT((world.trail().PointAt(1250) - world.trail().PointAt(5)).norm(), 700);
+  Renderer renderer(world, sc.light);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  auto visit = [&](double s) {
+    renderer.Render(PoseOnTrail(world, s) * CameraMount(sc.camera), k, sc.camera.near_m, sc.camera.far_m);
+    return renderer.stats();
+  };
+  const RenderStats first = visit(5);
+  const RenderStats there = visit(1250);
+  const RenderStats back = visit(5);
+  EXPECT_GT(first.mesh_batches_resident, 0);
+  EXPECT_GT(first.fine_tiles_resident, 0);
+  EXPECT_GT(there.fine_tiles_resident, 0);
+  // Back at the start, what was built at the far end has been freed: the
+  // same fine tiles and batches as on the first visit, not both sets.
+  EXPECT_EQ(back.fine_tiles_resident, first.fine_tiles_resident);
+  EXPECT_EQ(back.mesh_batches_resident, first.mesh_batches_resident);
+  EXPECT_EQ(back.resident_bytes, first.resident_bytes);
+}
+
+TEST(Renderer, AUsersPropIsDrawn) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_prop_render";
+  std::filesystem::create_directories(dir);
+  // A 1 m red box, as a user's OBJ with its own material.
+  std::ofstream(dir / "box.mtl") << "newmtl red\nKd 0.6 0.05 0.05\n";
+  std::ofstream(dir / "box.obj") << "mtllib box.mtl\nusemtl red\n"
+                                    "v -0.5 -0.5 0\nv 0.5 -0.5 0\nv 0.5 0.5 0\nv -0.5 0.5 0\n"
+                                    "v -0.5 -0.5 1\nv 0.5 -0.5 1\nv 0.5 0.5 1\nv -0.5 0.5 1\n"
+                                    "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\n"
+                                    "f 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+  Scenario sc = DefaultScenario();
+  sc.world.trail.length_m = 60;
+  sc.world.vegetation.enabled = false;
+  sc.world.props = {worlds::PropSpec{(dir / "box.obj").string(), 14.0, 0.0, 0.0, 1.0, 0.5, 1.0}};
+  const worlds::World world = worlds::World::Generate(sc.world);
+  ASSERT_EQ(world.instances().back().asset, worlds::BuiltinAssets().size());
+  Renderer renderer(world, sc.light);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const RenderedView view =
+      renderer.Render(PoseOnTrail(world, 8) * CameraMount(sc.camera), k, sc.camera.near_m, sc.camera.far_m);
+  // Red pixels in the middle of the image, where the box stands on the trail.
+  int red = 0;
+  for (int y = 0; y < k.height; ++y)
+    for (int x = k.width / 3; x < 2 * k.width / 3; ++x) {
+      const cv::Vec3b c = view.bgr.at<cv::Vec3b>(y, x);
+      red += c[2] > 2 * c[1] + 20 && c[2] > 2 * c[0] + 20;
+    }
+  EXPECT_GT(red, 1000);
+  // And it stands in the way: a solid for the physics.
+  EXPECT_TRUE(world.IsOccupied(world.trail().PointAt(14).x(), world.trail().PointAt(14).y(),
+                               world.instances().back().position.z() + 0.2, world.instances().back().position.z() + 0.4));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -104,3 +104,70 @@ TEST(Scenario, BrokenYamlAndMissingFile) {
 
 }  // namespace
 }  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+TEST(Scenario, VegetationObstaclesBridgeAndPropsKeys) {
+  const Scenario s = ParseScenario(R"(
+world:
+  trail: {length_m: 300, sharp_turns_per_km: 5, puddles_per_km: 1}
+  vegetation:
+    forest: {trees_per_ha: 300, tree_clearance_m: 2}
+    grass_band_m: 8
+  bridge: {length_m: 40, width_m: 2.2}
+  obstacle_scatter: {per_km: 3}
+  obstacles:
+    - {type: branch, s_m: 50}
+    - {type: rock, s_m: 80, lateral_m: 1.5, scale: 0.8}
+)", "x.yaml");
+  EXPECT_DOUBLE_EQ(s.world.trail.sharp_turns_per_km, 5);
+  EXPECT_DOUBLE_EQ(s.world.vegetation.forest.trees_per_ha, 300);
+  EXPECT_DOUBLE_EQ(s.world.vegetation.forest.tree_clearance_m, 2);
+  EXPECT_DOUBLE_EQ(s.world.vegetation.mixed.trees_per_ha, worlds::VegetationSpecs{}.mixed.trees_per_ha);
+  EXPECT_DOUBLE_EQ(s.world.vegetation.grass_band_m, 8);
+  EXPECT_DOUBLE_EQ(s.world.bridge.width_m, 2.2);
+  EXPECT_DOUBLE_EQ(s.world.obstacle_scatter.per_km, 3);
+  ASSERT_EQ(s.world.obstacles.size(), 2u);
+  EXPECT_EQ(s.world.obstacles[0].type, worlds::ObstacleType::kBranch);
+  EXPECT_DOUBLE_EQ(s.world.obstacles[0].yaw_deg, 90);  // across the trail unless told
+  EXPECT_DOUBLE_EQ(s.world.obstacles[1].lateral_m, 1.5);
+}
+
+TEST(Scenario, BadObjectKeysAreNamedWithAllowedValues) {
+  std::string e = ErrorOf("world:\n  obstacles:\n    - {type: boulder, s_m: 5}\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:3")) << e;
+  EXPECT_TRUE(Contains(e, "world.obstacles[0].type")) << e;
+  EXPECT_TRUE(Contains(e, "rock, log, branch, split_log")) << e;
+  e = ErrorOf("world:\n  obstacles:\n    - {s_m: 5}\n");
+  EXPECT_TRUE(Contains(e, "world.obstacles[0].type' is required")) << e;
+  e = ErrorOf("world:\n  vegetation:\n    jungle: {trees_per_ha: 5}\n");
+  EXPECT_TRUE(Contains(e, "unknown key 'world.vegetation.jungle'")) << e;
+  EXPECT_TRUE(Contains(e, "field, mixed, forest, campus, park")) << e;
+  e = ErrorOf("world:\n  vegetation:\n    field: {trees_per_ha: 99999}\n");
+  EXPECT_TRUE(Contains(e, "world.vegetation.field.trees_per_ha = 99999")) << e;
+  e = ErrorOf("world:\n  props:\n    - {s_m: 3}\n");
+  EXPECT_TRUE(Contains(e, "world.props[0].mesh' is required")) << e;
+}
+
+TEST(Scenario, PropMeshesResolveAgainstTheScenarioFile) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_props";
+  std::filesystem::create_directories(dir / "meshes");
+  std::ofstream(dir / "meshes" / "cairn.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 1\nf 1 2 3\n";
+  std::ofstream(dir / "ok.yaml") << "world:\n  props:\n    - {mesh: meshes/cairn.obj, s_m: 20, lateral_m: 2}\n";
+  const Scenario s = LoadScenario((dir / "ok.yaml").string());
+  ASSERT_EQ(s.world.props.size(), 1u);
+  EXPECT_EQ(s.world.props[0].mesh, (dir / "meshes" / "cairn.obj").lexically_normal().string());
+  std::ofstream(dir / "bad.yaml") << "world:\n  props:\n    - {mesh: meshes/nothing.obj, s_m: 20}\n";
+  try {
+    LoadScenario((dir / "bad.yaml").string());
+    ADD_FAILURE() << "a missing prop mesh loaded";
+  } catch (const ScenarioError& e) {
+    EXPECT_TRUE(Contains(e.what(), "world.props[0].mesh")) << e.what();
+    EXPECT_TRUE(Contains(e.what(), "nothing.obj")) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace trail::sim

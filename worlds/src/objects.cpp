@@ -27,7 +27,7 @@ constexpr AssetInfo kAssets[] = {
     {"bush_round", AssetClass::kBush, 1.3, 0.9, 0, 0},
     {"bush_wide", AssetClass::kBush, 0.9, 1.3, 0, 0},
     {"grass_tuft", AssetClass::kGrass, 0.35, 0.15, 0, 0},
-    {"tall_grass", AssetClass::kGrass, 0.8, 0.25, 0, 0},
+    {"tall_grass", AssetClass::kGrass, 0.8, 0.35, 0, 0},
     {"rock_small", AssetClass::kRock, 0.25, 0.30, 0.30, 0},
     {"rock_large", AssetClass::kRock, 0.60, 0.70, 0.70, 0},
     {"log", AssetClass::kLog, 0.18, 2.0, 0.18, 4.0},

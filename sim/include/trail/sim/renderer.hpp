@@ -45,6 +45,11 @@ struct RenderStats {
   int tiles_drawn{0};
   long triangles_drawn{0};       ///< terrain
   long mesh_triangles_drawn{0};  ///< vegetation, obstacles, bridge, props
+  /// Mesh batches and fine terrain tiles held on the GPU after the frame
+  /// (built as the camera comes near, freed when it has gone), and their bytes.
+  int mesh_batches_resident{0};
+  int fine_tiles_resident{0};
+  size_t resident_bytes{0};
 };
 
 class Renderer {

@@ -67,9 +67,10 @@ class Physics {
   /// Pose of the vehicle frame V (x forward, y left, z up, origin on the
   /// ground under the chassis centre) in the world.
   Eigen::Isometry3d VehiclePose() const;
-  /// Index (in World::solids()) of a solid the chassis touches: a trunk,
-  /// rock, log or railing it has run into; wheels climbing over something
-  /// do not count.
+  /// Index (in World::solids()) of a solid the robot has run into: one its
+  /// chassis touches (a trunk, rock, log, railing), or one a wheel meets
+  /// higher than half its radius above its bottom (too high to roll over).
+  /// Wheels rolling over a branch or a low rock do not count.
   std::optional<int> ChassisContact() const;
   /// Linear velocity (m/s) of the chassis in the world frame.
   Eigen::Vector3d Velocity() const;
