@@ -20,9 +20,11 @@ world:
 light:
   sun_azimuth_deg: 135
   sun_elevation_deg: 45
+# 320x240, the size seed 000 evaluated its tracker on (downsampled to its
+# 80x60 processing size, as here); the camera's default is 640x480.
 camera:
-  width: 640
-  height: 480
+  width: 320
+  height: 240
   hfov_deg: 60
   pitch_deg: 18
   rate_hz: 10

@@ -27,7 +27,7 @@ TEST(Scenario, EmbeddedDefaultIsTheFileInScenarios) {
   EXPECT_EQ(text.str(), DefaultScenarioText());
   const Scenario s = DefaultScenario();
   EXPECT_EQ(s.name, "default");
-  EXPECT_EQ(s.camera.width, 640);
+  EXPECT_EQ(s.camera.width, 320);
   EXPECT_DOUBLE_EQ(s.planner.speed_mps, 0.75);
 }
 
