@@ -264,7 +264,9 @@ TEST(World, OneKilometreMatchesItsSpec) {
       if (s > st.s_begin - 1.5 && s < st.s_end + 1.5) turn = &st;
     if (turn) {
       // Inside a sharp turn the curvature is the turn's.
-      if (s > turn->s_begin + 1 && s < turn->s_end - 1) EXPECT_NEAR(k, turn->curvature, 1e-6);
+      if (s > turn->s_begin + 1 && s < turn->s_end - 1) {
+        EXPECT_NEAR(k, turn->curvature, 1e-6);
+      }
       continue;
     }
     max_k = std::max(max_k, std::abs(k));
