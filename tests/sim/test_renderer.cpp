@@ -17,6 +17,15 @@ namespace {
 // calibration file is; its projection code is the tracker's own.
 tracker::PinholeCamera Calibration(const CameraSpec& spec) { return CalibrationOf(spec); }
 
+// The default scenario with the camera's own 640x480 (the scenario runs its
+// loop at 320x240); pixel counts below are for 640x480.
+Scenario RendererScenario() {
+  Scenario sc = DefaultScenario();
+  sc.camera.width = 640;
+  sc.camera.height = 480;
+  return sc;
+}
+
 Eigen::Isometry3d PoseOnTrail(const worlds::World& world, double s) {
   Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
   X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
@@ -25,7 +34,7 @@ Eigen::Isometry3d PoseOnTrail(const worlds::World& world, double s) {
 }
 
 TEST(Renderer, CoreProfileContext) {
-  const Scenario sc = DefaultScenario();
+  const Scenario sc = RendererScenario();
   worlds::WorldSpec spec = sc.world;
   spec.trail.length_m = 40;
   const worlds::World world = worlds::World::Generate(spec);
@@ -39,7 +48,7 @@ TEST(Renderer, CoreProfileContext) {
 TEST(Renderer, TrailMaskAgreesWithProjectedGroundTruth) {
   // Bare ground: the tall grass beside the tread would hide its edges (the
   // mask is where the tread is seen; that is tested below).
-  Scenario sc = DefaultScenario();
+  Scenario sc = RendererScenario();
   sc.world.vegetation.enabled = false;
   sc.world.obstacle_scatter.per_km = 0;
   const worlds::World world = worlds::World::Generate(sc.world);
@@ -86,7 +95,7 @@ TEST(Renderer, TrailMaskAgreesWithProjectedGroundTruth) {
 }
 
 TEST(Renderer, ImageLooksLikeSunlitGroundAndSky) {
-  const Scenario sc = DefaultScenario();
+  const Scenario sc = RendererScenario();
   const worlds::World world = worlds::World::Generate(sc.world);
   Renderer renderer(world, sc.light);
   const Intrinsics k = IntrinsicsOf(sc.camera);
@@ -109,7 +118,7 @@ TEST(Renderer, ImageLooksLikeSunlitGroundAndSky) {
 TEST(Renderer, NoCracksBetweenLevelsOfDetail) {
   // Sky showing through the ground (a crack between tiles of different
   // detail) would be a bright blue pixel well below the horizon.
-  const Scenario sc = DefaultScenario();
+  const Scenario sc = RendererScenario();
   const worlds::World world = worlds::World::Generate(sc.world);
   Renderer renderer(world, sc.light);
   const Intrinsics k = IntrinsicsOf(sc.camera);
@@ -133,7 +142,7 @@ TEST(Renderer, NoCracksBetweenLevelsOfDetail) {
 }
 
 TEST(Renderer, SameViewSameImage) {
-  const Scenario sc = DefaultScenario();
+  const Scenario sc = RendererScenario();
   const worlds::World world = worlds::World::Generate(sc.world);
   Renderer a(world, sc.light);
   const Intrinsics k = IntrinsicsOf(sc.camera);
@@ -172,7 +181,7 @@ namespace trail::sim {
 namespace {
 
 TEST(Renderer, VegetationHidesTheTreadInTheMaskAndTheDeckIsTread) {
-  Scenario sc = DefaultScenario();
+  Scenario sc = RendererScenario();
   sc.world.trail.length_m = 200;
   sc.world.sections = {{worlds::SectionType::kField, 60, std::nullopt}, {worlds::SectionType::kPark, 140, std::nullopt}};
   sc.world.obstacle_scatter.per_km = 0;
@@ -205,7 +214,7 @@ TEST(Renderer, VegetationHidesTheTreadInTheMaskAndTheDeckIsTread) {
 }
 
 TEST(Renderer, MeshBatchesAndFineTilesAreFreedBehindTheCamera) {
-  Scenario sc = DefaultScenario();
+  Scenario sc = RendererScenario();
   sc.world.trail.length_m = 1300;
   sc.world.trail.curvature_max_per_m = 0.005;  // nearly straight: the far end lies > 700 m away
   sc.world.trail.sharp_turns_per_km = 0;
@@ -242,7 +251,7 @@ TEST(Renderer, AUsersPropIsDrawn) {
                                     "v -0.5 -0.5 1\nv 0.5 -0.5 1\nv 0.5 0.5 1\nv -0.5 0.5 1\n"
                                     "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\n"
                                     "f 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
-  Scenario sc = DefaultScenario();
+  Scenario sc = RendererScenario();
   sc.world.trail.length_m = 60;
   sc.world.vegetation.enabled = false;
   sc.world.props = {worlds::PropSpec{(dir / "box.obj").string(), 14.0, 0.0, 0.0, 1.0, 0.5, 1.0}};
