@@ -1,6 +1,7 @@
 #include "mesh_layer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -89,7 +90,7 @@ void main() {
 }
 )";
 
-constexpr int kLods = 3;
+constexpr int kLods = 4;  // three of each mesh, and for trees a merged far canopy
 constexpr float kBlockCell = 4.0f;        // m
 constexpr float kMaxOpticalDepth = 6.0f;  // transmittance exp(-6) = 0.25 %
 constexpr float kOcclusionFrom = 40.0f;   // m: nearer batches are always drawn
@@ -97,16 +98,33 @@ constexpr float kOcclusionFrom = 40.0f;   // m: nearer batches are always drawn
 // Asset groups: cell size (m), the distances (m, from the camera to the
 // cell's box) beyond which the next coarser mesh is drawn, and beyond which
 // nothing is. Grass only near the camera; trees out to the haze.
+// lod3 (trees only): beyond it a cell's crowns merge into one lumpy canopy
+// and each trunk is a three-sided prism.
 struct Group {
-  float cell, lod1, lod2, max;
+  float cell, lod1, lod2, lod3, max;
   bool closed;  // every mesh of the group is closed: back faces can go
 };
 constexpr Group kGroups[] = {
-    {8, 1, 8, 12, false},        // 0: short grass tufts
-    {16, 3, 25, 35, false},      // 1: tall grass
-    {16, 10, 30, 110, true},     // 2: bushes, rocks
-    {8, 6, 25, 400, true},       // 3: trees
-    {32, 400, 400, 400, false},  // 4: logs, branches, the bridge, props, anything else
+    {8, 1, 8, 1e9f, 12, false},          // 0: short grass tufts
+    {16, 3, 25, 1e9f, 35, false},        // 1: tall grass
+    {16, 10, 30, 1e9f, 110, true},       // 2: bushes, rocks
+    {8, 4, 15, 45, 400, true},           // 3: trees
+    {32, 400, 400, 1e9f, 400, false},    // 4: logs, branches, the bridge, props, anything else
+};
+
+// A unit icosahedron: 12 vertices, 20 outward (counter-clockwise) faces.
+struct Icosahedron {
+  std::array<Eigen::Vector3f, 12> v;
+  std::array<std::array<int, 3>, 20> f{{{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11},
+                                        {1, 5, 9}, {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                        {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8}, {3, 8, 9},
+                                        {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}}};
+  Icosahedron() {
+    const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
+    const float raw[12][3] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                              {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    for (int k = 0; k < 12; ++k) v[k] = Eigen::Vector3f(raw[k][0], raw[k][1], raw[k][2]).normalized();
+  }
 };
 
 int GroupOf(size_t asset, const std::string& name) {
@@ -121,23 +139,26 @@ int GroupOf(size_t asset, const std::string& name) {
   }
 }
 
-// A baked vertex: world position, normal (snorm8) with the instance tint in
-// w, sqrt-encoded albedo (unorm8) with the surface role in alpha.
-struct BakedVertex {
-  float pos[3];
-  std::int8_t normal[4];
-  std::uint8_t albedo_role[4];
-};
-static_assert(sizeof(BakedVertex) == 20);
 
 std::int8_t Snorm(float v) { return static_cast<std::int8_t>(std::lround(std::clamp(v, -1.0f, 1.0f) * 127.0f)); }
 std::uint8_t Unorm(float v) { return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
 
 }  // namespace
 
+// A baked vertex: world position, normal (snorm8) with the instance tint in
+// w, sqrt-encoded albedo (unorm8) with the surface role in alpha.
+struct MeshLayer::BakedVertex {
+  float pos[3];
+  std::int8_t normal[4];
+  std::uint8_t albedo_role[4];
+};
+
 struct MeshLayer::Batch {
   int group{0};
+  // Bounds of the meshes (for culling) and of the instances' origins (for
+  // the level of detail: a crown's reach must not pull a whole cell close).
   Eigen::Vector3f lo{Eigen::Vector3f::Constant(1e30f)}, hi{Eigen::Vector3f::Constant(-1e30f)};
+  Eigen::Vector3f origin_lo{Eigen::Vector3f::Constant(1e30f)}, origin_hi{Eigen::Vector3f::Constant(-1e30f)};
   std::vector<int> instances;
   GLuint vao{0}, vbo{0}, ibo{0};
   GLsizei start[kLods]{}, count[kLods]{};
@@ -164,6 +185,30 @@ MeshLayer::MeshLayer(const worlds::World& world) : world_(world) {
       if (!std::filesystem::is_regular_file(path)) break;
       lods_[a].push_back(LoadMesh(path));
     }
+  }
+  // Per tree asset: its crown's box, mean foliage and bark colours, trunk.
+  crowns_.assign(names.size(), {});
+  for (size_t a = 0; a < names.size() && a < builtin.size(); ++a) {
+    if (lods_[a].empty() || builtin[a].asset_class != worlds::AssetClass::kTree) continue;
+    const MeshData& m = lods_[a].front();
+    CrownInfo& info = crowns_[a];
+    Eigen::Vector3f foliage = Eigen::Vector3f::Zero(), bark = Eigen::Vector3f::Zero();
+    int nf = 0, nb = 0;
+    for (size_t v = 0; v < m.positions.size(); ++v) {
+      const bool leafy = m.roles[v] == SurfaceRole::kFoliageBroadleaf || m.roles[v] == SurfaceRole::kFoliageConifer;
+      if (leafy) {
+        info.box.extend(m.positions[v]);
+        foliage += m.albedos[v];
+        info.role = static_cast<std::uint8_t>(m.roles[v]);
+        ++nf;
+      } else {
+        bark += m.albedos[v];
+        ++nb;
+      }
+    }
+    info.foliage = foliage / static_cast<float>(std::max(nf, 1));
+    info.bark = bark / static_cast<float>(std::max(nb, 1));
+    info.trunk_radius = static_cast<float>(builtin[a].solid_radius_m);
   }
   const auto& hf = world.terrain();
   // Blocking near the ground: trunk diameters and bush widths per unit area.
@@ -207,6 +252,8 @@ MeshLayer::MeshLayer(const worlds::World& world) : world_(world) {
     const float r = 0.5f * box.sizes().norm() * in.scale.maxCoeff();
     batch.lo = batch.lo.cwiseMin((centre.array() - r).matrix());
     batch.hi = batch.hi.cwiseMax((centre.array() + r).matrix());
+    batch.origin_lo = batch.origin_lo.cwiseMin(in.position);
+    batch.origin_hi = batch.origin_hi.cwiseMax(in.position);
     batch.instances.push_back(static_cast<int>(k));
   }
 }
@@ -216,12 +263,93 @@ MeshLayer::~MeshLayer() {
   glDeleteProgram(program_);
 }
 
+// The far canopy of a cell of trees: their crowns' box as one icosahedron
+// (each vertex pushed out to the box, so the outline keeps the crowns'
+// extent), in the crowns' mean colour; each trunk a three-sided prism up to
+// its crown. ~30 triangles for a cell instead of ~25 per tree.
+void MeshLayer::BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& verts,
+                               std::vector<std::uint32_t>& idx) const {
+  Eigen::AlignedBox3f crowns;
+  Eigen::Vector3f foliage = Eigen::Vector3f::Zero();
+  float tint = 0;
+  std::uint8_t role = static_cast<std::uint8_t>(SurfaceRole::kFoliageBroadleaf);
+  auto vertex = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& n, const Eigen::Vector3f& albedo, std::uint8_t r,
+                    float t) {
+    BakedVertex bv;
+    for (int c = 0; c < 3; ++c) bv.pos[c] = p[c];
+    const Eigen::Vector3f nn = n.normalized();
+    bv.normal[0] = Snorm(nn.x());
+    bv.normal[1] = Snorm(nn.y());
+    bv.normal[2] = Snorm(nn.z());
+    bv.normal[3] = Snorm(2.0f * (t - 1.0f));
+    const Eigen::Vector3f a = albedo.cwiseSqrt();
+    bv.albedo_role[0] = Unorm(a.x());
+    bv.albedo_role[1] = Unorm(a.y());
+    bv.albedo_role[2] = Unorm(a.z());
+    bv.albedo_role[3] = r;
+    verts.push_back(bv);
+    return static_cast<std::uint32_t>(verts.size() - 1);
+  };
+  for (int k : batch.instances) {
+    const worlds::Instance& in = world_.instances()[k];
+    const CrownInfo& info = crowns_[in.asset];
+    const Eigen::Vector3f lo = in.position + info.box.min().cwiseProduct(in.scale);
+    const Eigen::Vector3f hi = in.position + info.box.max().cwiseProduct(in.scale);
+    // The crown box is taken about the trunk, so yaw does not matter much:
+    // widen x and y to the larger half extent.
+    const float r = 0.5f * std::max(hi.x() - lo.x(), hi.y() - lo.y());
+    const Eigen::Vector3f mid = 0.5f * (lo + hi);
+    crowns.extend(Eigen::Vector3f(mid.x() - r, mid.y() - r, lo.z()));
+    crowns.extend(Eigen::Vector3f(mid.x() + r, mid.y() + r, hi.z()));
+    foliage += info.foliage;
+    tint += in.tint;
+    role = info.role;
+    // Trunk prism.
+    const float tr = info.trunk_radius * in.scale.x();
+    const auto base = static_cast<std::uint32_t>(verts.size());
+    for (int j = 0; j < 3; ++j) {
+      const float a = 2.0f * 3.14159265f * static_cast<float>(j) / 3.0f + in.yaw;
+      const Eigen::Vector3f radial(std::cos(a), std::sin(a), 0);
+      vertex(in.position + tr * radial - Eigen::Vector3f(0, 0, 0.2f), radial, info.bark, 0, in.tint);
+      vertex(in.position + tr * radial + Eigen::Vector3f(0, 0, info.box.min().z() * in.scale.z() + 0.3f), radial,
+             info.bark, 0, in.tint);
+    }
+    for (std::uint32_t j = 0; j < 3; ++j) {
+      const std::uint32_t a0 = base + 2 * j, a1 = a0 + 1, b0 = base + 2 * ((j + 1) % 3), b1 = b0 + 1;
+      idx.insert(idx.end(), {a0, b0, b1, a0, b1, a1});
+    }
+  }
+  const float n = static_cast<float>(batch.instances.size());
+  foliage /= n;
+  tint /= n;
+  static const Icosahedron ico;
+  const Eigen::Vector3f centre = crowns.center(), half = 0.5f * crowns.sizes();
+  const auto base = static_cast<std::uint32_t>(verts.size());
+  for (const auto& u : ico.v) {
+    // Push each direction out to the box's surface, then halfway back to
+    // the inscribed ellipsoid: between the two in volume.
+    const Eigen::Vector3f on_box = u / u.cwiseAbs().maxCoeff();
+    const Eigen::Vector3f p = centre + (0.5f * (on_box + u)).cwiseProduct(half);
+    vertex(p, u.cwiseQuotient(half.cwiseMax(Eigen::Vector3f::Constant(0.1f))), foliage * tint, role, tint);
+  }
+  for (const auto& f : ico.f)
+    idx.insert(idx.end(), {base + static_cast<std::uint32_t>(f[0]), base + static_cast<std::uint32_t>(f[1]),
+                           base + static_cast<std::uint32_t>(f[2])});
+}
+
 void MeshLayer::Build(Batch& batch) {
+  static_assert(sizeof(BakedVertex) == 20);
   std::vector<BakedVertex> verts;
   std::vector<std::uint32_t> idx;
   for (int l = 0; l < kLods; ++l) {
     batch.start[l] = static_cast<GLsizei>(idx.size());
     batch.first_vertex[l] = static_cast<GLuint>(verts.size());
+    if (l == 3) {
+      if (kGroups[batch.group].lod3 < 1e8f) BuildFarCanopy(batch, verts, idx);
+      batch.count[l] = static_cast<GLsizei>(idx.size()) - batch.start[l];
+      batch.last_vertex[l] = static_cast<GLuint>(std::max<size_t>(verts.size(), 1) - 1);
+      continue;
+    }
     for (int k : batch.instances) {
       const worlds::Instance& in = world_.instances()[k];
       const std::vector<MeshData>& levels = lods_[in.asset];
@@ -326,10 +454,13 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
       for (const auto& t : targets) seen = seen || OpticalDepth(eye, t) <= kMaxOpticalDepth;
       if (!seen) continue;
     }
-    visible_.emplace_back(dist, static_cast<int>(b));
+    const float origin_dist = (light.eye.cwiseMax(batch.origin_lo).cwiseMin(batch.origin_hi) - light.eye).norm();
+    visible_.push_back({dist, origin_dist, static_cast<int>(b)});
   }
   // Nearest first, so near leaves hide farther ones before those are shaded.
-  std::sort(visible_.begin(), visible_.end());
+  std::sort(visible_.begin(), visible_.end(), [](const Visible& a, const Visible& c) {
+    return a.dist < c.dist || (a.dist == c.dist && a.batch < c.batch);
+  });
   glUseProgram(program_);
   glUniformMatrix4fv(glGetUniformLocation(program_, "u_view_proj"), 1, GL_FALSE, view_proj.data());
   glUniform3fv(glGetUniformLocation(program_, "u_sun_dir"), 1, light.sun_dir.data());
@@ -351,7 +482,7 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
   // user brings are drawn two-sided.
   glFrontFace(GL_CW);
   glCullFace(GL_BACK);
-  for (const auto& [dist, b] : visible_) {
+  for (const auto& [dist, origin_dist, b] : visible_) {
     Batch& batch = batches_[b];
     if (!batch.vao) Build(batch);
     const Group& g = kGroups[batch.group];
@@ -359,7 +490,7 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
       glEnable(GL_CULL_FACE);
     else
       glDisable(GL_CULL_FACE);
-    const int lod = dist > g.lod2 ? 2 : dist > g.lod1 ? 1 : 0;
+    const int lod = origin_dist > g.lod3 ? 3 : origin_dist > g.lod2 ? 2 : origin_dist > g.lod1 ? 1 : 0;
     glBindVertexArray(batch.vao);
     // The vertex range spares the driver a scan of the indices for it.
     glDrawRangeElements(GL_TRIANGLES, batch.first_vertex[lod], batch.last_vertex[lod], batch.count[lod],

@@ -6,7 +6,9 @@
 // draw (measured: ~10 us per instance), so hundreds of grass tufts cost more
 // as instances than as one pre-transformed batch. Each batch holds one
 // group of assets (short grass, tall grass, bushes and rocks, trees, the
-// rest) in one square cell, at up to three levels of detail, and is built
+// rest) in one square cell, at up to three levels of detail of each mesh
+// (and, for trees far away, a fourth: the cell's crowns merged into one
+// canopy over three-sided trunks), and is built
 // when the camera first comes within its group's range and freed when the
 // camera has left it far behind: a long world never sits on the GPU whole.
 //
@@ -16,7 +18,8 @@
 // optical depths of trunks and bushes (Beer-Lambert with the stand's
 // density: transmittance below 0.25 %); in open fields nothing is skipped.
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -54,7 +57,18 @@ class MeshLayer {
 
  private:
   struct Batch;
+  struct BakedVertex;
   void Build(Batch& batch);
+  void BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& verts, std::vector<std::uint32_t>& idx) const;
+  // Per tree asset: the crown's box at scale 1, mean foliage and bark
+  // albedos, foliage role, trunk radius (for the merged far canopy).
+  struct CrownInfo {
+    Eigen::AlignedBox3f box;
+    Eigen::Vector3f foliage{0.1f, 0.15f, 0.05f}, bark{0.2f, 0.15f, 0.1f};
+    std::uint8_t role{1};
+    float trunk_radius{0.2f};
+  };
+  std::vector<CrownInfo> crowns_;
   void Free(Batch& batch);
 
   // Optical depth near the ground: the summed width (m) of trunks and bushes
@@ -68,7 +82,12 @@ class MeshLayer {
   std::vector<std::vector<MeshData>> lods_;  // per asset: its levels of detail (empty: unused)
   std::vector<int> group_of_;                // per asset
   std::vector<Batch> batches_;
-  std::vector<std::pair<float, int>> visible_;
+  struct Visible {
+    float dist;         // camera to the batch's box (m)
+    float origin_dist;  // camera to its instances' origins' box (m): picks the level of detail
+    int batch;
+  };
+  std::vector<Visible> visible_;
   GLuint program_{0};
   int resident_{0};
   size_t resident_bytes_{0};
