@@ -107,8 +107,8 @@ struct Group {
 constexpr Group kGroups[] = {
     {8, 1, 8, 1e9f, 12, false},          // 0: short grass tufts
     {16, 3, 25, 1e9f, 35, false},        // 1: tall grass
-    {16, 10, 30, 1e9f, 110, true},       // 2: bushes, rocks
-    {8, 4, 15, 45, 400, true},           // 3: trees
+    {16, 8, 20, 1e9f, 110, true},        // 2: bushes, rocks
+    {8, 4, 15, 35, 400, true},           // 3: trees
     {32, 400, 400, 1e9f, 400, false},    // 4: logs, branches, the bridge, props, anything else
 };
 
