@@ -24,7 +24,7 @@ std::string Slurp(const fs::path& p) {
   return s.str();
 }
 
-TEST(Loop, DefaultScenarioDrivesAtLeast100mWithoutFailure) {
+TEST(Loop, DefaultScenarioDrivesAtLeast100mBeforeItsFirstFailure) {
   const fs::path out = OutDir("default");
   const RunResult r = RunScenario(DefaultScenario(), out.string());
   EXPECT_GE(r.autonomous_distance_m, 100.0) << "stopped by " << r.failure_reason;
@@ -49,6 +49,21 @@ TEST(Loop, RunningTwiceGivesABitIdenticalTrace) {
   const std::string ta = Slurp(a / "trace.csv"), tb = Slurp(b / "trace.csv");
   EXPECT_GT(ta.size(), 1000u);
   EXPECT_EQ(ta, tb);
+}
+
+// seed 001's winter run that ended at a fallen branch below the SICK plane:
+// the camera-only robot drives into it, and the report says so.
+TEST(Loop, FallenBranchScenarioEndsInACollisionWithTheBranch) {
+  const Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/fallen_branch.yaml");
+  const fs::path out = OutDir("fallen_branch");
+  const RunResult r = RunScenario(s, out.string());
+  EXPECT_EQ(r.failure_reason, "collision");
+  EXPECT_EQ(r.collision_with, "branch");
+  // The branch lies across the trail 20 m along; the run began at 1 m.
+  EXPECT_GT(r.autonomous_distance_m, 15.0);
+  EXPECT_LT(r.autonomous_distance_m, 19.5);
+  const auto report = nlohmann::json::parse(Slurp(out / "report.json"));
+  EXPECT_EQ(report["collision_with"], "branch");
 }
 
 }  // namespace
