@@ -269,6 +269,8 @@ void Describe(V& v, worlds::WorldSpec& w) {
     t("trough_depth_m", w.trail.trough_depth_m);
     t("border_raggedness_m", w.trail.border_raggedness_m);
     t("border_ragged_wavelength_m", w.trail.border_ragged_wavelength_m);
+    t("straight_runs_per_km", w.trail.straight_runs_per_km);
+    t("straight_run_length_m", w.trail.straight_run_length_m);
     t("sharp_turns_per_km", w.trail.sharp_turns_per_km);
     t("sharp_turn_radius_m", w.trail.sharp_turn_radius_m);
     t("sharp_turn_angle_deg", w.trail.sharp_turn_angle_deg);

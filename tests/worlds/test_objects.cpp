@@ -278,6 +278,24 @@ TEST(Objects, SharpTurnsWindAroundATreeOnTheirInside) {
   }
 }
 
+TEST(Trail, StraightRunsAreStraight) {
+  WorldSpec spec;
+  spec.trail.length_m = 1000;
+  spec.terrain.margin_m = 10;
+  spec.vegetation.enabled = false;
+  spec.trail.straight_runs_per_km = 4;
+  spec.trail.straight_run_length_m = 30;
+  const World w = World::Generate(spec);
+  ASSERT_GE(w.straight_runs().size(), 2u);
+  ASSERT_LE(w.straight_runs().size(), 8u);
+  for (const auto& [s0, s1] : w.straight_runs()) {
+    EXPECT_NEAR(s1 - s0, 30.0, 1e-9);
+    // The heading does not change along the run.
+    EXPECT_NEAR(std::remainder(w.trail().HeadingAt(s1 - 0.5) - w.trail().HeadingAt(s0 + 0.5), 2 * kPi), 0.0, 1e-9);
+    for (const auto& t : w.sharp_turns()) EXPECT_TRUE(t.s_end < s0 || t.s_begin > s1);
+  }
+}
+
 TEST(Objects, PuddlesAndMudOnlyOnSoftTreads) {
   WorldSpec spec;
   spec.trail.length_m = 1000;

@@ -522,6 +522,9 @@ void WorldSpec::Validate() const {
     Require(In(sections[i].length_m, 1e-3, 20000), key.c_str(), sections[i].length_m, "in (0, 20000]");
   }
   Require(In(trail.sharp_turns_per_km, 0, 50), "trail.sharp_turns_per_km", trail.sharp_turns_per_km, "in [0, 50]");
+  Require(In(trail.straight_runs_per_km, 0, 50), "trail.straight_runs_per_km", trail.straight_runs_per_km, "in [0, 50]");
+  Require(In(trail.straight_run_length_m, 2, 500), "trail.straight_run_length_m", trail.straight_run_length_m,
+          "in [2, 500]");
   Require(In(trail.sharp_turn_radius_m, std::max(2.0, trail.width_max_m), 50), "trail.sharp_turn_radius_m",
           trail.sharp_turn_radius_m, "in [max(2, width_max_m), 50]");
   Require(In(trail.sharp_turn_angle_deg, 10, 180), "trail.sharp_turn_angle_deg", trail.sharp_turn_angle_deg,
@@ -771,6 +774,17 @@ World World::Generate(const WorldSpec& spec) {
   const auto span = BridgeSpan(spec, sections);
   std::vector<StraightZone> zones;
   if (span) zones.push_back({span->first - 3, span->second + 3, 8});
+  // Straight runs, spaced like the sharp turns, clear of the bridge.
+  if (spec.trail.straight_runs_per_km > 0) {
+    Rng run_rng(StreamSeed(spec.seed, "straight_runs"));
+    const double mean_gap = 1000.0 / spec.trail.straight_runs_per_km;
+    const double run = spec.trail.straight_run_length_m;
+    for (double s = spec.trail.straight_start_m + 20 + mean_gap * run_rng.Uniform();
+         s + run < spec.trail.length_m - 10; s += run + std::max(30.0, 2 * mean_gap * run_rng.Uniform())) {
+      const bool clear = !span || s + run < span->first - 20 || s > span->second + 20;
+      if (clear) zones.push_back({s, s + run, 8});
+    }
+  }
   Rng turn_rng(StreamSeed(spec.seed, "sharp_turns"));
   std::vector<SharpTurn> turns = PlanSharpTurns(spec.trail, zones, turn_rng);
   Rng trail_rng(StreamSeed(spec.seed, "trail"));
@@ -791,6 +805,7 @@ World World::Generate(const WorldSpec& spec) {
   }
   World world(spec, std::move(terrain), std::move(trail), std::move(sections));
   world.turns_ = std::move(turns);
+  for (const auto& z : zones) world.straight_runs_.emplace_back(z.s0, z.s1);
   if (span) {
     Bridge b;
     b.s_begin = span->first;

@@ -116,6 +116,11 @@ struct TrailSpec {
   double border_raggedness_m{0.05};
   /// Wavelength (m) of that wander. In [0.2, 20].
   double border_ragged_wavelength_m{0.7};
+  /// Straight runs per km: stretches of straight_run_length_m where the
+  /// curvature fades to zero (over 8 m either side). In [0, 50]; length in
+  /// [2, 500].
+  double straight_runs_per_km{3.0};
+  double straight_run_length_m{25.0};
   /// Sharp turns around a tree per km: arcs of sharp_turn_radius_m through
   /// sharp_turn_angle_deg, sharper than curvature_max_per_m, with a tree on
   /// the inside. In [0, 50].
@@ -338,6 +343,8 @@ class World {
   const std::vector<Obstacle>& obstacles() const { return obstacles_; }
   const std::vector<TreadPatch>& tread_patches() const { return patches_; }
   const std::vector<SharpTurn>& sharp_turns() const { return turns_; }
+  /// Arc-length ranges (m) held straight: the straight runs and the bridge.
+  const std::vector<std::pair<double, double>>& straight_runs() const { return straight_runs_; }
   const std::optional<Bridge>& bridge() const { return bridge_; }
   /// How many instances of each asset (by name) the world holds.
   std::vector<std::pair<std::string, int>> InstanceCounts() const;
@@ -372,6 +379,7 @@ class World {
   std::vector<Obstacle> obstacles_;
   std::vector<TreadPatch> patches_;
   std::vector<SharpTurn> turns_;
+  std::vector<std::pair<double, double>> straight_runs_;
   std::optional<Bridge> bridge_;
   // Solids bucketed on a square grid of kSolidCell metres.
   Eigen::Vector2d solid_origin_{0, 0};
