@@ -17,6 +17,7 @@ const char* kMeshVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec4 a_normal;
 layout(location = 2) in vec4 a_albedo_role;
+layout(location = 3) in vec4 a_light;  // sun and sky visibility, cast once per instance
 uniform mat4 u_view_proj;
 uniform vec3 u_sun_dir;
 uniform vec3 u_sun_rgb;
@@ -58,7 +59,7 @@ void main() {
   // Leaves and blades pass light through: wrap the cosine.
   float direct = leafy ? max((ndl + 0.6) / 1.6, 0.0) * 0.8 : max(ndl, 0.0);
   float sky = leafy ? 0.75 : 0.6 + 0.4 * n.z;
-  vec3 irradiance = (u_sun_rgb * direct + u_sky_rgb * sky) * u_exposure;
+  vec3 irradiance = (u_sun_rgb * direct * a_light.x + u_sky_rgb * sky * a_light.y) * u_exposure;
   float dist = length(a_pos - u_eye);
   float haze = exp(-dist / u_haze_dist);
   v_color = to_srgb(albedo * irradiance * haze + (1.0 - haze) * u_haze_rgb);
@@ -151,6 +152,7 @@ struct MeshLayer::BakedVertex {
   float pos[3];
   std::int8_t normal[4];
   std::uint8_t albedo_role[4];
+  std::uint8_t light[4];  // share of the sun and of the sky reaching it
 };
 
 struct MeshLayer::Batch {
@@ -166,7 +168,7 @@ struct MeshLayer::Batch {
   size_t bytes{0};
 };
 
-MeshLayer::MeshLayer(const worlds::World& world) : world_(world) {
+MeshLayer::MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir) : world_(world), sun_dir_(sun_dir) {
   program_ = gl::Link(kMeshVs, kMeshFs);
   const auto& names = world.asset_names();
   const auto builtin = worlds::BuiltinAssets();
@@ -273,6 +275,9 @@ void MeshLayer::BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& ver
   Eigen::Vector3f foliage = Eigen::Vector3f::Zero();
   float tint = 0;
   std::uint8_t role = static_cast<std::uint8_t>(SurfaceRole::kFoliageBroadleaf);
+  // Far away, trunks stand in the canopy's shade and the canopy's top in
+  // the sun: the averages of what the full meshes would get.
+  float light_sun = 0.15f, light_sky = 0.45f;
   auto vertex = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& n, const Eigen::Vector3f& albedo, std::uint8_t r,
                     float t) {
     BakedVertex bv;
@@ -287,6 +292,9 @@ void MeshLayer::BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& ver
     bv.albedo_role[1] = Unorm(a.y());
     bv.albedo_role[2] = Unorm(a.z());
     bv.albedo_role[3] = r;
+    bv.light[0] = Unorm(light_sun);
+    bv.light[1] = Unorm(light_sky);
+    bv.light[2] = bv.light[3] = 0;
     verts.push_back(bv);
     return static_cast<std::uint32_t>(verts.size() - 1);
   };
@@ -322,6 +330,8 @@ void MeshLayer::BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& ver
   const float n = static_cast<float>(batch.instances.size());
   foliage /= n;
   tint /= n;
+  light_sun = 0.8f;
+  light_sky = 0.9f;
   static const Icosahedron ico;
   const Eigen::Vector3f centre = crowns.center(), half = 0.5f * crowns.sizes();
   const auto base = static_cast<std::uint32_t>(verts.size());
@@ -338,9 +348,30 @@ void MeshLayer::BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& ver
 }
 
 void MeshLayer::Build(Batch& batch) {
-  static_assert(sizeof(BakedVertex) == 20);
+  static_assert(sizeof(BakedVertex) == 24);
   std::vector<BakedVertex> verts;
   std::vector<std::uint32_t> idx;
+  // Each instance's shade at its foot and near its top (tall ones), blended
+  // by height over its vertices: a trunk in its neighbours' shade, a crown
+  // in the sun above them.
+  std::vector<InstanceLight> lights(batch.instances.size());
+  for (size_t n = 0; n < batch.instances.size(); ++n) {
+    const int own = batch.instances[n];
+    const worlds::Instance& in = world_.instances()[own];
+    const float top = lods_[in.asset].front().bounds.max().z() * in.scale.z();
+    const Eigen::Vector3d foot = in.position.cast<double>() + Eigen::Vector3d(0, 0, std::min(0.3f, 0.5f * top));
+    InstanceLight& il = lights[n];
+    il.sun[0] = static_cast<float>(world_.LightTransmittance(foot, sun_dir_, own));
+    il.sky[0] = static_cast<float>(0.3 + 0.7 * world_.LightTransmittance(foot, Eigen::Vector3d::UnitZ(), own));
+    if (top > 1.5f) {
+      const Eigen::Vector3d head = in.position.cast<double>() + Eigen::Vector3d(0, 0, 0.95 * top);
+      il.sun[1] = static_cast<float>(world_.LightTransmittance(head, sun_dir_, own));
+      il.sky[1] = static_cast<float>(0.3 + 0.7 * world_.LightTransmittance(head, Eigen::Vector3d::UnitZ(), own));
+    } else {
+      il.sun[1] = il.sun[0];
+      il.sky[1] = il.sky[0];
+    }
+  }
   for (int l = 0; l < kLods; ++l) {
     batch.start[l] = static_cast<GLsizei>(idx.size());
     batch.first_vertex[l] = static_cast<GLuint>(verts.size());
@@ -350,11 +381,14 @@ void MeshLayer::Build(Batch& batch) {
       batch.last_vertex[l] = static_cast<GLuint>(std::max<size_t>(verts.size(), 1) - 1);
       continue;
     }
-    for (int k : batch.instances) {
+    for (size_t m = 0; m < batch.instances.size(); ++m) {
+      const int k = batch.instances[m];
       const worlds::Instance& in = world_.instances()[k];
       const std::vector<MeshData>& levels = lods_[in.asset];
       const MeshData& mesh = levels[std::min<size_t>(l, levels.size() - 1)];
       const float c = std::cos(in.yaw), s = std::sin(in.yaw);
+      const InstanceLight& il = lights[m];
+      const float height = std::max(1e-3f, levels.front().bounds.max().z());
       const auto base = static_cast<std::uint32_t>(verts.size());
       for (size_t v = 0; v < mesh.positions.size(); ++v) {
         const Eigen::Vector3f p = mesh.positions[v].cwiseProduct(in.scale);
@@ -373,6 +407,10 @@ void MeshLayer::Build(Batch& batch) {
         bv.albedo_role[1] = Unorm(albedo.y());
         bv.albedo_role[2] = Unorm(albedo.z());
         bv.albedo_role[3] = static_cast<std::uint8_t>(mesh.roles[v]);
+        const float u = std::clamp(mesh.positions[v].z() / height, 0.0f, 1.0f);
+        bv.light[0] = Unorm(il.sun[0] + u * (il.sun[1] - il.sun[0]));
+        bv.light[1] = Unorm(il.sky[0] + u * (il.sky[1] - il.sky[0]));
+        bv.light[2] = bv.light[3] = 0;
         verts.push_back(bv);
       }
       for (std::uint32_t i : mesh.indices) idx.push_back(base + i);
@@ -393,6 +431,8 @@ void MeshLayer::Build(Batch& batch) {
   glEnableVertexAttribArray(2);
   glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(BakedVertex),
                         reinterpret_cast<void*>(offsetof(BakedVertex, albedo_role)));
+  glEnableVertexAttribArray(3);
+  glVertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(BakedVertex), reinterpret_cast<void*>(offsetof(BakedVertex, light)));
   glGenBuffers(1, &batch.ibo);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, batch.ibo);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(std::uint32_t)), idx.data(),

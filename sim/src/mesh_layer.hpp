@@ -44,7 +44,9 @@ class MeshLayer {
   /// Loads every asset the world uses (built-in meshes from
   /// BuiltinMeshDirectory(), props from their paths); throws MeshError.
   /// Needs a current GL context; the world must outlive the layer.
-  explicit MeshLayer(const worlds::World& world);
+  /// `sun_dir` (unit, towards the sun) is fixed for the run: each instance's
+  /// shade is cast once, when its batch is built.
+  MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir);
   ~MeshLayer();
   MeshLayer(const MeshLayer&) = delete;
   MeshLayer& operator=(const MeshLayer&) = delete;
@@ -58,6 +60,9 @@ class MeshLayer {
  private:
   struct Batch;
   struct BakedVertex;
+  struct InstanceLight {
+    float sun[2], sky[2];  // at the foot and near the top
+  };
   void Build(Batch& batch);
   void BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& verts, std::vector<std::uint32_t>& idx) const;
   // Per tree asset: the crown's box at scale 1, mean foliage and bark
@@ -79,6 +84,7 @@ class MeshLayer {
   int blocking_nx_{0}, blocking_ny_{0};
 
   const worlds::World& world_;
+  Eigen::Vector3d sun_dir_;
   std::vector<std::vector<MeshData>> lods_;  // per asset: its levels of detail (empty: unused)
   std::vector<int> group_of_;                // per asset
   std::vector<Batch> batches_;

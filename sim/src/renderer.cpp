@@ -47,6 +47,7 @@ layout(location = 4) in vec3 a_tread;
 layout(location = 5) in vec3 a_border;
 layout(location = 6) in float a_exact;
 layout(location = 7) in float a_puddle;
+layout(location = 8) in vec2 a_light;  // sun and sky visibility (static: cast once per vertex)
 uniform mat4 u_view_proj;
 uniform vec3 u_sky_reflect;
 uniform vec3 u_sun_dir;
@@ -83,7 +84,8 @@ void main() {
   v_trail = a_trail;
   v_exact = a_exact;
   vec3 n = normalize(a_normal);
-  vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) + u_sky_rgb * (0.6 + 0.4 * n.z)) * u_exposure;
+  vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) * a_light.x + u_sky_rgb * (0.6 + 0.4 * n.z) * a_light.y) *
+                    u_exposure;
   float dist = length(a_pos - u_eye);
   float haze = exp(-dist / u_haze_dist);
   vec3 haze_rgb = (1.0 - haze) * u_haze_rgb;
@@ -234,6 +236,7 @@ struct Vertex {
   float tread[3];  // albedo of the tread and of the ground beside it at the
   float border[3]; // nearest trail section (linear RGB)
   float puddle;    // 0..1 water cover: reflects the sky
+  float light[2];  // share of the direct sun and of the sky reaching here (shade of trees, bushes, solids)
 };
 
 constexpr double kPatchCyclesPerM = 0.031;  // noise texture repeats every 32 m
@@ -440,6 +443,7 @@ struct Renderer::Impl {
 
   std::unique_ptr<MeshLayer> meshes;
   bool winter{false};
+  Eigen::Vector3d sun_dir_{0, 0, 1};
 
   void BuildTiles(const worlds::World& world, std::vector<unsigned char> noise);
   Vertex VertexAt(int i, int j) const;
@@ -489,6 +493,12 @@ Vertex Renderer::Impl::VertexAt(int i, int j) const {
     tread = tread + puddle * (Eigen::Vector3d(0.05, 0.05, 0.055) - tread);
     v.puddle = static_cast<float>(puddle);
   }
+  // Shade: the sun and the sky straight up, through crowns, bushes and past
+  // trunks, rocks, logs and the bridge (the scene and the sun do not move,
+  // so this is cast once per vertex, not per frame).
+  const Eigen::Vector3d lifted = p + Eigen::Vector3d(0, 0, 0.03);
+  v.light[0] = static_cast<float>(world.LightTransmittance(lifted, sun_dir_));
+  v.light[1] = static_cast<float>(0.3 + 0.7 * world.LightTransmittance(lifted, Eigen::Vector3d::UnitZ()));
   // Under the bridge the ground is the gully's, not the trail's: the deck
   // is the tread there.
   if (bridge && field_.s_m[idx] > bridge->s_begin && field_.s_m[idx] < bridge->s_end) {
@@ -543,7 +553,8 @@ Tile Renderer::Impl::MakeTile(int ti, int tj, int step) const {
   const Attribute attributes[] = {{0, 3, offsetof(Vertex, pos)},   {1, 3, offsetof(Vertex, normal)},
                                   {2, 4, offsetof(Vertex, trail)}, {3, 3, offsetof(Vertex, patch)},
                                   {4, 3, offsetof(Vertex, tread)}, {5, 3, offsetof(Vertex, border)},
-                                  {6, 1, offsetof(Vertex, exact)}, {7, 1, offsetof(Vertex, puddle)}};
+                                  {6, 1, offsetof(Vertex, exact)}, {7, 1, offsetof(Vertex, puddle)},
+                                  {8, 2, offsetof(Vertex, light)}};
   for (const Attribute& a : attributes) {
     glEnableVertexAttribArray(a.location);
     glVertexAttribPointer(a.location, a.size, GL_FLOAT, GL_FALSE, sizeof(Vertex), reinterpret_cast<void*>(a.offset));
@@ -664,8 +675,9 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
     impl_->index_start[level] = list.start;
     impl_->index_count[level] = list.count;
   }
+  impl_->sun_dir_ = light.SunDirection();
   impl_->BuildTiles(world, noise);  // keeps a copy of the noise for fine tiles
-  impl_->meshes = std::make_unique<MeshLayer>(world);
+  impl_->meshes = std::make_unique<MeshLayer>(world, impl_->sun_dir_);
   impl_->winter = world.spec().season == worlds::Season::kWinter;
 }
 

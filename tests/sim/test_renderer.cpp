@@ -277,3 +277,55 @@ TEST(Renderer, AUsersPropIsDrawn) {
 
 }  // namespace
 }  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+TEST(Renderer, APoleCastsItsShadowOnTheGround) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_pole";
+  std::filesystem::create_directories(dir);
+  // A 2 m-wide, 6 m tall pillar: its shadow is wider than the terrain's
+  // vertex spacing at this distance (shade is cast per vertex).
+  std::ofstream(dir / "pole.obj") << "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n"
+                                     "v -1 -1 6\nv 1 -1 6\nv 1 1 6\nv -1 1 6\n"
+                                     "f 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+  Scenario sc = RendererScenario();
+  sc.world.trail.length_m = 60;
+  sc.world.vegetation.enabled = false;
+  sc.world.obstacle_scatter.per_km = 0;
+  sc.world.trail.sharp_turns_per_km = 0;
+  sc.world.trail.puddles_per_km = 0;
+  sc.world.trail.mud_patches_per_km = 0;
+  sc.world.props = {worlds::PropSpec{(dir / "pole.obj").string(), 25.0, 6.0, 0.0, 1.0, 1.0, 6.0}};
+  sc.light.sun_azimuth_deg = 0;  // from the north (+y): the shadow falls towards the trail
+  sc.light.sun_elevation_deg = 45;
+  const worlds::World world = worlds::World::Generate(sc.world);
+  Renderer renderer(world, sc.light);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const tracker::PinholeCamera cam = Calibration(sc.camera);
+  const Eigen::Isometry3d X_WC = PoseOnTrail(world, 12) * cam.X_VC;
+  const RenderedView view = renderer.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m);
+  // The shadow runs south of the pole's foot, across the grass towards the
+  // trail; compare its ground with the ground 1.2 m to either side of it.
+  const Eigen::Vector2d foot = world.instances().back().position.head<2>().cast<double>();
+  auto brightness = [&](const Eigen::Vector2d& q) {
+    const auto uv = cam.Project(X_WC.inverse() * world.GroundAt(q));
+    EXPECT_TRUE(uv.has_value());
+    const int x = static_cast<int>(std::lround(uv->x())), y = static_cast<int>(std::lround(uv->y()));
+    EXPECT_TRUE(x >= 2 && y >= 2 && x < k.width - 2 && y < k.height - 2) << x << " " << y;
+    cv::Mat patch;
+    cv::cvtColor(view.bgr(cv::Rect(x - 1, y - 1, 3, 3)), patch, cv::COLOR_BGR2GRAY);
+    return cv::mean(patch)[0];
+  };
+  for (double d : {2.0, 3.5}) {
+    const double shade = brightness(foot + Eigen::Vector2d(0, -d));
+    const double sun_a = brightness(foot + Eigen::Vector2d(2.6, -d)), sun_b = brightness(foot + Eigen::Vector2d(-2.6, -d));
+    // Sky light only against sun and sky: about a third in linear light,
+    // about 0.6-0.7 once sRGB-encoded.
+    EXPECT_LT(shade, 0.8 * std::min(sun_a, sun_b)) << "d = " << d;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace trail::sim

@@ -393,3 +393,54 @@ TEST(Assets, CatalogueNamesAreUniqueAndSizesSane) {
 
 }  // namespace
 }  // namespace trail::worlds
+
+namespace trail::worlds {
+namespace {
+
+TEST(Light, CrownsShadeTrunksBlockOpenGroundIsLit) {
+  WorldSpec spec;
+  spec.trail.length_m = 60;
+  spec.vegetation.enabled = false;
+  spec.obstacle_scatter.per_km = 0;
+  spec.trail.sharp_turns_per_km = 0;
+  // A 10 m pole 4 m left of the trail at s = 20 (a solid prop).
+  spec.props = {PropSpec{"pole.obj", 20.0, 4.0, 0.0, 1.0, 0.3, 10.0}};
+  const World w = World::Generate(spec);
+  const Eigen::Vector3d sun = Eigen::Vector3d(-1, 0, 1).normalized();  // from the west, 45 degrees up
+  const Eigen::Vector3d base = w.instances().back().position.cast<double>();
+  // East of the pole, on the ground, the sun is behind it.
+  const Eigen::Vector3d shaded = w.GroundAt(base.head<2>() + Eigen::Vector2d(3.0, 0)) + Eigen::Vector3d(0, 0, 0.03);
+  EXPECT_EQ(w.LightTransmittance(shaded, sun), 0.0);
+  // A metre aside, and on open ground, it is not; nor is the sky above.
+  const Eigen::Vector3d lit = w.GroundAt(base.head<2>() + Eigen::Vector2d(3.0, 1.0)) + Eigen::Vector3d(0, 0, 0.03);
+  EXPECT_EQ(w.LightTransmittance(lit, sun), 1.0);
+  EXPECT_EQ(w.LightTransmittance(shaded, Eigen::Vector3d::UnitZ()), 1.0);
+  // A point on the pole itself does not shade itself.
+  const int pole = static_cast<int>(w.instances().size()) - 1;
+  EXPECT_EQ(w.LightTransmittance(base + Eigen::Vector3d(0, 0, 1), sun, pole), 1.0);
+  // Under a forest's canopy the sky straight up is mostly hidden, and the
+  // sun comes through in patches.
+  WorldSpec forest;
+  forest.trail.length_m = 120;
+  forest.sections = {{SectionType::kForest, 120, std::nullopt}};
+  const World f = World::Generate(forest);
+  double sky = 0, sun_sum = 0;
+  int n = 0, dark = 0, bright = 0;
+  for (double s = 20; s < 100; s += 1.0) {
+    const Eigen::Vector2d c = f.trail().PointAt(s) + 6.0 * Eigen::Vector2d(-std::sin(f.trail().HeadingAt(s)), std::cos(f.trail().HeadingAt(s)));
+    const Eigen::Vector3d p = f.GroundAt(c) + Eigen::Vector3d(0, 0, 0.03);
+    const double t_sun = f.LightTransmittance(p, Eigen::Vector3d(0.5, 0.5, 0.707).normalized());
+    sky += f.LightTransmittance(p, Eigen::Vector3d::UnitZ());
+    sun_sum += t_sun;
+    dark += t_sun < 0.1;
+    bright += t_sun > 0.8;
+    ++n;
+  }
+  EXPECT_LT(sun_sum / n, 0.6);
+  EXPECT_LT(sky / n, 0.7);
+  EXPECT_GT(dark, 5);    // shade
+  EXPECT_GT(bright, 3);  // and sun flecks
+}
+
+}  // namespace
+}  // namespace trail::worlds

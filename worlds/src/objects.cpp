@@ -670,6 +670,132 @@ class ObjectPlacer {
 void World::PlaceObjects() {
   ObjectPlacer(*this).Run();
   IndexSolids();
+  IndexFoliage();
+}
+
+namespace {
+// Where a tree's crown begins, as a fraction of its height: spruce branches
+// reach almost to the ground, beech and birch are clear-stemmed.
+double CrownBase(std::string_view name) { return name.rfind("spruce", 0) == 0 ? 0.15 : name == "birch" ? 0.35 : 0.3; }
+}  // namespace
+
+void World::IndexFoliage() {
+  foliage_.clear();
+  for (const auto& in : instances_) {
+    if (in.asset >= std::size(kAssets)) continue;
+    const AssetInfo& a = kAssets[in.asset];
+    const Eigen::Vector3d base = in.position.cast<double>();
+    const double sx = in.scale.x(), sz = in.scale.z();
+    if (a.asset_class == AssetClass::kTree) {
+      // Leaf area of broadleaf crowns and needles: ~0.6 per metre of chord
+      // (a 5 m crown passes ~5 % of the sun: deep, dappled shade).
+      const double b = CrownBase(a.name) * a.height_m * sz, top = a.height_m * sz;
+      foliage_.push_back({base + Eigen::Vector3d(0, 0, 0.5 * (b + top)),
+                          Eigen::Vector3d(0.85 * a.radius_m * sx, 0.85 * a.radius_m * sx, 0.5 * (top - b)), 0.6});
+    } else if (a.asset_class == AssetClass::kBush) {
+      foliage_.push_back({base + Eigen::Vector3d(0, 0, 0.5 * a.height_m * sz),
+                          Eigen::Vector3d(0.8 * a.radius_m * sx, 0.8 * a.radius_m * sx, 0.5 * a.height_m * sz), 1.0});
+    }
+  }
+  foliage_cells_.assign(static_cast<size_t>(solid_nx_) * solid_ny_, {});
+  for (size_t k = 0; k < foliage_.size(); ++k) {
+    const Foliage& f = foliage_[k];
+    const int i0 = std::clamp(static_cast<int>((f.centre.x() - f.radii.x() - solid_origin_.x()) / kSolidCell), 0, solid_nx_ - 1);
+    const int i1 = std::clamp(static_cast<int>((f.centre.x() + f.radii.x() - solid_origin_.x()) / kSolidCell), 0, solid_nx_ - 1);
+    const int j0 = std::clamp(static_cast<int>((f.centre.y() - f.radii.y() - solid_origin_.y()) / kSolidCell), 0, solid_ny_ - 1);
+    const int j1 = std::clamp(static_cast<int>((f.centre.y() + f.radii.y() - solid_origin_.y()) / kSolidCell), 0, solid_ny_ - 1);
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) foliage_cells_[static_cast<size_t>(j) * solid_nx_ + i].push_back(static_cast<int>(k));
+  }
+}
+
+namespace {
+// Whether the ray p + t d (t > 5 cm, so a surface does not shadow itself)
+// meets the solid: analytic for upright cylinders and spheres, a slab test in
+// the solid's yawed frame for boxes and lying cylinders (taken as their box).
+bool RayHitsSolid(const Solid& s, const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
+  constexpr double kFrom = 0.05;
+  const Eigen::Vector3d o = p - s.centre;
+  if (s.shape == Solid::Shape::kSphere) {
+    const double r = s.half_extents.x();
+    const double b = o.dot(d), c = o.squaredNorm() - r * r, disc = b * b - c;
+    return disc > 0 && -b + std::sqrt(disc) > kFrom;
+  }
+  if (s.shape == Solid::Shape::kCylinderZ) {
+    const double r = s.half_extents.x(), h = s.half_extents.z();
+    const double a = d.head<2>().squaredNorm(), b = o.head<2>().dot(d.head<2>()), c = o.head<2>().squaredNorm() - r * r;
+    double t0 = -1e30, t1 = 1e30;
+    if (a < 1e-12) {
+      if (c > 0) return false;
+    } else {
+      const double disc = b * b - a * c;
+      if (disc <= 0) return false;
+      t0 = (-b - std::sqrt(disc)) / a;
+      t1 = (-b + std::sqrt(disc)) / a;
+    }
+    // Clip to the cylinder's height.
+    const double z0 = (-h - o.z()) / d.z(), z1 = (h - o.z()) / d.z();
+    t0 = std::max(t0, std::min(z0, z1));
+    t1 = std::min(t1, std::max(z0, z1));
+    return t1 > std::max(t0, kFrom);
+  }
+  const double c = std::cos(s.yaw), sn = std::sin(s.yaw);
+  const Eigen::Vector3d lo(c * o.x() + sn * o.y(), -sn * o.x() + c * o.y(), o.z());
+  const Eigen::Vector3d ld(c * d.x() + sn * d.y(), -sn * d.x() + c * d.y(), d.z());
+  double t0 = kFrom, t1 = 1e30;
+  for (int k = 0; k < 3; ++k) {
+    const double h = s.half_extents[k];
+    if (std::abs(ld[k]) < 1e-12) {
+      if (std::abs(lo[k]) > h) return false;
+      continue;
+    }
+    const double a = (-h - lo[k]) / ld[k], b = (h - lo[k]) / ld[k];
+    t0 = std::max(t0, std::min(a, b));
+    t1 = std::min(t1, std::max(a, b));
+    if (t1 <= t0) return false;
+  }
+  return true;
+}
+}  // namespace
+
+double World::LightTransmittance(const Eigen::Vector3d& p, const Eigen::Vector3d& to_light, int own) const {
+  if (solid_cells_.empty() || to_light.z() <= 0) return 1.0;
+  // Nothing stands higher than ~25 m: walk the ray's ground track cell by
+  // cell (half-cell steps) until it is that high, gathering what it meets.
+  constexpr double kTop = 26.0;
+  const double reach = std::max(0.0, (kTop - p.z())) / to_light.z();
+  const Eigen::Vector2d d = to_light.head<2>();
+  const double horizontal = d.norm() * reach;
+  const int steps = std::max(1, static_cast<int>(std::ceil(horizontal / (0.5 * kSolidCell)))) + 1;
+  double optical = 0;
+  // Each occluder once: a small list of those already taken.
+  std::vector<int> seen_solids, seen_foliage;
+  for (int k = 0; k <= steps; ++k) {
+    const Eigen::Vector2d q = p.head<2>() + d * (reach * k / steps);
+    const int i = static_cast<int>(std::floor((q.x() - solid_origin_.x()) / kSolidCell));
+    const int j = static_cast<int>(std::floor((q.y() - solid_origin_.y()) / kSolidCell));
+    if (i < 0 || j < 0 || i >= solid_nx_ || j >= solid_ny_) continue;
+    const size_t cell = static_cast<size_t>(j) * solid_nx_ + i;
+    for (int id : solid_cells_[cell]) {
+      if (std::find(seen_solids.begin(), seen_solids.end(), id) != seen_solids.end()) continue;
+      seen_solids.push_back(id);
+      if (solids_[id].instance != own && RayHitsSolid(solids_[id], p, to_light)) return 0.0;
+    }
+    for (int id : foliage_cells_[cell]) {
+      if (std::find(seen_foliage.begin(), seen_foliage.end(), id) != seen_foliage.end()) continue;
+      seen_foliage.push_back(id);
+      // Chord of the ray through the ellipsoid (in its unit-sphere frame).
+      const Foliage& f = foliage_[id];
+      const Eigen::Vector3d o = (p - f.centre).cwiseQuotient(f.radii), v = to_light.cwiseQuotient(f.radii);
+      const double a = v.squaredNorm(), b = o.dot(v), c = o.squaredNorm() - 1.0;
+      const double disc = b * b - a * c;
+      if (disc <= 0) continue;
+      const double root = std::sqrt(disc);
+      const double t0 = std::max(0.0, (-b - root) / a), t1 = (-b + root) / a;
+      if (t1 > t0) optical += f.density * (t1 - t0);
+    }
+  }
+  return std::exp(-optical);
 }
 
 void World::IndexSolids() {

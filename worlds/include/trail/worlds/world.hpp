@@ -357,6 +357,14 @@ class World {
   bool IsOccupied(double x, double y, double z_lo, double z_hi) const;
   /// Indices of the solids whose footprint comes within `radius` (m) of p.
   std::vector<int> SolidsNear(const Eigen::Vector2d& p, double radius) const;
+  /// Fraction (0..1) of direct light from direction `to_light` (unit, +z
+  /// up) that reaches point p: solids (trunks, rocks, logs, the bridge)
+  /// block it, crowns and bushes pass exp(-density x chord) of it, so tree
+  /// shade is dappled rather than black. With to_light = +z it is the share
+  /// of the sky straight up (for the sky light under a canopy). The solids
+  /// of instance `own` (a point on that object itself) do not count.
+  double LightTransmittance(const Eigen::Vector3d& p, const Eigen::Vector3d& to_light, int own = -1) const;
+
   /// Mud and puddle cover (each 0..1) of the tread at p, whose nearest
   /// trail point has arc length s (m).
   std::pair<double, double> MudAndPuddleAt(const Eigen::Vector2d& p, double s) const;
@@ -368,6 +376,14 @@ class World {
  private:
   friend class ObjectPlacer;
   void IndexSolids();
+  void IndexFoliage();
+  // Crowns and bushes as ellipsoids that pass some light.
+  struct Foliage {
+    Eigen::Vector3d centre, radii;
+    double density;  // extinction per metre of chord
+  };
+  std::vector<Foliage> foliage_;
+  std::vector<std::vector<int>> foliage_cells_;  // on the solids' grid
 
   WorldSpec spec_;
   Heightfield terrain_;
