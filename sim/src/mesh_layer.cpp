@@ -93,7 +93,7 @@ void main() {
 
 constexpr int kLods = 4;  // three of each mesh, and for trees a merged far canopy
 constexpr float kBlockCell = 4.0f;        // m
-constexpr float kMaxOpticalDepth = 6.0f;  // transmittance exp(-6) = 0.25 %
+constexpr float kMaxOpticalDepth = 4.5f;  // transmittance exp(-4.5) = 1.1 %
 constexpr float kOcclusionFrom = 40.0f;   // m: nearer batches are always drawn
 
 // Asset groups: cell size (m), the distances (m, from the camera to the

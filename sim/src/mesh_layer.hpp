@@ -16,7 +16,7 @@
 // cost as much to rasterise. A batch of trees or bushes is skipped when every
 // line of sight from the camera to its box crosses more than kMaxOpticalDepth
 // optical depths of trunks and bushes (Beer-Lambert with the stand's
-// density: transmittance below 0.25 %); in open fields nothing is skipped.
+// density: transmittance below 1.1 %); in open fields nothing is skipped.
 
 #include <Eigen/Geometry>
 #include <cstdint>
