@@ -95,6 +95,7 @@ constexpr int kLods = 4;  // three of each mesh, and for trees a merged far cano
 constexpr float kBlockCell = 4.0f;        // m
 constexpr float kMaxOpticalDepth = 4.5f;  // transmittance exp(-4.5) = 1.1 %
 constexpr float kOcclusionFrom = 40.0f;   // m: nearer batches are always drawn
+constexpr float kCanopyOnly = 100.0f;     // m: far canopies without trunks beyond
 
 // Asset groups: cell size (m), the distances (m, from the camera to the
 // cell's box) beyond which the next coarser mesh is drawn, and beyond which
@@ -532,11 +533,20 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
       glDisable(GL_CULL_FACE);
     const int lod = origin_dist > g.lod3 ? 3 : origin_dist > g.lod2 ? 2 : origin_dist > g.lod1 ? 1 : 0;
     glBindVertexArray(batch.vao);
+    GLsizei start = batch.start[lod], count = batch.count[lod];
+    GLuint first = batch.first_vertex[lod];
+    // Beyond kCanopyOnly a dense stand's far canopy goes without its trunks
+    // (a few pixels wide there, behind haze and each other; a lone tree in
+    // a field keeps its trunk): its 20 triangles and 12 vertices come last.
+    if (lod == 3 && origin_dist > kCanopyOnly && count >= 60 && batch.instances.size() >= 3) {
+      start += count - 60;
+      count = 60;
+      first = batch.last_vertex[lod] - 11;
+    }
     // The vertex range spares the driver a scan of the indices for it.
-    glDrawRangeElements(GL_TRIANGLES, batch.first_vertex[lod], batch.last_vertex[lod], batch.count[lod],
-                        GL_UNSIGNED_INT,
-                        reinterpret_cast<void*>(static_cast<size_t>(batch.start[lod]) * sizeof(std::uint32_t)));
-    triangles += batch.count[lod] / 3;
+    glDrawRangeElements(GL_TRIANGLES, first, batch.last_vertex[lod], count, GL_UNSIGNED_INT,
+                        reinterpret_cast<void*>(static_cast<size_t>(start) * sizeof(std::uint32_t)));
+    triangles += count / 3;
   }
   glBindVertexArray(0);
   glDisable(GL_CULL_FACE);
