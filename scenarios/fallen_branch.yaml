@@ -13,7 +13,7 @@ world:
     sharp_turns_per_km: 0
   obstacles:
     - {type: split_log, s_m: 16, lateral_m: -1.4, yaw_deg: 5}
-    - {type: branch, s_m: 20}
+    - {type: branch, s_m: 16}
     - {type: log, s_m: 60, scale: 1.3}
 camera:
   width: 320

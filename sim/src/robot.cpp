@@ -72,6 +72,8 @@ struct Physics::Impl {
   std::vector<std::unique_ptr<btCollisionShape>> solid_shapes;
   std::vector<std::unique_ptr<btCollisionObject>> solids;
   double target_left{0}, target_right{0};  // wheel surface speeds (m/s)
+  std::array<worlds::Surface, 4> surfaces{};
+  std::array<double, 4> surface_s{-1, -1, -1, -1};  // last arc length found under each wheel
   double left{0}, right{0};                // after the acceleration ramp
 
   Impl() : dispatcher(&config) {}
@@ -88,7 +90,7 @@ struct Physics::Impl {
 
 Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen::Vector2d& start,
                  double yaw, double rate_hz)
-    : impl_(std::make_unique<Impl>()), spec_(robot), dt_(1.0 / rate_hz) {
+    : world_(world), impl_(std::make_unique<Impl>()), spec_(robot), dt_(1.0 / rate_hz) {
   spec_.Validate();
   if (!(rate_hz >= 50 && rate_hz <= 5000))
     throw std::invalid_argument("run.physics_rate_hz = " + std::to_string(rate_hz) +
@@ -190,7 +192,27 @@ Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen
                                                       btVector3(0, 0, 0), axis, axis);
     m.dynamics.addConstraint(m.hinges[w].get(), true);  // no chassis-wheel contacts
   }
+  for (int w = 0; w < 4; ++w) m.surfaces[w] = worlds::Surface::kDirt;
+  UpdateWheelSurfaces();
 }
+
+void Physics::UpdateWheelSurfaces() {
+  Impl& m = *impl_;
+  for (int w = 0; w < 4; ++w) {
+    const btVector3 c = m.wheels[w]->getWorldTransform().getOrigin();
+    const worlds::Surface surface =
+        world_.SurfaceAt(Eigen::Vector2d(c.x(), c.y()), m.surface_s[w], &m.surface_s[w]);
+    m.surfaces[w] = surface;
+    const worlds::SurfaceFriction f = worlds::FrictionOf(surface);
+    // Bullet multiplies the two bodies' coefficients; the ground's are 1.
+    m.wheels[w]->setFriction(static_cast<btScalar>(spec_.wheel_friction * f.mu));
+    // Rolling resistance: Bullet's rolling friction is a lever arm (m) on
+    // the normal force, so c_rr times the wheel radius.
+    m.wheels[w]->setRollingFriction(static_cast<btScalar>(f.rolling * spec_.wheel_radius_m));
+  }
+}
+
+std::array<worlds::Surface, 4> Physics::WheelSurfaces() const { return impl_->surfaces; }
 
 Physics::~Physics() = default;
 
@@ -222,6 +244,8 @@ void Physics::Step() {
   }
   m.dynamics.stepSimulation(static_cast<btScalar>(dt_), 0);
   time_ += dt_;
+  // What is under the wheels changes over decimetres: look every 10 steps.
+  if (++steps_ % 10 == 0) UpdateWheelSurfaces();
 }
 
 Eigen::Isometry3d Physics::VehiclePose() const {

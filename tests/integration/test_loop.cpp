@@ -59,9 +59,9 @@ TEST(Loop, FallenBranchScenarioEndsInACollisionWithTheBranch) {
   const RunResult r = RunScenario(s, out.string());
   EXPECT_EQ(r.failure_reason, "collision");
   EXPECT_EQ(r.collision_with, "branch");
-  // The branch lies across the trail 20 m along; the run began at 1 m.
-  EXPECT_GT(r.autonomous_distance_m, 15.0);
-  EXPECT_LT(r.autonomous_distance_m, 19.5);
+  // The branch lies across the trail 16 m along; the run began at 1 m.
+  EXPECT_GT(r.autonomous_distance_m, 11.0);
+  EXPECT_LT(r.autonomous_distance_m, 15.5);
   const auto report = nlohmann::json::parse(Slurp(out / "report.json"));
   EXPECT_EQ(report["collision_with"], "branch");
 }

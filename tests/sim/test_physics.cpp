@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "trail/sim/robot.hpp"
 
@@ -151,6 +152,60 @@ TEST(Physics, TheRobotCrossesTheBridgeOnItsDeck) {
   ASSERT_LT(tp.s, world.bridge()->s_end);
   EXPECT_NEAR(p.z(), world.bridge()->DeckHeightAt(tp.s), 0.06);
   EXPECT_LT(world.terrain().HeightAt(p.x(), p.y()), p.z() - 1.0);
+}
+
+}  // namespace
+}  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+// A plane rising along +x at `grade` (rise over run), the trail straight up
+// it, its tread of `material`.
+worlds::World Incline(double grade, worlds::Material material) {
+  std::vector<Eigen::Vector2d> pts;
+  std::vector<double> widths;
+  for (int i = 0; i <= 40; ++i) {
+    pts.emplace_back(i, 0);
+    widths.push_back(2.0);
+  }
+  worlds::Heightfield hf({-20, -20}, 0.25, 321, 161);
+  for (int j = 0; j < hf.ny(); ++j)
+    for (int i = 0; i < hf.nx(); ++i) hf.at(i, j) = static_cast<float>(grade * hf.Vertex(i, j).x());
+  return worlds::World(worlds::WorldSpec{}, hf, worlds::Trail(pts, widths, 1.0),
+                       {{0.0, 40.0, worlds::SectionType::kField, material}});
+}
+
+double ClimbFor6s(const worlds::World& world) {
+  Physics physics(world, RobotSpec{}, {2, 0}, 0.0, 200);
+  physics.SetCommand(1.0, 0.0);
+  for (int i = 0; i < 200 * 6; ++i) physics.Step();
+  return physics.VehiclePose().translation().x() - 2.0;
+}
+
+TEST(Physics, WheelsReadTheSurfaceUnderThem) {
+  const worlds::World world = Incline(0.0, worlds::Material::kAsphalt);
+  Physics physics(world, RobotSpec{}, {5, 0}, 0.0, 200);
+  for (const auto s : physics.WheelSurfaces()) EXPECT_EQ(s, worlds::Surface::kAsphalt);
+  Physics beside(world, RobotSpec{}, {5, 4}, 0.0, 200);  // 4 m off the 2 m-wide trail
+  for (const auto s : beside.WheelSurfaces()) EXPECT_EQ(s, worlds::Surface::kGrass);
+}
+
+TEST(Physics, TractionDependsOnTheSurface) {
+  // 6 s at 1 m/s up a grade. At 12 % (6.8 degrees) asphalt (0.9) and snow
+  // (0.25) both grip; at 20 % snow's wheels spin and it falls behind.
+  const double asphalt_12 = ClimbFor6s(Incline(0.12, worlds::Material::kAsphalt));
+  const double snow_12 = ClimbFor6s(Incline(0.12, worlds::Material::kSnow));
+  EXPECT_GT(asphalt_12, 5.0);  // ~5.75 m: the 2 m/s^2 ramp, then 1 m/s
+  EXPECT_NEAR(snow_12, asphalt_12, 0.5);
+  const double asphalt_20 = ClimbFor6s(Incline(0.20, worlds::Material::kAsphalt));
+  const double snow_20 = ClimbFor6s(Incline(0.20, worlds::Material::kSnow));
+  EXPECT_GT(asphalt_20, 5.0);
+  EXPECT_LT(snow_20, asphalt_20 - 1.0);
+  // It climbs a 15-degree dirt slope; on a 30-degree slope of leaf litter
+  // (0.45 < tan 30) it cannot climb and slides.
+  EXPECT_GT(ClimbFor6s(Incline(std::tan(15.0 * std::numbers::pi / 180), worlds::Material::kDirt)), 4.5);
+  EXPECT_LT(ClimbFor6s(Incline(std::tan(30.0 * std::numbers::pi / 180), worlds::Material::kLeafLitter)), 0.0);
 }
 
 }  // namespace

@@ -444,3 +444,47 @@ TEST(Light, CrownsShadeTrunksBlockOpenGroundIsLit) {
 
 }  // namespace
 }  // namespace trail::worlds
+
+namespace trail::worlds {
+namespace {
+
+TEST(Surfaces, WhatAWheelRollsOn) {
+  WorldSpec spec;
+  spec.trail.length_m = 200;
+  spec.sections = {{SectionType::kForest, 60, std::nullopt}, {SectionType::kPark, 140, std::nullopt}};
+  spec.bridge.s_m = 100;
+  spec.bridge.length_m = 30;
+  spec.trail.mud_patches_per_km = 40;
+  spec.trail.puddles_per_km = 0;
+  const World w = World::Generate(spec);
+  auto beside = [&](double s, double lateral) {
+    const double h = w.trail().HeadingAt(s);
+    return Eigen::Vector2d(w.trail().PointAt(s) + lateral * Eigen::Vector2d(-std::sin(h), std::cos(h)));
+  };
+  EXPECT_EQ(w.SurfaceAt(beside(30, 4)), Surface::kLeafLitter);  // forest floor
+  EXPECT_EQ(w.SurfaceAt(beside(80, 4)), Surface::kGrass);       // park lawn
+  EXPECT_EQ(w.SurfaceAt(beside(80, 0)), Surface::kGravel);      // park path
+  EXPECT_EQ(w.SurfaceAt(beside(115, 0)), Surface::kWood);       // the deck
+  // A mud patch's centre is mud.
+  int mud = 0;
+  for (const auto& p : w.tread_patches()) {
+    if (p.kind != TreadPatch::Kind::kMud) continue;
+    EXPECT_EQ(w.SurfaceAt(p.centre), Surface::kMud);
+    ++mud;
+  }
+  EXPECT_GT(mud, 0);
+  // In winter the deck is wet.
+  spec.season = Season::kWinter;
+  EXPECT_EQ(World::Generate(spec).SurfaceAt(beside(115, 0)), Surface::kWetWood);
+  // The same answer with a hint, and grip ordered as on real ground.
+  double s_found = -1;
+  EXPECT_EQ(w.SurfaceAt(beside(80, 0), 78.0, &s_found), Surface::kGravel);
+  EXPECT_NEAR(s_found, 80.0, 0.3);
+  EXPECT_GT(FrictionOf(Surface::kAsphalt).mu, FrictionOf(Surface::kGrass).mu);
+  EXPECT_GT(FrictionOf(Surface::kGrass).mu, FrictionOf(Surface::kMud).mu);
+  EXPECT_GT(FrictionOf(Surface::kWood).mu, FrictionOf(Surface::kWetWood).mu);
+  EXPECT_GT(FrictionOf(Surface::kMud).rolling, FrictionOf(Surface::kAsphalt).rolling);
+}
+
+}  // namespace
+}  // namespace trail::worlds

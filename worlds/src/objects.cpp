@@ -181,6 +181,36 @@ std::string AllowedNames<ObstacleType>() {
   return out;
 }
 
+std::string_view Name(Surface surface) {
+  switch (surface) {
+    case Surface::kDirt: return "dirt";
+    case Surface::kGravel: return "gravel";
+    case Surface::kAsphalt: return "asphalt";
+    case Surface::kLeafLitter: return "leaf_litter";
+    case Surface::kSnow: return "snow";
+    case Surface::kGrass: return "grass";
+    case Surface::kMud: return "mud";
+    case Surface::kWood: return "wood";
+    case Surface::kWetWood: return "wet_wood";
+  }
+  return "?";
+}
+
+SurfaceFriction FrictionOf(Surface surface) {
+  switch (surface) {
+    case Surface::kAsphalt: return {0.9, 0.015};
+    case Surface::kGravel: return {0.6, 0.03};
+    case Surface::kDirt: return {0.65, 0.04};
+    case Surface::kGrass: return {0.45, 0.06};
+    case Surface::kLeafLitter: return {0.45, 0.06};
+    case Surface::kMud: return {0.3, 0.12};
+    case Surface::kSnow: return {0.25, 0.05};
+    case Surface::kWood: return {0.6, 0.02};
+    case Surface::kWetWood: return {0.35, 0.02};
+  }
+  return {0.6, 0.04};
+}
+
 const VegetationSpec& VegetationSpecs::For(SectionType type) const {
   switch (type) {
     case SectionType::kField: return field;
@@ -872,6 +902,31 @@ std::pair<double, double> World::MudAndPuddleAt(const Eigen::Vector2d& p, double
       puddle = std::max(puddle, cover);
   }
   return {mud, puddle};
+}
+
+Surface World::SurfaceAt(const Eigen::Vector2d& p, double s_hint, double* s_found) const {
+  for (int k : SolidsNear(p, 0.0)) {
+    const Solid& solid = solids_[k];
+    // The deck (the bridge's widest, flattest boxes) under p.
+    if (solid.bridge && solid.half_extents.z() < 0.05 && solid.ColumnAt(p.x(), p.y()))
+      return spec_.season == Season::kWinter ? Surface::kWetWood : Surface::kWood;
+  }
+  const TrailPoint tp = s_hint >= 0 ? trail_.Nearest(p, s_hint - 10, s_hint + 10) : trail_.Nearest(p);
+  if (s_found) *s_found = tp.s;
+  const bool on_tread = tp.lateral >= 0 ? tp.lateral <= tp.left_edge : -tp.lateral <= tp.right_edge;
+  const SectionRun& section = SectionAt(tp.s);
+  if (on_tread && tp.s > 0 && tp.s < trail_.length()) {
+    const auto [mud, puddle] = MudAndPuddleAt(p, tp.s);
+    if (std::max(mud, puddle) > 0.5) return Surface::kMud;
+    switch (section.material) {
+      case Material::kDirt: return Surface::kDirt;
+      case Material::kGravel: return Surface::kGravel;
+      case Material::kAsphalt: return Surface::kAsphalt;
+      case Material::kLeafLitter: return Surface::kLeafLitter;
+      case Material::kSnow: return Surface::kSnow;
+    }
+  }
+  return section.type == SectionType::kForest ? Surface::kLeafLitter : Surface::kGrass;
 }
 
 std::vector<std::pair<std::string, int>> World::InstanceCounts() const {

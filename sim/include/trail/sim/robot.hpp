@@ -4,6 +4,7 @@
 /// built from the same heightfield the renderer draws.
 
 #include <Eigen/Geometry>
+#include <array>
 #include <memory>
 #include <optional>
 
@@ -24,8 +25,11 @@ struct RobotSpec {
   double wheel_mass_kg{5.0};
   /// Chassis box length, width, height (m).
   Eigen::Vector3d chassis_size_m{1.0, 0.5, 0.3};
-  /// Tyre-ground friction coefficient (combined with the ground's 1.0). In [0, 3].
-  double wheel_friction{0.8};
+  /// Tyre factor on the ground's friction: each wheel's friction is this
+  /// times the friction coefficient of the surface under it (worlds::
+  /// FrictionOf: asphalt 0.9 ... mud 0.3, snow 0.25), and its rolling
+  /// resistance the surface's. In [0, 3].
+  double wheel_friction{1.0};
   /// Largest motor torque per wheel (N m). In (0, 2000].
   double max_wheel_torque_nm{120.0};
   /// Top speed (m/s). In (0, 20].
@@ -76,6 +80,8 @@ class Physics {
   Eigen::Vector3d Velocity() const;
   /// Yaw rate (rad/s) about the world's z axis.
   double YawRate() const;
+  /// The surface under each wheel (FL, FR, RL, RR) as of the last step.
+  std::array<worlds::Surface, 4> WheelSurfaces() const;
   /// Angle (rad) of each wheel as its encoder reads it: FL, FR, RL, RR.
   std::array<double, 4> WheelAngles() const;
   double time() const { return time_; }
@@ -83,11 +89,14 @@ class Physics {
   const RobotSpec& spec() const { return spec_; }
 
  private:
+  void UpdateWheelSurfaces();
+  const worlds::World& world_;
   struct Impl;
   std::unique_ptr<Impl> impl_;
   RobotSpec spec_;
   double dt_;
   double time_{0};
+  long steps_{0};
 };
 
 }  // namespace trail::sim

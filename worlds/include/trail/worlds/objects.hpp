@@ -73,6 +73,20 @@ struct Solid {
   std::optional<std::pair<double, double>> ColumnAt(double x, double y) const;
 };
 
+/// What a wheel rolls on.
+enum class Surface { kDirt, kGravel, kAsphalt, kLeafLitter, kSnow, kGrass, kMud, kWood, kWetWood };
+std::string_view Name(Surface surface);
+/// Tyre-ground friction coefficient and rolling-resistance coefficient of
+/// a surface, for rubber tyres (vehicle-dynamics handbook ranges: dry
+/// asphalt ~0.9, gravel ~0.6, packed dirt ~0.65, dry grass ~0.45, mud ~0.3,
+/// packed snow ~0.25, wet wood ~0.35; rolling resistance 0.015 on asphalt
+/// to ~0.12 in mud).
+struct SurfaceFriction {
+  double mu;
+  double rolling;
+};
+SurfaceFriction FrictionOf(Surface surface);
+
 /// Obstacle types of the seeds' runs.
 enum class ObstacleType { kRock, kLog, kBranch, kSplitLog };
 std::string_view Name(ObstacleType type);

@@ -365,6 +365,13 @@ class World {
   /// of instance `own` (a point on that object itself) do not count.
   double LightTransmittance(const Eigen::Vector3d& p, const Eigen::Vector3d& to_light, int own = -1) const;
 
+  /// What the ground is at p: the bridge's planks (wet in winter), mud or
+  /// standing water (puddles count as mud) where they cover more than half,
+  /// the tread's material on the trail, and beside it grass, or leaf
+  /// litter in forest. With s_hint >= 0 (an arc length near p's, e.g. the
+  /// last one found) only the trail within 10 m of it is searched.
+  Surface SurfaceAt(const Eigen::Vector2d& p, double s_hint = -1, double* s_found = nullptr) const;
+
   /// Mud and puddle cover (each 0..1) of the tread at p, whose nearest
   /// trail point has arc length s (m).
   std::pair<double, double> MudAndPuddleAt(const Eigen::Vector2d& p, double s) const;
