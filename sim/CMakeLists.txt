@@ -11,6 +11,7 @@ add_library(trail_sim
   src/gl_context.cpp
   src/mesh_library.cpp
   src/mesh_layer.cpp
+  src/proprioception.cpp
   src/renderer.cpp
   src/robot.cpp
   src/scenario.cpp

@@ -55,18 +55,19 @@ worlds::TrailPoint Locate(const worlds::Trail& trail, const Eigen::Vector2d& p, 
 
 std::string TraceHeader() {
   return "t_s,x_m,y_m,z_m,yaw_rad,s_m,lateral_m,heading_error_rad,width_m,"
-         "x_top,y_top,x_left,x_right,cue,likelihood,trail,v_mps,omega_radps,overlap\n";
+         "x_top,y_top,x_left,x_right,cue,likelihood,trail,v_mps,omega_radps,overlap,"
+         "odom_x_m,odom_y_m,odom_yaw_rad,gyro_yaw_rate_radps\n";
 }
 
 std::string TraceRow(const FrameRecord& f) {
   char buf[768];
   std::snprintf(buf, sizeof buf,
                 "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-                "%s,%.17g,%d,%.17g,%.17g,%.17g\n",
+                "%s,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
                 f.t_s, f.x_m, f.y_m, f.z_m, f.yaw_rad, f.s_m, f.lateral_m, f.heading_error_rad,
                 f.width_m, f.triangle.x_top, f.triangle.y_top, f.triangle.x_left, f.triangle.x_right,
                 std::string(tracker::CueName(f.cue)).c_str(), f.likelihood, f.trail ? 1 : 0, f.v_mps,
-                f.omega_radps, f.overlap);
+                f.omega_radps, f.overlap, f.odom_x_m, f.odom_y_m, f.odom_yaw_rad, f.gyro_yaw_rate_radps);
   return buf;
 }
 
@@ -108,6 +109,11 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   const double s0 = scenario.run.start_s_m;
   Physics physics(world, scenario.robot, trail.PointAt(s0), trail.HeadingAt(s0),
                   scenario.run.physics_rate_hz);
+  // The robot's own motion sensing, from the start pose; the gyro has its
+  // own random stream.
+  Odometry odometry(scenario.robot, scenario.proprioception,
+                    Pose2{trail.PointAt(s0).x(), trail.PointAt(s0).y(), trail.HeadingAt(s0)});
+  Gyro gyro(scenario.proprioception, worlds::StreamSeed(scenario.seed, "gyro"));
   Renderer renderer(world, scenario.light);
   const Intrinsics intrinsics = IntrinsicsOf(scenario.camera);
   const Eigen::Isometry3d X_VC = CameraMount(scenario.camera);
@@ -180,6 +186,8 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
         const worlds::Solid& solid = world.solids()[*hit];
         const auto& names = world.asset_names();
         result.collision_with = solid.instance >= 0 ? names[world.instances()[solid.instance].asset] : "solid";
+        result.collision_at_m = X_WV.translation();
+        result.collision_speed_mps = physics.Velocity().norm();
       }
     }
     if (failure.empty() && s_now >= s_end) failure = "end_of_trail";
@@ -192,6 +200,8 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     if (failure.empty() && t >= run.max_time_s) failure = "time_limit";
     if (!failure.empty()) {
       result.failure_reason = failure;
+      const Eigen::Vector2d err = X_WV.translation().head<2>() - Eigen::Vector2d(odometry.pose().x, odometry.pose().y);
+      result.odometry_drift_per_m = odometry.distance_m() > 1.0 ? err.norm() / odometry.distance_m() : 0.0;
       result.sim_time_s = t;
       break;
     }
@@ -218,6 +228,10 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       f.lateral_m = here.lateral;
       f.heading_error_rad = WrapAngle(f.yaw_rad - here.heading);
       f.width_m = here.width;
+      f.odom_x_m = odometry.pose().x;
+      f.odom_y_m = odometry.pose().y;
+      f.odom_yaw_rad = odometry.pose().yaw;
+      f.gyro_yaw_rate_radps = gyro.Read(physics.YawRate());
       // One tracker, frames in order: the previous frame's work must be done.
       const auto w0 = Clock::now();
       if (!pending.empty()) pending.back().result.wait();
@@ -273,6 +287,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     }
     const auto p0 = Clock::now();
     physics.Step();
+    odometry.Update(physics.WheelAngles());
     result.stages.physics_s += Seconds(p0, Clock::now());
   }
 
@@ -290,7 +305,12 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     j["world_hash"] = result.world_hash;
     j["autonomous_distance_m"] = result.autonomous_distance_m;
     j["failure_reason"] = result.failure_reason;
-    if (!result.collision_with.empty()) j["collision_with"] = result.collision_with;
+    if (!result.collision_with.empty()) {
+      j["collision_with"] = result.collision_with;
+      j["collision_at_m"] = {result.collision_at_m.x(), result.collision_at_m.y(), result.collision_at_m.z()};
+      j["collision_speed_mps"] = result.collision_speed_mps;
+    }
+    j["odometry_drift_per_m"] = result.odometry_drift_per_m;
     j["sim_time_s"] = result.sim_time_s;
     j["wall_time_s"] = result.wall_time_s;
     j["real_time_factor"] = result.real_time_factor;

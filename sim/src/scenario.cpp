@@ -443,6 +443,7 @@ void Scenario::Validate() const {
   light.Validate();
   camera.Validate();
   robot.Validate();
+  proprioception.Validate();
   tracker.Validate();
   planner.Validate();
   run.Validate();
@@ -474,6 +475,11 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source) 
   top.Section("light", [&](auto& v) { Describe(v, s.light); });
   top.Section("camera", [&](auto& v) { Describe(v, s.camera); });
   top.Section("robot", [&](auto& v) { Describe(v, s.robot); });
+  top.Section("proprioception", [&](auto& v) {
+    v("encoder_counts_per_rev", s.proprioception.encoder_counts_per_rev);
+    v("gyro_noise_radps", s.proprioception.gyro_noise_radps);
+    v("gyro_bias_max_radps", s.proprioception.gyro_bias_max_radps);
+  });
   top.Section("tracker", [&](auto& v) { Describe(v, s.tracker); });
   top.Section("planner", [&](auto& v) { Describe(v, s.planner); });
   top.Section("run", [&](auto& v) { Describe(v, s.run); });

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "trail/sim/proprioception.hpp"
 #include "trail/sim/robot.hpp"
 
 namespace trail::sim {
@@ -206,6 +207,56 @@ TEST(Physics, TractionDependsOnTheSurface) {
   // (0.45 < tan 30) it cannot climb and slides.
   EXPECT_GT(ClimbFor6s(Incline(std::tan(15.0 * std::numbers::pi / 180), worlds::Material::kDirt)), 4.5);
   EXPECT_LT(ClimbFor6s(Incline(std::tan(30.0 * std::numbers::pi / 180), worlds::Material::kLeafLitter)), 0.0);
+}
+
+}  // namespace
+}  // namespace trail::sim
+
+
+namespace trail::sim {
+namespace {
+
+// Drives (v, omega) for `seconds` on flat dirt; returns the odometry's
+// position error (m) per metre driven.
+double OdometryErrorPerMetre(double v, double omega, double seconds) {
+  const worlds::World world = Incline(0.0, worlds::Material::kDirt);
+  Physics physics(world, RobotSpec{}, {0, 0}, 0.0, 200);
+  Odometry odometry(RobotSpec{}, ProprioceptionSpec{}, Pose2{0, 0, 0});
+  physics.SetCommand(v, omega);
+  for (int i = 0; i < static_cast<int>(200 * seconds); ++i) {
+    physics.Step();
+    odometry.Update(physics.WheelAngles());
+  }
+  const Eigen::Vector2d truth = physics.VehiclePose().translation().head<2>();
+  return (truth - Eigen::Vector2d(odometry.pose().x, odometry.pose().y)).norm() / std::max(odometry.distance_m(), 1e-9);
+}
+
+TEST(Proprioception, OdometryDriftsMoreWhenTheRobotTurns) {
+  const double straight = OdometryErrorPerMetre(0.75, 0.0, 10);
+  const double turning = OdometryErrorPerMetre(0.6, 0.35, 10);
+  EXPECT_LT(straight, 0.03);          // a few cm per metre straight ahead
+  EXPECT_GT(turning, 2.0 * straight);  // skid steering slips in turns
+}
+
+TEST(Proprioception, GyroHasABiasAndNoiseFromItsOwnStream) {
+  ProprioceptionSpec spec;
+  Gyro a(spec, 7), b(spec, 7), c(spec, 8);
+  EXPECT_EQ(a.bias_radps(), b.bias_radps());
+  EXPECT_NE(a.bias_radps(), c.bias_radps());
+  EXPECT_LE(std::abs(a.bias_radps()), spec.gyro_bias_max_radps);
+  double sum = 0, sum2 = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const double r = a.Read(0.1);
+    EXPECT_EQ(r, b.Read(0.1));
+    sum += r;
+    sum2 += r * r;
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 0.1 + a.bias_radps(), 5 * spec.gyro_noise_radps / std::sqrt(n) + 1e-6);
+  EXPECT_NEAR(sd, spec.gyro_noise_radps, 0.05 * spec.gyro_noise_radps);
+  spec.encoder_counts_per_rev = 2;
+  EXPECT_THROW(spec.Validate(), std::invalid_argument);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 /// Bullet RMP 400, stepped in simulated time at fixed rates, with the
 /// ground-truth metrics and the report of one run.
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,8 @@ struct FrameRecord {
   bool trail{false};
   double v_mps{0}, omega_radps{0};                   // command
   double overlap{0};                                 // estimate vs true mask
+  double odom_x_m{0}, odom_y_m{0}, odom_yaw_rad{0};  // wheel odometry (world frame, from the start pose)
+  double gyro_yaw_rate_radps{0};                     // gyro reading
 };
 
 /// Wall time (s) spent per stage; reported, never used inside the loop.
@@ -37,8 +40,14 @@ struct RunResult {
   /// off_trail, collision, no_progress, tracker_lost, tipped_over,
   /// end_of_trail, time_limit.
   std::string failure_reason;
-  /// For a collision: the asset the robot's body ran into (e.g. "log").
+  /// For a collision: the asset the robot's body ran into (e.g. "log"),
+  /// where (m, world) and at what speed (m/s).
   std::string collision_with;
+  Eigen::Vector3d collision_at_m{0, 0, 0};
+  double collision_speed_mps{0};
+  /// Odometry's position error (m) against the true pose when the run ended,
+  /// per metre driven.
+  double odometry_drift_per_m{0};
   double sim_time_s{0};
   double wall_time_s{0};
   /// sim_time_s / wall_time_s.

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "trail/sim/camera.hpp"
+#include "trail/sim/proprioception.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/robot.hpp"
 #include "trail/tracker/triangle_planner.hpp"
@@ -60,6 +61,7 @@ struct Scenario {
   LightSpec light;
   CameraSpec camera;
   RobotSpec robot;
+  ProprioceptionSpec proprioception;
   tracker::TriangleTrackerOptions tracker;
   tracker::PlannerOptions planner;
   RunSpec run;
