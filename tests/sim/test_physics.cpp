@@ -261,3 +261,45 @@ TEST(Proprioception, GyroHasABiasAndNoiseFromItsOwnStream) {
 
 }  // namespace
 }  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+// Effective track (m) on a surface: wheel speeds v -+ dv for 8 s, then
+// (v_right - v_left) / achieved yaw rate over the last 4 s.
+double EffectiveTrack(worlds::Material material, bool on_grass) {
+  const worlds::World world = Incline(0.0, material);
+  // On the 2 m-wide trail, or 6 m beside it on grass.
+  Physics physics(world, RobotSpec{}, {10, on_grass ? 8.0 : 0.0}, 0.0, 200);
+  const double v = 0.5, dv = 0.25;
+  physics.SetWheelSpeeds(v - dv, v + dv);
+  for (int i = 0; i < 200 * 4; ++i) physics.Step();
+  const double yaw0 = std::atan2(physics.VehiclePose().linear()(1, 0), physics.VehiclePose().linear()(0, 0));
+  double turned = 0, last = yaw0;
+  for (int i = 0; i < 200 * 4; ++i) {
+    physics.Step();
+    const double yaw = std::atan2(physics.VehiclePose().linear()(1, 0), physics.VehiclePose().linear()(0, 0));
+    turned += std::remainder(yaw - last, 2 * std::numbers::pi);
+    last = yaw;
+  }
+  return 2 * dv / (turned / 4.0);
+}
+
+TEST(Physics, SkidSteeringTurnsWiderThanItsTrack) {
+  // The instantaneous-centre-of-rotation literature (Mandow et al. 2007;
+  // Kozlowski & Pazderski 2004) fits effective-track factors of about
+  // 1.5-2 for skid-steer robots; so must the simulated RMP 400, on every
+  // surface.
+  const double track = RobotSpec{}.track_m;
+  for (auto m : {worlds::Material::kAsphalt, worlds::Material::kDirt, worlds::Material::kGravel, worlds::Material::kSnow}) {
+    const double factor = EffectiveTrack(m, false) / track;
+    EXPECT_GT(factor, 1.5) << worlds::Name(m);
+    EXPECT_LT(factor, 2.1) << worlds::Name(m);
+  }
+  const double grass = EffectiveTrack(worlds::Material::kDirt, true) / track;
+  EXPECT_GT(grass, 1.5);
+  EXPECT_LT(grass, 2.1);
+}
+
+}  // namespace
+}  // namespace trail::sim
