@@ -97,6 +97,7 @@ Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen
                                 " is invalid: must be in [50, 5000]");
   Impl& m = *impl_;
   m.dynamics.setGravity(btVector3(0, 0, -9.81f));
+  m.dynamics.setForceUpdateAllAabbs(false);
 
   // Terrain: Bullet centres a heightfield on its bounding box.
   const auto& hf = world.terrain();
@@ -145,6 +146,10 @@ Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen
           btTransform(btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(solid.yaw)), ToBt(solid.centre)));
       object->setFriction(0.8f);
       object->setUserIndex(id);
+      // Static and asleep: Bullet then never recomputes its bounding box
+      // (with thousands of trunks along a 2 km trail that is most of a step).
+      object->setCollisionFlags(object->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+      object->setActivationState(ISLAND_SLEEPING);
       m.dynamics.addCollisionObject(object.get());
       m.solid_shapes.push_back(std::move(shape));
       m.solids.push_back(std::move(object));
