@@ -33,14 +33,7 @@ out vec2 v_uv;
 out float v_lod;
 out float v_grain;
 out float v_tread;
-// sRGB encoding with three square roots instead of pow (I. Taylor's fit of
-// c^(1/2.4); within 0.5 % of the exact curve above 0.003).
-vec3 to_srgb(vec3 c) {
-  c = clamp(c, 0.0, 1.0);
-  vec3 s1 = sqrt(c), s2 = sqrt(s1), s3 = sqrt(s2);
-  return mix(12.92 * c, clamp(0.585122381 * s1 + 0.783140355 * s2 - 0.368262736 * s3, 0.0, 1.0),
-             step(0.0031308, c));
-}
+@TO_SRGB@
 void main() {
   vec3 n = normalize(a_normal.xyz);
   int role = int(a_albedo_role.a * 255.0 + 0.5);

@@ -66,14 +66,7 @@ out vec4 v_tread;   // sRGB of the tread here with haze; w: the grain's gain
 out vec4 v_border;  // the same for the ground beside it
 out vec4 v_trail;
 out float v_exact;
-// sRGB encoding with three square roots instead of pow (I. Taylor's fit of
-// c^(1/2.4); within 0.5 % of the exact curve above 0.003).
-vec3 to_srgb(vec3 c) {
-  c = clamp(c, 0.0, 1.0);
-  vec3 s1 = sqrt(c), s2 = sqrt(s1), s3 = sqrt(s2);
-  return mix(12.92 * c, clamp(0.585122381 * s1 + 0.783140355 * s2 - 0.368262736 * s3, 0.0, 1.0),
-             step(0.0031308, c));
-}
+@TO_SRGB@
 // Encoded colour and grain gain of linear radiance r under haze h.
 vec4 encode(vec3 r, vec3 h, float amplitude) {
   float share = dot(r, vec3(1.0)) / max(dot(r + h, vec3(1.0)), 1e-6);
@@ -169,14 +162,7 @@ uniform vec3 u_zenith_rgb;
 uniform vec3 u_horizon_rgb;
 uniform vec3 u_sun_rgb;
 layout(location = 0) out vec4 o_color;
-// sRGB encoding with three square roots instead of pow (I. Taylor's fit of
-// c^(1/2.4); within 0.5 % of the exact curve above 0.003).
-vec3 to_srgb(vec3 c) {
-  c = clamp(c, 0.0, 1.0);
-  vec3 s1 = sqrt(c), s2 = sqrt(s1), s3 = sqrt(s2);
-  return mix(12.92 * c, clamp(0.585122381 * s1 + 0.783140355 * s2 - 0.368262736 * s3, 0.0, 1.0),
-             step(0.0031308, c));
-}
+@TO_SRGB@
 void main() {
   vec3 d = normalize(v_ray);
   float up = clamp(d.z, 0.0, 1.0);
@@ -340,7 +326,21 @@ Eigen::Matrix4f ViewProjection(const Eigen::Isometry3d& X_WC, const Intrinsics& 
 
 namespace gl {
 
-static GLuint Compile(GLenum type, const char* source) {
+// The sRGB encoding every shader ends with, spliced in where a shader says
+// @TO_SRGB@: three square roots instead of pow (I. Taylor's fit of
+// c^(1/2.4); within 0.5 % of the exact curve above 0.003).
+constexpr const char* kToSrgb = R"(vec3 to_srgb(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  vec3 s1 = sqrt(c), s2 = sqrt(s1), s3 = sqrt(s2);
+  return mix(12.92 * c, clamp(0.585122381 * s1 + 0.783140355 * s2 - 0.368262736 * s3, 0.0, 1.0),
+             step(0.0031308, c));
+})";
+
+static GLuint Compile(GLenum type, const char* raw) {
+  std::string text(raw);
+  for (size_t at = text.find("@TO_SRGB@"); at != std::string::npos; at = text.find("@TO_SRGB@"))
+    text.replace(at, 9, kToSrgb);
+  const char* source = text.c_str();
   const GLuint shader = glCreateShader(type);
   glShaderSource(shader, 1, &source, nullptr);
   glCompileShader(shader);
