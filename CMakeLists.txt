@@ -25,6 +25,7 @@ find_package(Bullet REQUIRED)   # CMake's FindBullet, not Bullet's CONFIG file
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(assimp REQUIRED)
+find_package(embree 3 REQUIRED)  # ray casting for the lidars
 set(CMAKE_DISABLE_FIND_PACKAGE_VTK TRUE)
 find_package(PCL 1.10 QUIET REQUIRED COMPONENTS common)
 find_package(yaml-cpp REQUIRED)

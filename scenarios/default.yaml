@@ -28,6 +28,11 @@ camera:
   hfov_deg: 60
   pitch_deg: 18
   rate_hz: 10
+# Seed 000's laser scanners: a SICK LMS 291 sweeping horizontally 0.5 m up
+# and a Hokuyo URG-04LX sweeping the ground ahead (sagittal).
+lidars:
+  - {model: sick_lms291}
+  - {model: hokuyo_urg04lx}
 tracker:
   processing_size: [80, 60]
   particles: 100

@@ -9,9 +9,11 @@ add_library(trail_sim
   src/bed.cpp
   src/camera.cpp
   src/gl_context.cpp
+  src/lidar.cpp
   src/mesh_library.cpp
   src/mesh_layer.cpp
   src/proprioception.cpp
+  src/ray_scene.cpp
   src/renderer.cpp
   src/robot.cpp
   src/scenario.cpp
@@ -24,7 +26,7 @@ target_include_directories(trail_sim SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
 target_link_libraries(trail_sim
   PUBLIC trail::worlds trail::tracker opencv_core
   PRIVATE PkgConfig::OSMESA ${BULLET_LIBRARIES} opencv_imgproc opencv_imgcodecs
-          yaml-cpp nlohmann_json::nlohmann_json assimp::assimp)
+          yaml-cpp nlohmann_json::nlohmann_json assimp::assimp embree)
 # Where the built-in meshes live (overridable at run time by TRAILBED_ASSETS).
 target_compile_definitions(trail_sim PRIVATE TRAIL_BUILTIN_MESH_DIR="${PROJECT_SOURCE_DIR}/assets/meshes")
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <deque>
 #include <future>
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +15,8 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "trail/sim/lidar.hpp"
+#include "trail/sim/ray_scene.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/robot.hpp"
 
@@ -115,6 +118,39 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
                     Pose2{trail.PointAt(s0).x(), trail.PointAt(s0).y(), trail.HeadingAt(s0)});
   Gyro gyro(scenario.proprioception, worlds::StreamSeed(scenario.seed, "gyro"));
   Renderer renderer(world, scenario.light);
+  // Laser scanners, each with its own stream, over one shared ray scene.
+  std::unique_ptr<RayScene> ray_scene;
+  std::vector<Lidar> lidars;
+  std::vector<long> next_scan(scenario.lidars.size(), 0);  // index of each lidar's next scan
+  std::vector<std::ostringstream> scan_logs(scenario.lidars.size());
+  struct ScanRequest {
+    size_t lidar;
+    Eigen::Isometry3d X_WV;
+    double t_s;
+  };
+  std::vector<ScanRequest> scan_queue;
+  // Casts the queued scans in order; returns the wall time they took.
+  auto run_scans = [&lidars, &ray_scene, &scan_logs, writing, record = scenario.run.record_scans](
+                       const std::vector<ScanRequest>& requests) {
+    const auto a = Clock::now();
+    for (const ScanRequest& q : requests) {
+      const LaserScan scan = lidars[q.lidar].Scan(*ray_scene, q.X_WV, q.t_s);
+      if (!writing || !record) continue;
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.17g", q.t_s);
+      std::ostringstream& log = scan_logs[q.lidar];
+      log << buf;
+      for (float r : scan.ranges) {
+        std::snprintf(buf, sizeof buf, ",%.4f", static_cast<double>(r));
+        log << buf;
+      }
+      log << "\n";
+    }
+    return Seconds(a, Clock::now());
+  };
+  if (!scenario.lidars.empty()) ray_scene = std::make_unique<RayScene>(world);
+  for (const LidarSpec& spec : scenario.lidars)
+    lidars.emplace_back(spec, worlds::StreamSeed(scenario.seed, "lidar/" + spec.name));
   const Intrinsics intrinsics = IntrinsicsOf(scenario.camera);
   const Eigen::Isometry3d X_VC = CameraMount(scenario.camera);
   const auto after_world = Clock::now();
@@ -150,6 +186,8 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     tracker::TriangleEstimate estimate;
     tracker::Command command;
     double wall_s{0};
+    double lidar_wall_s{0};
+    long scans{0};
   };
   struct Pending {
     long apply_step{0};
@@ -206,6 +244,15 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       break;
     }
 
+    // Scan k of a lidar is taken at the first physics step at or after
+    // k / rate, at the true pose then; the scans themselves are cast on the
+    // robot's side with the next frame's work (the second core), in order.
+    for (size_t l = 0; l < lidars.size(); ++l) {
+      if (static_cast<double>(next_scan[l]) / lidars[l].spec().rate_hz > t + 1e-9) continue;
+      ++next_scan[l];
+      scan_queue.push_back({l, X_WV, t});
+    }
+
     if (step % steps_per_frame == 0) {
       // Camera frame: render at the true pose now; the robot's software then
       // works on it while the simulation goes on, and its command takes
@@ -236,14 +283,18 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const auto w0 = Clock::now();
       if (!pending.empty()) pending.back().result.wait();
       result.stages.waiting_for_tracker_s += Seconds(w0, Clock::now());
-      frame.result = std::async(std::launch::async, [&tracker, &planner, &camera, bgr = frame.view.bgr] {
-        const auto a = Clock::now();
+      frame.result = std::async(std::launch::async, [&tracker, &planner, &camera, &run_scans, bgr = frame.view.bgr,
+                                                     scans = std::move(scan_queue)] {
         RobotOutput output;
+        output.lidar_wall_s = run_scans(scans);
+        output.scans = static_cast<long>(scans.size());
+        const auto a = Clock::now();
         output.estimate = tracker.Track(bgr);
         output.command = planner.Plan(output.estimate, camera);
         output.wall_s = Seconds(a, Clock::now());
         return output;
       });
+      scan_queue.clear();
       pending.push_back(std::move(frame));
     }
 
@@ -256,6 +307,8 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const RobotOutput output = frame.result.get();
       result.stages.waiting_for_tracker_s += Seconds(w1, Clock::now());
       result.stages.tracker_s += output.wall_s;
+      result.stages.lidar_s += output.lidar_wall_s;
+      result.scans += output.scans;
       physics.SetCommand(output.command.v_mps, output.command.omega_radps);
       const tracker::TriangleEstimate& estimate = output.estimate;
       FrameRecord& f = frame.record;
@@ -291,6 +344,16 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     result.stages.physics_s += Seconds(p0, Clock::now());
   }
 
+  // Work still in flight when the run ended: its scans belong to the log.
+  for (Pending& frame : pending) {
+    const RobotOutput output = frame.result.get();
+    result.stages.lidar_s += output.lidar_wall_s;
+    result.scans += output.scans;
+  }
+  pending.clear();
+  result.stages.lidar_s += run_scans(scan_queue);
+  result.scans += static_cast<long>(scan_queue.size());
+
   result.autonomous_distance_m = s_best - s0;
   result.median_overlap = Median(overlaps);
   result.trail_reported_fraction = overlaps.empty() ? 0 : static_cast<double>(reported) / static_cast<double>(overlaps.size());
@@ -299,6 +362,16 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
 
   if (writing) {
     WriteAtomically(out / "trace.csv", trace.str());
+    if (run.record_scans)
+      for (size_t l = 0; l < lidars.size(); ++l) {
+        const LidarSpec& spec = lidars[l].spec();
+        std::ostringstream head;
+        head << "# " << spec.name << ": " << spec.beams() << " beams from " << -0.5 * spec.fov_deg << " deg in steps of "
+             << spec.step_deg << " deg; ranges in m, " << spec.max_range_m << " = no return, 0 = too near\nt_s";
+        for (int i = 0; i < spec.beams(); ++i) head << ",r" << i;
+        head << "\n";
+        WriteAtomically(out / ("lidar_" + spec.name + ".csv"), head.str() + scan_logs[l].str());
+      }
     nlohmann::json j;
     j["scenario"] = scenario.name;
     j["seed"] = scenario.seed;
@@ -317,11 +390,13 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     j["median_overlap"] = result.median_overlap;
     j["trail_reported_fraction"] = result.trail_reported_fraction;
     j["frames"] = result.frames.size();
+    j["lidar_scans"] = result.scans;
     j["trail_length_m"] = trail.length();
     j["stage_wall_time_s"] = {{"world", result.stages.world_s},
                               {"render", result.stages.render_s},
                               {"tracker", result.stages.tracker_s},
                               {"physics", result.stages.physics_s},
+                              {"lidar", result.stages.lidar_s},
                               {"waiting_for_tracker", result.stages.waiting_for_tracker_s}};
     j["renderer"] = renderer.GlVersion();
     WriteAtomically(out / "report.json", j.dump(2) + "\n");

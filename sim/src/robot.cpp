@@ -264,6 +264,21 @@ Eigen::Isometry3d Physics::VehiclePose() const {
   return X;
 }
 
+std::optional<double> Physics::CastRay(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const {
+  const btVector3 a = ToBt(from), b = ToBt(to);
+  // Only static objects: the terrain and the solids, not the robot's bodies.
+  struct StaticOnly : btCollisionWorld::ClosestRayResultCallback {
+    using ClosestRayResultCallback::ClosestRayResultCallback;
+    bool needsCollision(btBroadphaseProxy* proxy) const override {
+      const auto* object = static_cast<const btCollisionObject*>(proxy->m_clientObject);
+      return object->isStaticObject() && ClosestRayResultCallback::needsCollision(proxy);
+    }
+  } callback(a, b);
+  impl_->dynamics.rayTest(a, b, callback);
+  if (!callback.hasHit()) return std::nullopt;
+  return callback.m_closestHitFraction * (to - from).norm();
+}
+
 std::optional<int> Physics::ChassisContact() const {
   const Impl& m = *impl_;
   const int n = m.dispatcher.getNumManifolds();

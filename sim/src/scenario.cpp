@@ -208,7 +208,8 @@ class Reader {
               });
   }
   void Parse(const YAML::Node& n, const std::string& key, std::vector<worlds::PropSpec>& out) const {
-    ParseList(n, key, out, "props ({mesh, s_m, lateral_m, yaw_deg, scale, solid_radius_m, solid_height_m})", "mesh",
+    ParseList(n, key, out, "props ({mesh, s_m, lateral_m, yaw_deg, scale, solid_radius_m, solid_height_m, solid_box_m})",
+              "mesh",
               [](Reader& r, worlds::PropSpec& p) {
                 r("mesh", p.mesh);
                 r("s_m", p.s_m);
@@ -217,6 +218,38 @@ class Reader {
                 r("scale", p.scale);
                 r("solid_radius_m", p.solid_radius_m);
                 r("solid_height_m", p.solid_height_m);
+                r("solid_box_m", p.solid_box_m);
+              });
+  }
+  // Each lidar starts from its model's preset; the other keys override it.
+  void Parse(const YAML::Node& n, const std::string& key, std::vector<LidarSpec>& out) const {
+    ParseList(n, key, out,
+              "lidars ({model: sick_lms291 | hokuyo_urg04lx, name, position_m, roll_deg, pitch_deg, yaw_deg, "
+              "fov_deg, step_deg, min_range_m, max_range_m, rate_hz, noise_sigma_m, noise_fraction, resolution_m, "
+              "beam_divergence_mrad})",
+              "model", [this, &key](Reader& r, LidarSpec& l) {
+                std::string model;
+                r("model", model);
+                const YAML::Node m = r.Const()["model"];
+                if (model == "sick_lms291") l = SickLms291();
+                else if (model == "hokuyo_urg04lx") l = HokuyoUrg04lx();
+                else if (m)
+                  throw ScenarioError(Where(source_, m) + ": key '" + key + "[].model': value '" + model +
+                                      "' is not one of: sick_lms291, hokuyo_urg04lx");
+                r("name", l.name);
+                r("position_m", l.position_m);
+                r("roll_deg", l.roll_deg);
+                r("pitch_deg", l.pitch_deg);
+                r("yaw_deg", l.yaw_deg);
+                r("fov_deg", l.fov_deg);
+                r("step_deg", l.step_deg);
+                r("min_range_m", l.min_range_m);
+                r("max_range_m", l.max_range_m);
+                r("rate_hz", l.rate_hz);
+                r("noise_sigma_m", l.noise_sigma_m);
+                r("noise_fraction", l.noise_fraction);
+                r("resolution_m", l.resolution_m);
+                r("beam_divergence_mrad", l.beam_divergence_mrad);
               });
   }
   void Parse(const YAML::Node& n, const std::string& key, tracker::TrianglePrior::Kind& out) const {
@@ -411,6 +444,7 @@ void Describe(V& v, RunSpec& r) {
   v("end_margin_m", r.end_margin_m);
   v("tip_over_deg", r.tip_over_deg);
   v("overlay_every_s", r.overlay_every_s);
+  v("record_scans", r.record_scans);
 }
 
 }  // namespace
@@ -447,6 +481,13 @@ void Scenario::Validate() const {
   tracker.Validate();
   planner.Validate();
   run.Validate();
+  for (size_t i = 0; i < lidars.size(); ++i) {
+    lidars[i].Validate("lidars[" + std::to_string(i) + "]");
+    for (size_t j = 0; j < i; ++j)
+      if (lidars[j].name == lidars[i].name)
+        throw std::invalid_argument("lidars[" + std::to_string(i) + "].name = '" + lidars[i].name +
+                                    "' is invalid: must differ from every other lidar's name");
+  }
   const double steps = run.physics_rate_hz / camera.rate_hz;
   if (std::abs(steps - std::round(steps)) > 1e-9)
     throw std::invalid_argument("camera.rate_hz = " + std::to_string(camera.rate_hz) +
@@ -474,6 +515,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source) 
   top.Section("world", [&](auto& v) { Describe(v, s.world); });
   top.Section("light", [&](auto& v) { Describe(v, s.light); });
   top.Section("camera", [&](auto& v) { Describe(v, s.camera); });
+  top("lidars", s.lidars);
   top.Section("robot", [&](auto& v) { Describe(v, s.robot); });
   top.Section("proprioception", [&](auto& v) {
     v("encoder_counts_per_rev", s.proprioception.encoder_counts_per_rev);

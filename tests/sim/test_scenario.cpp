@@ -171,3 +171,47 @@ TEST(Scenario, PropMeshesResolveAgainstTheScenarioFile) {
 
 }  // namespace
 }  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+TEST(Scenario, LidarsStartFromTheirModelAndTakeOverrides) {
+  const Scenario s = ParseScenario(
+      "lidars:\n"
+      "  - {model: sick_lms291, step_deg: 0.5}\n"
+      "  - {model: hokuyo_urg04lx, name: ground, position_m: [0.7, 0, 0.4]}\n",
+      "x");
+  ASSERT_EQ(s.lidars.size(), 2u);
+  EXPECT_EQ(s.lidars[0].name, "sick");
+  EXPECT_EQ(s.lidars[0].beams(), 361);
+  EXPECT_DOUBLE_EQ(s.lidars[0].max_range_m, 8.0);
+  EXPECT_EQ(s.lidars[1].name, "ground");
+  EXPECT_DOUBLE_EQ(s.lidars[1].fov_deg, 240.0);
+  EXPECT_DOUBLE_EQ(s.lidars[1].position_m.x(), 0.7);
+  EXPECT_TRUE(DefaultScenario().lidars.size() >= 2);
+}
+
+TEST(Scenario, BadLidarsAreNamed) {
+  auto error = [](const std::string& yaml) {
+    try {
+      ParseScenario(yaml, "rig.yaml");
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string model = error("lidars: [{model: velodyne}]\n");
+  EXPECT_NE(model.find("rig.yaml:1"), std::string::npos) << model;
+  EXPECT_NE(model.find("sick_lms291, hokuyo_urg04lx"), std::string::npos) << model;
+  const std::string range = error("lidars: [{model: sick_lms291, max_range_m: 500}]\n");
+  EXPECT_NE(range.find("lidars[0].max_range_m"), std::string::npos) << range;
+  const std::string twice = error("lidars: [{model: sick_lms291}, {model: sick_lms291}]\n");
+  EXPECT_NE(twice.find("lidars[1].name"), std::string::npos) << twice;
+  const std::string missing = error("lidars: [{name: front}]\n");
+  EXPECT_NE(missing.find("lidars[0].model' is required"), std::string::npos) << missing;
+  const std::string unknown = error("lidars: [{model: sick_lms291, colour: red}]\n");
+  EXPECT_NE(unknown.find("unknown key 'lidars[0].colour'"), std::string::npos) << unknown;
+}
+
+}  // namespace
+}  // namespace trail::sim

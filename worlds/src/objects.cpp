@@ -562,12 +562,20 @@ class ObjectPlacer {
       const double yaw = w_.trail_.HeadingAt(prop.s_m) + prop.yaw_deg * kPi / 180.0;
       const Eigen::Vector2d p = AtTrail(prop.s_m, prop.lateral_m);
       const int inst = Add(asset, p, 0.0, yaw, Eigen::Vector3d::Constant(prop.scale), 1.0);
-      if (prop.solid_radius_m <= 0) continue;
       Solid solid;
+      solid.instance = inst;
+      if (prop.solid_box_m.minCoeff() > 0) {
+        solid.shape = Solid::Shape::kBox;
+        solid.centre = w_.instances_[inst].position.cast<double>() + Eigen::Vector3d(0, 0, 0.5 * prop.solid_box_m.z());
+        solid.half_extents = 0.5 * prop.solid_box_m;
+        solid.yaw = yaw;
+        AddSolid(solid);
+        continue;
+      }
+      if (prop.solid_radius_m <= 0) continue;
       solid.shape = Solid::Shape::kCylinderZ;
       solid.centre = w_.instances_[inst].position.cast<double>() + Eigen::Vector3d(0, 0, 0.5 * prop.solid_height_m);
       solid.half_extents = {prop.solid_radius_m, prop.solid_radius_m, 0.5 * prop.solid_height_m};
-      solid.instance = inst;
       AddSolid(solid);
     }
   }

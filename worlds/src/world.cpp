@@ -578,6 +578,13 @@ void WorldSpec::Validate() const {
     Require(In(p.scale, 1e-6, 100), (k + "scale").c_str(), p.scale, "in (0, 100]");
     Require(In(p.solid_radius_m, 0, 50), (k + "solid_radius_m").c_str(), p.solid_radius_m, "in [0, 50]");
     Require(In(p.solid_height_m, 0, 50), (k + "solid_height_m").c_str(), p.solid_height_m, "in [0, 50]");
+    for (int a = 0; a < 3; ++a)
+      Require(In(p.solid_box_m[a], 0, 50), (k + "solid_box_m").c_str(), p.solid_box_m[a], "each in [0, 50]");
+    const bool box = p.solid_box_m.maxCoeff() > 0;
+    if (box && p.solid_box_m.minCoeff() <= 0)
+      throw std::invalid_argument("world." + k + "solid_box_m has a zero side: give all three sizes or none");
+    if (box && p.solid_radius_m > 0)
+      throw std::invalid_argument("world." + k + "solid_box_m and solid_radius_m are both set: a prop has one solid");
   }
 }
 

@@ -28,7 +28,7 @@ struct FrameRecord {
 
 /// Wall time (s) spent per stage; reported, never used inside the loop.
 struct StageTimes {
-  double world_s{0}, render_s{0}, tracker_s{0}, physics_s{0};
+  double world_s{0}, render_s{0}, tracker_s{0}, physics_s{0}, lidar_s{0};
   /// Time the loop stood still for the tracker's result (its critical path).
   double waiting_for_tracker_s{0};
 };
@@ -58,12 +58,15 @@ struct RunResult {
   double trail_reported_fraction{0};
   StageTimes stages;
   std::vector<FrameRecord> frames;
+  /// Lidar scans taken (all lidars).
+  long scans{0};
   std::uint64_t world_hash{0};
 };
 
 /// Runs `scenario` until its first failure. When `out_dir` is not empty, it
 /// holds afterwards: camera.yaml (the calibration the tracker read),
-/// trace.csv, overlays/*.png and report.json (written last, atomically).
+/// trace.csv, overlays/*.png, lidar_<name>.csv when run.record_scans, and
+/// report.json (written last, atomically).
 RunResult RunScenario(const Scenario& scenario, const std::string& out_dir);
 
 /// Draws the estimated triangle (red LAB, green AB, blue L) and the true

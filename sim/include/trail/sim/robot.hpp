@@ -76,6 +76,10 @@ class Physics {
   /// higher than half its radius above its bottom (too high to roll over).
   /// Wheels rolling over a branch or a low rock do not count.
   std::optional<int> ChassisContact() const;
+  /// Distance (m) from `from` to the first static collider (terrain or a
+  /// solid; the robot itself is not seen) on the segment to `to`, if any:
+  /// Bullet's own rayTest on the physics geometry.
+  std::optional<double> CastRay(const Eigen::Vector3d& from, const Eigen::Vector3d& to) const;
   /// Linear velocity (m/s) of the chassis in the world frame.
   Eigen::Vector3d Velocity() const;
   /// Yaw rate (rad/s) about the world's z axis.

@@ -7,8 +7,10 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "trail/sim/camera.hpp"
+#include "trail/sim/lidar.hpp"
 #include "trail/sim/proprioception.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/robot.hpp"
@@ -48,6 +50,9 @@ struct RunSpec {
   double tip_over_deg{45.0};
   /// Write an overlay PNG every this many simulated seconds (0: none).
   double overlay_every_s{10.0};
+  /// Write every lidar scan to lidar_<name>.csv (large: a SICK at 75 Hz
+  /// writes 4.5 k scans a minute).
+  bool record_scans{false};
 
   void Validate() const;
 };
@@ -60,6 +65,9 @@ struct Scenario {
   worlds::WorldSpec world;
   LightSpec light;
   CameraSpec camera;
+  /// Laser scanners on the robot (none unless listed); each scans at its own
+  /// rate, at the first physics step at or after each of its scan times.
+  std::vector<LidarSpec> lidars;
   RobotSpec robot;
   ProprioceptionSpec proprioception;
   tracker::TriangleTrackerOptions tracker;

@@ -244,6 +244,9 @@ struct PropSpec {
   /// physics and occupancy queries; radius 0: not solid. Both in [0, 50].
   double solid_radius_m{0.0};
   double solid_height_m{1.0};
+  /// Or a box of this size (m: along the prop's x, y and z, standing on its
+  /// origin, yawed with it); all zero: no box. Each in [0, 50]; not both.
+  Eigen::Vector3d solid_box_m{0.0, 0.0, 0.0};
 };
 
 }  // namespace trail::worlds

@@ -1,0 +1,87 @@
+// Lidar speed: one SICK LMS 291 scan (181 beams, 4.4 mrad divergence: five
+// rays per beam) and one Hokuyo URG-04LX scan (667 beams) along a dense
+// meadow (field: tall grass beside the tread, 6 grass tufts per m^2) and a
+// forest section, the robot at 1 m/s (cells baked as they come in range
+// included); and baking the cells around a new place from scratch.
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "trail/sim/lidar.hpp"
+#include "trail/sim/scenario.hpp"
+
+namespace {
+
+using trail::sim::Lidar;
+using trail::sim::RayScene;
+
+trail::worlds::World Section(trail::worlds::SectionType type) {
+  trail::sim::Scenario scenario = trail::sim::DefaultScenario();
+  scenario.world.trail.length_m = 300;
+  scenario.world.sections = {{type, 300, std::nullopt}};
+  if (type == trail::worlds::SectionType::kField) scenario.world.vegetation.field.grass_tufts_per_m2 = 6;  // dense meadow
+  return trail::worlds::World::Generate(scenario.world);
+}
+
+Eigen::Isometry3d VehicleAt(const trail::worlds::World& world, double s) {
+  const Eigen::Vector2d p = world.trail().PointAt(s);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(p.x(), p.y(), world.terrain().HeightAt(p.x(), p.y()));
+  X.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return X;
+}
+
+void RunScans(benchmark::State& state, const trail::sim::LidarSpec& spec) {
+  const auto type = static_cast<trail::worlds::SectionType>(state.range(0));
+  const trail::worlds::World world = Section(type);
+  RayScene scene(world);
+  Lidar lidar(spec, 1);
+  // The robot at 1 m/s: the scanner moves 1 / rate metres between scans.
+  const double ds = 1.0 / spec.rate_hz;
+  double s = 10;
+  long hits = 0, beams = 0;
+  for (auto _ : state) {
+    const auto scan = lidar.Scan(scene, VehicleAt(world, s), 0.0);
+    for (float r : scan.ranges) hits += r > 0 && r < scan.range_max_m;
+    beams += static_cast<long>(scan.ranges.size());
+    s += ds;
+    if (s > 280) s = 10;
+  }
+  state.counters["returns"] = static_cast<double>(hits) / static_cast<double>(beams);
+  state.counters["rebuilds"] = scene.rebuilds();
+  state.counters["window_tris"] = static_cast<double>(scene.triangles_in_window());
+}
+
+void BM_SickScan(benchmark::State& state) { RunScans(state, trail::sim::SickLms291()); }
+void BM_SickScanOneRayPerBeam(benchmark::State& state) {
+  auto s = trail::sim::SickLms291();
+  s.beam_divergence_mrad = 0;
+  RunScans(state, s);
+}
+void BM_HokuyoScan(benchmark::State& state) { RunScans(state, trail::sim::HokuyoUrg04lx()); }
+
+void BM_RayCellsFromScratch(benchmark::State& state) {
+  const trail::worlds::World world = Section(static_cast<trail::worlds::SectionType>(state.range(0)));
+  double s = 10;
+  int cells = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto scene = std::make_unique<RayScene>(world);  // loads the meshes: not timed
+    state.ResumeTiming();
+    scene->Prepare(VehicleAt(world, s).translation(), 8.5);
+    cells = scene->cells_in_window();
+    s = s > 200 ? 10 : s + 60;
+  }
+  state.counters["cells"] = cells;
+}
+
+// Argument: section type (0 field, 2 forest).
+BENCHMARK(BM_SickScan)->Arg(static_cast<int>(trail::worlds::SectionType::kField))
+    ->Arg(static_cast<int>(trail::worlds::SectionType::kForest))->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SickScanOneRayPerBeam)->Arg(static_cast<int>(trail::worlds::SectionType::kField))->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_HokuyoScan)->Arg(static_cast<int>(trail::worlds::SectionType::kField))
+    ->Arg(static_cast<int>(trail::worlds::SectionType::kForest))->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RayCellsFromScratch)->Arg(static_cast<int>(trail::worlds::SectionType::kField))
+    ->Arg(static_cast<int>(trail::worlds::SectionType::kForest))->Unit(benchmark::kMillisecond);
+
+}  // namespace
