@@ -3,6 +3,7 @@
 // its trees, bushes and grass.
 #include <benchmark/benchmark.h>
 
+#include "trail/sim/camera_effects.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/scenario.hpp"
 
@@ -60,5 +61,24 @@ BENCHMARK(BM_Render)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime();
+
+}  // namespace
+
+namespace {
+
+// The camera stage on a rendered frame: decode, vignetting, Poisson-Gaussian
+// noise, white balance, encoding, metering (one core).
+void BM_CameraEffects(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  cv::Mat raw(h, w, CV_8UC3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) raw.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(x % 256), static_cast<uchar>(y % 256), 128);
+  trail::sim::CameraEffects fx(trail::sim::CameraEffectsSpec{}, 1);
+  for (auto _ : state) {
+    cv::Mat out = fx.Apply(raw);
+    benchmark::DoNotOptimize(out.data);
+  }
+}
+BENCHMARK(BM_CameraEffects)->ArgNames({"w", "h"})->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond);
 
 }  // namespace

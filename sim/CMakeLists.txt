@@ -8,6 +8,7 @@ configure_file(src/default_scenario.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/default_
 add_library(trail_sim
   src/bed.cpp
   src/camera.cpp
+  src/camera_effects.cpp
   src/gl_context.cpp
   src/lidar.cpp
   src/mesh_library.cpp

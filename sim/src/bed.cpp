@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "trail/sim/camera_effects.hpp"
 #include "trail/sim/lidar.hpp"
 #include "trail/sim/ray_scene.hpp"
 #include "trail/sim/renderer.hpp"
@@ -59,18 +60,19 @@ worlds::TrailPoint Locate(const worlds::Trail& trail, const Eigen::Vector2d& p, 
 std::string TraceHeader() {
   return "t_s,x_m,y_m,z_m,yaw_rad,s_m,lateral_m,heading_error_rad,width_m,"
          "x_top,y_top,x_left,x_right,cue,likelihood,trail,v_mps,omega_radps,overlap,"
-         "odom_x_m,odom_y_m,odom_yaw_rad,gyro_yaw_rate_radps\n";
+         "odom_x_m,odom_y_m,odom_yaw_rad,gyro_yaw_rate_radps,exposure\n";
 }
 
 std::string TraceRow(const FrameRecord& f) {
   char buf[768];
   std::snprintf(buf, sizeof buf,
                 "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-                "%s,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                "%s,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
                 f.t_s, f.x_m, f.y_m, f.z_m, f.yaw_rad, f.s_m, f.lateral_m, f.heading_error_rad,
                 f.width_m, f.triangle.x_top, f.triangle.y_top, f.triangle.x_left, f.triangle.x_right,
                 std::string(tracker::CueName(f.cue)).c_str(), f.likelihood, f.trail ? 1 : 0, f.v_mps,
-                f.omega_radps, f.overlap, f.odom_x_m, f.odom_y_m, f.odom_yaw_rad, f.gyro_yaw_rate_radps);
+                f.omega_radps, f.overlap, f.odom_x_m, f.odom_y_m, f.odom_yaw_rad, f.gyro_yaw_rate_radps,
+                f.exposure);
   return buf;
 }
 
@@ -152,6 +154,8 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   for (const LidarSpec& spec : scenario.lidars)
     lidars.emplace_back(spec, worlds::StreamSeed(scenario.seed, "lidar/" + spec.name));
   const Intrinsics intrinsics = IntrinsicsOf(scenario.camera);
+  // The camera's exposure, sensor and processing, with its own noise stream.
+  CameraEffects camera_effects(scenario.camera.effects, worlds::StreamSeed(scenario.seed, "camera"));
   const Eigen::Isometry3d X_VC = CameraMount(scenario.camera);
   const auto after_world = Clock::now();
   result.stages.world_s = Seconds(wall_start, after_world);
@@ -261,7 +265,10 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const auto t0 = Clock::now();
       const Eigen::Isometry3d X_WC = X_WV * X_VC;
       Pending frame;
-      frame.view = renderer.Render(X_WC, intrinsics, scenario.camera.near_m, scenario.camera.far_m);
+      frame.record.exposure = camera_effects.exposure();
+      frame.view = renderer.Render(X_WC, intrinsics, scenario.camera.near_m, scenario.camera.far_m,
+                                   frame.record.exposure);
+      frame.view.bgr = camera_effects.Apply(frame.view.bgr);
       result.stages.render_s += Seconds(t0, Clock::now());
       frame.apply_step = step + latency_steps;
       FrameRecord& f = frame.record;

@@ -22,6 +22,7 @@ void CameraSpec::Validate() const {
   check(far_m > near_m && far_m <= 5000, "far_m", far_m, "above near_m and at most 5000");
   check(position_m.allFinite() && position_m.z() > 0, "position_m.z", position_m.z(),
         "positive (above the ground)");
+  effects.Validate();
 }
 
 Intrinsics IntrinsicsOf(const CameraSpec& spec) {

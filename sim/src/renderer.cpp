@@ -704,6 +704,13 @@ std::string Renderer::GlVersion() const { return context_->Version(); }
 
 RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m,
                               double far_m) {
+  return Render(X_WC, k, near_m, far_m, impl_->light.exposure);
+}
+
+RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m, double far_m,
+                              double exposure_value) {
+  if (!(exposure_value > 0 && exposure_value <= 1000))
+    throw std::invalid_argument("Renderer::Render: exposure " + std::to_string(exposure_value) + " not in (0, 1000]");
   context_->MakeCurrent();
   Impl& m = *impl_;
   m.EnsureFramebuffer(k.width, k.height);
@@ -716,7 +723,7 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   const float sun_scale = static_cast<float>(m.light.sun_intensity * std::max(0.0, std::min(1.0, 5.0 * sun.z())));
   const Eigen::Vector3f sun_rgb = Eigen::Vector3f(1.0f, 0.96f, 0.88f) * sun_scale;
   const Eigen::Vector3f sky_rgb = Eigen::Vector3f(0.55f, 0.68f, 0.95f) * static_cast<float>(m.light.sky_intensity);
-  const float exposure = static_cast<float>(m.light.exposure);
+  const float exposure = static_cast<float>(exposure_value);
   const Eigen::Vector3f zenith = Eigen::Vector3f(0.16f, 0.32f, 0.70f) * (static_cast<float>(m.light.sky_intensity) / 0.45f);
   const Eigen::Vector3f horizon = Eigen::Vector3f(0.62f, 0.72f, 0.85f) * (static_cast<float>(m.light.sky_intensity) / 0.45f);
 

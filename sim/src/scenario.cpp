@@ -121,6 +121,11 @@ class Reader {
     if (!n.IsSequence() || n.size() != N) throw ScenarioError(Bad(n, key, what.c_str()));
     for (int i = 0; i < N; ++i) Parse(n[i], key + "[" + std::to_string(i) + "]", out[i]);
   }
+  void Parse(const YAML::Node& n, const std::string& key, std::array<double, 3>& out) const {
+    Eigen::Vector3d v;
+    Parse(n, key, v);
+    out = {v.x(), v.y(), v.z()};
+  }
   void Parse(const YAML::Node& n, const std::string& key, Eigen::Matrix4d& out) const {
     if (!n.IsSequence() || n.size() != 4)
       throw ScenarioError(Bad(n, key, "a 4x4 matrix (a list of 4 lists of 4 numbers)"));
@@ -357,7 +362,6 @@ void Describe(V& v, LightSpec& l) {
   v("sun_elevation_deg", l.sun_elevation_deg);
   v("sun_intensity", l.sun_intensity);
   v("sky_intensity", l.sky_intensity);
-  v("exposure", l.exposure);
   v("haze_distance_m", l.haze_distance_m);
 }
 
@@ -371,6 +375,24 @@ void Describe(V& v, CameraSpec& c) {
   v("rate_hz", c.rate_hz);
   v("near_m", c.near_m);
   v("far_m", c.far_m);
+  v.Section("effects", [&](auto& e) {
+    e.Section("exposure", [&](auto& x) {
+      x("automatic", c.effects.exposure.automatic);
+      x("value", c.effects.exposure.value);
+      x("target_level", c.effects.exposure.target_level);
+      x("delay_frames", c.effects.exposure.delay_frames);
+      x("gain", c.effects.exposure.gain);
+      x("min", c.effects.exposure.min);
+      x("max", c.effects.exposure.max);
+    });
+    e("vignetting", c.effects.vignetting);
+    e("full_well_electrons", c.effects.full_well_electrons);
+    e("read_noise", c.effects.read_noise);
+    e("auto_white_balance", c.effects.auto_white_balance);
+    e("white_balance", c.effects.white_balance);
+    e("white_balance_gain", c.effects.white_balance_gain);
+    e("gamma", c.effects.gamma);
+  });
 }
 
 template <class V>

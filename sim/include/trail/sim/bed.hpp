@@ -24,6 +24,7 @@ struct FrameRecord {
   double overlap{0};                                 // estimate vs true mask
   double odom_x_m{0}, odom_y_m{0}, odom_yaw_rad{0};  // wheel odometry (world frame, from the start pose)
   double gyro_yaw_rate_radps{0};                     // gyro reading
+  double exposure{0};                                // the camera's exposure for this frame
 };
 
 /// Wall time (s) spent per stage; reported, never used inside the loop.

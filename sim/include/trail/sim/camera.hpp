@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include "trail/sim/camera_effects.hpp"
 #include "trail/tracker/pinhole_camera.hpp"
 
 namespace trail::sim {
@@ -27,6 +28,8 @@ struct CameraSpec {
   /// Near and far clipping distances (m). 0 < near < far <= 5000.
   double near_m{0.05};
   double far_m{400.0};
+  /// Exposure control, vignetting, sensor noise, white balance, gamma.
+  CameraEffectsSpec effects;
 
   void Validate() const;
 };

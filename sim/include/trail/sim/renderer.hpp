@@ -24,7 +24,8 @@ struct LightSpec {
   double sun_intensity{1.0};
   /// Irradiance of the sky dome relative to a clear noon. In [0, 10].
   double sky_intensity{0.45};
-  /// Camera exposure: scene radiance to sensor value. In (0, 100].
+  /// Exposure (scene radiance to sensor value) of a Render call given none;
+  /// a camera's own exposure is in CameraSpec::effects. In (0, 100].
   double exposure{1.6};
   /// Distance (m) at which haze has taken 63 % of the colour. In [1, 1e5].
   double haze_distance_m{350.0};
@@ -67,6 +68,11 @@ class Renderer {
   /// with intrinsics `k`, clipping at [near_m, far_m].
   RenderedView Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m,
                       double far_m);
+  /// The same at the given exposure (scene radiance to sensor value; the
+  /// sensor clips at 1). The colour image is the raw sensor value,
+  /// sRGB-encoded: CameraEffects turns it into the camera's picture.
+  RenderedView Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m, double far_m,
+                      double exposure);
   const RenderStats& stats() const { return stats_; }
   /// GL_VERSION of the context, e.g. "4.5 (Core Profile) Mesa 22.3.6".
   std::string GlVersion() const;

@@ -1,0 +1,177 @@
+#include "trail/sim/camera_effects.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace trail::sim {
+namespace {
+
+double SrgbToLinear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
+double LinearToSrgb(double x) { return x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055; }
+
+// splitmix64's finaliser: a counter-based stream, so the noise of a pixel
+// depends only on (seed, frame, pixel) and any loop order gives the same image.
+inline std::uint64_t Mix(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ull;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+// Standard normal deviates by table: entry i is the normal quantile at
+// (i + 0.5) / 65536, so a uniform 16-bit index gives a normal deviate
+// (discretised to 65536 values, tails to 4.3 sigma); one 64-bit hash gives
+// the three channels of a pixel.
+const std::array<float, 65536>& NormalTable() {
+  static const std::array<float, 65536> table = [] {
+    std::array<float, 65536> t{};
+    for (size_t i = 0; i < t.size(); ++i) {
+      // Inverse of the normal CDF by Newton's method on erfc.
+      const double p = (static_cast<double>(i) + 0.5) / 65536.0;
+      double z = 0;
+      for (int it = 0; it < 60; ++it) {
+        const double cdf = 0.5 * std::erfc(-z / std::sqrt(2.0));
+        const double pdf = std::exp(-0.5 * z * z) / std::sqrt(2.0 * 3.14159265358979323846);
+        const double step = (cdf - p) / pdf;
+        z -= std::clamp(step, -1.0, 1.0);
+        if (std::abs(step) < 1e-12) break;
+      }
+      t[i] = static_cast<float>(z);
+    }
+    return t;
+  }();
+  return table;
+}
+
+constexpr int kEncodeLevels = 4096;
+// The automatic white balance corrects red against blue by at most this
+// factor each way (about 3000 K to 10000 K around daylight).
+constexpr double kMaxWhiteBalanceTilt = 1.8;
+// Mean linear red over blue of the lower two thirds of our trail scenes
+// (dirt, grass, trunks) under a clear noon sky: 1.4-1.9, measured.
+constexpr double kDaylightRedOverBlue = 1.65;
+
+}  // namespace
+
+void CameraEffectsSpec::Validate() const {
+  auto check = [](bool ok, const std::string& key, double v, const char* rule) {
+    if (!ok)
+      throw std::invalid_argument("camera.effects." + key + " = " + std::to_string(v) + " is invalid: must be " + rule);
+  };
+  const ExposureSpec& e = exposure;
+  check(e.value > 0 && e.value <= 100, "exposure.value", e.value, "in (0, 100]");
+  check(e.target_level > 0 && e.target_level < 1, "exposure.target_level", e.target_level, "in (0, 1)");
+  check(e.delay_frames >= 0 && e.delay_frames <= 30, "exposure.delay_frames", e.delay_frames, "in [0, 30]");
+  check(e.gain > 0 && e.gain <= 1, "exposure.gain", e.gain, "in (0, 1]");
+  check(e.min > 0 && e.min <= e.max, "exposure.min", e.min, "in (0, exposure.max]");
+  check(e.max <= 1000, "exposure.max", e.max, "at most 1000");
+  check(vignetting >= 0 && vignetting <= 0.9, "vignetting", vignetting, "in [0, 0.9]");
+  check(full_well_electrons == 0 || (full_well_electrons >= 100 && full_well_electrons <= 1e6), "full_well_electrons",
+        full_well_electrons, "0 (no noise) or in [100, 1e6]");
+  check(read_noise >= 0 && read_noise <= 0.1, "read_noise", read_noise, "in [0, 0.1]");
+  for (int c = 0; c < 3; ++c)
+    check(white_balance[static_cast<size_t>(c)] >= 0.1 && white_balance[static_cast<size_t>(c)] <= 10, "white_balance",
+          white_balance[static_cast<size_t>(c)], "each in [0.1, 10]");
+  check(white_balance_gain > 0 && white_balance_gain <= 1, "white_balance_gain", white_balance_gain, "in (0, 1]");
+  check(gamma == 0 || (gamma >= 1 && gamma <= 3), "gamma", gamma, "0 (sRGB) or in [1, 3]");
+}
+
+CameraEffects::CameraEffects(const CameraEffectsSpec& spec, std::uint64_t seed)
+    : spec_(spec), seed_(seed), exposure_now_(spec.exposure.value), wb_(spec.white_balance) {
+  spec_.Validate();
+  for (int v = 0; v < 256; ++v) decode_[static_cast<size_t>(v)] = static_cast<float>(SrgbToLinear(v / 255.0));
+  encode_.resize(kEncodeLevels + 1);
+  for (int i = 0; i <= kEncodeLevels; ++i) {
+    const double x = static_cast<double>(i) / kEncodeLevels;
+    const double y = spec_.gamma == 0 ? LinearToSrgb(x) : std::pow(x, 1.0 / spec_.gamma);
+    encode_[static_cast<size_t>(i)] = static_cast<std::uint8_t>(std::lround(255.0 * y));
+  }
+}
+
+double CameraEffects::exposure() const { return exposure_now_; }
+
+cv::Mat CameraEffects::Apply(const cv::Mat& raw) {
+  if (raw.type() != CV_8UC3 || raw.empty()) throw std::invalid_argument("CameraEffects: raw frame must be CV_8UC3");
+  const int w = raw.cols, h = raw.rows;
+  if (vignette_.rows != h || vignette_.cols != w) {
+    vignette_.create(h, w, CV_32F);
+    const double cx = 0.5 * (w - 1), cy = 0.5 * (h - 1), r_corner2 = cx * cx + cy * cy;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        vignette_.at<float>(y, x) =
+            static_cast<float>(1.0 - spec_.vignetting * ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / r_corner2);
+  }
+  // The white balance as applied to B, G, R.
+  const float gains[3] = {static_cast<float>(wb_[2]), static_cast<float>(wb_[1]), static_cast<float>(wb_[0])};
+  const bool noisy = spec_.full_well_electrons > 0;
+  const float shot = noisy ? static_cast<float>(1.0 / spec_.full_well_electrons) : 0.0f;
+  const float read2 = noisy ? static_cast<float>(spec_.read_noise * spec_.read_noise) : 0.0f;
+  const std::uint64_t frame_seed = Mix(seed_ ^ Mix(static_cast<std::uint64_t>(frame_)));
+  const float* normal = NormalTable().data();
+  cv::Mat out(h, w, CV_8UC3);
+  // Metering (lower two thirds) and channel means for the white balance,
+  // on the sensor's values before white balance.
+  double channel_sum[3] = {0, 0, 0};
+  long metered = 0;
+  const int meter_from = h / 3;
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* in = raw.ptr<std::uint8_t>(y);
+    const float* vig = vignette_.ptr<float>(y);
+    std::uint8_t* o = out.ptr<std::uint8_t>(y);
+    double row_sum[3] = {0, 0, 0};
+    for (int x = 0; x < w; ++x) {
+      const std::uint64_t pixel = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(w) + static_cast<std::uint64_t>(x);
+      const std::uint64_t bits = noisy ? Mix(frame_seed + pixel) : 0;
+      for (int c = 0; c < 3; ++c) {
+        float v = decode_[in[3 * x + c]] * vig[x];
+        if (noisy) {
+          const float sigma = std::sqrt(v * shot + read2);
+          v += sigma * normal[(bits >> (16 * c)) & 0xffff];
+          v = std::clamp(v, 0.0f, 1.0f);  // full well, and no negative charge
+        }
+        row_sum[c] += v;
+        const float balanced = std::min(v * gains[c], 1.0f);
+        o[3 * x + c] = encode_[static_cast<size_t>(balanced * kEncodeLevels + 0.5f)];
+      }
+    }
+    if (y >= meter_from) {
+      for (int c = 0; c < 3; ++c) channel_sum[c] += row_sum[c];
+      metered += w;
+    }
+  }
+  // Controllers: grey-world white balance (green fixed) and exposure, both
+  // moving a fraction of the log error per frame.
+  const double mean_b = channel_sum[0] / static_cast<double>(metered), mean_g = channel_sum[1] / static_cast<double>(metered),
+               mean_r = channel_sum[2] / static_cast<double>(metered);
+  last_level_ = 0.0722 * mean_b + 0.7152 * mean_g + 0.2126 * mean_r;
+  if (spec_.auto_white_balance && mean_r > 1e-4 && mean_b > 1e-4) {
+    // Grey world along the illuminant's warm-cool axis only: red and blue
+    // are balanced against each other (their gains' product stays 1, green
+    // keeps 1), as a camera's AWB stays on the daylight locus; a full grey
+    // world would paint a green meadow grey. Its aim is the red/blue ratio
+    // of trail scenes in daylight, so noon renders as it is and twilight,
+    // overcast or canopy shade are pulled part of the way towards it.
+    const double tilt = std::clamp(std::sqrt(kDaylightRedOverBlue * mean_b / mean_r), 1.0 / kMaxWhiteBalanceTilt,
+                                   kMaxWhiteBalanceTilt);
+    const double want[3] = {tilt, 1.0, 1.0 / tilt};
+    for (int c = 0; c < 3; ++c) {
+      const double g = wb_[static_cast<size_t>(c)] *
+                       std::pow(want[c] / wb_[static_cast<size_t>(c)], spec_.white_balance_gain);
+      wb_[static_cast<size_t>(c)] = std::clamp(g, 0.1, 10.0);
+    }
+  }
+  if (spec_.exposure.automatic) {
+    const double measured = std::max(last_level_, 1e-4);
+    const double next = exposure_now_ * std::pow(spec_.exposure.target_level / measured, spec_.exposure.gain);
+    exposure_queue_.push_back(std::clamp(next, spec_.exposure.min, spec_.exposure.max));
+    if (static_cast<int>(exposure_queue_.size()) > spec_.exposure.delay_frames) {
+      exposure_now_ = exposure_queue_.front();
+      exposure_queue_.pop_front();
+    }
+  }
+  ++frame_;
+  return out;
+}
+
+}  // namespace trail::sim
