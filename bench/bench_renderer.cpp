@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "trail/sim/camera_effects.hpp"
+#include "trail/sim/fisheye.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/scenario.hpp"
 
@@ -80,5 +81,42 @@ void BM_CameraEffects(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_CameraEffects)->ArgNames({"w", "h"})->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+namespace {
+
+// One fisheye view (seed 001's left lens: 185 degrees, 640x480, cube faces
+// cropped to what the lens images), the robot's own mesh drawn, in the
+// default field and in a forest; the raw view, before the camera effects.
+void BM_Fisheye(benchmark::State& state) {
+  const trail::sim::Scenario scenario = ScenarioOf(static_cast<int>(state.range(0)));
+  const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
+  trail::sim::Renderer renderer(world, scenario.light);
+  const trail::sim::FisheyeRigSpec& rig = scenario.fisheye;
+  trail::sim::FisheyeCamera lens(rig.lens, static_cast<int>(state.range(2)));
+  std::vector<Eigen::Isometry3d> poses;
+  for (double s = 5; s < world.trail().length() - 10; s += 0.25) {
+    Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+    X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
+    X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    poses.push_back(X_WV);
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    const Eigen::Isometry3d& X_WV = poses[i++ % poses.size()];
+    renderer.SetRobotPose(X_WV);
+    auto view = lens.Render(renderer, X_WV * rig.Mount(true), rig.near_m, static_cast<double>(state.range(1)), 1.6);
+    benchmark::DoNotOptimize(view.bgr.data);
+  }
+  state.counters["face_px"] = static_cast<double>(lens.face_pixels());
+  state.SetLabel(state.range(0) == 0 ? "field (default)" : "forest");
+}
+// Arguments: world (0 field, 1 forest), far plane (m), cube face edge (px).
+BENCHMARK(BM_Fisheye)
+    ->ArgNames({"world", "far", "face"})
+    ->Args({0, 100, 320})
+    ->Args({1, 100, 320})
+    ->Args({1, 100, 384})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 }  // namespace

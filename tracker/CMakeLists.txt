@@ -2,6 +2,7 @@
 # files and odometry, never anything of sim/ or worlds/ (checked at configure).
 add_library(trail_tracker
   src/appearance.cpp
+  src/fisheye_model.cpp
   src/pinhole_camera.cpp
   src/textons.cpp
   src/triangle.cpp

@@ -2,6 +2,7 @@
 //   trailbed run [SCENARIO] [--out DIR]      closed-loop run, report.json + trace.csv + overlays
 //   trailbed world [SCENARIO] [--out DIR]    overhead map + statistics of the world
 //   trailbed view [SCENARIO] --s S --out PNG  the robot camera's image at arc length S
+//   trailbed render [SCENARIO] --at S [--out DIR]  every sensor's output at arc length S
 //   trailbed find-trail IMAGE... --json OUT  seed-000 single-image mode on photographs
 //   trailbed eval-images --images DIR --masks DIR   overlap against segmentation masks
 
@@ -11,11 +12,16 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "trail/sim/bed.hpp"
+#include "trail/sim/camera_effects.hpp"
+#include "trail/sim/fisheye.hpp"
+#include "trail/sim/lidar.hpp"
 #include "trail/sim/mesh_library.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/scenario.hpp"
@@ -119,6 +125,118 @@ int View(const std::string& scenario_path, double s, double lateral, const std::
   }
   std::printf("view at s = %.1f m: %ld terrain + %ld mesh triangles -> %s\n", s, renderer.stats().triangles_drawn,
               renderer.stats().mesh_triangles_drawn, out_png.c_str());
+  return 0;
+}
+
+// Depth or range (m) in false colour (near red, far blue, nothing black).
+cv::Mat FalseColour(const cv::Mat& depth, double max_m) {
+  cv::Mat scaled;
+  depth.convertTo(scaled, CV_8U, -255.0 / max_m, 255.0);
+  cv::Mat colour;
+  cv::applyColorMap(scaled, colour, cv::COLORMAP_JET);
+  colour.setTo(cv::Scalar::all(0), depth <= 0);
+  return colour;
+}
+
+// Every sensor of the scenario's rig at arc length s: what a person looks
+// at to judge the sensors, and their calibration files.
+int RenderAll(const std::string& scenario_path, double s, double lateral, const std::string& out_dir) {
+  using namespace trail::sim;
+  const Scenario scenario = scenario_path.empty() ? DefaultScenario() : LoadScenario(scenario_path);
+  const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
+  const auto& trail = world.trail();
+  if (!(s >= 0 && s <= trail.length()))
+    throw InputError("--at = " + std::to_string(s) + " is invalid: must be in [0, " + std::to_string(trail.length()) +
+                     "] (the trail's length)");
+  const fs::path out = out_dir.empty() ? fs::path("trailbed-out") / scenario.name / "render" : fs::path(out_dir);
+  const fs::path tmp = out.string() + ".tmp";
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  auto write_png = [&tmp](const std::string& name, const cv::Mat& img) {
+    if (!cv::imwrite((tmp / name).string(), img)) throw InputError((tmp / name).string() + ": cannot write");
+  };
+  const double heading = trail.HeadingAt(s);
+  const Eigen::Vector2d p = trail.PointAt(s) + lateral * Eigen::Vector2d(-std::sin(heading), std::cos(heading));
+  Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+  X_WV.translation() = Eigen::Vector3d(p.x(), p.y(), world.SurfaceHeightAt(p.x(), p.y()));
+  X_WV.linear() = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Renderer renderer(world, scenario.light);
+  renderer.SetRobotPose(X_WV);
+  nlohmann::json truth;
+  // The camera's exposure and white balance settle over the frames before.
+  constexpr int kSettleFrames = 30;
+  {
+    const CameraSpec& cam = scenario.camera;
+    CameraEffects fx(cam.effects, trail::worlds::StreamSeed(scenario.seed, "camera"));
+    RenderedView v;
+    cv::Mat picture;
+    for (int n = 0; n < kSettleFrames; ++n) {
+      v = renderer.Render(X_WV * CameraMount(cam), IntrinsicsOf(cam), cam.near_m, cam.far_m, fx.exposure(), true);
+      picture = fx.Apply(v.bgr);
+    }
+    write_png("camera.png", picture);
+    write_png("camera_raw.png", v.bgr);
+    write_png("camera_mask.png", v.trail_mask);
+    write_png("camera_depth.png", FalseColour(v.depth, 30.0));
+    CalibrationOf(cam).Save((tmp / "camera.yaml").string());
+    truth["camera"] = {{"exposure", fx.exposure()}, {"level", fx.last_level()}};
+  }
+  {
+    const FisheyeRigSpec& rig = scenario.fisheye;
+    FisheyeCamera lens(rig.lens, rig.cube_face_px);
+    for (const bool left : {true, false}) {
+      const std::string name = left ? "fisheye_left" : "fisheye_right";
+      CameraEffects fx(rig.effects, trail::worlds::StreamSeed(scenario.seed, "camera/" + name));
+      RenderedView v;
+      cv::Mat picture;
+      for (int n = 0; n < kSettleFrames; ++n) {
+        v = lens.Render(renderer, X_WV * rig.Mount(left), rig.near_m, rig.far_m, fx.exposure(), n + 1 == kSettleFrames);
+        picture = fx.Apply(v.bgr);
+      }
+      write_png(name + ".png", picture);
+      write_png(name + "_mask.png", v.trail_mask);
+      write_png(name + "_range.png", FalseColour(v.depth, 10.0));
+      FisheyeLensSpec calibrated = rig.lens;
+      if (calibrated.model == LensModel::kScaramuzza && calibrated.pol.empty())
+        calibrated.pol = FitScaramuzza(calibrated.focal_px, calibrated.focal_px * 0.5 * calibrated.fov_deg * M_PI / 180.0);
+      SaveFisheyeCalibration(calibrated, rig.Mount(left), (tmp / (name + ".yaml")).string());
+    }
+  }
+  {
+    std::vector<LidarSpec> lidars = scenario.lidars;
+    if (lidars.empty()) lidars = {SickLms291(), HokuyoUrg04lx()};
+    RayScene scene(world);
+    for (const LidarSpec& spec : lidars) {
+      Lidar lidar(spec, trail::worlds::StreamSeed(scenario.seed, "lidar/" + spec.name));
+      const LaserScan scan = lidar.Scan(scene, X_WV, 0.0);
+      write_png("lidar_" + spec.name + ".png", PlotScan(scan));
+      std::ostringstream csv;
+      csv << "angle_rad,range_m,truth_range_m,truth_kind\n";
+      for (size_t i = 0; i < scan.ranges.size(); ++i)
+        csv << scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad << "," << scan.ranges[i] << ","
+            << scan.truth_range[i] << "," << static_cast<int>(scan.truth_kind[i]) << "\n";
+      std::ofstream((tmp / ("lidar_" + spec.name + ".csv")).string()) << csv.str();
+    }
+  }
+  // The trail's true state in the robot frame (seed 001's w, kappa, dx, theta).
+  const trail::worlds::TrailPoint here = trail.Nearest(p, s - 5, s + 5);
+  const double kappa = std::remainder(trail.HeadingAt(std::min(trail.length(), here.s + 0.5)) -
+                                          trail.HeadingAt(std::max(0.0, here.s - 0.5)),
+                                      2 * M_PI) /
+                       (std::min(trail.length(), here.s + 0.5) - std::max(0.0, here.s - 0.5));
+  truth["s_m"] = here.s;
+  truth["pose"] = {{"x_m", X_WV.translation().x()}, {"y_m", X_WV.translation().y()}, {"z_m", X_WV.translation().z()},
+                   {"yaw_rad", heading}};
+  truth["trail"] = {{"w_m", here.width},
+                    {"kappa_per_m", kappa},
+                    {"dx_m", -here.lateral},
+                    {"theta_rad", std::remainder(here.heading - heading, 2 * M_PI)},
+                    {"note", "dx: trail centreline left of the robot (m); theta: trail direction relative to the "
+                             "robot's heading, counter-clockwise (rad); kappa: curvature, + turning left"}};
+  std::ofstream((tmp / "truth.json").string()) << truth.dump(2) << "\n";
+  fs::remove_all(out);
+  fs::rename(tmp, out);
+  std::printf("sensors at s = %.1f m -> %s\n", s, out.string().c_str());
   return 0;
 }
 
@@ -249,6 +367,14 @@ int main(int argc, char** argv) {
   view->add_option("--out", view_out, "Output PNG")->required();
   view->add_option("--mask", view_mask, "Also write the ground-truth trail mask PNG");
 
+  std::string render_scenario, render_out;
+  double render_s = 10, render_lateral = 0;
+  auto* render = app.add_subcommand("render", "Write every sensor's output at a point of a scenario's trail");
+  render->add_option("scenario", render_scenario, "Scenario YAML file (default: the embedded default)");
+  render->add_option("--at", render_s, "Arc length along the trail (m)")->required();
+  render->add_option("--lateral", render_lateral, "Offset left of the centreline (m)");
+  render->add_option("--out", render_out, "Output directory (default: trailbed-out/<scenario name>/render)");
+
   std::vector<std::string> images;
   std::string json_out;
   int iterations = 100;
@@ -277,6 +403,7 @@ int main(int argc, char** argv) {
     if (*run) return Run(scenario_path, out_dir);
     if (*world) return World(world_scenario, world_out);
     if (*view) return View(view_scenario, view_s, view_lateral, view_out, view_mask);
+    if (*render) return RenderAll(render_scenario, render_s, render_lateral, render_out);
     if (*find) return FindTrail(images, json_out, iterations, seed);
     if (*eval) return EvalImages(image_dir, mask_dir, json_out, overlay_dir, iterations, seed);
   } catch (const trail::sim::ScenarioError& e) {

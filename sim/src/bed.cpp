@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "trail/sim/camera_effects.hpp"
+#include "trail/sim/fisheye.hpp"
 #include "trail/sim/lidar.hpp"
 #include "trail/sim/ray_scene.hpp"
 #include "trail/sim/renderer.hpp"
@@ -156,6 +157,25 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   const Intrinsics intrinsics = IntrinsicsOf(scenario.camera);
   // The camera's exposure, sensor and processing, with its own noise stream.
   CameraEffects camera_effects(scenario.camera.effects, worlds::StreamSeed(scenario.seed, "camera"));
+  // Seed 001's fisheye pair, when the scenario has it: each lens its own
+  // effects and stream; the robot's own mesh is in their view.
+  const FisheyeRigSpec& rig = scenario.fisheye;
+  std::unique_ptr<FisheyeCamera> fisheye;
+  std::vector<CameraEffects> fisheye_effects;
+  if (rig.enabled) {
+    fisheye = std::make_unique<FisheyeCamera>(rig.lens, rig.cube_face_px);
+    fisheye_effects.emplace_back(rig.effects, worlds::StreamSeed(scenario.seed, "camera/fisheye_left"));
+    fisheye_effects.emplace_back(rig.effects, worlds::StreamSeed(scenario.seed, "camera/fisheye_right"));
+    if (writing) {
+      FisheyeLensSpec calibrated = rig.lens;
+      if (calibrated.model == LensModel::kScaramuzza && calibrated.pol.empty())
+        calibrated.pol = FitScaramuzza(calibrated.focal_px, calibrated.focal_px * 0.5 * calibrated.fov_deg * std::numbers::pi / 180.0);
+      SaveFisheyeCalibration(calibrated, rig.Mount(true), (out / "fisheye_left.yaml").string());
+      SaveFisheyeCalibration(calibrated, rig.Mount(false), (out / "fisheye_right.yaml").string());
+    }
+  }
+  const long steps_per_fisheye = rig.enabled ? std::lround(scenario.run.physics_rate_hz / rig.rate_hz) : 0;
+  double next_fisheye_overlay_t = 0;
   const Eigen::Isometry3d X_VC = CameraMount(scenario.camera);
   const auto after_world = Clock::now();
   result.stages.world_s = Seconds(wall_start, after_world);
@@ -255,6 +275,27 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       if (static_cast<double>(next_scan[l]) / lidars[l].spec().rate_hz > t + 1e-9) continue;
       ++next_scan[l];
       scan_queue.push_back({l, X_WV, t});
+    }
+
+    if (fisheye && step % steps_per_fisheye == 0) {
+      // The fisheye pair (seed 001's stereo rig). Its tracker is not in the
+      // loop yet: the views are rendered, processed and written for a person.
+      const auto t0 = Clock::now();
+      renderer.SetRobotPose(X_WV);
+      for (int side = 0; side < 2; ++side) {
+        CameraEffects& fx = fisheye_effects[static_cast<size_t>(side)];
+        const RenderedView v = fisheye->Render(renderer, X_WV * rig.Mount(side == 0), rig.near_m, rig.far_m, fx.exposure());
+        const cv::Mat picture = fx.Apply(v.bgr);
+        if (writing && run.overlay_every_s > 0 && t >= next_fisheye_overlay_t) {
+          char name[64];
+          std::snprintf(name, sizeof name, "fisheye_%s_%07.1fs.png", side == 0 ? "left" : "right", t);
+          cv::imwrite((out / "overlays" / name).string(), picture);
+        }
+      }
+      if (t >= next_fisheye_overlay_t) next_fisheye_overlay_t += run.overlay_every_s > 0 ? run.overlay_every_s : 1e30;
+      renderer.SetRobotPose(std::nullopt);
+      ++result.fisheye_frames;
+      result.stages.fisheye_s += Seconds(t0, Clock::now());
     }
 
     if (step % steps_per_frame == 0) {
@@ -398,12 +439,14 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     j["trail_reported_fraction"] = result.trail_reported_fraction;
     j["frames"] = result.frames.size();
     j["lidar_scans"] = result.scans;
+    j["fisheye_frames"] = result.fisheye_frames;
     j["trail_length_m"] = trail.length();
     j["stage_wall_time_s"] = {{"world", result.stages.world_s},
                               {"render", result.stages.render_s},
                               {"tracker", result.stages.tracker_s},
                               {"physics", result.stages.physics_s},
                               {"lidar", result.stages.lidar_s},
+                              {"fisheye", result.stages.fisheye_s},
                               {"waiting_for_tracker", result.stages.waiting_for_tracker_s}};
     j["renderer"] = renderer.GlVersion();
     WriteAtomically(out / "report.json", j.dump(2) + "\n");

@@ -254,8 +254,26 @@ MeshLayer::MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir)
   }
 }
 
+// The baked vertex's attributes, for the bound VAO and array buffer.
+void MeshLayer::SetVertexLayout() {
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(BakedVertex), reinterpret_cast<void*>(offsetof(BakedVertex, pos)));
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 4, GL_BYTE, GL_TRUE, sizeof(BakedVertex), reinterpret_cast<void*>(offsetof(BakedVertex, normal)));
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(BakedVertex),
+                        reinterpret_cast<void*>(offsetof(BakedVertex, albedo_role)));
+  glEnableVertexAttribArray(3);
+  glVertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(BakedVertex), reinterpret_cast<void*>(offsetof(BakedVertex, light)));
+}
+
 MeshLayer::~MeshLayer() {
   for (Batch& b : batches_) Free(b);
+  if (robot_vao_) {
+    glDeleteVertexArrays(1, &robot_vao_);
+    glDeleteBuffers(1, &robot_vbo_);
+    glDeleteBuffers(1, &robot_ibo_);
+  }
   glDeleteProgram(program_);
 }
 
@@ -418,15 +436,7 @@ void MeshLayer::Build(Batch& batch) {
   glBindBuffer(GL_ARRAY_BUFFER, batch.vbo);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(BakedVertex)), verts.data(),
                GL_STATIC_DRAW);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(BakedVertex), reinterpret_cast<void*>(offsetof(BakedVertex, pos)));
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 4, GL_BYTE, GL_TRUE, sizeof(BakedVertex), reinterpret_cast<void*>(offsetof(BakedVertex, normal)));
-  glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(BakedVertex),
-                        reinterpret_cast<void*>(offsetof(BakedVertex, albedo_role)));
-  glEnableVertexAttribArray(3);
-  glVertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(BakedVertex), reinterpret_cast<void*>(offsetof(BakedVertex, light)));
+  SetVertexLayout();
   glGenBuffers(1, &batch.ibo);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, batch.ibo);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(std::uint32_t)), idx.data(),
@@ -463,6 +473,54 @@ void MeshLayer::Free(Batch& batch) {
   batch.vao = batch.vbo = batch.ibo = 0;
   resident_bytes_ -= batch.bytes;
   --resident_;
+}
+
+void MeshLayer::SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV) {
+  if (X_WV && robot_mesh_.positions.empty()) robot_mesh_ = LoadMesh(BuiltinMeshDirectory() + "/rmp400.obj");
+  robot_dirty_ = robot_dirty_ || X_WV.has_value() != robot_pose_.has_value() ||
+                 (X_WV && !X_WV->isApprox(*robot_pose_, 0.0));
+  robot_pose_ = X_WV;
+}
+
+// The robot's vertices in the world at its pose, in full sun and sky (its
+// own shadow on itself is not modelled).
+void MeshLayer::UploadRobot() {
+  robot_dirty_ = false;
+  if (!robot_pose_) return;
+  const Eigen::Isometry3f X = robot_pose_->cast<float>();
+  std::vector<BakedVertex> verts(robot_mesh_.positions.size());
+  for (size_t v = 0; v < verts.size(); ++v) {
+    const Eigen::Vector3f p = X * robot_mesh_.positions[v];
+    const Eigen::Vector3f n = (X.linear() * robot_mesh_.normals[v]).normalized();
+    const Eigen::Vector3f albedo = robot_mesh_.albedos[v].cwiseSqrt();
+    BakedVertex& bv = verts[v];
+    std::copy(p.data(), p.data() + 3, bv.pos);
+    bv.normal[0] = Snorm(n.x());
+    bv.normal[1] = Snorm(n.y());
+    bv.normal[2] = Snorm(n.z());
+    bv.normal[3] = 0;
+    bv.albedo_role[0] = Unorm(albedo.x());
+    bv.albedo_role[1] = Unorm(albedo.y());
+    bv.albedo_role[2] = Unorm(albedo.z());
+    bv.albedo_role[3] = static_cast<std::uint8_t>(SurfaceRole::kPlain);
+    bv.light[0] = bv.light[1] = 255;
+    bv.light[2] = bv.light[3] = 0;
+  }
+  if (!robot_vao_) {
+    glGenVertexArrays(1, &robot_vao_);
+    glBindVertexArray(robot_vao_);
+    glGenBuffers(1, &robot_vbo_);
+    glBindBuffer(GL_ARRAY_BUFFER, robot_vbo_);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(BakedVertex)), nullptr, GL_DYNAMIC_DRAW);
+    glGenBuffers(1, &robot_ibo_);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, robot_ibo_);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(robot_mesh_.indices.size() * sizeof(std::uint32_t)),
+                 robot_mesh_.indices.data(), GL_STATIC_DRAW);
+    SetVertexLayout();
+  }
+  glBindBuffer(GL_ARRAY_BUFFER, robot_vbo_);
+  glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(verts.size() * sizeof(BakedVertex)), verts.data());
+  glBindVertexArray(0);
 }
 
 long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light, float far_m) {
@@ -524,14 +582,15 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
       glEnable(GL_CULL_FACE);
     else
       glDisable(GL_CULL_FACE);
-    const int lod = origin_dist > g.lod3 ? 3 : origin_dist > g.lod2 ? 2 : origin_dist > g.lod1 ? 1 : 0;
+    const float lod_dist = origin_dist * light.lod_scale;
+    const int lod = lod_dist > g.lod3 ? 3 : lod_dist > g.lod2 ? 2 : lod_dist > g.lod1 ? 1 : 0;
     glBindVertexArray(batch.vao);
     GLsizei start = batch.start[lod], count = batch.count[lod];
     GLuint first = batch.first_vertex[lod];
     // Beyond kCanopyOnly a dense stand's far canopy goes without its trunks
     // (a few pixels wide there, behind haze and each other; a lone tree in
     // a field keeps its trunk): its 20 triangles and 12 vertices come last.
-    if (lod == 3 && origin_dist > kCanopyOnly && count >= 60 && batch.instances.size() >= 3) {
+    if (lod == 3 && lod_dist > kCanopyOnly && count >= 60 && batch.instances.size() >= 3) {
       start += count - 60;
       count = 60;
       first = batch.last_vertex[lod] - 11;
@@ -540,6 +599,14 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
     glDrawRangeElements(GL_TRIANGLES, first, batch.last_vertex[lod], count, GL_UNSIGNED_INT,
                         reinterpret_cast<void*>(static_cast<size_t>(start) * sizeof(std::uint32_t)));
     triangles += count / 3;
+  }
+  if (robot_dirty_) UploadRobot();
+  if (robot_pose_ && robot_vao_) {
+    // Closed boxes and cylinders: back faces culled.
+    glEnable(GL_CULL_FACE);
+    glBindVertexArray(robot_vao_);
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(robot_mesh_.indices.size()), GL_UNSIGNED_INT, nullptr);
+    triangles += static_cast<long>(robot_mesh_.triangles());
   }
   glBindVertexArray(0);
   glDisable(GL_CULL_FACE);

@@ -21,6 +21,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "gl_program.hpp"
@@ -37,6 +38,9 @@ struct MeshLighting {
   float texels_per_pixel_at_1m{0.5};
   bool winter{false};
   GLuint noise_texture{0};
+  /// Distances are multiplied by this to pick a level of detail (the
+  /// reference camera's focal length over this view's).
+  float lod_scale{1};
 };
 
 class MeshLayer {
@@ -51,8 +55,12 @@ class MeshLayer {
   MeshLayer(const MeshLayer&) = delete;
   MeshLayer& operator=(const MeshLayer&) = delete;
 
-  /// Draws the batches in view, nearest first; returns the triangles drawn.
+  /// Draws the batches in view, nearest first, and the robot when posed;
+  /// returns the triangles drawn.
   long Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light, float far_m);
+  /// The robot's own mesh (assets' rmp400) at the vehicle pose X_WV in the
+  /// frames drawn next, or not at all (nullopt).
+  void SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV);
   /// Batches currently on the GPU, and their bytes.
   int resident_batches() const { return resident_; }
   size_t resident_bytes() const { return resident_bytes_; }
@@ -95,6 +103,13 @@ class MeshLayer {
   };
   std::vector<Visible> visible_;
   GLuint program_{0};
+  // The robot: its mesh, and a dynamic buffer re-baked at each new pose.
+  MeshData robot_mesh_;
+  std::optional<Eigen::Isometry3d> robot_pose_;
+  bool robot_dirty_{false};
+  GLuint robot_vao_{0}, robot_vbo_{0}, robot_ibo_{0};
+  void UploadRobot();
+  static void SetVertexLayout();
   int resident_{0};
   size_t resident_bytes_{0};
 };

@@ -322,6 +322,9 @@ Eigen::Matrix4f ViewProjection(const Eigen::Isometry3d& X_WC, const Intrinsics& 
   return (p * view).cast<float>();
 }
 
+// Focal length (px) of the camera the level-of-detail ranges are set for.
+constexpr double kReferenceFocalPx = 554.3;
+
 }  // namespace
 
 namespace gl {
@@ -603,8 +606,12 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, std::vector<unsigned
   coarse_level_of.assign(coarse.size(), -1);
 }
 
+// The framebuffer only grows: views of several sizes (a fisheye's cube
+// faces) render into its lower-left corner without reallocating it.
 void Renderer::Impl::EnsureFramebuffer(int w, int h) {
-  if (fbo && w == fb_width && h == fb_height) return;
+  if (fbo && w <= fb_width && h <= fb_height) return;
+  w = std::max(w, fb_width);
+  h = std::max(h, fb_height);
   if (fbo) {
     glDeleteFramebuffers(1, &fbo);
     glDeleteRenderbuffers(1, &color_rb);
@@ -702,13 +709,18 @@ Renderer::~Renderer() {
 
 std::string Renderer::GlVersion() const { return context_->Version(); }
 
+void Renderer::SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV) {
+  context_->MakeCurrent();
+  impl_->meshes->SetRobotPose(X_WV);
+}
+
 RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m,
                               double far_m) {
   return Render(X_WC, k, near_m, far_m, impl_->light.exposure);
 }
 
 RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m, double far_m,
-                              double exposure_value) {
+                              double exposure_value, bool with_depth) {
   if (!(exposure_value > 0 && exposure_value <= 1000))
     throw std::invalid_argument("Renderer::Render: exposure " + std::to_string(exposure_value) + " not in (0, 1000]");
   context_->MakeCurrent();
@@ -719,6 +731,13 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   glDisable(GL_CULL_FACE);  // the projection flips rows, hence winding
 
   const Eigen::Matrix4f view_proj = ViewProjection(X_WC, k, near_m, far_m);
+  // Levels of detail follow the size things have in the image: the ranges
+  // are set for a 640x480 60-degree camera (fx = kReferenceFocalPx); a view
+  // resolving half as much (320x240, a fisheye's faces) switches at half
+  // the distance, one resolving more later.
+  // At most twice as coarse: the coarser grass and bush meshes thin out
+  // (fewer blades), which shows right beside a downward fisheye.
+  const float lod_scale = static_cast<float>(std::clamp(kReferenceFocalPx / std::min(k.fx, k.fy), 0.5, 2.0));
   const Eigen::Vector3f sun = m.light.SunDirection().cast<float>();
   const float sun_scale = static_cast<float>(m.light.sun_intensity * std::max(0.0, std::min(1.0, 5.0 * sun.z())));
   const Eigen::Vector3f sun_rgb = Eigen::Vector3f(1.0f, 0.96f, 0.88f) * sun_scale;
@@ -749,6 +768,7 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
     ml.winter = m.winter;
     ml.noise_texture = m.noise_texture;
     ml.texels_per_pixel_at_1m = static_cast<float>(kNoiseSize / std::min(k.fx, k.fy));
+    ml.lod_scale = lod_scale;
     stats_.mesh_triangles_drawn = m.meshes->Draw(view_proj, ml, static_cast<float>(far_m));
     stats_.mesh_batches_resident = m.meshes->resident_batches();
     stats_.resident_bytes = m.meshes->resident_bytes();
@@ -785,9 +805,9 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   // doubles the stride and the range. Where a whole coarse tile would draw
   // its fine tiles at level 2 or coarser, it stands for them (one draw
   // instead of sixteen).
-  auto level_for = [](float dist) {
+  auto level_for = [lod_scale](float dist) {
     int level = 0;
-    for (float range = kFullDetailRange; level + 1 < kLevels + 2 && dist > range; range *= 2.0f) ++level;
+    for (float range = kFullDetailRange; level + 1 < kLevels + 2 && dist * lod_scale > range; range *= 2.0f) ++level;
     return level;
   };
   std::vector<Impl::Visible>& visible = m.visible;
@@ -883,6 +903,22 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   cv::Mat outs[] = {view.bgr, view.trail_mask};
   const int from_to[] = {0, 2, 1, 1, 2, 0, 3, 3};
   cv::mixChannels(&rgba, 1, outs, 2, from_to, 4);
+  if (with_depth) {
+    // Window depth back to the distance along the optical axis (m); the
+    // far plane (sky) reads 0.
+    cv::Mat d(k.height, k.width, CV_32F);
+    glReadPixels(0, 0, k.width, k.height, GL_DEPTH_COMPONENT, GL_FLOAT, d.data);
+    const float n = static_cast<float>(near_m), f = static_cast<float>(far_m);
+    view.depth.create(k.height, k.width, CV_32F);
+    for (int y = 0; y < k.height; ++y) {
+      const float* src = d.ptr<float>(y);
+      float* dst = view.depth.ptr<float>(y);
+      for (int x = 0; x < k.width; ++x) {
+        const float z_ndc = 2.0f * src[x] - 1.0f;
+        dst[x] = src[x] >= 1.0f ? 0.0f : 2.0f * f * n / ((f + n) - z_ndc * (f - n));
+      }
+    }
+  }
   return view;
 }
 

@@ -150,6 +150,26 @@ class Reader {
     if (!value) throw ScenarioError(Bad(n, key, ("one of: " + worlds::AllowedNames<E>()).c_str()));
     out = *value;
   }
+  void Parse(const YAML::Node& n, const std::string& key, LensModel& out) const {
+    std::string name;
+    Parse(n, key, name);
+    for (LensModel m : {LensModel::kEquidistant, LensModel::kEquisolid, LensModel::kKannalaBrandt, LensModel::kScaramuzza})
+      if (name == Name(m)) {
+        out = m;
+        return;
+      }
+    throw ScenarioError(Bad(n, key, "one of: equidistant, equisolid, kannala_brandt, scaramuzza"));
+  }
+  void Parse(const YAML::Node& n, const std::string& key, std::vector<double>& out) const {
+    if (!n.IsSequence()) throw ScenarioError(Bad(n, key, "a list of numbers"));
+    out.assign(n.size(), 0.0);
+    for (size_t i = 0; i < n.size(); ++i) Parse(n[i], key + "[" + std::to_string(i) + "]", out[i]);
+  }
+  void Parse(const YAML::Node& n, const std::string& key, std::array<double, 4>& out) const {
+    Eigen::Vector4d v;
+    Parse(n, key, v);
+    out = {v[0], v[1], v[2], v[3]};
+  }
   void Parse(const YAML::Node& n, const std::string& key, worlds::Season& out) const {
     ParseEnum(n, key, out, worlds::ParseSeason);
   }
@@ -366,6 +386,26 @@ void Describe(V& v, LightSpec& l) {
 }
 
 template <class V>
+void Describe(V& e, CameraEffectsSpec& fx) {
+  e.Section("exposure", [&](auto& x) {
+    x("automatic", fx.exposure.automatic);
+    x("value", fx.exposure.value);
+    x("target_level", fx.exposure.target_level);
+    x("delay_frames", fx.exposure.delay_frames);
+    x("gain", fx.exposure.gain);
+    x("min", fx.exposure.min);
+    x("max", fx.exposure.max);
+  });
+  e("vignetting", fx.vignetting);
+  e("full_well_electrons", fx.full_well_electrons);
+  e("read_noise", fx.read_noise);
+  e("auto_white_balance", fx.auto_white_balance);
+  e("white_balance", fx.white_balance);
+  e("white_balance_gain", fx.white_balance_gain);
+  e("gamma", fx.gamma);
+}
+
+template <class V>
 void Describe(V& v, CameraSpec& c) {
   v("width", c.width);
   v("height", c.height);
@@ -375,24 +415,30 @@ void Describe(V& v, CameraSpec& c) {
   v("rate_hz", c.rate_hz);
   v("near_m", c.near_m);
   v("far_m", c.far_m);
-  v.Section("effects", [&](auto& e) {
-    e.Section("exposure", [&](auto& x) {
-      x("automatic", c.effects.exposure.automatic);
-      x("value", c.effects.exposure.value);
-      x("target_level", c.effects.exposure.target_level);
-      x("delay_frames", c.effects.exposure.delay_frames);
-      x("gain", c.effects.exposure.gain);
-      x("min", c.effects.exposure.min);
-      x("max", c.effects.exposure.max);
-    });
-    e("vignetting", c.effects.vignetting);
-    e("full_well_electrons", c.effects.full_well_electrons);
-    e("read_noise", c.effects.read_noise);
-    e("auto_white_balance", c.effects.auto_white_balance);
-    e("white_balance", c.effects.white_balance);
-    e("white_balance_gain", c.effects.white_balance_gain);
-    e("gamma", c.effects.gamma);
+  v.Section("effects", [&](auto& e) { Describe(e, c.effects); });
+}
+
+template <class V>
+void Describe(V& v, FisheyeRigSpec& f) {
+  v("enabled", f.enabled);
+  v.Section("lens", [&](auto& l) {
+    l("model", f.lens.model);
+    l("width", f.lens.width);
+    l("height", f.lens.height);
+    l("focal_px", f.lens.focal_px);
+    l("cx", f.lens.cx);
+    l("cy", f.lens.cy);
+    l("fov_deg", f.lens.fov_deg);
+    l("kb", f.lens.kb);
+    l("pol", f.lens.pol);
   });
+  v("position_m", f.position_m);
+  v("baseline_m", f.baseline_m);
+  v("rate_hz", f.rate_hz);
+  v("cube_face_px", f.cube_face_px);
+  v("near_m", f.near_m);
+  v("far_m", f.far_m);
+  v.Section("effects", [&](auto& e) { Describe(e, f.effects); });
 }
 
 template <class V>
@@ -503,6 +549,13 @@ void Scenario::Validate() const {
   tracker.Validate();
   planner.Validate();
   run.Validate();
+  fisheye.Validate();
+  if (fisheye.enabled) {
+    const double fs = run.physics_rate_hz / fisheye.rate_hz;
+    if (std::abs(fs - std::round(fs)) > 1e-9)
+      throw std::invalid_argument("fisheye.rate_hz = " + std::to_string(fisheye.rate_hz) +
+                                  " is invalid: must divide run.physics_rate_hz (" + std::to_string(run.physics_rate_hz) + ")");
+  }
   for (size_t i = 0; i < lidars.size(); ++i) {
     lidars[i].Validate("lidars[" + std::to_string(i) + "]");
     for (size_t j = 0; j < i; ++j)
@@ -537,6 +590,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source) 
   top.Section("world", [&](auto& v) { Describe(v, s.world); });
   top.Section("light", [&](auto& v) { Describe(v, s.light); });
   top.Section("camera", [&](auto& v) { Describe(v, s.camera); });
+  top.Section("fisheye", [&](auto& v) { Describe(v, s.fisheye); });
   top("lidars", s.lidars);
   top.Section("robot", [&](auto& v) { Describe(v, s.robot); });
   top.Section("proprioception", [&](auto& v) {

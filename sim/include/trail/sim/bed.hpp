@@ -29,7 +29,7 @@ struct FrameRecord {
 
 /// Wall time (s) spent per stage; reported, never used inside the loop.
 struct StageTimes {
-  double world_s{0}, render_s{0}, tracker_s{0}, physics_s{0}, lidar_s{0};
+  double world_s{0}, render_s{0}, tracker_s{0}, physics_s{0}, lidar_s{0}, fisheye_s{0};
   /// Time the loop stood still for the tracker's result (its critical path).
   double waiting_for_tracker_s{0};
 };
@@ -59,8 +59,9 @@ struct RunResult {
   double trail_reported_fraction{0};
   StageTimes stages;
   std::vector<FrameRecord> frames;
-  /// Lidar scans taken (all lidars).
+  /// Lidar scans taken (all lidars), fisheye pair frames rendered.
   long scans{0};
+  long fisheye_frames{0};
   std::uint64_t world_hash{0};
 };
 

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <opencv2/core.hpp>
 
 #include "trail/sim/camera.hpp"
@@ -39,6 +40,7 @@ struct LightSpec {
 struct RenderedView {
   cv::Mat bgr;         ///< CV_8UC3 colour image
   cv::Mat trail_mask;  ///< CV_8UC1, 255 where the trail's tread is seen
+  cv::Mat depth;       ///< CV_32F distance along the optical axis (m), 0 for the sky; only when asked
 };
 
 /// Rendering statistics of the last frame.
@@ -72,7 +74,10 @@ class Renderer {
   /// sensor clips at 1). The colour image is the raw sensor value,
   /// sRGB-encoded: CameraEffects turns it into the camera's picture.
   RenderedView Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m, double far_m,
-                      double exposure);
+                      double exposure, bool with_depth = false);
+  /// Draws the robot's own mesh (chassis, wheels, mast) at the vehicle
+  /// pose X_WV in the frames rendered next (nullopt: none, the default).
+  void SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV);
   const RenderStats& stats() const { return stats_; }
   /// GL_VERSION of the context, e.g. "4.5 (Core Profile) Mesa 22.3.6".
   std::string GlVersion() const;

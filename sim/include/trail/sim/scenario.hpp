@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "trail/sim/camera.hpp"
+#include "trail/sim/fisheye.hpp"
 #include "trail/sim/lidar.hpp"
 #include "trail/sim/proprioception.hpp"
 #include "trail/sim/renderer.hpp"
@@ -65,6 +66,8 @@ struct Scenario {
   worlds::WorldSpec world;
   LightSpec light;
   CameraSpec camera;
+  /// Seed 001's downward fisheye stereo pair (off unless enabled).
+  FisheyeRigSpec fisheye;
   /// Laser scanners on the robot (none unless listed); each scans at its own
   /// rate, at the first physics step at or after each of its scan times.
   std::vector<LidarSpec> lidars;

@@ -1,0 +1,248 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "trail/sim/fisheye.hpp"
+#include "trail/tracker/fisheye_model.hpp"
+
+namespace trail::sim {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+FisheyeLensSpec Lens(LensModel model) {
+  FisheyeLensSpec lens;
+  lens.model = model;
+  if (model == LensModel::kKannalaBrandt) lens.kb = {-0.02, 0.004, -0.0005, 0.00002};
+  if (model == LensModel::kScaramuzza) lens.pol = FitScaramuzza(lens.focal_px, lens.focal_px * 92.5 * kDeg);
+  return lens;
+}
+
+constexpr LensModel kModels[] = {LensModel::kEquidistant, LensModel::kEquisolid, LensModel::kKannalaBrandt,
+                                 LensModel::kScaramuzza};
+
+TEST(FisheyeLens, RayAndProjectionAreInverse) {
+  for (LensModel model : kModels) {
+    const FisheyeLensSpec lens = Lens(model);
+    int checked = 0;
+    for (int v = 0; v < lens.height; v += 23)
+      for (int u = 0; u < lens.width; u += 29) {
+        Eigen::Vector3d ray;
+        if (!FisheyeRay(lens, u, v, &ray)) continue;
+        Eigen::Vector2d uv;
+        ASSERT_TRUE(FisheyeProject(lens, 3.0 * ray, &uv)) << Name(model);
+        EXPECT_NEAR(uv.x(), u, 1e-6) << Name(model);
+        EXPECT_NEAR(uv.y(), v, 1e-6) << Name(model);
+        ++checked;
+      }
+    EXPECT_GT(checked, 300) << Name(model);
+  }
+}
+
+TEST(FisheyeLens, EquidistantAndKannalaBrandtMatchOpenCV) {
+  for (LensModel model : {LensModel::kEquidistant, LensModel::kKannalaBrandt}) {
+    const FisheyeLensSpec lens = Lens(model);
+    const cv::Matx33d K(lens.focal_px, 0, lens.CentreX(), 0, lens.focal_px, lens.CentreY(), 0, 0, 1);
+    const cv::Vec4d D(lens.kb[0], lens.kb[1], lens.kb[2], lens.kb[3]);
+    std::vector<cv::Point3d> points;
+    for (double theta = 2; theta < 89; theta += 7)
+      for (double phi = -170; phi < 180; phi += 40)
+        points.emplace_back(std::sin(theta * kDeg) * std::cos(phi * kDeg), std::sin(theta * kDeg) * std::sin(phi * kDeg),
+                            std::cos(theta * kDeg));
+    std::vector<cv::Point2d> cv_uv;
+    cv::fisheye::projectPoints(points, cv_uv, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D);
+    for (size_t i = 0; i < points.size(); ++i) {
+      Eigen::Vector2d uv;
+      ASSERT_TRUE(FisheyeProject(lens, {points[i].x, points[i].y, points[i].z}, &uv));
+      EXPECT_NEAR(uv.x(), cv_uv[i].x, 1e-6) << Name(model) << " point " << i;
+      EXPECT_NEAR(uv.y(), cv_uv[i].y, 1e-6) << Name(model) << " point " << i;
+    }
+  }
+  // Beyond 90 degrees off the axis OpenCV's model does not apply; the
+  // equidistant mapping goes on linearly.
+  const FisheyeLensSpec lens = Lens(LensModel::kEquidistant);
+  Eigen::Vector2d uv;
+  ASSERT_TRUE(FisheyeProject(lens, {std::sin(92 * kDeg), 0, std::cos(92 * kDeg)}, &uv));
+  EXPECT_NEAR(uv.x() - lens.CentreX(), lens.focal_px * 92 * kDeg, 1e-9);
+  EXPECT_FALSE(FisheyeProject(lens, {std::sin(93 * kDeg), 0, std::cos(93 * kDeg)}, &uv));  // past 185 / 2
+}
+
+TEST(FisheyeLens, TheTrackersModelReadsTheCalibrationAndAgrees) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "trailbed_fisheye_calib";
+  fs::create_directories(dir);
+  const FisheyeRigSpec rig;
+  for (LensModel model : kModels) {
+    const FisheyeLensSpec lens = Lens(model);
+    const std::string path = (dir / (std::string(Name(model)) + ".yaml")).string();
+    SaveFisheyeCalibration(lens, rig.Mount(true), path);
+    const tracker::FisheyeModel robot = tracker::FisheyeModel::Load(path);
+    EXPECT_TRUE(robot.X_VC.isApprox(rig.Mount(true), 1e-12));
+    double worst = 0;
+    for (double theta = 0; theta <= 92.5; theta += 2.5)
+      for (double phi = -180; phi < 180; phi += 15) {
+        const Eigen::Vector3d ray(std::sin(theta * kDeg) * std::cos(phi * kDeg),
+                                  std::sin(theta * kDeg) * std::sin(phi * kDeg), std::cos(theta * kDeg));
+        Eigen::Vector2d sim_uv;
+        ASSERT_TRUE(FisheyeProject(lens, ray, &sim_uv));
+        const auto uv = robot.Project(ray);
+        ASSERT_TRUE(uv.has_value()) << Name(model) << " theta " << theta;
+        worst = std::max(worst, (*uv - sim_uv).norm());
+        // And back: the tracker's ray of the sim's pixel.
+        const auto back = robot.Ray(sim_uv);
+        ASSERT_TRUE(back.has_value());
+        Eigen::Vector2d again;
+        ASSERT_TRUE(FisheyeProject(lens, *back, &again));
+        worst = std::max(worst, (again - sim_uv).norm());
+      }
+    EXPECT_LE(worst, 0.5) << Name(model) << ": the tracker's reading is off by up to " << worst << " px";
+  }
+}
+
+TEST(FisheyeLens, BadCalibrationFilesAreNamed) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "trailbed_fisheye_bad";
+  fs::create_directories(dir);
+  const std::string path = (dir / "bad.yaml").string();
+  std::ofstream(path) << "%YAML:1.0\nmodel: pinhole\n";
+  try {
+    tracker::FisheyeModel::Load(path);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("key 'model' must be one of"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(tracker::FisheyeModel::Load((dir / "missing.yaml").string()), std::runtime_error);
+}
+
+// A red sphere of radius r floating `height` above its origin.
+void WriteMarker(const fs::path& path, double r, double height) {
+  std::ofstream mtl(path.string() + ".mtl");
+  mtl << "newmtl marker\nKd 0.9 0.02 0.02\n";
+  std::ofstream f(path);
+  f << "mtllib " << path.filename().string() << ".mtl\nusemtl marker\n";
+  const int n = 12, m = 24;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const double a = std::numbers::pi * i / n, b = 2 * std::numbers::pi * j / m;
+      f << "v " << r * std::sin(a) * std::cos(b) << " " << r * std::sin(a) * std::sin(b) << " " << height + r * std::cos(a)
+        << "\n";
+    }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      const int a = i * m + j + 1, b = i * m + (j + 1) % m + 1, c = a + m, d = b + m;
+      f << "f " << a << " " << c << " " << d << " " << b << "\n";
+    }
+}
+
+TEST(FisheyeRender, MarkersAppearWhereTheLensPutsThem) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "trailbed_fisheye_markers";
+  fs::create_directories(dir);
+  worlds::WorldSpec spec;
+  spec.trail.length_m = 40;
+  spec.trail.curvature_max_per_m = 0;
+  spec.trail.sharp_turns_per_km = 0;
+  spec.terrain.undulation_amplitude_m = 0;
+  spec.terrain.roughness_amplitude_m = 0;
+  spec.terrain.crests_per_km = 0;
+  spec.terrain.side_slope_max = 0;
+  spec.terrain.dropoff_depth_m = 0;
+  spec.vegetation.enabled = false;
+  spec.obstacle_scatter.per_km = 0;
+  // Markers around the lens (at s = 10 + 0.6, 1.15 m up): straight below
+  // to above the lens' horizon (92 degrees off its axis).
+  struct Marker {
+    double s, lateral, height;
+  };
+  const std::vector<Marker> markers = {{11.4, 0.3, 0.0},  {12.6, -0.9, 0.05}, {9.0, 1.4, 0.3},
+                                       {13.5, 1.5, 0.8},  {8.0, -2.0, 1.0},   {14.0, 0.0, 1.23},
+                                       {7.4, 0.4, 1.2}, {7.5, 0.5, 0.6}};
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const fs::path mesh = dir / ("marker" + std::to_string(i) + ".obj");
+    WriteMarker(mesh, 0.035, markers[i].height);
+    spec.props.push_back({mesh.string(), markers[i].s, markers[i].lateral, 0.0, 1.0});
+  }
+  const worlds::World world = worlds::World::Generate(spec);
+  LightSpec light;
+  light.sun_elevation_deg = 60;
+  Renderer renderer(world, light);
+  FisheyeRigSpec rig;
+  FisheyeCamera camera(rig.lens, rig.cube_face_px);
+  const Eigen::Vector2d p = world.trail().PointAt(10.0);
+  Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+  X_WV.translation() = Eigen::Vector3d(p.x(), p.y(), world.terrain().HeightAt(p.x(), p.y()));
+  X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(10.0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Isometry3d X_WC = X_WV * rig.Mount(true);
+  const RenderedView view = camera.Render(renderer, X_WC, rig.near_m, rig.far_m, 1.6);
+  // Red blobs.
+  cv::Mat red(view.bgr.size(), CV_8UC1);
+  for (int y = 0; y < red.rows; ++y)
+    for (int x = 0; x < red.cols; ++x) {
+      const cv::Vec3b c = view.bgr.at<cv::Vec3b>(y, x);
+      red.at<std::uint8_t>(y, x) = c[2] > 60 && c[2] > 3 * c[1] && c[2] > 3 * c[0] ? 255 : 0;
+    }
+  const FisheyeLensSpec& lens = rig.lens;
+  const cv::Matx33d K(lens.focal_px, 0, lens.CentreX(), 0, lens.focal_px, lens.CentreY(), 0, 0, 1);
+  int beyond_90 = 0;
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const worlds::Instance& in = world.instances()[i];
+    const Eigen::Vector3d centre = in.position.cast<double>() + Eigen::Vector3d(0, 0, markers[i].height);
+    const Eigen::Vector3d p_C = X_WC.inverse() * centre;
+    Eigen::Vector2d expected;
+    ASSERT_TRUE(FisheyeProject(lens, p_C, &expected)) << "marker " << i;
+    // The blob around the expected place.
+    const cv::Rect box(static_cast<int>(expected.x()) - 15, static_cast<int>(expected.y()) - 15, 31, 31);
+    const cv::Rect roi = box & cv::Rect(0, 0, red.cols, red.rows);
+    const cv::Moments mom = cv::moments(red(roi), true);
+    ASSERT_GT(mom.m00, 3) << "marker " << i << " not seen near " << expected.transpose();
+    const Eigen::Vector2d found(roi.x + mom.m10 / mom.m00, roi.y + mom.m01 / mom.m00);
+    EXPECT_LE((found - expected).norm(), 1.0) << "marker " << i << " at " << found.transpose() << ", lens says "
+                                              << expected.transpose();
+    const double theta = std::atan2(p_C.head<2>().norm(), p_C.z()) / kDeg;
+    if (theta > 90) {
+      ++beyond_90;
+      continue;
+    }
+    // In front of the lens plane: OpenCV's Kannala-Brandt projection (k = 0) agrees.
+    std::vector<cv::Point2d> cv_uv;
+    cv::fisheye::projectPoints(std::vector<cv::Point3d>{{p_C.x(), p_C.y(), p_C.z()}}, cv_uv, cv::Vec3d(0, 0, 0),
+                               cv::Vec3d(0, 0, 0), K, cv::Vec4d(0, 0, 0, 0));
+    EXPECT_LE((found - Eigen::Vector2d(cv_uv[0].x, cv_uv[0].y)).norm(), 1.0) << "marker " << i;
+  }
+  EXPECT_GE(beyond_90, 2);
+}
+
+TEST(FisheyeRender, TheRobotsChassisIsInTheRearHalf) {
+  worlds::WorldSpec spec;
+  spec.trail.length_m = 40;
+  spec.vegetation.enabled = false;
+  const worlds::World world = worlds::World::Generate(spec);
+  Renderer renderer(world, LightSpec{});
+  FisheyeRigSpec rig;
+  FisheyeCamera camera(rig.lens, 256);
+  const Eigen::Vector2d p = world.trail().PointAt(10.0);
+  Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+  X_WV.translation() = Eigen::Vector3d(p.x(), p.y(), world.terrain().HeightAt(p.x(), p.y()));
+  X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(10.0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const RenderedView bare = camera.Render(renderer, X_WV * rig.Mount(true), rig.near_m, rig.far_m, 1.6, true);
+  renderer.SetRobotPose(X_WV);
+  const RenderedView with = camera.Render(renderer, X_WV * rig.Mount(true), rig.near_m, rig.far_m, 1.6, true);
+  // The chassis (0.56 m high) is nearer than the ground: ranges shrink behind the lens.
+  int nearer_rear = 0, nearer_front = 0;
+  for (int y = 0; y < with.depth.rows; ++y)
+    for (int x = 0; x < with.depth.cols; ++x) {
+      const float a = bare.depth.at<float>(y, x), b = with.depth.at<float>(y, x);
+      if (a > 0 && b > 0 && b < a - 0.2f) (x < with.depth.cols / 2 ? nearer_rear : nearer_front) += 1;
+    }
+  EXPECT_GT(nearer_rear, 5000);
+  EXPECT_LT(nearer_front, nearer_rear / 10);
+  // Straight below the lens (its axis) the range is the height above the ground.
+  const float below = bare.depth.at<float>(static_cast<int>(rig.lens.CentreY()), static_cast<int>(rig.lens.CentreX()));
+  EXPECT_NEAR(below, rig.position_m.z(), 0.03);
+}
+
+}  // namespace
+}  // namespace trail::sim
