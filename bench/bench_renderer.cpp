@@ -5,6 +5,7 @@
 
 #include "trail/sim/camera_effects.hpp"
 #include "trail/sim/fisheye.hpp"
+#include "trail/sim/kinect.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/scenario.hpp"
 
@@ -118,5 +119,45 @@ BENCHMARK(BM_Fisheye)
     ->Args({0, 100, 320})
     ->Args({1, 100, 320})
     ->Args({1, 100, 384})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+
+}  // namespace
+
+namespace {
+
+// Seed 002's Kinect pair: both colour views with depth read back, the depth
+// stages (range, projector shadows, wash-out, interference, noise,
+// disparity steps) and the colour camera effects, at 320x240 (what seed 002
+// recorded; the default) and 640x480 (the device's own), along the trail at
+// dusk (the Kinects' light).
+void BM_KinectPair(benchmark::State& state) {
+  trail::sim::Scenario scenario = ScenarioOf(static_cast<int>(state.range(0)));
+  scenario.light.sun_intensity = 0.05;
+  scenario.light.sky_intensity = 0.1;
+  const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
+  trail::sim::Renderer renderer(world, scenario.light);
+  trail::sim::KinectSpec ls = trail::sim::KinectLeft(), rs = trail::sim::KinectRight();
+  ls.width = rs.width = static_cast<int>(state.range(1));
+  ls.height = rs.height = ls.width * 3 / 4;
+  trail::sim::Kinect left(ls, 1), right(rs, 2);
+  std::vector<Eigen::Isometry3d> poses;
+  for (double s = 5; s < world.trail().length() - 10; s += 0.25) {
+    Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+    X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
+    X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    poses.push_back(X_WV);
+  }
+  size_t i = 0;
+  double valid = 0;
+  for (auto _ : state) {
+    const Eigen::Isometry3d& X_WV = poses[i++ % poses.size()];
+    renderer.SetRobotPose(X_WV);
+    const auto a = left.Capture(renderer, X_WV, &right);
+    const auto b = right.Capture(renderer, X_WV, &left);
+    valid += a.valid_fraction + b.valid_fraction;
+  }
+  state.counters["valid"] = valid / (2.0 * static_cast<double>(state.iterations()));
+  state.SetLabel(state.range(0) == 0 ? "field (default)" : "forest");
+}
+BENCHMARK(BM_KinectPair)->ArgNames({"world", "w"})->Args({0, 320})->Args({1, 320})->Args({1, 640})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 }  // namespace

@@ -11,6 +11,7 @@ add_library(trail_sim
   src/camera_effects.cpp
   src/fisheye.cpp
   src/gl_context.cpp
+  src/kinect.cpp
   src/lidar.cpp
   src/mesh_library.cpp
   src/mesh_layer.cpp

@@ -21,6 +21,7 @@
 #include "trail/sim/bed.hpp"
 #include "trail/sim/camera_effects.hpp"
 #include "trail/sim/fisheye.hpp"
+#include "trail/sim/kinect.hpp"
 #include "trail/sim/lidar.hpp"
 #include "trail/sim/mesh_library.hpp"
 #include "trail/sim/renderer.hpp"
@@ -200,6 +201,27 @@ int RenderAll(const std::string& scenario_path, double s, double lateral, const 
       if (calibrated.model == LensModel::kScaramuzza && calibrated.pol.empty())
         calibrated.pol = FitScaramuzza(calibrated.focal_px, calibrated.focal_px * 0.5 * calibrated.fov_deg * M_PI / 180.0);
       SaveFisheyeCalibration(calibrated, rig.Mount(left), (tmp / (name + ".yaml")).string());
+    }
+  }
+  {
+    // Seed 002's Kinect pair: colour, measured depth (16-bit mm PNG and
+    // false colour), exact depth.
+    std::vector<KinectSpec> specs = scenario.kinects;
+    if (specs.empty()) specs = {KinectLeft(), KinectRight()};
+    std::vector<Kinect> kinects;
+    for (const KinectSpec& spec : specs) kinects.emplace_back(spec, trail::worlds::StreamSeed(scenario.seed, "kinect/" + spec.name));
+    KinectFrame frame;
+    for (size_t i = 0; i < kinects.size(); ++i) {
+      const Kinect* other = kinects.size() == 2 ? &kinects[1 - i] : nullptr;
+      for (int n = 0; n < kSettleFrames; ++n) frame = kinects[i].Capture(renderer, X_WV, other);
+      const std::string& name = specs[i].name;
+      write_png(name + "_rgb.png", frame.bgr);
+      write_png(name + "_depth.png", FalseColour(frame.depth, specs[i].max_range_m));
+      write_png(name + "_truth_depth.png", FalseColour(frame.truth_depth, specs[i].max_range_m));
+      cv::Mat mm;
+      frame.depth.convertTo(mm, CV_16U, 1000.0);
+      write_png(name + "_depth_mm.png", mm);
+      truth[name] = {{"valid_fraction", frame.valid_fraction}};
     }
   }
   {

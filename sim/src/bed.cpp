@@ -17,6 +17,7 @@
 
 #include "trail/sim/camera_effects.hpp"
 #include "trail/sim/fisheye.hpp"
+#include "trail/sim/kinect.hpp"
 #include "trail/sim/lidar.hpp"
 #include "trail/sim/ray_scene.hpp"
 #include "trail/sim/renderer.hpp"
@@ -175,6 +176,16 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     }
   }
   const long steps_per_fisheye = rig.enabled ? std::lround(scenario.run.physics_rate_hz / rig.rate_hz) : 0;
+  // Seed 002's Kinects, when listed: colour and measured depth, each its own
+  // streams; their tracker joins the loop with its own issue, so for now the
+  // frames are measured and written for a person to look at.
+  std::vector<Kinect> kinects;
+  std::vector<long> steps_per_kinect;
+  for (const KinectSpec& spec : scenario.kinects) {
+    kinects.emplace_back(spec, worlds::StreamSeed(scenario.seed, "kinect/" + spec.name));
+    steps_per_kinect.push_back(std::lround(scenario.run.physics_rate_hz / spec.rate_hz));
+  }
+  double next_kinect_overlay_t = 0;
   double next_fisheye_overlay_t = 0;
   const Eigen::Isometry3d X_VC = CameraMount(scenario.camera);
   const auto after_world = Clock::now();
@@ -189,6 +200,25 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   }
   tracker::TriangleTracker tracker(scenario.tracker);
   const tracker::TrianglePlanner planner(scenario.planner, scenario.tracker.confidence_threshold);
+
+  // The cameras have been running before the robot sets off: their exposure
+  // and white balance settle on the start pose first.
+  {
+    constexpr int kSettleFrames = 20;
+    const Eigen::Isometry3d X_WV0 = physics.VehiclePose();
+    for (int n = 0; n < kSettleFrames; ++n)
+      camera_effects.Apply(renderer.Render(X_WV0 * X_VC, intrinsics, scenario.camera.near_m, scenario.camera.far_m,
+                                           camera_effects.exposure()).bgr);
+    if (fisheye || !kinects.empty()) renderer.SetRobotPose(X_WV0);
+    for (int n = 0; fisheye && n < kSettleFrames; ++n)
+      for (int side = 0; side < 2; ++side) {
+        CameraEffects& fx = fisheye_effects[static_cast<size_t>(side)];
+        fx.Apply(fisheye->Render(renderer, X_WV0 * rig.Mount(side == 0), rig.near_m, rig.far_m, fx.exposure()).bgr);
+      }
+    for (int n = 0; n < kSettleFrames; ++n)
+      for (size_t i = 0; i < kinects.size(); ++i) kinects[i].Capture(renderer, X_WV0, kinects.size() == 2 ? &kinects[1 - i] : nullptr);
+    renderer.SetRobotPose(std::nullopt);
+  }
 
   std::ostringstream trace;
   trace << TraceHeader();
@@ -296,6 +326,33 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       renderer.SetRobotPose(std::nullopt);
       ++result.fisheye_frames;
       result.stages.fisheye_s += Seconds(t0, Clock::now());
+    }
+
+    if (!kinects.empty()) {
+      bool any = false;
+      const auto t0 = Clock::now();
+      for (size_t i = 0; i < kinects.size(); ++i) {
+        if (step % steps_per_kinect[i] != 0) continue;
+        if (!any) renderer.SetRobotPose(X_WV);
+        any = true;
+        const Kinect* other = kinects.size() == 2 ? &kinects[1 - i] : nullptr;
+        const KinectFrame frame = kinects[i].Capture(renderer, X_WV, other);
+        result.kinect_valid_sum += frame.valid_fraction;
+        ++result.kinect_frames;
+        if (writing && run.overlay_every_s > 0 && t >= next_kinect_overlay_t) {
+          char name[96];
+          std::snprintf(name, sizeof name, "%s_%07.1fs", kinects[i].spec().name.c_str(), t);
+          cv::imwrite((out / "overlays" / (std::string(name) + "_rgb.png")).string(), frame.bgr);
+          cv::Mat mm;
+          frame.depth.convertTo(mm, CV_16U, 1000.0);
+          cv::imwrite((out / "overlays" / (std::string(name) + "_depth_mm.png")).string(), mm);
+        }
+      }
+      if (any) {
+        renderer.SetRobotPose(std::nullopt);
+        if (t >= next_kinect_overlay_t) next_kinect_overlay_t += run.overlay_every_s > 0 ? run.overlay_every_s : 1e30;
+        result.stages.kinect_s += Seconds(t0, Clock::now());
+      }
     }
 
     if (step % steps_per_frame == 0) {
@@ -440,6 +497,9 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     j["frames"] = result.frames.size();
     j["lidar_scans"] = result.scans;
     j["fisheye_frames"] = result.fisheye_frames;
+    j["kinect_frames"] = result.kinect_frames;
+    if (result.kinect_frames > 0)
+      j["kinect_valid_depth_fraction"] = result.kinect_valid_sum / static_cast<double>(result.kinect_frames);
     j["trail_length_m"] = trail.length();
     j["stage_wall_time_s"] = {{"world", result.stages.world_s},
                               {"render", result.stages.render_s},
@@ -447,6 +507,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
                               {"physics", result.stages.physics_s},
                               {"lidar", result.stages.lidar_s},
                               {"fisheye", result.stages.fisheye_s},
+                              {"kinect", result.stages.kinect_s},
                               {"waiting_for_tracker", result.stages.waiting_for_tracker_s}};
     j["renderer"] = renderer.GlVersion();
     WriteAtomically(out / "report.json", j.dump(2) + "\n");

@@ -1,5 +1,7 @@
 #include "trail/sim/camera_effects.hpp"
 
+#include "noise.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -10,39 +12,8 @@ namespace {
 double SrgbToLinear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
 double LinearToSrgb(double x) { return x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055; }
 
-// splitmix64's finaliser: a counter-based stream, so the noise of a pixel
-// depends only on (seed, frame, pixel) and any loop order gives the same image.
-inline std::uint64_t Mix(std::uint64_t z) {
-  z += 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
-
-// Standard normal deviates by table: entry i is the normal quantile at
-// (i + 0.5) / 65536, so a uniform 16-bit index gives a normal deviate
-// (discretised to 65536 values, tails to 4.3 sigma); one 64-bit hash gives
-// the three channels of a pixel.
-const std::array<float, 65536>& NormalTable() {
-  static const std::array<float, 65536> table = [] {
-    std::array<float, 65536> t{};
-    for (size_t i = 0; i < t.size(); ++i) {
-      // Inverse of the normal CDF by Newton's method on erfc.
-      const double p = (static_cast<double>(i) + 0.5) / 65536.0;
-      double z = 0;
-      for (int it = 0; it < 60; ++it) {
-        const double cdf = 0.5 * std::erfc(-z / std::sqrt(2.0));
-        const double pdf = std::exp(-0.5 * z * z) / std::sqrt(2.0 * 3.14159265358979323846);
-        const double step = (cdf - p) / pdf;
-        z -= std::clamp(step, -1.0, 1.0);
-        if (std::abs(step) < 1e-12) break;
-      }
-      t[i] = static_cast<float>(z);
-    }
-    return t;
-  }();
-  return table;
-}
+using noise::Mix;
+using noise::NormalTable;
 
 constexpr int kEncodeLevels = 4096;
 // The automatic white balance corrects red against blue by at most this
@@ -66,6 +37,8 @@ void CameraEffectsSpec::Validate() const {
   check(e.gain > 0 && e.gain <= 1, "exposure.gain", e.gain, "in (0, 1]");
   check(e.min > 0 && e.min <= e.max, "exposure.min", e.min, "in (0, exposure.max]");
   check(e.max <= 1000, "exposure.max", e.max, "at most 1000");
+  check(e.max_shutter_exposure > 0 && e.max_shutter_exposure <= 1000, "exposure.max_shutter_exposure",
+        e.max_shutter_exposure, "in (0, 1000]");
   check(vignetting >= 0 && vignetting <= 0.9, "vignetting", vignetting, "in [0, 0.9]");
   check(full_well_electrons == 0 || (full_well_electrons >= 100 && full_well_electrons <= 1e6), "full_well_electrons",
         full_well_electrons, "0 (no noise) or in [100, 1e6]");
@@ -105,8 +78,10 @@ cv::Mat CameraEffects::Apply(const cv::Mat& raw) {
   // The white balance as applied to B, G, R.
   const float gains[3] = {static_cast<float>(wb_[2]), static_cast<float>(wb_[1]), static_cast<float>(wb_[0])};
   const bool noisy = spec_.full_well_electrons > 0;
-  const float shot = noisy ? static_cast<float>(1.0 / spec_.full_well_electrons) : 0.0f;
-  const float read2 = noisy ? static_cast<float>(spec_.read_noise * spec_.read_noise) : 0.0f;
+  // The analog gain that made this frame's exposure beyond the longest shutter.
+  const double gain = std::max(1.0, exposure_now_ / spec_.exposure.max_shutter_exposure);
+  const float shot = noisy ? static_cast<float>(gain / spec_.full_well_electrons) : 0.0f;
+  const float read2 = noisy ? static_cast<float>(gain * gain * spec_.read_noise * spec_.read_noise) : 0.0f;
   const std::uint64_t frame_seed = Mix(seed_ ^ Mix(static_cast<std::uint64_t>(frame_)));
   const float* normal = NormalTable().data();
   cv::Mat out(h, w, CV_8UC3);
@@ -126,12 +101,12 @@ cv::Mat CameraEffects::Apply(const cv::Mat& raw) {
       for (int c = 0; c < 3; ++c) {
         float v = decode_[in[3 * x + c]] * vig[x];
         if (noisy) {
-          const float sigma = std::sqrt(v * shot + read2);
-          v += sigma * normal[(bits >> (16 * c)) & 0xffff];
-          v = std::clamp(v, 0.0f, 1.0f);  // full well, and no negative charge
+          const float sigma = noise::Sqrt(v * shot + read2);
+          v += sigma * normal[(bits >> (noise::kNormalBits * c)) & ((1u << noise::kNormalBits) - 1)];
+          v = noise::Clamp(v, 0.0f, 1.0f);  // full well, and no negative charge
         }
         row_sum[c] += v;
-        const float balanced = std::min(v * gains[c], 1.0f);
+        const float balanced = noise::Clamp(v * gains[c], 0.0f, 1.0f);
         o[3 * x + c] = encode_[static_cast<size_t>(balanced * kEncodeLevels + 0.5f)];
       }
     }
@@ -174,4 +149,28 @@ cv::Mat CameraEffects::Apply(const cv::Mat& raw) {
   return out;
 }
 
+namespace noise {
+
+const std::array<float, 1 << kNormalBits>& NormalTable() {
+  static const std::array<float, 1 << kNormalBits> table = [] {
+    std::array<float, 1 << kNormalBits> t{};
+    for (size_t i = 0; i < t.size(); ++i) {
+      // The inverse of the normal CDF by Newton's method on erfc.
+      const double p = (static_cast<double>(i) + 0.5) / static_cast<double>(t.size());
+      double z = 0;
+      for (int it = 0; it < 60; ++it) {
+        const double cdf = 0.5 * std::erfc(-z / std::sqrt(2.0));
+        const double pdf = std::exp(-0.5 * z * z) / std::sqrt(2.0 * 3.14159265358979323846);
+        const double step = (cdf - p) / pdf;
+        z -= std::clamp(step, -1.0, 1.0);
+        if (std::abs(step) < 1e-12) break;
+      }
+      t[i] = static_cast<float>(z);
+    }
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace noise
 }  // namespace trail::sim

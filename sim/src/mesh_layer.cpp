@@ -28,7 +28,9 @@ uniform vec3 u_haze_rgb;
 uniform float u_haze_dist;
 uniform int u_winter;
 uniform float u_texels_per_pixel_at_1m;
+uniform vec2 u_ir;
 out vec3 v_color;   // sRGB, haze included
+out float v_ir;     // near-infrared irradiance
 out vec2 v_uv;
 out float v_lod;
 out float v_grain;
@@ -53,6 +55,7 @@ void main() {
   float direct = leafy ? max((ndl + 0.6) / 1.6, 0.0) * 0.8 : max(ndl, 0.0);
   float sky = leafy ? 0.75 : 0.6 + 0.4 * n.z;
   vec3 irradiance = (u_sun_rgb * direct * a_light.x + u_sky_rgb * sky * a_light.y) * u_exposure;
+  v_ir = dot(u_ir, vec2(direct * a_light.x, sky * a_light.y));
   float dist = length(a_pos - u_eye);
   float haze = exp(-dist / u_haze_dist);
   v_color = to_srgb(albedo * irradiance * haze + (1.0 - haze) * u_haze_rgb);
@@ -76,11 +79,13 @@ in vec2 v_uv;
 in float v_lod;
 in float v_grain;
 in float v_tread;
+in float v_ir;
 uniform sampler2D u_noise;
 layout(location = 0) out vec4 o_color;
 void main() {
   float fine = textureLod(u_noise, v_uv, v_lod).r * 2.0 - 1.0;
-  o_color = vec4(v_color * (1.0 + v_grain * fine), v_tread);
+  // Alpha: trail mask (top bit) and near-infrared irradiance (low seven).
+  o_color = vec4(v_color * (1.0 + v_grain * fine), (v_tread * 128.0 + floor(clamp(v_ir, 0.0, 1.0) * 127.0 + 0.5)) / 255.0);
 }
 )";
 
@@ -564,6 +569,7 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
   glUniform1f(glGetUniformLocation(program_, "u_haze_dist"), light.haze_distance_m);
   glUniform1i(glGetUniformLocation(program_, "u_winter"), light.winter ? 1 : 0);
   glUniform1f(glGetUniformLocation(program_, "u_texels_per_pixel_at_1m"), light.texels_per_pixel_at_1m);
+  glUniform2fv(glGetUniformLocation(program_, "u_ir"), 1, light.ir_weights.data());
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, light.noise_texture);
   glUniform1i(glGetUniformLocation(program_, "u_noise"), 0);

@@ -41,6 +41,8 @@ struct MeshLighting {
   /// Distances are multiplied by this to pick a level of detail (the
   /// reference camera's focal length over this view's).
   float lod_scale{1};
+  /// Weights of direct sun and sky in the near-infrared irradiance.
+  Eigen::Vector2f ir_weights{1, 0.1f};
 };
 
 class MeshLayer {

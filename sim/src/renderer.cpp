@@ -60,8 +60,10 @@ uniform vec3 u_haze_rgb;
 uniform float u_haze_dist;
 uniform float u_texels_per_pixel_at_1m;  // noise texels (at 1 cycle/m) per pixel, 1 m away
 uniform float u_grain_cycles_per_m;
+uniform vec2 u_ir;  // weights of the direct sun and of the sky in the near-infrared irradiance
 out vec2 v_uv;
 out float v_lod;
+out float v_ir;     // near-infrared irradiance (1: clear noon sun on a facing surface)
 out vec4 v_tread;   // sRGB of the tread here with haze; w: the grain's gain
 out vec4 v_border;  // the same for the ground beside it
 out vec4 v_trail;
@@ -79,6 +81,7 @@ void main() {
   vec3 n = normalize(a_normal);
   vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) * a_light.x + u_sky_rgb * (0.6 + 0.4 * n.z) * a_light.y) *
                     u_exposure;
+  v_ir = dot(u_ir, vec2(max(dot(n, u_sun_dir), 0.0) * a_light.x, (0.6 + 0.4 * n.z) * a_light.y));
   float dist = length(a_pos - u_eye);
   float haze = exp(-dist / u_haze_dist);
   vec3 haze_rgb = (1.0 - haze) * u_haze_rgb;
@@ -115,6 +118,7 @@ in vec4 v_tread;
 in vec4 v_border;
 in vec4 v_trail;   // edge distance, s, signed lateral offset, distance beyond an end (m)
 in float v_exact;  // 1 where all three vertices are near the trail
+in float v_ir;
 uniform sampler2D u_edges;  // left and right border distances per centreline sample
 uniform float u_spacing;
 uniform int u_points;
@@ -139,7 +143,9 @@ void main() {
   }
   vec4 fine = textureLod(u_noise, v_uv, v_lod) * 2.0 - 1.0;  // ~0.4 m grain
   vec3 colour = tread ? v_tread.rgb * (1.0 + v_tread.w * fine.g) : v_border.rgb * (1.0 + v_border.w * fine.r);
-  o_color = vec4(colour, tread ? 1.0 : 0.0);
+  // Alpha: the trail mask in its top bit, the near-infrared irradiance in
+  // the other seven (what washes out a Kinect's pattern).
+  o_color = vec4(colour, ((tread ? 128.0 : 0.0) + floor(clamp(v_ir, 0.0, 1.0) * 127.0 + 0.5)) / 255.0);
 }
 )";
 
@@ -745,6 +751,9 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   const float exposure = static_cast<float>(exposure_value);
   const Eigen::Vector3f zenith = Eigen::Vector3f(0.16f, 0.32f, 0.70f) * (static_cast<float>(m.light.sky_intensity) / 0.45f);
   const Eigen::Vector3f horizon = Eigen::Vector3f(0.62f, 0.72f, 0.85f) * (static_cast<float>(m.light.sky_intensity) / 0.45f);
+  // Near-infrared irradiance, 1 for a clear noon sun on a surface facing it;
+  // the sky's diffuse share is about a tenth of the sun's (shade outdoors).
+  const Eigen::Vector2f ir_weights(sun_scale, 0.1f * static_cast<float>(m.light.sky_intensity) / 0.45f);
 
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
@@ -769,6 +778,7 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
     ml.noise_texture = m.noise_texture;
     ml.texels_per_pixel_at_1m = static_cast<float>(kNoiseSize / std::min(k.fx, k.fy));
     ml.lod_scale = lod_scale;
+    ml.ir_weights = ir_weights;
     stats_.mesh_triangles_drawn = m.meshes->Draw(view_proj, ml, static_cast<float>(far_m));
     stats_.mesh_batches_resident = m.meshes->resident_batches();
     stats_.resident_bytes = m.meshes->resident_bytes();
@@ -796,6 +806,7 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   glUniform3fv(glGetUniformLocation(prog, "u_haze_rgb"), 1, haze.data());
   glUniform1f(glGetUniformLocation(prog, "u_haze_dist"), static_cast<float>(m.light.haze_distance_m));
   glUniform1f(glGetUniformLocation(prog, "u_grain_cycles_per_m"), static_cast<float>(kGrainCyclesPerM));
+  glUniform2fv(glGetUniformLocation(prog, "u_ir"), 1, ir_weights.data());
   glUniform1f(glGetUniformLocation(prog, "u_texels_per_pixel_at_1m"),
               static_cast<float>(kNoiseSize / std::min(k.fx, k.fy)));
 
@@ -903,6 +914,11 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   cv::Mat outs[] = {view.bgr, view.trail_mask};
   const int from_to[] = {0, 2, 1, 1, 2, 0, 3, 3};
   cv::mixChannels(&rgba, 1, outs, 2, from_to, 4);
+  if (with_depth) {
+    // The alpha's low seven bits: near-infrared irradiance.
+    view.sun_ir = view.trail_mask & 127;
+  }
+  view.trail_mask = view.trail_mask >= 128;
   if (with_depth) {
     // Window depth back to the distance along the optical axis (m); the
     // far plane (sky) reads 0.

@@ -30,6 +30,9 @@ std::string Join(const std::vector<std::string>& items) {
   return out;
 }
 
+template <class V>
+void DescribeEffects(V& e, CameraEffectsSpec& fx);
+
 // Reads one YAML map into struct fields, remembering which keys it knows so
 // that any other key is reported as unknown, with the allowed ones.
 class Reader {
@@ -277,6 +280,45 @@ class Reader {
                 r("beam_divergence_mrad", l.beam_divergence_mrad);
               });
   }
+  // Each Kinect starts from seed 002's left or right one; the other keys override it.
+  void Parse(const YAML::Node& n, const std::string& key, std::vector<KinectSpec>& out) const {
+    ParseList(n, key, out,
+              "kinects ({side: left | right, name, position_m, yaw_deg, pitch_deg, width, height, hfov_deg, "
+              "min_range_m, max_range_m, baseline_m, disparity_step_px, noise_a_m, noise_b_per_m, noise_z0_m, "
+              "noise_angle_m, washout_half_irradiance, washout_steepness, interference_dropout, "
+              "interference_noise_gain, rate_hz, effects})",
+              "side", [this, &key](Reader& r, KinectSpec& k) {
+                std::string side;
+                r("side", side);
+                const YAML::Node m = r.Const()["side"];
+                if (side == "left") k = KinectLeft();
+                else if (side == "right") k = KinectRight();
+                else if (m)
+                  throw ScenarioError(Where(source_, m) + ": key '" + key + "[].side': value '" + side +
+                                      "' is not one of: left, right");
+                r("name", k.name);
+                r("position_m", k.position_m);
+                r("yaw_deg", k.yaw_deg);
+                r("pitch_deg", k.pitch_deg);
+                r("width", k.width);
+                r("height", k.height);
+                r("hfov_deg", k.hfov_deg);
+                r("min_range_m", k.min_range_m);
+                r("max_range_m", k.max_range_m);
+                r("baseline_m", k.baseline_m);
+                r("disparity_step_px", k.disparity_step_px);
+                r("noise_a_m", k.noise_a_m);
+                r("noise_b_per_m", k.noise_b_per_m);
+                r("noise_z0_m", k.noise_z0_m);
+                r("noise_angle_m", k.noise_angle_m);
+                r("washout_half_irradiance", k.washout_half_irradiance);
+                r("washout_steepness", k.washout_steepness);
+                r("interference_dropout", k.interference_dropout);
+                r("interference_noise_gain", k.interference_noise_gain);
+                r("rate_hz", k.rate_hz);
+                r.Section("effects", [&](auto& e) { DescribeEffects(e, k.effects); });
+              });
+  }
   void Parse(const YAML::Node& n, const std::string& key, tracker::TrianglePrior::Kind& out) const {
     std::string s;
     Parse(n, key, s);
@@ -386,7 +428,7 @@ void Describe(V& v, LightSpec& l) {
 }
 
 template <class V>
-void Describe(V& e, CameraEffectsSpec& fx) {
+void DescribeEffects(V& e, CameraEffectsSpec& fx) {
   e.Section("exposure", [&](auto& x) {
     x("automatic", fx.exposure.automatic);
     x("value", fx.exposure.value);
@@ -395,6 +437,7 @@ void Describe(V& e, CameraEffectsSpec& fx) {
     x("gain", fx.exposure.gain);
     x("min", fx.exposure.min);
     x("max", fx.exposure.max);
+    x("max_shutter_exposure", fx.exposure.max_shutter_exposure);
   });
   e("vignetting", fx.vignetting);
   e("full_well_electrons", fx.full_well_electrons);
@@ -415,7 +458,7 @@ void Describe(V& v, CameraSpec& c) {
   v("rate_hz", c.rate_hz);
   v("near_m", c.near_m);
   v("far_m", c.far_m);
-  v.Section("effects", [&](auto& e) { Describe(e, c.effects); });
+  v.Section("effects", [&](auto& e) { DescribeEffects(e, c.effects); });
 }
 
 template <class V>
@@ -438,7 +481,7 @@ void Describe(V& v, FisheyeRigSpec& f) {
   v("cube_face_px", f.cube_face_px);
   v("near_m", f.near_m);
   v("far_m", f.far_m);
-  v.Section("effects", [&](auto& e) { Describe(e, f.effects); });
+  v.Section("effects", [&](auto& e) { DescribeEffects(e, f.effects); });
 }
 
 template <class V>
@@ -556,6 +599,17 @@ void Scenario::Validate() const {
       throw std::invalid_argument("fisheye.rate_hz = " + std::to_string(fisheye.rate_hz) +
                                   " is invalid: must divide run.physics_rate_hz (" + std::to_string(run.physics_rate_hz) + ")");
   }
+  for (size_t i = 0; i < kinects.size(); ++i) {
+    kinects[i].Validate("kinects[" + std::to_string(i) + "]");
+    const double ks = run.physics_rate_hz / kinects[i].rate_hz;
+    if (std::abs(ks - std::round(ks)) > 1e-9)
+      throw std::invalid_argument("kinects[" + std::to_string(i) + "].rate_hz = " + std::to_string(kinects[i].rate_hz) +
+                                  " is invalid: must divide run.physics_rate_hz (" + std::to_string(run.physics_rate_hz) + ")");
+    for (size_t j = 0; j < i; ++j)
+      if (kinects[j].name == kinects[i].name)
+        throw std::invalid_argument("kinects[" + std::to_string(i) + "].name = '" + kinects[i].name +
+                                    "' is invalid: must differ from every other Kinect's name");
+  }
   for (size_t i = 0; i < lidars.size(); ++i) {
     lidars[i].Validate("lidars[" + std::to_string(i) + "]");
     for (size_t j = 0; j < i; ++j)
@@ -591,6 +645,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source) 
   top.Section("light", [&](auto& v) { Describe(v, s.light); });
   top.Section("camera", [&](auto& v) { Describe(v, s.camera); });
   top.Section("fisheye", [&](auto& v) { Describe(v, s.fisheye); });
+  top("kinects", s.kinects);
   top("lidars", s.lidars);
   top.Section("robot", [&](auto& v) { Describe(v, s.robot); });
   top.Section("proprioception", [&](auto& v) {

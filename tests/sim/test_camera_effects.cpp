@@ -64,6 +64,26 @@ TEST(CameraEffects, NoiseVarianceFollowsThePoissonGaussianModel) {
   }
 }
 
+TEST(CameraEffects, GainBeyondTheLongestShutterAmplifiesTheNoise) {
+  CameraEffectsSpec s = Plain();
+  s.full_well_electrons = 4000;
+  s.read_noise = 0.002;
+  s.exposure.max_shutter_exposure = 2.0;
+  auto spread = [&](double exposure) {
+    s.exposure.value = exposure;  // fixed: the frame's exposure
+    CameraEffects fx(s, 1);
+    cv::Mat out = fx.Apply(Raw(0.2, 0.2, 0.2, 200, 150));
+    out.convertTo(out, CV_64F, 1.0 / 255.0);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(out.reshape(1), mean, sd);
+    return sd[0];
+  };
+  const double unity = spread(2.0), gain4 = spread(8.0);
+  const double x = 0.2;
+  EXPECT_NEAR(unity, std::sqrt(x / 4000 + 0.002 * 0.002), 0.1 * unity);
+  EXPECT_NEAR(gain4, std::sqrt(4 * x / 4000 + 16 * 0.002 * 0.002), 0.1 * gain4);
+}
+
 TEST(CameraEffects, NoiseIsReproducibleAndSeeded) {
   CameraEffectsSpec s = Plain();
   s.full_well_electrons = 4000;

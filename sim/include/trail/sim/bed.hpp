@@ -29,7 +29,7 @@ struct FrameRecord {
 
 /// Wall time (s) spent per stage; reported, never used inside the loop.
 struct StageTimes {
-  double world_s{0}, render_s{0}, tracker_s{0}, physics_s{0}, lidar_s{0}, fisheye_s{0};
+  double world_s{0}, render_s{0}, tracker_s{0}, physics_s{0}, lidar_s{0}, fisheye_s{0}, kinect_s{0};
   /// Time the loop stood still for the tracker's result (its critical path).
   double waiting_for_tracker_s{0};
 };
@@ -62,6 +62,9 @@ struct RunResult {
   /// Lidar scans taken (all lidars), fisheye pair frames rendered.
   long scans{0};
   long fisheye_frames{0};
+  /// Kinect frames (all Kinects) and the sum of their valid-depth fractions.
+  long kinect_frames{0};
+  double kinect_valid_sum{0};
   std::uint64_t world_hash{0};
 };
 

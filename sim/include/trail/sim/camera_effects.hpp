@@ -39,6 +39,10 @@ struct ExposureSpec {
   /// 0 < min <= max <= 1000.
   double min{0.05};
   double max{25.0};
+  /// The exposure the longest shutter reaches at unity gain; beyond it the
+  /// camera adds analog gain, which amplifies shot and read noise alike
+  /// (fewer photons make the same level). In (0, 1000].
+  double max_shutter_exposure{3.0};
 };
 
 struct CameraEffectsSpec {
@@ -48,8 +52,8 @@ struct CameraEffectsSpec {
   /// In [0, 0.9]. 0: none.
   double vignetting{0.25};
   /// Full-well capacity (electrons) at full scale: shot noise has variance
-  /// x / full_well for a linear level x in [0, 1]. In [100, 1e6]; 0 turns
-  /// all sensor noise off.
+  /// g x / full_well for a linear level x in [0, 1] at analog gain g (read
+  /// noise: g read_noise). In [100, 1e6]; 0 turns all sensor noise off.
   double full_well_electrons{8000};
   /// Read noise (standard deviation, fraction of full scale). In [0, 0.1].
   double read_noise{0.003};

@@ -41,6 +41,9 @@ struct RenderedView {
   cv::Mat bgr;         ///< CV_8UC3 colour image
   cv::Mat trail_mask;  ///< CV_8UC1, 255 where the trail's tread is seen
   cv::Mat depth;       ///< CV_32F distance along the optical axis (m), 0 for the sky; only when asked
+  /// CV_8UC1 near-infrared irradiance of the surface seen, 127 = a clear
+  /// noon sun on a surface facing it (sun and sky, shade included); with depth.
+  cv::Mat sun_ir;
 };
 
 /// Rendering statistics of the last frame.

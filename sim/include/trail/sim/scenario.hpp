@@ -11,6 +11,7 @@
 
 #include "trail/sim/camera.hpp"
 #include "trail/sim/fisheye.hpp"
+#include "trail/sim/kinect.hpp"
 #include "trail/sim/lidar.hpp"
 #include "trail/sim/proprioception.hpp"
 #include "trail/sim/renderer.hpp"
@@ -68,6 +69,8 @@ struct Scenario {
   CameraSpec camera;
   /// Seed 001's downward fisheye stereo pair (off unless enabled).
   FisheyeRigSpec fisheye;
+  /// Seed 002's Kinect-style RGB-D cameras (none unless listed).
+  std::vector<KinectSpec> kinects;
   /// Laser scanners on the robot (none unless listed); each scans at its own
   /// rate, at the first physics step at or after each of its scan times.
   std::vector<LidarSpec> lidars;

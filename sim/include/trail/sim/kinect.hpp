@@ -1,0 +1,113 @@
+#pragma once
+/// Kinect-style RGB-D cameras as on seed 002's robot: two, 1.2 m up, yawed
+/// 30 degrees out and tilted 45 degrees down, 57-degree colour and depth
+/// views, the depth registered to the colour image.
+///
+/// Depth is the renderer's exact depth, then, as separate stages:
+///   range limits (0.5-4.5 m; outside reads 0, "no return");
+///   shadows of the IR projector (7.5 cm beside the IR camera): pixels the
+///   projector's pattern cannot reach read 0, found by warping each row into
+///   the projector's view (geometry outside the image is not considered);
+///   sunlight wash-out: the chance a pixel keeps its depth falls with the
+///   near-infrared irradiance on its surface, 1 / (1 + (E / E50)^k), so none
+///   survive in direct sun, all at night, some in shade and twilight;
+///   interference where the other Kinect's pattern lands too: dropouts and
+///   triple noise;
+///   axial noise growing with range and incidence (Nguyen et al. 2012:
+///   sigma = 0.0012 + 0.0019 (z - 0.4)^2 + 0.0001 / sqrt(z) theta^2 /
+///   (pi/2 - theta)^2 m);
+///   disparity quantisation (1/8 px of f b / z, so the step grows as z^2).
+/// Each stage draws from the sensor's own counter-based stream.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "trail/sim/camera.hpp"
+#include "trail/sim/camera_effects.hpp"
+#include "trail/sim/renderer.hpp"
+
+namespace trail::sim {
+
+struct KinectSpec {
+  std::string name{"kinect_left"};
+  /// Lens position in the vehicle frame (m).
+  Eigen::Vector3d position_m{0.35, 0.1, 1.2};
+  /// Yaw left of straight ahead and tilt below the horizon (deg); yaw in
+  /// [-180, 180], pitch in [-30, 90].
+  double yaw_deg{30.0};
+  double pitch_deg{45.0};
+  /// Image size: the Kinect delivers 640x480; seed 002 recorded both
+  /// images downsampled to 320x240 (and used depth at 160x120), so that is
+  /// the default. In [16, 4096].
+  int width{320}, height{240};
+  /// Horizontal field of view (deg), square pixels. In [20, 120].
+  double hfov_deg{57.0};
+  /// Depth range (m): 0 < min < max <= 20.
+  double min_range_m{0.5};
+  double max_range_m{4.5};
+  /// IR projector to IR camera (m, along the image's +x). In [0, 0.5].
+  double baseline_m{0.075};
+  /// Disparity resolution (px); 0: no quantisation. In [0, 1].
+  double disparity_step_px{0.125};
+  /// Axial noise: sigma = a + b (z - z0)^2 + c / sqrt(z) theta^2 / (pi/2 - theta)^2.
+  double noise_a_m{0.0012};
+  double noise_b_per_m{0.0019};
+  double noise_z0_m{0.4};
+  double noise_angle_m{0.0001};
+  /// Near-infrared irradiance (1: clear noon sun on a facing surface) at
+  /// which half the pixels lose their depth, and the curve's steepness.
+  /// E50 in (0, 10], steepness in [0.5, 10].
+  double washout_half_irradiance{0.08};
+  double washout_steepness{2.0};
+  /// Where the other Kinect's pattern also lands: this fraction of pixels
+  /// drops out, and the noise of the rest is multiplied. Each in [0, 1] and [1, 10].
+  double interference_dropout{0.15};
+  double interference_noise_gain{3.0};
+  /// Frame rate (Hz); must divide the physics rate. In (0, 100].
+  double rate_hz{10.0};
+  /// Colour image: exposure, noise, white balance.
+  CameraEffectsSpec effects;
+
+  void Validate(const std::string& key = "kinect") const;
+  Intrinsics intrinsics() const;
+  /// Pose of the camera (OpenCV frame) in the vehicle frame.
+  Eigen::Isometry3d Mount() const;
+};
+
+/// Seed 002's pair: left (+y, yawed +30 deg) and right.
+KinectSpec KinectLeft();
+KinectSpec KinectRight();
+
+struct KinectFrame {
+  cv::Mat bgr;          ///< colour picture (after the camera effects)
+  cv::Mat depth;        ///< CV_32F metres along the optical axis, 0 = no return
+  cv::Mat truth_depth;  ///< CV_32F the renderer's exact depth (0: sky)
+  cv::Mat trail_mask;   ///< CV_8UC1 ground truth
+  /// Fraction of pixels with a true surface in range that kept their depth.
+  double valid_fraction{0};
+};
+
+class Kinect {
+ public:
+  Kinect(const KinectSpec& spec, std::uint64_t seed);
+  /// One frame from the vehicle pose X_WV. `other` (may be null) is the
+  /// other Kinect of the pair and its pose, for the interference.
+  KinectFrame Capture(Renderer& renderer, const Eigen::Isometry3d& X_WV, const Kinect* other = nullptr);
+  const KinectSpec& spec() const { return spec_; }
+
+  /// The depth stages alone, on an exact depth image and its near-infrared
+  /// irradiance (CV_8UC1, 127 = 1), as Capture applies them. `other_X_CO`
+  /// is the other Kinect's camera in this one's frame (null: none).
+  cv::Mat MeasureDepth(const cv::Mat& truth_depth, const cv::Mat& sun_ir, const Eigen::Isometry3d* other_X_CO,
+                       const KinectSpec* other_spec);
+
+ private:
+  KinectSpec spec_;
+  std::uint64_t seed_;
+  long frame_{0};
+  CameraEffects effects_;
+};
+
+}  // namespace trail::sim

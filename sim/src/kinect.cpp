@@ -1,0 +1,203 @@
+#include "trail/sim/kinect.hpp"
+
+#include "noise.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <vector>
+
+namespace trail::sim {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+using noise::Mix;
+using noise::Unit;
+
+}  // namespace
+
+void KinectSpec::Validate(const std::string& key) const {
+  auto check = [&key](bool ok, const char* field, double v, const char* rule) {
+    if (!ok) throw std::invalid_argument(key + "." + field + " = " + std::to_string(v) + " is invalid: must be " + rule);
+  };
+  if (name.empty()) throw std::invalid_argument(key + ".name is empty: must name the sensor");
+  check(position_m.allFinite() && position_m.z() > 0, "position_m.z", position_m.z(), "positive (above the ground)");
+  check(yaw_deg >= -180 && yaw_deg <= 180, "yaw_deg", yaw_deg, "in [-180, 180]");
+  check(pitch_deg >= -30 && pitch_deg <= 90, "pitch_deg", pitch_deg, "in [-30, 90]");
+  check(width >= 16 && width <= 4096, "width", width, "in [16, 4096]");
+  check(height >= 16 && height <= 4096, "height", height, "in [16, 4096]");
+  check(hfov_deg >= 20 && hfov_deg <= 120, "hfov_deg", hfov_deg, "in [20, 120]");
+  check(max_range_m > 0 && max_range_m <= 20, "max_range_m", max_range_m, "in (0, 20]");
+  check(min_range_m > 0 && min_range_m < max_range_m, "min_range_m", min_range_m, "in (0, max_range_m)");
+  check(baseline_m >= 0 && baseline_m <= 0.5, "baseline_m", baseline_m, "in [0, 0.5]");
+  check(disparity_step_px >= 0 && disparity_step_px <= 1, "disparity_step_px", disparity_step_px, "in [0, 1]");
+  check(noise_a_m >= 0 && noise_a_m <= 0.1, "noise_a_m", noise_a_m, "in [0, 0.1]");
+  check(noise_b_per_m >= 0 && noise_b_per_m <= 0.1, "noise_b_per_m", noise_b_per_m, "in [0, 0.1]");
+  check(noise_z0_m >= 0 && noise_z0_m <= 2, "noise_z0_m", noise_z0_m, "in [0, 2]");
+  check(noise_angle_m >= 0 && noise_angle_m <= 0.01, "noise_angle_m", noise_angle_m, "in [0, 0.01]");
+  check(washout_half_irradiance > 0 && washout_half_irradiance <= 10, "washout_half_irradiance",
+        washout_half_irradiance, "in (0, 10]");
+  check(washout_steepness >= 0.5 && washout_steepness <= 10, "washout_steepness", washout_steepness, "in [0.5, 10]");
+  check(interference_dropout >= 0 && interference_dropout <= 1, "interference_dropout", interference_dropout,
+        "in [0, 1]");
+  check(interference_noise_gain >= 1 && interference_noise_gain <= 10, "interference_noise_gain",
+        interference_noise_gain, "in [1, 10]");
+  check(rate_hz > 0 && rate_hz <= 100, "rate_hz", rate_hz, "in (0, 100]");
+  effects.Validate();
+}
+
+Intrinsics KinectSpec::intrinsics() const {
+  Intrinsics k;
+  k.width = width;
+  k.height = height;
+  k.fx = k.fy = 0.5 * width / std::tan(0.5 * hfov_deg * kDeg);
+  k.cx = 0.5 * (width - 1);
+  k.cy = 0.5 * (height - 1);
+  return k;
+}
+
+Eigen::Isometry3d KinectSpec::Mount() const {
+  // Looking ahead: camera z = vehicle x, camera x = -y, camera y = -z; then
+  // tilted down about the camera's x and yawed about the vehicle's z.
+  Eigen::Matrix3d ahead;
+  ahead << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix() * ahead *
+               Eigen::AngleAxisd(-pitch_deg * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  X.translation() = position_m;
+  return X;
+}
+
+KinectSpec KinectLeft() { return KinectSpec{}; }
+
+KinectSpec KinectRight() {
+  KinectSpec s;
+  s.name = "kinect_right";
+  s.position_m.y() = -s.position_m.y();
+  s.yaw_deg = -s.yaw_deg;
+  return s;
+}
+
+Kinect::Kinect(const KinectSpec& spec, std::uint64_t seed)
+    : spec_(spec), seed_(seed), effects_(spec.effects, Mix(seed ^ 0x6b696e656374ull)) {
+  spec_.Validate();
+}
+
+cv::Mat Kinect::MeasureDepth(const cv::Mat& truth, const cv::Mat& sun_ir, const Eigen::Isometry3d* other_X_CO,
+                             const KinectSpec* other_spec) {
+  const KinectSpec& s = spec_;
+  const Intrinsics k = s.intrinsics();
+  const int w = truth.cols, h = truth.rows;
+  const float f = static_cast<float>(k.fx), cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
+  const float fb = f * static_cast<float>(s.baseline_m);
+  const float zmin = static_cast<float>(s.min_range_m), zmax = static_cast<float>(s.max_range_m);
+  const std::uint64_t frame_seed = Mix(seed_ ^ Mix(static_cast<std::uint64_t>(frame_++) + 0x4b696e));
+  cv::Mat out(h, w, CV_32F, cv::Scalar(0));
+  std::vector<float> projector(static_cast<size_t>(w));
+  const Intrinsics ko = other_spec ? other_spec->intrinsics() : Intrinsics{};
+  const Eigen::Isometry3f X_OC = other_X_CO ? other_X_CO->inverse().cast<float>() : Eigen::Isometry3f::Identity();
+  // Per near-infrared level: the chance the pattern survives the sunlight.
+  std::array<float, 128> keep_of{};
+  for (int i = 0; i < 128; ++i)
+    keep_of[static_cast<size_t>(i)] = static_cast<float>(
+        1.0 / (1.0 + std::pow(i / 127.0 / s.washout_half_irradiance, s.washout_steepness)));
+  // The incidence term theta^2 / (pi/2 - theta)^2 by the cosine of theta, in
+  // 1/1024 steps (theta at most 80 degrees).
+  std::array<float, 1025> angle_of{};
+  for (int i = 0; i <= 1024; ++i) {
+    const double theta = std::min(std::acos(i / 1024.0), 1.4);
+    angle_of[static_cast<size_t>(i)] = static_cast<float>(theta * theta / ((0.5 * std::numbers::pi - theta) * (0.5 * std::numbers::pi - theta)));
+  }
+  const float* normal = noise::NormalTable().data();
+  // Each pixel's ray (x, y, 1): a point is its depth times it.
+  std::vector<float> ray_x(static_cast<size_t>(w)), ray_y(static_cast<size_t>(h));
+  for (int x = 0; x < w; ++x) ray_x[static_cast<size_t>(x)] = (static_cast<float>(x) - cx) / f;
+  for (int y = 0; y < h; ++y) ray_y[static_cast<size_t>(y)] = (static_cast<float>(y) - cy) / f;
+  auto point = [&](int x, int y) {
+    const float z = truth.at<float>(y, x);
+    return Eigen::Vector3f(z * ray_x[static_cast<size_t>(x)], z * ray_y[static_cast<size_t>(y)], z);
+  };
+  for (int y = 0; y < h; ++y) {
+    const float* zt = truth.ptr<float>(y);
+    // The projector, baseline_m along +x, sees a point of column x at
+    // column x - f b / z: the nearest surface over each projector column
+    // lights it, farther ones behind are in its shadow.
+    std::fill(projector.begin(), projector.end(), std::numeric_limits<float>::infinity());
+    if (fb > 0)
+      for (int x = 0; x < w; ++x) {
+        if (zt[x] <= 0) continue;
+        const float xp = static_cast<float>(x) - fb / zt[x];
+        const int c0 = std::max(0, static_cast<int>(std::floor(xp - 0.5f))), c1 = std::min(w - 1, static_cast<int>(std::ceil(xp + 0.5f)));
+        for (int c = c0; c <= c1; ++c) projector[static_cast<size_t>(c)] = std::min(projector[static_cast<size_t>(c)], zt[x]);
+      }
+    const std::uint8_t* ir = sun_ir.ptr<std::uint8_t>(y);
+    float* o = out.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      const float z = zt[x];
+      if (z < zmin || z > zmax) continue;
+      const std::uint64_t pixel = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(w) + static_cast<std::uint64_t>(x);
+      const std::uint64_t bits = Mix(frame_seed + 2 * pixel), bits2 = Mix(frame_seed + 2 * pixel + 1);
+      if (fb > 0) {
+        const int c = static_cast<int>(std::lround(static_cast<float>(x) - fb / z));
+        if (c >= 0 && c < w && z > projector[static_cast<size_t>(c)] * 1.01f + 0.01f) continue;  // in its shadow
+      }
+      // Sunlight drowns the pattern.
+      if (Unit(bits) >= keep_of[ir[x] & 127]) continue;
+      // Incidence from the surface's normal (neighbours' points).
+      float angle_term = 0;
+      if (s.noise_angle_m > 0 && x > 0 && x + 1 < w && y > 0 && y + 1 < h && zt[x - 1] > 0 && zt[x + 1] > 0 &&
+          truth.at<float>(y - 1, x) > 0 && truth.at<float>(y + 1, x) > 0) {
+        const Eigen::Vector3f n = (point(x + 1, y) - point(x - 1, y)).cross(point(x, y + 1) - point(x, y - 1));
+        const Eigen::Vector3f p = point(x, y);
+        const float c = std::abs(n.dot(p)) / noise::Sqrt(std::max(n.squaredNorm() * p.squaredNorm(), 1e-24f));
+        angle_term = angle_of[static_cast<size_t>(noise::Clamp(c, 0.0f, 1.0f) * 1024.0f + 0.5f)] / noise::Sqrt(z);
+      }
+      const float dz = z - static_cast<float>(s.noise_z0_m);
+      float sigma = static_cast<float>(s.noise_a_m) + static_cast<float>(s.noise_b_per_m) * dz * dz +
+                    static_cast<float>(s.noise_angle_m) * angle_term;
+      // The other Kinect's pattern on the same surface.
+      if (other_X_CO) {
+        const Eigen::Vector3f q = X_OC * point(x, y);
+        if (q.z() > static_cast<float>(other_spec->min_range_m) && q.z() < static_cast<float>(other_spec->max_range_m)) {
+          const float u = static_cast<float>(ko.fx) * q.x() / q.z() + static_cast<float>(ko.cx);
+          const float v = static_cast<float>(ko.fy) * q.y() / q.z() + static_cast<float>(ko.cy);
+          if (u >= 0 && v >= 0 && u < static_cast<float>(ko.width) && v < static_cast<float>(ko.height)) {
+            if (Unit(bits2) < static_cast<float>(s.interference_dropout)) continue;
+            sigma *= static_cast<float>(s.interference_noise_gain);
+          }
+        }
+      }
+      float zn = z + sigma * normal[(bits >> 32) & ((1u << noise::kNormalBits) - 1)];
+      if (s.disparity_step_px > 0 && fb > 0) {
+        const float step = static_cast<float>(s.disparity_step_px);
+        const float d = std::round(fb / zn / step) * step;
+        if (d <= 0) continue;
+        zn = fb / d;
+      }
+      if (zn >= zmin && zn <= zmax) o[x] = zn;
+    }
+  }
+  return out;
+}
+
+KinectFrame Kinect::Capture(Renderer& renderer, const Eigen::Isometry3d& X_WV, const Kinect* other) {
+  const Intrinsics k = spec_.intrinsics();
+  // The colour view reaches farther than the depth (a tree rising into it).
+  const RenderedView v = renderer.Render(X_WV * spec_.Mount(), k, 0.05, 30.0, effects_.exposure(), true);
+  KinectFrame frame;
+  frame.bgr = effects_.Apply(v.bgr);
+  frame.trail_mask = v.trail_mask;
+  frame.truth_depth = v.depth;
+  Eigen::Isometry3d X_CO;
+  if (other) X_CO = spec_.Mount().inverse() * other->spec_.Mount();
+  frame.depth = MeasureDepth(v.depth, v.sun_ir, other ? &X_CO : nullptr, other ? &other->spec_ : nullptr);
+  const int in_range = cv::countNonZero((v.depth >= spec_.min_range_m) & (v.depth <= spec_.max_range_m));
+  frame.valid_fraction = in_range > 0 ? static_cast<double>(cv::countNonZero(frame.depth > 0)) / in_range : 0.0;
+  return frame;
+}
+
+}  // namespace trail::sim

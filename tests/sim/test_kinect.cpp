@@ -1,0 +1,265 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "trail/sim/kinect.hpp"
+
+namespace trail::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A box (x, y, z sizes) standing on its origin.
+void WriteBox(const fs::path& path, double sx, double sy, double sz) {
+  std::ofstream f(path);
+  for (int k = 0; k < 8; ++k)
+    f << "v " << ((k & 1) ? 0.5 : -0.5) * sx << " " << ((k & 2) ? 0.5 : -0.5) * sy << " " << ((k & 4) ? sz : 0.0) << "\n";
+  const int q[6][4] = {{1, 3, 4, 2}, {5, 6, 8, 7}, {1, 2, 6, 5}, {3, 7, 8, 4}, {1, 5, 7, 3}, {2, 4, 8, 6}};
+  for (const auto& face : q) f << "f " << face[0] << " " << face[1] << " " << face[2] << " " << face[3] << "\n";
+}
+
+worlds::WorldSpec Flat() {
+  worlds::WorldSpec spec;
+  spec.trail.length_m = 40;
+  spec.trail.curvature_max_per_m = 0;
+  spec.trail.sharp_turns_per_km = 0;
+  spec.terrain.undulation_amplitude_m = 0;
+  spec.terrain.roughness_amplitude_m = 0;
+  spec.terrain.crests_per_km = 0;
+  spec.terrain.side_slope_max = 0;
+  spec.terrain.dropoff_depth_m = 0;
+  spec.vegetation.enabled = false;
+  spec.obstacle_scatter.per_km = 0;
+  return spec;
+}
+
+LightSpec Night() {
+  LightSpec l;
+  l.sun_intensity = 0;
+  l.sky_intensity = 0.02;
+  return l;
+}
+
+Eigen::Isometry3d VehicleAt(const worlds::World& world, double s) {
+  const Eigen::Vector2d p = world.trail().PointAt(s);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(p.x(), p.y(), world.terrain().HeightAt(p.x(), p.y()));
+  X.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return X;
+}
+
+// A Kinect looking straight ahead at 1 m, the exact depth kept.
+KinectSpec Level() {
+  KinectSpec k;
+  k.position_m = {0.0, 0.0, 1.0};
+  k.yaw_deg = 0;
+  k.pitch_deg = 0;
+  k.width = 640;  // the device's own resolution
+  k.height = 480;
+  k.effects.full_well_electrons = 0;
+  return k;
+}
+
+KinectSpec Exact(KinectSpec k) {
+  k.noise_a_m = k.noise_b_per_m = k.noise_angle_m = 0;
+  k.disparity_step_px = 0;
+  return k;
+}
+
+class KinectWall : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / "trailbed_kinect";
+    fs::create_directories(dir_);
+    WriteBox(dir_ / "wall.obj", 0.2, 6.0, 4.0);
+    WriteBox(dir_ / "pole.obj", 0.1, 0.1, 4.0);
+  }
+  // A world with a wall whose face is `distance` ahead of the lens at s = 10.
+  worlds::World WallAt(double distance, bool pole = false) const {
+    worlds::WorldSpec spec = Flat();
+    spec.props.push_back({(dir_ / "wall.obj").string(), 10.0 + distance + 0.1, 0.0, 0.0, 1.0});
+    if (pole) spec.props.push_back({(dir_ / "pole.obj").string(), 10.0 + 0.5 * distance, 0.0, 0.0, 1.0});
+    return worlds::World::Generate(spec);
+  }
+  fs::path dir_;
+};
+
+TEST_F(KinectWall, APlaneAtAKnownDistanceReadsTrue) {
+  for (double d : {1.0, 2.0, 3.0}) {
+    const worlds::World world = WallAt(d);
+    Renderer renderer(world, Night());
+    Kinect kinect(Exact(Level()), 1);
+    const KinectFrame f = kinect.Capture(renderer, VehicleAt(world, 10.0));
+    // The wall fills the middle of the view (the ground the lower rows).
+    double sum = 0;
+    int n = 0;
+    for (int y = 100; y < 240; ++y)
+      for (int x = 100; x < 540; ++x) {
+        const float z = f.depth.at<float>(y, x);
+        ASSERT_GT(z, 0) << "no depth at " << x << "," << y << " (" << d << " m)";
+        sum += z - d;
+        ++n;
+      }
+    EXPECT_LE(std::abs(sum / n), 0.002) << "wall at " << d << " m";
+    EXPECT_GT(f.valid_fraction, 0.97);  // night, one Kinect: only its projector's shadows
+  }
+}
+
+TEST_F(KinectWall, DepthNoiseFollowsTheModelAtOneTwoAndThreeMetres) {
+  for (double d : {1.0, 2.0, 3.0}) {
+    const worlds::World world = WallAt(d);
+    Renderer renderer(world, Night());
+    KinectSpec spec = Level();
+    spec.disparity_step_px = 0;  // the noise alone
+    Kinect kinect(spec, 4);
+    const Intrinsics k = spec.intrinsics();
+    double sum = 0, sum2 = 0;
+    long n = 0;
+    for (int frame = 0; frame < 3; ++frame) {
+      const KinectFrame f = kinect.Capture(renderer, VehicleAt(world, 10.0));
+      for (int y = 100; y < 240; y += 2)
+        for (int x = 100; x < 540; x += 2) {
+          const float z = f.depth.at<float>(y, x), zt = f.truth_depth.at<float>(y, x);
+          if (z <= 0) continue;
+          // The model's sigma for this pixel: the ray meets the wall at the
+          // angle between it and the optical axis.
+          const double a = (x - k.cx) / k.fx, b = (y - k.cy) / k.fy;
+          const double theta = std::acos(1.0 / std::sqrt(1 + a * a + b * b));
+          const double sigma = spec.noise_a_m + spec.noise_b_per_m * (zt - spec.noise_z0_m) * (zt - spec.noise_z0_m) +
+                               spec.noise_angle_m / std::sqrt(zt) * theta * theta /
+                                   ((std::numbers::pi / 2 - theta) * (std::numbers::pi / 2 - theta));
+          const double r = (z - zt) / sigma;
+          sum += r;
+          sum2 += r * r;
+          ++n;
+        }
+    }
+    ASSERT_GT(n, 10000);
+    const double mean = sum / static_cast<double>(n), sd = std::sqrt(sum2 / static_cast<double>(n) - mean * mean);
+    EXPECT_NEAR(sd, 1.0, 0.1) << "normalised noise at " << d << " m";
+    EXPECT_NEAR(mean, 0.0, 0.05) << d << " m";
+  }
+}
+
+TEST_F(KinectWall, DisparityIsQuantisedSoStepsGrowWithTheSquareOfRange) {
+  const worlds::World world = WallAt(3.0);
+  Renderer renderer(world, Night());
+  KinectSpec spec = Exact(Level());
+  spec.disparity_step_px = 0.125;
+  Kinect kinect(spec, 1);
+  const KinectFrame f = kinect.Capture(renderer, VehicleAt(world, 10.0));
+  const double fb = spec.intrinsics().fx * spec.baseline_m;
+  for (int y = 100; y < 240; y += 7)
+    for (int x = 100; x < 540; x += 7) {
+      const double z = f.depth.at<float>(y, x);
+      const double steps = fb / z / spec.disparity_step_px;
+      EXPECT_NEAR(steps, std::round(steps), 1e-3) << "not a disparity step";
+      EXPECT_LE(std::abs(z - 3.0), 0.5 * 9.0 * spec.disparity_step_px / fb + 1e-3);
+    }
+}
+
+TEST_F(KinectWall, TheProjectorsShadowFallsLeftOfANearObject) {
+  const double d = 3.0;
+  const worlds::World world = WallAt(d, true);  // a pole half way
+  Renderer renderer(world, Night());
+  const KinectSpec spec = Exact(Level());
+  Kinect kinect(spec, 1);
+  const KinectFrame f = kinect.Capture(renderer, VehicleAt(world, 10.0));
+  const int y = 150;
+  // The pole's columns in the exact depth.
+  int left = -1, right = -1;
+  for (int x = 0; x < spec.width; ++x)
+    if (f.truth_depth.at<float>(y, x) < 0.5 * d + 0.2) {
+      if (left < 0) left = x;
+      right = x;
+    }
+  ASSERT_GT(left, 0);
+  // Shadow width on the wall: f b (1 / z_pole - 1 / z_wall).
+  const double fb = spec.intrinsics().fx * spec.baseline_m;
+  const double width = fb * (1.0 / (0.5 * d - 0.05) - 1.0 / d);
+  int shadow = 0;
+  for (int x = left - 1; x >= 0 && f.depth.at<float>(y, x) == 0; --x) ++shadow;
+  EXPECT_NEAR(shadow, width, 2.0);
+  EXPECT_GT(f.depth.at<float>(y, right + 2), 0);  // none on the right
+}
+
+TEST(Kinect, SunlightWashesOutTheDepth) {
+  const worlds::World world = worlds::World::Generate(Flat());
+  KinectSpec spec = KinectLeft();
+  spec.effects.full_well_electrons = 0;
+  struct Sky {
+    double sun, sky;
+  };
+  // Clear noon to night through overcast shade and twilight.
+  const std::vector<Sky> skies = {{1.0, 0.45}, {0.4, 0.4}, {0.1, 0.3}, {0.0, 0.25}, {0.0, 0.1}, {0.0, 0.02}};
+  std::vector<double> valid;
+  for (const Sky& sky : skies) {
+    LightSpec light;
+    light.sun_intensity = sky.sun;
+    light.sky_intensity = sky.sky;
+    light.sun_elevation_deg = 50;
+    Renderer renderer(world, light);
+    Kinect kinect(spec, 2);
+    valid.push_back(kinect.Capture(renderer, VehicleAt(world, 10.0)).valid_fraction);
+  }
+  EXPECT_LT(valid.front(), 0.05) << "full sun";
+  EXPECT_GT(valid.back(), 0.95) << "night";
+  for (size_t i = 1; i < valid.size(); ++i) EXPECT_GE(valid[i], valid[i - 1]) << "step " << i;
+  EXPECT_GT(valid[3], 0.2);  // shade under a clear sky: partial
+  EXPECT_LT(valid[3], 0.8);
+}
+
+TEST(Kinect, TheOtherKinectsPatternAddsDropoutsWhereTheyOverlap) {
+  const worlds::World world = worlds::World::Generate(Flat());
+  Renderer renderer(world, Night());
+  KinectSpec left = Exact(KinectLeft()), right = Exact(KinectRight());
+  left.yaw_deg = 15;  // overlapping by 27 degrees
+  right.yaw_deg = -15;
+  left.width = right.width = 640;
+  left.height = right.height = 480;
+  left.effects.full_well_electrons = right.effects.full_well_electrons = 0;
+  Kinect a(left, 1), b(right, 2);
+  const KinectFrame alone = a.Capture(renderer, VehicleAt(world, 10.0));
+  Kinect a2(left, 1);
+  const KinectFrame paired = a2.Capture(renderer, VehicleAt(world, 10.0), &b);
+  // The right part of the left Kinect's view is where the right one's pattern lands.
+  auto dropped = [](const KinectFrame& f, int x0, int x1) {
+    int lost = 0, all = 0;
+    for (int y = 0; y < f.depth.rows; ++y)
+      for (int x = x0; x < x1; ++x) {
+        if (f.truth_depth.at<float>(y, x) <= 0.5f || f.truth_depth.at<float>(y, x) > 4.5f) continue;
+        ++all;
+        lost += f.depth.at<float>(y, x) == 0;
+      }
+    return all > 0 ? static_cast<double>(lost) / all : 0.0;
+  };
+  EXPECT_NEAR(dropped(paired, 560, 640) - dropped(alone, 560, 640), left.interference_dropout, 0.04);
+  EXPECT_NEAR(dropped(paired, 0, 80), dropped(alone, 0, 80), 0.01);  // the far left: its own pattern only
+}
+
+TEST(Kinect, SameSeedSameDepth) {
+  const worlds::World world = worlds::World::Generate(Flat());
+  Renderer renderer(world, Night());
+  Kinect a(KinectLeft(), 3), b(KinectLeft(), 3), c(KinectLeft(), 4);
+  const KinectFrame fa = a.Capture(renderer, VehicleAt(world, 10.0)), fb = b.Capture(renderer, VehicleAt(world, 10.0)),
+                    fc = c.Capture(renderer, VehicleAt(world, 10.0));
+  EXPECT_EQ(cv::norm(fa.depth, fb.depth, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(fa.depth, fc.depth, cv::NORM_L1), 0.0);
+}
+
+TEST(Kinect, BadSpecsAreNamed) {
+  KinectSpec s = KinectLeft();
+  s.max_range_m = 50;
+  try {
+    s.Validate("kinects[0]");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("kinects[0].max_range_m"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace trail::sim
