@@ -13,6 +13,7 @@ add_library(trail_sim
   src/gl_context.cpp
   src/kinect.cpp
   src/lidar.cpp
+  src/light.cpp
   src/mesh_library.cpp
   src/mesh_layer.cpp
   src/proprioception.cpp

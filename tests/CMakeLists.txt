@@ -10,7 +10,7 @@ trail_add_test(test_worlds SOURCES worlds/test_world.cpp worlds/test_objects.cpp
 trail_add_test(test_sim
   SOURCES sim/test_renderer.cpp sim/test_physics.cpp sim/test_scenario.cpp sim/test_world_map.cpp
           sim/test_lidar.cpp sim/test_camera_effects.cpp sim/test_fisheye.cpp
-          sim/test_kinect.cpp
+          sim/test_kinect.cpp sim/test_light.cpp
   LIBS trail::sim opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 # The closed loop: long (tens of seconds), labelled so a short set can skip it.

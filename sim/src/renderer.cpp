@@ -167,12 +167,38 @@ uniform vec3 u_sun_dir;
 uniform vec3 u_zenith_rgb;
 uniform vec3 u_horizon_rgb;
 uniform vec3 u_sun_rgb;
+// The Preetham sky (u_preetham = 1): Perez coefficients A..E of Y, x and y,
+// the zenith's xyY over F(0, theta_sun), the sun the model sees, the
+// twilight tint, cloud grey and the scale to the renderer's units.
+uniform int u_preetham;
+uniform float u_perez[15];
+uniform vec3 u_zenith_xyY;
+uniform vec3 u_model_sun;
+uniform vec3 u_twilight;
+uniform float u_cloud;
+uniform float u_sky_scale;
 layout(location = 0) out vec4 o_color;
 @TO_SRGB@
+float perez(int k, float cos_theta, float gamma) {
+  return (1.0 + u_perez[k] * exp(u_perez[k + 1] / max(cos_theta, 0.01))) *
+         (1.0 + u_perez[k + 2] * exp(u_perez[k + 3] * gamma) + u_perez[k + 4] * cos(gamma) * cos(gamma));
+}
 void main() {
   vec3 d = normalize(v_ray);
   float up = clamp(d.z, 0.0, 1.0);
-  vec3 sky = mix(u_horizon_rgb, u_zenith_rgb, pow(up, 0.6));
+  vec3 sky;
+  if (u_preetham == 1) {
+    float gamma = acos(clamp(dot(d, u_model_sun), -1.0, 1.0));
+    float Y = u_zenith_xyY.z * perez(0, up, gamma);
+    float x = u_zenith_xyY.x * perez(5, up, gamma);
+    float y = u_zenith_xyY.y * perez(10, up, gamma);
+    vec3 XYZ = vec3(x * Y / y, Y, (1.0 - x - y) * Y / y);
+    vec3 rgb = max(mat3(3.2406, -0.9689, 0.0557, -1.5372, 1.8758, -0.2040, -0.4986, 0.0415, 1.0570) * XYZ, 0.0);
+    float grey = dot(rgb, vec3(0.2126, 0.7152, 0.0722));
+    sky = mix(rgb, vec3(grey), u_cloud) * u_twilight * u_sky_scale;
+  } else {
+    sky = mix(u_horizon_rgb, u_zenith_rgb, pow(up, 0.6));
+  }
   float cos_sun = max(dot(d, u_sun_dir), 0.0);
   sky += u_sun_rgb * (0.25 * pow(cos_sun, 8.0) + 4.0 * step(0.99996, cos_sun));
   o_color = vec4(to_srgb(sky), 0.0);
@@ -396,31 +422,9 @@ bool BoxInFrustum(const Eigen::Matrix4f& m, const Eigen::Vector3f& lo, const Eig
 
 }  // namespace gl
 
-void LightSpec::Validate() const {
-  auto check = [](bool ok, const char* key, double v, const char* rule) {
-    if (!ok)
-      throw std::invalid_argument(std::string("light.") + key + " = " + std::to_string(v) +
-                                  " is invalid: must be " + rule);
-  };
-  check(sun_azimuth_deg >= -360 && sun_azimuth_deg <= 360, "sun_azimuth_deg", sun_azimuth_deg,
-        "in [-360, 360]");
-  check(sun_elevation_deg >= -90 && sun_elevation_deg <= 90, "sun_elevation_deg",
-        sun_elevation_deg, "in [-90, 90]");
-  check(sun_intensity >= 0 && sun_intensity <= 10, "sun_intensity", sun_intensity, "in [0, 10]");
-  check(sky_intensity >= 0 && sky_intensity <= 10, "sky_intensity", sky_intensity, "in [0, 10]");
-  check(exposure > 0 && exposure <= 100, "exposure", exposure, "in (0, 100]");
-  check(haze_distance_m >= 1 && haze_distance_m <= 1e5, "haze_distance_m", haze_distance_m,
-        "in [1, 1e5]");
-}
-
-Eigen::Vector3d LightSpec::SunDirection() const {
-  const double az = sun_azimuth_deg * std::numbers::pi / 180.0;
-  const double el = sun_elevation_deg * std::numbers::pi / 180.0;
-  return {std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), std::sin(el)};
-}
-
 struct Renderer::Impl {
   LightSpec light;
+  SkyLight sky;  // resolved once: the sun is fixed for a run
   worlds::AppearanceSpec appearance;
   GLuint terrain_program{0}, sky_program{0}, sky_vao{0}, noise_texture{0}, edge_texture{0};
   float trail_spacing{1};
@@ -643,6 +647,7 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
     : context_(std::make_unique<GlContext>()), impl_(std::make_unique<Impl>()) {
   light.Validate();
   impl_->light = light;
+  impl_->sky = ResolveLight(light);
   impl_->appearance = world.spec().appearance;
   impl_->terrain_program = gl::Link(kTerrainVs, kTerrainFs);
   impl_->sky_program = gl::Link(kSkyVs, kSkyFs);
@@ -744,16 +749,17 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   // At most twice as coarse: the coarser grass and bush meshes thin out
   // (fewer blades), which shows right beside a downward fisheye.
   const float lod_scale = static_cast<float>(std::clamp(kReferenceFocalPx / std::min(k.fx, k.fy), 0.5, 2.0));
-  const Eigen::Vector3f sun = m.light.SunDirection().cast<float>();
-  const float sun_scale = static_cast<float>(m.light.sun_intensity * std::max(0.0, std::min(1.0, 5.0 * sun.z())));
-  const Eigen::Vector3f sun_rgb = Eigen::Vector3f(1.0f, 0.96f, 0.88f) * sun_scale;
-  const Eigen::Vector3f sky_rgb = Eigen::Vector3f(0.55f, 0.68f, 0.95f) * static_cast<float>(m.light.sky_intensity);
+  const SkyLight& sl = m.sky;
+  const Eigen::Vector3f sun = sl.sun_dir.cast<float>();
+  const float sun_scale = static_cast<float>(sl.sun_intensity);
+  const Eigen::Vector3f sun_rgb = sl.sun_rgb.cast<float>();
+  const Eigen::Vector3f sky_rgb = sl.ambient_rgb.cast<float>();
   const float exposure = static_cast<float>(exposure_value);
-  const Eigen::Vector3f zenith = Eigen::Vector3f(0.16f, 0.32f, 0.70f) * (static_cast<float>(m.light.sky_intensity) / 0.45f);
-  const Eigen::Vector3f horizon = Eigen::Vector3f(0.62f, 0.72f, 0.85f) * (static_cast<float>(m.light.sky_intensity) / 0.45f);
+  const Eigen::Vector3f zenith = sl.zenith_rgb.cast<float>();
+  const Eigen::Vector3f horizon = sl.horizon_rgb.cast<float>();
   // Near-infrared irradiance, 1 for a clear noon sun on a surface facing it;
   // the sky's diffuse share is about a tenth of the sun's (shade outdoors).
-  const Eigen::Vector2f ir_weights(sun_scale, 0.1f * static_cast<float>(m.light.sky_intensity) / 0.45f);
+  const Eigen::Vector2f ir_weights(sun_scale, 0.1f * static_cast<float>(sl.sky_intensity) / 0.45f);
 
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
@@ -895,9 +901,33 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   glUniformMatrix4fv(glGetUniformLocation(m.sky_program, "u_inv_view_proj"), 1, GL_FALSE, inv.data());
   glUniform3fv(glGetUniformLocation(m.sky_program, "u_eye"), 1, eye.data());
   glUniform3fv(glGetUniformLocation(m.sky_program, "u_sun_dir"), 1, sun.data());
-  glUniform3fv(glGetUniformLocation(m.sky_program, "u_zenith_rgb"), 1, zenith.data());
-  glUniform3fv(glGetUniformLocation(m.sky_program, "u_horizon_rgb"), 1, horizon.data());
-  glUniform3fv(glGetUniformLocation(m.sky_program, "u_sun_rgb"), 1, sun_rgb.data());
+  // The sky as the camera exposes it (it clips and darkens with the rest).
+  const Eigen::Vector3f zenith_seen = zenith * exposure, horizon_seen = horizon * exposure, sun_seen = sun_rgb * exposure;
+  glUniform3fv(glGetUniformLocation(m.sky_program, "u_zenith_rgb"), 1, zenith_seen.data());
+  glUniform3fv(glGetUniformLocation(m.sky_program, "u_horizon_rgb"), 1, horizon_seen.data());
+  glUniform3fv(glGetUniformLocation(m.sky_program, "u_sun_rgb"), 1, sun_seen.data());
+  glUniform1i(glGetUniformLocation(m.sky_program, "u_preetham"), sl.preetham ? 1 : 0);
+  if (sl.preetham) {
+    float perez[15];
+    for (int i = 0; i < 5; ++i) {
+      perez[i] = static_cast<float>(sl.perez_Y[static_cast<size_t>(i)]);
+      perez[5 + i] = static_cast<float>(sl.perez_x[static_cast<size_t>(i)]);
+      perez[10 + i] = static_cast<float>(sl.perez_y[static_cast<size_t>(i)]);
+    }
+    glUniform1fv(glGetUniformLocation(m.sky_program, "u_perez"), 15, perez);
+    const Eigen::Vector3f zxyY = sl.zenith_xyY.cast<float>();
+    glUniform3fv(glGetUniformLocation(m.sky_program, "u_zenith_xyY"), 1, zxyY.data());
+    Eigen::Vector3d model_sun = sl.sun_dir;
+    if (model_sun.z() < 0.02)
+      model_sun = Eigen::Vector3d(model_sun.x(), model_sun.y(), 0.0).normalized() * std::sqrt(1 - 0.02 * 0.02) +
+                  Eigen::Vector3d(0, 0, 0.02);
+    const Eigen::Vector3f ms = model_sun.cast<float>();
+    glUniform3fv(glGetUniformLocation(m.sky_program, "u_model_sun"), 1, ms.data());
+    const Eigen::Vector3f tw = (sl.twilight_rgb * exposure_value).cast<float>();
+    glUniform3fv(glGetUniformLocation(m.sky_program, "u_twilight"), 1, tw.data());
+    glUniform1f(glGetUniformLocation(m.sky_program, "u_cloud"), static_cast<float>(sl.cloud));
+    glUniform1f(glGetUniformLocation(m.sky_program, "u_sky_scale"), static_cast<float>(sl.sky_scale));
+  }
   glBindVertexArray(m.sky_vao);
   glDrawArrays(GL_TRIANGLES, 0, 3);
 

@@ -422,6 +422,12 @@ template <class V>
 void Describe(V& v, LightSpec& l) {
   v("sun_azimuth_deg", l.sun_azimuth_deg);
   v("sun_elevation_deg", l.sun_elevation_deg);
+  v("solar_time_h", l.solar_time_h);
+  v("day_of_year", l.day_of_year);
+  v("latitude_deg", l.latitude_deg);
+  v("sky_model", l.sky_model);
+  v("turbidity", l.turbidity);
+  v("cloud_cover", l.cloud_cover);
   v("sun_intensity", l.sun_intensity);
   v("sky_intensity", l.sky_intensity);
   v("haze_distance_m", l.haze_distance_m);

@@ -327,5 +327,67 @@ TEST(Renderer, APoleCastsItsShadowOnTheGround) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Renderer, AShadowDarkensByTheSkysShareAndMovesWithTheSun) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_pole2";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "pole.obj") << "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n"
+                                     "v -1 -1 6\nv 1 -1 6\nv 1 1 6\nv -1 1 6\n"
+                                     "f 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+  Scenario sc = RendererScenario();
+  sc.world.trail.length_m = 60;
+  sc.world.trail.curvature_max_per_m = 0;
+  sc.world.vegetation.enabled = false;
+  sc.world.obstacle_scatter.per_km = 0;
+  sc.world.trail.sharp_turns_per_km = 0;
+  sc.world.trail.puddles_per_km = 0;
+  sc.world.trail.mud_patches_per_km = 0;
+  sc.world.terrain.undulation_amplitude_m = 0;
+  sc.world.terrain.roughness_amplitude_m = 0;
+  sc.world.terrain.side_slope_max = 0;
+  sc.world.terrain.crests_per_km = 0;
+  sc.world.terrain.dropoff_depth_m = 0;
+  sc.world.props = {worlds::PropSpec{(dir / "pole.obj").string(), 25.0, 6.0, 0.0, 1.0, 1.0, 6.0}};
+  const worlds::World world = worlds::World::Generate(sc.world);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const tracker::PinholeCamera cam = Calibration(sc.camera);
+  // Close by: shade is cast per terrain vertex, and within ~4 m the terrain
+  // is drawn at its full 0.25 m detail (farther, coarser levels soften it).
+  const Eigen::Isometry3d X_WC = PoseOnTrail(world, 22.5) * cam.X_VC;
+  const Eigen::Vector2d foot = world.instances().back().position.head<2>().cast<double>();
+  // Mean linear green of the ground around q (5x5 pixels).
+  auto linear_green = [&](const RenderedView& view, const Eigen::Vector2d& q) {
+    const auto uv = cam.Project(X_WC.inverse() * world.GroundAt(q));
+    EXPECT_TRUE(uv.has_value());
+    const int x = static_cast<int>(std::lround(uv->x())), y = static_cast<int>(std::lround(uv->y()));
+    double sum = 0;
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx) {
+        const double v = view.bgr.at<cv::Vec3b>(y + dy, x + dx)[1] / 255.0;
+        sum += v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+      }
+    return sum / 25.0;
+  };
+  // The sun from the north, 45 degrees up: the shadow falls south of the foot.
+  sc.light.sun_azimuth_deg = 0;
+  sc.light.sun_elevation_deg = 45;
+  Renderer north(world, sc.light);
+  const RenderedView a = north.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m);
+  // (The trail runs east here, the pole 6 m north of it: its shadow crosses the tread.)
+  const Eigen::Vector2d shaded = foot + Eigen::Vector2d(0, -5.0), lit = foot + Eigen::Vector2d(2.6, -5.0);
+  // Flat ground: in shade only the sky's light (0.68 x 0.45 in green), in
+  // the sun also the sun's (0.96 x sin 45 degrees).
+  const double sky = 0.68 * sc.light.sky_intensity, sun = 0.96 * sc.light.sun_intensity * std::sin(M_PI / 4);
+  EXPECT_NEAR(linear_green(a, shaded) / linear_green(a, lit), sky / (sky + sun), 0.15 * sky / (sky + sun));
+  // The sun moves to the north-west: the shadow swings to the south-east,
+  // off the first spot and onto one it did not cover.
+  sc.light.sun_azimuth_deg = -45;
+  Renderer north_west(world, sc.light);
+  const RenderedView b = north_west.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m);
+  const Eigen::Vector2d swung = foot + 5.0 * Eigen::Vector2d(std::sqrt(0.5), -std::sqrt(0.5));
+  EXPECT_GT(linear_green(b, shaded) / linear_green(a, shaded), 2.0) << "the first spot is in the sun now";
+  EXPECT_LT(linear_green(b, swung) / linear_green(a, swung), 0.5) << "the shadow has moved onto the second";
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace trail::sim

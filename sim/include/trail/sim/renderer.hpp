@@ -4,8 +4,11 @@
 /// haze, and in the same pass the ground-truth trail mask.
 
 #include <Eigen/Geometry>
+#include <array>
 #include <memory>
 #include <optional>
+#include <string>
+#include <utility>
 #include <opencv2/core.hpp>
 
 #include "trail/sim/camera.hpp"
@@ -15,15 +18,34 @@ namespace trail::sim {
 
 class GlContext;
 
-/// Sun and sky, and the camera's fixed exposure.
+/// Sun and sky. The sun stands where azimuth and elevation say, or where
+/// the date, the solar time and the latitude put it. Its and the sky's
+/// intensities are given (sky_model manual), or follow from the sun's
+/// elevation, the air's turbidity and the cloud cover (sky_model preetham:
+/// the Preetham-Shirley-Smits daylight model for the sky's colour and
+/// brightness in every direction, Kasten-Young air mass for the sun's,
+/// twilight dimming a decade per 3 degrees below the horizon to starlight).
 struct LightSpec {
   /// Sun azimuth (deg), clockwise from north (+y), east = 90. In [-360, 360].
   double sun_azimuth_deg{135.0};
   /// Sun elevation above the horizon (deg). In [-90, 90].
   double sun_elevation_deg{45.0};
-  /// Irradiance of the sun relative to a clear noon. In [0, 10].
+  /// When >= 0: local solar time (h, in [0, 24)) on day_of_year at
+  /// latitude_deg sets the sun's azimuth and elevation instead.
+  double solar_time_h{-1.0};
+  /// Day of the year, in [1, 366]; latitude (deg, north +), in [-90, 90].
+  int day_of_year{172};
+  double latitude_deg{40.0};
+  /// "manual" (the intensities below) or "preetham" (derived).
+  std::string sky_model{"manual"};
+  /// Atmospheric turbidity for the preetham model, in [2, 10] (2: very
+  /// clear, 3: clear, 6: hazy); cloud cover in [0, 1] (1: overcast, no
+  /// direct sun, a grey sky).
+  double turbidity{3.0};
+  double cloud_cover{0.0};
+  /// Irradiance of the sun relative to a clear noon. In [0, 10]. (manual)
   double sun_intensity{1.0};
-  /// Irradiance of the sky dome relative to a clear noon. In [0, 10].
+  /// Irradiance of the sky dome relative to a clear noon. In [0, 10]. (manual)
   double sky_intensity{0.45};
   /// Exposure (scene radiance to sensor value) of a Render call given none;
   /// a camera's own exposure is in CameraSpec::effects. In (0, 100].
@@ -34,7 +56,33 @@ struct LightSpec {
   void Validate() const;
   /// Unit vector towards the sun in the world frame (x east, y north, z up).
   Eigen::Vector3d SunDirection() const;
+  /// Azimuth and elevation (deg) of the sun, as given or from the solar time.
+  std::pair<double, double> SunAzimuthElevation() const;
 };
+
+/// The light a frame is rendered in, resolved from a LightSpec: linear RGB
+/// in the renderer's units (a clear-noon sun on a facing surface is about
+/// 1), before exposure.
+struct SkyLight {
+  Eigen::Vector3d sun_dir{0, 0, 1};
+  Eigen::Vector3d sun_rgb{0, 0, 0};      ///< direct sun, horizon fade and clouds included
+  Eigen::Vector3d ambient_rgb{0, 0, 0};  ///< the sky's light on an upward surface
+  Eigen::Vector3d zenith_rgb{0, 0, 0}, horizon_rgb{0, 0, 0};  ///< the sky seen (manual gradient, haze colour)
+  double sun_intensity{0}, sky_intensity{0};  ///< scalars as a manual LightSpec gives them
+  bool preetham{false};
+  /// Perez coefficients A..E of Y, x and y, and the zenith's xyY over
+  /// F(0, theta_sun) per channel (preetham); the scale to the renderer's units.
+  std::array<double, 5> perez_Y{}, perez_x{}, perez_y{};
+  Eigen::Vector3d zenith_xyY{0, 0, 0};
+  double sky_scale{1};
+  /// Twilight colour and brightness factor applied to the model's sky, and
+  /// the cloud cover that greys it.
+  Eigen::Vector3d twilight_rgb{1, 1, 1};
+  double cloud{0};
+};
+SkyLight ResolveLight(const LightSpec& light);
+/// The preetham sky's linear RGB (renderer units) in direction d (unit, z up).
+Eigen::Vector3d SkyRadiance(const SkyLight& sky, const Eigen::Vector3d& d);
 
 /// One rendered view.
 struct RenderedView {
