@@ -116,8 +116,8 @@ void BM_Fisheye(benchmark::State& state) {
 // Arguments: world (0 field, 1 forest), far plane (m), cube face edge (px).
 BENCHMARK(BM_Fisheye)
     ->ArgNames({"world", "far", "face"})
-    ->Args({0, 100, 320})
-    ->Args({1, 100, 320})
+    ->Args({0, 60, 288})
+    ->Args({1, 60, 288})
     ->Args({1, 100, 384})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 }  // namespace

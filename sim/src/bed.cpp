@@ -1,6 +1,7 @@
 #include "trail/sim/bed.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <deque>
 #include <future>
@@ -187,6 +188,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   }
   double next_kinect_overlay_t = 0;
   double next_fisheye_overlay_t = 0;
+  std::future<void> fisheye_job;  // the pair's camera effects, on the other core
   const Eigen::Isometry3d X_VC = CameraMount(scenario.camera);
   const auto after_world = Clock::now();
   result.stages.world_s = Seconds(wall_start, after_world);
@@ -309,21 +311,28 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
 
     if (fisheye && step % steps_per_fisheye == 0) {
       // The fisheye pair (seed 001's stereo rig). Its tracker is not in the
-      // loop yet: the views are rendered, processed and written for a person.
+      // loop yet: the views are rendered here, and their camera effects run
+      // on the other core while the loop goes on (the exposure they set is
+      // needed only by the pair's next frame, which waits for them).
       const auto t0 = Clock::now();
+      if (fisheye_job.valid()) fisheye_job.get();
       renderer.SetRobotPose(X_WV);
-      for (int side = 0; side < 2; ++side) {
-        CameraEffects& fx = fisheye_effects[static_cast<size_t>(side)];
-        const RenderedView v = fisheye->Render(renderer, X_WV * rig.Mount(side == 0), rig.near_m, rig.far_m, fx.exposure());
-        const cv::Mat picture = fx.Apply(v.bgr);
-        if (writing && run.overlay_every_s > 0 && t >= next_fisheye_overlay_t) {
+      std::array<cv::Mat, 2> raw;
+      for (int side = 0; side < 2; ++side)
+        raw[static_cast<size_t>(side)] = fisheye->Render(renderer, X_WV * rig.Mount(side == 0), rig.near_m, rig.far_m,
+                                                         fisheye_effects[static_cast<size_t>(side)].exposure()).bgr;
+      renderer.SetRobotPose(std::nullopt);
+      const bool overlay = writing && run.overlay_every_s > 0 && t >= next_fisheye_overlay_t;
+      if (t >= next_fisheye_overlay_t) next_fisheye_overlay_t += run.overlay_every_s > 0 ? run.overlay_every_s : 1e30;
+      fisheye_job = std::async(std::launch::async, [&fisheye_effects, raw, overlay, t, &out] {
+        for (int side = 0; side < 2; ++side) {
+          const cv::Mat picture = fisheye_effects[static_cast<size_t>(side)].Apply(raw[static_cast<size_t>(side)]);
+          if (!overlay) continue;
           char name[64];
           std::snprintf(name, sizeof name, "fisheye_%s_%07.1fs.png", side == 0 ? "left" : "right", t);
           cv::imwrite((out / "overlays" / name).string(), picture);
         }
-      }
-      if (t >= next_fisheye_overlay_t) next_fisheye_overlay_t += run.overlay_every_s > 0 ? run.overlay_every_s : 1e30;
-      renderer.SetRobotPose(std::nullopt);
+      });
       ++result.fisheye_frames;
       result.stages.fisheye_s += Seconds(t0, Clock::now());
     }
@@ -449,6 +458,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     result.stages.physics_s += Seconds(p0, Clock::now());
   }
 
+  if (fisheye_job.valid()) fisheye_job.get();
   // Work still in flight when the run ended: its scans belong to the log.
   for (Pending& frame : pending) {
     const RobotOutput output = frame.result.get();

@@ -81,14 +81,14 @@ struct FisheyeRigSpec {
   double baseline_m{0.2};
   /// Frame rate (Hz); must divide the physics rate. In (0, 100].
   double rate_hz{10.0};
-  /// Edge of a cube face (px) the views are rendered into: 320 px give 160
-  /// px per radian at a face's centre (the lens: 190 at its axis, less off
-  /// it). In [64, 2048].
-  int cube_face_px{320};
-  /// Clipping (m): beyond 100 m the lens sees only the last 8 px below its
+  /// Edge of a cube face (px) the views are rendered into: 288 px give 144
+  /// px per radian at a face's centre, 288 at its edges (the lens: 190
+  /// radially everywhere). In [64, 2048].
+  int cube_face_px{288};
+  /// Clipping (m): beyond 60 m the lens sees only the last 6 px below its
   /// horizon, in haze.
   double near_m{0.05};
-  double far_m{100.0};
+  double far_m{60.0};
   /// Both cameras' exposure, noise and processing (each its own controllers).
   CameraEffectsSpec effects;
 
@@ -101,7 +101,7 @@ struct FisheyeRigSpec {
 /// Renders one fisheye lens through a cube of pinhole views and a remap.
 class FisheyeCamera {
  public:
-  explicit FisheyeCamera(const FisheyeLensSpec& lens, int cube_face_px = 320);
+  explicit FisheyeCamera(const FisheyeLensSpec& lens, int cube_face_px = 288);
   /// View at X_WC (camera frame in the world): colour (raw sensor, as
   /// Renderer::Render) and trail mask, black outside the lens' circle; with
   /// depth, `depth` holds each pixel's range along its ray (m, 0: sky or
