@@ -114,9 +114,9 @@ int View(const std::string& scenario_path, double s, double lateral, const std::
   X_WV.translation() = Eigen::Vector3d(p.x(), p.y(), world.SurfaceHeightAt(p.x(), p.y()));
   X_WV.linear() = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   trail::sim::Renderer renderer(world, scenario.light);
+  trail::sim::PerspectiveCamera perspective(scenario.camera);
   const trail::sim::RenderedView view =
-      renderer.Render(X_WV * trail::sim::CameraMount(scenario.camera), trail::sim::IntrinsicsOf(scenario.camera),
-                      scenario.camera.near_m, scenario.camera.far_m);
+      perspective.Render(renderer, X_WV * trail::sim::CameraMount(scenario.camera), scenario.light.exposure);
   std::vector<uchar> png;
   cv::imencode(".png", view.bgr, png);
   WriteAtomically(out_png, std::string(png.begin(), png.end()));
@@ -169,10 +169,11 @@ int RenderAll(const std::string& scenario_path, double s, double lateral, const 
   {
     const CameraSpec& cam = scenario.camera;
     CameraEffects fx(cam.effects, trail::worlds::StreamSeed(scenario.seed, "camera"));
+    PerspectiveCamera perspective(cam);
     RenderedView v;
     cv::Mat picture;
     for (int n = 0; n < kSettleFrames; ++n) {
-      v = renderer.Render(X_WV * CameraMount(cam), IntrinsicsOf(cam), cam.near_m, cam.far_m, fx.exposure(), true);
+      v = perspective.Render(renderer, X_WV * CameraMount(cam), fx.exposure(), true);
       picture = fx.Apply(v.bgr);
     }
     write_png("camera.png", picture);

@@ -156,7 +156,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   if (!scenario.lidars.empty()) ray_scene = std::make_unique<RayScene>(world);
   for (const LidarSpec& spec : scenario.lidars)
     lidars.emplace_back(spec, worlds::StreamSeed(scenario.seed, "lidar/" + spec.name));
-  const Intrinsics intrinsics = IntrinsicsOf(scenario.camera);
+  PerspectiveCamera perspective(scenario.camera);
   // The camera's exposure, sensor and processing, with its own noise stream.
   CameraEffects camera_effects(scenario.camera.effects, worlds::StreamSeed(scenario.seed, "camera"));
   // Seed 001's fisheye pair, when the scenario has it: each lens its own
@@ -209,8 +209,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     constexpr int kSettleFrames = 20;
     const Eigen::Isometry3d X_WV0 = physics.VehiclePose();
     for (int n = 0; n < kSettleFrames; ++n)
-      camera_effects.Apply(renderer.Render(X_WV0 * X_VC, intrinsics, scenario.camera.near_m, scenario.camera.far_m,
-                                           camera_effects.exposure()).bgr);
+      camera_effects.Apply(perspective.Render(renderer, X_WV0 * X_VC, camera_effects.exposure()).bgr);
     if (fisheye || !kinects.empty()) renderer.SetRobotPose(X_WV0);
     for (int n = 0; fisheye && n < kSettleFrames; ++n)
       for (int side = 0; side < 2; ++side) {
@@ -373,8 +372,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const Eigen::Isometry3d X_WC = X_WV * X_VC;
       Pending frame;
       frame.record.exposure = camera_effects.exposure();
-      frame.view = renderer.Render(X_WC, intrinsics, scenario.camera.near_m, scenario.camera.far_m,
-                                   frame.record.exposure);
+      frame.view = perspective.Render(renderer, X_WC, frame.record.exposure);
       frame.view.bgr = camera_effects.Apply(frame.view.bgr);
       result.stages.render_s += Seconds(t0, Clock::now());
       frame.apply_step = step + latency_steps;

@@ -1,5 +1,11 @@
 #include "trail/sim/camera.hpp"
 
+#include <Eigen/Dense>
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+
+#include "trail/sim/renderer.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -22,6 +28,7 @@ void CameraSpec::Validate() const {
   check(far_m > near_m && far_m <= 5000, "far_m", far_m, "above near_m and at most 5000");
   check(position_m.allFinite() && position_m.z() > 0, "position_m.z", position_m.z(),
         "positive (above the ground)");
+  for (double c : distortion) check(std::isfinite(c) && std::abs(c) <= 2, "distortion", c, "each in [-2, 2]");
   effects.Validate();
 }
 
@@ -60,8 +67,87 @@ tracker::PinholeCamera CalibrationOf(const CameraSpec& spec) {
   cam.fy = k.fy;
   cam.cx = k.cx;
   cam.cy = k.cy;
+  for (int i = 0; i < 5; ++i) cam.distortion[i] = spec.distortion[static_cast<size_t>(i)];
   cam.X_VC = CameraMount(spec);
   return cam;
+}
+
+namespace {
+
+// Brown-Conrady: distorted normalised coordinates of the ideal (x, y).
+Eigen::Vector2d Distort(const std::array<double, 5>& d, double x, double y) {
+  const double r2 = x * x + y * y;
+  const double radial = 1 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
+  return {x * radial + 2 * d[2] * x * y + d[3] * (r2 + 2 * x * x), y * radial + d[2] * (r2 + 2 * y * y) + 2 * d[3] * x * y};
+}
+
+// The ideal coordinates a distorted (xd, yd) comes from, by Newton's method
+// on the distortion (numerical Jacobian); false if it does not converge.
+bool Undistort(const std::array<double, 5>& d, double xd, double yd, Eigen::Vector2d* out) {
+  Eigen::Vector2d p(xd, yd);
+  for (int it = 0; it < 50; ++it) {
+    const Eigen::Vector2d e = Distort(d, p.x(), p.y()) - Eigen::Vector2d(xd, yd);
+    if (e.norm() < 1e-12) break;
+    constexpr double h = 1e-7;
+    Eigen::Matrix2d J;
+    J.col(0) = (Distort(d, p.x() + h, p.y()) - Distort(d, p.x() - h, p.y())) / (2 * h);
+    J.col(1) = (Distort(d, p.x(), p.y() + h) - Distort(d, p.x(), p.y() - h)) / (2 * h);
+    if (std::abs(J.determinant()) < 1e-9) return false;
+    p -= J.inverse() * e;
+  }
+  *out = p;
+  return (Distort(d, p.x(), p.y()) - Eigen::Vector2d(xd, yd)).norm() < 1e-9;
+}
+
+}  // namespace
+
+PerspectiveCamera::PerspectiveCamera(const CameraSpec& spec) : spec_(spec) {
+  spec_.Validate();
+  for (double c : spec_.distortion) distorted_ = distorted_ || c != 0;
+  const Intrinsics k = IntrinsicsOf(spec_);
+  canvas_ = k;
+  if (!distorted_) return;
+  // Where each output pixel's ray lies on the ideal image plane; the canvas
+  // is the pinhole view that holds all of them (one pixel of margin).
+  cv::Mat ux(k.height, k.width, CV_64F), uy(k.height, k.width, CV_64F);
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      Eigen::Vector2d p;
+      if (!Undistort(spec_.distortion, (u - k.cx) / k.fx, (v - k.cy) / k.fy, &p))
+        throw std::invalid_argument("camera.distortion does not invert at pixel (" + std::to_string(u) + ", " +
+                                    std::to_string(v) + "): the model folds over inside the image");
+      ux.at<double>(v, u) = p.x();
+      uy.at<double>(v, u) = p.y();
+      x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
+    }
+  canvas_.width = static_cast<int>(std::ceil(k.fx * (x1 - x0))) + 4;
+  canvas_.height = static_cast<int>(std::ceil(k.fy * (y1 - y0))) + 4;
+  canvas_.cx = -k.fx * x0 + 2;
+  canvas_.cy = -k.fy * y0 + 2;
+  if (canvas_.width > 8192 || canvas_.height > 8192)
+    throw std::invalid_argument("camera.distortion spreads the view over more than 8192 px: too strong");
+  map_x_.create(k.height, k.width, CV_32F);
+  map_y_.create(k.height, k.width, CV_32F);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      map_x_.at<float>(v, u) = static_cast<float>(k.fx * ux.at<double>(v, u) + canvas_.cx);
+      map_y_.at<float>(v, u) = static_cast<float>(k.fy * uy.at<double>(v, u) + canvas_.cy);
+    }
+}
+
+RenderedView PerspectiveCamera::Render(Renderer& renderer, const Eigen::Isometry3d& X_WC, double exposure,
+                                       bool with_depth) {
+  RenderedView ideal = renderer.Render(X_WC, canvas_, spec_.near_m, spec_.far_m, exposure, with_depth);
+  if (!distorted_) return ideal;
+  RenderedView out;
+  cv::remap(ideal.bgr, out.bgr, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::remap(ideal.trail_mask, out.trail_mask, map_x_, map_y_, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+  if (with_depth) {
+    cv::remap(ideal.depth, out.depth, map_x_, map_y_, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+    cv::remap(ideal.sun_ir, out.sun_ir, map_x_, map_y_, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+  }
+  return out;
 }
 
 bool ProjectPinhole(const Intrinsics& k, const Eigen::Vector3d& p_C, Eigen::Vector2d* uv) {

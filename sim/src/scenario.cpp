@@ -129,6 +129,11 @@ class Reader {
     Parse(n, key, v);
     out = {v.x(), v.y(), v.z()};
   }
+  void Parse(const YAML::Node& n, const std::string& key, std::array<double, 5>& out) const {
+    Eigen::Matrix<double, 5, 1> v;
+    Parse(n, key, v);
+    for (int i = 0; i < 5; ++i) out[static_cast<size_t>(i)] = v[i];
+  }
   void Parse(const YAML::Node& n, const std::string& key, Eigen::Matrix4d& out) const {
     if (!n.IsSequence() || n.size() != 4)
       throw ScenarioError(Bad(n, key, "a 4x4 matrix (a list of 4 lists of 4 numbers)"));
@@ -464,6 +469,7 @@ void Describe(V& v, CameraSpec& c) {
   v("rate_hz", c.rate_hz);
   v("near_m", c.near_m);
   v("far_m", c.far_m);
+  v("distortion", c.distortion);
   v.Section("effects", [&](auto& e) { DescribeEffects(e, c.effects); });
 }
 

@@ -246,3 +246,83 @@ TEST(FisheyeRender, TheRobotsChassisIsInTheRearHalf) {
 
 }  // namespace
 }  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+TEST(PerspectiveRender, ABrownConradyLensPutsMarkersWhereTheTrackerAndOpenCVDo) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "trailbed_distortion_markers";
+  fs::create_directories(dir);
+  worlds::WorldSpec spec;
+  spec.trail.length_m = 40;
+  spec.trail.curvature_max_per_m = 0;
+  spec.trail.sharp_turns_per_km = 0;
+  spec.terrain.undulation_amplitude_m = 0;
+  spec.terrain.roughness_amplitude_m = 0;
+  spec.terrain.crests_per_km = 0;
+  spec.terrain.side_slope_max = 0;
+  spec.terrain.dropoff_depth_m = 0;
+  spec.vegetation.enabled = false;
+  spec.obstacle_scatter.per_km = 0;
+  // Markers ahead of the camera (at s = 10 + 0.45, 1 m up), to the corners.
+  struct Marker {
+    double s, lateral, height;
+  };
+  const std::vector<Marker> markers = {{15.0, 0.0, 1.0},  {14.0, 1.9, 2.2}, {14.0, -1.9, 2.2},
+                                       {14.0, 1.9, 0.15}, {14.5, -2.1, 0.2}, {18.0, 2.8, 1.0}};
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const fs::path mesh = dir / ("m" + std::to_string(i) + ".obj");
+    WriteMarker(mesh, 0.05, markers[i].height);
+    spec.props.push_back({mesh.string(), markers[i].s, markers[i].lateral, 0.0, 1.0});
+  }
+  const worlds::World world = worlds::World::Generate(spec);
+  // The sun low behind the camera (the trail runs east), so each marker is
+  // lit evenly on the side it shows.
+  LightSpec light;
+  light.sun_azimuth_deg = 270;
+  light.sun_elevation_deg = 8;
+  Renderer renderer(world, light);
+  CameraSpec cam;
+  cam.pitch_deg = 0;
+  cam.distortion = {-0.28, 0.09, 0.0012, -0.0008, 0.0};
+  PerspectiveCamera camera(cam);
+  const tracker::PinholeCamera calibration = CalibrationOf(cam);  // what the robot reads
+  const Eigen::Vector2d p = world.trail().PointAt(10.0);
+  Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+  X_WV.translation() = Eigen::Vector3d(p.x(), p.y(), world.terrain().HeightAt(p.x(), p.y()));
+  X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(10.0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Isometry3d X_WC = X_WV * CameraMount(cam);
+  const RenderedView view = camera.Render(renderer, X_WC, 1.6);
+  cv::Mat red(view.bgr.size(), CV_8UC1);
+  for (int y = 0; y < red.rows; ++y)
+    for (int x = 0; x < red.cols; ++x) {
+      const cv::Vec3b c = view.bgr.at<cv::Vec3b>(y, x);
+      red.at<std::uint8_t>(y, x) = c[2] > 40 && c[2] > 3 * c[1] && c[2] > 3 * c[0] ? 255 : 0;
+    }
+  int near_corner = 0;
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const Eigen::Vector3d centre =
+        world.instances()[i].position.cast<double>() + Eigen::Vector3d(0, 0, markers[i].height);
+    const Eigen::Vector3d p_C = X_WC.inverse() * centre;
+    const auto expected = calibration.Project(p_C);
+    ASSERT_TRUE(expected.has_value());
+    std::vector<cv::Point2d> cv_uv;
+    const cv::Matx33d K(calibration.fx, 0, calibration.cx, 0, calibration.fy, calibration.cy, 0, 0, 1);
+    cv::projectPoints(std::vector<cv::Point3d>{{p_C.x(), p_C.y(), p_C.z()}}, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K,
+                      cv::Mat(calibration.distortion), cv_uv);
+    const cv::Rect roi = cv::Rect(static_cast<int>(expected->x()) - 15, static_cast<int>(expected->y()) - 15, 31, 31) &
+                         cv::Rect(0, 0, red.cols, red.rows);
+    const cv::Moments m = cv::moments(red(roi), true);
+    ASSERT_GT(m.m00, 3) << "marker " << i << " not seen near " << expected->transpose();
+    const Eigen::Vector2d found(roi.x + m.m10 / m.m00, roi.y + m.m01 / m.m00);
+    EXPECT_LE((found - *expected).norm(), 1.0) << "marker " << i << " at " << found.transpose() << ", the tracker says "
+                                               << expected->transpose();
+    EXPECT_LE((found - Eigen::Vector2d(cv_uv[0].x, cv_uv[0].y)).norm(), 1.0) << "marker " << i;
+    const double r = (*expected - Eigen::Vector2d(calibration.cx, calibration.cy)).norm();
+    near_corner += r > 250;
+  }
+  EXPECT_GE(near_corner, 3);  // where the distortion is strong
+}
+
+}  // namespace
+}  // namespace trail::sim

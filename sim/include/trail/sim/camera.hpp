@@ -5,11 +5,16 @@
 /// a test can check one against the other.
 
 #include <Eigen/Geometry>
+#include <array>
+#include <opencv2/core.hpp>
 
 #include "trail/sim/camera_effects.hpp"
 #include "trail/tracker/pinhole_camera.hpp"
 
 namespace trail::sim {
+
+class Renderer;
+struct RenderedView;
 
 struct CameraSpec {
   /// Image width (px). In [16, 4096].
@@ -28,6 +33,9 @@ struct CameraSpec {
   /// Near and far clipping distances (m). 0 < near < far <= 5000.
   double near_m{0.05};
   double far_m{400.0};
+  /// Brown-Conrady lens distortion (k1, k2, p1, p2, k3), OpenCV's order; all
+  /// zero: an ideal pinhole. Each in [-2, 2].
+  std::array<double, 5> distortion{0, 0, 0, 0, 0};
   /// Exposure control, vignetting, sensor noise, white balance, gamma.
   CameraEffectsSpec effects;
 
@@ -48,10 +56,28 @@ Intrinsics IntrinsicsOf(const CameraSpec& spec);
 Eigen::Isometry3d CameraMount(const CameraSpec& spec);
 
 /// The calibration a robot would carry for this camera (what the bed writes
-/// to camera.yaml): intrinsics, zero distortion, mount pose.
+/// to camera.yaml): intrinsics, distortion, mount pose.
 tracker::PinholeCamera CalibrationOf(const CameraSpec& spec);
 
 /// Pixel of p_C (camera coordinates); false behind the camera.
 bool ProjectPinhole(const Intrinsics& k, const Eigen::Vector3d& p_C, Eigen::Vector2d* uv);
+
+/// The perspective camera as rendered: an ideal pinhole view when the spec
+/// has no distortion; otherwise a wider pinhole view remapped through the
+/// Brown-Conrady model (the sim's own inversion of it, written apart from
+/// the tracker's and OpenCV's projections, which a test checks it against).
+class PerspectiveCamera {
+ public:
+  explicit PerspectiveCamera(const CameraSpec& spec);
+  /// The view at X_WC (camera frame in the world), at `exposure`.
+  RenderedView Render(Renderer& renderer, const Eigen::Isometry3d& X_WC, double exposure, bool with_depth = false);
+  const CameraSpec& spec() const { return spec_; }
+
+ private:
+  CameraSpec spec_;
+  bool distorted_{false};
+  Intrinsics canvas_;       // the pinhole view rendered
+  cv::Mat map_x_, map_y_;   // output pixel -> canvas pixel
+};
 
 }  // namespace trail::sim
