@@ -11,7 +11,7 @@ namespace trail::sim::gl {
 
 /// Compiles and links a vertex + fragment shader; throws std::runtime_error
 /// with the driver's log on failure.
-GLuint Link(const char* vertex_source, const char* fragment_source);
+GLuint Link(const char* vertex_source, const char* fragment_source, const char* defines = "");
 
 /// Gribb-Hartmann frustum test of an axis-aligned box against view_proj:
 /// false when the box lies wholly outside one of the six planes.

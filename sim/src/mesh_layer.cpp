@@ -30,7 +30,12 @@ uniform int u_winter;
 uniform float u_texels_per_pixel_at_1m;
 uniform vec2 u_ir;
 out vec3 v_color;   // sRGB, haze included
-out float v_ir;     // near-infrared irradiance
+out vec2 v_ir;      // near-infrared irradiance: the sun's part, the sky's
+#ifdef SUN_SHADOW
+uniform mat4 u_shadow_vp;
+out vec3 v_shadow;  // position in the sun's shadow map
+out float v_sun_share;
+#endif
 out vec2 v_uv;
 out float v_lod;
 out float v_grain;
@@ -55,7 +60,13 @@ void main() {
   float direct = leafy ? max((ndl + 0.6) / 1.6, 0.0) * 0.8 : max(ndl, 0.0);
   float sky = leafy ? 0.75 : 0.6 + 0.4 * n.z;
   vec3 irradiance = (u_sun_rgb * direct * a_light.x + u_sky_rgb * sky * a_light.y) * u_exposure;
-  v_ir = dot(u_ir, vec2(direct * a_light.x, sky * a_light.y));
+  v_ir = u_ir * vec2(direct * a_light.x, sky * a_light.y);
+#ifdef SUN_SHADOW
+  float sun_part = dot(u_sun_rgb, vec3(0.2126, 0.7152, 0.0722)) * direct * a_light.x;
+  float sky_part = dot(u_sky_rgb, vec3(0.2126, 0.7152, 0.0722)) * sky * a_light.y;
+  v_sun_share = sun_part / max(sun_part + sky_part, 1e-6);
+  v_shadow = (u_shadow_vp * vec4(a_pos, 1.0)).xyz * 0.5 + 0.5;
+#endif
   float dist = length(a_pos - u_eye);
   float haze = exp(-dist / u_haze_dist);
   v_color = to_srgb(albedo * irradiance * haze + (1.0 - haze) * u_haze_rgb);
@@ -79,13 +90,26 @@ in vec2 v_uv;
 in float v_lod;
 in float v_grain;
 in float v_tread;
-in float v_ir;
+in vec2 v_ir;
 uniform sampler2D u_noise;
+#ifdef SUN_SHADOW
+in vec3 v_shadow;
+in float v_sun_share;
+@SUN_SHADOW@
+#endif
 layout(location = 0) out vec4 o_color;
 void main() {
   float fine = textureLod(u_noise, v_uv, v_lod).r * 2.0 - 1.0;
+  vec3 colour = v_color * (1.0 + v_grain * fine);
+#ifdef SUN_SHADOW
+  float vis = sun_visible(v_shadow);
+  float ir = v_ir.x * vis + v_ir.y;
+  colour = shadowed(colour, v_sun_share, vis);
+#else
+  float ir = v_ir.x + v_ir.y;
+#endif
   // Alpha: trail mask (top bit) and near-infrared irradiance (low seven).
-  o_color = vec4(v_color * (1.0 + v_grain * fine), (v_tread * 128.0 + floor(clamp(v_ir, 0.0, 1.0) * 127.0 + 0.5)) / 255.0);
+  o_color = vec4(colour, (v_tread * 128.0 + floor(clamp(ir, 0.0, 1.0) * 127.0 + 0.5)) / 255.0);
 }
 )";
 
@@ -169,6 +193,7 @@ struct MeshLayer::Batch {
 
 MeshLayer::MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir) : world_(world), sun_dir_(sun_dir) {
   program_ = gl::Link(kMeshVs, kMeshFs);
+  program_shadowed_ = gl::Link(kMeshVs, kMeshFs, "#define SUN_SHADOW\n");
   const auto& names = world.asset_names();
   const auto builtin = worlds::BuiltinAssets();
   lods_.assign(names.size(), {});
@@ -280,6 +305,7 @@ MeshLayer::~MeshLayer() {
     glDeleteBuffers(1, &robot_ibo_);
   }
   glDeleteProgram(program_);
+  glDeleteProgram(program_shadowed_);
 }
 
 // The far canopy of a cell of trees: their crowns' box as one icosahedron
@@ -480,7 +506,8 @@ void MeshLayer::Free(Batch& batch) {
   --resident_;
 }
 
-void MeshLayer::SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV) {
+void MeshLayer::SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV, bool visible) {
+  robot_visible_ = visible;
   if (X_WV && robot_mesh_.positions.empty()) robot_mesh_ = LoadMesh(BuiltinMeshDirectory() + "/rmp400.obj");
   robot_dirty_ = robot_dirty_ || X_WV.has_value() != robot_pose_.has_value() ||
                  (X_WV && !X_WV->isApprox(*robot_pose_, 0.0));
@@ -528,6 +555,28 @@ void MeshLayer::UploadRobot() {
   glBindVertexArray(0);
 }
 
+long MeshLayer::DrawCasters(const Eigen::Matrix4f& light_view_proj, GLuint program) {
+  glUseProgram(program);
+  glUniformMatrix4fv(glGetUniformLocation(program, "u_vp"), 1, GL_FALSE, light_view_proj.data());
+  long triangles = 0;
+  for (Batch& batch : batches_) {
+    if (batch.group != 4 || !gl::BoxInFrustum(light_view_proj, batch.lo, batch.hi)) continue;
+    if (!batch.vao) Build(batch);
+    glBindVertexArray(batch.vao);
+    glDrawRangeElements(GL_TRIANGLES, batch.first_vertex[0], batch.last_vertex[0], batch.count[0], GL_UNSIGNED_INT,
+                        reinterpret_cast<void*>(static_cast<size_t>(batch.start[0]) * sizeof(std::uint32_t)));
+    triangles += batch.count[0] / 3;
+  }
+  if (robot_dirty_) UploadRobot();
+  if (robot_pose_ && robot_vao_) {
+    glBindVertexArray(robot_vao_);
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(robot_mesh_.indices.size()), GL_UNSIGNED_INT, nullptr);
+    triangles += static_cast<long>(robot_mesh_.triangles());
+  }
+  glBindVertexArray(0);
+  return triangles;
+}
+
 long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light, float far_m) {
   visible_.clear();
   for (size_t b = 0; b < batches_.size(); ++b) {
@@ -558,21 +607,24 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
   std::sort(visible_.begin(), visible_.end(), [](const Visible& a, const Visible& c) {
     return a.dist < c.dist || (a.dist == c.dist && a.batch < c.batch);
   });
-  glUseProgram(program_);
-  glUniformMatrix4fv(glGetUniformLocation(program_, "u_view_proj"), 1, GL_FALSE, view_proj.data());
-  glUniform3fv(glGetUniformLocation(program_, "u_sun_dir"), 1, light.sun_dir.data());
-  glUniform3fv(glGetUniformLocation(program_, "u_sun_rgb"), 1, light.sun_rgb.data());
-  glUniform3fv(glGetUniformLocation(program_, "u_sky_rgb"), 1, light.sky_rgb.data());
-  glUniform1f(glGetUniformLocation(program_, "u_exposure"), light.exposure);
-  glUniform3fv(glGetUniformLocation(program_, "u_eye"), 1, light.eye.data());
-  glUniform3fv(glGetUniformLocation(program_, "u_haze_rgb"), 1, light.haze_rgb.data());
-  glUniform1f(glGetUniformLocation(program_, "u_haze_dist"), light.haze_distance_m);
-  glUniform1i(glGetUniformLocation(program_, "u_winter"), light.winter ? 1 : 0);
-  glUniform1f(glGetUniformLocation(program_, "u_texels_per_pixel_at_1m"), light.texels_per_pixel_at_1m);
-  glUniform2fv(glGetUniformLocation(program_, "u_ir"), 1, light.ir_weights.data());
+  const GLuint program = light.shadow_on ? program_shadowed_ : program_;
+  glUseProgram(program);
+  glUniformMatrix4fv(glGetUniformLocation(program, "u_view_proj"), 1, GL_FALSE, view_proj.data());
+  glUniform3fv(glGetUniformLocation(program, "u_sun_dir"), 1, light.sun_dir.data());
+  glUniform3fv(glGetUniformLocation(program, "u_sun_rgb"), 1, light.sun_rgb.data());
+  glUniform3fv(glGetUniformLocation(program, "u_sky_rgb"), 1, light.sky_rgb.data());
+  glUniform1f(glGetUniformLocation(program, "u_exposure"), light.exposure);
+  glUniform3fv(glGetUniformLocation(program, "u_eye"), 1, light.eye.data());
+  glUniform3fv(glGetUniformLocation(program, "u_haze_rgb"), 1, light.haze_rgb.data());
+  glUniform1f(glGetUniformLocation(program, "u_haze_dist"), light.haze_distance_m);
+  glUniform1i(glGetUniformLocation(program, "u_winter"), light.winter ? 1 : 0);
+  glUniform1f(glGetUniformLocation(program, "u_texels_per_pixel_at_1m"), light.texels_per_pixel_at_1m);
+  glUniform2fv(glGetUniformLocation(program, "u_ir"), 1, light.ir_weights.data());
+  glUniformMatrix4fv(glGetUniformLocation(program, "u_shadow_vp"), 1, GL_FALSE, light.shadow_vp.data());
+  glUniform1i(glGetUniformLocation(program, "u_shadow"), 2);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, light.noise_texture);
-  glUniform1i(glGetUniformLocation(program_, "u_noise"), 0);
+  glUniform1i(glGetUniformLocation(program, "u_noise"), 0);
   long triangles = 0;
   // Closed meshes (bushes, rocks, trees) drop their back faces: half the
   // triangles never reach the rasteriser. The projection flips image rows,
@@ -607,7 +659,7 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
     triangles += count / 3;
   }
   if (robot_dirty_) UploadRobot();
-  if (robot_pose_ && robot_vao_) {
+  if (robot_pose_ && robot_vao_ && robot_visible_) {
     // Closed boxes and cylinders: back faces culled.
     glEnable(GL_CULL_FACE);
     glBindVertexArray(robot_vao_);

@@ -43,6 +43,9 @@ struct MeshLighting {
   float lod_scale{1};
   /// Weights of direct sun and sky in the near-infrared irradiance.
   Eigen::Vector2f ir_weights{1, 0.1f};
+  /// The sun's shadow map (bound to texture unit 2) and world -> map.
+  bool shadow_on{false};
+  Eigen::Matrix4f shadow_vp{Eigen::Matrix4f::Identity()};
 };
 
 class MeshLayer {
@@ -61,8 +64,14 @@ class MeshLayer {
   /// returns the triangles drawn.
   long Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light, float far_m);
   /// The robot's own mesh (assets' rmp400) at the vehicle pose X_WV in the
-  /// frames drawn next, or not at all (nullopt).
-  void SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV);
+  /// frames drawn next (drawn when `visible`; its shadow is cast either
+  /// way), or not at all (nullopt).
+  void SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV, bool visible = true);
+  /// Draws the casters of the sun's shadow map with `program` (depth only,
+  /// uniform u_vp): logs, branches, the bridge, props — thin or hard shapes
+  /// that the per-vertex shade cannot resolve — and the robot; returns the
+  /// triangles drawn. Trees, bushes and grass shade by transmittance.
+  long DrawCasters(const Eigen::Matrix4f& light_view_proj, GLuint program);
   /// Batches currently on the GPU, and their bytes.
   int resident_batches() const { return resident_; }
   size_t resident_bytes() const { return resident_bytes_; }
@@ -104,10 +113,11 @@ class MeshLayer {
     int batch;
   };
   std::vector<Visible> visible_;
-  GLuint program_{0};
+  GLuint program_{0}, program_shadowed_{0};  // without / with the sun's shadow map
   // The robot: its mesh, and a dynamic buffer re-baked at each new pose.
   MeshData robot_mesh_;
   std::optional<Eigen::Isometry3d> robot_pose_;
+  bool robot_visible_{true};
   bool robot_dirty_{false};
   GLuint robot_vao_{0}, robot_vbo_{0}, robot_ibo_{0};
   void UploadRobot();

@@ -63,7 +63,12 @@ uniform float u_grain_cycles_per_m;
 uniform vec2 u_ir;  // weights of the direct sun and of the sky in the near-infrared irradiance
 out vec2 v_uv;
 out float v_lod;
-out float v_ir;     // near-infrared irradiance (1: clear noon sun on a facing surface)
+out vec2 v_ir;      // near-infrared irradiance (1: clear noon sun on a facing surface): sun's part, sky's part
+#ifdef SUN_SHADOW
+uniform mat4 u_shadow_vp;  // world -> the sun's shadow map, [0, 1]^3
+out vec3 v_shadow;  // position in the sun's shadow map
+out float v_sun_share;  // the sun's share of the light here
+#endif
 out vec4 v_tread;   // sRGB of the tread here with haze; w: the grain's gain
 out vec4 v_border;  // the same for the ground beside it
 out vec4 v_trail;
@@ -81,7 +86,13 @@ void main() {
   vec3 n = normalize(a_normal);
   vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) * a_light.x + u_sky_rgb * (0.6 + 0.4 * n.z) * a_light.y) *
                     u_exposure;
-  v_ir = dot(u_ir, vec2(max(dot(n, u_sun_dir), 0.0) * a_light.x, (0.6 + 0.4 * n.z) * a_light.y));
+  v_ir = u_ir * vec2(max(dot(n, u_sun_dir), 0.0) * a_light.x, (0.6 + 0.4 * n.z) * a_light.y);
+#ifdef SUN_SHADOW
+  float sun_part = dot(u_sun_rgb, vec3(0.2126, 0.7152, 0.0722)) * max(dot(n, u_sun_dir), 0.0) * a_light.x;
+  float sky_part = dot(u_sky_rgb, vec3(0.2126, 0.7152, 0.0722)) * (0.6 + 0.4 * n.z) * a_light.y;
+  v_sun_share = sun_part / max(sun_part + sky_part, 1e-6);
+  v_shadow = (u_shadow_vp * vec4(a_pos, 1.0)).xyz * 0.5 + 0.5;
+#endif
   float dist = length(a_pos - u_eye);
   float haze = exp(-dist / u_haze_dist);
   vec3 haze_rgb = (1.0 - haze) * u_haze_rgb;
@@ -118,7 +129,12 @@ in vec4 v_tread;
 in vec4 v_border;
 in vec4 v_trail;   // edge distance, s, signed lateral offset, distance beyond an end (m)
 in float v_exact;  // 1 where all three vertices are near the trail
-in float v_ir;
+in vec2 v_ir;
+#ifdef SUN_SHADOW
+in vec3 v_shadow;
+in float v_sun_share;
+@SUN_SHADOW@
+#endif
 uniform sampler2D u_edges;  // left and right border distances per centreline sample
 uniform float u_spacing;
 uniform int u_points;
@@ -143,10 +159,27 @@ void main() {
   }
   vec4 fine = textureLod(u_noise, v_uv, v_lod) * 2.0 - 1.0;  // ~0.4 m grain
   vec3 colour = tread ? v_tread.rgb * (1.0 + v_tread.w * fine.g) : v_border.rgb * (1.0 + v_border.w * fine.r);
+#ifdef SUN_SHADOW
+  float vis = sun_visible(v_shadow);
+  colour = shadowed(colour, v_sun_share, vis);
+  float ir = v_ir.x * vis + v_ir.y;
+#else
+  float ir = v_ir.x + v_ir.y;
+#endif
   // Alpha: the trail mask in its top bit, the near-infrared irradiance in
   // the other seven (what washes out a Kinect's pattern).
-  o_color = vec4(colour, ((tread ? 128.0 : 0.0) + floor(clamp(v_ir, 0.0, 1.0) * 127.0 + 0.5)) / 255.0);
+  o_color = vec4(colour, ((tread ? 128.0 : 0.0) + floor(clamp(ir, 0.0, 1.0) * 127.0 + 0.5)) / 255.0);
 }
+)";
+
+// The sun's shadow map: depth only.
+const char* kDepthVs = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+uniform mat4 u_vp;
+void main() { gl_Position = u_vp * vec4(a_pos, 1.0); }
+)";
+const char* kDepthFs = R"(#version 330 core
+void main() {}
 )";
 
 const char* kSkyVs = R"(#version 330 core
@@ -356,6 +389,11 @@ Eigen::Matrix4f ViewProjection(const Eigen::Isometry3d& X_WC, const Intrinsics& 
 
 // Focal length (px) of the camera the level-of-detail ranges are set for.
 constexpr double kReferenceFocalPx = 554.3;
+// The sun's shadow map: 1536^2 texels over a 24 m square (1.6 cm each),
+// centred on the eye snapped to 4 m.
+constexpr int kShadowSize = 1536;
+constexpr float kShadowExtent = 24.0f;
+constexpr float kShadowSnap = 4.0f;
 
 }  // namespace
 
@@ -371,10 +409,31 @@ constexpr const char* kToSrgb = R"(vec3 to_srgb(vec3 c) {
              step(0.0031308, c));
 })";
 
-static GLuint Compile(GLenum type, const char* raw) {
+// The fragment side of the sun's shadow map, spliced where a shader says
+// @SUN_SHADOW@: the share of the sun still reaching the fragment (1 outside
+// the map's square), with the hardware's 2x2 percentage-closer filter
+// (soft edge of a texel). Programs with it are linked with SUN_SHADOW
+// defined and used only for frames whose map holds a caster.
+constexpr const char* kSunShadow = R"(uniform sampler2DShadow u_shadow;
+float sun_visible(vec3 p) {
+  if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) return 1.0;
+  return texture(u_shadow, p);
+}
+// Colour with the sun's share `share` of its light taken away where
+// shadowed (the colour is sRGB-encoded; ~2.2 gamma for the ratio).
+vec3 shadowed(vec3 c, float share, float vis) {
+  return c * pow(max(1.0 - share * (1.0 - vis), 0.0), 0.4545);
+}
+)";
+
+static GLuint Compile(GLenum type, const char* raw, const char* defines) {
   std::string text(raw);
+  // Defines go right after the #version line.
+  if (defines && *defines) text.insert(text.find('\n') + 1, defines);
   for (size_t at = text.find("@TO_SRGB@"); at != std::string::npos; at = text.find("@TO_SRGB@"))
     text.replace(at, 9, kToSrgb);
+  for (size_t at = text.find("@SUN_SHADOW@"); at != std::string::npos; at = text.find("@SUN_SHADOW@"))
+    text.replace(at, 12, kSunShadow);
   const char* source = text.c_str();
   const GLuint shader = glCreateShader(type);
   glShaderSource(shader, 1, &source, nullptr);
@@ -389,9 +448,9 @@ static GLuint Compile(GLenum type, const char* raw) {
   return shader;
 }
 
-GLuint Link(const char* vs, const char* fs) {
+GLuint Link(const char* vs, const char* fs, const char* defines) {
   const GLuint program = glCreateProgram();
-  const GLuint v = Compile(GL_VERTEX_SHADER, vs), f = Compile(GL_FRAGMENT_SHADER, fs);
+  const GLuint v = Compile(GL_VERTEX_SHADER, vs, defines), f = Compile(GL_FRAGMENT_SHADER, fs, defines);
   glAttachShader(program, v);
   glAttachShader(program, f);
   glLinkProgram(program);
@@ -426,7 +485,7 @@ struct Renderer::Impl {
   LightSpec light;
   SkyLight sky;  // resolved once: the sun is fixed for a run
   worlds::AppearanceSpec appearance;
-  GLuint terrain_program{0}, sky_program{0}, sky_vao{0}, noise_texture{0}, edge_texture{0};
+  GLuint terrain_program{0}, terrain_program_shadowed{0}, sky_program{0}, sky_vao{0}, noise_texture{0}, edge_texture{0};
   float trail_spacing{1};
   int trail_points{0};
   GLuint ibo[kLevels]{};
@@ -440,6 +499,16 @@ struct Renderer::Impl {
   // tiles are drawn instead).
   std::vector<int> level_of, coarse_level_of;
   GLuint fbo{0}, color_rb{0}, depth_rb{0};
+  // The sun's shadow map: a square of kShadowExtent metres around the eye
+  // (its centre snapped to kShadowSnap, so nearby views share one map),
+  // re-rendered when the square or the robot moves.
+  GLuint shadow_fbo{0}, shadow_tex{0}, depth_program{0};
+  Eigen::Matrix4f shadow_vp{Eigen::Matrix4f::Identity()};
+  bool shadow_on{false};
+  Eigen::Vector2f shadow_centre{1e30f, 1e30f};
+  std::optional<Eigen::Isometry3d> robot_pose;
+  bool robot_moved{true};
+  void UpdateShadowMap(const Eigen::Vector3f& eye);
   cv::Mat rgba;  // read-back buffer, reused frame to frame
   struct Visible {
     float dist;
@@ -650,6 +719,7 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   impl_->sky = ResolveLight(light);
   impl_->appearance = world.spec().appearance;
   impl_->terrain_program = gl::Link(kTerrainVs, kTerrainFs);
+  impl_->terrain_program_shadowed = gl::Link(kTerrainVs, kTerrainFs, "#define SUN_SHADOW\n");
   impl_->sky_program = gl::Link(kSkyVs, kSkyFs);
   glGenVertexArrays(1, &impl_->sky_vao);
   const std::vector<unsigned char> noise = MakeNoiseTexture();
@@ -710,6 +780,12 @@ Renderer::~Renderer() {
   glDeleteTextures(1, &impl_->edge_texture);
   impl_->meshes.reset();
   glDeleteProgram(impl_->terrain_program);
+  glDeleteProgram(impl_->terrain_program_shadowed);
+  if (impl_->shadow_fbo) {
+    glDeleteFramebuffers(1, &impl_->shadow_fbo);
+    glDeleteTextures(1, &impl_->shadow_tex);
+    glDeleteProgram(impl_->depth_program);
+  }
   glDeleteProgram(impl_->sky_program);
   if (impl_->fbo) {
     glDeleteFramebuffers(1, &impl_->fbo);
@@ -720,9 +796,84 @@ Renderer::~Renderer() {
 
 std::string Renderer::GlVersion() const { return context_->Version(); }
 
-void Renderer::SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV) {
+void Renderer::SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV, bool visible) {
   context_->MakeCurrent();
-  impl_->meshes->SetRobotPose(X_WV);
+  impl_->meshes->SetRobotPose(X_WV, visible);
+  Impl& m = *impl_;
+  const bool same = X_WV.has_value() == m.robot_pose.has_value() && (!X_WV || X_WV->isApprox(*m.robot_pose, 0.0));
+  m.robot_moved = m.robot_moved || !same;
+  m.robot_pose = X_WV;
+}
+
+// The casters' depth from the sun over the square around the eye, when the
+// square or the robot has moved since the last map.
+void Renderer::Impl::UpdateShadowMap(const Eigen::Vector3f& eye) {
+  const Eigen::Vector3f s = sky.sun_dir.cast<float>();
+  if (s.z() <= 0.02f || sky.sun_intensity <= 0) {
+    shadow_on = false;
+    return;
+  }
+  const Eigen::Vector2f centre = (eye.head<2>() / kShadowSnap).array().round().matrix() * kShadowSnap;
+  if (centre == shadow_centre && !robot_moved) return;
+  shadow_centre = centre;
+  robot_moved = false;
+  if (!shadow_fbo) {
+    glGenTextures(1, &shadow_tex);
+    glBindTexture(GL_TEXTURE_2D, shadow_tex);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, kShadowSize, kShadowSize, 0, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+    glGenFramebuffers(1, &shadow_fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, shadow_tex, 0);
+    glDrawBuffer(GL_NONE);
+    glReadBuffer(GL_NONE);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error("renderer: shadow framebuffer incomplete");
+    depth_program = gl::Link(kDepthVs, kDepthFs);
+  }
+  // An orthographic view down the sun's rays onto the square.
+  const Eigen::Vector3f target(centre.x(), centre.y(), eye.z());
+  const Eigen::Vector3f fwd = -s;
+  const Eigen::Vector3f right = (std::abs(fwd.z()) > 0.99f ? Eigen::Vector3f::UnitX() : fwd.cross(Eigen::Vector3f::UnitZ())).normalized();
+  const Eigen::Vector3f up = right.cross(fwd);
+  Eigen::Matrix4f view = Eigen::Matrix4f::Identity();
+  view.block<1, 3>(0, 0) = right.transpose();
+  view.block<1, 3>(1, 0) = up.transpose();
+  view.block<1, 3>(2, 0) = -fwd.transpose();
+  const Eigen::Vector3f from = target + 80.0f * s;
+  view.block<3, 1>(0, 3) = -view.block<3, 3>(0, 0) * from;
+  // A square in the sun's view: on the ground it reaches 1 / sin(elevation)
+  // as far along the sun's azimuth, so the ground's square is covered.
+  const float half = 0.5f * kShadowExtent;
+  const float near_z = 1.0f, far_z = 200.0f;
+  Eigen::Matrix4f proj = Eigen::Matrix4f::Identity();
+  proj(0, 0) = 1.0f / (0.5f * kShadowExtent);
+  proj(1, 1) = 1.0f / half;
+  proj(2, 2) = -2.0f / (far_z - near_z);
+  proj(2, 3) = -(far_z + near_z) / (far_z - near_z);
+  shadow_vp = proj * view;
+  GLint viewport[4];
+  glGetIntegerv(GL_VIEWPORT, viewport);
+  glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
+  glViewport(0, 0, kShadowSize, kShadowSize);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  // Slope-scaled offset: no acne on the casters' own lit faces, and little
+  // enough that shadows stay attached to their feet (no peter-panning).
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(1.5f, 2.0f);
+  glDisable(GL_CULL_FACE);
+  shadow_on = meshes->DrawCasters(shadow_vp, depth_program) > 0;
+  glDisable(GL_POLYGON_OFFSET_FILL);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
 }
 
 RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m,
@@ -761,12 +912,16 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   // the sky's diffuse share is about a tenth of the sun's (shade outdoors).
   const Eigen::Vector2f ir_weights(sun_scale, 0.1f * static_cast<float>(sl.sky_intensity) / 0.45f);
 
+  const Eigen::Vector3f eye = X_WC.translation().cast<float>();
+  m.UpdateShadowMap(eye);
+  glActiveTexture(GL_TEXTURE2);
+  glBindTexture(GL_TEXTURE_2D, m.shadow_tex);
+  glActiveTexture(GL_TEXTURE0);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
   glClearDepth(1.0);
   glClear(GL_DEPTH_BUFFER_BIT);
-  const Eigen::Vector3f eye = X_WC.translation().cast<float>();
   const Eigen::Vector3f haze = horizon * exposure * 0.9f;
   stats_ = {};
   // Meshes first: trees and grass hide much of the ground, and the early
@@ -785,11 +940,13 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
     ml.texels_per_pixel_at_1m = static_cast<float>(kNoiseSize / std::min(k.fx, k.fy));
     ml.lod_scale = lod_scale;
     ml.ir_weights = ir_weights;
+    ml.shadow_on = m.shadow_on;
+    ml.shadow_vp = m.shadow_vp;
     stats_.mesh_triangles_drawn = m.meshes->Draw(view_proj, ml, static_cast<float>(far_m));
     stats_.mesh_batches_resident = m.meshes->resident_batches();
     stats_.resident_bytes = m.meshes->resident_bytes();
   }
-  const GLuint prog = m.terrain_program;
+  const GLuint prog = m.shadow_on ? m.terrain_program_shadowed : m.terrain_program;
   glUseProgram(prog);
   const Eigen::Vector3f sky_reflect = 0.5f * (zenith + horizon) * exposure;
   glUniform3fv(glGetUniformLocation(prog, "u_sky_reflect"), 1, sky_reflect.data());
@@ -813,6 +970,8 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   glUniform1f(glGetUniformLocation(prog, "u_haze_dist"), static_cast<float>(m.light.haze_distance_m));
   glUniform1f(glGetUniformLocation(prog, "u_grain_cycles_per_m"), static_cast<float>(kGrainCyclesPerM));
   glUniform2fv(glGetUniformLocation(prog, "u_ir"), 1, ir_weights.data());
+  glUniformMatrix4fv(glGetUniformLocation(prog, "u_shadow_vp"), 1, GL_FALSE, m.shadow_vp.data());
+  glUniform1i(glGetUniformLocation(prog, "u_shadow"), 2);
   glUniform1f(glGetUniformLocation(prog, "u_texels_per_pixel_at_1m"),
               static_cast<float>(kNoiseSize / std::min(k.fx, k.fy)));
 

@@ -389,5 +389,76 @@ TEST(Renderer, AShadowDarkensByTheSkysShareAndMovesWithTheSun) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Renderer, AThinPoleCastsASharpShadowMapShadowWithoutAcne) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_thin_pole";
+  std::filesystem::create_directories(dir);
+  // A 5 cm square pole, 3 m tall: far thinner than the terrain's 0.25 m
+  // vertices, so only the shadow map can show its shadow.
+  {
+    std::ofstream f(dir / "pole.obj");
+    const double w = 0.025, h = 3.0;
+    f << "v " << -w << " " << -w << " 0\nv " << w << " " << -w << " 0\nv " << w << " " << w << " 0\nv " << -w << " " << w
+      << " 0\n";
+    f << "v " << -w << " " << -w << " " << h << "\nv " << w << " " << -w << " " << h << "\nv " << w << " " << w << " " << h
+      << "\nv " << -w << " " << w << " " << h << "\n";
+    f << "f 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\nf 5 6 7 8\n";
+  }
+  Scenario sc = RendererScenario();
+  sc.world.sections = {{worlds::SectionType::kCampus, 60, std::nullopt}};
+  sc.world.trail.length_m = 60;
+  sc.world.trail.curvature_max_per_m = 0;
+  sc.world.trail.sharp_turns_per_km = 0;
+  sc.world.vegetation.enabled = false;
+  sc.world.obstacle_scatter.per_km = 0;
+  sc.world.trail.puddles_per_km = 0;
+  sc.world.trail.mud_patches_per_km = 0;
+  sc.world.terrain.undulation_amplitude_m = 0;
+  sc.world.terrain.roughness_amplitude_m = 0;
+  sc.world.terrain.crests_per_km = 0;
+  sc.world.terrain.side_slope_max = 0;
+  sc.world.terrain.dropoff_depth_m = 0;
+  sc.light.sun_azimuth_deg = 0;  // from the north: the shadow falls south, across the trail
+  sc.light.sun_elevation_deg = 40;
+  const worlds::World bare = worlds::World::Generate(sc.world);
+  sc.world.props = {worlds::PropSpec{(dir / "pole.obj").string(), 16.0, 1.5, 0.0, 1.0}};
+  const worlds::World world = worlds::World::Generate(sc.world);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const tracker::PinholeCamera cam = Calibration(sc.camera);
+  const Eigen::Isometry3d X_WC = PoseOnTrail(world, 11.0) * cam.X_VC;
+  Renderer with_pole(world, sc.light), without(bare, sc.light);
+  const RenderedView a = with_pole.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m);
+  const RenderedView b = without.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m);
+  // No acne: away from the pole and its shadow the two views are the same
+  // pixel for pixel (the map's lit ground reads fully lit).
+  const cv::Rect near_ground(0, k.height * 3 / 4, k.width, k.height / 4);
+  EXPECT_EQ(cv::norm(a.bgr(near_ground), b.bgr(near_ground), cv::NORM_INF), 0.0);
+  // The shadow: a line south of the pole's foot, 3 / tan(40 deg) = 3.6 m
+  // long, darker than the ground 15 cm to either side of it.
+  const Eigen::Vector2d foot = world.instances().back().position.head<2>().cast<double>();
+  auto green = [&](const Eigen::Vector2d& q) {
+    const auto uv = cam.Project(X_WC.inverse() * world.GroundAt(q));
+    EXPECT_TRUE(uv.has_value());
+    const cv::Vec3b c = a.bgr.at<cv::Vec3b>(static_cast<int>(std::lround(uv->y())), static_cast<int>(std::lround(uv->x())));
+    const double v = c[1] / 255.0;
+    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+  };
+  int dark = 0;
+  for (double t = 0.4; t < 3.3; t += 0.25) {
+    const double in = green(foot + Eigen::Vector2d(0, -t));
+    const double side = 0.5 * (green(foot + Eigen::Vector2d(0.15, -t)) + green(foot + Eigen::Vector2d(-0.15, -t)));
+    dark += in < 0.75 * side;
+  }
+  EXPECT_GE(dark, 10) << "of 12 points along the shadow";
+  // Beyond the shadow's tip the ground is lit again (means over a stretch:
+  // the lawn's grain varies by ~20 % from spot to spot).
+  double line = 0, sides = 0;
+  for (double t = 4.2; t < 5.5; t += 0.1) {
+    line += green(foot + Eigen::Vector2d(0, -t));
+    sides += 0.5 * (green(foot + Eigen::Vector2d(0.15, -t)) + green(foot + Eigen::Vector2d(-0.15, -t)));
+  }
+  EXPECT_GT(line, 0.9 * sides);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace trail::sim

@@ -126,9 +126,10 @@ class Renderer {
   /// sRGB-encoded: CameraEffects turns it into the camera's picture.
   RenderedView Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m, double far_m,
                       double exposure, bool with_depth = false);
-  /// Draws the robot's own mesh (chassis, wheels, mast) at the vehicle
-  /// pose X_WV in the frames rendered next (nullopt: none, the default).
-  void SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV);
+  /// Puts the robot (chassis, wheels, mast) at the vehicle pose X_WV in the
+  /// frames rendered next: drawn when `visible`, its sun shadow cast either
+  /// way (nullopt: no robot, the default).
+  void SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV, bool visible = true);
   const RenderStats& stats() const { return stats_; }
   /// GL_VERSION of the context, e.g. "4.5 (Core Profile) Mesa 22.3.6".
   std::string GlVersion() const;
