@@ -115,6 +115,7 @@ int View(const std::string& scenario_path, double s, double lateral, const std::
   X_WV.linear() = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   trail::sim::Renderer renderer(world, scenario.light);
   trail::sim::PerspectiveCamera perspective(scenario.camera);
+  renderer.SetHeadlightPose(X_WV);
   const trail::sim::RenderedView view =
       perspective.Render(renderer, X_WV * trail::sim::CameraMount(scenario.camera), scenario.light.exposure);
   std::vector<uchar> png;
@@ -163,6 +164,7 @@ int RenderAll(const std::string& scenario_path, double s, double lateral, const 
   X_WV.linear() = Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   Renderer renderer(world, scenario.light);
   renderer.SetRobotPose(X_WV);
+  renderer.SetHeadlightPose(X_WV);
   nlohmann::json truth;
   // The camera's exposure and white balance settle over the frames before.
   constexpr int kSettleFrames = 30;

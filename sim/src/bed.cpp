@@ -208,6 +208,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   {
     constexpr int kSettleFrames = 20;
     const Eigen::Isometry3d X_WV0 = physics.VehiclePose();
+    renderer.SetHeadlightPose(X_WV0);
     for (int n = 0; n < kSettleFrames; ++n)
       camera_effects.Apply(perspective.Render(renderer, X_WV0 * X_VC, camera_effects.exposure()).bgr);
     if (fisheye || !kinects.empty()) renderer.SetRobotPose(X_WV0);
@@ -299,6 +300,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       break;
     }
 
+    renderer.SetHeadlightPose(X_WV);
     // Scan k of a lidar is taken at the first physics step at or after
     // k / rate, at the true pose then; the scans themselves are cast on the
     // robot's side with the next frame's work (the second core), in order.

@@ -113,6 +113,14 @@ void LightSpec::Validate() const {
   check(sky_intensity >= 0 && sky_intensity <= 10, "sky_intensity", sky_intensity, "in [0, 10]");
   check(exposure > 0 && exposure <= 100, "exposure", exposure, "in (0, 100]");
   check(haze_distance_m >= 1 && haze_distance_m <= 1e5, "haze_distance_m", haze_distance_m, "in [1, 1e5]");
+  check(headlight_intensity >= 0 && headlight_intensity <= 10, "headlight_intensity", headlight_intensity, "in [0, 10]");
+  check(headlight_half_angle_deg > 0 && headlight_half_angle_deg <= 90, "headlight_half_angle_deg",
+        headlight_half_angle_deg, "in (0, 90]");
+  check(headlight_pitch_deg >= -45 && headlight_pitch_deg <= 90, "headlight_pitch_deg", headlight_pitch_deg,
+        "in [-45, 90]");
+  for (int a = 0; a < 3; ++a)
+    check(std::isfinite(headlight_position_m[a]) && std::abs(headlight_position_m[a]) <= 10, "headlight_position_m",
+          headlight_position_m[a], "within 10 m of the vehicle's origin");
 }
 
 std::pair<double, double> LightSpec::SunAzimuthElevation() const {

@@ -41,6 +41,7 @@ out float v_lod;
 out float v_grain;
 out float v_tread;
 @TO_SRGB@
+@HEADLIGHT@
 void main() {
   vec3 n = normalize(a_normal.xyz);
   int role = int(a_albedo_role.a * 255.0 + 0.5);
@@ -59,7 +60,7 @@ void main() {
   // Leaves and blades pass light through: wrap the cosine.
   float direct = leafy ? max((ndl + 0.6) / 1.6, 0.0) * 0.8 : max(ndl, 0.0);
   float sky = leafy ? 0.75 : 0.6 + 0.4 * n.z;
-  vec3 irradiance = (u_sun_rgb * direct * a_light.x + u_sky_rgb * sky * a_light.y) * u_exposure;
+  vec3 irradiance = (u_sun_rgb * direct * a_light.x + u_sky_rgb * sky * a_light.y + headlight(a_pos, n)) * u_exposure;
   v_ir = u_ir * vec2(direct * a_light.x, sky * a_light.y);
 #ifdef SUN_SHADOW
   float sun_part = dot(u_sun_rgb, vec3(0.2126, 0.7152, 0.0722)) * direct * a_light.x;
@@ -622,6 +623,7 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
   glUniform2fv(glGetUniformLocation(program, "u_ir"), 1, light.ir_weights.data());
   glUniformMatrix4fv(glGetUniformLocation(program, "u_shadow_vp"), 1, GL_FALSE, light.shadow_vp.data());
   glUniform1i(glGetUniformLocation(program, "u_shadow"), 2);
+  if (light.set_headlight) light.set_headlight(program);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, light.noise_texture);
   glUniform1i(glGetUniformLocation(program, "u_noise"), 0);

@@ -20,6 +20,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -46,6 +47,8 @@ struct MeshLighting {
   /// The sun's shadow map (bound to texture unit 2) and world -> map.
   bool shadow_on{false};
   Eigen::Matrix4f shadow_vp{Eigen::Matrix4f::Identity()};
+  /// Sets the headlights' uniforms of a program (the renderer knows them).
+  std::function<void(GLuint)> set_headlight;
 };
 
 class MeshLayer {

@@ -74,6 +74,7 @@ out vec4 v_border;  // the same for the ground beside it
 out vec4 v_trail;
 out float v_exact;
 @TO_SRGB@
+@HEADLIGHT@
 // Encoded colour and grain gain of linear radiance r under haze h.
 vec4 encode(vec3 r, vec3 h, float amplitude) {
   float share = dot(r, vec3(1.0)) / max(dot(r + h, vec3(1.0)), 1e-6);
@@ -84,7 +85,8 @@ void main() {
   v_trail = a_trail;
   v_exact = a_exact;
   vec3 n = normalize(a_normal);
-  vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) * a_light.x + u_sky_rgb * (0.6 + 0.4 * n.z) * a_light.y) *
+  vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) * a_light.x + u_sky_rgb * (0.6 + 0.4 * n.z) * a_light.y +
+                     headlight(a_pos, n)) *
                     u_exposure;
   v_ir = u_ir * vec2(max(dot(n, u_sun_dir), 0.0) * a_light.x, (0.6 + 0.4 * n.z) * a_light.y);
 #ifdef SUN_SHADOW
@@ -426,6 +428,23 @@ vec3 shadowed(vec3 c, float share, float vis) {
 }
 )";
 
+// The robot's headlights, per vertex, spliced where a vertex shader says
+// @HEADLIGHT@: a cone with a soft edge, cosine on the surface, 1 / r^2.
+constexpr const char* kHeadlight = R"(uniform int u_head_on;
+uniform vec3 u_head_pos;
+uniform vec3 u_head_dir;
+uniform vec3 u_head_rgb;
+uniform vec2 u_head_cone;  // cosines of the full beam's edge and of the half angle
+vec3 headlight(vec3 p, vec3 n) {
+  if (u_head_on == 0) return vec3(0.0);
+  vec3 d = p - u_head_pos;
+  float r2 = max(dot(d, d), 0.04);
+  vec3 l = d * inversesqrt(r2);
+  float spot = smoothstep(u_head_cone.y, u_head_cone.x, dot(l, u_head_dir));
+  return u_head_rgb * (spot * max(dot(n, -l), 0.0) / r2);
+}
+)";
+
 static GLuint Compile(GLenum type, const char* raw, const char* defines) {
   std::string text(raw);
   // Defines go right after the #version line.
@@ -434,6 +453,8 @@ static GLuint Compile(GLenum type, const char* raw, const char* defines) {
     text.replace(at, 9, kToSrgb);
   for (size_t at = text.find("@SUN_SHADOW@"); at != std::string::npos; at = text.find("@SUN_SHADOW@"))
     text.replace(at, 12, kSunShadow);
+  for (size_t at = text.find("@HEADLIGHT@"); at != std::string::npos; at = text.find("@HEADLIGHT@"))
+    text.replace(at, 11, kHeadlight);
   const char* source = text.c_str();
   const GLuint shader = glCreateShader(type);
   glShaderSource(shader, 1, &source, nullptr);
@@ -483,6 +504,10 @@ bool BoxInFrustum(const Eigen::Matrix4f& m, const Eigen::Vector3f& lo, const Eig
 
 struct Renderer::Impl {
   LightSpec light;
+  Eigen::Isometry3d headlight_pose{Eigen::Isometry3d::Identity()};
+  bool headlight_posed{false};
+  // The headlights' uniforms for the program in use.
+  void SetHeadlightUniforms(GLuint program, float exposure) const;
   SkyLight sky;  // resolved once: the sun is fixed for a run
   worlds::AppearanceSpec appearance;
   GLuint terrain_program{0}, terrain_program_shadowed{0}, sky_program{0}, sky_vao{0}, noise_texture{0}, edge_texture{0};
@@ -796,6 +821,29 @@ Renderer::~Renderer() {
 
 std::string Renderer::GlVersion() const { return context_->Version(); }
 
+void Renderer::SetHeadlightPose(const Eigen::Isometry3d& X_WV) {
+  impl_->headlight_pose = X_WV;
+  impl_->headlight_posed = true;
+}
+
+void Renderer::Impl::SetHeadlightUniforms(GLuint program, float exposure) const {
+  (void)exposure;
+  const bool on = light.headlights && headlight_posed && light.headlight_intensity > 0;
+  glUniform1i(glGetUniformLocation(program, "u_head_on"), on ? 1 : 0);
+  if (!on) return;
+  const double pitch = light.headlight_pitch_deg * std::numbers::pi / 180.0;
+  const Eigen::Vector3f pos = (headlight_pose * light.headlight_position_m).cast<float>();
+  const Eigen::Vector3f dir = (headlight_pose.linear() * Eigen::Vector3d(std::cos(pitch), 0, -std::sin(pitch))).cast<float>();
+  // Warm white LEDs.
+  const Eigen::Vector3f rgb = Eigen::Vector3f(1.0f, 0.95f, 0.85f) * static_cast<float>(light.headlight_intensity);
+  const float half = static_cast<float>(light.headlight_half_angle_deg * std::numbers::pi / 180.0);
+  const Eigen::Vector2f cone(std::cos(0.5f * half), std::cos(half));
+  glUniform3fv(glGetUniformLocation(program, "u_head_pos"), 1, pos.data());
+  glUniform3fv(glGetUniformLocation(program, "u_head_dir"), 1, dir.data());
+  glUniform3fv(glGetUniformLocation(program, "u_head_rgb"), 1, rgb.data());
+  glUniform2fv(glGetUniformLocation(program, "u_head_cone"), 1, cone.data());
+}
+
 void Renderer::SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV, bool visible) {
   context_->MakeCurrent();
   impl_->meshes->SetRobotPose(X_WV, visible);
@@ -942,6 +990,7 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
     ml.ir_weights = ir_weights;
     ml.shadow_on = m.shadow_on;
     ml.shadow_vp = m.shadow_vp;
+    ml.set_headlight = [&m](GLuint program) { m.SetHeadlightUniforms(program, 1.0f); };
     stats_.mesh_triangles_drawn = m.meshes->Draw(view_proj, ml, static_cast<float>(far_m));
     stats_.mesh_batches_resident = m.meshes->resident_batches();
     stats_.resident_bytes = m.meshes->resident_bytes();
@@ -972,6 +1021,7 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   glUniform2fv(glGetUniformLocation(prog, "u_ir"), 1, ir_weights.data());
   glUniformMatrix4fv(glGetUniformLocation(prog, "u_shadow_vp"), 1, GL_FALSE, m.shadow_vp.data());
   glUniform1i(glGetUniformLocation(prog, "u_shadow"), 2);
+  m.SetHeadlightUniforms(prog, exposure);
   glUniform1f(glGetUniformLocation(prog, "u_texels_per_pixel_at_1m"),
               static_cast<float>(kNoiseSize / std::min(k.fx, k.fy)));
 

@@ -436,6 +436,11 @@ void Describe(V& v, LightSpec& l) {
   v("sun_intensity", l.sun_intensity);
   v("sky_intensity", l.sky_intensity);
   v("haze_distance_m", l.haze_distance_m);
+  v("headlights", l.headlights);
+  v("headlight_intensity", l.headlight_intensity);
+  v("headlight_half_angle_deg", l.headlight_half_angle_deg);
+  v("headlight_pitch_deg", l.headlight_pitch_deg);
+  v("headlight_position_m", l.headlight_position_m);
 }
 
 template <class V>

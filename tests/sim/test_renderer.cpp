@@ -460,5 +460,56 @@ TEST(Renderer, AThinPoleCastsASharpShadowMapShadowWithoutAcne) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Renderer, HeadlightsLightTheGroundAheadAtNight) {
+  Scenario sc = RendererScenario();
+  sc.world.trail.length_m = 60;
+  sc.world.trail.curvature_max_per_m = 0;
+  sc.world.trail.sharp_turns_per_km = 0;
+  sc.world.vegetation.enabled = false;
+  sc.world.obstacle_scatter.per_km = 0;
+  sc.world.trail.puddles_per_km = 0;
+  sc.world.trail.mud_patches_per_km = 0;
+  sc.world.terrain.undulation_amplitude_m = 0;
+  sc.world.terrain.roughness_amplitude_m = 0;
+  sc.world.terrain.crests_per_km = 0;
+  sc.world.terrain.side_slope_max = 0;
+  sc.world.terrain.dropoff_depth_m = 0;
+  sc.light.sun_intensity = 0;
+  sc.light.sky_intensity = 0.002;
+  const worlds::World world = worlds::World::Generate(sc.world);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const tracker::PinholeCamera cam = Calibration(sc.camera);
+  const Eigen::Isometry3d X_WV = PoseOnTrail(world, 10.0), X_WC = X_WV * cam.X_VC;
+  auto linear = [&](const RenderedView& view, const Eigen::Vector3d& p_V) {
+    const auto uv = cam.Project(X_WC.inverse() * world.GroundAt((X_WV * p_V).head<2>()));
+    EXPECT_TRUE(uv.has_value() && uv->x() > 3 && uv->y() > 3 && uv->x() < k.width - 3 && uv->y() < k.height - 3);
+    if (!uv || uv->x() <= 3 || uv->y() <= 3 || uv->x() >= k.width - 3 || uv->y() >= k.height - 3) return 0.0;
+    double sum = 0;
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx) {
+        const double v = view.bgr.at<cv::Vec3b>(static_cast<int>(uv->y()) + dy, static_cast<int>(uv->x()) + dx)[1] / 255.0;
+        sum += v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+      }
+    return sum / 25.0;
+  };
+  const double exposure = 20.0;
+  Renderer dark(world, sc.light);
+  sc.light.headlights = true;
+  sc.light.headlight_half_angle_deg = 20;  // a narrow beam: the ground 30 degrees off it is in view but dark
+  Renderer lit(world, sc.light);
+  lit.SetHeadlightPose(X_WV);
+  const RenderedView off = dark.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m, exposure);
+  const RenderedView on = lit.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m, exposure);
+  const Eigen::Vector3d near_axis(3.5, 0, 0), far_axis(6.0, 0, 0), aside(6.0, 3.0, 0);
+  const double gain_near = linear(on, near_axis) - linear(off, near_axis);
+  const double gain_far = linear(on, far_axis) - linear(off, far_axis);
+  EXPECT_GT(linear(on, near_axis), 5.0 * linear(off, near_axis)) << "the beam lights the trail ahead";
+  // 1 / r^2 and the flatter angle: much less at 6 m than at 3.5 m.
+  EXPECT_GT(gain_near, 2.0 * gain_far);
+  EXPECT_GT(gain_far, 0.0);
+  // Outside the cone (29 degrees off its axis) nothing changes.
+  EXPECT_NEAR(linear(on, aside), linear(off, aside), 0.1 * linear(off, aside) + 1e-4);
+}
+
 }  // namespace
 }  // namespace trail::sim

@@ -52,6 +52,17 @@ struct LightSpec {
   double exposure{1.6};
   /// Distance (m) at which haze has taken 63 % of the colour. In [1, 1e5].
   double haze_distance_m{350.0};
+  /// The robot's headlights (for night runs): a beam from headlight_position_m
+  /// (vehicle frame) pitched headlight_pitch_deg down, full within
+  /// headlight_half_angle_deg / 2 of its axis and gone at the half angle;
+  /// irradiance headlight_intensity at 1 m on its axis (1 = a clear noon
+  /// sun), falling as 1 / r^2. Intensity in [0, 10], half angle in (0, 90],
+  /// pitch in [-45, 90].
+  bool headlights{false};
+  double headlight_intensity{0.3};
+  double headlight_half_angle_deg{35.0};
+  double headlight_pitch_deg{10.0};
+  Eigen::Vector3d headlight_position_m{0.65, 0.0, 0.6};
 
   void Validate() const;
   /// Unit vector towards the sun in the world frame (x east, y north, z up).
@@ -130,6 +141,9 @@ class Renderer {
   /// frames rendered next: drawn when `visible`, its sun shadow cast either
   /// way (nullopt: no robot, the default).
   void SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV, bool visible = true);
+  /// Where the headlights are (with LightSpec::headlights): the vehicle pose
+  /// of the frames rendered next.
+  void SetHeadlightPose(const Eigen::Isometry3d& X_WV);
   const RenderStats& stats() const { return stats_; }
   /// GL_VERSION of the context, e.g. "4.5 (Core Profile) Mesa 22.3.6".
   std::string GlVersion() const;
