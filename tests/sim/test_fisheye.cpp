@@ -9,6 +9,7 @@
 
 #include "trail/sim/fisheye.hpp"
 #include "trail/tracker/fisheye_model.hpp"
+#include "helpers.hpp"
 
 namespace trail::sim {
 namespace {
@@ -118,40 +119,12 @@ TEST(FisheyeLens, BadCalibrationFilesAreNamed) {
   EXPECT_THROW(tracker::FisheyeModel::Load((dir / "missing.yaml").string()), std::runtime_error);
 }
 
-// A red sphere of radius r floating `height` above its origin.
-void WriteMarker(const fs::path& path, double r, double height) {
-  std::ofstream mtl(path.string() + ".mtl");
-  mtl << "newmtl marker\nKd 0.9 0.02 0.02\n";
-  std::ofstream f(path);
-  f << "mtllib " << path.filename().string() << ".mtl\nusemtl marker\n";
-  const int n = 12, m = 24;
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const double a = std::numbers::pi * i / n, b = 2 * std::numbers::pi * j / m;
-      f << "v " << r * std::sin(a) * std::cos(b) << " " << r * std::sin(a) * std::sin(b) << " " << height + r * std::cos(a)
-        << "\n";
-    }
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) {
-      const int a = i * m + j + 1, b = i * m + (j + 1) % m + 1, c = a + m, d = b + m;
-      f << "f " << a << " " << c << " " << d << " " << b << "\n";
-    }
-}
+using testing::WriteMarkerObj;
 
 TEST(FisheyeRender, MarkersAppearWhereTheLensPutsThem) {
   const fs::path dir = fs::path(::testing::TempDir()) / "trailbed_fisheye_markers";
   fs::create_directories(dir);
-  worlds::WorldSpec spec;
-  spec.trail.length_m = 40;
-  spec.trail.curvature_max_per_m = 0;
-  spec.trail.sharp_turns_per_km = 0;
-  spec.terrain.undulation_amplitude_m = 0;
-  spec.terrain.roughness_amplitude_m = 0;
-  spec.terrain.crests_per_km = 0;
-  spec.terrain.side_slope_max = 0;
-  spec.terrain.dropoff_depth_m = 0;
-  spec.vegetation.enabled = false;
-  spec.obstacle_scatter.per_km = 0;
+  worlds::WorldSpec spec = testing::FlatBareSpec();
   // Markers around the lens (at s = 10 + 0.6, 1.15 m up): straight below
   // to above the lens' horizon (92 degrees off its axis).
   struct Marker {
@@ -162,7 +135,7 @@ TEST(FisheyeRender, MarkersAppearWhereTheLensPutsThem) {
                                        {7.4, 0.4, 1.2}, {7.5, 0.5, 0.6}};
   for (size_t i = 0; i < markers.size(); ++i) {
     const fs::path mesh = dir / ("marker" + std::to_string(i) + ".obj");
-    WriteMarker(mesh, 0.035, markers[i].height);
+    WriteMarkerObj(mesh, 0.035, markers[i].height);
     spec.props.push_back({mesh.string(), markers[i].s, markers[i].lateral, 0.0, 1.0});
   }
   const worlds::World world = worlds::World::Generate(spec);
@@ -171,10 +144,7 @@ TEST(FisheyeRender, MarkersAppearWhereTheLensPutsThem) {
   Renderer renderer(world, light);
   FisheyeRigSpec rig;
   FisheyeCamera camera(rig.lens, rig.cube_face_px);
-  const Eigen::Vector2d p = world.trail().PointAt(10.0);
-  Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
-  X_WV.translation() = Eigen::Vector3d(p.x(), p.y(), world.terrain().HeightAt(p.x(), p.y()));
-  X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(10.0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Isometry3d X_WV = testing::VehicleOnTrail(world, 10.0);
   const Eigen::Isometry3d X_WC = X_WV * rig.Mount(true);
   const RenderedView view = camera.Render(renderer, X_WC, rig.near_m, rig.far_m, 1.6);
   // Red blobs.
@@ -223,10 +193,7 @@ TEST(FisheyeRender, TheRobotsChassisIsInTheRearHalf) {
   Renderer renderer(world, LightSpec{});
   FisheyeRigSpec rig;
   FisheyeCamera camera(rig.lens, 256);
-  const Eigen::Vector2d p = world.trail().PointAt(10.0);
-  Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
-  X_WV.translation() = Eigen::Vector3d(p.x(), p.y(), world.terrain().HeightAt(p.x(), p.y()));
-  X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(10.0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Isometry3d X_WV = testing::VehicleOnTrail(world, 10.0);
   const RenderedView bare = camera.Render(renderer, X_WV * rig.Mount(true), rig.near_m, rig.far_m, 1.6, true);
   renderer.SetRobotPose(X_WV);
   const RenderedView with = camera.Render(renderer, X_WV * rig.Mount(true), rig.near_m, rig.far_m, 1.6, true);
@@ -250,20 +217,12 @@ TEST(FisheyeRender, TheRobotsChassisIsInTheRearHalf) {
 namespace trail::sim {
 namespace {
 
+using testing::WriteMarkerObj;
+
 TEST(PerspectiveRender, ABrownConradyLensPutsMarkersWhereTheTrackerAndOpenCVDo) {
   const fs::path dir = fs::path(::testing::TempDir()) / "trailbed_distortion_markers";
   fs::create_directories(dir);
-  worlds::WorldSpec spec;
-  spec.trail.length_m = 40;
-  spec.trail.curvature_max_per_m = 0;
-  spec.trail.sharp_turns_per_km = 0;
-  spec.terrain.undulation_amplitude_m = 0;
-  spec.terrain.roughness_amplitude_m = 0;
-  spec.terrain.crests_per_km = 0;
-  spec.terrain.side_slope_max = 0;
-  spec.terrain.dropoff_depth_m = 0;
-  spec.vegetation.enabled = false;
-  spec.obstacle_scatter.per_km = 0;
+  worlds::WorldSpec spec = testing::FlatBareSpec();
   // Markers ahead of the camera (at s = 10 + 0.45, 1 m up), to the corners.
   struct Marker {
     double s, lateral, height;
@@ -272,7 +231,7 @@ TEST(PerspectiveRender, ABrownConradyLensPutsMarkersWhereTheTrackerAndOpenCVDo) 
                                        {14.0, 1.9, 0.15}, {14.5, -2.1, 0.2}, {18.0, 2.8, 1.0}};
   for (size_t i = 0; i < markers.size(); ++i) {
     const fs::path mesh = dir / ("m" + std::to_string(i) + ".obj");
-    WriteMarker(mesh, 0.05, markers[i].height);
+    WriteMarkerObj(mesh, 0.05, markers[i].height);
     spec.props.push_back({mesh.string(), markers[i].s, markers[i].lateral, 0.0, 1.0});
   }
   const worlds::World world = worlds::World::Generate(spec);
@@ -287,10 +246,7 @@ TEST(PerspectiveRender, ABrownConradyLensPutsMarkersWhereTheTrackerAndOpenCVDo) 
   cam.distortion = {-0.28, 0.09, 0.0012, -0.0008, 0.0};
   PerspectiveCamera camera(cam);
   const tracker::PinholeCamera calibration = CalibrationOf(cam);  // what the robot reads
-  const Eigen::Vector2d p = world.trail().PointAt(10.0);
-  Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
-  X_WV.translation() = Eigen::Vector3d(p.x(), p.y(), world.terrain().HeightAt(p.x(), p.y()));
-  X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(10.0), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Isometry3d X_WV = testing::VehicleOnTrail(world, 10.0);
   const Eigen::Isometry3d X_WC = X_WV * CameraMount(cam);
   const RenderedView view = camera.Render(renderer, X_WC, 1.6);
   cv::Mat red(view.bgr.size(), CV_8UC1);

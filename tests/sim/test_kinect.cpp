@@ -6,35 +6,14 @@
 #include <numbers>
 
 #include "trail/sim/kinect.hpp"
+#include "helpers.hpp"
 
 namespace trail::sim {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A box (x, y, z sizes) standing on its origin.
-void WriteBox(const fs::path& path, double sx, double sy, double sz) {
-  std::ofstream f(path);
-  for (int k = 0; k < 8; ++k)
-    f << "v " << ((k & 1) ? 0.5 : -0.5) * sx << " " << ((k & 2) ? 0.5 : -0.5) * sy << " " << ((k & 4) ? sz : 0.0) << "\n";
-  const int q[6][4] = {{1, 3, 4, 2}, {5, 6, 8, 7}, {1, 2, 6, 5}, {3, 7, 8, 4}, {1, 5, 7, 3}, {2, 4, 8, 6}};
-  for (const auto& face : q) f << "f " << face[0] << " " << face[1] << " " << face[2] << " " << face[3] << "\n";
-}
-
-worlds::WorldSpec Flat() {
-  worlds::WorldSpec spec;
-  spec.trail.length_m = 40;
-  spec.trail.curvature_max_per_m = 0;
-  spec.trail.sharp_turns_per_km = 0;
-  spec.terrain.undulation_amplitude_m = 0;
-  spec.terrain.roughness_amplitude_m = 0;
-  spec.terrain.crests_per_km = 0;
-  spec.terrain.side_slope_max = 0;
-  spec.terrain.dropoff_depth_m = 0;
-  spec.vegetation.enabled = false;
-  spec.obstacle_scatter.per_km = 0;
-  return spec;
-}
+worlds::WorldSpec Flat() { return testing::FlatBareSpec(); }
 
 LightSpec Night() {
   LightSpec l;
@@ -43,13 +22,7 @@ LightSpec Night() {
   return l;
 }
 
-Eigen::Isometry3d VehicleAt(const worlds::World& world, double s) {
-  const Eigen::Vector2d p = world.trail().PointAt(s);
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(p.x(), p.y(), world.terrain().HeightAt(p.x(), p.y()));
-  X.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return X;
-}
+Eigen::Isometry3d VehicleAt(const worlds::World& world, double s) { return testing::VehicleOnTrail(world, s); }
 
 // A Kinect looking straight ahead at 1 m, the exact depth kept.
 KinectSpec Level() {
@@ -74,8 +47,8 @@ class KinectWall : public ::testing::Test {
   void SetUp() override {
     dir_ = fs::path(::testing::TempDir()) / "trailbed_kinect";
     fs::create_directories(dir_);
-    WriteBox(dir_ / "wall.obj", 0.2, 6.0, 4.0);
-    WriteBox(dir_ / "pole.obj", 0.1, 0.1, 4.0);
+    testing::WriteBoxObj(dir_ / "wall.obj", 0.2, 6.0, 4.0);
+    testing::WriteBoxObj(dir_ / "pole.obj", 0.1, 0.1, 4.0);
   }
   // A world with a wall whose face is `distance` ahead of the lens at s = 10.
   worlds::World WallAt(double distance, bool pole = false) const {

@@ -11,36 +11,18 @@
 #include "trail/sim/mesh_library.hpp"
 #include "trail/sim/ray_scene.hpp"
 #include "trail/sim/robot.hpp"
+#include "helpers.hpp"
 
 namespace trail::sim {
 namespace {
 
 namespace fs = std::filesystem;
 
-// Flat, bare ground along a straight trail.
-worlds::WorldSpec FlatSpec() {
-  worlds::WorldSpec spec;
-  spec.trail.length_m = 40;
-  spec.trail.curvature_max_per_m = 0;
-  spec.trail.sharp_turns_per_km = 0;
-  spec.terrain.undulation_amplitude_m = 0;
-  spec.terrain.roughness_amplitude_m = 0;
-  spec.terrain.crests_per_km = 0;
-  spec.terrain.side_slope_max = 0;
-  spec.terrain.dropoff_depth_m = 0;
-  spec.vegetation.enabled = false;
-  spec.obstacle_scatter.per_km = 0;
-  return spec;
-}
+using testing::VehicleOnTrail;
+using testing::WriteBoxObj;
 
-// The vehicle frame standing on the ground at arc length s, facing along the trail.
-Eigen::Isometry3d VehicleAt(const worlds::World& world, double s) {
-  const Eigen::Vector2d p = world.trail().PointAt(s);
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(p.x(), p.y(), world.terrain().HeightAt(p.x(), p.y()));
-  X.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return X;
-}
+worlds::WorldSpec FlatSpec() { return testing::FlatBareSpec(); }
+Eigen::Isometry3d VehicleAt(const worlds::World& world, double s) { return VehicleOnTrail(world, s); }
 
 LidarSpec Exact(LidarSpec s) {
   s.noise_sigma_m = 0;
@@ -50,17 +32,7 @@ LidarSpec Exact(LidarSpec s) {
   return s;
 }
 
-// OBJ files of a box (x, y, z sizes, standing on its origin) and of an
-// upright cylinder of `sides` facets whose flats touch radius r.
-void WriteBox(const fs::path& path, double sx, double sy, double sz) {
-  std::ofstream f(path);
-  for (int k = 0; k < 8; ++k)
-    f << "v " << ((k & 1) ? 0.5 : -0.5) * sx << " " << ((k & 2) ? 0.5 : -0.5) * sy << " " << ((k & 4) ? sz : 0.0)
-      << "\n";
-  const int q[6][4] = {{1, 3, 4, 2}, {5, 6, 8, 7}, {1, 2, 6, 5}, {3, 7, 8, 4}, {1, 5, 7, 3}, {2, 4, 8, 6}};
-  for (const auto& face : q) f << "f " << face[0] << " " << face[1] << " " << face[2] << " " << face[3] << "\n";
-}
-
+// An OBJ upright cylinder of `sides` facets whose flats touch radius r.
 void WriteCylinder(const fs::path& path, double r, double h, int sides) {
   std::ofstream f(path);
   const double rv = r / std::cos(std::numbers::pi / sides);  // vertices outside, flats at r
@@ -112,7 +84,7 @@ class LidarGeometry : public ::testing::Test {
   void SetUp() override {
     dir_ = fs::path(::testing::TempDir()) / "trailbed_lidar_props";
     fs::create_directories(dir_);
-    WriteBox(dir_ / "crate.obj", 0.6, 0.4, 1.0);
+    WriteBoxObj(dir_ / "crate.obj", 0.6, 0.4, 1.0);
     WriteCylinder(dir_ / "drum.obj", 0.3, 1.2, 180);
   }
   fs::path dir_;

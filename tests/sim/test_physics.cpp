@@ -5,6 +5,7 @@
 
 #include "trail/sim/proprioception.hpp"
 #include "trail/sim/robot.hpp"
+#include "helpers.hpp"
 
 namespace trail::sim {
 namespace {
@@ -88,17 +89,7 @@ namespace {
 TEST(Physics, DrivingIntoALogAcrossTheTrailIsACollision) {
   // Flat ground, a straight trail, a 0.36 m log lying across it 6 m ahead:
   // higher than the chassis' ground clearance, so the body hits it.
-  worlds::WorldSpec spec;
-  spec.trail.length_m = 40;
-  spec.trail.curvature_max_per_m = 0;
-  spec.trail.sharp_turns_per_km = 0;
-  spec.terrain.undulation_amplitude_m = 0;
-  spec.terrain.roughness_amplitude_m = 0;
-  spec.terrain.crests_per_km = 0;
-  spec.terrain.side_slope_max = 0;
-  spec.terrain.dropoff_depth_m = 0;
-  spec.vegetation.enabled = false;
-  spec.obstacle_scatter.per_km = 0;
+  worlds::WorldSpec spec = testing::FlatBareSpec();
   spec.obstacles = {{worlds::ObstacleType::kLog, 8.0, 0.0, 90, -1, 1.6}};
   const worlds::World world = worlds::World::Generate(spec);
   Physics physics(world, RobotSpec{}, world.trail().PointAt(2.0), world.trail().HeadingAt(2.0), 200);

@@ -9,6 +9,7 @@
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/scenario.hpp"
 #include "trail/tracker/pinhole_camera.hpp"
+#include "helpers.hpp"
 
 namespace trail::sim {
 namespace {
@@ -281,6 +282,13 @@ TEST(Renderer, AUsersPropIsDrawn) {
 namespace trail::sim {
 namespace {
 
+// Flat, bare ground and a plain tread: nothing but what a test adds.
+void FlattenAndClear(Scenario& sc) {
+  testing::FlattenAndClear(sc.world);
+  sc.world.trail.puddles_per_km = 0;
+  sc.world.trail.mud_patches_per_km = 0;
+}
+
 TEST(Renderer, APoleCastsItsShadowOnTheGround) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_pole";
   std::filesystem::create_directories(dir);
@@ -407,16 +415,7 @@ TEST(Renderer, AThinPoleCastsASharpShadowMapShadowWithoutAcne) {
   sc.world.sections = {{worlds::SectionType::kCampus, 60, std::nullopt}};
   sc.world.trail.length_m = 60;
   sc.world.trail.curvature_max_per_m = 0;
-  sc.world.trail.sharp_turns_per_km = 0;
-  sc.world.vegetation.enabled = false;
-  sc.world.obstacle_scatter.per_km = 0;
-  sc.world.trail.puddles_per_km = 0;
-  sc.world.trail.mud_patches_per_km = 0;
-  sc.world.terrain.undulation_amplitude_m = 0;
-  sc.world.terrain.roughness_amplitude_m = 0;
-  sc.world.terrain.crests_per_km = 0;
-  sc.world.terrain.side_slope_max = 0;
-  sc.world.terrain.dropoff_depth_m = 0;
+  FlattenAndClear(sc);
   sc.light.sun_azimuth_deg = 0;  // from the north: the shadow falls south, across the trail
   sc.light.sun_elevation_deg = 40;
   const worlds::World bare = worlds::World::Generate(sc.world);
@@ -464,16 +463,7 @@ TEST(Renderer, HeadlightsLightTheGroundAheadAtNight) {
   Scenario sc = RendererScenario();
   sc.world.trail.length_m = 60;
   sc.world.trail.curvature_max_per_m = 0;
-  sc.world.trail.sharp_turns_per_km = 0;
-  sc.world.vegetation.enabled = false;
-  sc.world.obstacle_scatter.per_km = 0;
-  sc.world.trail.puddles_per_km = 0;
-  sc.world.trail.mud_patches_per_km = 0;
-  sc.world.terrain.undulation_amplitude_m = 0;
-  sc.world.terrain.roughness_amplitude_m = 0;
-  sc.world.terrain.crests_per_km = 0;
-  sc.world.terrain.side_slope_max = 0;
-  sc.world.terrain.dropoff_depth_m = 0;
+  FlattenAndClear(sc);
   sc.light.sun_intensity = 0;
   sc.light.sky_intensity = 0.002;
   const worlds::World world = worlds::World::Generate(sc.world);
