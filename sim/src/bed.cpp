@@ -63,19 +63,19 @@ worlds::TrailPoint Locate(const worlds::Trail& trail, const Eigen::Vector2d& p, 
 std::string TraceHeader() {
   return "t_s,x_m,y_m,z_m,yaw_rad,s_m,lateral_m,heading_error_rad,width_m,"
          "x_top,y_top,x_left,x_right,cue,likelihood,trail,v_mps,omega_radps,overlap,"
-         "odom_x_m,odom_y_m,odom_yaw_rad,gyro_yaw_rate_radps,exposure\n";
+         "odom_x_m,odom_y_m,odom_yaw_rad,gyro_yaw_rate_radps,exposure,trail_kappa_per_m,trail_dx_m,trail_theta_rad\n";
 }
 
 std::string TraceRow(const FrameRecord& f) {
-  char buf[768];
+  char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-                "%s,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                "%s,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
                 f.t_s, f.x_m, f.y_m, f.z_m, f.yaw_rad, f.s_m, f.lateral_m, f.heading_error_rad,
                 f.width_m, f.triangle.x_top, f.triangle.y_top, f.triangle.x_left, f.triangle.x_right,
                 std::string(tracker::CueName(f.cue)).c_str(), f.likelihood, f.trail ? 1 : 0, f.v_mps,
                 f.omega_radps, f.overlap, f.odom_x_m, f.odom_y_m, f.odom_yaw_rad, f.gyro_yaw_rate_radps,
-                f.exposure);
+                f.exposure, f.trail_kappa_per_m, f.trail_dx_m, f.trail_theta_rad);
   return buf;
 }
 
@@ -389,6 +389,13 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       f.lateral_m = here.lateral;
       f.heading_error_rad = WrapAngle(f.yaw_rad - here.heading);
       f.width_m = here.width;
+      // The trail's state in the robot frame (seed 001's w, kappa, dx, theta).
+      {
+        const double a = std::max(0.0, here.s - 0.5), b = std::min(trail.length(), here.s + 0.5);
+        f.trail_kappa_per_m = b > a ? WrapAngle(trail.HeadingAt(b) - trail.HeadingAt(a)) / (b - a) : 0.0;
+        f.trail_dx_m = -here.lateral;
+        f.trail_theta_rad = -f.heading_error_rad;
+      }
       f.odom_x_m = odometry.pose().x;
       f.odom_y_m = odometry.pose().y;
       f.odom_yaw_rad = odometry.pose().yaw;

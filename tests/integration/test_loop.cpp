@@ -38,6 +38,17 @@ TEST(Loop, DefaultScenarioDrivesAtLeast100mBeforeItsFirstFailure) {
   EXPECT_TRUE(fs::exists(out / "trace.csv"));
   EXPECT_TRUE(fs::exists(out / "camera.yaml"));
   EXPECT_FALSE(fs::is_empty(out / "overlays"));
+  // The sensors ran: the default rig's SICK at 75 Hz and Hokuyo at 10 Hz.
+  EXPECT_NEAR(report["lidar_scans"].get<double>(), 85.0 * r.sim_time_s, 0.02 * 85.0 * r.sim_time_s);
+  // Per frame, the trail's true state in the robot frame agrees with the
+  // pose's offset and heading error, and the curvature stays in the
+  // world's bound.
+  for (const FrameRecord& f : r.frames) {
+    EXPECT_DOUBLE_EQ(f.trail_dx_m, -f.lateral_m);
+    EXPECT_DOUBLE_EQ(f.trail_theta_rad, -f.heading_error_rad);
+    EXPECT_LE(std::abs(f.trail_kappa_per_m), 0.3);  // sharp turns: 4 m radius
+    EXPECT_GT(f.exposure, 0.0);
+  }
 }
 
 TEST(Loop, RunningTwiceGivesABitIdenticalTrace) {

@@ -25,6 +25,10 @@ struct FrameRecord {
   double odom_x_m{0}, odom_y_m{0}, odom_yaw_rad{0};  // wheel odometry (world frame, from the start pose)
   double gyro_yaw_rate_radps{0};                     // gyro reading
   double exposure{0};                                // the camera's exposure for this frame
+  // The true trail in the robot frame (seed 001's state; w is width_m):
+  // curvature (+ left), the centreline's offset left of the robot, its
+  // direction relative to the robot's heading (counter-clockwise).
+  double trail_kappa_per_m{0}, trail_dx_m{0}, trail_theta_rad{0};
 };
 
 /// Wall time (s) spent per stage; reported, never used inside the loop.
