@@ -19,6 +19,18 @@ trail::sim::Scenario ScenarioOf(int kind) {
   return scenario;
 }
 
+// The vehicle on the trail every 0.25 m.
+std::vector<Eigen::Isometry3d> VehiclePoses(const trail::worlds::World& world) {
+  std::vector<Eigen::Isometry3d> poses;
+  for (double s = 5; s < world.trail().length() - 10; s += 0.25) {
+    Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+    X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
+    X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    poses.push_back(X_WV);
+  }
+  return poses;
+}
+
 void BM_Render(benchmark::State& state) {
   const trail::sim::Scenario scenario = ScenarioOf(static_cast<int>(state.range(2)));
   const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
@@ -28,16 +40,11 @@ void BM_Render(benchmark::State& state) {
   camera.height = static_cast<int>(state.range(1));
   const trail::sim::Intrinsics k = trail::sim::IntrinsicsOf(camera);
   const Eigen::Isometry3d X_VC = trail::sim::CameraMount(scenario.camera);
-  std::vector<Eigen::Isometry3d> poses;
   // The camera walks the trail 0.25 m per frame (2.5 m/s at 10 Hz), so the
   // cost of building mesh batches as they come into range is amortised as
   // in a run.
-  for (double s = 5; s < world.trail().length() - 10; s += 0.25) {
-    Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
-    X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
-    X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    poses.push_back(X_WV * X_VC);
-  }
+  std::vector<Eigen::Isometry3d> poses = VehiclePoses(world);
+  for (auto& X : poses) X = X * X_VC;
   size_t i = 0;
   long triangles = 0, mesh_triangles = 0, tiles = 0;
   for (auto _ : state) {
@@ -96,13 +103,7 @@ void BM_Fisheye(benchmark::State& state) {
   trail::sim::Renderer renderer(world, scenario.light);
   const trail::sim::FisheyeRigSpec& rig = scenario.fisheye;
   trail::sim::FisheyeCamera lens(rig.lens, static_cast<int>(state.range(2)));
-  std::vector<Eigen::Isometry3d> poses;
-  for (double s = 5; s < world.trail().length() - 10; s += 0.25) {
-    Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
-    X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
-    X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    poses.push_back(X_WV);
-  }
+  const std::vector<Eigen::Isometry3d> poses = VehiclePoses(world);
   size_t i = 0;
   for (auto _ : state) {
     const Eigen::Isometry3d& X_WV = poses[i++ % poses.size()];
@@ -139,13 +140,7 @@ void BM_KinectPair(benchmark::State& state) {
   ls.width = rs.width = static_cast<int>(state.range(1));
   ls.height = rs.height = ls.width * 3 / 4;
   trail::sim::Kinect left(ls, 1), right(rs, 2);
-  std::vector<Eigen::Isometry3d> poses;
-  for (double s = 5; s < world.trail().length() - 10; s += 0.25) {
-    Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
-    X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
-    X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    poses.push_back(X_WV);
-  }
+  const std::vector<Eigen::Isometry3d> poses = VehiclePoses(world);
   size_t i = 0;
   double valid = 0;
   for (auto _ : state) {

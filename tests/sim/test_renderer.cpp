@@ -294,9 +294,7 @@ TEST(Renderer, APoleCastsItsShadowOnTheGround) {
   std::filesystem::create_directories(dir);
   // A 2 m-wide, 6 m tall pillar: its shadow is wider than the terrain's
   // vertex spacing at this distance (shade is cast per vertex).
-  std::ofstream(dir / "pole.obj") << "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n"
-                                     "v -1 -1 6\nv 1 -1 6\nv 1 1 6\nv -1 1 6\n"
-                                     "f 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+  testing::WriteBoxObj(dir / "pole.obj", 2.0, 2.0, 6.0);
   Scenario sc = RendererScenario();
   sc.world.trail.length_m = 60;
   sc.world.vegetation.enabled = false;
@@ -338,9 +336,7 @@ TEST(Renderer, APoleCastsItsShadowOnTheGround) {
 TEST(Renderer, AShadowDarkensByTheSkysShareAndMovesWithTheSun) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_pole2";
   std::filesystem::create_directories(dir);
-  std::ofstream(dir / "pole.obj") << "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\n"
-                                     "v -1 -1 6\nv 1 -1 6\nv 1 1 6\nv -1 1 6\n"
-                                     "f 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+  testing::WriteBoxObj(dir / "pole.obj", 2.0, 2.0, 6.0);
   Scenario sc = RendererScenario();
   sc.world.trail.length_m = 60;
   sc.world.trail.curvature_max_per_m = 0;
