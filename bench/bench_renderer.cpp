@@ -42,13 +42,14 @@ void BM_Render(benchmark::State& state) {
   const Eigen::Isometry3d X_VC = trail::sim::CameraMount(scenario.camera);
   // The camera walks the trail 0.25 m per frame (2.5 m/s at 10 Hz), so the
   // cost of building mesh batches as they come into range is amortised as
-  // in a run.
-  std::vector<Eigen::Isometry3d> poses = VehiclePoses(world);
-  for (auto& X : poses) X = X * X_VC;
+  // in a run; the robot (and so its shadow's map) moves with it, as in a run.
+  const std::vector<Eigen::Isometry3d> poses = VehiclePoses(world);
   size_t i = 0;
   long triangles = 0, mesh_triangles = 0, tiles = 0;
   for (auto _ : state) {
-    auto view = renderer.Render(poses[i++ % poses.size()], k, scenario.camera.near_m, scenario.camera.far_m);
+    const Eigen::Isometry3d& X_WV = poses[i++ % poses.size()];
+    renderer.SetRobotPose(X_WV);
+    auto view = renderer.Render(X_WV * X_VC, k, scenario.camera.near_m, scenario.camera.far_m);
     benchmark::DoNotOptimize(view.bgr.data);
     triangles += renderer.stats().triangles_drawn;
     mesh_triangles += renderer.stats().mesh_triangles_drawn;

@@ -209,9 +209,10 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     constexpr int kSettleFrames = 20;
     const Eigen::Isometry3d X_WV0 = physics.VehiclePose();
     renderer.SetHeadlightPose(X_WV0);
+    // Every camera sees the robot where its view reaches it, and its shadow.
+    renderer.SetRobotPose(X_WV0);
     for (int n = 0; n < kSettleFrames; ++n)
       camera_effects.Apply(perspective.Render(renderer, X_WV0 * X_VC, camera_effects.exposure()).bgr);
-    if (fisheye || !kinects.empty()) renderer.SetRobotPose(X_WV0);
     for (int n = 0; fisheye && n < kSettleFrames; ++n)
       for (int side = 0; side < 2; ++side) {
         CameraEffects& fx = fisheye_effects[static_cast<size_t>(side)];
@@ -219,7 +220,6 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       }
     for (int n = 0; n < kSettleFrames; ++n)
       for (size_t i = 0; i < kinects.size(); ++i) kinects[i].Capture(renderer, X_WV0, kinects.size() == 2 ? &kinects[1 - i] : nullptr);
-    renderer.SetRobotPose(std::nullopt);
   }
 
   std::ostringstream trace;
@@ -301,6 +301,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     }
 
     renderer.SetHeadlightPose(X_WV);
+    renderer.SetRobotPose(X_WV);
     // Scan k of a lidar is taken at the first physics step at or after
     // k / rate, at the true pose then; the scans themselves are cast on the
     // robot's side with the next frame's work (the second core), in order.
@@ -317,12 +318,10 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       // needed only by the pair's next frame, which waits for them).
       const auto t0 = Clock::now();
       if (fisheye_job.valid()) fisheye_job.get();
-      renderer.SetRobotPose(X_WV);
       std::array<cv::Mat, 2> raw;
       for (int side = 0; side < 2; ++side)
         raw[static_cast<size_t>(side)] = fisheye->Render(renderer, X_WV * rig.Mount(side == 0), rig.near_m, rig.far_m,
                                                          fisheye_effects[static_cast<size_t>(side)].exposure()).bgr;
-      renderer.SetRobotPose(std::nullopt);
       const bool overlay = writing && run.overlay_every_s > 0 && t >= next_fisheye_overlay_t;
       if (t >= next_fisheye_overlay_t) next_fisheye_overlay_t += run.overlay_every_s > 0 ? run.overlay_every_s : 1e30;
       fisheye_job = std::async(std::launch::async, [&fisheye_effects, raw, overlay, t, &out] {
@@ -343,7 +342,6 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const auto t0 = Clock::now();
       for (size_t i = 0; i < kinects.size(); ++i) {
         if (step % steps_per_kinect[i] != 0) continue;
-        if (!any) renderer.SetRobotPose(X_WV);
         any = true;
         const Kinect* other = kinects.size() == 2 ? &kinects[1 - i] : nullptr;
         const KinectFrame frame = kinects[i].Capture(renderer, X_WV, other);
@@ -359,7 +357,6 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
         }
       }
       if (any) {
-        renderer.SetRobotPose(std::nullopt);
         if (t >= next_kinect_overlay_t) next_kinect_overlay_t += run.overlay_every_s > 0 ? run.overlay_every_s : 1e30;
         result.stages.kinect_s += Seconds(t0, Clock::now());
       }

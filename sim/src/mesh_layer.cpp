@@ -31,10 +31,10 @@ uniform float u_texels_per_pixel_at_1m;
 uniform vec2 u_ir;
 out vec3 v_color;   // sRGB, haze included
 out vec2 v_ir;      // near-infrared irradiance: the sun's part, the sky's
-#ifdef SUN_SHADOW
-uniform mat4 u_shadow_vp;
-out vec3 v_shadow;  // position in the sun's shadow map
-out float v_sun_share;
+@SHADOW_VS@
+@SHADOW_LOOKUP@
+#ifdef ANY_SHADOW
+out float v_vis;  // the sun's share reaching the vertex past the maps' casters
 #endif
 out vec2 v_uv;
 out float v_lod;
@@ -62,11 +62,12 @@ void main() {
   float sky = leafy ? 0.75 : 0.6 + 0.4 * n.z;
   vec3 irradiance = (u_sun_rgb * direct * a_light.x + u_sky_rgb * sky * a_light.y + headlight(a_pos, n)) * u_exposure;
   v_ir = u_ir * vec2(direct * a_light.x, sky * a_light.y);
-#ifdef SUN_SHADOW
-  float sun_part = dot(u_sun_rgb, vec3(0.2126, 0.7152, 0.0722)) * direct * a_light.x;
-  float sky_part = dot(u_sky_rgb, vec3(0.2126, 0.7152, 0.0722)) * sky * a_light.y;
-  v_sun_share = sun_part / max(sun_part + sky_part, 1e-6);
-  v_shadow = (u_shadow_vp * vec4(a_pos, 1.0)).xyz * 0.5 + 0.5;
+#ifdef ANY_SHADOW
+  // Looked up per vertex: grass blades and leaves are small, and meshes
+  // cover much of a field's image (per fragment cost ~1 ms a frame).
+  shadow_coords(a_pos, dot(u_sun_rgb, vec3(0.2126, 0.7152, 0.0722)) * direct * a_light.x,
+                dot(u_sky_rgb, vec3(0.2126, 0.7152, 0.0722)) * sky * a_light.y);
+  v_vis = shadow_visible();
 #endif
   float dist = length(a_pos - u_eye);
   float haze = exp(-dist / u_haze_dist);
@@ -93,17 +94,17 @@ in float v_grain;
 in float v_tread;
 in vec2 v_ir;
 uniform sampler2D u_noise;
-#ifdef SUN_SHADOW
-in vec3 v_shadow;
+#ifdef ANY_SHADOW
 in float v_sun_share;
-@SUN_SHADOW@
+in float v_vis;
 #endif
+@SHADOWED@
 layout(location = 0) out vec4 o_color;
 void main() {
   float fine = textureLod(u_noise, v_uv, v_lod).r * 2.0 - 1.0;
   vec3 colour = v_color * (1.0 + v_grain * fine);
-#ifdef SUN_SHADOW
-  float vis = sun_visible(v_shadow);
+#ifdef ANY_SHADOW
+  float vis = v_vis;
   float ir = v_ir.x * vis + v_ir.y;
   colour = shadowed(colour, v_sun_share, vis);
 #else
@@ -189,12 +190,16 @@ struct MeshLayer::Batch {
   GLuint vao{0}, vbo{0}, ibo{0};
   GLsizei start[kLods]{}, count[kLods]{};
   GLuint first_vertex[kLods]{}, last_vertex[kLods]{};  // each level's vertex range
+  // What it casts into the sun's shadow map: the full meshes of group 4;
+  // the trunks (and branches: every all-bark triangle) of the first coarser
+  // level of trees; nothing of the others.
+  GLsizei caster_start{0}, caster_count{0};
+  GLuint caster_first{0}, caster_last{0};
   size_t bytes{0};
 };
 
 MeshLayer::MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir) : world_(world), sun_dir_(sun_dir) {
-  program_ = gl::Link(kMeshVs, kMeshFs);
-  program_shadowed_ = gl::Link(kMeshVs, kMeshFs, "#define SUN_SHADOW\n");
+  for (int v = 0; v < 4; ++v) programs_[v] = gl::Link(kMeshVs, kMeshFs, gl::ShadowDefines(v));
   const auto& names = world.asset_names();
   const auto builtin = worlds::BuiltinAssets();
   lods_.assign(names.size(), {});
@@ -305,8 +310,7 @@ MeshLayer::~MeshLayer() {
     glDeleteBuffers(1, &robot_vbo_);
     glDeleteBuffers(1, &robot_ibo_);
   }
-  glDeleteProgram(program_);
-  glDeleteProgram(program_shadowed_);
+  for (GLuint p : programs_) glDeleteProgram(p);
 }
 
 // The far canopy of a cell of trees: their crowns' box as one icosahedron
@@ -462,6 +466,24 @@ void MeshLayer::Build(Batch& batch) {
     batch.count[l] = static_cast<GLsizei>(idx.size()) - batch.start[l];
     batch.last_vertex[l] = static_cast<GLuint>(std::max<size_t>(verts.size(), 1) - 1);
   }
+  if (batch.group == 4) {
+    batch.caster_start = batch.start[0];
+    batch.caster_count = batch.count[0];
+    batch.caster_first = batch.first_vertex[0];
+    batch.caster_last = batch.last_vertex[0];
+  } else if (batch.group == 3) {
+    constexpr int kCasterLod = 1;
+    const auto bark = static_cast<std::uint8_t>(SurfaceRole::kPlain);
+    batch.caster_start = static_cast<GLsizei>(idx.size());
+    const auto end = static_cast<size_t>(batch.start[kCasterLod] + batch.count[kCasterLod]);
+    for (auto t = static_cast<size_t>(batch.start[kCasterLod]); t + 2 < end; t += 3)
+      if (verts[idx[t]].albedo_role[3] == bark && verts[idx[t + 1]].albedo_role[3] == bark &&
+          verts[idx[t + 2]].albedo_role[3] == bark)
+        idx.insert(idx.end(), {idx[t], idx[t + 1], idx[t + 2]});
+    batch.caster_count = static_cast<GLsizei>(idx.size()) - batch.caster_start;
+    batch.caster_first = batch.first_vertex[kCasterLod];
+    batch.caster_last = batch.last_vertex[kCasterLod];
+  }
   glGenVertexArrays(1, &batch.vao);
   glBindVertexArray(batch.vao);
   glGenBuffers(1, &batch.vbo);
@@ -561,13 +583,29 @@ long MeshLayer::DrawCasters(const Eigen::Matrix4f& light_view_proj, GLuint progr
   glUniformMatrix4fv(glGetUniformLocation(program, "u_vp"), 1, GL_FALSE, light_view_proj.data());
   long triangles = 0;
   for (Batch& batch : batches_) {
-    if (batch.group != 4 || !gl::BoxInFrustum(light_view_proj, batch.lo, batch.hi)) continue;
+    if (batch.group < 3 || !gl::BoxInFrustum(light_view_proj, batch.lo, batch.hi)) continue;
     if (!batch.vao) Build(batch);
+    if (batch.caster_count == 0) continue;
     glBindVertexArray(batch.vao);
-    glDrawRangeElements(GL_TRIANGLES, batch.first_vertex[0], batch.last_vertex[0], batch.count[0], GL_UNSIGNED_INT,
-                        reinterpret_cast<void*>(static_cast<size_t>(batch.start[0]) * sizeof(std::uint32_t)));
-    triangles += batch.count[0] / 3;
+    glDrawRangeElements(GL_TRIANGLES, batch.caster_first, batch.caster_last, batch.caster_count, GL_UNSIGNED_INT,
+                        reinterpret_cast<void*>(static_cast<size_t>(batch.caster_start) * sizeof(std::uint32_t)));
+    triangles += batch.caster_count / 3;
   }
+  glBindVertexArray(0);
+  return triangles;
+}
+
+std::vector<Eigen::AlignedBox3f> MeshLayer::CasterBoxes() const {
+  std::vector<Eigen::AlignedBox3f> boxes;
+  for (const Batch& batch : batches_)
+    if (batch.group >= 3) boxes.emplace_back(batch.lo, batch.hi);
+  return boxes;
+}
+
+long MeshLayer::DrawRobotCaster(const Eigen::Matrix4f& light_view_proj, GLuint program) {
+  glUseProgram(program);
+  glUniformMatrix4fv(glGetUniformLocation(program, "u_vp"), 1, GL_FALSE, light_view_proj.data());
+  long triangles = 0;
   if (robot_dirty_) UploadRobot();
   if (robot_pose_ && robot_vao_) {
     glBindVertexArray(robot_vao_);
@@ -608,7 +646,7 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
   std::sort(visible_.begin(), visible_.end(), [](const Visible& a, const Visible& c) {
     return a.dist < c.dist || (a.dist == c.dist && a.batch < c.batch);
   });
-  const GLuint program = light.shadow_on ? program_shadowed_ : program_;
+  const GLuint program = programs_[light.shadow_variant & 3];
   glUseProgram(program);
   glUniformMatrix4fv(glGetUniformLocation(program, "u_view_proj"), 1, GL_FALSE, view_proj.data());
   glUniform3fv(glGetUniformLocation(program, "u_sun_dir"), 1, light.sun_dir.data());
@@ -623,6 +661,8 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
   glUniform2fv(glGetUniformLocation(program, "u_ir"), 1, light.ir_weights.data());
   glUniformMatrix4fv(glGetUniformLocation(program, "u_shadow_vp"), 1, GL_FALSE, light.shadow_vp.data());
   glUniform1i(glGetUniformLocation(program, "u_shadow"), 2);
+  glUniformMatrix4fv(glGetUniformLocation(program, "u_robot_shadow_vp"), 1, GL_FALSE, light.robot_shadow_vp.data());
+  glUniform1i(glGetUniformLocation(program, "u_robot_shadow"), 3);
   if (light.set_headlight) light.set_headlight(program);
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, light.noise_texture);

@@ -44,9 +44,11 @@ struct MeshLighting {
   float lod_scale{1};
   /// Weights of direct sun and sky in the near-infrared irradiance.
   Eigen::Vector2f ir_weights{1, 0.1f};
-  /// The sun's shadow map (bound to texture unit 2) and world -> map.
-  bool shadow_on{false};
-  Eigen::Matrix4f shadow_vp{Eigen::Matrix4f::Identity()};
+  /// The sun's shadow maps in use (gl::ShadowDefines' variant: bit 0 the
+  /// world's casters' map, bound to texture unit 2; bit 1 the robot's,
+  /// unit 3) and world -> each map.
+  int shadow_variant{0};
+  Eigen::Matrix4f shadow_vp{Eigen::Matrix4f::Identity()}, robot_shadow_vp{Eigen::Matrix4f::Identity()};
   /// Sets the headlights' uniforms of a program (the renderer knows them).
   std::function<void(GLuint)> set_headlight;
 };
@@ -70,11 +72,19 @@ class MeshLayer {
   /// frames drawn next (drawn when `visible`; its shadow is cast either
   /// way), or not at all (nullopt).
   void SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV, bool visible = true);
-  /// Draws the casters of the sun's shadow map with `program` (depth only,
-  /// uniform u_vp): logs, branches, the bridge, props — thin or hard shapes
-  /// that the per-vertex shade cannot resolve — and the robot; returns the
-  /// triangles drawn. Trees, bushes and grass shade by transmittance.
+  /// Draws the world's casters of the sun's shadow map with `program`
+  /// (depth only, uniform u_vp): logs, branches, the bridge, props and tree
+  /// trunks — thin or hard shapes that the per-vertex shade cannot resolve;
+  /// returns the triangles drawn. Crowns, bushes and grass shade by
+  /// transmittance (per vertex, soft).
   long DrawCasters(const Eigen::Matrix4f& light_view_proj, GLuint program);
+  /// Draws the robot (when posed) the same way, for its own map.
+  long DrawRobotCaster(const Eigen::Matrix4f& light_view_proj, GLuint program);
+  /// The robot's pose, if posed, and its mesh's box in the vehicle frame.
+  const std::optional<Eigen::Isometry3d>& robot_pose() const { return robot_pose_; }
+  Eigen::AlignedBox3f robot_bounds() const { return robot_mesh_.bounds; }
+  /// Boxes holding every caster DrawCasters draws (one per batch of them).
+  std::vector<Eigen::AlignedBox3f> CasterBoxes() const;
   /// Batches currently on the GPU, and their bytes.
   int resident_batches() const { return resident_; }
   size_t resident_bytes() const { return resident_bytes_; }
@@ -116,7 +126,7 @@ class MeshLayer {
     int batch;
   };
   std::vector<Visible> visible_;
-  GLuint program_{0}, program_shadowed_{0};  // without / with the sun's shadow map
+  GLuint programs_[4]{};  // per shadow variant (gl::ShadowDefines)
   // The robot: its mesh, and a dynamic buffer re-baked at each new pose.
   MeshData robot_mesh_;
   std::optional<Eigen::Isometry3d> robot_pose_;

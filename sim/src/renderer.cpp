@@ -47,7 +47,8 @@ layout(location = 4) in vec3 a_tread;
 layout(location = 5) in vec3 a_border;
 layout(location = 6) in float a_exact;
 layout(location = 7) in float a_puddle;
-layout(location = 8) in vec2 a_light;  // sun and sky visibility (static: cast once per vertex)
+layout(location = 8) in vec3 a_light;  // sun and sky visibility (static: cast once per vertex);
+                                       // z: the sun's without what the shadow map holds
 uniform mat4 u_view_proj;
 uniform vec3 u_sky_reflect;
 uniform vec3 u_sun_dir;
@@ -64,11 +65,7 @@ uniform vec2 u_ir;  // weights of the direct sun and of the sky in the near-infr
 out vec2 v_uv;
 out float v_lod;
 out vec2 v_ir;      // near-infrared irradiance (1: clear noon sun on a facing surface): sun's part, sky's part
-#ifdef SUN_SHADOW
-uniform mat4 u_shadow_vp;  // world -> the sun's shadow map, [0, 1]^3
-out vec3 v_shadow;  // position in the sun's shadow map
-out float v_sun_share;  // the sun's share of the light here
-#endif
+@SHADOW_VS@
 out vec4 v_tread;   // sRGB of the tread here with haze; w: the grain's gain
 out vec4 v_border;  // the same for the ground beside it
 out vec4 v_trail;
@@ -85,15 +82,14 @@ void main() {
   v_trail = a_trail;
   v_exact = a_exact;
   vec3 n = normalize(a_normal);
-  vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) * a_light.x + u_sky_rgb * (0.6 + 0.4 * n.z) * a_light.y +
+  float sun_t = sun_transmittance(a_pos, a_light.x, a_light.z);
+  vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) * sun_t + u_sky_rgb * (0.6 + 0.4 * n.z) * a_light.y +
                      headlight(a_pos, n)) *
                     u_exposure;
-  v_ir = u_ir * vec2(max(dot(n, u_sun_dir), 0.0) * a_light.x, (0.6 + 0.4 * n.z) * a_light.y);
-#ifdef SUN_SHADOW
-  float sun_part = dot(u_sun_rgb, vec3(0.2126, 0.7152, 0.0722)) * max(dot(n, u_sun_dir), 0.0) * a_light.x;
-  float sky_part = dot(u_sky_rgb, vec3(0.2126, 0.7152, 0.0722)) * (0.6 + 0.4 * n.z) * a_light.y;
-  v_sun_share = sun_part / max(sun_part + sky_part, 1e-6);
-  v_shadow = (u_shadow_vp * vec4(a_pos, 1.0)).xyz * 0.5 + 0.5;
+  v_ir = u_ir * vec2(max(dot(n, u_sun_dir), 0.0) * sun_t, (0.6 + 0.4 * n.z) * a_light.y);
+#ifdef ANY_SHADOW
+  shadow_coords(a_pos, dot(u_sun_rgb, vec3(0.2126, 0.7152, 0.0722)) * max(dot(n, u_sun_dir), 0.0) * sun_t,
+                dot(u_sky_rgb, vec3(0.2126, 0.7152, 0.0722)) * (0.6 + 0.4 * n.z) * a_light.y);
 #endif
   float dist = length(a_pos - u_eye);
   float haze = exp(-dist / u_haze_dist);
@@ -132,11 +128,7 @@ in vec4 v_border;
 in vec4 v_trail;   // edge distance, s, signed lateral offset, distance beyond an end (m)
 in float v_exact;  // 1 where all three vertices are near the trail
 in vec2 v_ir;
-#ifdef SUN_SHADOW
-in vec3 v_shadow;
-in float v_sun_share;
-@SUN_SHADOW@
-#endif
+@SHADOW_FS@
 uniform sampler2D u_edges;  // left and right border distances per centreline sample
 uniform float u_spacing;
 uniform int u_points;
@@ -161,8 +153,8 @@ void main() {
   }
   vec4 fine = textureLod(u_noise, v_uv, v_lod) * 2.0 - 1.0;  // ~0.4 m grain
   vec3 colour = tread ? v_tread.rgb * (1.0 + v_tread.w * fine.g) : v_border.rgb * (1.0 + v_border.w * fine.r);
-#ifdef SUN_SHADOW
-  float vis = sun_visible(v_shadow);
+#ifdef ANY_SHADOW
+  float vis = shadow_visible();
   colour = shadowed(colour, v_sun_share, vis);
   float ir = v_ir.x * vis + v_ir.y;
 #else
@@ -289,7 +281,8 @@ struct Vertex {
   float tread[3];  // albedo of the tread and of the ground beside it at the
   float border[3]; // nearest trail section (linear RGB)
   float puddle;    // 0..1 water cover: reflects the sky
-  float light[2];  // share of the direct sun and of the sky reaching here (shade of trees, bushes, solids)
+  float light[3];  // share of the direct sun and of the sky reaching here (shade of trees, bushes, solids),
+                   // and of the sun without the solids the sun's shadow map holds
 };
 
 constexpr double kPatchCyclesPerM = 0.031;  // noise texture repeats every 32 m
@@ -365,7 +358,19 @@ struct Tile {
   int tx{0}, ty{0};  // position in the grid of tiles
   GLuint vao{0}, vbo{0};
   Eigen::Vector3f lo, hi;  // bounding box (m)
+  // The most sun that reaches a vertex past crowns and rocks (light[2]),
+  // and whether a shadow-map caster's shadow can fall on the tile (-1: not
+  // yet known).
+  float max_unmapped_sun{1};
+  mutable std::int8_t caster_shade{-1};
 };
+
+// Below this share of the sun on all of a tile (deep in a stand), a caster's
+// shadow would change its pixels by less than the grain: no lookups there.
+constexpr float kMinShadedSun = 0.03f;
+// Cells (m) of the grid marking where the shadow-map casters' shadows can
+// fall on the ground.
+constexpr float kCasterShadeCell = 1.0f;
 
 Eigen::Matrix4f ViewProjection(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double n,
                                double f) {
@@ -396,6 +401,14 @@ constexpr double kReferenceFocalPx = 554.3;
 constexpr int kShadowSize = 1536;
 constexpr float kShadowExtent = 24.0f;
 constexpr float kShadowSnap = 4.0f;
+// The robot's own map: 256^2 texels over a 3 m square in the sun's view
+// around it (1.2 cm each; an orthographic map needs to hold only the
+// caster's outline, however long its shadow on the ground).
+constexpr int kRobotShadowSize = 256;
+constexpr float kRobotShadowExtent = 3.0f;
+// How far (rad) the sun may turn in the robot's frame before its map is
+// redrawn (0.5 degrees: the mast's shadow tip moves ~2 cm at 25 degrees up).
+constexpr double kRobotShadowTurnRad = 0.5 * 3.14159265358979 / 180.0;
 
 }  // namespace
 
@@ -411,22 +424,111 @@ constexpr const char* kToSrgb = R"(vec3 to_srgb(vec3 c) {
              step(0.0031308, c));
 })";
 
-// The fragment side of the sun's shadow map, spliced where a shader says
-// @SUN_SHADOW@: the share of the sun still reaching the fragment (1 outside
-// the map's square), with the hardware's 2x2 percentage-closer filter
-// (soft edge of a texel). Programs with it are linked with SUN_SHADOW
-// defined and used only for frames whose map holds a caster.
-constexpr const char* kSunShadow = R"(uniform sampler2DShadow u_shadow;
-float sun_visible(vec3 p) {
-  if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) return 1.0;
-  return texture(u_shadow, p);
+// The shadow maps' shader parts. Programs are linked in four variants
+// (ShadowDefines): with the sun's map of the world's casters (SUN_SHADOW),
+// with the robot's own small map (ROBOT_SHADOW), both, or neither; each
+// draw uses the variant of the maps that can shade it, so ground no
+// caster's shadow reaches pays nothing.
+// Vertex side, spliced where a shader says @SHADOW_VS@: shadow_coords(p,
+// sun, sky) sets each map's position of p and the sun's share of the
+// light there (from the sun's and the sky's luminance on the surface).
+constexpr const char* kShadowVs = R"(#ifdef SUN_SHADOW
+uniform mat4 u_shadow_vp;  // world -> the sun's map of the world's casters, [0, 1]^3
+out vec3 v_shadow;
+#endif
+#ifdef ROBOT_SHADOW
+uniform mat4 u_robot_shadow_vp;  // world -> the sun's map of the robot, [0, 1]^3
+out vec3 v_robot_shadow;
+#endif
+// The vertex's own share of the sun: without the solids the sun's map holds
+// where the map covers it (the map shades them there, sharply), with them
+// beyond (a margin inside the square's edge, so no shadow falls between).
+float sun_transmittance(vec3 p, float full, float unmapped) {
+#ifdef SUN_SHADOW
+  vec2 m = (u_shadow_vp * vec4(p, 1.0)).xy * 0.5 + 0.5;
+  return all(greaterThan(m, vec2(0.02))) && all(lessThan(m, vec2(0.98))) ? unmapped : full;
+#else
+  return full;
+#endif
 }
+#ifdef ANY_SHADOW
+out float v_sun_share;
+void shadow_coords(vec3 p, float sun_part, float sky_part) {
+  v_sun_share = sun_part / max(sun_part + sky_part, 1e-6);
+#ifdef SUN_SHADOW
+  v_shadow = (u_shadow_vp * vec4(p, 1.0)).xyz * 0.5 + 0.5;
+#endif
+#ifdef ROBOT_SHADOW
+  v_robot_shadow = (u_robot_shadow_vp * vec4(p, 1.0)).xyz * 0.5 + 0.5;
+#endif
+}
+#endif
+)";
+
+// The lookups, spliced where a shader says @SHADOW_LOOKUP@ (after the maps'
+// positions v_shadow / v_robot_shadow are declared, as outputs of a vertex
+// shader or inputs of a fragment shader): shadow_visible() is the share of
+// the sun still reaching the point (1 outside a map's square). One texel
+// each, no filtering: on llvmpipe a percentage-closer filter cost 1 ms more
+// per 640x480 frame, and a texel (1.6 cm) is about the penumbra of a caster
+// a couple of metres away (the sun's 0.53 degrees).
+constexpr const char* kShadowLookup = R"(#ifdef ANY_SHADOW
+float map_visible(sampler2D map, vec3 p) {
+  if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) return 1.0;
+  ivec2 size = textureSize(map, 0);
+  float d = texelFetch(map, min(ivec2(p.xy * vec2(size)), size - 1), 0).r;
+  return p.z <= d ? 1.0 : 0.0;
+}
+#ifdef SUN_SHADOW
+uniform sampler2D u_shadow;
+#endif
+#ifdef ROBOT_SHADOW
+uniform sampler2D u_robot_shadow;
+#endif
+float shadow_visible() {
+  float vis = 1.0;
+#ifdef SUN_SHADOW
+  vis = map_visible(u_shadow, v_shadow);
+#endif
+#ifdef ROBOT_SHADOW
+  vis = min(vis, map_visible(u_robot_shadow, v_robot_shadow));
+#endif
+  return vis;
+}
+#endif
+)";
+
 // Colour with the sun's share `share` of its light taken away where
-// shadowed (the colour is sRGB-encoded; ~2.2 gamma for the ratio).
+// shadowed (the colour is sRGB-encoded; ~2.2 gamma for the ratio); spliced
+// where a shader says @SHADOWED@.
+constexpr const char* kShadowed = R"(#ifdef ANY_SHADOW
 vec3 shadowed(vec3 c, float share, float vis) {
   return c * pow(max(1.0 - share * (1.0 - vis), 0.0), 0.4545);
 }
+#endif
 )";
+
+// Fragment side of a per-fragment lookup, spliced where a shader says
+// @SHADOW_FS@.
+constexpr const char* kShadowFs = R"(#ifdef ANY_SHADOW
+in float v_sun_share;
+#endif
+#ifdef SUN_SHADOW
+in vec3 v_shadow;
+#endif
+#ifdef ROBOT_SHADOW
+in vec3 v_robot_shadow;
+#endif
+@SHADOW_LOOKUP@
+@SHADOWED@
+)";
+
+const char* ShadowDefines(int variant) {
+  static const char* const kDefines[4] = {
+      "", "#define SUN_SHADOW\n#define ANY_SHADOW\n", "#define ROBOT_SHADOW\n#define ANY_SHADOW\n",
+      "#define SUN_SHADOW\n#define ROBOT_SHADOW\n#define ANY_SHADOW\n"};
+  return kDefines[variant & 3];
+}
 
 // The robot's headlights, per vertex, spliced where a vertex shader says
 // @HEADLIGHT@: a cone with a soft edge, cosine on the surface, 1 / r^2.
@@ -451,8 +553,14 @@ static GLuint Compile(GLenum type, const char* raw, const char* defines) {
   if (defines && *defines) text.insert(text.find('\n') + 1, defines);
   for (size_t at = text.find("@TO_SRGB@"); at != std::string::npos; at = text.find("@TO_SRGB@"))
     text.replace(at, 9, kToSrgb);
-  for (size_t at = text.find("@SUN_SHADOW@"); at != std::string::npos; at = text.find("@SUN_SHADOW@"))
-    text.replace(at, 12, kSunShadow);
+  for (size_t at = text.find("@SHADOW_VS@"); at != std::string::npos; at = text.find("@SHADOW_VS@"))
+    text.replace(at, 11, kShadowVs);
+  for (size_t at = text.find("@SHADOW_FS@"); at != std::string::npos; at = text.find("@SHADOW_FS@"))
+    text.replace(at, 11, kShadowFs);
+  for (size_t at = text.find("@SHADOW_LOOKUP@"); at != std::string::npos; at = text.find("@SHADOW_LOOKUP@"))
+    text.replace(at, 15, kShadowLookup);
+  for (size_t at = text.find("@SHADOWED@"); at != std::string::npos; at = text.find("@SHADOWED@"))
+    text.replace(at, 10, kShadowed);
   for (size_t at = text.find("@HEADLIGHT@"); at != std::string::npos; at = text.find("@HEADLIGHT@"))
     text.replace(at, 11, kHeadlight);
   const char* source = text.c_str();
@@ -510,7 +618,7 @@ struct Renderer::Impl {
   void SetHeadlightUniforms(GLuint program, float exposure) const;
   SkyLight sky;  // resolved once: the sun is fixed for a run
   worlds::AppearanceSpec appearance;
-  GLuint terrain_program{0}, terrain_program_shadowed{0}, sky_program{0}, sky_vao{0}, noise_texture{0}, edge_texture{0};
+  GLuint terrain_programs[4]{}, sky_program{0}, sky_vao{0}, noise_texture{0}, edge_texture{0};
   float trail_spacing{1};
   int trail_points{0};
   GLuint ibo[kLevels]{};
@@ -527,13 +635,36 @@ struct Renderer::Impl {
   // The sun's shadow map: a square of kShadowExtent metres around the eye
   // (its centre snapped to kShadowSnap, so nearby views share one map),
   // re-rendered when the square or the robot moves.
-  GLuint shadow_fbo{0}, shadow_tex{0}, depth_program{0};
-  Eigen::Matrix4f shadow_vp{Eigen::Matrix4f::Identity()};
-  bool shadow_on{false};
+  // The robot's own map covers a small square around it, moving with it.
+  struct ShadowMap {
+    GLuint fbo{0}, tex{0};
+    int size{0};
+    Eigen::Matrix4f vp{Eigen::Matrix4f::Identity()};
+    bool on{false};  // holds a caster
+    void Create(int texels);
+    void Free();
+    void Begin(const Eigen::Vector3f& sun, const Eigen::Vector3f& target, float extent);
+  };
+  ShadowMap world_shadow, robot_shadow;
+  // The robot's map as drawn: at this pose, with this matrix.
+  Eigen::Isometry3d robot_shadow_pose{Eigen::Isometry3d::Identity()};
+  Eigen::Matrix4f robot_shadow_vp0{Eigen::Matrix4f::Identity()};
+  GLuint depth_program{0};
   Eigen::Vector2f shadow_centre{1e30f, 1e30f};
   std::optional<Eigen::Isometry3d> robot_pose;
   bool robot_moved{true};
-  void UpdateShadowMap(const Eigen::Vector3f& eye);
+  void UpdateShadowMaps(const Eigen::Vector3f& eye);
+  int ShadowVariant() const { return (world_shadow.on ? 1 : 0) | (robot_shadow.on ? 2 : 0); }
+  // Where the casters' shadows can fall: a grid over the terrain (1 where
+  // one can), from the casters' boxes swept down the sun's rays.
+  std::vector<std::uint8_t> caster_shade;
+  Eigen::Vector2f caster_shade_origin{0, 0};
+  int caster_shade_nx{0}, caster_shade_ny{0};
+  void BuildCasterShade();
+  bool CasterShadeReaches(const Tile& tile) const;
+  // The ground the robot's shadow can cover now (its box swept down the
+  // sun's rays), empty when it casts none.
+  Eigen::AlignedBox2f RobotShadeBox() const;
   cv::Mat rgba;  // read-back buffer, reused frame to frame
   struct Visible {
     float dist;
@@ -602,9 +733,13 @@ Vertex Renderer::Impl::VertexAt(int i, int j) const {
   }
   // Shade: the sun and the sky straight up, through crowns, bushes and past
   // trunks, rocks, logs and the bridge (the scene and the sun do not move,
-  // so this is cast once per vertex, not per frame).
+  // so this is cast once per vertex, not per frame). Within the sun's
+  // shadow map the map shades trunks, logs and the bridge sharply: the
+  // vertex then takes the sun without them (light[2]).
   const Eigen::Vector3d lifted = p + Eigen::Vector3d(0, 0, 0.03);
-  v.light[0] = static_cast<float>(world.LightTransmittance(lifted, sun_dir_));
+  double unmapped = 1;
+  v.light[0] = static_cast<float>(world.LightTransmittance(lifted, sun_dir_, -1, &unmapped));
+  v.light[2] = static_cast<float>(unmapped);
   v.light[1] = static_cast<float>(0.3 + 0.7 * world.LightTransmittance(lifted, Eigen::Vector3d::UnitZ()));
   // Under the bridge the ground is the gully's, not the trail's: the deck
   // is the tread there.
@@ -627,12 +762,14 @@ Vertex Renderer::Impl::VertexAt(int i, int j) const {
 Tile Renderer::Impl::MakeTile(int ti, int tj, int step) const {
   static thread_local std::vector<Vertex> verts(kGridVerts + 4 * kTileVerts);
   Tile tile;
+  float max_sun = 0;
   tile.lo.setConstant(1e30f);
   tile.hi.setConstant(-1e30f);
   for (int j = 0; j < kTileVerts; ++j) {
     for (int i = 0; i < kTileVerts; ++i) {
       const Vertex v = VertexAt(ti + i * step, tj + j * step);
       verts[j * kTileVerts + i] = v;
+      max_sun = std::max(max_sun, v.light[2]);
       const Eigen::Vector3f p(v.pos[0], v.pos[1], v.pos[2]);
       tile.lo = tile.lo.cwiseMin(p);
       tile.hi = tile.hi.cwiseMax(p);
@@ -647,6 +784,7 @@ Tile Renderer::Impl::MakeTile(int ti, int tj, int step) const {
     }
   }
   tile.lo.z() -= kSkirtDepth * static_cast<float>(step);
+  tile.max_unmapped_sun = max_sun;
   glGenVertexArrays(1, &tile.vao);
   glBindVertexArray(tile.vao);
   glGenBuffers(1, &tile.vbo);
@@ -661,7 +799,7 @@ Tile Renderer::Impl::MakeTile(int ti, int tj, int step) const {
                                   {2, 4, offsetof(Vertex, trail)}, {3, 3, offsetof(Vertex, patch)},
                                   {4, 3, offsetof(Vertex, tread)}, {5, 3, offsetof(Vertex, border)},
                                   {6, 1, offsetof(Vertex, exact)}, {7, 1, offsetof(Vertex, puddle)},
-                                  {8, 2, offsetof(Vertex, light)}};
+                                  {8, 3, offsetof(Vertex, light)}};
   for (const Attribute& a : attributes) {
     glEnableVertexAttribArray(a.location);
     glVertexAttribPointer(a.location, a.size, GL_FLOAT, GL_FALSE, sizeof(Vertex), reinterpret_cast<void*>(a.offset));
@@ -743,8 +881,7 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   impl_->light = light;
   impl_->sky = ResolveLight(light);
   impl_->appearance = world.spec().appearance;
-  impl_->terrain_program = gl::Link(kTerrainVs, kTerrainFs);
-  impl_->terrain_program_shadowed = gl::Link(kTerrainVs, kTerrainFs, "#define SUN_SHADOW\n");
+  for (int v = 0; v < 4; ++v) impl_->terrain_programs[v] = gl::Link(kTerrainVs, kTerrainFs, gl::ShadowDefines(v));
   impl_->sky_program = gl::Link(kSkyVs, kSkyFs);
   glGenVertexArrays(1, &impl_->sky_vao);
   const std::vector<unsigned char> noise = MakeNoiseTexture();
@@ -791,6 +928,7 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   impl_->sun_dir_ = light.SunDirection();
   impl_->BuildTiles(world, noise);  // keeps a copy of the noise for fine tiles
   impl_->meshes = std::make_unique<MeshLayer>(world, impl_->sun_dir_);
+  impl_->BuildCasterShade();
   impl_->winter = world.spec().season == worlds::Season::kWinter;
 }
 
@@ -804,13 +942,10 @@ Renderer::~Renderer() {
   glDeleteTextures(1, &impl_->noise_texture);
   glDeleteTextures(1, &impl_->edge_texture);
   impl_->meshes.reset();
-  glDeleteProgram(impl_->terrain_program);
-  glDeleteProgram(impl_->terrain_program_shadowed);
-  if (impl_->shadow_fbo) {
-    glDeleteFramebuffers(1, &impl_->shadow_fbo);
-    glDeleteTextures(1, &impl_->shadow_tex);
-    glDeleteProgram(impl_->depth_program);
-  }
+  for (GLuint p : impl_->terrain_programs) glDeleteProgram(p);
+  impl_->world_shadow.Free();
+  impl_->robot_shadow.Free();
+  if (impl_->depth_program) glDeleteProgram(impl_->depth_program);
   glDeleteProgram(impl_->sky_program);
   if (impl_->fbo) {
     glDeleteFramebuffers(1, &impl_->fbo);
@@ -845,7 +980,6 @@ void Renderer::Impl::SetHeadlightUniforms(GLuint program, float exposure) const 
 }
 
 void Renderer::SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV, bool visible) {
-  context_->MakeCurrent();
   impl_->meshes->SetRobotPose(X_WV, visible);
   Impl& m = *impl_;
   const bool same = X_WV.has_value() == m.robot_pose.has_value() && (!X_WV || X_WV->isApprox(*m.robot_pose, 0.0));
@@ -853,39 +987,37 @@ void Renderer::SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV, bool v
   m.robot_pose = X_WV;
 }
 
-// The casters' depth from the sun over the square around the eye, when the
-// square or the robot has moved since the last map.
-void Renderer::Impl::UpdateShadowMap(const Eigen::Vector3f& eye) {
-  const Eigen::Vector3f s = sky.sun_dir.cast<float>();
-  if (s.z() <= 0.02f || sky.sun_intensity <= 0) {
-    shadow_on = false;
-    return;
-  }
-  const Eigen::Vector2f centre = (eye.head<2>() / kShadowSnap).array().round().matrix() * kShadowSnap;
-  if (centre == shadow_centre && !robot_moved) return;
-  shadow_centre = centre;
-  robot_moved = false;
-  if (!shadow_fbo) {
-    glGenTextures(1, &shadow_tex);
-    glBindTexture(GL_TEXTURE_2D, shadow_tex);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, kShadowSize, kShadowSize, 0, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
-    glGenFramebuffers(1, &shadow_fbo);
-    glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, shadow_tex, 0);
-    glDrawBuffer(GL_NONE);
-    glReadBuffer(GL_NONE);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw std::runtime_error("renderer: shadow framebuffer incomplete");
-    depth_program = gl::Link(kDepthVs, kDepthFs);
-  }
-  // An orthographic view down the sun's rays onto the square.
-  const Eigen::Vector3f target(centre.x(), centre.y(), eye.z());
+// A depth texture, the framebuffer drawing it, and its matrix; shaders
+// compare against its texels themselves (no hardware comparison).
+void Renderer::Impl::ShadowMap::Create(int texels) {
+  size = texels;
+  glGenTextures(1, &tex);
+  glBindTexture(GL_TEXTURE_2D, tex);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, size, size, 0, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glGenFramebuffers(1, &fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, tex, 0);
+  glDrawBuffer(GL_NONE);
+  glReadBuffer(GL_NONE);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw std::runtime_error("renderer: shadow framebuffer incomplete");
+}
+
+void Renderer::Impl::ShadowMap::Free() {
+  if (!fbo) return;
+  glDeleteFramebuffers(1, &fbo);
+  glDeleteTextures(1, &tex);
+  fbo = tex = 0;
+}
+
+// An orthographic view down the sun's rays (unit `s`, towards the sun) onto
+// a square `extent` metres a side around `target`; binds the map's
+// framebuffer, cleared, with the casters' slope-scaled offset set.
+void Renderer::Impl::ShadowMap::Begin(const Eigen::Vector3f& s, const Eigen::Vector3f& target, float extent) {
   const Eigen::Vector3f fwd = -s;
   const Eigen::Vector3f right = (std::abs(fwd.z()) > 0.99f ? Eigen::Vector3f::UnitX() : fwd.cross(Eigen::Vector3f::UnitZ())).normalized();
   const Eigen::Vector3f up = right.cross(fwd);
@@ -895,20 +1027,14 @@ void Renderer::Impl::UpdateShadowMap(const Eigen::Vector3f& eye) {
   view.block<1, 3>(2, 0) = -fwd.transpose();
   const Eigen::Vector3f from = target + 80.0f * s;
   view.block<3, 1>(0, 3) = -view.block<3, 3>(0, 0) * from;
-  // A square in the sun's view: on the ground it reaches 1 / sin(elevation)
-  // as far along the sun's azimuth, so the ground's square is covered.
-  const float half = 0.5f * kShadowExtent;
   const float near_z = 1.0f, far_z = 200.0f;
   Eigen::Matrix4f proj = Eigen::Matrix4f::Identity();
-  proj(0, 0) = 1.0f / (0.5f * kShadowExtent);
-  proj(1, 1) = 1.0f / half;
+  proj(0, 0) = proj(1, 1) = 2.0f / extent;
   proj(2, 2) = -2.0f / (far_z - near_z);
   proj(2, 3) = -(far_z + near_z) / (far_z - near_z);
-  shadow_vp = proj * view;
-  GLint viewport[4];
-  glGetIntegerv(GL_VIEWPORT, viewport);
-  glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
-  glViewport(0, 0, kShadowSize, kShadowSize);
+  vp = proj * view;
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glViewport(0, 0, size, size);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
@@ -918,7 +1044,124 @@ void Renderer::Impl::UpdateShadowMap(const Eigen::Vector3f& eye) {
   glEnable(GL_POLYGON_OFFSET_FILL);
   glPolygonOffset(1.5f, 2.0f);
   glDisable(GL_CULL_FACE);
-  shadow_on = meshes->DrawCasters(shadow_vp, depth_program) > 0;
+}
+
+// The ground box a box's shadow covers: its footprint swept along the sun's
+// ground track by its height over tan(elevation) (at most 60 m).
+Eigen::AlignedBox2f ShadeOf(const Eigen::AlignedBox3f& box, const Eigen::Vector3f& sun) {
+  Eigen::AlignedBox2f shade(box.min().head<2>(), box.max().head<2>());
+  const float horizontal = sun.head<2>().norm();
+  if (horizontal < 1e-4f) return shade;
+  const float reach = std::min(60.0f, (box.max().z() - box.min().z()) * horizontal / std::max(sun.z(), 1e-3f));
+  const Eigen::Vector2f d = -sun.head<2>() / horizontal * reach;
+  shade.extend(Eigen::Vector2f(box.min().head<2>() + d));
+  shade.extend(Eigen::Vector2f(box.max().head<2>() + d));
+  return shade;
+}
+
+void Renderer::Impl::BuildCasterShade() {
+  const auto& hf = world_->terrain();
+  caster_shade_origin = hf.origin().cast<float>();
+  caster_shade_nx = static_cast<int>((hf.nx() - 1) * hf.cell() / kCasterShadeCell) + 1;
+  caster_shade_ny = static_cast<int>((hf.ny() - 1) * hf.cell() / kCasterShadeCell) + 1;
+  caster_shade.assign(static_cast<size_t>(caster_shade_nx) * caster_shade_ny, 0);
+  const Eigen::Vector3f s = sun_dir_.cast<float>();
+  if (s.z() <= 0.02f) return;
+  auto cell = [](float v, float origin, int n) {
+    return std::clamp(static_cast<int>((v - origin) / kCasterShadeCell), 0, n - 1);
+  };
+  for (const Eigen::AlignedBox3f& box : meshes->CasterBoxes()) {
+    const Eigen::AlignedBox2f shade = ShadeOf(box, s);
+    const int i0 = cell(shade.min().x(), caster_shade_origin.x(), caster_shade_nx);
+    const int i1 = cell(shade.max().x(), caster_shade_origin.x(), caster_shade_nx);
+    const int j0 = cell(shade.min().y(), caster_shade_origin.y(), caster_shade_ny);
+    const int j1 = cell(shade.max().y(), caster_shade_origin.y(), caster_shade_ny);
+    for (int j = j0; j <= j1; ++j)
+      std::fill_n(caster_shade.begin() + static_cast<long>(j) * caster_shade_nx + i0, i1 - i0 + 1, std::uint8_t{1});
+  }
+}
+
+bool Renderer::Impl::CasterShadeReaches(const Tile& tile) const {
+  if (tile.caster_shade < 0) {
+    auto cell = [](float v, float origin, int n) {
+      return std::clamp(static_cast<int>((v - origin) / kCasterShadeCell), 0, n - 1);
+    };
+    const int i0 = cell(tile.lo.x(), caster_shade_origin.x(), caster_shade_nx);
+    const int i1 = cell(tile.hi.x(), caster_shade_origin.x(), caster_shade_nx);
+    const int j0 = cell(tile.lo.y(), caster_shade_origin.y(), caster_shade_ny);
+    const int j1 = cell(tile.hi.y(), caster_shade_origin.y(), caster_shade_ny);
+    bool any = false;
+    for (int j = j0; j <= j1 && !any; ++j)
+      for (int i = i0; i <= i1 && !any; ++i) any = caster_shade[static_cast<size_t>(j) * caster_shade_nx + i] != 0;
+    tile.caster_shade = any ? 1 : 0;
+  }
+  return tile.caster_shade == 1;
+}
+
+Eigen::AlignedBox2f Renderer::Impl::RobotShadeBox() const {
+  const auto& pose = meshes->robot_pose();
+  if (!pose || !robot_shadow.on) return Eigen::AlignedBox2f();  // empty
+  const Eigen::AlignedBox3f local = meshes->robot_bounds();
+  const Eigen::Isometry3f X = pose->cast<float>();
+  Eigen::AlignedBox3f box;
+  for (int c = 0; c < 8; ++c) box.extend(Eigen::Vector3f(X * local.corner(static_cast<Eigen::AlignedBox3f::CornerType>(c))));
+  // From a little below its wheels (the ground may fall away beside it).
+  box.min().z() -= 0.5f;
+  Eigen::AlignedBox2f shade = ShadeOf(box, sun_dir_.cast<float>());
+  shade.min().array() -= 0.5f;
+  shade.max().array() += 0.5f;
+  return shade;
+}
+
+// The sun's maps for a view from `eye`: the world's casters over the square
+// around the eye (redrawn when the square moves), and the robot over a small
+// square around it (moved with it, redrawn when it has turned: a separate
+// pass costs llvmpipe ~0.7 ms, and redrawing the big map for it per frame
+// would double a frame's cost).
+void Renderer::Impl::UpdateShadowMaps(const Eigen::Vector3f& eye) {
+  const Eigen::Vector3f s = sky.sun_dir.cast<float>();
+  if (s.z() <= 0.02f || sky.sun_intensity <= 0) {
+    world_shadow.on = robot_shadow.on = false;
+    return;
+  }
+  GLint viewport[4];
+  glGetIntegerv(GL_VIEWPORT, viewport);
+  bool drew = false;
+  const Eigen::Vector2f centre = (eye.head<2>() / kShadowSnap).array().round().matrix() * kShadowSnap;
+  if (centre != shadow_centre) {
+    shadow_centre = centre;
+    if (!world_shadow.fbo) world_shadow.Create(kShadowSize);
+    if (!depth_program) depth_program = gl::Link(kDepthVs, kDepthFs);
+    world_shadow.Begin(s, Eigen::Vector3f(centre.x(), centre.y(), eye.z()), kShadowExtent);
+    world_shadow.on = meshes->DrawCasters(world_shadow.vp, depth_program) > 0;
+    drew = true;
+  }
+  if (robot_moved) {
+    robot_moved = false;
+    const auto& pose = meshes->robot_pose();
+    if (!pose) {
+      robot_shadow.on = false;
+    } else {
+      // The map moves with the robot: drawn at pose P0, it serves pose P1
+      // through world -> P0 P1^-1 -> map, exactly for a translation. Redrawn
+      // once the sun has turned by kRobotShadowTurnRad in the robot's frame.
+      const Eigen::Matrix3d turn = pose->linear() * robot_shadow_pose.linear().transpose();
+      const double cos_turn = (turn * sky.sun_dir).dot(sky.sun_dir);
+      if (!robot_shadow.on || cos_turn < std::cos(kRobotShadowTurnRad)) {
+        if (!robot_shadow.fbo) robot_shadow.Create(kRobotShadowSize);
+        if (!depth_program) depth_program = gl::Link(kDepthVs, kDepthFs);
+        const Eigen::Vector3f target = (*pose * Eigen::Vector3d(0, 0, 0.5)).cast<float>();
+        robot_shadow.Begin(s, target, kRobotShadowExtent);
+        robot_shadow.on = meshes->DrawRobotCaster(robot_shadow.vp, depth_program) > 0;
+        robot_shadow_vp0 = robot_shadow.vp;
+        robot_shadow_pose = *pose;
+        drew = true;
+      } else {
+        robot_shadow.vp = robot_shadow_vp0 * (robot_shadow_pose * pose->inverse()).matrix().cast<float>();
+      }
+    }
+  }
+  if (!drew) return;
   glDisable(GL_POLYGON_OFFSET_FILL);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo);
   glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
@@ -961,9 +1204,11 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   const Eigen::Vector2f ir_weights(sun_scale, 0.1f * static_cast<float>(sl.sky_intensity) / 0.45f);
 
   const Eigen::Vector3f eye = X_WC.translation().cast<float>();
-  m.UpdateShadowMap(eye);
+  m.UpdateShadowMaps(eye);
   glActiveTexture(GL_TEXTURE2);
-  glBindTexture(GL_TEXTURE_2D, m.shadow_tex);
+  glBindTexture(GL_TEXTURE_2D, m.world_shadow.tex);
+  glActiveTexture(GL_TEXTURE3);
+  glBindTexture(GL_TEXTURE_2D, m.robot_shadow.tex);
   glActiveTexture(GL_TEXTURE0);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
@@ -988,42 +1233,58 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
     ml.texels_per_pixel_at_1m = static_cast<float>(kNoiseSize / std::min(k.fx, k.fy));
     ml.lod_scale = lod_scale;
     ml.ir_weights = ir_weights;
-    ml.shadow_on = m.shadow_on;
-    ml.shadow_vp = m.shadow_vp;
+    ml.shadow_variant = m.ShadowVariant();
+    ml.shadow_vp = m.world_shadow.vp;
+    ml.robot_shadow_vp = m.robot_shadow.vp;
     ml.set_headlight = [&m](GLuint program) { m.SetHeadlightUniforms(program, 1.0f); };
     stats_.mesh_triangles_drawn = m.meshes->Draw(view_proj, ml, static_cast<float>(far_m));
     stats_.mesh_batches_resident = m.meshes->resident_batches();
     stats_.resident_bytes = m.meshes->resident_bytes();
   }
-  const GLuint prog = m.shadow_on ? m.terrain_program_shadowed : m.terrain_program;
-  glUseProgram(prog);
-  const Eigen::Vector3f sky_reflect = 0.5f * (zenith + horizon) * exposure;
-  glUniform3fv(glGetUniformLocation(prog, "u_sky_reflect"), 1, sky_reflect.data());
-  glUniformMatrix4fv(glGetUniformLocation(prog, "u_view_proj"), 1, GL_FALSE, view_proj.data());
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, m.noise_texture);
-  glUniform1i(glGetUniformLocation(prog, "u_noise"), 0);
-  glActiveTexture(GL_TEXTURE1);
-  glBindTexture(GL_TEXTURE_2D, m.edge_texture);
-  glUniform1i(glGetUniformLocation(prog, "u_edges"), 1);
-  glUniform1f(glGetUniformLocation(prog, "u_spacing"), m.trail_spacing);
-  glUniform1i(glGetUniformLocation(prog, "u_points"), m.trail_points);
-  glActiveTexture(GL_TEXTURE0);
-  glUniform3fv(glGetUniformLocation(prog, "u_sun_dir"), 1, sun.data());
-  glUniform3fv(glGetUniformLocation(prog, "u_sun_rgb"), 1, sun_rgb.data());
-  glUniform3fv(glGetUniformLocation(prog, "u_sky_rgb"), 1, sky_rgb.data());
-  glUniform1f(glGetUniformLocation(prog, "u_contrast"), static_cast<float>(m.appearance.texture_contrast));
-  glUniform1f(glGetUniformLocation(prog, "u_exposure"), exposure);
-  glUniform3fv(glGetUniformLocation(prog, "u_eye"), 1, eye.data());
-  glUniform3fv(glGetUniformLocation(prog, "u_haze_rgb"), 1, haze.data());
-  glUniform1f(glGetUniformLocation(prog, "u_haze_dist"), static_cast<float>(m.light.haze_distance_m));
-  glUniform1f(glGetUniformLocation(prog, "u_grain_cycles_per_m"), static_cast<float>(kGrainCyclesPerM));
-  glUniform2fv(glGetUniformLocation(prog, "u_ir"), 1, ir_weights.data());
-  glUniformMatrix4fv(glGetUniformLocation(prog, "u_shadow_vp"), 1, GL_FALSE, m.shadow_vp.data());
-  glUniform1i(glGetUniformLocation(prog, "u_shadow"), 2);
-  m.SetHeadlightUniforms(prog, exposure);
-  glUniform1f(glGetUniformLocation(prog, "u_texels_per_pixel_at_1m"),
-              static_cast<float>(kNoiseSize / std::min(k.fx, k.fy)));
+  // Each tile is drawn with the shadow variant it needs: the world's map
+  // only where a caster's shadow can fall and some sun reaches, the robot's
+  // only around its shadow (a lookup costs every fragment of the tile).
+  const int frame_variant = m.ShadowVariant();
+  const Eigen::AlignedBox2f robot_shade = m.RobotShadeBox();
+  bool variant_ready[4] = {false, false, false, false};
+  int current_variant = -1;
+  auto use_variant = [&](int variant) {
+    if (variant == current_variant) return;
+    current_variant = variant;
+    const GLuint prog = m.terrain_programs[variant];
+    glUseProgram(prog);
+    if (variant_ready[variant]) return;
+    variant_ready[variant] = true;
+    const Eigen::Vector3f sky_reflect = 0.5f * (zenith + horizon) * exposure;
+    glUniform3fv(glGetUniformLocation(prog, "u_sky_reflect"), 1, sky_reflect.data());
+    glUniformMatrix4fv(glGetUniformLocation(prog, "u_view_proj"), 1, GL_FALSE, view_proj.data());
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, m.noise_texture);
+    glUniform1i(glGetUniformLocation(prog, "u_noise"), 0);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, m.edge_texture);
+    glUniform1i(glGetUniformLocation(prog, "u_edges"), 1);
+    glUniform1f(glGetUniformLocation(prog, "u_spacing"), m.trail_spacing);
+    glUniform1i(glGetUniformLocation(prog, "u_points"), m.trail_points);
+    glActiveTexture(GL_TEXTURE0);
+    glUniform3fv(glGetUniformLocation(prog, "u_sun_dir"), 1, sun.data());
+    glUniform3fv(glGetUniformLocation(prog, "u_sun_rgb"), 1, sun_rgb.data());
+    glUniform3fv(glGetUniformLocation(prog, "u_sky_rgb"), 1, sky_rgb.data());
+    glUniform1f(glGetUniformLocation(prog, "u_contrast"), static_cast<float>(m.appearance.texture_contrast));
+    glUniform1f(glGetUniformLocation(prog, "u_exposure"), exposure);
+    glUniform3fv(glGetUniformLocation(prog, "u_eye"), 1, eye.data());
+    glUniform3fv(glGetUniformLocation(prog, "u_haze_rgb"), 1, haze.data());
+    glUniform1f(glGetUniformLocation(prog, "u_haze_dist"), static_cast<float>(m.light.haze_distance_m));
+    glUniform1f(glGetUniformLocation(prog, "u_grain_cycles_per_m"), static_cast<float>(kGrainCyclesPerM));
+    glUniform2fv(glGetUniformLocation(prog, "u_ir"), 1, ir_weights.data());
+    glUniformMatrix4fv(glGetUniformLocation(prog, "u_shadow_vp"), 1, GL_FALSE, m.world_shadow.vp.data());
+    glUniform1i(glGetUniformLocation(prog, "u_shadow"), 2);
+    glUniformMatrix4fv(glGetUniformLocation(prog, "u_robot_shadow_vp"), 1, GL_FALSE, m.robot_shadow.vp.data());
+    glUniform1i(glGetUniformLocation(prog, "u_robot_shadow"), 3);
+    m.SetHeadlightUniforms(prog, exposure);
+    glUniform1f(glGetUniformLocation(prog, "u_texels_per_pixel_at_1m"),
+                static_cast<float>(kNoiseSize / std::min(k.fx, k.fy)));
+  };
 
   // Visible tiles, drawn near to far so the early depth test rejects hidden
   // fragments before they are shaded. Level of detail from the distance to a
@@ -1084,6 +1345,13 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   for (const Impl::Visible& v : visible) {
     const Tile& tile = *v.tile;
     const int level = level_at(v.is_coarse, tile.tx, tile.ty);
+    int variant = 0;
+    if ((frame_variant & 1) && tile.max_unmapped_sun > kMinShadedSun && m.CasterShadeReaches(tile) &&
+        gl::BoxInFrustum(m.world_shadow.vp, tile.lo, tile.hi))
+      variant |= 1;
+    if ((frame_variant & 2) && robot_shade.intersects(Eigen::AlignedBox2f(tile.lo.head<2>(), tile.hi.head<2>())))
+      variant |= 2;
+    use_variant(variant);
     glBindVertexArray(tile.vao);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo[level]);
     auto draw = [&](int part) {

@@ -499,3 +499,124 @@ TEST(Renderer, HeadlightsLightTheGroundAheadAtNight) {
 
 }  // namespace
 }  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+// Linear green of the ground at q in a view from X_WC (3x3 pixels; -1 when
+// q is not in the image).
+double LinearGreenAt(const worlds::World& world, const tracker::PinholeCamera& cam, const Eigen::Isometry3d& X_WC,
+                     const cv::Mat& bgr, const Eigen::Vector2d& q) {
+  const auto uv = cam.Project(X_WC.inverse() * world.GroundAt(q));
+  if (!uv) return -1;
+  const int x = static_cast<int>(std::lround(uv->x())), y = static_cast<int>(std::lround(uv->y()));
+  if (x < 1 || y < 1 || x >= bgr.cols - 1 || y >= bgr.rows - 1) return -1;
+  double sum = 0;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const double v = bgr.at<cv::Vec3b>(y + dy, x + dx)[1] / 255.0;
+      sum += v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+    }
+  return sum / 9.0;
+}
+
+TEST(Renderer, TreeTrunksCastSharpShadowsAcrossTheGround) {
+  // A campus lawn with scattered trees and nothing else (an open stand:
+  // denser, the crowns' shade covers the lawn), the sun from the north 35
+  // degrees up: each trunk's shadow runs south from its foot, and the crown's
+  // falls farther out.
+  Scenario sc = RendererScenario();
+  sc.world.sections = {{worlds::SectionType::kCampus, 250, std::nullopt}};
+  sc.world.trail.length_m = 250;
+  FlattenAndClear(sc);
+  sc.world.vegetation.enabled = true;
+  sc.world.vegetation.campus.trees_per_ha = 60;
+  sc.world.vegetation.campus.bushes_per_ha = 0;
+  sc.world.vegetation.campus.grass_tufts_per_m2 = 0;
+  sc.light.sun_azimuth_deg = 0;
+  sc.light.sun_elevation_deg = 35;
+  const worlds::World world = worlds::World::Generate(sc.world);
+  Renderer renderer(world, sc.light);
+  const Eigen::Vector3d sun = sc.light.SunDirection();
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const tracker::PinholeCamera cam = Calibration(sc.camera);
+  const auto builtin = worlds::BuiltinAssets();
+  int checked = 0;
+  for (const worlds::Instance& in : world.instances()) {
+    // Broadleaf trees: their trunks stand clear below the crown (a spruce's
+    // crown reaches down to the ground).
+    if (in.asset >= builtin.size() || builtin[in.asset].asset_class != worlds::AssetClass::kTree ||
+        builtin[in.asset].name.starts_with("spruce"))
+      continue;
+    const Eigen::Vector2d foot = in.position.head<2>().cast<double>();
+    const auto near = world.trail().Nearest(foot);
+    // North of the trail, 2.5-9 m from its centre, seen from 7 m before it.
+    if (near.lateral < 2.5 || near.lateral > 9 || near.s < 10 || near.s > world.trail().length() - 10) continue;
+    const Eigen::Isometry3d X_WC = PoseOnTrail(world, near.s - 7) * cam.X_VC;
+    const cv::Mat bgr = renderer.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m).bgr;
+    // Along the first 2 m of the shadow (the trunk rises 2 tan 35 deg =
+    // 1.4 m and more below its crown) against the ground 10 cm beyond
+    // the trunk's radius to either side (sharper than the terrain's 0.25 m
+    // vertices could shade), where both sides are in the sun
+    // (the crowns' soft shade falls here and there too). In the sun the
+    // lawn gets sun and sky, in the trunk's shadow the sky alone: ~0.4
+    // (the lawn's grain varies by ~20 %).
+    const double side = builtin[in.asset].solid_radius_m * in.scale.x() + 0.1;
+    int dark = 0, points = 0;
+    for (double t = 0.6; t <= 2.0; t += 0.2) {
+      const Eigen::Vector2d q = foot + Eigen::Vector2d(0, -t), qa = q + Eigen::Vector2d(side, 0), qb = q - Eigen::Vector2d(side, 0);
+      // Both sides in the sun by the world's own account of the crowns.
+      if (world.LightTransmittance(world.GroundAt(qa), sun) < 0.9 || world.LightTransmittance(world.GroundAt(qb), sun) < 0.9)
+        continue;
+      const double on = LinearGreenAt(world, cam, X_WC, bgr, q);
+      const double a = LinearGreenAt(world, cam, X_WC, bgr, qa), b = LinearGreenAt(world, cam, X_WC, bgr, qb);
+      if (on < 0 || a < 0 || b < 0) continue;
+      ++points;
+      dark += on < 0.6 * std::min(a, b);
+    }
+    if (points < 4) continue;
+    EXPECT_GE(dark, points - 1) << builtin[in.asset].name << " x" << in.scale.x() << " at (" << foot.transpose() << "): " << dark << " of " << points << " points shaded";
+    if (++checked == 3) break;
+  }
+  EXPECT_EQ(checked, 3) << "trees north of the trail in view";
+}
+
+TEST(Renderer, TheRobotCastsItsShadowEvenWhereItIsNotDrawn) {
+  Scenario sc = RendererScenario();
+  sc.world.trail.length_m = 60;
+  FlattenAndClear(sc);
+  sc.light.sun_azimuth_deg = 0;  // from the north: the robot's shadow falls south of it
+  sc.light.sun_elevation_deg = 40;
+  const worlds::World world = worlds::World::Generate(sc.world);
+  Renderer renderer(world, sc.light);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const tracker::PinholeCamera cam = Calibration(sc.camera);
+  const Eigen::Isometry3d X_WC = PoseOnTrail(world, 20) * cam.X_VC;
+  const cv::Mat before = renderer.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m).bgr.clone();
+  // The robot 5 m ahead of the camera, shadow only (as the forward camera
+  // sees it when its own chassis is out of view).
+  const Eigen::Isometry3d X_WR = PoseOnTrail(world, 25);
+  renderer.SetRobotPose(X_WR, false);
+  const cv::Mat with = renderer.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m).bgr.clone();
+  const Eigen::Vector2d centre = X_WR.translation().head<2>();
+  // South of the chassis (0.8 m wide, 0.5 m high): shaded; beyond the
+  // mast's reach and off to the side: untouched.
+  const double shaded = LinearGreenAt(world, cam, X_WC, with, centre + Eigen::Vector2d(0, -0.7));
+  const double lit = LinearGreenAt(world, cam, X_WC, before, centre + Eigen::Vector2d(0, -0.7));
+  ASSERT_GT(lit, 0);
+  const double sky = 0.68 * sc.light.sky_intensity, sun = 0.96 * sc.light.sun_intensity * std::sin(40 * M_PI / 180);
+  EXPECT_NEAR(shaded / lit, sky / (sky + sun), 0.2 * sky / (sky + sun));
+  for (const Eigen::Vector2d& q : {Eigen::Vector2d(centre + Eigen::Vector2d(0, -2.5)), Eigen::Vector2d(centre + Eigen::Vector2d(2.0, -0.7))})
+    EXPECT_EQ(LinearGreenAt(world, cam, X_WC, with, q), LinearGreenAt(world, cam, X_WC, before, q));
+  // Nothing drawn where the robot is not: the chassis itself is invisible.
+  const auto uv = cam.Project(X_WC.inverse() * (X_WR * Eigen::Vector3d(0, 0, 0.5)));
+  ASSERT_TRUE(uv.has_value());
+  const cv::Rect around(static_cast<int>(uv->x()) - 2, static_cast<int>(uv->y()) - 2, 5, 5);
+  EXPECT_EQ(cv::norm(with(around), before(around), cv::NORM_INF), 0.0);
+  // Unposed again: the frame is the one before, pixel for pixel.
+  renderer.SetRobotPose(std::nullopt);
+  EXPECT_EQ(cv::norm(renderer.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m).bgr, before, cv::NORM_INF), 0.0);
+}
+
+}  // namespace
+}  // namespace trail::sim

@@ -796,7 +796,9 @@ bool RayHitsSolid(const Solid& s, const Eigen::Vector3d& p, const Eigen::Vector3
 }
 }  // namespace
 
-double World::LightTransmittance(const Eigen::Vector3d& p, const Eigen::Vector3d& to_light, int own) const {
+double World::LightTransmittance(const Eigen::Vector3d& p, const Eigen::Vector3d& to_light, int own,
+                                 double* without_mapped) const {
+  if (without_mapped) *without_mapped = 1.0;
   if (solid_cells_.empty() || to_light.z() <= 0) return 1.0;
   // Nothing stands higher than ~25 m: walk the ray's ground track cell by
   // cell (half-cell steps) until it is that high, gathering what it meets.
@@ -806,6 +808,10 @@ double World::LightTransmittance(const Eigen::Vector3d& p, const Eigen::Vector3d
   const double horizontal = d.norm() * reach;
   const int steps = std::max(1, static_cast<int>(std::ceil(horizontal / (0.5 * kSolidCell)))) + 1;
   double optical = 0;
+  // A solid in the way that a renderer's shadow map holds (trunks, logs,
+  // the bridge, props); rocks darken both answers.
+  bool mapped_hit = false;
+  const auto builtin = BuiltinAssets();
   // Each occluder once: a small list of those already taken.
   std::vector<int> seen_solids, seen_foliage;
   for (int k = 0; k <= steps; ++k) {
@@ -817,7 +823,17 @@ double World::LightTransmittance(const Eigen::Vector3d& p, const Eigen::Vector3d
     for (int id : solid_cells_[cell]) {
       if (std::find(seen_solids.begin(), seen_solids.end(), id) != seen_solids.end()) continue;
       seen_solids.push_back(id);
-      if (solids_[id].instance != own && RayHitsSolid(solids_[id], p, to_light)) return 0.0;
+      const Solid& solid = solids_[id];
+      if (solid.instance == own) continue;
+      const bool rock = solid.instance >= 0 && instances_[static_cast<size_t>(solid.instance)].asset < builtin.size() &&
+                        builtin[instances_[static_cast<size_t>(solid.instance)].asset].asset_class == AssetClass::kRock;
+      if (mapped_hit && !rock) continue;  // the full answer is dark already
+      if (!RayHitsSolid(solid, p, to_light)) continue;
+      if (rock || !without_mapped) {
+        if (without_mapped) *without_mapped = 0.0;
+        return 0.0;
+      }
+      mapped_hit = true;
     }
     for (int id : foliage_cells_[cell]) {
       if (std::find(seen_foliage.begin(), seen_foliage.end(), id) != seen_foliage.end()) continue;
@@ -833,7 +849,9 @@ double World::LightTransmittance(const Eigen::Vector3d& p, const Eigen::Vector3d
       if (t1 > t0) optical += f.density * (t1 - t0);
     }
   }
-  return std::exp(-optical);
+  const double soft = std::exp(-optical);
+  if (without_mapped) *without_mapped = soft;
+  return mapped_hit ? 0.0 : soft;
 }
 
 void World::IndexSolids() {

@@ -363,7 +363,11 @@ class World {
   /// shade is dappled rather than black. With to_light = +z it is the share
   /// of the sky straight up (for the sky light under a canopy). The solids
   /// of instance `own` (a point on that object itself) do not count.
-  double LightTransmittance(const Eigen::Vector3d& p, const Eigen::Vector3d& to_light, int own = -1) const;
+  /// `without_mapped`, if given, receives the same without the solids a
+  /// renderer draws into its sun shadow map (all but rocks: trunks, logs,
+  /// branches, the bridge, props), which it then shades sharply itself.
+  double LightTransmittance(const Eigen::Vector3d& p, const Eigen::Vector3d& to_light, int own = -1,
+                            double* without_mapped = nullptr) const;
 
   /// What the ground is at p: the bridge's planks (wet in winter), mud or
   /// standing water (puddles count as mud) where they cover more than half,
