@@ -596,9 +596,25 @@ long MeshLayer::DrawCasters(const Eigen::Matrix4f& light_view_proj, GLuint progr
 }
 
 std::vector<Eigen::AlignedBox3f> MeshLayer::CasterBoxes() const {
+  // Per asset, the box of what it casts (a tree: the bark of the level the
+  // map draws; else the whole mesh), taken about the origin whatever the yaw.
+  std::vector<std::optional<Eigen::AlignedBox3f>> cast(lods_.size());
+  for (size_t a = 0; a < lods_.size(); ++a) {
+    if (lods_[a].empty() || group_of_[a] < 3) continue;
+    const MeshData& mesh = lods_[a][std::min<size_t>(group_of_[a] == 3 ? 1 : 0, lods_[a].size() - 1)];
+    Eigen::AlignedBox3f box;
+    for (size_t v = 0; v < mesh.positions.size(); ++v)
+      if (group_of_[a] == 4 || mesh.roles[v] == SurfaceRole::kPlain) box.extend(mesh.positions[v]);
+    if (box.isEmpty()) continue;
+    const float r = std::max({box.min().head<2>().cwiseAbs().maxCoeff(), box.max().head<2>().cwiseAbs().maxCoeff()});
+    cast[a] = Eigen::AlignedBox3f(Eigen::Vector3f(-r, -r, box.min().z()), Eigen::Vector3f(r, r, box.max().z()));
+  }
   std::vector<Eigen::AlignedBox3f> boxes;
-  for (const Batch& batch : batches_)
-    if (batch.group >= 3) boxes.emplace_back(batch.lo, batch.hi);
+  for (const worlds::Instance& in : world_.instances()) {
+    if (!cast[in.asset]) continue;
+    const Eigen::Vector3f s(in.scale.head<2>().maxCoeff(), in.scale.head<2>().maxCoeff(), in.scale.z());
+    boxes.emplace_back(in.position + cast[in.asset]->min().cwiseProduct(s), in.position + cast[in.asset]->max().cwiseProduct(s));
+  }
   return boxes;
 }
 
@@ -646,27 +662,38 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
   std::sort(visible_.begin(), visible_.end(), [](const Visible& a, const Visible& c) {
     return a.dist < c.dist || (a.dist == c.dist && a.batch < c.batch);
   });
-  const GLuint program = programs_[light.shadow_variant & 3];
-  glUseProgram(program);
-  glUniformMatrix4fv(glGetUniformLocation(program, "u_view_proj"), 1, GL_FALSE, view_proj.data());
-  glUniform3fv(glGetUniformLocation(program, "u_sun_dir"), 1, light.sun_dir.data());
-  glUniform3fv(glGetUniformLocation(program, "u_sun_rgb"), 1, light.sun_rgb.data());
-  glUniform3fv(glGetUniformLocation(program, "u_sky_rgb"), 1, light.sky_rgb.data());
-  glUniform1f(glGetUniformLocation(program, "u_exposure"), light.exposure);
-  glUniform3fv(glGetUniformLocation(program, "u_eye"), 1, light.eye.data());
-  glUniform3fv(glGetUniformLocation(program, "u_haze_rgb"), 1, light.haze_rgb.data());
-  glUniform1f(glGetUniformLocation(program, "u_haze_dist"), light.haze_distance_m);
-  glUniform1i(glGetUniformLocation(program, "u_winter"), light.winter ? 1 : 0);
-  glUniform1f(glGetUniformLocation(program, "u_texels_per_pixel_at_1m"), light.texels_per_pixel_at_1m);
-  glUniform2fv(glGetUniformLocation(program, "u_ir"), 1, light.ir_weights.data());
-  glUniformMatrix4fv(glGetUniformLocation(program, "u_shadow_vp"), 1, GL_FALSE, light.shadow_vp.data());
-  glUniform1i(glGetUniformLocation(program, "u_shadow"), 2);
-  glUniformMatrix4fv(glGetUniformLocation(program, "u_robot_shadow_vp"), 1, GL_FALSE, light.robot_shadow_vp.data());
-  glUniform1i(glGetUniformLocation(program, "u_robot_shadow"), 3);
-  if (light.set_headlight) light.set_headlight(program);
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, light.noise_texture);
-  glUniform1i(glGetUniformLocation(program, "u_noise"), 0);
+  // Each batch is drawn with the shadow variant its box needs (the
+  // renderer knows where the maps' shadows can fall).
+  bool ready[4] = {false, false, false, false};
+  int current = -1;
+  auto use_variant = [&](int variant) {
+    variant &= light.shadow_variant;
+    if (variant == current) return;
+    current = variant;
+    const GLuint program = programs_[variant];
+    glUseProgram(program);
+    if (ready[variant]) return;
+    ready[variant] = true;
+    glUniformMatrix4fv(glGetUniformLocation(program, "u_view_proj"), 1, GL_FALSE, view_proj.data());
+    glUniform3fv(glGetUniformLocation(program, "u_sun_dir"), 1, light.sun_dir.data());
+    glUniform3fv(glGetUniformLocation(program, "u_sun_rgb"), 1, light.sun_rgb.data());
+    glUniform3fv(glGetUniformLocation(program, "u_sky_rgb"), 1, light.sky_rgb.data());
+    glUniform1f(glGetUniformLocation(program, "u_exposure"), light.exposure);
+    glUniform3fv(glGetUniformLocation(program, "u_eye"), 1, light.eye.data());
+    glUniform3fv(glGetUniformLocation(program, "u_haze_rgb"), 1, light.haze_rgb.data());
+    glUniform1f(glGetUniformLocation(program, "u_haze_dist"), light.haze_distance_m);
+    glUniform1i(glGetUniformLocation(program, "u_winter"), light.winter ? 1 : 0);
+    glUniform1f(glGetUniformLocation(program, "u_texels_per_pixel_at_1m"), light.texels_per_pixel_at_1m);
+    glUniform2fv(glGetUniformLocation(program, "u_ir"), 1, light.ir_weights.data());
+    glUniformMatrix4fv(glGetUniformLocation(program, "u_shadow_vp"), 1, GL_FALSE, light.shadow_vp.data());
+    glUniform1i(glGetUniformLocation(program, "u_shadow"), 2);
+    glUniformMatrix4fv(glGetUniformLocation(program, "u_robot_shadow_vp"), 1, GL_FALSE, light.robot_shadow_vp.data());
+    glUniform1i(glGetUniformLocation(program, "u_robot_shadow"), 3);
+    if (light.set_headlight) light.set_headlight(program);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, light.noise_texture);
+    glUniform1i(glGetUniformLocation(program, "u_noise"), 0);
+  };
   long triangles = 0;
   // Closed meshes (bushes, rocks, trees) drop their back faces: half the
   // triangles never reach the rasteriser. The projection flips image rows,
@@ -684,6 +711,7 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
       glDisable(GL_CULL_FACE);
     const float lod_dist = origin_dist * light.lod_scale;
     const int lod = lod_dist > g.lod3 ? 3 : lod_dist > g.lod2 ? 2 : lod_dist > g.lod1 ? 1 : 0;
+    use_variant(light.shadow_variant_of ? light.shadow_variant_of(batch.lo, batch.hi) : 3);
     glBindVertexArray(batch.vao);
     GLsizei start = batch.start[lod], count = batch.count[lod];
     GLuint first = batch.first_vertex[lod];
@@ -703,6 +731,7 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
   if (robot_dirty_) UploadRobot();
   if (robot_pose_ && robot_vao_ && robot_visible_) {
     // Closed boxes and cylinders: back faces culled.
+    use_variant(3);
     glEnable(GL_CULL_FACE);
     glBindVertexArray(robot_vao_);
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(robot_mesh_.indices.size()), GL_UNSIGNED_INT, nullptr);

@@ -49,6 +49,8 @@ struct MeshLighting {
   /// unit 3) and world -> each map.
   int shadow_variant{0};
   Eigen::Matrix4f shadow_vp{Eigen::Matrix4f::Identity()}, robot_shadow_vp{Eigen::Matrix4f::Identity()};
+  /// The variant a box needs (ANDed with shadow_variant); all of them when unset.
+  std::function<int(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi)> shadow_variant_of;
   /// Sets the headlights' uniforms of a program (the renderer knows them).
   std::function<void(GLuint)> set_headlight;
 };
@@ -83,7 +85,7 @@ class MeshLayer {
   /// The robot's pose, if posed, and its mesh's box in the vehicle frame.
   const std::optional<Eigen::Isometry3d>& robot_pose() const { return robot_pose_; }
   Eigen::AlignedBox3f robot_bounds() const { return robot_mesh_.bounds; }
-  /// Boxes holding every caster DrawCasters draws (one per batch of them).
+  /// Boxes holding every caster DrawCasters draws (one per instance).
   std::vector<Eigen::AlignedBox3f> CasterBoxes() const;
   /// Batches currently on the GPU, and their bytes.
   int resident_batches() const { return resident_; }

@@ -173,7 +173,13 @@ uniform mat4 u_vp;
 void main() { gl_Position = u_vp * vec4(a_pos, 1.0); }
 )";
 const char* kDepthFs = R"(#version 330 core
-void main() {}
+layout(location = 0) out float o_depth;
+void main() {
+  // Slope-scaled offset: no acne on the casters' own lit faces, and little
+  // enough that shadows stay attached to their feet (no peter-panning).
+  float z = gl_FragCoord.z;
+  o_depth = z + 1.5 * max(abs(dFdx(z)), abs(dFdy(z))) + 2.0 / 16777216.0;
+}
 )";
 
 const char* kSkyVs = R"(#version 330 core
@@ -407,8 +413,8 @@ constexpr float kShadowSnap = 4.0f;
 constexpr int kRobotShadowSize = 256;
 constexpr float kRobotShadowExtent = 3.0f;
 // How far (rad) the sun may turn in the robot's frame before its map is
-// redrawn (0.5 degrees: the mast's shadow tip moves ~2 cm at 25 degrees up).
-constexpr double kRobotShadowTurnRad = 0.5 * 3.14159265358979 / 180.0;
+// redrawn (1 degree: the mast's shadow tip moves ~4 cm at 25 degrees up).
+constexpr double kRobotShadowTurnRad = 1.0 * 3.14159265358979 / 180.0;
 
 }  // namespace
 
@@ -469,15 +475,13 @@ void shadow_coords(vec3 p, float sun_part, float sky_part) {
 // positions v_shadow / v_robot_shadow are declared, as outputs of a vertex
 // shader or inputs of a fragment shader): shadow_visible() is the share of
 // the sun still reaching the point (1 outside a map's square). One texel
-// each, no filtering: on llvmpipe a percentage-closer filter cost 1 ms more
-// per 640x480 frame, and a texel (1.6 cm) is about the penumbra of a caster
-// a couple of metres away (the sun's 0.53 degrees).
+// of a float map each, no filtering: on llvmpipe a percentage-closer filter
+// on a depth texture cost ~1.7 ms more per 640x480 forest frame, and a texel
+// (1.6 cm) is about the penumbra of a caster a couple of metres away (the
+// sun's 0.53 degrees).
 constexpr const char* kShadowLookup = R"(#ifdef ANY_SHADOW
 float map_visible(sampler2D map, vec3 p) {
-  if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) return 1.0;
-  ivec2 size = textureSize(map, 0);
-  float d = texelFetch(map, min(ivec2(p.xy * vec2(size)), size - 1), 0).r;
-  return p.z <= d ? 1.0 : 0.0;
+  return p.z <= texture(map, p.xy).r ? 1.0 : 0.0;  // beyond the square: the border, lit
 }
 #ifdef SUN_SHADOW
 uniform sampler2D u_shadow;
@@ -637,7 +641,7 @@ struct Renderer::Impl {
   // re-rendered when the square or the robot moves.
   // The robot's own map covers a small square around it, moving with it.
   struct ShadowMap {
-    GLuint fbo{0}, tex{0};
+    GLuint fbo{0}, tex{0}, depth_rb{0};
     int size{0};
     Eigen::Matrix4f vp{Eigen::Matrix4f::Identity()};
     bool on{false};  // holds a caster
@@ -661,6 +665,7 @@ struct Renderer::Impl {
   Eigen::Vector2f caster_shade_origin{0, 0};
   int caster_shade_nx{0}, caster_shade_ny{0};
   void BuildCasterShade();
+  bool CasterShadeIn(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) const;
   bool CasterShadeReaches(const Tile& tile) const;
   // The ground the robot's shadow can cover now (its box swept down the
   // sun's rays), empty when it casts none.
@@ -987,22 +992,27 @@ void Renderer::SetRobotPose(const std::optional<Eigen::Isometry3d>& X_WV, bool v
   m.robot_pose = X_WV;
 }
 
-// A depth texture, the framebuffer drawing it, and its matrix; shaders
-// compare against its texels themselves (no hardware comparison).
+// A float texture of depths (what llvmpipe samples fastest), the framebuffer
+// drawing it (with a depth buffer of its own), and its matrix; shaders
+// compare against its texels themselves. Beyond its edge it reads 1: lit.
 void Renderer::Impl::ShadowMap::Create(int texels) {
   size = texels;
   glGenTextures(1, &tex);
   glBindTexture(GL_TEXTURE_2D, tex);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, size, size, 0, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, size, size, 0, GL_RED, GL_FLOAT, nullptr);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
+  const float lit[4] = {1, 1, 1, 1};
+  glTexParameterfv(GL_TEXTURE_2D, GL_TEXTURE_BORDER_COLOR, lit);
+  glGenRenderbuffers(1, &depth_rb);
+  glBindRenderbuffer(GL_RENDERBUFFER, depth_rb);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, size, size);
   glGenFramebuffers(1, &fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, tex, 0);
-  glDrawBuffer(GL_NONE);
-  glReadBuffer(GL_NONE);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("renderer: shadow framebuffer incomplete");
 }
@@ -1011,7 +1021,8 @@ void Renderer::Impl::ShadowMap::Free() {
   if (!fbo) return;
   glDeleteFramebuffers(1, &fbo);
   glDeleteTextures(1, &tex);
-  fbo = tex = 0;
+  glDeleteRenderbuffers(1, &depth_rb);
+  fbo = tex = depth_rb = 0;
 }
 
 // An orthographic view down the sun's rays (unit `s`, towards the sun) onto
@@ -1038,11 +1049,8 @@ void Renderer::Impl::ShadowMap::Begin(const Eigen::Vector3f& s, const Eigen::Vec
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDepthMask(GL_TRUE);
-  glClear(GL_DEPTH_BUFFER_BIT);
-  // Slope-scaled offset: no acne on the casters' own lit faces, and little
-  // enough that shadows stay attached to their feet (no peter-panning).
-  glEnable(GL_POLYGON_OFFSET_FILL);
-  glPolygonOffset(1.5f, 2.0f);
+  glClearColor(1, 1, 1, 1);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glDisable(GL_CULL_FACE);
 }
 
@@ -1081,20 +1089,22 @@ void Renderer::Impl::BuildCasterShade() {
   }
 }
 
+bool Renderer::Impl::CasterShadeIn(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) const {
+  auto cell = [](float v, float origin, int n) {
+    return std::clamp(static_cast<int>((v - origin) / kCasterShadeCell), 0, n - 1);
+  };
+  const int i0 = cell(lo.x(), caster_shade_origin.x(), caster_shade_nx);
+  const int i1 = cell(hi.x(), caster_shade_origin.x(), caster_shade_nx);
+  const int j0 = cell(lo.y(), caster_shade_origin.y(), caster_shade_ny);
+  const int j1 = cell(hi.y(), caster_shade_origin.y(), caster_shade_ny);
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i)
+      if (caster_shade[static_cast<size_t>(j) * caster_shade_nx + i]) return true;
+  return false;
+}
+
 bool Renderer::Impl::CasterShadeReaches(const Tile& tile) const {
-  if (tile.caster_shade < 0) {
-    auto cell = [](float v, float origin, int n) {
-      return std::clamp(static_cast<int>((v - origin) / kCasterShadeCell), 0, n - 1);
-    };
-    const int i0 = cell(tile.lo.x(), caster_shade_origin.x(), caster_shade_nx);
-    const int i1 = cell(tile.hi.x(), caster_shade_origin.x(), caster_shade_nx);
-    const int j0 = cell(tile.lo.y(), caster_shade_origin.y(), caster_shade_ny);
-    const int j1 = cell(tile.hi.y(), caster_shade_origin.y(), caster_shade_ny);
-    bool any = false;
-    for (int j = j0; j <= j1 && !any; ++j)
-      for (int i = i0; i <= i1 && !any; ++i) any = caster_shade[static_cast<size_t>(j) * caster_shade_nx + i] != 0;
-    tile.caster_shade = any ? 1 : 0;
-  }
+  if (tile.caster_shade < 0) tile.caster_shade = CasterShadeIn(tile.lo, tile.hi) ? 1 : 0;
   return tile.caster_shade == 1;
 }
 
@@ -1162,7 +1172,6 @@ void Renderer::Impl::UpdateShadowMaps(const Eigen::Vector3f& eye) {
     }
   }
   if (!drew) return;
-  glDisable(GL_POLYGON_OFFSET_FILL);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo);
   glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
 }
@@ -1217,6 +1226,25 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   glClear(GL_DEPTH_BUFFER_BIT);
   const Eigen::Vector3f haze = horizon * exposure * 0.9f;
   stats_ = {};
+  // Which shadow maps a box of ground or meshes needs: the world's only where
+  // a caster's shadow can fall, the robot's only around its shadow and when
+  // that is in view (each lookup costs every fragment or vertex drawn).
+  const int frame_variant = m.ShadowVariant();
+  const Eigen::AlignedBox2f robot_shade = m.RobotShadeBox();
+  bool robot_shade_seen = false;
+  if (!robot_shade.isEmpty()) {
+    const float z = static_cast<float>(m.meshes->robot_pose()->translation().z());
+    // The ground and short grass it darkens.
+    robot_shade_seen = gl::BoxInFrustum(view_proj, Eigen::Vector3f(robot_shade.min().x(), robot_shade.min().y(), z - 1.0f),
+                                        Eigen::Vector3f(robot_shade.max().x(), robot_shade.max().y(), z + 0.3f));
+  }
+  auto variant_of = [&](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+    int variant = 0;
+    if ((frame_variant & 1) && m.CasterShadeIn(lo, hi) && gl::BoxInFrustum(m.world_shadow.vp, lo, hi)) variant |= 1;
+    if ((frame_variant & 2) && robot_shade_seen && robot_shade.intersects(Eigen::AlignedBox2f(lo.head<2>(), hi.head<2>())))
+      variant |= 2;
+    return variant;
+  };
   // Meshes first: trees and grass hide much of the ground, and the early
   // depth test then spares the terrain's costlier fragments behind them.
   {
@@ -1233,7 +1261,8 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
     ml.texels_per_pixel_at_1m = static_cast<float>(kNoiseSize / std::min(k.fx, k.fy));
     ml.lod_scale = lod_scale;
     ml.ir_weights = ir_weights;
-    ml.shadow_variant = m.ShadowVariant();
+    ml.shadow_variant = frame_variant;
+    ml.shadow_variant_of = variant_of;
     ml.shadow_vp = m.world_shadow.vp;
     ml.robot_shadow_vp = m.robot_shadow.vp;
     ml.set_headlight = [&m](GLuint program) { m.SetHeadlightUniforms(program, 1.0f); };
@@ -1244,8 +1273,6 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   // Each tile is drawn with the shadow variant it needs: the world's map
   // only where a caster's shadow can fall and some sun reaches, the robot's
   // only around its shadow (a lookup costs every fragment of the tile).
-  const int frame_variant = m.ShadowVariant();
-  const Eigen::AlignedBox2f robot_shade = m.RobotShadeBox();
   bool variant_ready[4] = {false, false, false, false};
   int current_variant = -1;
   auto use_variant = [&](int variant) {
@@ -1349,8 +1376,7 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
     if ((frame_variant & 1) && tile.max_unmapped_sun > kMinShadedSun && m.CasterShadeReaches(tile) &&
         gl::BoxInFrustum(m.world_shadow.vp, tile.lo, tile.hi))
       variant |= 1;
-    if ((frame_variant & 2) && robot_shade.intersects(Eigen::AlignedBox2f(tile.lo.head<2>(), tile.hi.head<2>())))
-      variant |= 2;
+    variant |= variant_of(tile.lo, tile.hi) & 2;
     use_variant(variant);
     glBindVertexArray(tile.vao);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo[level]);
