@@ -3,6 +3,7 @@
 // its trees, bushes and grass.
 #include <benchmark/benchmark.h>
 
+#include "trail/sim/camera.hpp"
 #include "trail/sim/camera_effects.hpp"
 #include "trail/sim/fisheye.hpp"
 #include "trail/sim/kinect.hpp"
@@ -90,6 +91,28 @@ void BM_CameraEffects(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_CameraEffects)->ArgNames({"w", "h"})->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond);
+
+// Motion blur (optional camera stage) of a 640x480 view: the ground 2-20 m
+// away below a sky, the camera driving 2.5 m/s and turning 0.3 rad/s during
+// a 1/30 s shutter (one core).
+void BM_MotionBlur(benchmark::State& state) {
+  const int w = 640, h = 480;
+  const trail::sim::Intrinsics k{w, h, 554.3, 554.3, 320, 240};
+  cv::Mat bgr(h, w, CV_8UC3), depth(h, w, CV_32F);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>((x * 7) % 256), static_cast<uchar>((y * 5) % 256), 128);
+      depth.at<float>(y, x) = y < h / 3 ? 0.0f : 20.0f - 18.0f * static_cast<float>(y - h / 3) / static_cast<float>(2 * h / 3);
+    }
+  Eigen::Isometry3d X_C0_C1 = Eigen::Isometry3d::Identity();
+  X_C0_C1.translation() = Eigen::Vector3d(0, 0, 2.5 / 30.0);
+  X_C0_C1.linear() = Eigen::AngleAxisd(0.3 / 30.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (auto _ : state) {
+    cv::Mat out = trail::sim::MotionBlur(bgr, depth, k, X_C0_C1);
+    benchmark::DoNotOptimize(out.data);
+  }
+}
+BENCHMARK(BM_MotionBlur)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

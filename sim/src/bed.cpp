@@ -371,7 +371,18 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const Eigen::Isometry3d X_WC = X_WV * X_VC;
       Pending frame;
       frame.record.exposure = camera_effects.exposure();
-      frame.view = perspective.Render(renderer, X_WC, frame.record.exposure);
+      if (scenario.camera.effects.motion_blur) {
+        // Where the camera is when the shutter closes, from the vehicle's
+        // velocity and yaw rate now.
+        const double shutter = scenario.camera.effects.ShutterSeconds(frame.record.exposure);
+        Eigen::Isometry3d X_WV1 = X_WV;
+        X_WV1.translation() += physics.Velocity() * shutter;
+        X_WV1.linear() = Eigen::AngleAxisd(physics.YawRate() * shutter, Eigen::Vector3d::UnitZ()) * X_WV.linear();
+        const Eigen::Isometry3d X_C0_C1 = X_WC.inverse() * X_WV1 * X_VC;
+        frame.view = perspective.Render(renderer, X_WC, frame.record.exposure, false, &X_C0_C1);
+      } else {
+        frame.view = perspective.Render(renderer, X_WC, frame.record.exposure);
+      }
       frame.view.bgr = camera_effects.Apply(frame.view.bgr);
       result.stages.render_s += Seconds(t0, Clock::now());
       frame.apply_step = step + latency_steps;

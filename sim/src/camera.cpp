@@ -7,6 +7,7 @@
 #include "trail/sim/renderer.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -137,8 +138,11 @@ PerspectiveCamera::PerspectiveCamera(const CameraSpec& spec) : spec_(spec) {
 }
 
 RenderedView PerspectiveCamera::Render(Renderer& renderer, const Eigen::Isometry3d& X_WC, double exposure,
-                                       bool with_depth) {
-  RenderedView ideal = renderer.Render(X_WC, canvas_, spec_.near_m, spec_.far_m, exposure, with_depth);
+                                       bool with_depth, const Eigen::Isometry3d* X_C0_C1) {
+  RenderedView ideal =
+      renderer.Render(X_WC, canvas_, spec_.near_m, spec_.far_m, exposure, with_depth || X_C0_C1 != nullptr);
+  // Blurred on the pinhole canvas, before the lens distorts it.
+  if (X_C0_C1) ideal.bgr = MotionBlur(ideal.bgr, ideal.depth, canvas_, *X_C0_C1);
   if (!distorted_) return ideal;
   RenderedView out;
   cv::remap(ideal.bgr, out.bgr, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
@@ -154,6 +158,88 @@ bool ProjectPinhole(const Intrinsics& k, const Eigen::Vector3d& p_C, Eigen::Vect
   if (p_C.z() <= 1e-9) return false;
   *uv = {k.fx * p_C.x() / p_C.z() + k.cx, k.fy * p_C.y() / p_C.z() + k.cy};
   return true;
+}
+
+cv::Mat MotionBlur(const cv::Mat& bgr, const cv::Mat& depth, const Intrinsics& k, const Eigen::Isometry3d& X_C0_C1) {
+  if (bgr.type() != CV_8UC3 || depth.type() != CV_32F || bgr.size() != depth.size())
+    throw std::invalid_argument("MotionBlur: needs a CV_8UC3 view and its CV_32F depth of the same size");
+  const int w = bgr.cols, h = bgr.rows;
+  // Where each pixel's scene point is when the shutter closes: a point p in
+  // the first camera frame is X_C0_C1^-1 p in the last.
+  const Eigen::Isometry3d X_C1_C0 = X_C0_C1.inverse();
+  const Eigen::Matrix3d R = X_C1_C0.linear();
+  const Eigen::Vector3d t = X_C1_C0.translation();
+  cv::Mat flow(h, w, CV_32FC2);
+  float longest = 0;
+  for (int y = 0; y < h; ++y) {
+    const float* z = depth.ptr<float>(y);
+    cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < w; ++x) {
+      const Eigen::Vector3d ray((x - k.cx) / k.fx, (y - k.cy) / k.fy, 1.0);
+      // The sky moves with the rotation alone.
+      const Eigen::Vector3d q = z[x] > 0 ? Eigen::Vector3d(R * (ray * z[x]) + t) : Eigen::Vector3d(R * ray);
+      if (q.z() <= 1e-6) {  // passes behind the camera: no trail to draw
+        f[x] = cv::Vec2f(0, 0);
+        continue;
+      }
+      const float dx = static_cast<float>(k.fx * q.x() / q.z() + k.cx - x);
+      const float dy = static_cast<float>(k.fy * q.y() / q.z() + k.cy - y);
+      f[x] = cv::Vec2f(dx, dy);
+      longest = std::max(longest, std::hypot(dx, dy));
+    }
+  }
+  if (longest < 1e-3f) return bgr.clone();
+  // Pixel u sees, a fraction s of the way through the exposure, what was at
+  // u - s flow(u) when it opened (the flow taken as locally uniform).
+  const int samples = std::clamp(static_cast<int>(std::ceil(longest / 1.5f)) + 1, 2, 12);
+  std::array<float, 256> decode{};
+  for (int v = 0; v < 256; ++v) {
+    const double c = v / 255.0;
+    decode[static_cast<size_t>(v)] = static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+  }
+  cv::Mat linear(h, w, CV_32FC3);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* in = bgr.ptr<std::uint8_t>(y);
+    float* out = linear.ptr<float>(y);
+    for (int i = 0; i < 3 * w; ++i) out[i] = decode[in[i]];
+  }
+  cv::Mat grid(h, w, CV_32FC2);
+  for (int y = 0; y < h; ++y) {
+    cv::Vec2f* g = grid.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < w; ++x) g[x] = cv::Vec2f(static_cast<float>(x), static_cast<float>(y));
+  }
+  cv::Mat sum = cv::Mat::zeros(h, w, CV_32FC3), map, fixed_xy, fixed_frac, sampled;
+  for (int n = 0; n < samples; ++n) {
+    const double s = static_cast<double>(n) / static_cast<double>(samples - 1);
+    map.create(h, w, CV_32FC2);
+    const float fs = static_cast<float>(s);
+    for (int y = 0; y < h; ++y) {
+      const cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
+      const cv::Vec2f* g = grid.ptr<cv::Vec2f>(y);
+      cv::Vec2f* m = map.ptr<cv::Vec2f>(y);
+      for (int x = 0; x < w; ++x) m[x] = g[x] - fs * f[x];
+    }
+    // Fixed-point maps: OpenCV's fast path.
+    cv::convertMaps(map, cv::noArray(), fixed_xy, fixed_frac, CV_16SC2);
+    cv::remap(linear, sampled, fixed_xy, fixed_frac, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    sum += sampled;
+  }
+  // Back to sRGB bytes through a table of 4096 linear levels.
+  std::array<std::uint8_t, 4097> encode{};
+  for (int i = 0; i <= 4096; ++i) {
+    const double c = i / 4096.0;
+    encode[static_cast<size_t>(i)] =
+        static_cast<std::uint8_t>(std::lround(255.0 * (c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055)));
+  }
+  cv::Mat out(h, w, CV_8UC3);
+  const float scale = 4096.0f / static_cast<float>(samples);
+  for (int y = 0; y < h; ++y) {
+    const float* in = sum.ptr<float>(y);
+    std::uint8_t* o = out.ptr<std::uint8_t>(y);
+    for (int i = 0; i < 3 * w; ++i)
+      o[i] = encode[static_cast<size_t>(std::clamp(static_cast<int>(in[i] * scale + 0.5f), 0, 4096))];
+  }
+  return out;
 }
 
 }  // namespace trail::sim

@@ -48,6 +48,11 @@ void CameraEffectsSpec::Validate() const {
           white_balance[static_cast<size_t>(c)], "each in [0.1, 10]");
   check(white_balance_gain > 0 && white_balance_gain <= 1, "white_balance_gain", white_balance_gain, "in (0, 1]");
   check(gamma == 0 || (gamma >= 1 && gamma <= 3), "gamma", gamma, "0 (sRGB) or in [1, 3]");
+  check(max_shutter_s > 0 && max_shutter_s <= 0.5, "max_shutter_s", max_shutter_s, "in (0, 0.5]");
+}
+
+double CameraEffectsSpec::ShutterSeconds(double exposure_value) const {
+  return max_shutter_s * std::min(exposure_value, exposure.max_shutter_exposure) / exposure.max_shutter_exposure;
 }
 
 CameraEffects::CameraEffects(const CameraEffectsSpec& spec, std::uint64_t seed)

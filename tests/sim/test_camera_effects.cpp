@@ -202,6 +202,59 @@ TEST(CameraEffects, BadParametersAreNamed) {
   s = CameraEffectsSpec{};
   s.gamma = 0.5;
   EXPECT_THROW(s.Validate(), std::invalid_argument);
+  s = CameraEffectsSpec{};
+  s.max_shutter_s = 0;
+  EXPECT_THROW(s.Validate(), std::invalid_argument);
+}
+
+TEST(CameraEffects, ShutterTimeFollowsTheExposureUpToTheLongestShutter) {
+  CameraEffectsSpec s;
+  s.max_shutter_s = 0.04;
+  s.exposure.max_shutter_exposure = 4;
+  EXPECT_DOUBLE_EQ(s.ShutterSeconds(1), 0.01);
+  EXPECT_DOUBLE_EQ(s.ShutterSeconds(4), 0.04);
+  EXPECT_DOUBLE_EQ(s.ShutterSeconds(10), 0.04);  // gain beyond
+}
+
+// A thin bright line at 5 m seen by a camera sliding sideways: its light
+// spreads over the flow (fx dx / z pixels), its total stays the same; the
+// sky (no depth) does not move with a translation.
+TEST(MotionBlur, SmearsAlongTheFlowAndKeepsTheLight) {
+  const Intrinsics k{200, 100, 100, 100, 100, 50};
+  cv::Mat bgr(100, 200, CV_8UC3, cv::Scalar::all(0));
+  bgr.col(100).setTo(cv::Scalar::all(255));
+  cv::Mat depth(100, 200, CV_32F, cv::Scalar(5.0f));
+  depth.rowRange(0, 20).setTo(0.0f);  // sky
+  Eigen::Isometry3d still = Eigen::Isometry3d::Identity();
+  EXPECT_EQ(cv::norm(MotionBlur(bgr, depth, k, still), bgr, cv::NORM_INF), 0.0) << "no motion, no blur";
+  Eigen::Isometry3d slide = Eigen::Isometry3d::Identity();
+  slide.translation() = Eigen::Vector3d(0.5, 0, 0);  // the scene moves 100 x 0.5 / 5 = 10 px to the left
+  const cv::Mat out = MotionBlur(bgr, depth, k, slide);
+  auto linear = [](int v) {
+    const double c = v / 255.0;
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+  };
+  const int row = 60;
+  double total = 0;
+  int lit = 0;
+  for (int x = 0; x < 200; ++x) {
+    const double l = linear(out.at<cv::Vec3b>(row, x)[1]);
+    total += l;
+    if (l > 0.02) {
+      ++lit;
+      EXPECT_GE(x, 90) << "only where the line passed";
+      EXPECT_LE(x, 100);
+    }
+  }
+  EXPECT_NEAR(total, 1.0, 0.1) << "the line's light, spread";
+  EXPECT_GE(lit, 9);
+  // The sky row: a line at infinity does not move when the camera slides.
+  EXPECT_EQ(cv::norm(out.row(10), bgr.row(10), cv::NORM_INF), 0.0);
+  // A turn moves the sky too.
+  Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+  turn.linear() = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  EXPECT_GT(cv::norm(MotionBlur(bgr, depth, k, turn).row(10), bgr.row(10), cv::NORM_INF), 50.0);
+  EXPECT_THROW(MotionBlur(bgr, cv::Mat(100, 200, CV_8U), k, slide), std::invalid_argument);
 }
 
 // The real thing: the camera drives out of a sunny field into a dense

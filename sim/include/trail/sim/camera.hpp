@@ -62,6 +62,16 @@ tracker::PinholeCamera CalibrationOf(const CameraSpec& spec);
 /// Pixel of p_C (camera coordinates); false behind the camera.
 bool ProjectPinhole(const Intrinsics& k, const Eigen::Vector3d& p_C, Eigen::Vector2d* uv);
 
+/// Motion blur of a pinhole view `bgr` (CV_8UC3, sRGB-encoded) with its
+/// depth (CV_32F along the axis, 0 for the sky: infinitely far) while the
+/// camera moves by X_C0_C1 (the camera frame at the shutter's close in the
+/// frame at its open, when the view was rendered): each pixel averages, in
+/// linear light, the image along the path its scene point travels (its
+/// flow), sampled every 1.5 pixels of the longest flow (2 to 12 samples,
+/// bilinear between pixels).
+/// Exactly the view when the camera does not move.
+cv::Mat MotionBlur(const cv::Mat& bgr, const cv::Mat& depth, const Intrinsics& k, const Eigen::Isometry3d& X_C0_C1);
+
 /// The perspective camera as rendered: an ideal pinhole view when the spec
 /// has no distortion; otherwise a wider pinhole view remapped through the
 /// Brown-Conrady model (the sim's own inversion of it, written apart from
@@ -69,8 +79,10 @@ bool ProjectPinhole(const Intrinsics& k, const Eigen::Vector3d& p_C, Eigen::Vect
 class PerspectiveCamera {
  public:
   explicit PerspectiveCamera(const CameraSpec& spec);
-  /// The view at X_WC (camera frame in the world), at `exposure`.
-  RenderedView Render(Renderer& renderer, const Eigen::Isometry3d& X_WC, double exposure, bool with_depth = false);
+  /// The view at X_WC (camera frame in the world), at `exposure`; motion
+  /// blurred when the camera moves by X_C0_C1 while the shutter is open.
+  RenderedView Render(Renderer& renderer, const Eigen::Isometry3d& X_WC, double exposure, bool with_depth = false,
+                      const Eigen::Isometry3d* X_C0_C1 = nullptr);
   const CameraSpec& spec() const { return spec_; }
 
  private:

@@ -4,7 +4,8 @@
 /// automatic one lagging some frames behind the scene, so entering shade
 /// under-exposes for a while as in seed 001's park run), vignetting,
 /// Poisson-Gaussian sensor noise, clipping at full well, white balance
-/// (fixed or grey-world automatic), and gamma encoding.
+/// (fixed or grey-world automatic), gamma encoding, and optional motion
+/// blur (MotionBlur in camera.hpp: it needs the camera's geometry).
 ///
 /// The renderer already multiplies radiance by the frame's exposure and
 /// clips at the sensor's full scale (its 8-bit sRGB output is the raw
@@ -69,6 +70,14 @@ struct CameraEffectsSpec {
   double white_balance_gain{0.3};
   /// Output encoding: y = x^(1 / gamma); 0 for the sRGB curve. In {0} or [1, 3].
   double gamma{0.0};
+  /// Motion blur (perspective camera): each pixel averages the scene along
+  /// the path its point travels in the image while the shutter is open.
+  bool motion_blur{false};
+  /// Shutter time (s) at exposure.max_shutter_exposure; shorter exposures
+  /// shorten it in proportion (beyond, gain takes over). In (0, 0.5].
+  double max_shutter_s{1.0 / 30.0};
+  /// Shutter time (s) of a frame taken at `exposure`.
+  double ShutterSeconds(double exposure) const;
 
   /// Throws std::invalid_argument naming camera.effects.<key>.
   void Validate() const;
