@@ -21,7 +21,6 @@ layout(location = 3) in vec4 a_light;  // sun and sky visibility, cast once per 
 uniform mat4 u_view_proj;
 uniform vec3 u_sun_dir;
 uniform vec3 u_sun_rgb;
-uniform vec3 u_sky_rgb;
 uniform float u_exposure;
 uniform vec3 u_eye;
 uniform vec3 u_haze_rgb;
@@ -42,6 +41,7 @@ out float v_grain;
 out float v_tread;
 @TO_SRGB@
 @HEADLIGHT@
+@SKY_LIGHT@
 void main() {
   vec3 n = normalize(a_normal.xyz);
   int role = int(a_albedo_role.a * 255.0 + 0.5);
@@ -60,7 +60,7 @@ void main() {
   // Leaves and blades pass light through: wrap the cosine.
   float direct = leafy ? max((ndl + 0.6) / 1.6, 0.0) * 0.8 : max(ndl, 0.0);
   float sky = leafy ? 0.75 : 0.6 + 0.4 * n.z;
-  vec3 irradiance = (u_sun_rgb * direct * a_light.x + u_sky_rgb * sky * a_light.y + headlight(a_pos, n)) * u_exposure;
+  vec3 irradiance = (u_sun_rgb * direct * a_light.x + sky_light(a_light.y) * sky * a_light.y + headlight(a_pos, n)) * u_exposure;
   v_ir = u_ir * vec2(direct * a_light.x, sky * a_light.y);
 #ifdef ANY_SHADOW
   // Looked up per vertex: grass blades and leaves are small, and meshes
@@ -678,6 +678,7 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
     glUniform3fv(glGetUniformLocation(program, "u_sun_dir"), 1, light.sun_dir.data());
     glUniform3fv(glGetUniformLocation(program, "u_sun_rgb"), 1, light.sun_rgb.data());
     glUniform3fv(glGetUniformLocation(program, "u_sky_rgb"), 1, light.sky_rgb.data());
+    glUniform3fv(glGetUniformLocation(program, "u_canopy_rgb"), 1, light.canopy_rgb.data());
     glUniform1f(glGetUniformLocation(program, "u_exposure"), light.exposure);
     glUniform3fv(glGetUniformLocation(program, "u_eye"), 1, light.eye.data());
     glUniform3fv(glGetUniformLocation(program, "u_haze_rgb"), 1, light.haze_rgb.data());

@@ -34,6 +34,8 @@ namespace trail::sim {
 /// What one frame of the mesh layer needs to know about the light.
 struct MeshLighting {
   Eigen::Vector3f sun_dir, sun_rgb, sky_rgb, haze_rgb, eye;
+  /// The sky's light through a canopy (see the renderer's sky_light).
+  Eigen::Vector3f canopy_rgb{0.45f, 0.45f, 0.45f};
   float exposure{1}, haze_distance_m{350};
   /// Noise texels (at 1 cycle/m) per pixel 1 m away, for the grain's mip level.
   float texels_per_pixel_at_1m{0.5};

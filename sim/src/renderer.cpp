@@ -53,7 +53,6 @@ uniform mat4 u_view_proj;
 uniform vec3 u_sky_reflect;
 uniform vec3 u_sun_dir;
 uniform vec3 u_sun_rgb;
-uniform vec3 u_sky_rgb;
 uniform float u_exposure;
 uniform float u_contrast;
 uniform vec3 u_eye;
@@ -72,6 +71,7 @@ out vec4 v_trail;
 out float v_exact;
 @TO_SRGB@
 @HEADLIGHT@
+@SKY_LIGHT@
 // Encoded colour and grain gain of linear radiance r under haze h.
 vec4 encode(vec3 r, vec3 h, float amplitude) {
   float share = dot(r, vec3(1.0)) / max(dot(r + h, vec3(1.0)), 1e-6);
@@ -83,7 +83,7 @@ void main() {
   v_exact = a_exact;
   vec3 n = normalize(a_normal);
   float sun_t = sun_transmittance(a_pos, a_light.x, a_light.z);
-  vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) * sun_t + u_sky_rgb * (0.6 + 0.4 * n.z) * a_light.y +
+  vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) * sun_t + sky_light(a_light.y) * (0.6 + 0.4 * n.z) * a_light.y +
                      headlight(a_pos, n)) *
                     u_exposure;
   v_ir = u_ir * vec2(max(dot(n, u_sun_dir), 0.0) * sun_t, (0.6 + 0.4 * n.z) * a_light.y);
@@ -534,6 +534,18 @@ const char* ShadowDefines(int variant) {
   return kDefines[variant & 3];
 }
 
+// The colour of the sky's light reaching a point, spliced where a vertex
+// shader says @SKY_LIGHT@: `sky` is its visibility of the sky (0.3 + 0.7 x
+// the transmittance straight up, as cast per vertex or instance). What
+// comes through a canopy has passed through and off leaves (u_canopy_rgb:
+// the sky's luminance in the leaves' colour), the open sky's share blue.
+constexpr const char* kSkyLight = R"(uniform vec3 u_sky_rgb;
+uniform vec3 u_canopy_rgb;
+vec3 sky_light(float sky) {
+  return mix(u_canopy_rgb, u_sky_rgb, clamp((sky - 0.3) / 0.7, 0.0, 1.0));
+}
+)";
+
 // The robot's headlights, per vertex, spliced where a vertex shader says
 // @HEADLIGHT@: a cone with a soft edge, cosine on the surface, 1 / r^2.
 constexpr const char* kHeadlight = R"(uniform int u_head_on;
@@ -565,6 +577,8 @@ static GLuint Compile(GLenum type, const char* raw, const char* defines) {
     text.replace(at, 15, kShadowLookup);
   for (size_t at = text.find("@SHADOWED@"); at != std::string::npos; at = text.find("@SHADOWED@"))
     text.replace(at, 10, kShadowed);
+  for (size_t at = text.find("@SKY_LIGHT@"); at != std::string::npos; at = text.find("@SKY_LIGHT@"))
+    text.replace(at, 11, kSkyLight);
   for (size_t at = text.find("@HEADLIGHT@"); at != std::string::npos; at = text.find("@HEADLIGHT@"))
     text.replace(at, 11, kHeadlight);
   const char* source = text.c_str();
@@ -1205,6 +1219,12 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   const float sun_scale = static_cast<float>(sl.sun_intensity);
   const Eigen::Vector3f sun_rgb = sl.sun_rgb.cast<float>();
   const Eigen::Vector3f sky_rgb = sl.ambient_rgb.cast<float>();
+  // Light through a canopy: the sky's luminance in the colour of sunlit
+  // leaves seen from below (yellow-green; in winter the dry brown of beech
+  // leaves and bark), luminance 1.
+  const Eigen::Vector3f leaves = m.winter ? Eigen::Vector3f(1.05f, 1.0f, 0.92f) : Eigen::Vector3f(0.92f, 1.05f, 0.8f);
+  const Eigen::Vector3f canopy_rgb = sky_rgb.dot(Eigen::Vector3f(0.2126f, 0.7152f, 0.0722f)) * leaves /
+                                     leaves.dot(Eigen::Vector3f(0.2126f, 0.7152f, 0.0722f));
   const float exposure = static_cast<float>(exposure_value);
   const Eigen::Vector3f zenith = sl.zenith_rgb.cast<float>();
   const Eigen::Vector3f horizon = sl.horizon_rgb.cast<float>();
@@ -1252,6 +1272,7 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
     ml.sun_dir = sun;
     ml.sun_rgb = sun_rgb;
     ml.sky_rgb = sky_rgb;
+    ml.canopy_rgb = canopy_rgb;
     ml.haze_rgb = haze;
     ml.eye = eye;
     ml.exposure = exposure;
@@ -1297,6 +1318,7 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
     glUniform3fv(glGetUniformLocation(prog, "u_sun_dir"), 1, sun.data());
     glUniform3fv(glGetUniformLocation(prog, "u_sun_rgb"), 1, sun_rgb.data());
     glUniform3fv(glGetUniformLocation(prog, "u_sky_rgb"), 1, sky_rgb.data());
+    glUniform3fv(glGetUniformLocation(prog, "u_canopy_rgb"), 1, canopy_rgb.data());
     glUniform1f(glGetUniformLocation(prog, "u_contrast"), static_cast<float>(m.appearance.texture_contrast));
     glUniform1f(glGetUniformLocation(prog, "u_exposure"), exposure);
     glUniform3fv(glGetUniformLocation(prog, "u_eye"), 1, eye.data());

@@ -28,8 +28,10 @@ struct ExposureSpec {
   /// automatic one starts. In (0, 100].
   double value{1.6};
   /// Mean linear sensor level the automatic exposure aims at (of the
-  /// image's lower two thirds: the ground, not the sky). In (0, 1).
-  double target_level{0.28};
+  /// image's lower two thirds: the ground, not the sky): 18 % grey, the
+  /// metering convention (the Freiburg forest photos average 0.13 there).
+  /// In (0, 1).
+  double target_level{0.18};
   /// Frames between an image and the exposure set from it taking effect
   /// (the camera's metering and register pipeline). In [0, 30].
   int delay_frames{2};
