@@ -418,6 +418,21 @@ TEST(Light, CrownsShadeTrunksBlockOpenGroundIsLit) {
   // A point on the pole itself does not shade itself.
   const int pole = static_cast<int>(w.instances().size()) - 1;
   EXPECT_EQ(w.LightTransmittance(base + Eigen::Vector3d(0, 0, 1), sun, pole), 1.0);
+  // Without the solids a renderer's shadow map holds (the pole is one), the
+  // point behind it is lit; a rock's shadow stays in both answers.
+  double unmapped = -1;
+  EXPECT_EQ(w.LightTransmittance(shaded, sun, -1, &unmapped), 0.0);
+  EXPECT_EQ(unmapped, 1.0);
+  EXPECT_EQ(w.LightTransmittance(lit, sun, -1, &unmapped), 1.0);
+  EXPECT_EQ(unmapped, 1.0);
+  WorldSpec rocky = spec;
+  rocky.props.clear();
+  rocky.obstacles = {ObstacleSpec{ObstacleType::kRock, 20.0, 4.0, 0.0, -1.0, 2.0}};
+  const World r = World::Generate(rocky);
+  const Eigen::Vector3d rock = r.instances().back().position.cast<double>();
+  const Eigen::Vector3d behind_rock = r.GroundAt(rock.head<2>() + Eigen::Vector2d(0.6, 0)) + Eigen::Vector3d(0, 0, 0.03);
+  EXPECT_EQ(r.LightTransmittance(behind_rock, sun, -1, &unmapped), 0.0);
+  EXPECT_EQ(unmapped, 0.0);
   // Under a forest's canopy the sky straight up is mostly hidden, and the
   // sun comes through in patches.
   WorldSpec forest;
