@@ -294,3 +294,69 @@ TEST(Physics, SkidSteeringTurnsWiderThanItsTrack) {
 
 }  // namespace
 }  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+// A trail along x whose ground tilts across it ever more steeply: flat at
+// x = 0, a side slope of `max_deg` from x = 10 m on (height tan(slope) y).
+worlds::World SideSlope(double max_deg, worlds::Material material) {
+  std::vector<Eigen::Vector2d> pts;
+  std::vector<double> widths;
+  for (int i = 0; i <= 40; ++i) {
+    pts.emplace_back(i, 0);
+    widths.push_back(30.0);  // all of it the material (no grass to trip on)
+  }
+  worlds::Heightfield hf({-20, -20}, 0.25, 321, 161);
+  const double g = std::tan(max_deg * std::numbers::pi / 180);
+  for (int j = 0; j < hf.ny(); ++j)
+    for (int i = 0; i < hf.nx(); ++i) {
+      const Eigen::Vector3d v = hf.Vertex(i, j);
+      hf.at(i, j) = static_cast<float>(g * std::clamp(v.x() / 10.0, 0.0, 1.0) * v.y());
+    }
+  return worlds::World(worlds::WorldSpec{}, hf, worlds::Trail(pts, widths, 1.5),
+                       {{0.0, 40.0, worlds::SectionType::kField, material}});
+}
+
+struct SideSlopeRun {
+  double min_up_z{1};  // the chassis' up axis, lowest z reached
+  Eigen::Vector3d end;
+};
+
+SideSlopeRun DriveAcross(const worlds::World& world, const RobotSpec& spec, double seconds) {
+  Physics physics(world, spec, {2, 0}, 0.0, 200);
+  physics.SetCommand(1.0, 0.0);
+  SideSlopeRun run;
+  for (int i = 0; i < static_cast<int>(200 * seconds); ++i) {
+    physics.Step();
+    run.min_up_z = std::min(run.min_up_z, physics.VehiclePose().linear()(2, 2));
+  }
+  run.end = physics.VehiclePose().translation();
+  return run;
+}
+
+TEST(Physics, TipsOverOnAnExcessiveSideSlopeAndSlidesWhereGripIsLow) {
+  // The RMP 400's centre of mass at axle height over a 0.62 m track tips at
+  // atan(0.31 / 0.28) ~ 48 degrees of side slope, if the tyres hold it.
+  // Tilts are against the vertical: standing on a slope of a degrees tilts
+  // the chassis by a; tipping over adds to it.
+  auto deg = [](double up_z) { return std::acos(std::clamp(up_z, -1.0, 1.0)) * 180 / std::numbers::pi; };
+  // 25 degrees on asphalt: it drives on upright.
+  const SideSlopeRun mild = DriveAcross(SideSlope(25, worlds::Material::kAsphalt), RobotSpec{}, 12);
+  EXPECT_LT(deg(mild.min_up_z), 30);
+  EXPECT_GT(mild.end.x(), 10.0);
+  // 60 degrees with tyres that grip (1.8 on asphalt > tan 60): over it goes,
+  // onto its side and beyond (the bed's tip_over_deg, 45, stops a run).
+  RobotSpec grippy;
+  grippy.wheel_friction = 2.0;
+  const SideSlopeRun steep = DriveAcross(SideSlope(60, worlds::Material::kAsphalt), grippy, 12);
+  EXPECT_GT(deg(steep.min_up_z), 60 + 45);
+  // 40 degrees of snow (0.25 < tan 40): it slides down the slope instead,
+  // tilted no more than the slope (6 s: before it leaves the 40 m field).
+  const SideSlopeRun snow = DriveAcross(SideSlope(40, worlds::Material::kSnow), RobotSpec{}, 6);
+  EXPECT_LT(deg(snow.min_up_z), 40 + 15);
+  EXPECT_LT(snow.end.y(), -2.0) << "downhill is -y";
+}
+
+}  // namespace
+}  // namespace trail::sim
