@@ -203,25 +203,18 @@ cv::Mat MotionBlur(const cv::Mat& bgr, const cv::Mat& depth, const Intrinsics& k
     float* out = linear.ptr<float>(y);
     for (int i = 0; i < 3 * w; ++i) out[i] = decode[in[i]];
   }
-  cv::Mat grid(h, w, CV_32FC2);
-  for (int y = 0; y < h; ++y) {
-    cv::Vec2f* g = grid.ptr<cv::Vec2f>(y);
-    for (int x = 0; x < w; ++x) g[x] = cv::Vec2f(static_cast<float>(x), static_cast<float>(y));
-  }
-  cv::Mat sum = cv::Mat::zeros(h, w, CV_32FC3), map, fixed_xy, fixed_frac, sampled;
+  cv::Mat sum = cv::Mat::zeros(h, w, CV_32FC3), map(h, w, CV_32FC2), sampled;
   for (int n = 0; n < samples; ++n) {
-    const double s = static_cast<double>(n) / static_cast<double>(samples - 1);
-    map.create(h, w, CV_32FC2);
-    const float fs = static_cast<float>(s);
+    const float s = static_cast<float>(n) / static_cast<float>(samples - 1);
     for (int y = 0; y < h; ++y) {
-      const cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
-      const cv::Vec2f* g = grid.ptr<cv::Vec2f>(y);
-      cv::Vec2f* m = map.ptr<cv::Vec2f>(y);
-      for (int x = 0; x < w; ++x) m[x] = g[x] - fs * f[x];
+      const float* f = flow.ptr<float>(y);
+      float* m = map.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        m[2 * x] = static_cast<float>(x) - s * f[2 * x];
+        m[2 * x + 1] = static_cast<float>(y) - s * f[2 * x + 1];
+      }
     }
-    // Fixed-point maps: OpenCV's fast path.
-    cv::convertMaps(map, cv::noArray(), fixed_xy, fixed_frac, CV_16SC2);
-    cv::remap(linear, sampled, fixed_xy, fixed_frac, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::remap(linear, sampled, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     sum += sampled;
   }
   // Back to sRGB bytes through a table of 4096 linear levels.
