@@ -9,6 +9,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "trail/sim/gl_context.hpp"
@@ -567,20 +568,13 @@ static GLuint Compile(GLenum type, const char* raw, const char* defines) {
   std::string text(raw);
   // Defines go right after the #version line.
   if (defines && *defines) text.insert(text.find('\n') + 1, defines);
-  for (size_t at = text.find("@TO_SRGB@"); at != std::string::npos; at = text.find("@TO_SRGB@"))
-    text.replace(at, 9, kToSrgb);
-  for (size_t at = text.find("@SHADOW_VS@"); at != std::string::npos; at = text.find("@SHADOW_VS@"))
-    text.replace(at, 11, kShadowVs);
-  for (size_t at = text.find("@SHADOW_FS@"); at != std::string::npos; at = text.find("@SHADOW_FS@"))
-    text.replace(at, 11, kShadowFs);
-  for (size_t at = text.find("@SHADOW_LOOKUP@"); at != std::string::npos; at = text.find("@SHADOW_LOOKUP@"))
-    text.replace(at, 15, kShadowLookup);
-  for (size_t at = text.find("@SHADOWED@"); at != std::string::npos; at = text.find("@SHADOWED@"))
-    text.replace(at, 10, kShadowed);
-  for (size_t at = text.find("@SKY_LIGHT@"); at != std::string::npos; at = text.find("@SKY_LIGHT@"))
-    text.replace(at, 11, kSkyLight);
-  for (size_t at = text.find("@HEADLIGHT@"); at != std::string::npos; at = text.find("@HEADLIGHT@"))
-    text.replace(at, 11, kHeadlight);
+  const std::pair<std::string_view, const char*> snippets[] = {
+      {"@TO_SRGB@", kToSrgb},           {"@SHADOW_VS@", kShadowVs}, {"@SHADOW_FS@", kShadowFs},
+      {"@SHADOW_LOOKUP@", kShadowLookup}, {"@SHADOWED@", kShadowed}, {"@SKY_LIGHT@", kSkyLight},
+      {"@HEADLIGHT@", kHeadlight}};
+  // In this order: a snippet may itself splice later ones.
+  for (const auto& [tag, snippet] : snippets)
+    for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag)) text.replace(at, tag.size(), snippet);
   const char* source = text.c_str();
   const GLuint shader = glCreateShader(type);
   glShaderSource(shader, 1, &source, nullptr);

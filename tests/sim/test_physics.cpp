@@ -152,20 +152,30 @@ TEST(Physics, TheRobotCrossesTheBridgeOnItsDeck) {
 namespace trail::sim {
 namespace {
 
-// A plane rising along +x at `grade` (rise over run), the trail straight up
-// it, its tread of `material`.
-worlds::World Incline(double grade, worlds::Material material) {
+// Test ground 80 m x 40 m (0.25 m cells) of height(x, y), a straight 40 m
+// trail along +x from the origin, `width_m` wide, its tread of `material`.
+template <class Height>
+worlds::World TestGround(Height height, worlds::Material material, double width_m) {
   std::vector<Eigen::Vector2d> pts;
   std::vector<double> widths;
   for (int i = 0; i <= 40; ++i) {
     pts.emplace_back(i, 0);
-    widths.push_back(2.0);
+    widths.push_back(width_m);
   }
   worlds::Heightfield hf({-20, -20}, 0.25, 321, 161);
   for (int j = 0; j < hf.ny(); ++j)
-    for (int i = 0; i < hf.nx(); ++i) hf.at(i, j) = static_cast<float>(grade * hf.Vertex(i, j).x());
+    for (int i = 0; i < hf.nx(); ++i) {
+      const Eigen::Vector3d v = hf.Vertex(i, j);
+      hf.at(i, j) = static_cast<float>(height(v.x(), v.y()));
+    }
   return worlds::World(worlds::WorldSpec{}, hf, worlds::Trail(pts, widths, 1.0),
                        {{0.0, 40.0, worlds::SectionType::kField, material}});
+}
+
+// A plane rising along +x at `grade` (rise over run), the trail straight up
+// it, its tread of `material`.
+worlds::World Incline(double grade, worlds::Material material) {
+  return TestGround([grade](double x, double) { return grade * x; }, material, 2.0);
 }
 
 double ClimbFor6s(const worlds::World& world) {
@@ -299,23 +309,11 @@ namespace trail::sim {
 namespace {
 
 // A trail along x whose ground tilts across it ever more steeply: flat at
-// x = 0, a side slope of `max_deg` from x = 10 m on (height tan(slope) y).
+// x = 0, a side slope of `max_deg` from x = 10 m on (height tan(slope) y);
+// all of it the material (no grass beside the tread to trip on).
 worlds::World SideSlope(double max_deg, worlds::Material material) {
-  std::vector<Eigen::Vector2d> pts;
-  std::vector<double> widths;
-  for (int i = 0; i <= 40; ++i) {
-    pts.emplace_back(i, 0);
-    widths.push_back(30.0);  // all of it the material (no grass to trip on)
-  }
-  worlds::Heightfield hf({-20, -20}, 0.25, 321, 161);
   const double g = std::tan(max_deg * std::numbers::pi / 180);
-  for (int j = 0; j < hf.ny(); ++j)
-    for (int i = 0; i < hf.nx(); ++i) {
-      const Eigen::Vector3d v = hf.Vertex(i, j);
-      hf.at(i, j) = static_cast<float>(g * std::clamp(v.x() / 10.0, 0.0, 1.0) * v.y());
-    }
-  return worlds::World(worlds::WorldSpec{}, hf, worlds::Trail(pts, widths, 1.5),
-                       {{0.0, 40.0, worlds::SectionType::kField, material}});
+  return TestGround([g](double x, double y) { return g * std::clamp(x / 10.0, 0.0, 1.0) * y; }, material, 30.0);
 }
 
 struct SideSlopeRun {
