@@ -28,13 +28,11 @@ uniform float u_haze_dist;
 uniform int u_winter;
 uniform float u_texels_per_pixel_at_1m;
 uniform vec2 u_ir;
-out vec3 v_color;   // sRGB, haze included
-out vec2 v_ir;      // near-infrared irradiance: the sun's part, the sky's
+out vec3 v_color;   // sRGB, haze and the maps' shadows included
+out float v_ir;     // near-infrared irradiance
 @SHADOW_VS@
 @SHADOW_LOOKUP@
-#ifdef ANY_SHADOW
-out float v_vis;  // the sun's share reaching the vertex past the maps' casters
-#endif
+@SHADOWED@
 out vec2 v_uv;
 out float v_lod;
 out float v_grain;
@@ -61,17 +59,20 @@ void main() {
   float direct = leafy ? max((ndl + 0.6) / 1.6, 0.0) * 0.8 : max(ndl, 0.0);
   float sky = leafy ? 0.75 : 0.6 + 0.4 * n.z;
   vec3 irradiance = (u_sun_rgb * direct * a_light.x + sky_light(a_light.y) * sky * a_light.y + headlight(a_pos, n)) * u_exposure;
-  v_ir = u_ir * vec2(direct * a_light.x, sky * a_light.y);
+  float dist = length(a_pos - u_eye);
+  float haze = exp(-dist / u_haze_dist);
+  v_color = to_srgb(albedo * irradiance * haze + (1.0 - haze) * u_haze_rgb);
 #ifdef ANY_SHADOW
   // Looked up per vertex: grass blades and leaves are small, and meshes
   // cover much of a field's image (per fragment cost ~1 ms a frame).
   shadow_coords(a_pos, dot(u_sun_rgb, vec3(0.2126, 0.7152, 0.0722)) * direct * a_light.x,
                 dot(u_sky_rgb, vec3(0.2126, 0.7152, 0.0722)) * sky * a_light.y);
-  v_vis = shadow_visible();
+  float vis = shadow_visible();
+  v_color = shadowed(v_color, v_shade, vis);
+  v_ir = dot(u_ir, vec2(direct * a_light.x * vis, sky * a_light.y));
+#else
+  v_ir = dot(u_ir, vec2(direct * a_light.x, sky * a_light.y));
 #endif
-  float dist = length(a_pos - u_eye);
-  float haze = exp(-dist / u_haze_dist);
-  v_color = to_srgb(albedo * irradiance * haze + (1.0 - haze) * u_haze_rgb);
   v_tread = role == 4 ? 1.0 : 0.0;
   // The grain's amplitude in sRGB (about the linear one over 2.2), and its
   // mip level from the pixel footprint at this distance (no derivatives).
@@ -92,26 +93,14 @@ in vec2 v_uv;
 in float v_lod;
 in float v_grain;
 in float v_tread;
-in vec2 v_ir;
+in float v_ir;
 uniform sampler2D u_noise;
-#ifdef ANY_SHADOW
-in float v_sun_share;
-in float v_vis;
-#endif
-@SHADOWED@
 layout(location = 0) out vec4 o_color;
 void main() {
   float fine = textureLod(u_noise, v_uv, v_lod).r * 2.0 - 1.0;
   vec3 colour = v_color * (1.0 + v_grain * fine);
-#ifdef ANY_SHADOW
-  float vis = v_vis;
-  float ir = v_ir.x * vis + v_ir.y;
-  colour = shadowed(colour, v_sun_share, vis);
-#else
-  float ir = v_ir.x + v_ir.y;
-#endif
   // Alpha: trail mask (top bit) and near-infrared irradiance (low seven).
-  o_color = vec4(colour, (v_tread * 128.0 + floor(clamp(ir, 0.0, 1.0) * 127.0 + 0.5)) / 255.0);
+  o_color = vec4(colour, (v_tread * 128.0 + floor(clamp(v_ir, 0.0, 1.0) * 127.0 + 0.5)) / 255.0);
 }
 )";
 

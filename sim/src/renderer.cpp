@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
 #include "trail/sim/gl_context.hpp"
 #include "mesh_layer.hpp"
 
@@ -156,7 +158,7 @@ void main() {
   vec3 colour = tread ? v_tread.rgb * (1.0 + v_tread.w * fine.g) : v_border.rgb * (1.0 + v_border.w * fine.r);
 #ifdef ANY_SHADOW
   float vis = shadow_visible();
-  colour = shadowed(colour, v_sun_share, vis);
+  colour = shadowed(colour, v_shade, vis);
   float ir = v_ir.x * vis + v_ir.y;
 #else
   float ir = v_ir.x + v_ir.y;
@@ -179,23 +181,26 @@ void main() {
   // Slope-scaled offset: no acne on the casters' own lit faces, and little
   // enough that shadows stay attached to their feet (no peter-panning).
   float z = gl_FragCoord.z;
-  o_depth = z + 1.5 * max(abs(dFdx(z)), abs(dFdy(z))) + 2.0 / 16777216.0;
+  o_depth = z + 1.5 * max(abs(dFdx(z)), abs(dFdy(z))) + 1.0 / 65535.0;
 }
 )";
 
-const char* kSkyVs = R"(#version 330 core
-uniform mat4 u_inv_view_proj;
-uniform vec3 u_eye;
+// The sky depends on the direction only (the sun is fixed for a run), so
+// it is baked once into a small cube map of linear radiance at exposure 1
+// (kSkyBakeFs, one face per draw) and each frame looks it up (kSkyFs): on
+// llvmpipe the Preetham model per pixel cost ~200 instructions, a third of
+// a field frame's sky-covered pixels' time.
+const char* kSkyBakeVs = R"(#version 330 core
+uniform mat3 u_face;  // the face's direction of (a, b, 1), a and b in [-1, 1] across it
 out vec3 v_ray;
 void main() {
   vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2)) * 2.0 - 1.0;
-  vec4 far_point = u_inv_view_proj * vec4(p, 1.0, 1.0);
-  v_ray = far_point.xyz / far_point.w - u_eye;
-  gl_Position = vec4(p, 1.0, 1.0);
+  v_ray = u_face * vec3(p, 1.0);
+  gl_Position = vec4(p, 0.0, 1.0);
 }
 )";
 
-const char* kSkyFs = R"(#version 330 core
+const char* kSkyBakeFs = R"(#version 330 core
 in vec3 v_ray;
 uniform vec3 u_sun_dir;
 uniform vec3 u_zenith_rgb;
@@ -212,7 +217,6 @@ uniform vec3 u_twilight;
 uniform float u_cloud;
 uniform float u_sky_scale;
 layout(location = 0) out vec4 o_color;
-@TO_SRGB@
 float perez(int k, float cos_theta, float gamma) {
   return (1.0 + u_perez[k] * exp(u_perez[k + 1] / max(cos_theta, 0.01))) *
          (1.0 + u_perez[k + 2] * exp(u_perez[k + 3] * gamma) + u_perez[k + 4] * cos(gamma) * cos(gamma));
@@ -233,13 +237,40 @@ void main() {
   } else {
     sky = mix(u_horizon_rgb, u_zenith_rgb, pow(up, 0.6));
   }
+  // The glow around the sun (smooth, baked; the disc is drawn per pixel).
   float cos_sun = max(dot(d, u_sun_dir), 0.0);
-  sky += u_sun_rgb * (0.25 * pow(cos_sun, 8.0) + 4.0 * step(0.99996, cos_sun));
+  sky += u_sun_rgb * 0.25 * pow(cos_sun, 8.0);
+  o_color = vec4(sky, 1.0);
+}
+)";
+
+const char* kSkyVs = R"(#version 330 core
+uniform mat4 u_inv_view_proj;
+uniform vec3 u_eye;
+out vec3 v_ray;
+void main() {
+  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2)) * 2.0 - 1.0;
+  vec4 far_point = u_inv_view_proj * vec4(p, 1.0, 1.0);
+  v_ray = far_point.xyz / far_point.w - u_eye;
+  gl_Position = vec4(p, 1.0, 1.0);
+}
+)";
+
+const char* kSkyFs = R"(#version 330 core
+in vec3 v_ray;
+uniform samplerCube u_sky;  // linear radiance at exposure 1
+uniform vec3 u_sun_dir;
+uniform vec3 u_sun_rgb;     // the sun's disc, exposed
+uniform float u_exposure;
+layout(location = 0) out vec4 o_color;
+@TO_SRGB@
+void main() {
+  vec3 d = normalize(v_ray);
+  vec3 sky = texture(u_sky, d).rgb * u_exposure + u_sun_rgb * (4.0 * step(0.99996, dot(d, u_sun_dir)));
   o_color = vec4(to_srgb(sky), 0.0);
 }
 )";
 
-// Tileable value noise, four independent octave sums in RGBA (8 bit).
 std::vector<unsigned char> MakeNoiseTexture() {
   auto lattice = [](int x, int y, unsigned salt) {
     unsigned h = static_cast<unsigned>(x) * 0x8da6b343u ^ static_cast<unsigned>(y) * 0xd8163841u ^
@@ -321,23 +352,35 @@ std::array<float, 3> SampleNoise(const std::vector<unsigned char>& texels, doubl
 // the four sides (bottom, top, left, right), drawn only where the neighbour
 // across that side has another level of detail (the only place a crack can
 // open).
+// Parts of a tile's index list: the grid's four quadrants (x, then y),
+// culled one by one where a tile is near (its triangles are dense there),
+// then the skirts of sides 0..3.
+constexpr int kQuadrants = 4;
+constexpr int kParts = kQuadrants + 4;
 struct TileIndexList {
   std::vector<GLuint> idx;
-  std::array<GLsizei, 5> start{}, count{};  // grid, then sides 0..3
+  std::array<GLsizei, kParts> start{}, count{};
 };
 
 TileIndexList TileIndices(int stride) {
   TileIndexList out;
   auto& idx = out.idx;
   auto g = [](int i, int j) { return static_cast<GLuint>(j * kTileVerts + i); };
-  for (int j = 0; j < kTileCells; j += stride) {
-    for (int i = 0; i < kTileCells; i += stride) {
-      const GLuint a = g(i, j), b = g(i + stride, j), c = g(i, j + stride),
-                   d = g(i + stride, j + stride);
-      idx.insert(idx.end(), {a, c, b, b, c, d});
+  constexpr int kHalf = kTileCells / 2;
+  for (int q = 0; q < kQuadrants; ++q) {
+    out.start[q] = static_cast<GLsizei>(idx.size());
+    // A stride wider than a quadrant: the whole grid in the first.
+    const int i0 = stride > kHalf ? 0 : (q % 2) * kHalf, j0 = stride > kHalf ? 0 : (q / 2) * kHalf;
+    const int i1 = stride > kHalf ? (q == 0 ? kTileCells : 0) : i0 + kHalf;
+    const int j1 = stride > kHalf ? (q == 0 ? kTileCells : 0) : j0 + kHalf;
+    for (int j = j0; j < j1; j += stride) {
+      for (int i = i0; i < i1; i += stride) {
+        const GLuint a = g(i, j), b = g(i + stride, j), c = g(i, j + stride), d = g(i + stride, j + stride);
+        idx.insert(idx.end(), {a, c, b, b, c, d});
+      }
     }
+    out.count[q] = static_cast<GLsizei>(idx.size()) - out.start[q];
   }
-  out.count[0] = static_cast<GLsizei>(idx.size());
   // Skirt vertices follow the grid: bottom row, top row, left column, right
   // column, kTileVerts each, hanging kSkirtDepth below their border vertex.
   auto skirt = [](int side, int k) { return static_cast<GLuint>(kGridVerts + side * kTileVerts + k); };
@@ -350,13 +393,13 @@ TileIndexList TileIndices(int stride) {
     }
   };
   for (int side = 0; side < 4; ++side) {
-    out.start[side + 1] = static_cast<GLsizei>(idx.size());
+    out.start[kQuadrants + side] = static_cast<GLsizei>(idx.size());
     for (int k = 0; k < kTileCells; k += stride) {
       const GLuint a = border(side, k), b = border(side, k + stride);
       const GLuint sa = skirt(side, k), sb = skirt(side, k + stride);
       idx.insert(idx.end(), {a, b, sa, b, sb, sa});
     }
-    out.count[side + 1] = static_cast<GLsizei>(idx.size()) - out.start[side + 1];
+    out.count[kQuadrants + side] = static_cast<GLsizei>(idx.size()) - out.start[kQuadrants + side];
   }
   return out;
 }
@@ -437,8 +480,9 @@ constexpr const char* kToSrgb = R"(vec3 to_srgb(vec3 c) {
 // draw uses the variant of the maps that can shade it, so ground no
 // caster's shadow reaches pays nothing.
 // Vertex side, spliced where a shader says @SHADOW_VS@: shadow_coords(p,
-// sun, sky) sets each map's position of p and the sun's share of the
-// light there (from the sun's and the sky's luminance on the surface).
+// sun, sky) sets each map's position of p and v_shade, the factor on the
+// encoded colour where the sun is shadowed (from the sun's and the sky's
+// luminance on the surface; a power per vertex, not per fragment).
 constexpr const char* kShadowVs = R"(#ifdef SUN_SHADOW
 uniform mat4 u_shadow_vp;  // world -> the sun's map of the world's casters, [0, 1]^3
 out vec3 v_shadow;
@@ -459,9 +503,10 @@ float sun_transmittance(vec3 p, float full, float unmapped) {
 #endif
 }
 #ifdef ANY_SHADOW
-out float v_sun_share;
+out float v_shade;
 void shadow_coords(vec3 p, float sun_part, float sky_part) {
-  v_sun_share = sun_part / max(sun_part + sky_part, 1e-6);
+  // The sky's share of the light, ~2.2 gamma for the encoded ratio.
+  v_shade = pow(sky_part / max(sun_part + sky_part, 1e-6), 0.4545);
 #ifdef SUN_SHADOW
   v_shadow = (u_shadow_vp * vec4(p, 1.0)).xyz * 0.5 + 0.5;
 #endif
@@ -503,12 +548,13 @@ float shadow_visible() {
 #endif
 )";
 
-// Colour with the sun's share `share` of its light taken away where
-// shadowed (the colour is sRGB-encoded; ~2.2 gamma for the ratio); spliced
+// Colour with the sun's light taken away where shadowed (`shade`: the
+// factor on the encoded colour without the sun, from shadow_coords; `vis`
+// is 0 or 1, so the power of the linear ratio is taken per vertex); spliced
 // where a shader says @SHADOWED@.
 constexpr const char* kShadowed = R"(#ifdef ANY_SHADOW
-vec3 shadowed(vec3 c, float share, float vis) {
-  return c * pow(max(1.0 - share * (1.0 - vis), 0.0), 0.4545);
+vec3 shadowed(vec3 c, float shade, float vis) {
+  return c * mix(shade, 1.0, vis);
 }
 #endif
 )";
@@ -516,7 +562,7 @@ vec3 shadowed(vec3 c, float share, float vis) {
 // Fragment side of a per-fragment lookup, spliced where a shader says
 // @SHADOW_FS@.
 constexpr const char* kShadowFs = R"(#ifdef ANY_SHADOW
-in float v_sun_share;
+in float v_shade;
 #endif
 #ifdef SUN_SHADOW
 in vec3 v_shadow;
@@ -631,10 +677,12 @@ struct Renderer::Impl {
   SkyLight sky;  // resolved once: the sun is fixed for a run
   worlds::AppearanceSpec appearance;
   GLuint terrain_programs[4]{}, sky_program{0}, sky_vao{0}, noise_texture{0}, edge_texture{0};
+  GLuint sky_cube{0};  // the sky's radiance at exposure 1 by direction
+  void BakeSky();
   float trail_spacing{1};
   int trail_points{0};
   GLuint ibo[kLevels]{};
-  std::array<GLsizei, 5> index_start[kLevels]{}, index_count[kLevels]{};
+  std::array<GLsizei, kParts> index_start[kLevels]{}, index_count[kLevels]{};
   // Fine tiles (kTileCells cells a side; vao 0 until built) and coarse
   // tiles (kCoarse x kCoarse fine tiles each, every kCoarse-th vertex).
   int tiles_x{0}, tiles_y{0}, coarse_x{0}, coarse_y{0};
@@ -678,7 +726,7 @@ struct Renderer::Impl {
   // The ground the robot's shadow can cover now (its box swept down the
   // sun's rays), empty when it casts none.
   Eigen::AlignedBox2f RobotShadeBox() const;
-  cv::Mat rgba;  // read-back buffer, reused frame to frame
+  cv::Mat rgba, alpha;  // read-back buffers, reused frame to frame
   struct Visible {
     float dist;
     const Tile* tile;
@@ -888,6 +936,75 @@ void Renderer::Impl::EnsureFramebuffer(int w, int h) {
   fb_height = h;
 }
 
+void Renderer::Impl::BakeSky() {
+  // 64 texels per 90 degrees: the model varies over tens of degrees (the
+  // sun's glow too); its disc is drawn per pixel.
+  constexpr int kFace = 64;
+  glGenTextures(1, &sky_cube);
+  glBindTexture(GL_TEXTURE_CUBE_MAP, sky_cube);
+  for (int f = 0; f < 6; ++f)
+    glTexImage2D(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, 0, GL_RGBA16F, kFace, kFace, 0, GL_RGBA, GL_FLOAT, nullptr);
+  glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+    glTexParameteri(GL_TEXTURE_CUBE_MAP, wrap, GL_CLAMP_TO_EDGE);
+  glEnable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
+  const GLuint program = gl::Link(kSkyBakeVs, kSkyBakeFs);
+  glUseProgram(program);
+  const SkyLight& sl = sky;
+  auto set3 = [program](const char* name, const Eigen::Vector3d& v) {
+    const Eigen::Vector3f f = v.cast<float>();
+    glUniform3fv(glGetUniformLocation(program, name), 1, f.data());
+  };
+  set3("u_sun_dir", sl.sun_dir);
+  set3("u_zenith_rgb", sl.zenith_rgb);
+  set3("u_horizon_rgb", sl.horizon_rgb);
+  set3("u_sun_rgb", sl.sun_rgb);
+  glUniform1i(glGetUniformLocation(program, "u_preetham"), sl.preetham ? 1 : 0);
+  if (sl.preetham) {
+    float perez[15];
+    for (int i = 0; i < 5; ++i) {
+      perez[i] = static_cast<float>(sl.perez_Y[static_cast<size_t>(i)]);
+      perez[5 + i] = static_cast<float>(sl.perez_x[static_cast<size_t>(i)]);
+      perez[10 + i] = static_cast<float>(sl.perez_y[static_cast<size_t>(i)]);
+    }
+    glUniform1fv(glGetUniformLocation(program, "u_perez"), 15, perez);
+    set3("u_zenith_xyY", sl.zenith_xyY);
+    // Below the horizon the model breaks down: it sees the sun just above.
+    Eigen::Vector3d model_sun = sl.sun_dir;
+    if (model_sun.z() < 0.02)
+      model_sun = Eigen::Vector3d(model_sun.x(), model_sun.y(), 0.0).normalized() * std::sqrt(1 - 0.02 * 0.02) +
+                  Eigen::Vector3d(0, 0, 0.02);
+    set3("u_model_sun", model_sun);
+    set3("u_twilight", sl.twilight_rgb);
+    glUniform1f(glGetUniformLocation(program, "u_cloud"), static_cast<float>(sl.cloud));
+    glUniform1f(glGetUniformLocation(program, "u_sky_scale"), static_cast<float>(sl.sky_scale));
+  }
+  // Each face's direction of (a, b, 1), with a and b the window's x and y
+  // across it in [-1, 1] (OpenGL's cube map layout: +X, -X, +Y, -Y, +Z, -Z).
+  const float faces[6][9] = {{0, 0, -1, 0, -1, 0, 1, 0, 0},  {0, 0, 1, 0, -1, 0, -1, 0, 0},
+                             {1, 0, 0, 0, 0, 1, 0, 1, 0},    {1, 0, 0, 0, 0, -1, 0, -1, 0},
+                             {1, 0, 0, 0, -1, 0, 0, 0, 1},   {-1, 0, 0, 0, -1, 0, 0, 0, -1}};
+  GLuint fb = 0;
+  glGenFramebuffers(1, &fb);
+  glBindFramebuffer(GL_FRAMEBUFFER, fb);
+  glViewport(0, 0, kFace, kFace);
+  glDisable(GL_DEPTH_TEST);
+  glBindVertexArray(sky_vao);
+  for (int f = 0; f < 6; ++f) {
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, sky_cube, 0);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error("renderer: sky cube framebuffer incomplete");
+    glUniformMatrix3fv(glGetUniformLocation(program, "u_face"), 1, GL_FALSE, faces[f]);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  }
+  glBindVertexArray(0);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glDeleteFramebuffers(1, &fb);
+  glDeleteProgram(program);
+  glEnable(GL_DEPTH_TEST);
+}
+
 Renderer::Renderer(const worlds::World& world, const LightSpec& light)
     : context_(std::make_unique<GlContext>()), impl_(std::make_unique<Impl>()) {
   light.Validate();
@@ -897,6 +1014,7 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   for (int v = 0; v < 4; ++v) impl_->terrain_programs[v] = gl::Link(kTerrainVs, kTerrainFs, gl::ShadowDefines(v));
   impl_->sky_program = gl::Link(kSkyVs, kSkyFs);
   glGenVertexArrays(1, &impl_->sky_vao);
+  impl_->BakeSky();
   const std::vector<unsigned char> noise = MakeNoiseTexture();
   glGenTextures(1, &impl_->noise_texture);
   glBindTexture(GL_TEXTURE_2D, impl_->noise_texture);
@@ -960,6 +1078,7 @@ Renderer::~Renderer() {
   impl_->robot_shadow.Free();
   if (impl_->depth_program) glDeleteProgram(impl_->depth_program);
   glDeleteProgram(impl_->sky_program);
+  glDeleteTextures(1, &impl_->sky_cube);
   if (impl_->fbo) {
     glDeleteFramebuffers(1, &impl_->fbo);
     glDeleteRenderbuffers(1, &impl_->color_rb);
@@ -1007,7 +1126,7 @@ void Renderer::Impl::ShadowMap::Create(int texels) {
   size = texels;
   glGenTextures(1, &tex);
   glBindTexture(GL_TEXTURE_2D, tex);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, size, size, 0, GL_RED, GL_FLOAT, nullptr);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_R16, size, size, 0, GL_RED, GL_UNSIGNED_SHORT, nullptr);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
@@ -1396,16 +1515,36 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
     use_variant(variant);
     glBindVertexArray(tile.vao);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo[level]);
-    auto draw = [&](int part) {
-      glDrawRangeElements(GL_TRIANGLES, 0, kGridVerts + 4 * kTileVerts - 1, m.index_count[level][part], GL_UNSIGNED_INT,
-                          reinterpret_cast<void*>(static_cast<size_t>(m.index_start[level][part]) * sizeof(GLuint)));
-      stats_.triangles_drawn += m.index_count[level][part] / 3;
+    // Parts first to last-but-one (consecutive in the index buffer: one draw).
+    auto draw = [&](int first, int last) {
+      const GLsizei start = m.index_start[level][first];
+      const GLsizei count = m.index_start[level][last] + m.index_count[level][last] - start;
+      glDrawRangeElements(GL_TRIANGLES, 0, kGridVerts + 4 * kTileVerts - 1, count, GL_UNSIGNED_INT,
+                          reinterpret_cast<void*>(static_cast<size_t>(start) * sizeof(GLuint)));
+      stats_.triangles_drawn += count / 3;
     };
-    draw(0);
+    // The grid's quadrants in view, runs of them in one draw: a near tile
+    // is mostly beside or behind the camera, and every vertex sent costs
+    // the vertex shader and every triangle the setup, seen or not.
+    const Eigen::Vector3f mid = 0.5f * (tile.lo + tile.hi);
+    int run = -1;
+    for (int q = 0; q <= kQuadrants; ++q) {
+      bool seen = false;
+      if (q < kQuadrants && m.index_count[level][q] > 0) {
+        const Eigen::Vector3f lo(q % 2 ? mid.x() : tile.lo.x(), q / 2 ? mid.y() : tile.lo.y(), tile.lo.z());
+        const Eigen::Vector3f hi(q % 2 ? tile.hi.x() : mid.x(), q / 2 ? tile.hi.y() : mid.y(), tile.hi.z());
+        seen = m.index_count[level][1] == 0 || gl::BoxInFrustum(view_proj, lo, hi);
+      }
+      if (seen && run < 0) run = q;
+      if (!seen && run >= 0) {
+        draw(run, q - 1);
+        run = -1;
+      }
+    }
     const int neighbour[4] = {level_at(v.is_coarse, tile.tx, tile.ty - 1), level_at(v.is_coarse, tile.tx, tile.ty + 1),
                               level_at(v.is_coarse, tile.tx - 1, tile.ty), level_at(v.is_coarse, tile.tx + 1, tile.ty)};
     for (int side = 0; side < 4; ++side)
-      if (neighbour[side] >= 0 && neighbour[side] != level) draw(side + 1);
+      if (neighbour[side] >= 0 && neighbour[side] != level) draw(kQuadrants + side, kQuadrants + side);
     ++stats_.tiles_drawn;
   }
   for (const Tile& t : m.tiles) stats_.fine_tiles_resident += t.vao ? 1 : 0;
@@ -1421,32 +1560,13 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   glUniform3fv(glGetUniformLocation(m.sky_program, "u_eye"), 1, eye.data());
   glUniform3fv(glGetUniformLocation(m.sky_program, "u_sun_dir"), 1, sun.data());
   // The sky as the camera exposes it (it clips and darkens with the rest).
-  const Eigen::Vector3f zenith_seen = zenith * exposure, horizon_seen = horizon * exposure, sun_seen = sun_rgb * exposure;
-  glUniform3fv(glGetUniformLocation(m.sky_program, "u_zenith_rgb"), 1, zenith_seen.data());
-  glUniform3fv(glGetUniformLocation(m.sky_program, "u_horizon_rgb"), 1, horizon_seen.data());
+  const Eigen::Vector3f sun_seen = sun_rgb * exposure;
   glUniform3fv(glGetUniformLocation(m.sky_program, "u_sun_rgb"), 1, sun_seen.data());
-  glUniform1i(glGetUniformLocation(m.sky_program, "u_preetham"), sl.preetham ? 1 : 0);
-  if (sl.preetham) {
-    float perez[15];
-    for (int i = 0; i < 5; ++i) {
-      perez[i] = static_cast<float>(sl.perez_Y[static_cast<size_t>(i)]);
-      perez[5 + i] = static_cast<float>(sl.perez_x[static_cast<size_t>(i)]);
-      perez[10 + i] = static_cast<float>(sl.perez_y[static_cast<size_t>(i)]);
-    }
-    glUniform1fv(glGetUniformLocation(m.sky_program, "u_perez"), 15, perez);
-    const Eigen::Vector3f zxyY = sl.zenith_xyY.cast<float>();
-    glUniform3fv(glGetUniformLocation(m.sky_program, "u_zenith_xyY"), 1, zxyY.data());
-    Eigen::Vector3d model_sun = sl.sun_dir;
-    if (model_sun.z() < 0.02)
-      model_sun = Eigen::Vector3d(model_sun.x(), model_sun.y(), 0.0).normalized() * std::sqrt(1 - 0.02 * 0.02) +
-                  Eigen::Vector3d(0, 0, 0.02);
-    const Eigen::Vector3f ms = model_sun.cast<float>();
-    glUniform3fv(glGetUniformLocation(m.sky_program, "u_model_sun"), 1, ms.data());
-    const Eigen::Vector3f tw = (sl.twilight_rgb * exposure_value).cast<float>();
-    glUniform3fv(glGetUniformLocation(m.sky_program, "u_twilight"), 1, tw.data());
-    glUniform1f(glGetUniformLocation(m.sky_program, "u_cloud"), static_cast<float>(sl.cloud));
-    glUniform1f(glGetUniformLocation(m.sky_program, "u_sky_scale"), static_cast<float>(sl.sky_scale));
-  }
+  glUniform1f(glGetUniformLocation(m.sky_program, "u_exposure"), exposure);
+  glActiveTexture(GL_TEXTURE4);
+  glBindTexture(GL_TEXTURE_CUBE_MAP, m.sky_cube);
+  glUniform1i(glGetUniformLocation(m.sky_program, "u_sky"), 4);
+  glActiveTexture(GL_TEXTURE0);
   glBindVertexArray(m.sky_vao);
   glDrawArrays(GL_TRIANGLES, 0, 3);
 
@@ -1457,17 +1577,15 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   rgba.create(k.height, k.width, CV_8UC4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, k.width, k.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+  // RGBA -> BGR; the alpha's top bit -> the trail mask (0 / 255), its low
+  // seven bits -> near-infrared irradiance (OpenCV's vectorised conversions:
+  // a quarter of what cv::mixChannels took).
   RenderedView view;
-  view.bgr.create(k.height, k.width, CV_8UC3);
-  view.trail_mask.create(k.height, k.width, CV_8UC1);
-  cv::Mat outs[] = {view.bgr, view.trail_mask};
-  const int from_to[] = {0, 2, 1, 1, 2, 0, 3, 3};
-  cv::mixChannels(&rgba, 1, outs, 2, from_to, 4);
-  if (with_depth) {
-    // The alpha's low seven bits: near-infrared irradiance.
-    view.sun_ir = view.trail_mask & 127;
-  }
-  view.trail_mask = view.trail_mask >= 128;
+  cv::cvtColor(rgba, view.bgr, cv::COLOR_RGBA2BGR);
+  cv::Mat& alpha = m.alpha;
+  cv::extractChannel(rgba, alpha, 3);
+  if (with_depth) cv::bitwise_and(alpha, cv::Scalar(127), view.sun_ir);
+  cv::compare(alpha, cv::Scalar(128), view.trail_mask, cv::CMP_GE);
   if (with_depth) {
     // Window depth back to the distance along the optical axis (m); the
     // far plane (sky) reads 0.
