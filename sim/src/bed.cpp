@@ -318,15 +318,18 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       // needed only by the pair's next frame, which waits for them).
       const auto t0 = Clock::now();
       if (fisheye_job.valid()) fisheye_job.get();
-      std::array<cv::Mat, 2> raw;
+      // Here only the cube faces; the remap to the lens runs with the effects.
+      std::array<RenderedView, 2> atlas;
       for (int side = 0; side < 2; ++side)
-        raw[static_cast<size_t>(side)] = fisheye->Render(renderer, X_WV * rig.Mount(side == 0), rig.near_m, rig.far_m,
-                                                         fisheye_effects[static_cast<size_t>(side)].exposure()).bgr;
+        atlas[static_cast<size_t>(side)] =
+            fisheye->RenderFaces(renderer, X_WV * rig.Mount(side == 0), rig.near_m, rig.far_m,
+                                 fisheye_effects[static_cast<size_t>(side)].exposure());
       const bool overlay = writing && run.overlay_every_s > 0 && t >= next_fisheye_overlay_t;
       if (t >= next_fisheye_overlay_t) next_fisheye_overlay_t += run.overlay_every_s > 0 ? run.overlay_every_s : 1e30;
-      fisheye_job = std::async(std::launch::async, [&fisheye_effects, raw, overlay, t, &out] {
+      fisheye_job = std::async(std::launch::async, [&fisheye_effects, &fisheye, atlas, overlay, t, &out] {
         for (int side = 0; side < 2; ++side) {
-          const cv::Mat picture = fisheye_effects[static_cast<size_t>(side)].Apply(raw[static_cast<size_t>(side)]);
+          const cv::Mat raw = fisheye->Remap(atlas[static_cast<size_t>(side)]).bgr;
+          const cv::Mat picture = fisheye_effects[static_cast<size_t>(side)].Apply(raw);
           if (!overlay) continue;
           char name[64];
           std::snprintf(name, sizeof name, "fisheye_%s_%07.1fs.png", side == 0 ? "left" : "right", t);

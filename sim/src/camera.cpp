@@ -135,6 +135,9 @@ PerspectiveCamera::PerspectiveCamera(const CameraSpec& spec) : spec_(spec) {
       map_x_.at<float>(v, u) = static_cast<float>(k.fx * ux.at<double>(v, u) + canvas_.cx);
       map_y_.at<float>(v, u) = static_cast<float>(k.fy * uy.at<double>(v, u) + canvas_.cy);
     }
+  // Fixed point once (cv::remap would convert float maps on every call).
+  cv::convertMaps(map_x_, map_y_, map_fixed_, map_fraction_, CV_16SC2, false);
+  cv::convertMaps(map_x_, map_y_, map_nearest_, cv::noArray(), CV_16SC2, true);
 }
 
 RenderedView PerspectiveCamera::Render(Renderer& renderer, const Eigen::Isometry3d& X_WC, double exposure,
@@ -145,11 +148,11 @@ RenderedView PerspectiveCamera::Render(Renderer& renderer, const Eigen::Isometry
   if (X_C0_C1) ideal.bgr = MotionBlur(ideal.bgr, ideal.depth, canvas_, *X_C0_C1);
   if (!distorted_) return ideal;
   RenderedView out;
-  cv::remap(ideal.bgr, out.bgr, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  cv::remap(ideal.trail_mask, out.trail_mask, map_x_, map_y_, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+  cv::remap(ideal.bgr, out.bgr, map_fixed_, map_fraction_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::remap(ideal.trail_mask, out.trail_mask, map_nearest_, cv::Mat(), cv::INTER_NEAREST, cv::BORDER_REPLICATE);
   if (with_depth) {
-    cv::remap(ideal.depth, out.depth, map_x_, map_y_, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
-    cv::remap(ideal.sun_ir, out.sun_ir, map_x_, map_y_, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+    cv::remap(ideal.depth, out.depth, map_nearest_, cv::Mat(), cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+    cv::remap(ideal.sun_ir, out.sun_ir, map_nearest_, cv::Mat(), cv::INTER_NEAREST, cv::BORDER_REPLICATE);
   }
   return out;
 }

@@ -90,29 +90,45 @@ cv::Mat CameraEffects::Apply(const cv::Mat& raw) {
   const std::uint64_t frame_seed = Mix(seed_ ^ Mix(static_cast<std::uint64_t>(frame_)));
   const float* normal = NormalTable().data();
   cv::Mat out(h, w, CV_8UC3);
+  // The noise's sigma by signal level (the frame's gain is fixed), in bins
+  // of 1/kEncodeLevels evaluated at their centres: one lookup per sample
+  // instead of a square root (within 1.5 % of the exact sigma from 1 %
+  // of full scale up, where shot noise shows).
+  if (noisy) {
+    sigma_.resize(kEncodeLevels + 1);
+    for (int i = 0; i <= kEncodeLevels; ++i)
+      sigma_[static_cast<size_t>(i)] =
+          static_cast<float>(std::sqrt((i + 0.5) / kEncodeLevels * static_cast<double>(shot) + read2));
+  }
   // Metering (lower two thirds) and channel means for the white balance,
   // on the sensor's values before white balance.
   double channel_sum[3] = {0, 0, 0};
   long metered = 0;
   const int meter_from = h / 3;
+  const float* sigma = sigma_.data();
+  const std::uint8_t* encode = encode_.data();
+  const float* decode = decode_.data();
+  constexpr float kLevels = static_cast<float>(kEncodeLevels);
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* in = raw.ptr<std::uint8_t>(y);
     const float* vig = vignette_.ptr<float>(y);
     std::uint8_t* o = out.ptr<std::uint8_t>(y);
-    double row_sum[3] = {0, 0, 0};
+    // A row's sums in float (at most a few thousand values of at most 1),
+    // the frame's in double.
+    float row_sum[3] = {0, 0, 0};
+    const std::uint64_t row_pixel = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(w);
     for (int x = 0; x < w; ++x) {
-      const std::uint64_t pixel = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(w) + static_cast<std::uint64_t>(x);
-      const std::uint64_t bits = noisy ? Mix(frame_seed + pixel) : 0;
+      const std::uint64_t bits = noisy ? Mix(frame_seed + row_pixel + static_cast<std::uint64_t>(x)) : 0;
       for (int c = 0; c < 3; ++c) {
-        float v = decode_[in[3 * x + c]] * vig[x];
+        float v = decode[in[3 * x + c]] * vig[x];
         if (noisy) {
-          const float sigma = noise::Sqrt(v * shot + read2);
-          v += sigma * normal[(bits >> (noise::kNormalBits * c)) & ((1u << noise::kNormalBits) - 1)];
+          v += sigma[static_cast<int>(v * kLevels)] *
+               normal[(bits >> (noise::kNormalBits * c)) & ((1u << noise::kNormalBits) - 1)];
           v = noise::Clamp(v, 0.0f, 1.0f);  // full well, and no negative charge
         }
         row_sum[c] += v;
         const float balanced = noise::Clamp(v * gains[c], 0.0f, 1.0f);
-        o[3 * x + c] = encode_[static_cast<size_t>(balanced * kEncodeLevels + 0.5f)];
+        o[3 * x + c] = encode[static_cast<int>(balanced * kLevels + 0.5f)];
       }
     }
     if (y >= meter_from) {

@@ -316,8 +316,18 @@ FisheyeCamera::FisheyeCamera(const FisheyeLensSpec& in, int face_px) : lens_(in)
       map_x_.at<float>(v, u) = f < 0 ? -10.0f : fu.at<float>(v, u) - static_cast<float>(col0[static_cast<size_t>(f)]);
       map_y_.at<float>(v, u) = f < 0 ? -10.0f : fv.at<float>(v, u) + static_cast<float>(row_of[static_cast<size_t>(f)]);
     }
-  atlas_bgr_ = cv::Mat(atlas_height_, atlas_width_, CV_8UC3, cv::Scalar::all(0));
-  atlas_mask_ = cv::Mat(atlas_height_, atlas_width_, CV_8UC1, cv::Scalar(0));
+  // OpenCV's fixed-point form of the maps, made once (cv::remap would
+  // convert float maps on every call): integer pixel plus a 1/32 fraction
+  // for the bilinear lookups, the rounded pixel for the nearest ones.
+  cv::convertMaps(map_x_, map_y_, map_fixed_, map_fraction_, CV_16SC2, false);
+  cv::convertMaps(map_x_, map_y_, map_nearest_, cv::noArray(), CV_16SC2, true);
+  range_scale_ = cv::Mat(atlas_height_, atlas_width_, CV_32F, cv::Scalar(0));
+  for (const Face& f : faces_)
+    for (int y = 0; y < f.k.height; ++y)
+      for (int x = 0; x < f.k.width; ++x) {
+        const double a = (x - f.k.cx) / f.k.fx, b = (y - f.k.cy) / f.k.fy;
+        range_scale_.at<float>(f.atlas_row + y, x) = static_cast<float>(std::sqrt(1 + a * a + b * b));
+      }
 }
 
 long FisheyeCamera::face_pixels() const {
@@ -328,27 +338,42 @@ long FisheyeCamera::face_pixels() const {
 
 RenderedView FisheyeCamera::Render(Renderer& renderer, const Eigen::Isometry3d& X_WC, double near_m, double far_m,
                                    double exposure, bool with_depth) {
-  if (with_depth && atlas_range_.empty()) atlas_range_ = cv::Mat(atlas_height_, atlas_width_, CV_32F, cv::Scalar(0));
+  return Remap(RenderFaces(renderer, X_WC, near_m, far_m, exposure, with_depth));
+}
+
+RenderedView FisheyeCamera::RenderFaces(Renderer& renderer, const Eigen::Isometry3d& X_WC, double near_m,
+                                        double far_m, double exposure, bool with_depth) const {
+  // Face by face, each into its rows of the atlas (measured: one pass of
+  // all faces through viewports of one framebuffer was ~15 % slower on
+  // llvmpipe than five small ones).
+  RenderedView atlas;
+  atlas.bgr = cv::Mat(atlas_height_, atlas_width_, CV_8UC3, cv::Scalar::all(0));
+  atlas.trail_mask = cv::Mat(atlas_height_, atlas_width_, CV_8UC1, cv::Scalar(0));
+  if (with_depth) atlas.depth = cv::Mat(atlas_height_, atlas_width_, CV_32F, cv::Scalar(0));
   for (const Face& f : faces_) {
     Eigen::Isometry3d X_WF = X_WC;
     X_WF.linear() = X_WC.linear() * f.R_CF;
     const RenderedView v = renderer.Render(X_WF, f.k, near_m, far_m, exposure, with_depth);
     const cv::Rect roi(0, f.atlas_row, f.k.width, f.k.height);
-    v.bgr.copyTo(atlas_bgr_(roi));
-    v.trail_mask.copyTo(atlas_mask_(roi));
-    if (!with_depth) continue;
-    // Depth along the face's axis to range along each pixel's ray.
-    for (int y = 0; y < f.k.height; ++y)
-      for (int x = 0; x < f.k.width; ++x) {
-        const double a = (x - f.k.cx) / f.k.fx, b = (y - f.k.cy) / f.k.fy;
-        atlas_range_.at<float>(f.atlas_row + y, x) = v.depth.at<float>(y, x) * static_cast<float>(std::sqrt(1 + a * a + b * b));
-      }
+    v.bgr.copyTo(atlas.bgr(roi));
+    v.trail_mask.copyTo(atlas.trail_mask(roi));
+    if (with_depth) v.depth.copyTo(atlas.depth(roi));
   }
+  return atlas;
+}
+
+RenderedView FisheyeCamera::Remap(const RenderedView& atlas) const {
+  if (atlas.bgr.rows != atlas_height_ || atlas.bgr.cols != atlas_width_)
+    throw std::invalid_argument("FisheyeCamera::Remap: not this lens' atlas");
   RenderedView out;
-  cv::remap(atlas_bgr_, out.bgr, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
-  cv::remap(atlas_mask_, out.trail_mask, map_x_, map_y_, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
-  if (with_depth)
-    cv::remap(atlas_range_, out.depth, map_x_, map_y_, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::remap(atlas.bgr, out.bgr, map_fixed_, map_fraction_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+  cv::remap(atlas.trail_mask, out.trail_mask, map_nearest_, cv::Mat(), cv::INTER_NEAREST, cv::BORDER_CONSTANT,
+            cv::Scalar(0));
+  if (!atlas.depth.empty()) {
+    // Depth along each face's axis to range along each pixel's ray.
+    const cv::Mat range = atlas.depth.mul(range_scale_);
+    cv::remap(range, out.depth, map_nearest_, cv::Mat(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
+  }
   return out;
 }
 

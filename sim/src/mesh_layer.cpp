@@ -699,7 +699,7 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
       glEnable(GL_CULL_FACE);
     else
       glDisable(GL_CULL_FACE);
-    const float lod_dist = origin_dist * light.lod_scale;
+    const float lod_dist = origin_dist * (batch.group == 2 || batch.group == 3 ? light.solid_lod_scale : light.lod_scale);
     const int lod = lod_dist > g.lod3 ? 3 : lod_dist > g.lod2 ? 2 : lod_dist > g.lod1 ? 1 : 0;
     use_variant(light.shadow_variant_of ? light.shadow_variant_of(batch.lo, batch.hi) : 3);
     glBindVertexArray(batch.vao);

@@ -44,6 +44,7 @@ struct MeshLighting {
   /// Distances are multiplied by this to pick a level of detail (the
   /// reference camera's focal length over this view's).
   float lod_scale{1};
+  float solid_lod_scale{1};  // the same for bushes, rocks and trees
   /// Weights of direct sun and sky in the near-infrared irradiance.
   Eigen::Vector2f ir_weights{1, 0.1f};
   /// The sun's shadow maps in use (gl::ShadowDefines' variant: bit 0 the

@@ -691,7 +691,13 @@ struct Renderer::Impl {
   // when a coarse tile stands for it (or, for a coarse tile, when its fine
   // tiles are drawn instead).
   std::vector<int> level_of, coarse_level_of;
-  GLuint fbo{0}, color_rb{0}, depth_rb{0};
+  struct Framebuffer {
+    int width{0}, height{0};
+    GLuint fbo{0}, color_rb{0}, depth_rb{0};
+  };
+  static constexpr size_t kMaxFramebuffers = 8;
+  std::vector<Framebuffer> framebuffers;
+  GLuint fbo{0};  // the one in use
   // The sun's shadow map: a square of kShadowExtent metres around the eye
   // (its centre snapped to kShadowSnap, so nearby views share one map),
   // re-rendered when the square or the robot moves.
@@ -733,7 +739,6 @@ struct Renderer::Impl {
     bool is_coarse;
   };
   std::vector<Visible> visible;
-  int fb_width{0}, fb_height{0};
   // What fine tiles are built from.
   const worlds::World* world_{nullptr};
   std::vector<unsigned char> noise_;
@@ -912,28 +917,38 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, std::vector<unsigned
 // The framebuffer only grows: views of several sizes (a fisheye's cube
 // faces) render into its lower-left corner without reallocating it.
 void Renderer::Impl::EnsureFramebuffer(int w, int h) {
-  if (fbo && w <= fb_width && h <= fb_height) return;
-  w = std::max(w, fb_width);
-  h = std::max(h, fb_height);
-  if (fbo) {
-    glDeleteFramebuffers(1, &fbo);
-    glDeleteRenderbuffers(1, &color_rb);
-    glDeleteRenderbuffers(1, &depth_rb);
+  // One framebuffer per size in use (a camera's, a fisheye's faces, a
+  // Kinect's), each exactly its views' size: clears and the rasteriser's
+  // bins cover only what is drawn.
+  for (const Framebuffer& f : framebuffers)
+    if (f.width == w && f.height == h) {
+      fbo = f.fbo;
+      return;
+    }
+  if (framebuffers.size() >= kMaxFramebuffers) {
+    const Framebuffer& old = framebuffers.front();
+    glDeleteFramebuffers(1, &old.fbo);
+    glDeleteRenderbuffers(1, &old.color_rb);
+    glDeleteRenderbuffers(1, &old.depth_rb);
+    framebuffers.erase(framebuffers.begin());
   }
-  glGenFramebuffers(1, &fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-  glGenRenderbuffers(1, &color_rb);
-  glBindRenderbuffer(GL_RENDERBUFFER, color_rb);
+  Framebuffer f;
+  f.width = w;
+  f.height = h;
+  glGenFramebuffers(1, &f.fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
+  glGenRenderbuffers(1, &f.color_rb);
+  glBindRenderbuffer(GL_RENDERBUFFER, f.color_rb);
   glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb);
-  glGenRenderbuffers(1, &depth_rb);
-  glBindRenderbuffer(GL_RENDERBUFFER, depth_rb);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, f.color_rb);
+  glGenRenderbuffers(1, &f.depth_rb);
+  glBindRenderbuffer(GL_RENDERBUFFER, f.depth_rb);
   glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, f.depth_rb);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("renderer: framebuffer incomplete");
-  fb_width = w;
-  fb_height = h;
+  framebuffers.push_back(f);
+  fbo = f.fbo;
 }
 
 void Renderer::Impl::BakeSky() {
@@ -1079,10 +1094,10 @@ Renderer::~Renderer() {
   if (impl_->depth_program) glDeleteProgram(impl_->depth_program);
   glDeleteProgram(impl_->sky_program);
   glDeleteTextures(1, &impl_->sky_cube);
-  if (impl_->fbo) {
-    glDeleteFramebuffers(1, &impl_->fbo);
-    glDeleteRenderbuffers(1, &impl_->color_rb);
-    glDeleteRenderbuffers(1, &impl_->depth_rb);
+  for (const Impl::Framebuffer& f : impl_->framebuffers) {
+    glDeleteFramebuffers(1, &f.fbo);
+    glDeleteRenderbuffers(1, &f.color_rb);
+    glDeleteRenderbuffers(1, &f.depth_rb);
   }
 }
 
@@ -1313,12 +1328,15 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   if (!(exposure_value > 0 && exposure_value <= 1000))
     throw std::invalid_argument("Renderer::Render: exposure " + std::to_string(exposure_value) + " not in (0, 1000]");
   context_->MakeCurrent();
-  Impl& m = *impl_;
-  m.EnsureFramebuffer(k.width, k.height);
-  glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
-  glViewport(0, 0, k.width, k.height);
-  glDisable(GL_CULL_FACE);  // the projection flips rows, hence winding
+  impl_->EnsureFramebuffer(k.width, k.height);
+  stats_ = {};
+  DrawView(X_WC, k, near_m, far_m, exposure_value);
+  return ReadBack(k.width, k.height, near_m, far_m, with_depth);
+}
 
+void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m, double far_m,
+                        double exposure_value) {
+  Impl& m = *impl_;
   const Eigen::Matrix4f view_proj = ViewProjection(X_WC, k, near_m, far_m);
   // Levels of detail follow the size things have in the image: the ranges
   // are set for a 640x480 60-degree camera (fx = kReferenceFocalPx); a view
@@ -1327,6 +1345,10 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   // At most twice as coarse: the coarser grass and bush meshes thin out
   // (fewer blades), which shows right beside a downward fisheye.
   const float lod_scale = static_cast<float>(std::clamp(kReferenceFocalPx / std::min(k.fx, k.fy), 0.5, 2.0));
+  // Bushes and trees follow the view's resolution further (a fisheye's
+  // face resolves a quarter of the reference camera's angle): their
+  // coarser meshes keep their outline.
+  const float solid_lod_scale = static_cast<float>(std::clamp(kReferenceFocalPx / std::min(k.fx, k.fy), 0.5, 4.0));
   const SkyLight& sl = m.sky;
   const Eigen::Vector3f sun = sl.sun_dir.cast<float>();
   const float sun_scale = static_cast<float>(sl.sun_intensity);
@@ -1347,6 +1369,9 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
 
   const Eigen::Vector3f eye = X_WC.translation().cast<float>();
   m.UpdateShadowMaps(eye);
+  glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
+  glViewport(0, 0, k.width, k.height);
+  glDisable(GL_CULL_FACE);  // the projection flips rows, hence winding
   glActiveTexture(GL_TEXTURE2);
   glBindTexture(GL_TEXTURE_2D, m.world_shadow.tex);
   glActiveTexture(GL_TEXTURE3);
@@ -1358,7 +1383,6 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   glClearDepth(1.0);
   glClear(GL_DEPTH_BUFFER_BIT);
   const Eigen::Vector3f haze = horizon * exposure * 0.9f;
-  stats_ = {};
   // Which shadow maps a box of ground or meshes needs: the world's only where
   // a caster's shadow can fall, the robot's only around its shadow and when
   // that is in view (each lookup costs every fragment or vertex drawn).
@@ -1394,13 +1418,14 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
     ml.noise_texture = m.noise_texture;
     ml.texels_per_pixel_at_1m = static_cast<float>(kNoiseSize / std::min(k.fx, k.fy));
     ml.lod_scale = lod_scale;
+    ml.solid_lod_scale = solid_lod_scale;
     ml.ir_weights = ir_weights;
     ml.shadow_variant = frame_variant;
     ml.shadow_variant_of = variant_of;
     ml.shadow_vp = m.world_shadow.vp;
     ml.robot_shadow_vp = m.robot_shadow.vp;
     ml.set_headlight = [&m](GLuint program) { m.SetHeadlightUniforms(program, 1.0f); };
-    stats_.mesh_triangles_drawn = m.meshes->Draw(view_proj, ml, static_cast<float>(far_m));
+    stats_.mesh_triangles_drawn += m.meshes->Draw(view_proj, ml, static_cast<float>(far_m));
     stats_.mesh_batches_resident = m.meshes->resident_batches();
     stats_.resident_bytes = m.meshes->resident_bytes();
   }
@@ -1547,6 +1572,7 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
       if (neighbour[side] >= 0 && neighbour[side] != level) draw(kQuadrants + side, kQuadrants + side);
     ++stats_.tiles_drawn;
   }
+  stats_.fine_tiles_resident = 0;
   for (const Tile& t : m.tiles) stats_.fine_tiles_resident += t.vao ? 1 : 0;
   stats_.resident_bytes += static_cast<size_t>(stats_.fine_tiles_resident + static_cast<int>(m.coarse.size())) *
                            (kGridVerts + 4 * kTileVerts) * sizeof(Vertex);
@@ -1572,11 +1598,14 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
 
   glBindVertexArray(0);
   glDepthMask(GL_TRUE);
+}
 
+RenderedView Renderer::ReadBack(int width, int height, double near_m, double far_m, bool with_depth) {
+  Impl& m = *impl_;
   cv::Mat& rgba = m.rgba;
-  rgba.create(k.height, k.width, CV_8UC4);
+  rgba.create(height, width, CV_8UC4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, k.width, k.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
   // RGBA -> BGR; the alpha's top bit -> the trail mask (0 / 255), its low
   // seven bits -> near-infrared irradiance (OpenCV's vectorised conversions:
   // a quarter of what cv::mixChannels took).
@@ -1589,14 +1618,14 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
   if (with_depth) {
     // Window depth back to the distance along the optical axis (m); the
     // far plane (sky) reads 0.
-    cv::Mat d(k.height, k.width, CV_32F);
-    glReadPixels(0, 0, k.width, k.height, GL_DEPTH_COMPONENT, GL_FLOAT, d.data);
+    cv::Mat d(height, width, CV_32F);
+    glReadPixels(0, 0, width, height, GL_DEPTH_COMPONENT, GL_FLOAT, d.data);
     const float n = static_cast<float>(near_m), f = static_cast<float>(far_m);
-    view.depth.create(k.height, k.width, CV_32F);
-    for (int y = 0; y < k.height; ++y) {
+    view.depth.create(height, width, CV_32F);
+    for (int y = 0; y < height; ++y) {
       const float* src = d.ptr<float>(y);
       float* dst = view.depth.ptr<float>(y);
-      for (int x = 0; x < k.width; ++x) {
+      for (int x = 0; x < width; ++x) {
         const float z_ndc = 2.0f * src[x] - 1.0f;
         dst[x] = src[x] >= 1.0f ? 0.0f : 2.0f * f * n / ((f + n) - z_ndc * (f - n));
       }

@@ -90,6 +90,7 @@ class PerspectiveCamera {
   bool distorted_{false};
   Intrinsics canvas_;       // the pinhole view rendered
   cv::Mat map_x_, map_y_;   // output pixel -> canvas pixel
+  cv::Mat map_fixed_, map_fraction_, map_nearest_;  // the same for cv::remap, fixed point
 };
 
 }  // namespace trail::sim

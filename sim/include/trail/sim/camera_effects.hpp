@@ -116,6 +116,7 @@ class CameraEffects {
   cv::Mat vignette_;  // CV_32F, per pixel
   std::array<float, 256> decode_{};  // raw sRGB byte -> linear
   std::vector<std::uint8_t> encode_;  // linear level in 1/4096 -> output byte
+  std::vector<float> sigma_;          // linear level in 1/4096 -> the noise's sigma this frame
 };
 
 }  // namespace trail::sim

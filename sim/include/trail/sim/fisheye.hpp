@@ -108,6 +108,12 @@ class FisheyeCamera {
   /// outside the circle).
   RenderedView Render(Renderer& renderer, const Eigen::Isometry3d& X_WC, double near_m, double far_m,
                       double exposure, bool with_depth = false);
+  /// Render in two halves: the cube faces (on the renderer's thread; the
+  /// atlas, faces stacked, depth along each face's axis) and the remap to
+  /// the lens (CPU only, const: may run on another thread meanwhile).
+  RenderedView RenderFaces(Renderer& renderer, const Eigen::Isometry3d& X_WC, double near_m, double far_m,
+                           double exposure, bool with_depth = false) const;
+  RenderedView Remap(const RenderedView& atlas) const;
   /// Pixels of the cube faces rendered per view (a measure of the work).
   long face_pixels() const;
   /// Which pixels the lens images (CV_8UC1, 255 inside its field of view).
@@ -122,9 +128,10 @@ class FisheyeCamera {
   FisheyeLensSpec lens_;
   std::vector<Face> faces_;
   cv::Mat map_x_, map_y_;  // fisheye pixel -> atlas pixel
+  cv::Mat map_fixed_, map_fraction_, map_nearest_;  // the same for cv::remap, fixed point
   cv::Mat valid_;
   int atlas_width_{0}, atlas_height_{0};
-  cv::Mat atlas_bgr_, atlas_mask_, atlas_range_;
+  cv::Mat range_scale_;  // atlas pixel: range along its ray per depth along its face's axis
 };
 
 }  // namespace trail::sim

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 #include <opencv2/core.hpp>
 
 #include "trail/sim/camera.hpp"
@@ -149,6 +150,9 @@ class Renderer {
   std::string GlVersion() const;
 
  private:
+  // Draws one view into the framebuffer of its size; reads it back.
+  void DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m, double far_m, double exposure);
+  RenderedView ReadBack(int width, int height, double near_m, double far_m, bool with_depth);
   struct Impl;
   std::unique_ptr<GlContext> context_;
   std::unique_ptr<Impl> impl_;
