@@ -11,3 +11,13 @@ trail_add_benchmark(bench_loop bench_loop.cpp)
 trail_add_benchmark(bench_worlds bench_worlds.cpp)
 trail_add_benchmark(bench_physics bench_physics.cpp)
 trail_add_benchmark(bench_lidar bench_lidar.cpp)
+
+# The renderer's cost as instruction counts under callgrind (see the file):
+# built where valgrind's client-request header is installed.
+include(CheckIncludeFileCXX)
+check_include_file_cxx(valgrind/callgrind.h TRAIL_HAVE_CALLGRIND)
+if(TRAIL_HAVE_CALLGRIND)
+  add_executable(render_instructions render_instructions.cpp)
+  trail_target_defaults(render_instructions)
+  target_link_libraries(render_instructions PRIVATE trail::sim)
+endif()
