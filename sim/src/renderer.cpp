@@ -446,9 +446,10 @@ Eigen::Matrix4f ViewProjection(const Eigen::Isometry3d& X_WC, const Intrinsics& 
 
 // Focal length (px) of the camera the level-of-detail ranges are set for.
 constexpr double kReferenceFocalPx = 554.3;
-// The sun's shadow map: 1536^2 texels over a 24 m square (1.6 cm each),
-// centred on the eye snapped to 4 m.
-constexpr int kShadowSize = 1536;
+// The sun's shadow map: 1024^2 16-bit texels over a 24 m square (2.3 cm
+// each; 2 MB, so the lookups mostly hit the caches: from 1536^2 a forest
+// frame 0.4 ms faster), centred on the eye snapped to 4 m.
+constexpr int kShadowSize = 1024;
 constexpr float kShadowExtent = 24.0f;
 constexpr float kShadowSnap = 4.0f;
 // The robot's own map: 256^2 texels over a 3 m square in the sun's view
@@ -521,10 +522,10 @@ void shadow_coords(vec3 p, float sun_part, float sky_part) {
 // positions v_shadow / v_robot_shadow are declared, as outputs of a vertex
 // shader or inputs of a fragment shader): shadow_visible() is the share of
 // the sun still reaching the point (1 outside a map's square). One texel
-// of a float map each, no filtering: on llvmpipe a percentage-closer filter
-// on a depth texture cost ~1.7 ms more per 640x480 forest frame, and a texel
-// (1.6 cm) is about the penumbra of a caster a couple of metres away (the
-// sun's 0.53 degrees).
+// of a 16-bit map each, no filtering: on llvmpipe a percentage-closer
+// filter on a depth texture cost ~1.7 ms more per 640x480 forest frame, and
+// a texel (2.3 cm) is about the penumbra of a caster 2.5 m away (the sun's
+// 0.53 degrees).
 constexpr const char* kShadowLookup = R"(#ifdef ANY_SHADOW
 float map_visible(sampler2D map, vec3 p) {
   return p.z <= texture(map, p.xy).r ? 1.0 : 0.0;  // beyond the square: the border, lit
