@@ -128,16 +128,15 @@ PerspectiveCamera::PerspectiveCamera(const CameraSpec& spec) : spec_(spec) {
   canvas_.cy = -k.fy * y0 + 2;
   if (canvas_.width > 8192 || canvas_.height > 8192)
     throw std::invalid_argument("camera.distortion spreads the view over more than 8192 px: too strong");
-  map_x_.create(k.height, k.width, CV_32F);
-  map_y_.create(k.height, k.width, CV_32F);
+  cv::Mat map_x(k.height, k.width, CV_32F), map_y(k.height, k.width, CV_32F);
   for (int v = 0; v < k.height; ++v)
     for (int u = 0; u < k.width; ++u) {
-      map_x_.at<float>(v, u) = static_cast<float>(k.fx * ux.at<double>(v, u) + canvas_.cx);
-      map_y_.at<float>(v, u) = static_cast<float>(k.fy * uy.at<double>(v, u) + canvas_.cy);
+      map_x.at<float>(v, u) = static_cast<float>(k.fx * ux.at<double>(v, u) + canvas_.cx);
+      map_y.at<float>(v, u) = static_cast<float>(k.fy * uy.at<double>(v, u) + canvas_.cy);
     }
   // Fixed point once (cv::remap would convert float maps on every call).
-  cv::convertMaps(map_x_, map_y_, map_fixed_, map_fraction_, CV_16SC2, false);
-  cv::convertMaps(map_x_, map_y_, map_nearest_, cv::noArray(), CV_16SC2, true);
+  cv::convertMaps(map_x, map_y, map_fixed_, map_fraction_, CV_16SC2, false);
+  cv::convertMaps(map_x, map_y, map_nearest_, cv::noArray(), CV_16SC2, true);
 }
 
 RenderedView PerspectiveCamera::Render(Renderer& renderer, const Eigen::Isometry3d& X_WC, double exposure,

@@ -308,19 +308,18 @@ FisheyeCamera::FisheyeCamera(const FisheyeLensSpec& in, int face_px) : lens_(in)
     atlas_width_ = std::max(atlas_width_, face.k.width);
     faces_.push_back(face);
   }
-  map_x_.create(h, w, CV_32F);
-  map_y_.create(h, w, CV_32F);
+  cv::Mat map_x(h, w, CV_32F), map_y(h, w, CV_32F);
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
       const int f = face_of.at<std::int8_t>(v, u);
-      map_x_.at<float>(v, u) = f < 0 ? -10.0f : fu.at<float>(v, u) - static_cast<float>(col0[static_cast<size_t>(f)]);
-      map_y_.at<float>(v, u) = f < 0 ? -10.0f : fv.at<float>(v, u) + static_cast<float>(row_of[static_cast<size_t>(f)]);
+      map_x.at<float>(v, u) = f < 0 ? -10.0f : fu.at<float>(v, u) - static_cast<float>(col0[static_cast<size_t>(f)]);
+      map_y.at<float>(v, u) = f < 0 ? -10.0f : fv.at<float>(v, u) + static_cast<float>(row_of[static_cast<size_t>(f)]);
     }
   // OpenCV's fixed-point form of the maps, made once (cv::remap would
   // convert float maps on every call): integer pixel plus a 1/32 fraction
   // for the bilinear lookups, the rounded pixel for the nearest ones.
-  cv::convertMaps(map_x_, map_y_, map_fixed_, map_fraction_, CV_16SC2, false);
-  cv::convertMaps(map_x_, map_y_, map_nearest_, cv::noArray(), CV_16SC2, true);
+  cv::convertMaps(map_x, map_y, map_fixed_, map_fraction_, CV_16SC2, false);
+  cv::convertMaps(map_x, map_y, map_nearest_, cv::noArray(), CV_16SC2, true);
   range_scale_ = cv::Mat(atlas_height_, atlas_width_, CV_32F, cv::Scalar(0));
   for (const Face& f : faces_)
     for (int y = 0; y < f.k.height; ++y)

@@ -271,6 +271,7 @@ void main() {
 }
 )";
 
+// Tileable value noise, four independent octave sums in RGBA (8 bit).
 std::vector<unsigned char> MakeNoiseTexture() {
   auto lattice = [](int x, int y, unsigned salt) {
     unsigned h = static_cast<unsigned>(x) * 0x8da6b343u ^ static_cast<unsigned>(y) * 0xd8163841u ^
@@ -915,12 +916,11 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, std::vector<unsigned
   coarse_level_of.assign(coarse.size(), -1);
 }
 
-// The framebuffer only grows: views of several sizes (a fisheye's cube
-// faces) render into its lower-left corner without reallocating it.
 void Renderer::Impl::EnsureFramebuffer(int w, int h) {
   // One framebuffer per size in use (a camera's, a fisheye's faces, a
   // Kinect's), each exactly its views' size: clears and the rasteriser's
-  // bins cover only what is drawn.
+  // bins cover only what is drawn. Beyond kMaxFramebuffers sizes the
+  // oldest goes (a rig has at most seven: five face crops, camera, Kinect).
   for (const Framebuffer& f : framebuffers)
     if (f.width == w && f.height == h) {
       fbo = f.fbo;

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -114,6 +115,77 @@ TEST(Renderer, ImageLooksLikeSunlitGroundAndSky) {
   EXPECT_GT(grass_mean[1], grass_mean[2]);       // green grass
   EXPECT_GT(tread_sd[1], 3.0);
   EXPECT_GT(grass_sd[1], 3.0);
+}
+
+TEST(Renderer, TheSkyIsThePreethamModelInEveryDirection) {
+  // The sky is baked once into a cube map and looked up per pixel: what a
+  // camera sees must be the model (SkyRadiance, plus the renderer's glow
+  // around the sun) wherever it looks, so every face is oriented right.
+  Scenario sc = RendererScenario();
+  sc.world.trail.length_m = 40;
+  testing::FlattenAndClear(sc.world);
+  sc.light.sky_model = "preetham";
+  sc.light.sun_azimuth_deg = 30;
+  sc.light.sun_elevation_deg = 35;
+  const worlds::World world = worlds::World::Generate(sc.world);
+  Renderer renderer(world, sc.light);
+  const SkyLight sky = ResolveLight(sc.light);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const Eigen::Vector3d eye = PoseOnTrail(world, 20).translation() + Eigen::Vector3d(0, 0, 1.5);
+  // Four views 30 degrees up around the compass and one straight up: each
+  // of the five upper faces seen.
+  std::vector<Eigen::Matrix3d> views;
+  for (double az : {0.0, 90.0, 180.0, 270.0}) {
+    const double a = az * std::numbers::pi / 180, e = 30 * std::numbers::pi / 180;
+    const Eigen::Vector3d forward(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+    const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+    Eigen::Matrix3d R;  // OpenCV camera: x right, y down, z forward
+    R.col(0) = right;
+    R.col(1) = forward.cross(right);
+    R.col(2) = forward;
+    views.push_back(R);
+  }
+  Eigen::Matrix3d up;
+  up.col(0) = -Eigen::Vector3d::UnitY();
+  up.col(1) = Eigen::Vector3d::UnitX();
+  up.col(2) = Eigen::Vector3d::UnitZ();
+  views.push_back(up);
+  auto ray = [&k](const Eigen::Matrix3d& R, int u, int v) -> Eigen::Vector3d {
+    return (R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0)).normalized();
+  };
+  auto expected = [&sky](const Eigen::Vector3d& d) -> Eigen::Vector3d {
+    return SkyRadiance(sky, d) + sky.sun_rgb * 0.25 * std::pow(std::max(d.dot(sky.sun_dir), 0.0), 8.0);
+  };
+  // An exposure that keeps the brightest direction seen below full scale.
+  double brightest = 0;
+  for (const auto& R : views)
+    for (int v = 0; v < k.height; v += 40)
+      for (int u = 0; u < k.width; u += 40) brightest = std::max(brightest, expected(ray(R, u, v)).maxCoeff());
+  const double exposure = 0.8 / brightest;
+  auto encode = [](double x) {
+    x = std::clamp(x, 0.0, 1.0);
+    return 255.0 * (x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055);
+  };
+  for (size_t i = 0; i < views.size(); ++i) {
+    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+    X_WC.linear() = views[i];
+    X_WC.translation() = eye;
+    const RenderedView view = renderer.Render(X_WC, k, 0.05, 400, exposure, true);
+    int checked = 0;
+    double worst = 0;
+    for (int v = 4; v < k.height; v += 20)
+      for (int u = 4; u < k.width; u += 20) {
+        const Eigen::Vector3d d = ray(views[i], u, v);
+        // Sky only, away from the sun's disc (drawn per pixel).
+        if (view.depth.at<float>(v, u) != 0 || d.dot(sky.sun_dir) > std::cos(5 * std::numbers::pi / 180)) continue;
+        const Eigen::Vector3d want = expected(d) * exposure;
+        const cv::Vec3b got = view.bgr.at<cv::Vec3b>(v, u);
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(got[2 - c] - encode(want[c])));
+        ++checked;
+      }
+    EXPECT_GT(checked, 300) << "view " << i;
+    EXPECT_LE(worst, 4.0) << "view " << i << ": the rendered sky departs from the model by " << worst << " counts";
+  }
 }
 
 TEST(Renderer, NoCracksBetweenLevelsOfDetail) {

@@ -89,8 +89,9 @@ class PerspectiveCamera {
   CameraSpec spec_;
   bool distorted_{false};
   Intrinsics canvas_;       // the pinhole view rendered
-  cv::Mat map_x_, map_y_;   // output pixel -> canvas pixel
-  cv::Mat map_fixed_, map_fraction_, map_nearest_;  // the same for cv::remap, fixed point
+  // Output pixel -> canvas pixel in cv::remap's fixed point (bilinear:
+  // integer pixel and 1/32 fraction; nearest: the rounded pixel).
+  cv::Mat map_fixed_, map_fraction_, map_nearest_;
 };
 
 }  // namespace trail::sim

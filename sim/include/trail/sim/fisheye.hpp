@@ -127,8 +127,9 @@ class FisheyeCamera {
   };
   FisheyeLensSpec lens_;
   std::vector<Face> faces_;
-  cv::Mat map_x_, map_y_;  // fisheye pixel -> atlas pixel
-  cv::Mat map_fixed_, map_fraction_, map_nearest_;  // the same for cv::remap, fixed point
+  // Fisheye pixel -> atlas pixel in cv::remap's fixed point: integer pixel
+  // and 1/32 fraction for the bilinear lookups, the rounded pixel for the nearest.
+  cv::Mat map_fixed_, map_fraction_, map_nearest_;
   cv::Mat valid_;
   int atlas_width_{0}, atlas_height_{0};
   cv::Mat range_scale_;  // atlas pixel: range along its ray per depth along its face's axis
