@@ -184,8 +184,54 @@ TEST(Renderer, TheSkyIsThePreethamModelInEveryDirection) {
         ++checked;
       }
     EXPECT_GT(checked, 300) << "view " << i;
-    EXPECT_LE(worst, 4.0) << "view " << i << ": the rendered sky departs from the model by " << worst << " counts";
+    EXPECT_LE(worst, 2.5) << "view " << i << ": the rendered sky departs from the model by " << worst << " counts";
   }
+}
+
+TEST(Renderer, TheSunsDiscIsHalfADegreeWhereTheSunIs) {
+  // The disc is a step in the sky's shader: a narrow camera aimed at
+  // the sun must see it, centred and of the sun's angular size (0.51
+  // degrees in radius), and no sky pixel as bright.
+  Scenario sc = RendererScenario();
+  sc.world.trail.length_m = 40;
+  testing::FlattenAndClear(sc.world);
+  sc.light.sun_azimuth_deg = 120;
+  sc.light.sun_elevation_deg = 30;
+  const worlds::World world = worlds::World::Generate(sc.world);
+  Renderer renderer(world, sc.light);
+  const SkyLight sky = ResolveLight(sc.light);
+  Intrinsics k;
+  k.width = 320;
+  k.height = 240;
+  k.fx = k.fy = 3000;  // 0.02 degrees a pixel
+  k.cx = 159.5;
+  k.cy = 119.5;
+  const Eigen::Vector3d forward = sky.sun_dir.normalized();
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear().col(0) = right;
+  X_WC.linear().col(1) = forward.cross(right);
+  X_WC.linear().col(2) = forward;
+  X_WC.translation() = PoseOnTrail(world, 20).translation() + Eigen::Vector3d(0, 0, 1.5);
+  // The sky around the sun at half scale: the disc (4x the sun over it) clips.
+  const double exposure = 0.5 / (SkyRadiance(sky, sky.sun_dir) + 0.25 * sky.sun_rgb).maxCoeff();
+  const RenderedView view = renderer.Render(X_WC, k, 0.05, 400, exposure, false);
+  cv::Mat grey;
+  cv::cvtColor(view.bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::Mat disc = grey >= 250;
+  const double area = cv::countNonZero(disc);
+  const double radius_px = std::tan(std::acos(0.99996)) * k.fx;
+  EXPECT_NEAR(area, std::numbers::pi * radius_px * radius_px, 0.08 * std::numbers::pi * radius_px * radius_px);
+  const cv::Moments mo = cv::moments(disc, true);
+  ASSERT_GT(mo.m00, 0);
+  EXPECT_NEAR(mo.m10 / mo.m00, k.cx, 1.0);
+  EXPECT_NEAR(mo.m01 / mo.m00, k.cy, 1.0);
+  // Beyond the disc only sky, well below it.
+  double outside = 0;
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u)
+      if (std::hypot(u - k.cx, v - k.cy) > radius_px + 2) outside = std::max<double>(outside, grey.at<std::uint8_t>(v, u));
+  EXPECT_LT(outside, 220);
 }
 
 TEST(Renderer, NoCracksBetweenLevelsOfDetail) {
