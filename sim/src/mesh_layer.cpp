@@ -33,9 +33,13 @@ out float v_ir;     // near-infrared irradiance
 @SHADOW_VS@
 @SHADOW_LOOKUP@
 @SHADOWED@
+#ifdef GRAIN_PER_VERTEX
+uniform sampler2D u_noise;
+#else
 out vec2 v_uv;
 out float v_lod;
 out float v_grain;
+#endif
 out float v_tread;
 @TO_SRGB@
 @HEADLIGHT@
@@ -76,29 +80,42 @@ void main() {
   v_tread = role == 4 ? 1.0 : 0.0;
   // The grain's amplitude in sRGB (about the linear one over 2.2), and its
   // mip level from the pixel footprint at this distance (no derivatives).
-  v_grain = (leafy ? 0.45 : 0.25) * haze / 2.2;
+  float grain = (leafy ? 0.45 : 0.25) * haze / 2.2;
   // Grain mapped along the plane the surface faces most (no streaks on
   // the sides of crowns and trunks).
   vec3 an = abs(n);
   vec2 plane = an.z > max(an.x, an.y) ? a_pos.xy : an.x > an.y ? a_pos.yz : a_pos.xz;
-  v_uv = plane * 1.7;
-  v_lod = log2(max(u_texels_per_pixel_at_1m * dist * 1.7, 1e-6));
+  vec2 uv = plane * 1.7;
+  float lod = log2(max(u_texels_per_pixel_at_1m * dist * 1.7, 1e-6));
+#ifdef GRAIN_PER_VERTEX
+  v_color *= 1.0 + grain * (textureLod(u_noise, uv, lod).r * 2.0 - 1.0);
+#else
+  v_grain = grain;
+  v_uv = uv;
+  v_lod = lod;
+#endif
   gl_Position = u_view_proj * vec4(a_pos, 1.0);
 }
 )";
 
 const char* kMeshFs = R"(#version 330 core
 in vec3 v_color;
+#ifndef GRAIN_PER_VERTEX
 in vec2 v_uv;
 in float v_lod;
 in float v_grain;
+uniform sampler2D u_noise;
+#endif
 in float v_tread;
 in float v_ir;
-uniform sampler2D u_noise;
 layout(location = 0) out vec4 o_color;
 void main() {
+#ifdef GRAIN_PER_VERTEX
+  vec3 colour = v_color;
+#else
   float fine = textureLod(u_noise, v_uv, v_lod).r * 2.0 - 1.0;
   vec3 colour = v_color * (1.0 + v_grain * fine);
+#endif
   // Alpha: trail mask (top bit) and near-infrared irradiance (low seven).
   o_color = vec4(colour, (v_tread * 128.0 + floor(clamp(v_ir, 0.0, 1.0) * 127.0 + 0.5)) / 255.0);
 }
@@ -188,7 +205,9 @@ struct MeshLayer::Batch {
 };
 
 MeshLayer::MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir) : world_(world), sun_dir_(sun_dir) {
-  for (int v = 0; v < 4; ++v) programs_[v] = gl::Link(kMeshVs, kMeshFs, gl::ShadowDefines(v));
+  for (int v = 0; v < 8; ++v)
+    programs_[v] = gl::Link(kMeshVs, kMeshFs,
+                            (std::string(gl::ShadowDefines(v)) + (v & 4 ? "#define GRAIN_PER_VERTEX\n" : "")).c_str());
   const auto& names = world.asset_names();
   const auto builtin = worlds::BuiltinAssets();
   lods_.assign(names.size(), {});
@@ -653,10 +672,11 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
   });
   // Each batch is drawn with the shadow variant its box needs (the
   // renderer knows where the maps' shadows can fall).
-  bool ready[4] = {false, false, false, false};
+  bool ready[8] = {false, false, false, false, false, false, false, false};
   int current = -1;
-  auto use_variant = [&](int variant) {
+  auto use_variant = [&](int variant, bool grain_per_vertex) {
     variant &= light.shadow_variant;
+    if (grain_per_vertex) variant |= 4;
     if (variant == current) return;
     current = variant;
     const GLuint program = programs_[variant];
@@ -701,7 +721,13 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
       glDisable(GL_CULL_FACE);
     const float lod_dist = origin_dist * (batch.group == 2 || batch.group == 3 ? light.solid_lod_scale : light.lod_scale);
     const int lod = lod_dist > g.lod3 ? 3 : lod_dist > g.lod2 ? 2 : lod_dist > g.lod1 ? 1 : 0;
-    use_variant(light.shadow_variant_of ? light.shadow_variant_of(batch.lo, batch.hi) : 3);
+    // The grain per vertex where a triangle spans few pixels of it: grass
+    // (its blades are a pixel or two wide; ~9 % of a field frame's
+    // rasterising), bushes and rocks from their coarser meshes on, tree
+    // crowns once merged into a far canopy (nearer, the grain shows a
+    // crown's leaves, and a vertex's is flat across a triangle).
+    const bool grain_per_vertex = batch.group <= 1 || (batch.group == 2 && lod >= 2) || (batch.group == 3 && lod >= 3);
+    use_variant(light.shadow_variant_of ? light.shadow_variant_of(batch.lo, batch.hi) : 3, grain_per_vertex);
     glBindVertexArray(batch.vao);
     GLsizei start = batch.start[lod], count = batch.count[lod];
     GLuint first = batch.first_vertex[lod];
@@ -721,7 +747,7 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
   if (robot_dirty_) UploadRobot();
   if (robot_pose_ && robot_vao_ && robot_visible_) {
     // Closed boxes and cylinders: back faces culled.
-    use_variant(3);
+    use_variant(3, false);
     glEnable(GL_CULL_FACE);
     glBindVertexArray(robot_vao_);
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(robot_mesh_.indices.size()), GL_UNSIGNED_INT, nullptr);

@@ -131,7 +131,8 @@ class MeshLayer {
     int batch;
   };
   std::vector<Visible> visible_;
-  GLuint programs_[4]{};  // per shadow variant (gl::ShadowDefines)
+  // Per shadow variant (gl::ShadowDefines), + 4: the grain per vertex.
+  GLuint programs_[8]{};
   // The robot: its mesh, and a dynamic buffer re-baked at each new pose.
   MeshData robot_mesh_;
   std::optional<Eigen::Isometry3d> robot_pose_;
