@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 
+#include <opencv2/core.hpp>
+
 namespace trail::sim {
 namespace {
 
@@ -16,71 +18,51 @@ namespace {
 const char* kMeshVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec4 a_normal;
-layout(location = 2) in vec4 a_albedo_role;
-layout(location = 3) in vec4 a_light;  // sun and sky visibility, cast once per instance
+layout(location = 2) in vec4 a_albedo_role;  // sqrt of the season's albedo; role
+layout(location = 3) in vec4 a_light;     // x, y: the sun's and the sky's irradiance shares; z: shade; w: leafy
+layout(location = 4) in vec3 a_radiance;  // linear, at exposure 1, without the maps' shadows
 uniform mat4 u_view_proj;
-uniform vec3 u_sun_dir;
-uniform vec3 u_sun_rgb;
 uniform float u_exposure;
 uniform vec3 u_eye;
 uniform vec3 u_haze_rgb;
 uniform float u_haze_dist;
-uniform int u_winter;
 uniform float u_texels_per_pixel_at_1m;
 uniform vec2 u_ir;
-out vec3 v_color;   // sRGB, haze and the maps' shadows included
-out float v_ir;     // near-infrared irradiance
+// sRGB with the haze and the maps' shadows; alpha: the trail mask in its top
+// bit, the near-infrared irradiance in the low seven (one output, not three:
+// each costs llvmpipe's setup and interpolation; a mesh's role, hence its
+// mask bit, is the same over each of its triangles).
+out vec4 v_color;
 @SHADOW_VS@
 @SHADOW_LOOKUP@
 @SHADOWED@
 #ifdef GRAIN_PER_VERTEX
 uniform sampler2D u_noise;
 #else
-out vec2 v_uv;
-out float v_lod;
-out float v_grain;
+out vec4 v_grain;  // texture position, mip level, amplitude
 #endif
-out float v_tread;
 @TO_SRGB@
 @HEADLIGHT@
-@SKY_LIGHT@
 void main() {
   vec3 n = normalize(a_normal.xyz);
-  int role = int(a_albedo_role.a * 255.0 + 0.5);
   vec3 albedo = a_albedo_role.rgb * a_albedo_role.rgb;
-  if (u_winter == 1) {
-    // Dormant vegetation (seed 001's late winter): beech keeps dry brown
-    // leaves, conifers darken, grass turns to straw; the instance's tint
-    // rides in the normal's w.
-    float tint = a_normal.w * 0.5 + 1.0;
-    if (role == 1) albedo = vec3(0.21, 0.14, 0.08) * tint;
-    if (role == 2) albedo *= vec3(0.85, 0.75, 0.8);
-    if (role == 3) albedo = mix(albedo, vec3(0.30, 0.25, 0.15) * tint, 0.85);
-  }
-  float ndl = dot(n, u_sun_dir);
-  bool leafy = role >= 1 && role <= 3;
-  // Leaves and blades pass light through: wrap the cosine.
-  float direct = leafy ? max((ndl + 0.6) / 1.6, 0.0) * 0.8 : max(ndl, 0.0);
-  float sky = leafy ? 0.75 : 0.6 + 0.4 * n.z;
-  vec3 irradiance = (u_sun_rgb * direct * a_light.x + sky_light(a_light.y) * sky * a_light.y + headlight(a_pos, n)) * u_exposure;
   float dist = length(a_pos - u_eye);
   float haze = exp(-dist / u_haze_dist);
-  v_color = to_srgb(albedo * irradiance * haze + (1.0 - haze) * u_haze_rgb);
+  vec3 colour = to_srgb((a_radiance + albedo * headlight(a_pos, n)) * (u_exposure * haze) + (1.0 - haze) * u_haze_rgb);
 #ifdef ANY_SHADOW
   // Looked up per vertex: grass blades and leaves are small, and meshes
   // cover much of a field's image (per fragment cost ~1 ms a frame).
-  shadow_coords(a_pos, dot(u_sun_rgb, vec3(0.2126, 0.7152, 0.0722)) * direct * a_light.x,
-                dot(u_sky_rgb, vec3(0.2126, 0.7152, 0.0722)) * sky * a_light.y);
+  shadow_positions(a_pos);
   float vis = shadow_visible();
-  v_color = shadowed(v_color, v_shade, vis);
-  v_ir = dot(u_ir, vec2(direct * a_light.x * vis, sky * a_light.y));
+  colour = shadowed(colour, a_light.z, vis);
+  float ir = dot(u_ir, vec2(a_light.x * vis, a_light.y));
 #else
-  v_ir = dot(u_ir, vec2(direct * a_light.x, sky * a_light.y));
+  float ir = dot(u_ir, a_light.xy);
 #endif
-  v_tread = role == 4 ? 1.0 : 0.0;
+  float tread = int(a_albedo_role.a * 255.0 + 0.5) == 4 ? 128.0 : 0.0;
   // The grain's amplitude in sRGB (about the linear one over 2.2), and its
   // mip level from the pixel footprint at this distance (no derivatives).
-  float grain = (leafy ? 0.45 : 0.25) * haze / 2.2;
+  float grain = (a_light.w > 0.5 ? 0.45 : 0.25) * haze / 2.2;
   // Grain mapped along the plane the surface faces most (no streaks on
   // the sides of crowns and trunks).
   vec3 an = abs(n);
@@ -88,39 +70,31 @@ void main() {
   vec2 uv = plane * 1.7;
   float lod = log2(max(u_texels_per_pixel_at_1m * dist * 1.7, 1e-6));
 #ifdef GRAIN_PER_VERTEX
-  v_color *= 1.0 + grain * (textureLod(u_noise, uv, lod).r * 2.0 - 1.0);
+  colour *= 1.0 + grain * (textureLod(u_noise, uv, lod).r * 2.0 - 1.0);
 #else
-  v_grain = grain;
-  v_uv = uv;
-  v_lod = lod;
+  v_grain = vec4(uv, lod, grain);
 #endif
+  v_color = vec4(colour, (tread + floor(clamp(ir, 0.0, 1.0) * 127.0 + 0.5)) / 255.0);
   gl_Position = u_view_proj * vec4(a_pos, 1.0);
 }
 )";
 
 const char* kMeshFs = R"(#version 330 core
-in vec3 v_color;
+in vec4 v_color;  // sRGB and the alpha as written
 #ifndef GRAIN_PER_VERTEX
-in vec2 v_uv;
-in float v_lod;
-in float v_grain;
+in vec4 v_grain;  // the grain's texture position, mip level and amplitude
 uniform sampler2D u_noise;
 #endif
-in float v_tread;
-in float v_ir;
 layout(location = 0) out vec4 o_color;
 void main() {
 #ifdef GRAIN_PER_VERTEX
-  vec3 colour = v_color;
+  o_color = v_color;
 #else
-  float fine = textureLod(u_noise, v_uv, v_lod).r * 2.0 - 1.0;
-  vec3 colour = v_color * (1.0 + v_grain * fine);
+  float fine = textureLod(u_noise, v_grain.xy, v_grain.z).r * 2.0 - 1.0;
+  o_color = vec4(v_color.rgb * (1.0 + v_grain.w * fine), v_color.a);
 #endif
-  // Alpha: trail mask (top bit) and near-infrared irradiance (low seven).
-  o_color = vec4(colour, (v_tread * 128.0 + floor(clamp(v_ir, 0.0, 1.0) * 127.0 + 0.5)) / 255.0);
 }
 )";
-
 constexpr int kLods = 4;  // three of each mesh, and for trees a merged far canopy
 constexpr float kBlockCell = 4.0f;        // m
 constexpr float kMaxOpticalDepth = 4.5f;  // transmittance exp(-4.5) = 1.1 %
@@ -183,7 +157,10 @@ struct MeshLayer::BakedVertex {
   float pos[3];
   std::int8_t normal[4];
   std::uint8_t albedo_role[4];
-  std::uint8_t light[4];  // share of the sun and of the sky reaching it
+  // The sun's and the sky's irradiance shares (for the near-infrared), the
+  // shade factor on the encoded colour where the sun is shadowed, leafy.
+  std::uint8_t light[4];
+  std::uint16_t radiance[4];  // half floats: linear radiance at exposure 1, rgb
 };
 
 struct MeshLayer::Batch {
@@ -204,7 +181,8 @@ struct MeshLayer::Batch {
   size_t bytes{0};
 };
 
-MeshLayer::MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir) : world_(world), sun_dir_(sun_dir) {
+MeshLayer::MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir, const MeshDaylight& day)
+    : world_(world), sun_dir_(sun_dir), daylight_(day) {
   for (int v = 0; v < 8; ++v)
     programs_[v] = gl::Link(kMeshVs, kMeshFs,
                             (std::string(gl::ShadowDefines(v)) + (v & 4 ? "#define GRAIN_PER_VERTEX\n" : "")).c_str());
@@ -309,6 +287,9 @@ void MeshLayer::SetVertexLayout() {
                         reinterpret_cast<void*>(offsetof(BakedVertex, albedo_role)));
   glEnableVertexAttribArray(3);
   glVertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(BakedVertex), reinterpret_cast<void*>(offsetof(BakedVertex, light)));
+  glEnableVertexAttribArray(4);
+  glVertexAttribPointer(4, 3, GL_HALF_FLOAT, GL_FALSE, sizeof(BakedVertex),
+                        reinterpret_cast<void*>(offsetof(BakedVertex, radiance)));
 }
 
 MeshLayer::~MeshLayer() {
@@ -342,15 +323,8 @@ void MeshLayer::BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& ver
     bv.normal[0] = Snorm(nn.x());
     bv.normal[1] = Snorm(nn.y());
     bv.normal[2] = Snorm(nn.z());
-    bv.normal[3] = Snorm(2.0f * (t - 1.0f));
-    const Eigen::Vector3f a = albedo.cwiseSqrt();
-    bv.albedo_role[0] = Unorm(a.x());
-    bv.albedo_role[1] = Unorm(a.y());
-    bv.albedo_role[2] = Unorm(a.z());
-    bv.albedo_role[3] = r;
-    bv.light[0] = Unorm(light_sun);
-    bv.light[1] = Unorm(light_sky);
-    bv.light[2] = bv.light[3] = 0;
+    bv.normal[3] = 0;
+    Light(bv, nn, albedo, r, t, light_sun, light_sky);
     verts.push_back(bv);
     return static_cast<std::uint32_t>(verts.size() - 1);
   };
@@ -403,8 +377,48 @@ void MeshLayer::BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& ver
                            base + static_cast<std::uint32_t>(f[2])});
 }
 
+void MeshLayer::Light(BakedVertex& bv, const Eigen::Vector3f& n, Eigen::Vector3f albedo, std::uint8_t role,
+                      float tint, float sun_visible, float sky_visible) const {
+  const MeshDaylight& d = daylight_;
+  const auto r = static_cast<SurfaceRole>(role);
+  if (d.winter) {
+    // Dormant vegetation (seed 001's late winter): beech keeps dry brown
+    // leaves, conifers darken, grass turns to straw.
+    if (r == SurfaceRole::kFoliageBroadleaf) albedo = Eigen::Vector3f(0.21f, 0.14f, 0.08f) * tint;
+    if (r == SurfaceRole::kFoliageConifer) albedo = albedo.cwiseProduct(Eigen::Vector3f(0.85f, 0.75f, 0.8f));
+    if (r == SurfaceRole::kGrass) albedo += 0.85f * (Eigen::Vector3f(0.30f, 0.25f, 0.15f) * tint - albedo);
+  }
+  const Eigen::Vector3f a = albedo.cwiseMax(0.0f).cwiseSqrt();
+  bv.albedo_role[0] = Unorm(a.x());
+  bv.albedo_role[1] = Unorm(a.y());
+  bv.albedo_role[2] = Unorm(a.z());
+  bv.albedo_role[3] = role;
+  // As the shaders had it per vertex and frame: leaves and blades pass
+  // light through (a wrapped cosine); the sky's light through a canopy
+  // takes the leaves' colour (0.3 + 0.7 x the transmittance straight up).
+  const float sun_v = static_cast<float>(Unorm(sun_visible)) / 255.0f;
+  const float sky_v = static_cast<float>(Unorm(sky_visible)) / 255.0f;
+  const bool leafy = r == SurfaceRole::kFoliageBroadleaf || r == SurfaceRole::kFoliageConifer || r == SurfaceRole::kGrass;
+  const float ndl = n.dot(d.sun_dir);
+  const float direct = (leafy ? std::max((ndl + 0.6f) / 1.6f, 0.0f) * 0.8f : std::max(ndl, 0.0f)) * sun_v;
+  const float sky = (leafy ? 0.75f : 0.6f + 0.4f * n.z()) * sky_v;
+  const float open = std::clamp((sky_v - 0.3f) / 0.7f, 0.0f, 1.0f);
+  const Eigen::Vector3f sky_light = d.canopy_rgb + open * (d.sky_rgb - d.canopy_rgb);
+  const Eigen::Vector3f radiance = albedo.cwiseProduct(d.sun_rgb * direct + sky_light * sky);
+  for (int c = 0; c < 3; ++c) bv.radiance[c] = cv::float16_t(radiance[c]).bits();
+  bv.radiance[3] = 0;
+  // The shade where the shadow maps hide the sun: the sky's share of the
+  // luminance, ~2.2 gamma for the encoded ratio.
+  const Eigen::Vector3f lum(0.2126f, 0.7152f, 0.0722f);
+  const float sun_part = lum.dot(d.sun_rgb) * direct, sky_part = lum.dot(d.sky_rgb) * sky;
+  bv.light[0] = Unorm(direct);
+  bv.light[1] = Unorm(sky);
+  bv.light[2] = Unorm(std::pow(sky_part / std::max(sun_part + sky_part, 1e-6f), 0.4545f));
+  bv.light[3] = leafy ? 255 : 0;
+}
+
 void MeshLayer::Build(Batch& batch) {
-  static_assert(sizeof(BakedVertex) == 24);
+  static_assert(sizeof(BakedVertex) == 32);
   std::vector<BakedVertex> verts;
   std::vector<std::uint32_t> idx;
   // Each instance's shade at its foot and near its top (tall ones), blended
@@ -457,16 +471,10 @@ void MeshLayer::Build(Batch& batch) {
         bv.normal[0] = Snorm(n.x());
         bv.normal[1] = Snorm(n.y());
         bv.normal[2] = Snorm(n.z());
-        bv.normal[3] = Snorm(2.0f * (in.tint - 1.0f));
-        const Eigen::Vector3f albedo = (mesh.albedos[v] * in.tint).cwiseSqrt();
-        bv.albedo_role[0] = Unorm(albedo.x());
-        bv.albedo_role[1] = Unorm(albedo.y());
-        bv.albedo_role[2] = Unorm(albedo.z());
-        bv.albedo_role[3] = static_cast<std::uint8_t>(mesh.roles[v]);
+        bv.normal[3] = 0;
         const float u = std::clamp(mesh.positions[v].z() / height, 0.0f, 1.0f);
-        bv.light[0] = Unorm(il.sun[0] + u * (il.sun[1] - il.sun[0]));
-        bv.light[1] = Unorm(il.sky[0] + u * (il.sky[1] - il.sky[0]));
-        bv.light[2] = bv.light[3] = 0;
+        Light(bv, n, mesh.albedos[v] * in.tint, static_cast<std::uint8_t>(mesh.roles[v]), in.tint,
+              il.sun[0] + u * (il.sun[1] - il.sun[0]), il.sky[0] + u * (il.sky[1] - il.sky[0]));
         verts.push_back(bv);
       }
       for (std::uint32_t i : mesh.indices) idx.push_back(base + i);
@@ -555,19 +563,13 @@ void MeshLayer::UploadRobot() {
   for (size_t v = 0; v < verts.size(); ++v) {
     const Eigen::Vector3f p = X * robot_mesh_.positions[v];
     const Eigen::Vector3f n = (X.linear() * robot_mesh_.normals[v]).normalized();
-    const Eigen::Vector3f albedo = robot_mesh_.albedos[v].cwiseSqrt();
     BakedVertex& bv = verts[v];
     std::copy(p.data(), p.data() + 3, bv.pos);
     bv.normal[0] = Snorm(n.x());
     bv.normal[1] = Snorm(n.y());
     bv.normal[2] = Snorm(n.z());
     bv.normal[3] = 0;
-    bv.albedo_role[0] = Unorm(albedo.x());
-    bv.albedo_role[1] = Unorm(albedo.y());
-    bv.albedo_role[2] = Unorm(albedo.z());
-    bv.albedo_role[3] = static_cast<std::uint8_t>(SurfaceRole::kPlain);
-    bv.light[0] = bv.light[1] = 255;
-    bv.light[2] = bv.light[3] = 0;
+    Light(bv, n, robot_mesh_.albedos[v], static_cast<std::uint8_t>(SurfaceRole::kPlain), 1.0f, 1.0f, 1.0f);
   }
   if (!robot_vao_) {
     glGenVertexArrays(1, &robot_vao_);
@@ -652,7 +654,10 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
       Free(batch);
       continue;
     }
-    if (dist > std::min(g.max, far_m) || !gl::BoxInFrustum(view_proj, batch.lo, batch.hi)) continue;
+    // Grass ends where its clumps are as small in this view as at g.max in
+    // the reference camera (a coarser view: a fisheye's faces).
+    const float reach = batch.group <= 1 ? g.max / std::max(light.lod_scale, 1.0f) : g.max;
+    if (dist > std::min(reach, far_m) || !gl::BoxInFrustum(view_proj, batch.lo, batch.hi)) continue;
     if (g.closed && dist > kOcclusionFrom) {
       // Lines of sight to the box's footprint corners and centre.
       const Eigen::Vector2f eye = light.eye.head<2>();
@@ -684,15 +689,10 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
     if (ready[variant]) return;
     ready[variant] = true;
     glUniformMatrix4fv(glGetUniformLocation(program, "u_view_proj"), 1, GL_FALSE, view_proj.data());
-    glUniform3fv(glGetUniformLocation(program, "u_sun_dir"), 1, light.sun_dir.data());
-    glUniform3fv(glGetUniformLocation(program, "u_sun_rgb"), 1, light.sun_rgb.data());
-    glUniform3fv(glGetUniformLocation(program, "u_sky_rgb"), 1, light.sky_rgb.data());
-    glUniform3fv(glGetUniformLocation(program, "u_canopy_rgb"), 1, light.canopy_rgb.data());
     glUniform1f(glGetUniformLocation(program, "u_exposure"), light.exposure);
     glUniform3fv(glGetUniformLocation(program, "u_eye"), 1, light.eye.data());
     glUniform3fv(glGetUniformLocation(program, "u_haze_rgb"), 1, light.haze_rgb.data());
     glUniform1f(glGetUniformLocation(program, "u_haze_dist"), light.haze_distance_m);
-    glUniform1i(glGetUniformLocation(program, "u_winter"), light.winter ? 1 : 0);
     glUniform1f(glGetUniformLocation(program, "u_texels_per_pixel_at_1m"), light.texels_per_pixel_at_1m);
     glUniform2fv(glGetUniformLocation(program, "u_ir"), 1, light.ir_weights.data());
     glUniformMatrix4fv(glGetUniformLocation(program, "u_shadow_vp"), 1, GL_FALSE, light.shadow_vp.data());

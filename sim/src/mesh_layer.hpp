@@ -33,13 +33,10 @@ namespace trail::sim {
 
 /// What one frame of the mesh layer needs to know about the light.
 struct MeshLighting {
-  Eigen::Vector3f sun_dir, sun_rgb, sky_rgb, haze_rgb, eye;
-  /// The sky's light through a canopy (see the renderer's sky_light).
-  Eigen::Vector3f canopy_rgb{0.45f, 0.45f, 0.45f};
+  Eigen::Vector3f haze_rgb, eye;
   float exposure{1}, haze_distance_m{350};
   /// Noise texels (at 1 cycle/m) per pixel 1 m away, for the grain's mip level.
   float texels_per_pixel_at_1m{0.5};
-  bool winter{false};
   GLuint noise_texture{0};
   /// Distances are multiplied by this to pick a level of detail (the
   /// reference camera's focal length over this view's).
@@ -58,14 +55,25 @@ struct MeshLighting {
   std::function<void(GLuint)> set_headlight;
 };
 
+/// The run's daylight, fixed for the run: what the meshes' vertices are lit
+/// with once, when their batch is built.
+struct MeshDaylight {
+  Eigen::Vector3f sun_dir{0, 0, 1}, sun_rgb{1, 1, 1}, sky_rgb{0.3f, 0.3f, 0.3f};
+  /// The sky's light through a canopy (see the renderer's sky_light).
+  Eigen::Vector3f canopy_rgb{0.45f, 0.45f, 0.45f};
+  bool winter{false};
+};
+
 class MeshLayer {
  public:
   /// Loads every asset the world uses (built-in meshes from
   /// BuiltinMeshDirectory(), props from their paths); throws MeshError.
   /// Needs a current GL context; the world must outlive the layer.
-  /// `sun_dir` (unit, towards the sun) is fixed for the run: each instance's
-  /// shade is cast once, when its batch is built.
-  MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir);
+  /// `sun_dir` (unit, towards the sun) and the daylight are fixed for the
+  /// run: each instance's shade is cast, and each vertex lit, once, when its
+  /// batch is built (per frame only the exposure, haze, headlights and the
+  /// shadow maps' lookups are left).
+  MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir, const MeshDaylight& day);
   ~MeshLayer();
   MeshLayer(const MeshLayer&) = delete;
   MeshLayer& operator=(const MeshLayer&) = delete;
@@ -101,6 +109,11 @@ class MeshLayer {
     float sun[2], sky[2];  // at the foot and near the top
   };
   void Build(Batch& batch);
+  // Lights a vertex of unit normal n (world) and linear albedo with the
+  // run's daylight (the season's colours applied), given the sun's and the
+  // sky's visibility there.
+  void Light(BakedVertex& bv, const Eigen::Vector3f& n, Eigen::Vector3f albedo, std::uint8_t role, float tint,
+             float sun_visible, float sky_visible) const;
   void BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& verts, std::vector<std::uint32_t>& idx) const;
   // Per tree asset: the crown's box at scale 1, mean foliage and bark
   // albedos, foliage role, trunk radius (for the merged far canopy).
@@ -122,6 +135,7 @@ class MeshLayer {
 
   const worlds::World& world_;
   Eigen::Vector3d sun_dir_;
+  MeshDaylight daylight_;
   std::vector<std::vector<MeshData>> lods_;  // per asset: its levels of detail (empty: unused)
   std::vector<int> group_of_;                // per asset
   std::vector<Batch> batches_;

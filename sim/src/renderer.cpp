@@ -506,15 +506,19 @@ float sun_transmittance(vec3 p, float full, float unmapped) {
 }
 #ifdef ANY_SHADOW
 out float v_shade;
-void shadow_coords(vec3 p, float sun_part, float sky_part) {
-  // The sky's share of the light, ~2.2 gamma for the encoded ratio.
-  v_shade = pow(sky_part / max(sun_part + sky_part, 1e-6), 0.4545);
+// Each map's position of p.
+void shadow_positions(vec3 p) {
 #ifdef SUN_SHADOW
   v_shadow = (u_shadow_vp * vec4(p, 1.0)).xyz * 0.5 + 0.5;
 #endif
 #ifdef ROBOT_SHADOW
   v_robot_shadow = (u_robot_shadow_vp * vec4(p, 1.0)).xyz * 0.5 + 0.5;
 #endif
+}
+void shadow_coords(vec3 p, float sun_part, float sky_part) {
+  // The sky's share of the light, ~2.2 gamma for the encoded ratio.
+  v_shade = pow(sky_part / max(sun_part + sky_part, 1e-6), 0.4545);
+  shadow_positions(p);
 }
 #endif
 )";
@@ -752,6 +756,14 @@ struct Renderer::Impl {
   Eigen::Vector3d sun_dir_{0, 0, 1};
 
   void BuildTiles(const worlds::World& world, std::vector<unsigned char> noise);
+  // Light through a canopy: the sky's luminance in the colour of sunlit
+  // leaves seen from below (yellow-green; in winter the dry brown of beech
+  // leaves and bark), luminance 1.
+  Eigen::Vector3f CanopyRgb() const {
+    const Eigen::Vector3f leaves = winter ? Eigen::Vector3f(1.05f, 1.0f, 0.92f) : Eigen::Vector3f(0.92f, 1.05f, 0.8f);
+    const Eigen::Vector3f lum(0.2126f, 0.7152f, 0.0722f);
+    return sky.ambient_rgb.cast<float>().dot(lum) * leaves / leaves.dot(lum);
+  }
   Vertex VertexAt(int i, int j) const;
   Tile MakeTile(int ti, int tj, int step) const;
   static void FreeTile(Tile& tile);
@@ -1074,9 +1086,15 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   }
   impl_->sun_dir_ = light.SunDirection();
   impl_->BuildTiles(world, noise);  // keeps a copy of the noise for fine tiles
-  impl_->meshes = std::make_unique<MeshLayer>(world, impl_->sun_dir_);
-  impl_->BuildCasterShade();
   impl_->winter = world.spec().season == worlds::Season::kWinter;
+  MeshDaylight daylight;
+  daylight.sun_dir = impl_->sky.sun_dir.cast<float>();
+  daylight.sun_rgb = impl_->sky.sun_rgb.cast<float>();
+  daylight.sky_rgb = impl_->sky.ambient_rgb.cast<float>();
+  daylight.canopy_rgb = impl_->CanopyRgb();
+  daylight.winter = impl_->winter;
+  impl_->meshes = std::make_unique<MeshLayer>(world, impl_->sun_dir_, daylight);
+  impl_->BuildCasterShade();
 }
 
 Renderer::~Renderer() {
@@ -1355,12 +1373,7 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
   const float sun_scale = static_cast<float>(sl.sun_intensity);
   const Eigen::Vector3f sun_rgb = sl.sun_rgb.cast<float>();
   const Eigen::Vector3f sky_rgb = sl.ambient_rgb.cast<float>();
-  // Light through a canopy: the sky's luminance in the colour of sunlit
-  // leaves seen from below (yellow-green; in winter the dry brown of beech
-  // leaves and bark), luminance 1.
-  const Eigen::Vector3f leaves = m.winter ? Eigen::Vector3f(1.05f, 1.0f, 0.92f) : Eigen::Vector3f(0.92f, 1.05f, 0.8f);
-  const Eigen::Vector3f canopy_rgb = sky_rgb.dot(Eigen::Vector3f(0.2126f, 0.7152f, 0.0722f)) * leaves /
-                                     leaves.dot(Eigen::Vector3f(0.2126f, 0.7152f, 0.0722f));
+  const Eigen::Vector3f canopy_rgb = m.CanopyRgb();
   const float exposure = static_cast<float>(exposure_value);
   const Eigen::Vector3f zenith = sl.zenith_rgb.cast<float>();
   const Eigen::Vector3f horizon = sl.horizon_rgb.cast<float>();
@@ -1407,15 +1420,10 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
   // depth test then spares the terrain's costlier fragments behind them.
   {
     MeshLighting ml;
-    ml.sun_dir = sun;
-    ml.sun_rgb = sun_rgb;
-    ml.sky_rgb = sky_rgb;
-    ml.canopy_rgb = canopy_rgb;
     ml.haze_rgb = haze;
     ml.eye = eye;
     ml.exposure = exposure;
     ml.haze_distance_m = static_cast<float>(m.light.haze_distance_m);
-    ml.winter = m.winter;
     ml.noise_texture = m.noise_texture;
     ml.texels_per_pixel_at_1m = static_cast<float>(kNoiseSize / std::min(k.fx, k.fy));
     ml.lod_scale = lod_scale;
