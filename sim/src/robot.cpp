@@ -38,6 +38,8 @@ void RobotSpec::Validate() const {
   check(track_m >= 0.2 && track_m <= 3, "track_m", track_m, "in [0.2, 3]");
   check(wheelbase_m >= 0.2 && wheelbase_m <= 3, "wheelbase_m", wheelbase_m, "in [0.2, 3]");
   check(chassis_mass_kg >= 1 && chassis_mass_kg <= 2000, "chassis_mass_kg", chassis_mass_kg, "in [1, 2000]");
+  check(payload_mass_kg >= 0 && payload_mass_kg <= 500, "payload_mass_kg", payload_mass_kg, "in [0, 500]");
+  check(payload_height_m >= 0 && payload_height_m <= 2, "payload_height_m", payload_height_m, "in [0, 2]");
   check(wheel_mass_kg >= 0.1 && wheel_mass_kg <= 100, "wheel_mass_kg", wheel_mass_kg, "in [0.1, 100]");
   for (int i = 0; i < 3; ++i)
     check(chassis_size_m[i] > 0.05 && chassis_size_m[i] < 5, "chassis_size_m", chassis_size_m[i],
@@ -61,7 +63,9 @@ struct Physics::Impl {
   std::vector<float> heights;  // Bullet keeps a pointer: must outlive the shape
   std::unique_ptr<btHeightfieldTerrainShape> terrain_shape;
   std::unique_ptr<btRigidBody> terrain;
-  std::unique_ptr<btBoxShape> chassis_shape;
+  std::unique_ptr<btBoxShape> chassis_box;
+  std::unique_ptr<btCompoundShape> chassis_shape;  // the box about the body's origin, the centre of mass
+  double com_height{0};  // centre of mass above the box's centre (m)
   std::unique_ptr<btSphereShape> wheel_shape;
   std::unique_ptr<btDefaultMotionState> chassis_state;
   std::unique_ptr<btRigidBody> chassis;
@@ -157,18 +161,59 @@ Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen
   }
 
   // Chassis, with its centre at axle height above the ground (or the deck)
-  // at the start.
+  // at the start, tilted as the ground under its wheels is (placed level on
+  // a slope, the downhill wheels would start in the air and the uphill ones
+  // in the ground, and the contacts' push-out would kick it over).
   const double r = spec_.wheel_radius_m;
-  const double ground = world.SurfaceHeightAt(start.x(), start.y());
-  const Eigen::Vector3d centre(start.x(), start.y(), ground + r + 0.02);
-  const btQuaternion q(btVector3(0, 0, 1), static_cast<btScalar>(yaw));
-  m.chassis_shape = std::make_unique<btBoxShape>(ToBt(0.5 * spec_.chassis_size_m));
-  btVector3 inertia;
-  m.chassis_shape->calculateLocalInertia(static_cast<btScalar>(spec_.chassis_mass_kg), inertia);
-  m.chassis_state = std::make_unique<btDefaultMotionState>(btTransform(q, ToBt(centre)));
-  btRigidBody::btRigidBodyConstructionInfo chassis_info(static_cast<btScalar>(spec_.chassis_mass_kg),
-                                                        m.chassis_state.get(), m.chassis_shape.get(),
-                                                        inertia);
+  const double hx = 0.5 * spec_.wheelbase_m, hy = 0.5 * spec_.track_m;
+  const std::array<Eigen::Vector3d, 4> offsets = {Eigen::Vector3d(hx, hy, 0), Eigen::Vector3d(hx, -hy, 0),
+                                                  Eigen::Vector3d(-hx, hy, 0), Eigen::Vector3d(-hx, -hy, 0)};
+  const Eigen::Vector2d f0(std::cos(yaw), std::sin(yaw)), l0(-std::sin(yaw), std::cos(yaw));
+  std::array<double, 4> ground_at{};
+  for (int w = 0; w < 4; ++w) {
+    const Eigen::Vector2d p = start + offsets[w].x() * f0 + offsets[w].y() * l0;
+    ground_at[w] = world.SurfaceHeightAt(p.x(), p.y());
+  }
+  const Eigen::Vector3d forward = Eigen::Vector3d(2 * hx * f0.x(), 2 * hx * f0.y(),
+                                                  0.5 * (ground_at[0] + ground_at[1] - ground_at[2] - ground_at[3]))
+                                      .normalized();
+  const Eigen::Vector3d leftward(2 * hy * l0.x(), 2 * hy * l0.y(), 0.5 * (ground_at[0] + ground_at[2] - ground_at[1] - ground_at[3]));
+  const Eigen::Vector3d up = forward.cross(leftward).normalized();
+  Eigen::Matrix3d R;
+  R << forward, up.cross(forward), up;
+  const double mean_ground = 0.25 * (ground_at[0] + ground_at[1] + ground_at[2] + ground_at[3]);
+  Eigen::Vector3d centre = Eigen::Vector3d(start.x(), start.y(), mean_ground) + (r + 0.02) * up;
+  // Every wheel clear of the ground under it (an uneven start).
+  double lift = 0;
+  for (int w = 0; w < 4; ++w) {
+    const Eigen::Vector3d c = centre + R * offsets[w];
+    lift = std::max(lift, world.SurfaceHeightAt(c.x(), c.y()) + r + 0.01 - c.z());
+  }
+  centre.z() += lift;
+  const Eigen::Quaterniond qe(R);
+  const btQuaternion q(static_cast<btScalar>(qe.x()), static_cast<btScalar>(qe.y()), static_cast<btScalar>(qe.z()),
+                       static_cast<btScalar>(qe.w()));
+  // Bullet's body origin is its centre of mass: the box's and the
+  // payload's together, the box placed about it; the inertia of both about
+  // it (each about its own centre, then the parallel-axis term).
+  const double mc = spec_.chassis_mass_kg, mp = spec_.payload_mass_kg, mass = mc + mp;
+  const double h = mp * spec_.payload_height_m / mass;
+  m.com_height = h;
+  const Eigen::Vector3d& size = spec_.chassis_size_m;
+  constexpr double kPayloadCube = 0.4;  // m
+  const double dp = spec_.payload_height_m - h;
+  const Eigen::Vector3d inertia_about_com(
+      mc / 12 * (size.y() * size.y() + size.z() * size.z()) + mc * h * h + mp * kPayloadCube * kPayloadCube / 6 + mp * dp * dp,
+      mc / 12 * (size.x() * size.x() + size.z() * size.z()) + mc * h * h + mp * kPayloadCube * kPayloadCube / 6 + mp * dp * dp,
+      mc / 12 * (size.x() * size.x() + size.y() * size.y()) + mp * kPayloadCube * kPayloadCube / 6);
+  m.chassis_box = std::make_unique<btBoxShape>(ToBt(0.5 * size));
+  m.chassis_shape = std::make_unique<btCompoundShape>();
+  m.chassis_shape->addChildShape(btTransform(btQuaternion::getIdentity(), btVector3(0, 0, static_cast<btScalar>(-h))),
+                                 m.chassis_box.get());
+  const btTransform body_pose(q, btTransform(q, ToBt(centre)) * btVector3(0, 0, static_cast<btScalar>(h)));
+  m.chassis_state = std::make_unique<btDefaultMotionState>(body_pose);
+  btRigidBody::btRigidBodyConstructionInfo chassis_info(static_cast<btScalar>(mass), m.chassis_state.get(),
+                                                        m.chassis_shape.get(), ToBt(inertia_about_com));
   m.chassis = std::make_unique<btRigidBody>(chassis_info);
   m.chassis->setActivationState(DISABLE_DEACTIVATION);
   m.dynamics.addRigidBody(m.chassis.get());
@@ -177,9 +222,6 @@ Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen
   m.wheel_shape = std::make_unique<btSphereShape>(static_cast<btScalar>(r));
   btVector3 wheel_inertia;
   m.wheel_shape->calculateLocalInertia(static_cast<btScalar>(spec_.wheel_mass_kg), wheel_inertia);
-  const double hx = 0.5 * spec_.wheelbase_m, hy = 0.5 * spec_.track_m;
-  const std::array<Eigen::Vector3d, 4> offsets = {Eigen::Vector3d(hx, hy, 0), Eigen::Vector3d(hx, -hy, 0),
-                                                  Eigen::Vector3d(-hx, hy, 0), Eigen::Vector3d(-hx, -hy, 0)};
   const btTransform chassis_pose(q, ToBt(centre));
   for (int w = 0; w < 4; ++w) {
     const btVector3 p = chassis_pose * ToBt(offsets[w]);
@@ -193,7 +235,8 @@ Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen
     m.wheels[w]->setActivationState(DISABLE_DEACTIVATION);
     m.dynamics.addRigidBody(m.wheels[w].get());
     const btVector3 axis(0, 1, 0);
-    m.hinges[w] = std::make_unique<btHingeConstraint>(*m.chassis, *m.wheels[w], ToBt(offsets[w]),
+    m.hinges[w] = std::make_unique<btHingeConstraint>(*m.chassis, *m.wheels[w],
+                                                      ToBt(offsets[w] - Eigen::Vector3d(0, 0, h)),
                                                       btVector3(0, 0, 0), axis, axis);
     m.dynamics.addConstraint(m.hinges[w].get(), true);  // no chassis-wheel contacts
   }
@@ -259,8 +302,9 @@ Eigen::Isometry3d Physics::VehiclePose() const {
   const btMatrix3x3& b = t.getBasis();
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) X.linear()(r, c) = b[r][c];
-  // The vehicle origin lies on the ground, one wheel radius below the axles.
-  X.translation() = ToEigen(t.getOrigin()) - spec_.wheel_radius_m * X.linear().col(2);
+  // The vehicle origin lies on the ground, one wheel radius below the axles
+  // (the body's origin is the centre of mass, above them).
+  X.translation() = ToEigen(t.getOrigin()) - (impl_->com_height + spec_.wheel_radius_m) * X.linear().col(2);
   return X;
 }
 

@@ -509,6 +509,8 @@ void Describe(V& v, RobotSpec& r) {
   v("track_m", r.track_m);
   v("wheelbase_m", r.wheelbase_m);
   v("chassis_mass_kg", r.chassis_mass_kg);
+  v("payload_mass_kg", r.payload_mass_kg);
+  v("payload_height_m", r.payload_height_m);
   v("wheel_mass_kg", r.wheel_mass_kg);
   v("chassis_size_m", r.chassis_size_m);
   v("wheel_friction", r.wheel_friction);

@@ -195,7 +195,9 @@ TEST(Physics, WheelsReadTheSurfaceUnderThem) {
 
 TEST(Physics, TractionDependsOnTheSurface) {
   // 6 s at 1 m/s up a grade. At 12 % (6.8 degrees) asphalt (0.9) and snow
-  // (0.25) both grip; at 20 % snow's wheels spin and it falls behind.
+  // (0.25) both grip; at 20 % (11.3 degrees) snow leaves the robot
+  // g (0.25 cos - sin) = 0.48 m/s^2 of its 2 m/s^2 ramp: 1 m/s after 2.1 s
+  // instead of 0.5 s, ~0.8 m behind.
   const double asphalt_12 = ClimbFor6s(Incline(0.12, worlds::Material::kAsphalt));
   const double snow_12 = ClimbFor6s(Incline(0.12, worlds::Material::kSnow));
   EXPECT_GT(asphalt_12, 5.0);  // ~5.75 m: the 2 m/s^2 ramp, then 1 m/s
@@ -203,7 +205,8 @@ TEST(Physics, TractionDependsOnTheSurface) {
   const double asphalt_20 = ClimbFor6s(Incline(0.20, worlds::Material::kAsphalt));
   const double snow_20 = ClimbFor6s(Incline(0.20, worlds::Material::kSnow));
   EXPECT_GT(asphalt_20, 5.0);
-  EXPECT_LT(snow_20, asphalt_20 - 1.0);
+  EXPECT_LT(snow_20, asphalt_20 - 0.5);
+  EXPECT_GT(snow_20, asphalt_20 - 1.2);
   // It climbs a 15-degree dirt slope; on a 30-degree slope of leaf litter
   // (0.45 < tan 30) it cannot climb and slides.
   EXPECT_GT(ClimbFor6s(Incline(std::tan(15.0 * std::numbers::pi / 180), worlds::Material::kDirt)), 4.5);
@@ -354,6 +357,37 @@ TEST(Physics, TipsOverOnAnExcessiveSideSlopeAndSlidesWhereGripIsLow) {
   const SideSlopeRun snow = DriveAcross(SideSlope(40, worlds::Material::kSnow), RobotSpec{}, 6);
   EXPECT_LT(deg(snow.min_up_z), 40 + 15);
   EXPECT_LT(snow.end.y(), -2.0) << "downhill is -y";
+}
+
+TEST(Physics, ThePayloadsHeightSetsTheSlopeItTipsOn) {
+  // Statically a robot tips when its centre of mass passes over the
+  // downhill wheels: at atan(track / 2 / height of the centre of mass).
+  // Without payload the centre of mass is at axle height (48 degrees); 100
+  // kg carried 0.9 m above the axles raises it by 0.45 m to 0.71 m (24
+  // degrees). On a 35-degree slope (tyres that grip) the first drives on,
+  // the second goes over.
+  auto deg = [](double up_z) { return std::acos(std::clamp(up_z, -1.0, 1.0)) * 180 / std::numbers::pi; };
+  RobotSpec light;
+  light.wheel_friction = 2.0;
+  light.payload_mass_kg = 0;
+  RobotSpec heavy = light;
+  heavy.payload_mass_kg = 100;
+  heavy.payload_height_m = 0.9;
+  const worlds::World slope = SideSlope(35, worlds::Material::kAsphalt);
+  EXPECT_LT(deg(DriveAcross(slope, light, 12).min_up_z), 35 + 10);
+  EXPECT_GT(deg(DriveAcross(slope, heavy, 12).min_up_z), 35 + 45);
+  // And it starts upright on a slope whichever way it faces (its start
+  // tilted as the ground is, no wheel in the ground).
+  const worlds::World incline = Incline(std::tan(15.0 * std::numbers::pi / 180), worlds::Material::kDirt);
+  for (double yaw : {0.0, std::numbers::pi / 2, std::numbers::pi}) {
+    Physics physics(incline, heavy, {10, 0}, yaw, 200);
+    double min_up_z = 1;
+    for (int i = 0; i < 200; ++i) {
+      physics.Step();
+      min_up_z = std::min(min_up_z, physics.VehiclePose().linear()(2, 2));
+    }
+    EXPECT_LT(deg(min_up_z), 15 + 3) << "yaw " << yaw;
+  }
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 #pragma once
 /// Bullet model of a Segway RMP 400: a chassis box on four driven wheels,
 /// each on a motorised hinge, skid-steered on a btHeightfieldTerrainShape
-/// built from the same heightfield the renderer draws.
+/// built from the same heightfield the renderer draws. The chassis body
+/// carries the payload (mast, cameras, lidars, computer): its centre of
+/// mass and inertia are the box's and the payload's together.
 
 #include <Eigen/Geometry>
 #include <array>
@@ -19,8 +21,15 @@ struct RobotSpec {
   double track_m{0.62};
   /// Distance between front and rear axles (m). In [0.2, 3].
   double wheelbase_m{0.6};
-  /// Mass of the chassis with payload (kg). In [1, 2000].
+  /// Mass of the chassis without payload (kg): the two powerbases and
+  /// their batteries, their centre of mass at axle height. In [1, 2000].
   double chassis_mass_kg{100.0};
+  /// Payload (kg): seed 001's rig carries a mast with the fisheye pair at
+  /// 1.15 m, a SICK, a Hokuyo and a laptop. In [0, 500].
+  double payload_mass_kg{25.0};
+  /// Height (m) of the payload's centre of mass above the axles (the
+  /// payload taken as a 0.4 m cube about it for its inertia). In [0, 2].
+  double payload_height_m{0.35};
   /// Mass of one wheel (kg). In [0.1, 100].
   double wheel_mass_kg{5.0};
   /// Chassis box length, width, height (m).
