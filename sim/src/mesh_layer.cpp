@@ -11,10 +11,13 @@
 namespace trail::sim {
 namespace {
 
-// Lit per vertex like the terrain, with wrapped (translucent) lighting for
-// leaves and grass, season colours, and a fine grain per fragment so
-// canopies are not flat-shaded blobs. Albedo arrives square-root encoded in
-// 8 bits (fine steps where dark foliage needs them), the role in alpha.
+// Lit per vertex like the terrain, once per run (MeshLayer::Light: wrapped,
+// translucent lighting for leaves and grass, season colours; the radiance
+// arrives with the vertex), with the exposure, haze, headlights and shadow
+// maps per frame, and a fine grain per fragment so near canopies are not
+// flat-shaded blobs (per vertex where triangles are a pixel or two across).
+// Albedo arrives square-root encoded in 8 bits (fine steps where dark
+// foliage needs them; the headlights use it), the role in alpha.
 const char* kMeshVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec4 a_normal;
@@ -29,9 +32,8 @@ uniform float u_haze_dist;
 uniform float u_texels_per_pixel_at_1m;
 uniform vec2 u_ir;
 // sRGB with the haze and the maps' shadows; alpha: the trail mask in its top
-// bit, the near-infrared irradiance in the low seven (one output, not three:
-// each costs llvmpipe's setup and interpolation; a mesh's role, hence its
-// mask bit, is the same over each of its triangles).
+// bit, the near-infrared irradiance in the low seven, encoded here (a mesh's
+// role, hence its mask bit, is the same over each of its triangles).
 out vec4 v_color;
 @SHADOW_VS@
 @SHADOW_LOOKUP@
@@ -95,6 +97,7 @@ void main() {
 #endif
 }
 )";
+
 constexpr int kLods = 4;  // three of each mesh, and for trees a merged far canopy
 constexpr float kBlockCell = 4.0f;        // m
 constexpr float kMaxOpticalDepth = 4.5f;  // transmittance exp(-4.5) = 1.1 %
