@@ -257,6 +257,12 @@ void Physics::UpdateWheelSurfaces() {
     // Rolling resistance: Bullet's rolling friction is a lever arm (m) on
     // the normal force, so c_rr times the wheel radius.
     m.wheels[w]->setRollingFriction(static_cast<btScalar>(f.rolling * spec_.wheel_radius_m));
+    // Sideways, soft ground resists more than it grips along the wheel (the
+    // tyre, sunk in, pushes soil aside): friction scaled along the axle
+    // (the wheel's local y, which its spin leaves in place). That ratio is
+    // what sets a skid-steer's effective track in turns.
+    m.wheels[w]->setAnisotropicFriction(btVector3(1, static_cast<btScalar>(f.lateral), 1),
+                                        btCollisionObject::CF_ANISOTROPIC_FRICTION);
   }
 }
 

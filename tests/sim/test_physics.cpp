@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <numbers>
+#include <string>
 
 #include "trail/sim/proprioception.hpp"
 #include "trail/sim/robot.hpp"
@@ -272,8 +274,9 @@ namespace {
 // Effective track (m) on a surface: wheel speeds v -+ dv for 8 s, then
 // (v_right - v_left) / achieved yaw rate over the last 4 s.
 double EffectiveTrack(worlds::Material material, bool on_grass) {
-  const worlds::World world = Incline(0.0, material);
-  // On the 2 m-wide trail, or 6 m beside it on grass.
+  // A tread 8 m wide: the robot's circles (~1.2 m radius) stay on it, or
+  // on the grass when it starts 8 m to the side.
+  const worlds::World world = TestGround([](double, double) { return 0.0; }, material, 8.0);
   Physics physics(world, RobotSpec{}, {10, on_grass ? 8.0 : 0.0}, 0.0, 200);
   const double v = 0.5, dv = 0.25;
   physics.SetWheelSpeeds(v - dv, v + dv);
@@ -295,14 +298,25 @@ TEST(Physics, SkidSteeringTurnsWiderThanItsTrack) {
   // 1.5-2 for skid-steer robots; so must the simulated RMP 400, on every
   // surface.
   const double track = RobotSpec{}.track_m;
-  for (auto m : {worlds::Material::kAsphalt, worlds::Material::kDirt, worlds::Material::kGravel, worlds::Material::kSnow}) {
-    const double factor = EffectiveTrack(m, false) / track;
-    EXPECT_GT(factor, 1.5) << worlds::Name(m);
-    EXPECT_LT(factor, 2.1) << worlds::Name(m);
+  std::map<std::string, double> factor;
+  for (auto m : {worlds::Material::kAsphalt, worlds::Material::kDirt, worlds::Material::kGravel,
+                 worlds::Material::kLeafLitter, worlds::Material::kSnow}) {
+    const std::string name(worlds::Name(m));
+    factor[name] = EffectiveTrack(m, false) / track;
+    EXPECT_GT(factor[name], 1.5) << name;
+    EXPECT_LT(factor[name], 2.1) << name;
   }
-  const double grass = EffectiveTrack(worlds::Material::kDirt, true) / track;
-  EXPECT_GT(grass, 1.5);
-  EXPECT_LT(grass, 2.1);
+  factor["grass"] = EffectiveTrack(worlds::Material::kDirt, true) / track;
+  EXPECT_GT(factor["grass"], 1.5);
+  EXPECT_LT(factor["grass"], 2.1);
+  // Soft ground resists a skidding wheel more sideways (worlds::FrictionOf's
+  // lateral ratio): more slip in turns on grass and leaf litter than on
+  // dirt, on dirt than on asphalt. So a commanded turn (through
+  // skid_track_factor 1.6) comes out wider on grass: 1.6 / factor of the
+  // commanded rate.
+  EXPECT_GT(factor["grass"], factor["dirt"] + 0.08);
+  EXPECT_GT(factor["leaf_litter"], factor["dirt"] + 0.05);
+  EXPECT_GT(factor["dirt"], factor["asphalt"] + 0.05);
 }
 
 }  // namespace

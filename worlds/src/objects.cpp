@@ -198,17 +198,17 @@ std::string_view Name(Surface surface) {
 
 SurfaceFriction FrictionOf(Surface surface) {
   switch (surface) {
-    case Surface::kAsphalt: return {0.9, 0.015};
-    case Surface::kGravel: return {0.6, 0.03};
-    case Surface::kDirt: return {0.65, 0.04};
-    case Surface::kGrass: return {0.45, 0.06};
-    case Surface::kLeafLitter: return {0.45, 0.06};
-    case Surface::kMud: return {0.3, 0.12};
-    case Surface::kSnow: return {0.25, 0.05};
-    case Surface::kWood: return {0.6, 0.02};
-    case Surface::kWetWood: return {0.35, 0.02};
+    case Surface::kAsphalt: return {0.9, 0.015, 0.8};
+    case Surface::kGravel: return {0.6, 0.03, 0.9};
+    case Surface::kDirt: return {0.65, 0.04, 0.9};
+    case Surface::kGrass: return {0.45, 0.06, 1.05};
+    case Surface::kLeafLitter: return {0.45, 0.06, 1.0};
+    case Surface::kMud: return {0.3, 0.12, 1.1};
+    case Surface::kSnow: return {0.25, 0.05, 0.95};
+    case Surface::kWood: return {0.6, 0.02, 0.8};
+    case Surface::kWetWood: return {0.35, 0.02, 0.8};
   }
-  return {0.6, 0.04};
+  return {0.6, 0.04, 1.0};
 }
 
 const VegetationSpec& VegetationSpecs::For(SectionType type) const {

@@ -80,10 +80,18 @@ std::string_view Name(Surface surface);
 /// a surface, for rubber tyres (vehicle-dynamics handbook ranges: dry
 /// asphalt ~0.9, gravel ~0.6, packed dirt ~0.65, dry grass ~0.45, mud ~0.3,
 /// packed snow ~0.25, wet wood ~0.35; rolling resistance 0.015 on asphalt
-/// to ~0.12 in mud).
+/// to ~0.12 in mud), and the ratio of the resistance to a wheel sliding
+/// sideways to its grip along its travel: below 1 on hard ground (the
+/// tread's lugs grip along, the rubber scrubs across), above 1 where the
+/// tyre sinks in and must push soil aside when it skids (Wong, Theory of
+/// Ground Vehicles: bulldozing). A skid-steer robot's effective track in
+/// turns follows it: ~1.7x the geometric track on asphalt to ~2x on grass
+/// and mud, the range the instantaneous-centre-of-rotation literature fits
+/// (Mandow et al. 2007; Kozlowski & Pazderski 2004).
 struct SurfaceFriction {
   double mu;
   double rolling;
+  double lateral{1.0};
 };
 SurfaceFriction FrictionOf(Surface surface);
 
