@@ -351,8 +351,9 @@ SideSlopeRun DriveAcross(const worlds::World& world, const RobotSpec& spec, doub
 }
 
 TEST(Physics, TipsOverOnAnExcessiveSideSlopeAndSlidesWhereGripIsLow) {
-  // The RMP 400's centre of mass at axle height over a 0.62 m track tips at
-  // atan(0.31 / 0.28) ~ 48 degrees of side slope, if the tyres hold it.
+  // The RMP 400 with its default payload has its centre of mass 6 cm above
+  // the axles (0.32 m up) over a 0.62 m track: it tips at atan(0.31 / 0.32)
+  // ~ 44 degrees of side slope, if the tyres hold it.
   // Tilts are against the vertical: standing on a slope of a degrees tilts
   // the chassis by a; tipping over adds to it.
   auto deg = [](double up_z) { return std::acos(std::clamp(up_z, -1.0, 1.0)) * 180 / std::numbers::pi; };
