@@ -145,6 +145,27 @@ BENCHMARK(BM_Fisheye)
     ->Args({1, 60, 288})
     ->Args({1, 100, 384})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
+// The stereo pair as the bed renders it at each of its frames: both lenses'
+// cube faces in one batch (ten views), then both remaps.
+void BM_FisheyePair(benchmark::State& state) {
+  const trail::sim::Scenario scenario = ScenarioOf(static_cast<int>(state.range(0)));
+  const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
+  trail::sim::Renderer renderer(world, scenario.light);
+  const trail::sim::FisheyeRigSpec& rig = scenario.fisheye;
+  trail::sim::FisheyeCamera lens(rig.lens, rig.cube_face_px);
+  const std::vector<Eigen::Isometry3d> poses = VehiclePoses(world);
+  size_t i = 0;
+  for (auto _ : state) {
+    const Eigen::Isometry3d& X_WV = poses[i++ % poses.size()];
+    renderer.SetRobotPose(X_WV);
+    const auto atlases =
+        lens.RenderFaces(renderer, {X_WV * rig.Mount(true), X_WV * rig.Mount(false)}, rig.near_m, rig.far_m, {1.6, 1.6});
+    for (const auto& atlas : atlases) benchmark::DoNotOptimize(lens.Remap(atlas).bgr.data);
+  }
+  state.SetLabel(state.range(0) == 0 ? "field (default)" : "forest");
+}
+BENCHMARK(BM_FisheyePair)->ArgNames({"world"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+
 }  // namespace
 
 namespace {
@@ -170,9 +191,8 @@ void BM_KinectPair(benchmark::State& state) {
   for (auto _ : state) {
     const Eigen::Isometry3d& X_WV = poses[i++ % poses.size()];
     renderer.SetRobotPose(X_WV);
-    const auto a = left.Capture(renderer, X_WV, &right);
-    const auto b = right.Capture(renderer, X_WV, &left);
-    valid += a.valid_fraction + b.valid_fraction;
+    const auto frames = trail::sim::Kinect::CaptureTogether(renderer, X_WV, {&left, &right}, {&right, &left});
+    valid += frames[0].valid_fraction + frames[1].valid_fraction;
   }
   state.counters["valid"] = valid / (2.0 * static_cast<double>(state.iterations()));
   state.SetLabel(state.range(0) == 0 ? "field (default)" : "forest");

@@ -319,11 +319,9 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const auto t0 = Clock::now();
       if (fisheye_job.valid()) fisheye_job.get();
       // Here only the cube faces; the remap to the lens runs with the effects.
-      std::array<RenderedView, 2> atlas;
-      for (int side = 0; side < 2; ++side)
-        atlas[static_cast<size_t>(side)] =
-            fisheye->RenderFaces(renderer, X_WV * rig.Mount(side == 0), rig.near_m, rig.far_m,
-                                 fisheye_effects[static_cast<size_t>(side)].exposure());
+      const std::vector<RenderedView> atlas =
+          fisheye->RenderFaces(renderer, {X_WV * rig.Mount(true), X_WV * rig.Mount(false)}, rig.near_m, rig.far_m,
+                               {fisheye_effects[0].exposure(), fisheye_effects[1].exposure()});
       const bool overlay = writing && run.overlay_every_s > 0 && t >= next_fisheye_overlay_t;
       if (t >= next_fisheye_overlay_t) next_fisheye_overlay_t += run.overlay_every_s > 0 ? run.overlay_every_s : 1e30;
       fisheye_job = std::async(std::launch::async, [&fisheye_effects, &fisheye, atlas, overlay, t, &out] {
@@ -341,13 +339,23 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     }
 
     if (!kinects.empty()) {
-      bool any = false;
       const auto t0 = Clock::now();
+      // The Kinects due now, their views drawn together.
+      std::vector<size_t> due;
+      std::vector<Kinect*> capturing;
+      std::vector<const Kinect*> partners;
       for (size_t i = 0; i < kinects.size(); ++i) {
         if (step % steps_per_kinect[i] != 0) continue;
-        any = true;
-        const Kinect* other = kinects.size() == 2 ? &kinects[1 - i] : nullptr;
-        const KinectFrame frame = kinects[i].Capture(renderer, X_WV, other);
+        due.push_back(i);
+        capturing.push_back(&kinects[i]);
+        partners.push_back(kinects.size() == 2 ? &kinects[1 - i] : nullptr);
+      }
+      const std::vector<KinectFrame> frames =
+          due.empty() ? std::vector<KinectFrame>{} : Kinect::CaptureTogether(renderer, X_WV, capturing, partners);
+      const bool any = !due.empty();
+      for (size_t n = 0; n < due.size(); ++n) {
+        const size_t i = due[n];
+        const KinectFrame& frame = frames[n];
         result.kinect_valid_sum += frame.valid_fraction;
         ++result.kinect_frames;
         if (writing && run.overlay_every_s > 0 && t >= next_kinect_overlay_t) {

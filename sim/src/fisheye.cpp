@@ -342,23 +342,50 @@ RenderedView FisheyeCamera::Render(Renderer& renderer, const Eigen::Isometry3d& 
 
 RenderedView FisheyeCamera::RenderFaces(Renderer& renderer, const Eigen::Isometry3d& X_WC, double near_m,
                                         double far_m, double exposure, bool with_depth) const {
+  return std::move(RenderFaces(renderer, std::vector<Eigen::Isometry3d>{X_WC}, near_m, far_m,
+                               std::vector<double>{exposure}, with_depth)
+                       .front());
+}
+
+std::vector<RenderedView> FisheyeCamera::RenderFaces(Renderer& renderer, const std::vector<Eigen::Isometry3d>& X_WC,
+                                                     double near_m, double far_m, const std::vector<double>& exposure,
+                                                     bool with_depth) const {
+  if (X_WC.size() != exposure.size())
+    throw std::invalid_argument("FisheyeCamera::RenderFaces: " + std::to_string(X_WC.size()) + " poses but " +
+                                std::to_string(exposure.size()) + " exposures");
   // Face by face, each into its rows of the atlas (measured: one pass of
   // all faces through viewports of one framebuffer was ~15 % slower on
-  // llvmpipe than five small ones).
-  RenderedView atlas;
-  atlas.bgr = cv::Mat(atlas_height_, atlas_width_, CV_8UC3, cv::Scalar::all(0));
-  atlas.trail_mask = cv::Mat(atlas_height_, atlas_width_, CV_8UC1, cv::Scalar(0));
-  if (with_depth) atlas.depth = cv::Mat(atlas_height_, atlas_width_, CV_32F, cv::Scalar(0));
-  for (const Face& f : faces_) {
-    Eigen::Isometry3d X_WF = X_WC;
-    X_WF.linear() = X_WC.linear() * f.R_CF;
-    const RenderedView v = renderer.Render(X_WF, f.k, near_m, far_m, exposure, with_depth);
-    const cv::Rect roi(0, f.atlas_row, f.k.width, f.k.height);
-    v.bgr.copyTo(atlas.bgr(roi));
-    v.trail_mask.copyTo(atlas.trail_mask(roi));
-    if (with_depth) v.depth.copyTo(atlas.depth(roi));
+  // llvmpipe than five small ones), all views' faces in one batch.
+  std::vector<ViewRequest> requests;
+  for (size_t i = 0; i < X_WC.size(); ++i)
+    for (const Face& f : faces_) {
+      ViewRequest r;
+      r.X_WC = X_WC[i];
+      r.X_WC.linear() = X_WC[i].linear() * f.R_CF;
+      r.k = f.k;
+      r.near_m = near_m;
+      r.far_m = far_m;
+      r.exposure = exposure[i];
+      r.with_depth = with_depth;
+      requests.push_back(r);
+    }
+  const std::vector<RenderedView> views = renderer.Render(requests);
+  std::vector<RenderedView> atlases(X_WC.size());
+  for (size_t i = 0; i < X_WC.size(); ++i) {
+    RenderedView& atlas = atlases[i];
+    atlas.bgr = cv::Mat(atlas_height_, atlas_width_, CV_8UC3, cv::Scalar::all(0));
+    atlas.trail_mask = cv::Mat(atlas_height_, atlas_width_, CV_8UC1, cv::Scalar(0));
+    if (with_depth) atlas.depth = cv::Mat(atlas_height_, atlas_width_, CV_32F, cv::Scalar(0));
+    for (size_t j = 0; j < faces_.size(); ++j) {
+      const Face& f = faces_[j];
+      const RenderedView& v = views[i * faces_.size() + j];
+      const cv::Rect roi(0, f.atlas_row, f.k.width, f.k.height);
+      v.bgr.copyTo(atlas.bgr(roi));
+      v.trail_mask.copyTo(atlas.trail_mask(roi));
+      if (with_depth) v.depth.copyTo(atlas.depth(roi));
+    }
   }
-  return atlas;
+  return atlases;
 }
 
 RenderedView FisheyeCamera::Remap(const RenderedView& atlas) const {

@@ -185,9 +185,34 @@ cv::Mat Kinect::MeasureDepth(const cv::Mat& truth, const cv::Mat& sun_ir, const 
 }
 
 KinectFrame Kinect::Capture(Renderer& renderer, const Eigen::Isometry3d& X_WV, const Kinect* other) {
-  const Intrinsics k = spec_.intrinsics();
-  // The colour view reaches farther than the depth (a tree rising into it).
-  const RenderedView v = renderer.Render(X_WV * spec_.Mount(), k, 0.05, 30.0, effects_.exposure(), true);
+  return std::move(CaptureTogether(renderer, X_WV, {this}, {other}).front());
+}
+
+std::vector<KinectFrame> Kinect::CaptureTogether(Renderer& renderer, const Eigen::Isometry3d& X_WV,
+                                                 const std::vector<Kinect*>& kinects,
+                                                 const std::vector<const Kinect*>& others) {
+  if (kinects.size() != others.size())
+    throw std::invalid_argument("Kinect::CaptureTogether: " + std::to_string(kinects.size()) + " Kinects but " +
+                                std::to_string(others.size()) + " partners");
+  std::vector<ViewRequest> views;
+  for (const Kinect* kinect : kinects) {
+    ViewRequest view;
+    view.X_WC = X_WV * kinect->spec_.Mount();
+    view.k = kinect->spec_.intrinsics();
+    // The colour view reaches farther than the depth (a tree rising into it).
+    view.near_m = 0.05;
+    view.far_m = 30.0;
+    view.exposure = kinect->effects_.exposure();
+    view.with_depth = true;
+    views.push_back(view);
+  }
+  const std::vector<RenderedView> rendered = renderer.Render(views);
+  std::vector<KinectFrame> frames;
+  for (size_t i = 0; i < kinects.size(); ++i) frames.push_back(kinects[i]->Measure(rendered[i], others[i]));
+  return frames;
+}
+
+KinectFrame Kinect::Measure(const RenderedView& v, const Kinect* other) {
   KinectFrame frame;
   frame.bgr = effects_.Apply(v.bgr);
   frame.trail_mask = v.trail_mask;

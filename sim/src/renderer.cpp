@@ -698,10 +698,10 @@ struct Renderer::Impl {
   // tiles are drawn instead).
   std::vector<int> level_of, coarse_level_of;
   struct Framebuffer {
-    int width{0}, height{0};
+    int width{0}, height{0}, slot{0};
     GLuint fbo{0}, color_rb{0}, depth_rb{0};
   };
-  static constexpr size_t kMaxFramebuffers = 8;
+  static constexpr size_t kMaxFramebuffers = 16;
   std::vector<Framebuffer> framebuffers;
   GLuint fbo{0};  // the one in use
   // The sun's shadow map: a square of kShadowExtent metres around the eye
@@ -767,7 +767,7 @@ struct Renderer::Impl {
   Vertex VertexAt(int i, int j) const;
   Tile MakeTile(int ti, int tj, int step) const;
   static void FreeTile(Tile& tile);
-  void EnsureFramebuffer(int w, int h);
+  void EnsureFramebuffer(int w, int h, int slot = 0);
 };
 
 Vertex Renderer::Impl::VertexAt(int i, int j) const {
@@ -928,13 +928,15 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, std::vector<unsigned
   coarse_level_of.assign(coarse.size(), -1);
 }
 
-void Renderer::Impl::EnsureFramebuffer(int w, int h) {
+void Renderer::Impl::EnsureFramebuffer(int w, int h, int slot) {
   // One framebuffer per size in use (a camera's, a fisheye's faces, a
   // Kinect's), each exactly its views' size: clears and the rasteriser's
-  // bins cover only what is drawn. Beyond kMaxFramebuffers sizes the
-  // oldest goes (a rig has at most seven: five face crops, camera, Kinect).
+  // bins cover only what is drawn; views of one size drawn together (a
+  // batch) take one slot each. Beyond kMaxFramebuffers the oldest goes (a
+  // rig has at most thirteen: a fisheye pair's ten face crops, camera, two
+  // Kinects).
   for (const Framebuffer& f : framebuffers)
-    if (f.width == w && f.height == h) {
+    if (f.width == w && f.height == h && f.slot == slot) {
       fbo = f.fbo;
       return;
     }
@@ -948,6 +950,7 @@ void Renderer::Impl::EnsureFramebuffer(int w, int h) {
   Framebuffer f;
   f.width = w;
   f.height = h;
+  f.slot = slot;
   glGenFramebuffers(1, &f.fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, f.fbo);
   glGenRenderbuffers(1, &f.color_rb);
@@ -1344,13 +1347,53 @@ RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k
 
 RenderedView Renderer::Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m, double far_m,
                               double exposure_value, bool with_depth) {
-  if (!(exposure_value > 0 && exposure_value <= 1000))
-    throw std::invalid_argument("Renderer::Render: exposure " + std::to_string(exposure_value) + " not in (0, 1000]");
+  ViewRequest view;
+  view.X_WC = X_WC;
+  view.k = k;
+  view.near_m = near_m;
+  view.far_m = far_m;
+  view.exposure = exposure_value;
+  view.with_depth = with_depth;
+  return std::move(Render(std::vector<ViewRequest>{view}).front());
+}
+
+std::vector<RenderedView> Renderer::Render(const std::vector<ViewRequest>& views) {
+  for (const ViewRequest& v : views)
+    if (!(v.exposure > 0 && v.exposure <= 1000))
+      throw std::invalid_argument("Renderer::Render: exposure " + std::to_string(v.exposure) + " not in (0, 1000]");
   context_->MakeCurrent();
-  impl_->EnsureFramebuffer(k.width, k.height);
   stats_ = {};
-  DrawView(X_WC, k, near_m, far_m, exposure_value);
-  return ReadBack(k.width, k.height, near_m, far_m, with_depth);
+  std::vector<RenderedView> out;
+  // At most kMaxFramebuffers at a time (each needs its own).
+  for (size_t first = 0; first < views.size(); first += Impl::kMaxFramebuffers) {
+    const size_t last = std::min(views.size(), first + Impl::kMaxFramebuffers);
+    std::vector<RenderedView> part = RenderBatch(std::vector<ViewRequest>(views.begin() + first, views.begin() + last));
+    for (RenderedView& v : part) out.push_back(std::move(v));
+  }
+  return out;
+}
+
+std::vector<RenderedView> Renderer::RenderBatch(const std::vector<ViewRequest>& views) {
+  // Every view is drawn before any is read back: llvmpipe queues each
+  // framebuffer's scene to its rasteriser threads when the next framebuffer
+  // is bound, so they shade one view while this thread sets up the next
+  // (a read-back waits for them).
+  std::vector<GLuint> fbos;
+  for (size_t i = 0; i < views.size(); ++i) {
+    const ViewRequest& v = views[i];
+    int slot = 0;
+    for (size_t j = 0; j < i; ++j) slot += views[j].k.width == v.k.width && views[j].k.height == v.k.height;
+    impl_->EnsureFramebuffer(v.k.width, v.k.height, slot);
+    fbos.push_back(impl_->fbo);
+    DrawView(v.X_WC, v.k, v.near_m, v.far_m, v.exposure);
+  }
+  std::vector<RenderedView> out;
+  for (size_t i = 0; i < views.size(); ++i) {
+    const ViewRequest& v = views[i];
+    impl_->fbo = fbos[i];
+    out.push_back(ReadBack(v.k.width, v.k.height, v.near_m, v.far_m, v.with_depth));
+  }
+  return out;
 }
 
 void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m, double far_m,
@@ -1613,6 +1656,7 @@ RenderedView Renderer::ReadBack(int width, int height, double near_m, double far
   Impl& m = *impl_;
   cv::Mat& rgba = m.rgba;
   rgba.create(height, width, CV_8UC4);
+  glBindFramebuffer(GL_FRAMEBUFFER, m.fbo);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
   // RGBA -> BGR; the alpha's top bit -> the trail mask (0 / 255), its low

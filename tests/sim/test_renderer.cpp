@@ -273,6 +273,49 @@ TEST(Renderer, SameViewSameImage) {
   EXPECT_EQ(cv::norm(v1.trail_mask, v2.trail_mask, cv::NORM_INF), 0.0);
 }
 
+TEST(Renderer, ViewsDrawnTogetherAreTheViewsDrawnAlone) {
+  // Eighteen views, more than one batch holds (each needs a framebuffer of
+  // its own), of two sizes, at several poses and exposures, some with depth:
+  // each as Render gives it alone, bit for bit.
+  const Scenario sc = RendererScenario();
+  worlds::WorldSpec spec = sc.world;
+  spec.trail.length_m = 120;
+  const worlds::World world = worlds::World::Generate(spec);
+  Renderer renderer(world, sc.light);
+  renderer.SetRobotPose(PoseOnTrail(world, 30));
+  std::vector<ViewRequest> views;
+  for (int i = 0; i < 18; ++i) {
+    CameraSpec cam = sc.camera;
+    cam.width = i % 3 == 0 ? 200 : 160;
+    cam.height = cam.width * 3 / 4;
+    ViewRequest v;
+    v.k = IntrinsicsOf(cam);
+    Eigen::Isometry3d X_WV = PoseOnTrail(world, 25.0 + 2.5 * i);
+    X_WV.linear() = X_WV.linear() * Eigen::AngleAxisd(0.35 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    v.X_WC = X_WV * CameraMount(cam);
+    v.exposure = 0.8 + 0.1 * i;
+    v.with_depth = i % 2 == 1;
+    views.push_back(v);
+  }
+  std::vector<RenderedView> alone;
+  for (const ViewRequest& v : views) alone.push_back(renderer.Render(v.X_WC, v.k, v.near_m, v.far_m, v.exposure, v.with_depth));
+  const std::vector<RenderedView> together = renderer.Render(views);
+  ASSERT_EQ(together.size(), views.size());
+  for (size_t i = 0; i < views.size(); ++i) {
+    SCOPED_TRACE("view " + std::to_string(i));
+    ASSERT_EQ(together[i].bgr.size(), alone[i].bgr.size());
+    EXPECT_EQ(cv::norm(together[i].bgr, alone[i].bgr, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(together[i].trail_mask, alone[i].trail_mask, cv::NORM_INF), 0.0);
+    ASSERT_EQ(together[i].depth.empty(), !views[i].with_depth);
+    if (views[i].with_depth) {
+      EXPECT_EQ(cv::norm(together[i].depth, alone[i].depth, cv::NORM_INF), 0.0);
+      EXPECT_EQ(cv::norm(together[i].sun_ir, alone[i].sun_ir, cv::NORM_INF), 0.0);
+    }
+  }
+  // Different views do differ (the comparison above could tell them apart).
+  EXPECT_GT(cv::norm(together[1].bgr, together[4].bgr, cv::NORM_L1), 0.0);
+}
+
 TEST(CameraModels, SimTrackerAndOpenCvProjectAlike) {
   CameraSpec spec;
   const Intrinsics k = IntrinsicsOf(spec);

@@ -113,6 +113,12 @@ class FisheyeCamera {
   /// the lens (CPU only, const: may run on another thread meanwhile).
   RenderedView RenderFaces(Renderer& renderer, const Eigen::Isometry3d& X_WC, double near_m, double far_m,
                            double exposure, bool with_depth = false) const;
+  /// The atlases of this lens at several poses of one moment (a stereo
+  /// pair), each exposed as given, drawn in one batch (Renderer::Render of
+  /// several views).
+  std::vector<RenderedView> RenderFaces(Renderer& renderer, const std::vector<Eigen::Isometry3d>& X_WC, double near_m,
+                                        double far_m, const std::vector<double>& exposure,
+                                        bool with_depth = false) const;
   RenderedView Remap(const RenderedView& atlas) const;
   /// Pixels of the cube faces rendered per view (a measure of the work).
   long face_pixels() const;

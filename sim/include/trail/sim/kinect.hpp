@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "trail/sim/camera.hpp"
 #include "trail/sim/camera_effects.hpp"
@@ -95,6 +96,13 @@ class Kinect {
   /// One frame from the vehicle pose X_WV. `other` (may be null) is the
   /// other Kinect of the pair and its pose, for the interference.
   KinectFrame Capture(Renderer& renderer, const Eigen::Isometry3d& X_WV, const Kinect* other = nullptr);
+  /// Frames of several Kinects at one vehicle pose (the pair, when both are
+  /// due), each as Capture gives it, their views drawn in one batch
+  /// (Renderer::Render of several views). `others[i]` is kinects[i]'s
+  /// partner for the interference (may be null).
+  static std::vector<KinectFrame> CaptureTogether(Renderer& renderer, const Eigen::Isometry3d& X_WV,
+                                                  const std::vector<Kinect*>& kinects,
+                                                  const std::vector<const Kinect*>& others);
   const KinectSpec& spec() const { return spec_; }
 
   /// The depth stages alone, on an exact depth image and its near-infrared
@@ -104,6 +112,9 @@ class Kinect {
                        const KinectSpec* other_spec);
 
  private:
+  // The depth stages and camera effects on this Kinect's rendered view.
+  KinectFrame Measure(const RenderedView& view, const Kinect* other);
+
   KinectSpec spec_;
   std::uint64_t seed_;
   long frame_{0};

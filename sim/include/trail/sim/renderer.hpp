@@ -118,6 +118,17 @@ struct RenderStats {
   size_t resident_bytes{0};
 };
 
+/// One view for Renderer::Render of several: a camera at X_WC (OpenCV
+/// camera frame in the world) with intrinsics `k`, clipping at [near_m,
+/// far_m], at `exposure`, with depth and near-infrared when asked.
+struct ViewRequest {
+  Eigen::Isometry3d X_WC{Eigen::Isometry3d::Identity()};
+  Intrinsics k;
+  double near_m{0.05}, far_m{400.0};
+  double exposure{1.6};
+  bool with_depth{false};
+};
+
 class Renderer {
  public:
   /// Uploads the world's terrain (tiled, with levels of detail) and its
@@ -138,6 +149,11 @@ class Renderer {
   /// sRGB-encoded: CameraEffects turns it into the camera's picture.
   RenderedView Render(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m, double far_m,
                       double exposure, bool with_depth = false);
+  /// Several views of the same moment (a fisheye's cube faces, a stereo
+  /// pair), each as Render gives it alone, drawn together so that the
+  /// rasteriser's threads shade one while the next is set up. stats() adds
+  /// up the views.
+  std::vector<RenderedView> Render(const std::vector<ViewRequest>& views);
   /// Puts the robot (chassis, wheels, mast) at the vehicle pose X_WV in the
   /// frames rendered next: drawn when `visible`, its sun shadow cast either
   /// way (nullopt: no robot, the default).
@@ -150,7 +166,10 @@ class Renderer {
   std::string GlVersion() const;
 
  private:
-  // Draws one view into the framebuffer of its size; reads it back.
+  // Up to Impl::kMaxFramebuffers views, each drawn into a framebuffer of
+  // its own, then all read back.
+  std::vector<RenderedView> RenderBatch(const std::vector<ViewRequest>& views);
+  // Draws one view into the current framebuffer; reads it back.
   void DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, double near_m, double far_m, double exposure);
   RenderedView ReadBack(int width, int height, double near_m, double far_m, bool with_depth);
   struct Impl;
