@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "trail/sim/proprioception.hpp"
 #include "trail/sim/robot.hpp"
@@ -213,6 +216,64 @@ TEST(Physics, TractionDependsOnTheSurface) {
   // (0.45 < tan 30) it cannot climb and slides.
   EXPECT_GT(ClimbFor6s(Incline(std::tan(15.0 * std::numbers::pi / 180), worlds::Material::kDirt)), 4.5);
   EXPECT_LT(ClimbFor6s(Incline(std::tan(30.0 * std::numbers::pi / 180), worlds::Material::kLeafLitter)), 0.0);
+}
+
+// A mud patch across the whole tread from x ~3.5 m to ~8.5 m.
+worlds::World WithMudAcross(worlds::World world) {
+  worlds::TreadPatch mud;
+  mud.kind = worlds::TreadPatch::Kind::kMud;
+  mud.s = 6.0;
+  mud.centre = {6.0, 0.0};
+  mud.radius_along_m = 2.5;
+  mud.radius_across_m = 1.5;
+  world.AddTreadPatch(mud);
+  return world;
+}
+
+TEST(Physics, TheRobotSpinsItsWheelsInMudOnASlopeItClimbsOnDirt) {
+  // 8 s at 1 m/s up 20 degrees of dirt (0.65 > tan 20 = 0.36) with a mud
+  // patch (0.3 < tan 20) across the tread from x ~3.5 m: on dirt alone it
+  // climbs ~6.9 m; with the mud it climbs on while its rear wheels grip and
+  // stalls once all four are in, its wheels spinning (and slewing: it
+  // slides back down and sideways, here off the tread onto grass).
+  const double grade = std::tan(20.0 * std::numbers::pi / 180);
+  struct Climb {
+    double highest{0}, last{0}, wheel_travel{0};
+    bool saw_mud{false};
+  };
+  auto climb = [](const worlds::World& world) {
+    Physics physics(world, RobotSpec{}, {2, 0}, 0.0, 200);
+    physics.SetCommand(1.0, 0.0);
+    Climb c;
+    std::array<double, 4> before = physics.WheelAngles();
+    for (int i = 0; i < 200 * 8; ++i) {
+      physics.Step();
+      // Encoder angles wrap at +-pi: add up the steps' turns.
+      const std::array<double, 4> now = physics.WheelAngles();
+      for (int w = 0; w < 4; ++w)
+        c.wheel_travel += 0.25 * RobotSpec{}.wheel_radius_m * std::remainder(now[w] - before[w], 2 * std::numbers::pi);
+      before = now;
+      c.last = physics.VehiclePose().translation().x() - 2.0;
+      c.highest = std::max(c.highest, c.last);
+      for (const worlds::Surface s : physics.WheelSurfaces()) c.saw_mud |= s == worlds::Surface::kMud;
+    }
+    return c;
+  };
+  const Climb dirt = climb(Incline(grade, worlds::Material::kDirt));
+  const Climb mud = climb(WithMudAcross(Incline(grade, worlds::Material::kDirt)));
+  EXPECT_GT(dirt.last, 6.5);
+  EXPECT_FALSE(dirt.saw_mud);
+  EXPECT_LT(dirt.wheel_travel, 1.15 * dirt.last);  // rolling, slipping ~10 % on the steep dirt
+  EXPECT_TRUE(mud.saw_mud);
+  EXPECT_GT(mud.highest, 1.5);  // into the patch (it begins 1.5 m ahead) ...
+  EXPECT_LT(mud.highest, 3.5);  // ... and stuck in its first metres
+  EXPECT_LT(mud.last, mud.highest);  // sliding back
+  EXPECT_GT(mud.wheel_travel, mud.highest + 3.0);  // the wheels turned on
+  // On the flat the same patch only slows the start a little: 0.3 g is more
+  // than the 2 m/s^2 ramp needs.
+  const double flat_dirt = ClimbFor6s(Incline(0.0, worlds::Material::kDirt));
+  const double flat_mud = ClimbFor6s(WithMudAcross(Incline(0.0, worlds::Material::kDirt)));
+  EXPECT_NEAR(flat_mud, flat_dirt, 0.3);
 }
 
 }  // namespace

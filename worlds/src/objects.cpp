@@ -7,6 +7,8 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 #include "trail/worlds/random.hpp"
 #include "trail/worlds/world.hpp"
@@ -914,6 +916,18 @@ bool World::IsOccupied(double x, double y, double z_lo, double z_hi) const {
     if (column && column->first <= z_hi && column->second >= z_lo) return true;
   }
   return false;
+}
+
+void World::AddTreadPatch(const TreadPatch& patch) {
+  // MudAndPuddleAt looks 3.5 m either side along the trail; CoverAt's edge
+  // reaches 1.31 semi-axes out (wobble and soft edge), 3.3 m for 2.5 m.
+  for (const auto& [name, v] : {std::pair{"radius_along_m", patch.radius_along_m},
+                                std::pair{"radius_across_m", patch.radius_across_m}})
+    if (!(v > 0 && v <= 2.5))
+      throw std::invalid_argument("tread patch: " + std::string(name) + " = " + std::to_string(v) + " not in (0, 2.5]");
+  const auto at = std::upper_bound(patches_.begin(), patches_.end(), patch.s,
+                                   [](double v, const TreadPatch& b) { return v < b.s; });
+  patches_.insert(at, patch);
 }
 
 std::pair<double, double> World::MudAndPuddleAt(const Eigen::Vector2d& p, double s) const {

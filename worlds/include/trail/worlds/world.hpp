@@ -383,6 +383,10 @@ class World {
   /// Places the world's objects (done by Generate; public for hand-made
   /// worlds in tests). Replaces any placed before.
   void PlaceObjects();
+  /// Adds a puddle or mud patch to the tread (hand-made worlds: tests, a
+  /// user's course). Its semi-axes must be in (0, 2.5] m; throws
+  /// std::invalid_argument naming the field otherwise.
+  void AddTreadPatch(const TreadPatch& patch);
 
  private:
   friend class ObjectPlacer;
