@@ -7,6 +7,8 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <stdexcept>
+#include <string>
 
 #include "trail/worlds/world.hpp"
 
@@ -318,6 +320,39 @@ TEST(Objects, PuddlesAndMudOnlyOnSoftTreads) {
   }
   EXPECT_GT(puddles, 5);  // ~15 expected on the field half
   EXPECT_GT(mud, 5);
+}
+
+TEST(Objects, AHandPlacedPatchIsMudWhereItLiesAndChecksItsSize) {
+  WorldSpec spec;
+  spec.trail.length_m = 60;
+  spec.terrain.margin_m = 10;
+  spec.vegetation.enabled = false;
+  spec.trail.puddles_per_km = 0;
+  spec.trail.mud_patches_per_km = 0;
+  spec.sections = {{SectionType::kField, 60, Material::kDirt}};
+  World w = World::Generate(spec);
+  const std::uint64_t bare = w.Hash();
+  TreadPatch p;
+  p.kind = TreadPatch::Kind::kMud;
+  p.s = 30;
+  p.centre = w.trail().PointAt(30);
+  p.heading = w.trail().HeadingAt(30);
+  p.radius_along_m = 1.5;
+  p.radius_across_m = 0.4;
+  EXPECT_EQ(w.SurfaceAt(p.centre), Surface::kDirt);
+  w.AddTreadPatch(p);
+  EXPECT_EQ(w.SurfaceAt(p.centre), Surface::kMud);
+  EXPECT_EQ(w.SurfaceAt(w.trail().PointAt(34)), Surface::kDirt);
+  EXPECT_NE(w.Hash(), bare);
+  p.radius_across_m = 3.0;
+  try {
+    w.AddTreadPatch(p);
+    ADD_FAILURE() << "a 3 m semi-axis was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("radius_across_m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(0, 2.5]"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(w.tread_patches().size(), 1u);
 }
 
 TEST(Objects, SolidsAnswerHeightAndOccupancy) {
