@@ -6,8 +6,12 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <filesystem>
+
+#include "trail/sim/fisheye.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/scenario.hpp"
+#include "trail/tracker/arc_tracker.hpp"
 #include "trail/tracker/triangle_tracker.hpp"
 
 namespace {
@@ -45,5 +49,40 @@ void BM_TrackerSingleImage100Iterations(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(tracker.FindInImage(frames[i++ % frames.size()]).likelihood);
 }
 BENCHMARK(BM_TrackerSingleImage100Iterations)->Unit(benchmark::kMillisecond);
+
+// Seed 001's arc tracker: one frame (resize to 160x120, Lab and k-means of
+// the forward half's ground pixels for the three cues, 200 particles
+// predicted by odometry and weighed) on the left fisheye's rendered views
+// along the default world's trail, calibrated from the file the bed writes.
+void BM_ArcTrackerFrame(benchmark::State& state) {
+  const trail::sim::Scenario sc = trail::sim::DefaultScenario();
+  const trail::worlds::World world = trail::worlds::World::Generate(sc.world);
+  trail::sim::Renderer renderer(world, sc.light);
+  const trail::sim::FisheyeRigSpec& rig = sc.fisheye;
+  trail::sim::FisheyeCamera lens(rig.lens, rig.cube_face_px);
+  std::vector<cv::Mat> frames;
+  const double step = 0.075;  // 0.75 m/s at 10 Hz
+  for (double s = 5; s < 14; s += step) {
+    Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+    X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
+    X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    renderer.SetRobotPose(X_WV);
+    frames.push_back(lens.Render(renderer, X_WV * rig.Mount(true), rig.near_m, rig.far_m, 1.6).bgr);
+  }
+  const std::filesystem::path calib = std::filesystem::temp_directory_path() / "bench_arc_fisheye_left.yaml";
+  trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(true), calib.string());
+  const trail::tracker::FisheyeModel model = trail::tracker::FisheyeModel::Load(calib.string());
+  std::filesystem::remove(calib);
+  trail::tracker::ArcTracker tracker(model);
+  size_t i = 0;
+  double found = 0;
+  for (auto _ : state) {
+    const auto e = tracker.Update(frames[i++ % frames.size()], {step, 0.0, 0.0});
+    found += e.trail ? 1 : 0;
+  }
+  state.counters["ground_px"] = static_cast<double>(tracker.ground().points().size());
+  state.counters["trail_found"] = found / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_ArcTrackerFrame)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -1,7 +1,7 @@
 include(GoogleTest)
 
 trail_add_test(test_tracker
-  SOURCES tracker/test_appearance.cpp tracker/test_triangle_tracker.cpp
+  SOURCES tracker/test_appearance.cpp tracker/test_triangle_tracker.cpp tracker/test_arc_tracker.cpp
           tracker/test_pinhole_camera.cpp tracker/synthetic.cpp
   LIBS trail::tracker opencv_imgproc)
 

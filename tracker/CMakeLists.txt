@@ -2,9 +2,11 @@
 # files and odometry, never anything of sim/ or worlds/ (checked at configure).
 add_library(trail_tracker
   src/appearance.cpp
+  src/arc_tracker.cpp
   src/fisheye_model.cpp
   src/pinhole_camera.cpp
   src/textons.cpp
+  src/trail_state.cpp
   src/triangle.cpp
   src/triangle_planner.cpp
   src/triangle_tracker.cpp)

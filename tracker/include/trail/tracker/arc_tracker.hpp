@@ -1,0 +1,146 @@
+#pragma once
+/// Seed 001's trail tracker on a downward fisheye (III): particles over the
+/// trail state X = (w, kappa, dx, theta) and a discrete cue (LAB / AB / L,
+/// the characteristic histogrammed, as seed 001 describes after its ref.
+/// [14]), predicted by odometry, weighed by the appearance likelihood of the
+/// arc region and its neighbours projected into the image through the
+/// camera's calibration.
+///
+/// The image is searched where the calibrated rays meet the ground plane:
+/// every processing pixel's ray is intersected once with z = 0 in vehicle
+/// coordinates (only the forward half, as seed 001 does for efficiency;
+/// rays through the robot's own body masked), and a hypothesis' regions are
+/// the pixels whose ground points fall in its arc.
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <vector>
+#include <opencv2/core.hpp>
+
+#include "trail/tracker/fisheye_model.hpp"
+#include "trail/tracker/random.hpp"
+#include "trail/tracker/textons.hpp"
+#include "trail/tracker/trail_state.hpp"
+
+namespace trail::tracker {
+
+struct GroundLookupOptions {
+  /// Ground points farther than this from the vehicle origin are not
+  /// searched (m). In (0, 100].
+  double max_range_m{10.0};
+  /// Only rays pointing forward (+x of the vehicle; seed 001: "we currently
+  /// only search in the forward half of each omnidirectional image").
+  bool forward_half_only{true};
+  /// The robot's body (chassis, wheels) as a box in vehicle coordinates
+  /// (m): rays that meet it before the ground are masked (seed 001 masks
+  /// "the robot chassis, sensor mast"). The RMP 400 with its wheels.
+  Eigen::Vector3d body_min{-0.56, -0.42, 0.0}, body_max{0.56, 0.42, 0.6};
+  void Validate() const;
+};
+
+/// The ground point seen through each pixel of a processing image (the
+/// camera image scaled to `processing`), flat ground z = 0 assumed.
+class GroundLookup {
+ public:
+  struct Point {
+    float x, y;  ///< on the ground, vehicle frame (m)
+    int pixel;   ///< row-major index in the processing image
+  };
+  GroundLookup() = default;
+  GroundLookup(const FisheyeModel& camera, cv::Size processing, const GroundLookupOptions& options);
+  const std::vector<Point>& points() const { return points_; }
+  cv::Size size() const { return size_; }
+
+ private:
+  std::vector<Point> points_;
+  cv::Size size_;
+};
+
+struct ArcTrackerOptions {
+  int particles{200};
+  /// The region's arc range (m; seed 001's defaults 0.5-6, 2 for its Table I).
+  double d_min{0.5}, d_max{6.0};
+  /// Width of each neighbouring region as a fraction of the trail's (seed
+  /// 000: neighbours as wide as the trail). In (0, 3].
+  double neighbour_width_factor{1.0};
+  TrailStateLimits limits;
+  /// Per-frame random walk added to the odometry prediction: standard
+  /// deviations of w (m), kappa (1/m), dx (m), theta (rad).
+  Eigen::Vector4d diffusion{0.05, 0.02, 0.06, 0.04};
+  /// Chance per frame that a particle's cue changes to another.
+  double cue_switch_probability{0.1};
+  /// Fraction of particles redrawn from the limits each frame (recovery).
+  double reinit_fraction{0.05};
+  /// L_appear = (1 - h) contrast + h homogeneity, contrast the mean chi^2
+  /// distance to the neighbours, homogeneity 1 - the region's label entropy
+  /// over log(labels) (seed 001 III: "a weighted combination of contrast
+  /// ... and homogeneity"; seed 000 found homogeneity biases toward small
+  /// regions, hence a small weight). In [0, 1].
+  double homogeneity_weight{0.2};
+  /// Particle weight = L^weight_exponent. In [1, 64].
+  double weight_exponent{8.0};
+  /// A region or neighbour needs this many ground pixels to count. >= 1.
+  int min_region_pixels{40};
+  /// The estimate is reported as trail when its likelihood reaches this.
+  double confidence_threshold{0.15};
+  cv::Size processing_size{160, 120};
+  TextonOptions textons;
+  GroundLookupOptions ground;
+  std::uint64_t seed{1};
+  /// Throws std::invalid_argument naming the key (tracker.arc.*) and the rule.
+  void Validate() const;
+};
+
+struct ArcEstimate {
+  TrailState state;
+  Cue cue{Cue::kLab};
+  double likelihood{0};
+  bool trail{false};
+};
+
+/// Label histograms of a hypothesis' three regions on labelled ground
+/// points; counts per region. Returns {left, trail, right} pixel counts.
+std::array<int, 3> ArcHistograms(const TrailState& x, double d_min, double d_max, double neighbour_width,
+                                 const std::vector<GroundLookup::Point>& points, const std::uint8_t* labels,
+                                 int label_count, int* left, int* trail, int* right);
+
+/// Seed 001's L_appear from the three histograms: (1 - h) (chi2(H, H_L) +
+/// chi2(H, H_R)) / 2 + h (1 - entropy(H) / log(bins)); 0 when a region has
+/// fewer than min_pixels.
+double ArcAppearance(const int* left, const int* trail, const int* right, int label_count,
+                     const std::array<int, 3>& pixels, double homogeneity_weight, int min_pixels);
+
+class ArcTracker {
+ public:
+  struct Particle {
+    TrailState state;
+    Cue cue{Cue::kLab};
+  };
+  ArcTracker(const FisheyeModel& camera, ArcTrackerOptions options = {});
+  /// One frame: `bgr` the camera's image (any size; scaled to the processing
+  /// size), `motion` the odometry's motion since the previous frame.
+  ArcEstimate Update(const cv::Mat& bgr, const PlanarMotion& motion);
+  /// The likelihood of one hypothesis on the last frame given to Update
+  /// (or to Prepare).
+  double Likelihood(const TrailState& x, Cue cue) const;
+  /// Labels a frame without tracking (for Likelihood).
+  void Prepare(const cv::Mat& bgr);
+  void Reset();
+  const std::vector<Particle>& particles() const { return particles_; }
+  const GroundLookup& ground() const { return ground_; }
+  const ArcTrackerOptions& options() const { return options_; }
+
+ private:
+  TrailState SampleLimits();
+  ArcTrackerOptions options_;
+  GroundLookup ground_;
+  Textonizer textonizer_;
+  Random rng_;
+  // Per cue, the label of each ground point (in ground_.points() order).
+  std::array<std::vector<std::uint8_t>, kCueCount> labels_;
+  std::vector<Particle> particles_;
+  std::vector<double> weights_;
+};
+
+}  // namespace trail::tracker

@@ -1,0 +1,278 @@
+#include "trail/tracker/arc_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <opencv2/imgproc.hpp>
+
+#include "trail/tracker/appearance.hpp"
+
+namespace trail::tracker {
+namespace {
+
+void Require(bool ok, const std::string& key, double value, const char* rule) {
+  if (!ok) throw std::invalid_argument("tracker.arc." + key + " = " + std::to_string(value) + ": " + rule);
+}
+
+// Whether the ray o + t r (t > 0) meets the box before t_ground.
+bool RayMeetsBox(const Eigen::Vector3d& o, const Eigen::Vector3d& r, const Eigen::Vector3d& lo,
+                 const Eigen::Vector3d& hi, double t_ground) {
+  double t0 = 0, t1 = t_ground;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(r[a]) < 1e-12) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return false;
+      continue;
+    }
+    double ta = (lo[a] - o[a]) / r[a], tb = (hi[a] - o[a]) / r[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void GroundLookupOptions::Validate() const {
+  Require(max_range_m > 0 && max_range_m <= 100, "ground.max_range_m", max_range_m, "must be in (0, 100]");
+  for (int a = 0; a < 3; ++a)
+    Require(body_max[a] >= body_min[a], "ground.body_max", body_max[a], "must not be below body_min on any axis");
+}
+
+GroundLookup::GroundLookup(const FisheyeModel& camera, cv::Size processing, const GroundLookupOptions& options)
+    : size_(processing) {
+  options.Validate();
+  const double sx = static_cast<double>(camera.width) / processing.width;
+  const double sy = static_cast<double>(camera.height) / processing.height;
+  const Eigen::Vector3d o = camera.X_VC.translation();
+  const Eigen::Matrix3d R = camera.X_VC.linear();
+  for (int v = 0; v < processing.height; ++v)
+    for (int u = 0; u < processing.width; ++u) {
+      // The processing pixel's centre in the camera's own pixels.
+      const auto ray = camera.Ray({sx * (u + 0.5) - 0.5, sy * (v + 0.5) - 0.5});
+      if (!ray) continue;
+      const Eigen::Vector3d r = R * *ray;
+      if (r.z() > -1e-6 || (options.forward_half_only && r.x() <= 0)) continue;
+      const double t = -o.z() / r.z();
+      const Eigen::Vector3d p = o + t * r;
+      if (t <= 0 || p.head<2>().norm() > options.max_range_m) continue;
+      if (RayMeetsBox(o, r, options.body_min, options.body_max, t)) continue;
+      points_.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()), v * processing.width + u});
+    }
+}
+
+void ArcTrackerOptions::Validate() const {
+  Require(particles >= 1 && particles <= 100000, "particles", particles, "must be in [1, 100000]");
+  Require(d_min >= 0 && d_min < d_max, "d_min", d_min, "must be in [0, d_max)");
+  Require(d_max <= 30, "d_max", d_max, "must be at most 30 m");
+  Require(neighbour_width_factor > 0 && neighbour_width_factor <= 3, "neighbour_width_factor", neighbour_width_factor,
+          "must be in (0, 3]");
+  limits.Validate();
+  // kappa d must stay within (-pi, pi) over the region for ToArc.
+  Require(limits.kappa_max * d_max < 3.0, "limits.kappa_max", limits.kappa_max, "times d_max must be below 3 rad");
+  for (int i = 0; i < 4; ++i) Require(diffusion[i] >= 0, "diffusion", diffusion[i], "must be >= 0");
+  Require(cue_switch_probability >= 0 && cue_switch_probability <= 1, "cue_switch_probability", cue_switch_probability,
+          "must be in [0, 1]");
+  Require(reinit_fraction >= 0 && reinit_fraction <= 1, "reinit_fraction", reinit_fraction, "must be in [0, 1]");
+  Require(homogeneity_weight >= 0 && homogeneity_weight <= 1, "homogeneity_weight", homogeneity_weight,
+          "must be in [0, 1]");
+  Require(weight_exponent >= 1 && weight_exponent <= 64, "weight_exponent", weight_exponent, "must be in [1, 64]");
+  Require(min_region_pixels >= 1, "min_region_pixels", min_region_pixels, "must be >= 1");
+  Require(processing_size.width >= 16 && processing_size.height >= 12, "processing_size", processing_size.width,
+          "must be at least 16x12");
+  textons.Validate();
+  ground.Validate();
+}
+
+std::array<int, 3> ArcHistograms(const TrailState& x, double d_min, double d_max, double neighbour_width,
+                                 const std::vector<GroundLookup::Point>& points, const std::uint8_t* labels,
+                                 int label_count, int* left, int* trail, int* right) {
+  std::fill(left, left + label_count, 0);
+  std::fill(trail, trail + label_count, 0);
+  std::fill(right, right + label_count, 0);
+  std::array<int, 3> n{0, 0, 0};
+  const double half = 0.5 * x.w, outer = half + neighbour_width;
+  const double ct = std::cos(x.theta), st = std::sin(x.theta);
+  // c0 and the arc's frame (t0 along, n0 to the left).
+  const double c0x = -x.dx * st, c0y = x.dx * ct;
+  const double reach2 = (d_max + outer) * (d_max + outer);
+  auto count = [&](size_t i, double lateral) {
+    const int label = labels[i];
+    if (lateral > half) {
+      ++left[label];
+      ++n[0];
+    } else if (lateral >= -half) {
+      ++trail[label];
+      ++n[1];
+    } else {
+      ++right[label];
+      ++n[2];
+    }
+  };
+  const double k = x.kappa;
+  if (std::abs(k) < 1e-6) {
+    for (size_t i = 0; i < points.size(); ++i) {
+      const double qx = points[i].x - c0x, qy = points[i].y - c0y;
+      const double a = qx * ct + qy * st, b = -qx * st + qy * ct;
+      if (a < d_min || a > d_max || std::abs(b) > outer) continue;
+      count(i, b);
+    }
+    return n;
+  }
+  // ToArc without its atan2 and square root (the same classes; a test
+  // checks): with u = (1 - kappa b, kappa a), kappa d is u's angle, so d in
+  // [d_min, d_max] is u inside the wedge between the angles kappa d_min and
+  // kappa d_max (|kappa| (d_max - d_min) wide, below pi as the options
+  // keep kappa_max d_max < 3); the lateral offset (1 - |u|) / kappa within
+  // a band is |u|^2 within the band's squared bounds.
+  const double lo = std::min(k * d_min, k * d_max), hi = std::max(k * d_min, k * d_max);
+  const double cl = std::cos(lo), sl = std::sin(lo), ch = std::cos(hi), sh = std::sin(hi);
+  // |u| = 1 - kappa lateral: the band edges' |u|, ordered.
+  auto sq = [](double v) { return v * v; };
+  const double ak = std::abs(k);
+  const double in_lo = sq(std::max(0.0, 1 - ak * half)), in_hi = sq(1 + ak * half);
+  const double out_lo = sq(std::max(0.0, 1 - ak * outer)), out_hi = sq(1 + ak * outer);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double qx = points[i].x - c0x, qy = points[i].y - c0y;
+    if (qx * qx + qy * qy > reach2) continue;
+    const double a = qx * ct + qy * st, b = -qx * st + qy * ct;
+    const double ux = 1.0 - k * b, uy = k * a;
+    // Inside the wedge: left of the ray at lo, right of the ray at hi.
+    if (cl * uy - sl * ux < 0 || ch * uy - sh * ux > 0) continue;
+    const double u2 = ux * ux + uy * uy;
+    if (u2 < out_lo || u2 > out_hi) continue;
+    // Tread, or which side: |u| < 1 is towards the circle's centre, the
+    // left for kappa > 0.
+    const bool inside = u2 >= in_lo && u2 <= in_hi;
+    const bool towards_centre = u2 < 1.0;
+    count(i, inside ? 0.0 : (towards_centre == (k > 0)) ? outer : -outer);
+  }
+  return n;
+}
+
+double ArcAppearance(const int* left, const int* trail, const int* right, int label_count,
+                     const std::array<int, 3>& pixels, double homogeneity_weight, int min_pixels) {
+  if (pixels[0] < min_pixels || pixels[1] < min_pixels || pixels[2] < min_pixels) return 0.0;
+  const double contrast = 0.5 * (ChiSquared(trail, left, label_count) + ChiSquared(trail, right, label_count));
+  double entropy = 0;
+  for (int b = 0; b < label_count; ++b)
+    if (trail[b] > 0) {
+      const double f = static_cast<double>(trail[b]) / pixels[1];
+      entropy -= f * std::log(f);
+    }
+  const double homogeneity = 1.0 - entropy / std::log(static_cast<double>(label_count));
+  return (1.0 - homogeneity_weight) * contrast + homogeneity_weight * homogeneity;
+}
+
+ArcTracker::ArcTracker(const FisheyeModel& camera, ArcTrackerOptions options)
+    : options_((options.Validate(), options)),
+      ground_(camera, options.processing_size, options.ground),
+      textonizer_(options.textons),
+      rng_(options.seed) {}
+
+void ArcTracker::Reset() {
+  particles_.clear();
+  weights_.clear();
+  textonizer_.Reset();
+}
+
+void ArcTracker::Prepare(const cv::Mat& bgr) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw std::invalid_argument("ArcTracker: expects an 8-bit BGR image");
+  cv::Mat small;
+  cv::resize(bgr, small, options_.processing_size, 0, 0, cv::INTER_AREA);
+  // Only the ground points' pixels are clustered: one row of them (a row,
+  // not a column: OpenCV converts colour row by row).
+  const std::vector<GroundLookup::Point>& points = ground_.points();
+  cv::Mat row(1, static_cast<int>(points.size()), CV_8UC3);
+  const auto* px = small.ptr<cv::Vec3b>(0);
+  auto* out = row.ptr<cv::Vec3b>(0);
+  for (size_t i = 0; i < points.size(); ++i) out[i] = px[points[i].pixel];
+  const LabImage lab = ToLab(row, options_.textons);
+  for (int c = 0; c < kCueCount; ++c) {
+    const cv::Mat labels = textonizer_.Label(lab, static_cast<Cue>(c));
+    labels_[c].assign(labels.ptr<std::uint8_t>(0), labels.ptr<std::uint8_t>(0) + points.size());
+  }
+}
+
+double ArcTracker::Likelihood(const TrailState& x, Cue cue) const {
+  const int bins = textonizer_.label_count();
+  std::vector<int> h(static_cast<size_t>(3 * bins));
+  const std::array<int, 3> n =
+      ArcHistograms(x, options_.d_min, options_.d_max, options_.neighbour_width_factor * x.w, ground_.points(),
+                    labels_[static_cast<int>(cue)].data(), bins, h.data(), h.data() + bins, h.data() + 2 * bins);
+  return ArcAppearance(h.data(), h.data() + bins, h.data() + 2 * bins, bins, n, options_.homogeneity_weight,
+                       options_.min_region_pixels);
+}
+
+TrailState ArcTracker::SampleLimits() {
+  const TrailStateLimits& l = options_.limits;
+  return {rng_.Uniform(l.w_min, l.w_max), rng_.Uniform(-l.kappa_max, l.kappa_max), rng_.Uniform(-l.dx_max, l.dx_max),
+          rng_.Uniform(-l.theta_max, l.theta_max)};
+}
+
+ArcEstimate ArcTracker::Update(const cv::Mat& bgr, const PlanarMotion& motion) {
+  Prepare(bgr);
+  const auto n = static_cast<size_t>(options_.particles);
+  auto random_cue = [this] { return static_cast<Cue>(std::min(kCueCount - 1, static_cast<int>(rng_.Uniform() * kCueCount))); };
+  if (particles_.empty()) {
+    particles_.resize(n);
+    for (Particle& p : particles_) p = {SampleLimits(), random_cue()};
+  } else {
+    // Resample by the last weights (systematic), predict each survivor by
+    // the odometry's motion (seed 001: "a prior p(X_t | X_t-1) ... derived
+    // from the robot's dynamics") plus a random walk, let its cue change now
+    // and then, and redraw a few from the limits.
+    double total = 0;
+    for (double w : weights_) total += w;
+    std::vector<Particle> next(n);
+    if (total > 0) {
+      const double step = total / static_cast<double>(n);
+      double target = rng_.Uniform() * step, acc = weights_[0];
+      size_t j = 0;
+      for (size_t i = 0; i < n; ++i) {
+        while (acc < target && j + 1 < particles_.size()) acc += weights_[++j];
+        next[i] = particles_[j];
+        target += step;
+      }
+    } else {
+      for (Particle& p : next) p = {SampleLimits(), random_cue()};
+    }
+    const Eigen::Vector4d& sd = options_.diffusion;
+    for (Particle& p : next) {
+      TrailState x = Predict(p.state, motion);
+      x.w += sd[0] * rng_.Gaussian();
+      x.kappa += sd[1] * rng_.Gaussian();
+      x.dx += sd[2] * rng_.Gaussian();
+      x.theta += sd[3] * rng_.Gaussian();
+      p.state = options_.limits.Clamp(x);
+      if (rng_.Uniform() < options_.cue_switch_probability) p.cue = random_cue();
+    }
+    const auto fresh = static_cast<size_t>(std::lround(options_.reinit_fraction * static_cast<double>(n)));
+    for (size_t i = 0; i < fresh && i < n; ++i) next[n - 1 - i] = {SampleLimits(), random_cue()};
+    particles_ = std::move(next);
+  }
+  weights_.assign(n, 0.0);
+  size_t best = 0;
+  double best_l = -1;
+  std::vector<double> l(n);
+  for (size_t i = 0; i < n; ++i) {
+    l[i] = Likelihood(particles_[i].state, particles_[i].cue);
+    weights_[i] = std::pow(l[i], options_.weight_exponent);
+    if (l[i] > best_l) {
+      best_l = l[i];
+      best = i;
+    }
+  }
+  // The estimate is the heaviest particle (as the seed-000 tracker reports:
+  // a weighted mean would blur two modes into a state fitting neither).
+  ArcEstimate e;
+  e.state = particles_[best].state;
+  e.cue = particles_[best].cue;
+  e.likelihood = std::max(0.0, best_l);
+  e.trail = e.likelihood >= options_.confidence_threshold;
+  return e;
+}
+
+}  // namespace trail::tracker
