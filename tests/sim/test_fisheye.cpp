@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -8,6 +11,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "trail/sim/fisheye.hpp"
+#include "trail/sim/scenario.hpp"
+#include "trail/tracker/arc_tracker.hpp"
 #include "trail/tracker/fisheye_model.hpp"
 #include "helpers.hpp"
 
@@ -209,6 +214,69 @@ TEST(FisheyeRender, TheRobotsChassisIsInTheRearHalf) {
   // Straight below the lens (its axis) the range is the height above the ground.
   const float below = bare.depth.at<float>(static_cast<int>(rig.lens.CentreY()), static_cast<int>(rig.lens.CentreX()));
   EXPECT_NEAR(below, rig.position_m.z(), 0.03);
+}
+
+TEST(FisheyeRender, TheArcTrackerFollowsTheRenderedTrailWithOdometry) {
+  // Seed 001's tracker on the bed's own left-fisheye views, calibrated from
+  // the file the bed writes: the default world's field trail, the robot
+  // weaving 0.25 m about the centreline at 0.075 m a frame (0.75 m/s at
+  // 10 Hz) for 9 m, odometry the true motion. Measured: median errors dx
+  // 0.036 m, theta 0.033 rad, w 0.055 m (dx at most 0.11 m).
+  const Scenario sc = DefaultScenario();
+  worlds::WorldSpec spec = sc.world;
+  spec.trail.length_m = 40;
+  const worlds::World world = worlds::World::Generate(spec);
+  Renderer renderer(world, sc.light);
+  const FisheyeRigSpec& rig = sc.fisheye;
+  FisheyeCamera lens(rig.lens, rig.cube_face_px);
+  const auto calib = std::filesystem::temp_directory_path() / "test_arc_fisheye_left.yaml";
+  SaveFisheyeCalibration(rig.lens, rig.Mount(true), calib.string());
+  const tracker::FisheyeModel model = tracker::FisheyeModel::Load(calib.string());
+  std::filesystem::remove(calib);
+  tracker::ArcTrackerOptions options;
+  options.seed = 3;
+  tracker::ArcTracker arc(model, options);
+  const worlds::Trail& trail = world.trail();
+  auto pose = [&](double s) {
+    const double l = 0.25 * std::sin(0.6 * s);
+    const double h = trail.HeadingAt(s);
+    const Eigen::Vector2d p = trail.PointAt(s) + l * Eigen::Vector2d(-std::sin(h), std::cos(h));
+    return Eigen::Vector3d(p.x(), p.y(), h + std::atan(0.15 * std::cos(0.6 * s)));
+  };
+  std::vector<double> dx_err, theta_err, w_err;
+  const double step = 0.075;
+  Eigen::Vector3d last = pose(5.0);
+  for (int f = 0; 5.0 + f * step <= 14.0; ++f) {
+    const double s = 5.0 + f * step;
+    const Eigen::Vector3d now = pose(s);
+    Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+    X_WV.translation() = world.GroundAt(now.head<2>());
+    X_WV.linear() = Eigen::AngleAxisd(now.z(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    renderer.SetRobotPose(X_WV);
+    const cv::Mat bgr = lens.Render(renderer, X_WV * rig.Mount(true), rig.near_m, rig.far_m, 1.6).bgr;
+    const double c = std::cos(last.z()), sn = std::sin(last.z());
+    const Eigen::Vector2d d = now.head<2>() - last.head<2>();
+    const tracker::PlanarMotion motion{c * d.x() + sn * d.y(), -sn * d.x() + c * d.y(),
+                                       std::remainder(now.z() - last.z(), 2 * std::numbers::pi)};
+    last = now;
+    const tracker::ArcEstimate e = arc.Update(bgr, motion);
+    if (f < 15) continue;  // converging
+    // The truth as the bed reports it: the centreline's offset left of the
+    // robot and its direction relative to the robot's heading.
+    const worlds::TrailPoint here = trail.Nearest(now.head<2>(), s - 2, s + 2);
+    dx_err.push_back(std::abs(e.state.dx + here.lateral));
+    theta_err.push_back(std::abs(std::remainder(e.state.theta - (here.heading - now.z()), 2 * std::numbers::pi)));
+    w_err.push_back(std::abs(e.state.w - here.width));
+    EXPECT_TRUE(e.trail) << s;
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  ASSERT_GT(dx_err.size(), 90u);
+  EXPECT_LT(median(dx_err), 0.1);
+  EXPECT_LT(median(theta_err), 0.08);
+  EXPECT_LT(median(w_err), 0.15);
 }
 
 }  // namespace
