@@ -249,6 +249,43 @@ TEST(ArcTracker, FollowsACurvingTrailWithOdometry) {
   EXPECT_LT(*std::max_element(dx_err.begin(), dx_err.end()), 0.5);
 }
 
+TEST(ArcTracker, OverlapIsOneForTheSameRegionAndFallsAsItMoves) {
+  const GroundLookup g(DownwardFisheye(), {160, 120}, GroundLookupOptions{});
+  const TrailState x{1.2, 0.1, 0.1, 0.05};
+  EXPECT_DOUBLE_EQ(RegionOverlap(g, x, x, 0.5, 6.0), 1.0);
+  TrailState half = x;
+  half.dx += 0.6;  // half a width aside: about a third shared, squared over the areas
+  const double o = RegionOverlap(g, x, half, 0.5, 6.0);
+  EXPECT_GT(o, 0.1);
+  EXPECT_LT(o, 0.5);
+  TrailState apart = x;
+  apart.dx += 1.5;
+  EXPECT_EQ(RegionOverlap(g, x, apart, 0.5, 6.0), 0.0);
+}
+
+TEST(ArcTracker, ThePlannerSteersTowardsTheCentrelineAndStopsWithoutATrail) {
+  PlannerOptions p;
+  ArcEstimate e;
+  e.trail = true;
+  e.likelihood = 0.9;
+  e.state = {1.2, 0.0, 0.5, 0.0};  // centreline 0.5 m to the left, parallel
+  const Command left = PlanAlongArc(e, p, 0.15);
+  EXPECT_DOUBLE_EQ(left.v_mps, p.speed_mps);
+  EXPECT_GT(left.omega_radps, 0.05);
+  e.state = {1.2, -0.2, 0.0, 0.0};  // on the centreline of a right turn
+  EXPECT_LT(PlanAlongArc(e, p, 0.15).omega_radps, -0.05);
+  e.state = {1.2, 0.0, 0.0, 0.0};
+  EXPECT_NEAR(PlanAlongArc(e, p, 0.15).omega_radps, 0.0, 1e-12);
+  e.likelihood = 0.3;  // less sure: slower
+  const Command unsure = PlanAlongArc(e, p, 0.15);
+  EXPECT_LT(unsure.v_mps, p.speed_mps);
+  EXPECT_GT(unsure.v_mps, p.min_speed_fraction * p.speed_mps - 1e-12);
+  e.trail = false;
+  const Command stop = PlanAlongArc(e, p, 0.15);
+  EXPECT_EQ(stop.v_mps, 0.0);
+  EXPECT_EQ(stop.omega_radps, 0.0);
+}
+
 TEST(ArcTracker, BadOptionsNameTheirKey) {
   ArcTrackerOptions o;
   o.d_min = 7;

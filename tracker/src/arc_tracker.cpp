@@ -166,6 +166,41 @@ double ArcAppearance(const int* left, const int* trail, const int* right, int la
   return (1.0 - homogeneity_weight) * contrast + homogeneity_weight * homogeneity;
 }
 
+double RegionOverlap(const GroundLookup& ground, const TrailState& a, const TrailState& b, double d_min, double d_max) {
+  long in_a = 0, in_b = 0, both = 0;
+  auto inside = [d_min, d_max](const TrailState& x, const Eigen::Vector2d& g) {
+    const ArcCoordinates c = ToArc(x, g);
+    return c.d >= d_min && c.d <= d_max && std::abs(c.lateral) <= 0.5 * x.w;
+  };
+  for (const GroundLookup::Point& p : ground.points()) {
+    const Eigen::Vector2d g(p.x, p.y);
+    const bool ia = inside(a, g), ib = inside(b, g);
+    in_a += ia;
+    in_b += ib;
+    both += ia && ib;
+  }
+  if (in_a == 0 || in_b == 0) return 0.0;
+  return static_cast<double>(both) * static_cast<double>(both) / (static_cast<double>(in_a) * static_cast<double>(in_b));
+}
+
+Command PlanAlongArc(const ArcEstimate& estimate, const PlannerOptions& options, double confidence_threshold) {
+  Command cmd;
+  if (!estimate.trail) return cmd;  // no trail: stop
+  double fraction = 1.0;
+  if (estimate.likelihood < options.full_speed_confidence && options.full_speed_confidence > confidence_threshold) {
+    const double u = (estimate.likelihood - confidence_threshold) / (options.full_speed_confidence - confidence_threshold);
+    fraction = options.min_speed_fraction + (1 - options.min_speed_fraction) * std::clamp(u, 0.0, 1.0);
+  }
+  cmd.v_mps = options.speed_mps * fraction;
+  // Pure pursuit (Coulter 1992) of the centreline point a look-ahead along
+  // the arc from its point nearest the robot: curvature 2 y / |p|^2.
+  const Eigen::Vector2d aim = CentrelinePoint(estimate.state, options.lookahead_m);
+  const double d2 = aim.squaredNorm();
+  const double curvature = d2 > 1e-9 ? 2.0 * aim.y() / d2 : 0.0;
+  cmd.omega_radps = std::clamp(cmd.v_mps * curvature, -options.max_turn_rate_radps, options.max_turn_rate_radps);
+  return cmd;
+}
+
 ArcTracker::ArcTracker(const FisheyeModel& camera, ArcTrackerOptions options)
     : options_((options.Validate(), options)),
       ground_(camera, options.processing_size, options.ground),

@@ -22,6 +22,7 @@
 #include "trail/tracker/random.hpp"
 #include "trail/tracker/textons.hpp"
 #include "trail/tracker/trail_state.hpp"
+#include "trail/tracker/triangle_planner.hpp"
 
 namespace trail::tracker {
 
@@ -110,6 +111,18 @@ std::array<int, 3> ArcHistograms(const TrailState& x, double d_min, double d_max
 /// fewer than min_pixels.
 double ArcAppearance(const int* left, const int* trail, const int* right, int label_count,
                      const std::array<int, 3>& pixels, double homogeneity_weight, int min_pixels);
+
+/// Seed 001's overlap of two hypotheses' trail regions as the camera sees
+/// them, A(R1 n R2)^2 / (A(R1) A(R2)), the areas counted in ground pixels
+/// of `ground` (seed 001 compares the estimate with the ground truth's state
+/// reprojected over the same [d_min, d_max]). 0 when either is empty.
+double RegionOverlap(const GroundLookup& ground, const TrailState& a, const TrailState& b, double d_min, double d_max);
+
+/// Seed 001's planner (after its ref. [14]) for the arc estimate: pure
+/// pursuit of the estimated centreline's point `lookahead_m` along it, at
+/// the cruise speed scaled down with confidence as the triangle planner
+/// does, a stop when no trail is reported.
+Command PlanAlongArc(const ArcEstimate& estimate, const PlannerOptions& options, double confidence_threshold);
 
 class ArcTracker {
  public:
