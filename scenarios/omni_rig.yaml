@@ -1,9 +1,9 @@
 # Seed 001's whole sensor rig on its park path: the downward fisheye stereo
 # pair (185-degree equidistant lenses, 1.15 m up, 0.2 m apart, 640x480 at
 # 10 Hz), the SICK LMS 291 and the Hokuyo URG-04LX, beside the forward
-# camera the seed-000 tracker steers with. The fisheye views are rendered,
-# processed and written (overlays/fisheye_*.png) for a person to look at;
-# their tracker (seed 001) joins the loop with its own issue.
+# camera the seed-000 tracker would steer with. Seed 001's arc tracker
+# steers here (tracker.kind: arc): its frames are the left fisheye's
+# pictures, so the forward camera is not rendered.
 name: omni_rig
 seed: 5
 world:
@@ -27,3 +27,5 @@ fisheye:
 lidars:
   - {model: sick_lms291}
   - {model: hokuyo_urg04lx}
+tracker:
+  kind: arc

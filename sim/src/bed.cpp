@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
+#include <unistd.h>
 
 #include "trail/sim/camera_effects.hpp"
 #include "trail/sim/fisheye.hpp"
@@ -63,19 +64,22 @@ worlds::TrailPoint Locate(const worlds::Trail& trail, const Eigen::Vector2d& p, 
 std::string TraceHeader() {
   return "t_s,x_m,y_m,z_m,yaw_rad,s_m,lateral_m,heading_error_rad,width_m,"
          "x_top,y_top,x_left,x_right,cue,likelihood,trail,v_mps,omega_radps,overlap,"
-         "odom_x_m,odom_y_m,odom_yaw_rad,gyro_yaw_rate_radps,exposure,trail_kappa_per_m,trail_dx_m,trail_theta_rad\n";
+         "odom_x_m,odom_y_m,odom_yaw_rad,gyro_yaw_rate_radps,exposure,trail_kappa_per_m,trail_dx_m,trail_theta_rad,"
+         "est_w_m,est_kappa_per_m,est_dx_m,est_theta_rad\n";
 }
 
 std::string TraceRow(const FrameRecord& f) {
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-                "%s,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                "%s,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+                "%.17g,%.17g,%.17g,%.17g\n",
                 f.t_s, f.x_m, f.y_m, f.z_m, f.yaw_rad, f.s_m, f.lateral_m, f.heading_error_rad,
                 f.width_m, f.triangle.x_top, f.triangle.y_top, f.triangle.x_left, f.triangle.x_right,
                 std::string(tracker::CueName(f.cue)).c_str(), f.likelihood, f.trail ? 1 : 0, f.v_mps,
                 f.omega_radps, f.overlap, f.odom_x_m, f.odom_y_m, f.odom_yaw_rad, f.gyro_yaw_rate_radps,
-                f.exposure, f.trail_kappa_per_m, f.trail_dx_m, f.trail_theta_rad);
+                f.exposure, f.trail_kappa_per_m, f.trail_dx_m, f.trail_theta_rad, f.arc.w, f.arc.kappa, f.arc.dx,
+                f.arc.theta);
   return buf;
 }
 
@@ -94,6 +98,27 @@ cv::Mat DrawOverlay(const cv::Mat& bgr, const cv::Mat& trail_mask,
   for (const auto& p : v) poly.emplace_back(cvRound(p.x), cvRound(p.y));
   const cv::Scalar colour = kCueColour[static_cast<int>(estimate.cue)];
   cv::polylines(out, poly, true, colour, estimate.trail ? 2 : 1, cv::LINE_AA);
+  cv::putText(out, caption, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(out, caption, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  return out;
+}
+
+cv::Mat DrawArcOverlay(const cv::Mat& bgr, const tracker::FisheyeModel& camera, const tracker::TrailState& truth,
+                       const tracker::ArcEstimate& estimate, double d_min, double d_max, const std::string& caption) {
+  cv::Mat out = bgr.clone();
+  // A region's outline on the ground, through the lens.
+  auto outline = [&camera, d_min, d_max](const tracker::TrailState& x) {
+    std::vector<cv::Point> poly;
+    for (const Eigen::Vector2d& g : tracker::Outlines(x, d_min, d_max, x.w, 24).trail) {
+      const auto uv = camera.Project(camera.X_VC.inverse() * Eigen::Vector3d(g.x(), g.y(), 0.0));
+      if (uv) poly.emplace_back(cvRound(uv->x()), cvRound(uv->y()));
+    }
+    return poly;
+  };
+  static const cv::Scalar kCueColour[] = {cv::Scalar(0, 0, 255), cv::Scalar(0, 200, 0), cv::Scalar(255, 0, 0)};
+  cv::polylines(out, outline(truth), true, cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
+  cv::polylines(out, outline(estimate.state), true, kCueColour[static_cast<int>(estimate.cue)], estimate.trail ? 2 : 1,
+                cv::LINE_AA);
   cv::putText(out, caption, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
   cv::putText(out, caption, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
   return out;
@@ -164,16 +189,29 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   const FisheyeRigSpec& rig = scenario.fisheye;
   std::unique_ptr<FisheyeCamera> fisheye;
   std::vector<CameraEffects> fisheye_effects;
+  // Seed 001's tracker steers instead of seed 000's when the scenario says.
+  const bool arc_mode = scenario.tracker_kind == "arc";
+  tracker::FisheyeModel left_model;
+  std::unique_ptr<tracker::ArcTracker> arc;
   if (rig.enabled) {
     fisheye = std::make_unique<FisheyeCamera>(rig.lens, rig.cube_face_px);
     fisheye_effects.emplace_back(rig.effects, worlds::StreamSeed(scenario.seed, "camera/fisheye_left"));
     fisheye_effects.emplace_back(rig.effects, worlds::StreamSeed(scenario.seed, "camera/fisheye_right"));
+    FisheyeLensSpec calibrated = rig.lens;
+    if (calibrated.model == LensModel::kScaramuzza && calibrated.pol.empty())
+      calibrated.pol = FitScaramuzza(calibrated.focal_px, calibrated.focal_px * 0.5 * calibrated.fov_deg * std::numbers::pi / 180.0);
     if (writing) {
-      FisheyeLensSpec calibrated = rig.lens;
-      if (calibrated.model == LensModel::kScaramuzza && calibrated.pol.empty())
-        calibrated.pol = FitScaramuzza(calibrated.focal_px, calibrated.focal_px * 0.5 * calibrated.fov_deg * std::numbers::pi / 180.0);
       SaveFisheyeCalibration(calibrated, rig.Mount(true), (out / "fisheye_left.yaml").string());
       SaveFisheyeCalibration(calibrated, rig.Mount(false), (out / "fisheye_right.yaml").string());
+    }
+    if (arc_mode) {
+      // The arc tracker knows the left lens from its calibration file only.
+      const fs::path file = writing ? out / "fisheye_left.yaml"
+                                    : fs::temp_directory_path() / ("trailbed_fisheye_left_" + std::to_string(getpid()) + ".yaml");
+      if (!writing) SaveFisheyeCalibration(calibrated, rig.Mount(true), file.string());
+      left_model = tracker::FisheyeModel::Load(file.string());
+      if (!writing) fs::remove(file);
+      arc = std::make_unique<tracker::ArcTracker>(left_model, scenario.arc_tracker);
     }
   }
   const long steps_per_fisheye = rig.enabled ? std::lround(scenario.run.physics_rate_hz / rig.rate_hz) : 0;
@@ -188,7 +226,9 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   }
   double next_kinect_overlay_t = 0;
   double next_fisheye_overlay_t = 0;
-  std::future<void> fisheye_job;  // the pair's camera effects, on the other core
+  // The pair's remaps and camera effects, on the other core; its result is
+  // the left lens' picture (what the arc tracker works on).
+  std::shared_future<cv::Mat> fisheye_job;
   const Eigen::Isometry3d X_VC = CameraMount(scenario.camera);
   const auto after_world = Clock::now();
   result.stages.world_s = Seconds(wall_start, after_world);
@@ -211,7 +251,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     renderer.SetHeadlightPose(X_WV0);
     // Every camera sees the robot where its view reaches it, and its shadow.
     renderer.SetRobotPose(X_WV0);
-    for (int n = 0; n < kSettleFrames; ++n)
+    for (int n = 0; !arc_mode && n < kSettleFrames; ++n)
       camera_effects.Apply(perspective.Render(renderer, X_WV0 * X_VC, camera_effects.exposure()).bgr);
     for (int n = 0; fisheye && n < kSettleFrames; ++n)
       for (int side = 0; side < 2; ++side) {
@@ -240,6 +280,8 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   // Frames rendered whose tracker output has not yet taken effect.
   struct RobotOutput {
     tracker::TriangleEstimate estimate;
+    tracker::ArcEstimate arc;
+    cv::Mat picture;  // the fisheye picture the arc tracker saw
     tracker::Command command;
     double wall_s{0};
     double lidar_wall_s{0};
@@ -252,6 +294,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     std::future<RobotOutput> result;
   };
   std::deque<Pending> pending;
+  Pose2 last_odometry = odometry.pose();
   const long latency_steps = std::lround(run.command_latency_s * run.physics_rate_hz);
 
   for (long step = 0;; ++step) {
@@ -317,7 +360,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       // on the other core while the loop goes on (the exposure they set is
       // needed only by the pair's next frame, which waits for them).
       const auto t0 = Clock::now();
-      if (fisheye_job.valid()) fisheye_job.get();
+      if (fisheye_job.valid()) fisheye_job.wait();
       // Here only the cube faces; the remap to the lens runs with the effects.
       const std::vector<RenderedView> atlas =
           fisheye->RenderFaces(renderer, {X_WV * rig.Mount(true), X_WV * rig.Mount(false)}, rig.near_m, rig.far_m,
@@ -325,15 +368,18 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const bool overlay = writing && run.overlay_every_s > 0 && t >= next_fisheye_overlay_t;
       if (t >= next_fisheye_overlay_t) next_fisheye_overlay_t += run.overlay_every_s > 0 ? run.overlay_every_s : 1e30;
       fisheye_job = std::async(std::launch::async, [&fisheye_effects, &fisheye, atlas, overlay, t, &out] {
+        cv::Mat left;
         for (int side = 0; side < 2; ++side) {
           const cv::Mat raw = fisheye->Remap(atlas[static_cast<size_t>(side)]).bgr;
           const cv::Mat picture = fisheye_effects[static_cast<size_t>(side)].Apply(raw);
+          if (side == 0) left = picture;
           if (!overlay) continue;
           char name[64];
           std::snprintf(name, sizeof name, "fisheye_%s_%07.1fs.png", side == 0 ? "left" : "right", t);
           cv::imwrite((out / "overlays" / name).string(), picture);
         }
-      });
+        return left;
+      }).share();
       ++result.fisheye_frames;
       result.stages.fisheye_s += Seconds(t0, Clock::now());
     }
@@ -373,16 +419,20 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       }
     }
 
-    if (step % steps_per_frame == 0) {
+    if (arc_mode ? step % steps_per_fisheye == 0 : step % steps_per_frame == 0) {
       // Camera frame: render at the true pose now; the robot's software then
       // works on it while the simulation goes on, and its command takes
       // effect command_latency_s later (in simulated time, so the result
-      // does not depend on how fast either side ran).
+      // does not depend on how fast either side ran). The arc tracker's
+      // frame is the left fisheye's picture of this step (rendered above;
+      // its remap and effects are still running).
       const auto t0 = Clock::now();
       const Eigen::Isometry3d X_WC = X_WV * X_VC;
       Pending frame;
-      frame.record.exposure = camera_effects.exposure();
-      if (scenario.camera.effects.motion_blur) {
+      frame.record.exposure = arc_mode ? fisheye_effects[0].exposure() : camera_effects.exposure();
+      if (arc_mode) {
+        // (no forward camera)
+      } else if (scenario.camera.effects.motion_blur) {
         // Where the camera is when the shutter closes, from the vehicle's
         // velocity and yaw rate now.
         const double shutter = scenario.camera.effects.ShutterSeconds(frame.record.exposure);
@@ -394,7 +444,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       } else {
         frame.view = perspective.Render(renderer, X_WC, frame.record.exposure);
       }
-      frame.view.bgr = camera_effects.Apply(frame.view.bgr);
+      if (!arc_mode) frame.view.bgr = camera_effects.Apply(frame.view.bgr);
       result.stages.render_s += Seconds(t0, Clock::now());
       frame.apply_step = step + latency_steps;
       FrameRecord& f = frame.record;
@@ -423,11 +473,27 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const auto w0 = Clock::now();
       if (!pending.empty()) pending.back().result.wait();
       result.stages.waiting_for_tracker_s += Seconds(w0, Clock::now());
-      frame.result = std::async(std::launch::async, [&tracker, &planner, &camera, &run_scans, bgr = frame.view.bgr,
-                                                     scans = std::move(scan_queue)] {
+      // The odometry's motion since the last frame, in the last frame's
+      // vehicle frame (the arc tracker's prediction).
+      const double c = std::cos(last_odometry.yaw), sn = std::sin(last_odometry.yaw);
+      const double ox = odometry.pose().x - last_odometry.x, oy = odometry.pose().y - last_odometry.y;
+      const tracker::PlanarMotion motion{c * ox + sn * oy, -sn * ox + c * oy,
+                                         WrapAngle(odometry.pose().yaw - last_odometry.yaw)};
+      last_odometry = odometry.pose();
+      frame.result = std::async(std::launch::async, [&tracker, &planner, &camera, &run_scans, &arc, &scenario, motion,
+                                                     picture = arc_mode ? fisheye_job : std::shared_future<cv::Mat>{},
+                                                     bgr = frame.view.bgr, scans = std::move(scan_queue)] {
         RobotOutput output;
         output.lidar_wall_s = run_scans(scans);
         output.scans = static_cast<long>(scans.size());
+        if (arc) {
+          output.picture = picture.get();
+          const auto a = Clock::now();
+          output.arc = arc->Update(output.picture, motion);
+          output.command = tracker::PlanAlongArc(output.arc, scenario.planner, scenario.arc_tracker.confidence_threshold);
+          output.wall_s = Seconds(a, Clock::now());
+          return output;
+        }
         const auto a = Clock::now();
         output.estimate = tracker.Track(bgr);
         output.command = planner.Plan(output.estimate, camera);
@@ -453,18 +519,30 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const tracker::TriangleEstimate& estimate = output.estimate;
       FrameRecord& f = frame.record;
       const RenderedView& view = frame.view;
-      f.triangle = estimate.triangle;
-      f.cue = estimate.cue;
-      f.likelihood = estimate.likelihood;
-      f.trail = estimate.trail;
+      const tracker::TrailState truth{f.width_m, f.trail_kappa_per_m, f.trail_dx_m, f.trail_theta_rad};
+      if (arc) {
+        f.cue = output.arc.cue;
+        f.likelihood = output.arc.likelihood;
+        f.trail = output.arc.trail;
+        f.arc = output.arc.state;
+        // Seed 001's overlap: the estimate's region against the true
+        // state's, over the same arc range, as the left lens sees them.
+        f.overlap = tracker::RegionOverlap(arc->ground(), output.arc.state, truth, scenario.arc_tracker.d_min,
+                                           scenario.arc_tracker.d_max);
+      } else {
+        f.triangle = estimate.triangle;
+        f.cue = estimate.cue;
+        f.likelihood = estimate.likelihood;
+        f.trail = estimate.trail;
+        f.overlap = tracker::TriangleOverlap(estimate.triangle, view.trail_mask);
+      }
       f.v_mps = output.command.v_mps;
       f.omega_radps = output.command.omega_radps;
-      f.overlap = tracker::TriangleOverlap(estimate.triangle, view.trail_mask);
       overlaps.push_back(f.overlap);
-      reported += estimate.trail ? 1 : 0;
+      reported += f.trail ? 1 : 0;
       trace << TraceRow(f);
       result.frames.push_back(f);
-      if (estimate.trail)
+      if (f.trail)
         lost_since = -1;
       else if (lost_since < 0)
         lost_since = f.t_s;
@@ -473,8 +551,11 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
         char name[64], caption[160];
         std::snprintf(name, sizeof name, "frame_%07.1fs.png", f.t_s);
         std::snprintf(caption, sizeof caption, "t=%.1fs s=%.1fm %s L=%.2f overlap=%.2f", f.t_s, f.s_m,
-                      std::string(tracker::CueName(estimate.cue)).c_str(), estimate.likelihood, f.overlap);
-        cv::imwrite((out / "overlays" / name).string(), DrawOverlay(view.bgr, view.trail_mask, estimate, caption));
+                      std::string(tracker::CueName(f.cue)).c_str(), f.likelihood, f.overlap);
+        cv::imwrite((out / "overlays" / name).string(),
+                    arc ? DrawArcOverlay(output.picture, left_model, truth, output.arc, scenario.arc_tracker.d_min,
+                                         scenario.arc_tracker.d_max, caption)
+                        : DrawOverlay(view.bgr, view.trail_mask, estimate, caption));
         next_overlay_t += run.overlay_every_s;
       }
     }
@@ -484,7 +565,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     result.stages.physics_s += Seconds(p0, Clock::now());
   }
 
-  if (fisheye_job.valid()) fisheye_job.get();
+  if (fisheye_job.valid()) fisheye_job.wait();
   // Work still in flight when the run ended: its scans belong to the log.
   for (Pending& frame : pending) {
     const RobotOutput output = frame.result.get();

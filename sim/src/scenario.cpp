@@ -554,6 +554,43 @@ void Describe(V& v, tracker::TriangleTrackerOptions& t) {
 }
 
 template <class V>
+void Describe(V& v, tracker::ArcTrackerOptions& t) {
+  v("particles", t.particles);
+  v("d_min", t.d_min);
+  v("d_max", t.d_max);
+  v("neighbour_width_factor", t.neighbour_width_factor);
+  v("diffusion", t.diffusion);
+  v("cue_switch_probability", t.cue_switch_probability);
+  v("reinit_fraction", t.reinit_fraction);
+  v("homogeneity_weight", t.homogeneity_weight);
+  v("weight_exponent", t.weight_exponent);
+  v("min_region_pixels", t.min_region_pixels);
+  v("confidence_threshold", t.confidence_threshold);
+  v("processing_size", t.processing_size);
+  v("seed", t.seed);
+  v.Section("limits", [&](auto& l) {
+    l("w_min", t.limits.w_min);
+    l("w_max", t.limits.w_max);
+    l("kappa_max", t.limits.kappa_max);
+    l("dx_max", t.limits.dx_max);
+    l("theta_max", t.limits.theta_max);
+  });
+  v.Section("textons", [&](auto& s) {
+    s("k", t.textons.k);
+    s("over_saturated", t.textons.over_saturated);
+    s("under_saturated", t.textons.under_saturated);
+    s("max_iterations", t.textons.max_iterations);
+    s("epsilon", t.textons.epsilon);
+  });
+  v.Section("ground", [&](auto& g) {
+    g("max_range_m", t.ground.max_range_m);
+    g("forward_half_only", t.ground.forward_half_only);
+    g("body_min", t.ground.body_min);
+    g("body_max", t.ground.body_max);
+  });
+}
+
+template <class V>
 void Describe(V& v, tracker::PlannerOptions& p) {
   v("speed_mps", p.speed_mps);
   v("lookahead_m", p.lookahead_m);
@@ -611,6 +648,11 @@ void Scenario::Validate() const {
   robot.Validate();
   proprioception.Validate();
   tracker.Validate();
+  if (tracker_kind != "triangle" && tracker_kind != "arc")
+    throw std::invalid_argument("tracker.kind = '" + tracker_kind + "' is invalid: must be one of: triangle, arc");
+  arc_tracker.Validate();
+  if (tracker_kind == "arc" && !fisheye.enabled)
+    throw std::invalid_argument("tracker.kind = 'arc' needs fisheye.enabled: true (it tracks on the left fisheye)");
   planner.Validate();
   run.Validate();
   fisheye.Validate();
@@ -674,7 +716,11 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source) 
     v("gyro_noise_radps", s.proprioception.gyro_noise_radps);
     v("gyro_bias_max_radps", s.proprioception.gyro_bias_max_radps);
   });
-  top.Section("tracker", [&](auto& v) { Describe(v, s.tracker); });
+  top.Section("tracker", [&](auto& v) {
+    v("kind", s.tracker_kind);
+    Describe(v, s.tracker);
+    v.Section("arc", [&](auto& a) { Describe(a, s.arc_tracker); });
+  });
   top.Section("planner", [&](auto& v) { Describe(v, s.planner); });
   top.Section("run", [&](auto& v) { Describe(v, s.run); });
   top.Finish();
@@ -685,6 +731,9 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source) 
                               root["tracker"]["seed"];
   if (!world_seeded) s.world.seed = s.seed;
   if (!tracker_seeded) s.tracker.seed = worlds::StreamSeed(s.seed, "tracker");
+  const bool arc_seeded = root && root.IsMap() && root["tracker"] && root["tracker"].IsMap() && root["tracker"]["arc"] &&
+                          root["tracker"]["arc"].IsMap() && root["tracker"]["arc"]["seed"];
+  if (!arc_seeded) s.arc_tracker.seed = worlds::StreamSeed(s.seed, "tracker/arc");
   try {
     s.Validate();
   } catch (const std::invalid_argument& e) {

@@ -77,5 +77,27 @@ TEST(Loop, FallenBranchScenarioEndsInACollisionWithTheBranch) {
   EXPECT_EQ(report["collision_with"], "branch");
 }
 
+// Seed 001's arc tracker steering on its own rig: the omni_rig scenario
+// cut to the first 70 m of its park path (bridge included), the tracker
+// calibrated from the bed's fisheye_left.yaml.
+TEST(Loop, Seed001sArcTrackerSteersTheOmniRigAlongThePark) {
+  Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/omni_rig.yaml");
+  ASSERT_EQ(s.tracker_kind, "arc");
+  s.world.trail.length_m = 80;
+  s.world.sections.front().length_m = 80;
+  s.world.bridge.length_m = 20;
+  const fs::path out = OutDir("omni_arc");
+  const RunResult r = RunScenario(s, out.string());
+  EXPECT_EQ(r.failure_reason, "end_of_trail");
+  EXPECT_GT(r.autonomous_distance_m, 65.0);
+  EXPECT_GT(r.median_overlap, 0.8);
+  EXPECT_GT(r.trail_reported_fraction, 0.95);
+  EXPECT_TRUE(fs::exists(out / "fisheye_left.yaml"));
+  // The state estimate is in the trace, near the truth.
+  int near = 0;
+  for (const FrameRecord& f : r.frames) near += std::abs(f.arc.dx - f.trail_dx_m) < 0.25;
+  EXPECT_GT(near, static_cast<int>(0.9 * static_cast<double>(r.frames.size())));
+}
+
 }  // namespace
 }  // namespace trail::sim

@@ -58,6 +58,29 @@ TEST(Scenario, WrongTypeNamesKeyAndValue) {
   EXPECT_TRUE(Contains(g, "one of: uniform, gaussian")) << g;
 }
 
+TEST(Scenario, TheArcTrackerIsChosenAndCheckedByKey) {
+  const Scenario s = ParseScenario(
+      "fisheye: {enabled: true}\ntracker:\n  kind: arc\n  arc: {particles: 120, d_max: 4, limits: {w_max: 3}}\n",
+      "test.yaml");
+  EXPECT_EQ(s.tracker_kind, "arc");
+  EXPECT_EQ(s.arc_tracker.particles, 120);
+  EXPECT_EQ(s.arc_tracker.d_max, 4.0);
+  EXPECT_EQ(s.arc_tracker.limits.w_max, 3.0);
+  // Its stream derives from the scenario's seed unless given.
+  EXPECT_NE(s.arc_tracker.seed, tracker::ArcTrackerOptions{}.seed);
+  const std::string kind = ErrorOf("tracker: {kind: snake}\n");
+  EXPECT_TRUE(Contains(kind, "tracker.kind")) << kind;
+  EXPECT_TRUE(Contains(kind, "one of: triangle, arc")) << kind;
+  const std::string lens = ErrorOf("tracker: {kind: arc}\n");
+  EXPECT_TRUE(Contains(lens, "fisheye.enabled")) << lens;
+  const std::string range = ErrorOf("fisheye: {enabled: true}\ntracker: {kind: arc, arc: {d_min: 7}}\n");
+  EXPECT_TRUE(Contains(range, "tracker.arc.d_min")) << range;
+  const std::string limit = ErrorOf("fisheye: {enabled: true}\ntracker: {arc: {limits: {kappa_max: 2}}}\n");
+  EXPECT_TRUE(Contains(limit, "tracker.arc.limits.kappa_max")) << limit;
+  const std::string texton = ErrorOf("tracker: {arc: {textons: {k: 1}}}\n");
+  EXPECT_TRUE(Contains(texton, "tracker.arc.textons.k")) << texton;
+}
+
 TEST(Scenario, OutOfRangeValueNamesKeyValueAndRule) {
   const std::string e = ErrorOf("world:\n  trail:\n    width_mean_m: -1\n");
   EXPECT_TRUE(Contains(e, "test.yaml")) << e;

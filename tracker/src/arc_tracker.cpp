@@ -82,7 +82,15 @@ void ArcTrackerOptions::Validate() const {
   Require(min_region_pixels >= 1, "min_region_pixels", min_region_pixels, "must be >= 1");
   Require(processing_size.width >= 16 && processing_size.height >= 12, "processing_size", processing_size.width,
           "must be at least 16x12");
-  textons.Validate();
+  try {
+    textons.Validate();
+  } catch (const std::invalid_argument& e) {
+    // The same rules as the triangle tracker's textons, under this key.
+    std::string what = e.what();
+    const std::string from = "tracker.textons.";
+    if (what.rfind(from, 0) == 0) what = "tracker.arc.textons." + what.substr(from.size());
+    throw std::invalid_argument(what);
+  }
   ground.Validate();
 }
 

@@ -29,6 +29,9 @@ struct FrameRecord {
   // curvature (+ left), the centreline's offset left of the robot, its
   // direction relative to the robot's heading (counter-clockwise).
   double trail_kappa_per_m{0}, trail_dx_m{0}, trail_theta_rad{0};
+  // Seed 001's arc tracker's estimate of that state (tracker.kind arc; all
+  // zero with the triangle tracker).
+  tracker::TrailState arc{0, 0, 0, 0};
 };
 
 /// Wall time (s) spent per stage; reported, never used inside the loop.
@@ -82,5 +85,11 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir);
 /// trail's outline (yellow) on a copy of `bgr`.
 cv::Mat DrawOverlay(const cv::Mat& bgr, const cv::Mat& trail_mask,
                     const tracker::TriangleEstimate& estimate, const std::string& caption);
+
+/// Draws the arc tracker's estimated region (its cue's colour) and the true
+/// state's region (yellow) over [d_min, d_max], through the calibrated
+/// fisheye, on a copy of `bgr`.
+cv::Mat DrawArcOverlay(const cv::Mat& bgr, const tracker::FisheyeModel& camera, const tracker::TrailState& truth,
+                       const tracker::ArcEstimate& estimate, double d_min, double d_max, const std::string& caption);
 
 }  // namespace trail::sim

@@ -16,6 +16,7 @@
 #include "trail/sim/proprioception.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/robot.hpp"
+#include "trail/tracker/arc_tracker.hpp"
 #include "trail/tracker/triangle_planner.hpp"
 #include "trail/tracker/triangle_tracker.hpp"
 #include "trail/worlds/world.hpp"
@@ -76,7 +77,13 @@ struct Scenario {
   std::vector<LidarSpec> lidars;
   RobotSpec robot;
   ProprioceptionSpec proprioception;
+  /// Which tracker steers (`tracker.kind`): "triangle", seed 000's on the
+  /// forward camera, or "arc", seed 001's on the left fisheye (needs
+  /// fisheye.enabled; the forward camera is then not rendered).
+  std::string tracker_kind{"triangle"};
   tracker::TriangleTrackerOptions tracker;
+  /// Seed 001's arc tracker (`tracker.arc`).
+  tracker::ArcTrackerOptions arc_tracker;
   tracker::PlannerOptions planner;
   RunSpec run;
 
