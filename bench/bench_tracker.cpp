@@ -6,12 +6,14 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <array>
 #include <filesystem>
 
 #include "trail/sim/fisheye.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/scenario.hpp"
 #include "trail/tracker/arc_tracker.hpp"
+#include "trail/tracker/stereo_structure.hpp"
 #include "trail/tracker/triangle_tracker.hpp"
 
 namespace {
@@ -84,5 +86,41 @@ void BM_ArcTrackerFrame(benchmark::State& state) {
   state.counters["trail_found"] = found / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_ArcTrackerFrame)->Unit(benchmark::kMillisecond);
+
+// Seed 001's structure cue for one fisheye pair: rectify both forward
+// halves to 480x320, SGBM (64 disparities, 5 px blocks, 3-way), reproject
+// to a 5 cm height grid; on rendered pairs along the default trail.
+void BM_StereoStructure(benchmark::State& state) {
+  const trail::sim::Scenario sc = trail::sim::DefaultScenario();
+  const trail::worlds::World world = trail::worlds::World::Generate(sc.world);
+  trail::sim::Renderer renderer(world, sc.light);
+  const trail::sim::FisheyeRigSpec& rig = sc.fisheye;
+  trail::sim::FisheyeCamera lens(rig.lens, rig.cube_face_px);
+  std::vector<std::array<cv::Mat, 2>> pairs;
+  for (double s = 5; s < 25; s += 2) {
+    Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+    X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
+    X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    renderer.SetRobotPose(X_WV);
+    const auto atlases =
+        lens.RenderFaces(renderer, {X_WV * rig.Mount(true), X_WV * rig.Mount(false)}, rig.near_m, rig.far_m, {1.6, 1.6});
+    pairs.push_back({lens.Remap(atlases[0]).bgr, lens.Remap(atlases[1]).bgr});
+  }
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(true), (dir / "bench_stereo_left.yaml").string());
+  trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(false), (dir / "bench_stereo_right.yaml").string());
+  const trail::tracker::StereoRig stereo(trail::tracker::FisheyeModel::Load((dir / "bench_stereo_left.yaml").string()),
+                                         trail::tracker::FisheyeModel::Load((dir / "bench_stereo_right.yaml").string()));
+  std::filesystem::remove(dir / "bench_stereo_left.yaml");
+  std::filesystem::remove(dir / "bench_stereo_right.yaml");
+  cv::setNumThreads(static_cast<int>(state.range(0)));
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto& p = pairs[i++ % pairs.size()];
+    benchmark::DoNotOptimize(stereo.Compute(p[0], p[1]).heights.height.data);
+  }
+  cv::setNumThreads(-1);
+}
+BENCHMARK(BM_StereoStructure)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -5,6 +5,7 @@ add_library(trail_tracker
   src/arc_tracker.cpp
   src/fisheye_model.cpp
   src/pinhole_camera.cpp
+  src/stereo_structure.cpp
   src/textons.cpp
   src/trail_state.cpp
   src/triangle.cpp

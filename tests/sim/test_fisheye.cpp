@@ -8,12 +8,14 @@
 #include <fstream>
 #include <numbers>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "trail/sim/fisheye.hpp"
 #include "trail/sim/scenario.hpp"
 #include "trail/tracker/arc_tracker.hpp"
 #include "trail/tracker/fisheye_model.hpp"
+#include "trail/tracker/stereo_structure.hpp"
 #include "helpers.hpp"
 
 namespace trail::sim {
@@ -214,6 +216,73 @@ TEST(FisheyeRender, TheRobotsChassisIsInTheRearHalf) {
   // Straight below the lens (its axis) the range is the height above the ground.
   const float below = bare.depth.at<float>(static_cast<int>(rig.lens.CentreY()), static_cast<int>(rig.lens.CentreX()));
   EXPECT_NEAR(below, rig.position_m.z(), 0.03);
+}
+
+TEST(FisheyeRender, StereoHeightsShowTheTreadBelowTheGrassBesideIt) {
+  // Seed 001's structure cue on the bed's fisheye pair: the forward halves
+  // rectified and matched (SGBM), heights on a ground grid. On the default
+  // field trail the tread lies in its trough, the ground beside it stands
+  // above (seed 001: "only a few inches"); the height snakes prefer the true
+  // region (measured: 0.053 at the truth, at most -0.002 shifted or resized).
+  const Scenario sc = DefaultScenario();
+  worlds::WorldSpec spec = sc.world;
+  spec.trail.length_m = 40;
+  const worlds::World world = worlds::World::Generate(spec);
+  Renderer renderer(world, sc.light);
+  const FisheyeRigSpec& rig = sc.fisheye;
+  FisheyeCamera lens(rig.lens, rig.cube_face_px);
+  const auto dir = std::filesystem::temp_directory_path();
+  SaveFisheyeCalibration(rig.lens, rig.Mount(true), (dir / "test_stereo_left.yaml").string());
+  SaveFisheyeCalibration(rig.lens, rig.Mount(false), (dir / "test_stereo_right.yaml").string());
+  const tracker::FisheyeModel left = tracker::FisheyeModel::Load((dir / "test_stereo_left.yaml").string());
+  const tracker::FisheyeModel right = tracker::FisheyeModel::Load((dir / "test_stereo_right.yaml").string());
+  std::filesystem::remove(dir / "test_stereo_left.yaml");
+  std::filesystem::remove(dir / "test_stereo_right.yaml");
+  const tracker::StereoRig stereo(left, right);
+  EXPECT_NEAR(stereo.baseline_m(), rig.baseline_m, 1e-9);
+  const double s = 12.0;
+  const Eigen::Isometry3d X_WV = testing::VehicleOnTrail(world, s);
+  renderer.SetRobotPose(X_WV);
+  const auto views = lens.RenderFaces(renderer, {X_WV * rig.Mount(true), X_WV * rig.Mount(false)}, rig.near_m,
+                                      rig.far_m, {1.6, 1.6});
+  const tracker::StereoRig::Result r = stereo.Compute(lens.Remap(views[0]).bgr, lens.Remap(views[1]).bgr);
+  const worlds::Trail& trail = world.trail();
+  std::vector<double> tread, beside;
+  const Eigen::Isometry3d X_VW = X_WV.inverse();
+  for (double d = 1.5; d <= 4.0; d += 0.1) {
+    const double h = trail.HeadingAt(s + d), w = trail.WidthAt(s + d);
+    const Eigen::Vector2d c = trail.PointAt(s + d), n(-std::sin(h), std::cos(h));
+    for (const double l : {-0.2 * w, 0.0, 0.2 * w}) {
+      const Eigen::Vector3d p = X_VW * world.GroundAt(c + l * n);
+      if (const auto z = r.heights.At(p.x(), p.y())) tread.push_back(*z);
+    }
+    for (const double side : {-1.0, 1.0}) {
+      const Eigen::Vector3d p = X_VW * world.GroundAt(c + side * (0.5 * w + 0.25) * n);
+      if (const auto z = r.heights.At(p.x(), p.y())) beside.push_back(*z);
+    }
+  }
+  ASSERT_GT(tread.size(), 40u);
+  ASSERT_GT(beside.size(), 20u);
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const double tread_z = median(tread), beside_z = median(beside);
+  // Measured: tread -0.049 m (its 4 cm trough and the grain), 0.25 m
+  // beside it +0.011 m.
+  EXPECT_NEAR(tread_z, -0.04, 0.03);
+  EXPECT_GT(beside_z, tread_z + 0.03);
+  // The height snakes: the true state against shifted and resized ones.
+  const tracker::TrailState truth{trail.WidthAt(s), 0.0, 0.0, 0.0};
+  const tracker::StructureOptions so;
+  const double at_truth = tracker::HeightSnakes(r.heights, truth, 0.5, 4.0, so);
+  EXPECT_GT(at_truth, 0.02);
+  for (const tracker::TrailState& off : {tracker::TrailState{truth.w, 0.0, 0.5, 0.0},
+                                         tracker::TrailState{truth.w, 0.0, -0.5, 0.0},
+                                         tracker::TrailState{truth.w * 1.8, 0.0, 0.0, 0.0},
+                                         tracker::TrailState{truth.w * 0.5, 0.0, 0.0, 0.0}}) {
+    EXPECT_LT(tracker::HeightSnakes(r.heights, off, 0.5, 4.0, so), at_truth) << off.dx << " " << off.w;
+  }
 }
 
 TEST(FisheyeRender, TheArcTrackerFollowsTheRenderedTrailWithOdometry) {
