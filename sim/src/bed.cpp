@@ -211,7 +211,18 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       if (!writing) SaveFisheyeCalibration(calibrated, rig.Mount(true), file.string());
       left_model = tracker::FisheyeModel::Load(file.string());
       if (!writing) fs::remove(file);
-      arc = std::make_unique<tracker::ArcTracker>(left_model, scenario.arc_tracker);
+      if (scenario.arc_tracker.structure_weight > 0) {
+        // The structure cue needs the right lens too, from its own file.
+        const fs::path right_file = writing ? out / "fisheye_right.yaml"
+                                            : fs::temp_directory_path() /
+                                                  ("trailbed_fisheye_right_" + std::to_string(getpid()) + ".yaml");
+        if (!writing) SaveFisheyeCalibration(calibrated, rig.Mount(false), right_file.string());
+        const tracker::FisheyeModel right_model = tracker::FisheyeModel::Load(right_file.string());
+        if (!writing) fs::remove(right_file);
+        arc = std::make_unique<tracker::ArcTracker>(left_model, right_model, scenario.arc_tracker);
+      } else {
+        arc = std::make_unique<tracker::ArcTracker>(left_model, scenario.arc_tracker);
+      }
     }
   }
   const long steps_per_fisheye = rig.enabled ? std::lround(scenario.run.physics_rate_hz / rig.rate_hz) : 0;
@@ -228,7 +239,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   double next_fisheye_overlay_t = 0;
   // The pair's remaps and camera effects, on the other core; its result is
   // the left lens' picture (what the arc tracker works on).
-  std::shared_future<cv::Mat> fisheye_job;
+  std::shared_future<std::array<cv::Mat, 2>> fisheye_job;
   const Eigen::Isometry3d X_VC = CameraMount(scenario.camera);
   const auto after_world = Clock::now();
   result.stages.world_s = Seconds(wall_start, after_world);
@@ -368,17 +379,17 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const bool overlay = writing && run.overlay_every_s > 0 && t >= next_fisheye_overlay_t;
       if (t >= next_fisheye_overlay_t) next_fisheye_overlay_t += run.overlay_every_s > 0 ? run.overlay_every_s : 1e30;
       fisheye_job = std::async(std::launch::async, [&fisheye_effects, &fisheye, atlas, overlay, t, &out] {
-        cv::Mat left;
+        std::array<cv::Mat, 2> pictures;
         for (int side = 0; side < 2; ++side) {
           const cv::Mat raw = fisheye->Remap(atlas[static_cast<size_t>(side)]).bgr;
           const cv::Mat picture = fisheye_effects[static_cast<size_t>(side)].Apply(raw);
-          if (side == 0) left = picture;
+          pictures[static_cast<size_t>(side)] = picture;
           if (!overlay) continue;
           char name[64];
           std::snprintf(name, sizeof name, "fisheye_%s_%07.1fs.png", side == 0 ? "left" : "right", t);
           cv::imwrite((out / "overlays" / name).string(), picture);
         }
-        return left;
+        return pictures;
       }).share();
       ++result.fisheye_frames;
       result.stages.fisheye_s += Seconds(t0, Clock::now());
@@ -481,15 +492,17 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
                                          WrapAngle(odometry.pose().yaw - last_odometry.yaw)};
       last_odometry = odometry.pose();
       frame.result = std::async(std::launch::async, [&tracker, &planner, &camera, &run_scans, &arc, &scenario, motion,
-                                                     picture = arc_mode ? fisheye_job : std::shared_future<cv::Mat>{},
+                                                     pictures = arc_mode ? fisheye_job
+                                                                         : std::shared_future<std::array<cv::Mat, 2>>{},
                                                      bgr = frame.view.bgr, scans = std::move(scan_queue)] {
         RobotOutput output;
         output.lidar_wall_s = run_scans(scans);
         output.scans = static_cast<long>(scans.size());
         if (arc) {
-          output.picture = picture.get();
+          const std::array<cv::Mat, 2>& pair = pictures.get();
+          output.picture = pair[0];
           const auto a = Clock::now();
-          output.arc = arc->Update(output.picture, motion);
+          output.arc = arc->Update(pair[0], scenario.arc_tracker.structure_weight > 0 ? pair[1] : cv::Mat(), motion);
           output.command = tracker::PlanAlongArc(output.arc, scenario.planner, scenario.arc_tracker.confidence_threshold);
           output.wall_s = Seconds(a, Clock::now());
           return output;

@@ -568,6 +568,28 @@ void Describe(V& v, tracker::ArcTrackerOptions& t) {
   v("confidence_threshold", t.confidence_threshold);
   v("processing_size", t.processing_size);
   v("seed", t.seed);
+  v("appearance_weight", t.appearance_weight);
+  v("structure_weight", t.structure_weight);
+  v("structure_scale_m", t.structure_scale_m);
+  v.Section("stereo", [&](auto& st) {
+    st("rectified_size", t.stereo.rectified_size);
+    st("hfov_deg", t.stereo.hfov_deg);
+    st("pitch_deg", t.stereo.pitch_deg);
+    st("use_sgbm", t.stereo.use_sgbm);
+    st("num_disparities", t.stereo.num_disparities);
+    st("block_size", t.stereo.block_size);
+    st("body_min", t.stereo.body_min);
+    st("body_max", t.stereo.body_max);
+    st("cell_m", t.stereo.cell_m);
+    st("grid_ahead_m", t.stereo.grid_ahead_m);
+    st("grid_half_width_m", t.stereo.grid_half_width_m);
+    st("max_range_m", t.stereo.max_range_m);
+  });
+  v.Section("structure", [&](auto& st) {
+    st("intervals", t.structure.intervals);
+    st("edge_offset_m", t.structure.edge_offset_m);
+    st("min_valid_fraction", t.structure.min_valid_fraction);
+  });
   v.Section("limits", [&](auto& l) {
     l("w_min", t.limits.w_min);
     l("w_max", t.limits.w_max);

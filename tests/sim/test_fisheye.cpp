@@ -285,12 +285,16 @@ TEST(FisheyeRender, StereoHeightsShowTheTreadBelowTheGrassBesideIt) {
   }
 }
 
-TEST(FisheyeRender, TheArcTrackerFollowsTheRenderedTrailWithOdometry) {
-  // Seed 001's tracker on the bed's own left-fisheye views, calibrated from
-  // the file the bed writes: the default world's field trail, the robot
-  // weaving 0.25 m about the centreline at 0.075 m a frame (0.75 m/s at
-  // 10 Hz) for 9 m, odometry the true motion. Measured: median errors dx
-  // 0.036 m, theta 0.033 rad, w 0.055 m (dx at most 0.11 m).
+// Seed 001's tracker on the bed's own fisheye views, calibrated from the
+// files the bed writes: the default world's field trail, the robot weaving
+// 0.25 m about the centreline at 0.075 m a frame (0.75 m/s at 10 Hz) for
+// 9 m, odometry the true motion. Median absolute errors of dx, theta, w
+// after 15 frames to converge.
+struct FollowErrors {
+  double dx{0}, theta{0}, w{0};
+  int frames{0}, reported{0};
+};
+FollowErrors FollowTheRenderedTrail(const tracker::ArcTrackerOptions& options, bool stereo) {
   const Scenario sc = DefaultScenario();
   worlds::WorldSpec spec = sc.world;
   spec.trail.length_m = 40;
@@ -298,13 +302,14 @@ TEST(FisheyeRender, TheArcTrackerFollowsTheRenderedTrailWithOdometry) {
   Renderer renderer(world, sc.light);
   const FisheyeRigSpec& rig = sc.fisheye;
   FisheyeCamera lens(rig.lens, rig.cube_face_px);
-  const auto calib = std::filesystem::temp_directory_path() / "test_arc_fisheye_left.yaml";
-  SaveFisheyeCalibration(rig.lens, rig.Mount(true), calib.string());
-  const tracker::FisheyeModel model = tracker::FisheyeModel::Load(calib.string());
-  std::filesystem::remove(calib);
-  tracker::ArcTrackerOptions options;
-  options.seed = 3;
-  tracker::ArcTracker arc(model, options);
+  const auto dir = std::filesystem::temp_directory_path();
+  SaveFisheyeCalibration(rig.lens, rig.Mount(true), (dir / "test_arc_left.yaml").string());
+  SaveFisheyeCalibration(rig.lens, rig.Mount(false), (dir / "test_arc_right.yaml").string());
+  const tracker::FisheyeModel left = tracker::FisheyeModel::Load((dir / "test_arc_left.yaml").string());
+  const tracker::FisheyeModel right = tracker::FisheyeModel::Load((dir / "test_arc_right.yaml").string());
+  std::filesystem::remove(dir / "test_arc_left.yaml");
+  std::filesystem::remove(dir / "test_arc_right.yaml");
+  tracker::ArcTracker arc = stereo ? tracker::ArcTracker(left, right, options) : tracker::ArcTracker(left, options);
   const worlds::Trail& trail = world.trail();
   auto pose = [&](double s) {
     const double l = 0.25 * std::sin(0.6 * s);
@@ -313,6 +318,7 @@ TEST(FisheyeRender, TheArcTrackerFollowsTheRenderedTrailWithOdometry) {
     return Eigen::Vector3d(p.x(), p.y(), h + std::atan(0.15 * std::cos(0.6 * s)));
   };
   std::vector<double> dx_err, theta_err, w_err;
+  FollowErrors out;
   const double step = 0.075;
   Eigen::Vector3d last = pose(5.0);
   for (int f = 0; 5.0 + f * step <= 14.0; ++f) {
@@ -322,13 +328,15 @@ TEST(FisheyeRender, TheArcTrackerFollowsTheRenderedTrailWithOdometry) {
     X_WV.translation() = world.GroundAt(now.head<2>());
     X_WV.linear() = Eigen::AngleAxisd(now.z(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     renderer.SetRobotPose(X_WV);
-    const cv::Mat bgr = lens.Render(renderer, X_WV * rig.Mount(true), rig.near_m, rig.far_m, 1.6).bgr;
+    const auto atlases = lens.RenderFaces(renderer, {X_WV * rig.Mount(true), X_WV * rig.Mount(false)}, rig.near_m,
+                                          rig.far_m, {1.6, 1.6});
     const double c = std::cos(last.z()), sn = std::sin(last.z());
     const Eigen::Vector2d d = now.head<2>() - last.head<2>();
     const tracker::PlanarMotion motion{c * d.x() + sn * d.y(), -sn * d.x() + c * d.y(),
                                        std::remainder(now.z() - last.z(), 2 * std::numbers::pi)};
     last = now;
-    const tracker::ArcEstimate e = arc.Update(bgr, motion);
+    const tracker::ArcEstimate e =
+        arc.Update(lens.Remap(atlases[0]).bgr, stereo ? lens.Remap(atlases[1]).bgr : cv::Mat(), motion);
     if (f < 15) continue;  // converging
     // The truth as the bed reports it: the centreline's offset left of the
     // robot and its direction relative to the robot's heading.
@@ -336,16 +344,48 @@ TEST(FisheyeRender, TheArcTrackerFollowsTheRenderedTrailWithOdometry) {
     dx_err.push_back(std::abs(e.state.dx + here.lateral));
     theta_err.push_back(std::abs(std::remainder(e.state.theta - (here.heading - now.z()), 2 * std::numbers::pi)));
     w_err.push_back(std::abs(e.state.w - here.width));
-    EXPECT_TRUE(e.trail) << s;
+    ++out.frames;
+    out.reported += e.trail;
   }
   auto median = [](std::vector<double> v) {
     std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
     return v[v.size() / 2];
   };
-  ASSERT_GT(dx_err.size(), 90u);
-  EXPECT_LT(median(dx_err), 0.1);
-  EXPECT_LT(median(theta_err), 0.08);
-  EXPECT_LT(median(w_err), 0.15);
+  out.dx = median(dx_err);
+  out.theta = median(theta_err);
+  out.w = median(w_err);
+  return out;
+}
+
+TEST(FisheyeRender, TheArcTrackerFollowsTheRenderedTrailWithOdometry) {
+  // Appearance alone (the live robot's cue). Measured: median errors dx
+  // 0.036 m, theta 0.033 rad, w 0.055 m.
+  tracker::ArcTrackerOptions options;
+  options.seed = 3;
+  const FollowErrors e = FollowTheRenderedTrail(options, false);
+  ASSERT_GT(e.frames, 90);
+  EXPECT_EQ(e.reported, e.frames);
+  EXPECT_LT(e.dx, 0.1);
+  EXPECT_LT(e.theta, 0.08);
+  EXPECT_LT(e.w, 0.15);
+}
+
+TEST(FisheyeRender, TheArcTrackerFollowsTheTrailOnStereoStructureAlone) {
+  // Structure alone: no colour used at all, only the stereo heights of the
+  // tread's trough against the ground beside it (seed 001 IV). Measured:
+  // median errors dx 0.117 m, theta 0.096 rad, w 0.22 m; every frame
+  // reported as trail.
+  tracker::ArcTrackerOptions options;
+  options.seed = 3;
+  options.appearance_weight = 0;
+  options.structure_weight = 1;
+  options.confidence_threshold = 0.05;
+  const FollowErrors e = FollowTheRenderedTrail(options, true);
+  ASSERT_GT(e.frames, 90);
+  EXPECT_LT(e.dx, 0.2);
+  EXPECT_LT(e.theta, 0.15);
+  EXPECT_LT(e.w, 0.4);
+  EXPECT_GT(e.reported, e.frames * 9 / 10);
 }
 
 }  // namespace

@@ -82,6 +82,13 @@ void ArcTrackerOptions::Validate() const {
   Require(min_region_pixels >= 1, "min_region_pixels", min_region_pixels, "must be >= 1");
   Require(processing_size.width >= 16 && processing_size.height >= 12, "processing_size", processing_size.width,
           "must be at least 16x12");
+  Require(appearance_weight >= 0 && appearance_weight <= 10, "appearance_weight", appearance_weight, "must be in [0, 10]");
+  Require(structure_weight >= 0 && structure_weight <= 10, "structure_weight", structure_weight, "must be in [0, 10]");
+  Require(appearance_weight + structure_weight > 0, "appearance_weight", appearance_weight,
+          "plus structure_weight must be above 0");
+  Require(structure_scale_m > 0 && structure_scale_m <= 1, "structure_scale_m", structure_scale_m, "must be in (0, 1]");
+  stereo.Validate();
+  structure.Validate();
   try {
     textons.Validate();
   } catch (const std::invalid_argument& e) {
@@ -215,16 +222,24 @@ ArcTracker::ArcTracker(const FisheyeModel& camera, ArcTrackerOptions options)
       textonizer_(options.textons),
       rng_(options.seed) {}
 
+ArcTracker::ArcTracker(const FisheyeModel& left, const FisheyeModel& right, ArcTrackerOptions options)
+    : ArcTracker(left, options) {
+  if (options_.structure_weight > 0) stereo_ = std::make_unique<StereoRig>(left, right, options_.stereo);
+}
+
 void ArcTracker::Reset() {
   particles_.clear();
   weights_.clear();
   textonizer_.Reset();
 }
 
-void ArcTracker::Prepare(const cv::Mat& bgr) {
+void ArcTracker::Prepare(const cv::Mat& bgr, const cv::Mat& right_bgr) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw std::invalid_argument("ArcTracker: expects an 8-bit BGR image");
+  heights_ = {};
+  if (stereo_ && !right_bgr.empty()) heights_ = stereo_->Compute(bgr, right_bgr).heights;
   cv::Mat small;
   cv::resize(bgr, small, options_.processing_size, 0, 0, cv::INTER_AREA);
+  if (options_.appearance_weight <= 0) return;  // structure alone: no labels needed
   // Only the ground points' pixels are clustered: one row of them (a row,
   // not a column: OpenCV converts colour row by row).
   const std::vector<GroundLookup::Point>& points = ground_.points();
@@ -240,13 +255,19 @@ void ArcTracker::Prepare(const cv::Mat& bgr) {
 }
 
 double ArcTracker::Likelihood(const TrailState& x, Cue cue) const {
+  double l = 0;
+  if (options_.structure_weight > 0 && !heights_.height.empty())
+    l += options_.structure_weight *
+         HeightSnakes(heights_, x, options_.d_min, options_.d_max, options_.structure) / options_.structure_scale_m;
+  if (options_.appearance_weight <= 0) return std::max(0.0, l);
   const int bins = textonizer_.label_count();
   std::vector<int> h(static_cast<size_t>(3 * bins));
   const std::array<int, 3> n =
       ArcHistograms(x, options_.d_min, options_.d_max, options_.neighbour_width_factor * x.w, ground_.points(),
                     labels_[static_cast<int>(cue)].data(), bins, h.data(), h.data() + bins, h.data() + 2 * bins);
-  return ArcAppearance(h.data(), h.data() + bins, h.data() + 2 * bins, bins, n, options_.homogeneity_weight,
-                       options_.min_region_pixels);
+  l += options_.appearance_weight * ArcAppearance(h.data(), h.data() + bins, h.data() + 2 * bins, bins, n,
+                                                 options_.homogeneity_weight, options_.min_region_pixels);
+  return std::max(0.0, l);
 }
 
 TrailState ArcTracker::SampleLimits() {
@@ -256,7 +277,11 @@ TrailState ArcTracker::SampleLimits() {
 }
 
 ArcEstimate ArcTracker::Update(const cv::Mat& bgr, const PlanarMotion& motion) {
-  Prepare(bgr);
+  return Update(bgr, cv::Mat(), motion);
+}
+
+ArcEstimate ArcTracker::Update(const cv::Mat& bgr, const cv::Mat& right_bgr, const PlanarMotion& motion) {
+  Prepare(bgr, right_bgr);
   const auto n = static_cast<size_t>(options_.particles);
   auto random_cue = [this] { return static_cast<Cue>(std::min(kCueCount - 1, static_cast<int>(rng_.Uniform() * kCueCount))); };
   if (particles_.empty()) {

@@ -43,7 +43,7 @@ double Median(std::vector<double>& v) {
 }  // namespace
 
 void StereoOptions::Validate() const {
-  const std::string k = "tracker.stereo.";
+  const std::string k = "tracker.arc.stereo.";
   Require(rectified_size.width >= 32 && rectified_size.height >= 32, k + "rectified_size", rectified_size.width,
           "must be at least 32x32");
   Require(hfov_deg > 10 && hfov_deg < 170, k + "hfov_deg", hfov_deg, "must be in (10, 170)");
@@ -167,10 +167,10 @@ StereoRig::Result StereoRig::Compute(const cv::Mat& left_bgr, const cv::Mat& rig
 }
 
 void StructureOptions::Validate() const {
-  Require(intervals >= 3 && intervals <= 100, "tracker.structure.intervals", intervals, "must be in [3, 100]");
-  Require(edge_offset_m > 0 && edge_offset_m <= 1, "tracker.structure.edge_offset_m", edge_offset_m,
+  Require(intervals >= 3 && intervals <= 100, "tracker.arc.structure.intervals", intervals, "must be in [3, 100]");
+  Require(edge_offset_m > 0 && edge_offset_m <= 1, "tracker.arc.structure.edge_offset_m", edge_offset_m,
           "must be in (0, 1]");
-  Require(min_valid_fraction >= 0 && min_valid_fraction <= 1, "tracker.structure.min_valid_fraction",
+  Require(min_valid_fraction >= 0 && min_valid_fraction <= 1, "tracker.arc.structure.min_valid_fraction",
           min_valid_fraction, "must be in [0, 1]");
 }
 

@@ -15,11 +15,13 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 #include <opencv2/core.hpp>
 
 #include "trail/tracker/fisheye_model.hpp"
 #include "trail/tracker/random.hpp"
+#include "trail/tracker/stereo_structure.hpp"
 #include "trail/tracker/textons.hpp"
 #include "trail/tracker/trail_state.hpp"
 #include "trail/tracker/triangle_planner.hpp"
@@ -86,8 +88,19 @@ struct ArcTrackerOptions {
   /// The estimate is reported as trail when its likelihood reaches this.
   double confidence_threshold{0.15};
   cv::Size processing_size{160, 120};
+  /// The likelihood as seed 001 combines its cues (IV: "a linear
+  /// combination of its appearance and structure likelihood"):
+  /// appearance_weight L_appear + structure_weight L_structure / structure_scale_m,
+  /// floored at 0. Structure needs the right lens (Update with both
+  /// pictures); weight 0 leaves it out (the live robot's setting: seed 001
+  /// could not run both at 8 Hz). Weights in [0, 10]; scale in (0, 1] m.
+  double appearance_weight{1.0};
+  double structure_weight{0.0};
+  double structure_scale_m{0.1};
   TextonOptions textons;
   GroundLookupOptions ground;
+  StereoOptions stereo;
+  StructureOptions structure;
   std::uint64_t seed{1};
   /// Throws std::invalid_argument naming the key (tracker.arc.*) and the rule.
   void Validate() const;
@@ -131,14 +144,22 @@ class ArcTracker {
     Cue cue{Cue::kLab};
   };
   ArcTracker(const FisheyeModel& camera, ArcTrackerOptions options = {});
+  /// With the right lens of the stereo pair too (for the structure cue).
+  ArcTracker(const FisheyeModel& left, const FisheyeModel& right, ArcTrackerOptions options = {});
   /// One frame: `bgr` the camera's image (any size; scaled to the processing
   /// size), `motion` the odometry's motion since the previous frame.
   ArcEstimate Update(const cv::Mat& bgr, const PlanarMotion& motion);
+  /// The same with the right lens' picture of the same moment: stereo
+  /// heights for the structure cue (when its weight is above 0).
+  ArcEstimate Update(const cv::Mat& left_bgr, const cv::Mat& right_bgr, const PlanarMotion& motion);
   /// The likelihood of one hypothesis on the last frame given to Update
   /// (or to Prepare).
   double Likelihood(const TrailState& x, Cue cue) const;
-  /// Labels a frame without tracking (for Likelihood).
-  void Prepare(const cv::Mat& bgr);
+  /// Labels a frame (and with a right picture, computes its heights)
+  /// without tracking (for Likelihood).
+  void Prepare(const cv::Mat& bgr, const cv::Mat& right_bgr = cv::Mat());
+  /// The last frame's stereo heights (empty without the structure cue).
+  const HeightMap& heights() const { return heights_; }
   void Reset();
   const std::vector<Particle>& particles() const { return particles_; }
   const GroundLookup& ground() const { return ground_; }
@@ -148,6 +169,8 @@ class ArcTracker {
   TrailState SampleLimits();
   ArcTrackerOptions options_;
   GroundLookup ground_;
+  std::unique_ptr<StereoRig> stereo_;
+  HeightMap heights_;
   Textonizer textonizer_;
   Random rng_;
   // Per cue, the label of each ground point (in ground_.points() order).

@@ -33,7 +33,7 @@ struct StereoOptions {
   double grid_ahead_m{8.0}, grid_half_width_m{4.0};
   /// Points farther than this from the left camera are dropped (m).
   double max_range_m{10.0};
-  /// Throws std::invalid_argument naming the key (tracker.stereo.*).
+  /// Throws std::invalid_argument naming the key (tracker.arc.stereo.*).
   void Validate() const;
 };
 
