@@ -9,6 +9,7 @@ add_library(trail_sim
   src/bed.cpp
   src/camera.cpp
   src/camera_effects.cpp
+  src/eval.cpp
   src/fisheye.cpp
   src/gl_context.cpp
   src/kinect.cpp

@@ -5,6 +5,7 @@
 //   trailbed render [SCENARIO] --at S [--out DIR]  every sensor's output at arc length S
 //   trailbed find-trail IMAGE... --json OUT  seed-000 single-image mode on photographs
 //   trailbed eval-images --images DIR --masks DIR   overlap against segmentation masks
+//   trailbed eval [SCENARIO] [--out DIR]     seed 001's Table I for the arc tracker's three cue sets
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -20,6 +21,7 @@
 
 #include "trail/sim/bed.hpp"
 #include "trail/sim/camera_effects.hpp"
+#include "trail/sim/eval.hpp"
 #include "trail/sim/fisheye.hpp"
 #include "trail/sim/kinect.hpp"
 #include "trail/sim/lidar.hpp"
@@ -367,6 +369,45 @@ int EvalImages(const std::string& image_dir, const std::string& mask_dir, const 
   return 0;
 }
 
+int EvalArc(const std::string& scenario_path, const std::string& out_dir, const trail::sim::ArcEvalOptions& options) {
+  using namespace trail::sim;
+  const Scenario scenario = scenario_path.empty() ? DefaultScenario() : LoadScenario(scenario_path);
+  try {
+    options.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+  const fs::path out = out_dir.empty() ? fs::path("trailbed-out") / scenario.name / "eval" : fs::path(out_dir);
+  std::printf("trailbed: evaluating seed 001's arc tracker on '%s' (frames every %.3g m)\n", scenario.name.c_str(),
+              options.step_m);
+  const ArcEvalResult r = EvaluateArcTracker(scenario, options);
+  std::printf("%-8s %-22s %7s %8s %10s %8s %8s\n", "section", "cues", "frames", "overlap", "theta deg", "dx m", "w m");
+  nlohmann::json rows = nlohmann::json::array();
+  for (const ArcEvalRow& row : r.rows) {
+    std::printf("%-8s %-22s %7d %8.3f %10.2f %8.3f %8.3f\n", row.section.c_str(), row.cues.c_str(), row.frames,
+                row.median_overlap, row.median_theta_error_deg, row.median_dx_error_m, row.median_w_error_m);
+    rows.push_back({{"section", row.section},
+                    {"cues", row.cues},
+                    {"frames", row.frames},
+                    {"median_overlap", row.median_overlap},
+                    {"median_theta_error_deg", row.median_theta_error_deg},
+                    {"median_dx_error_m", row.median_dx_error_m},
+                    {"median_w_error_m", row.median_w_error_m}});
+  }
+  fs::create_directories(out);
+  nlohmann::json j = {{"scenario", scenario.name},
+                      {"frames", r.frames},
+                      {"evaluated_m", r.evaluated_m},
+                      {"step_m", options.step_m},
+                      {"table1_setting", options.table1_setting},
+                      {"wall_time_s", r.wall_time_s},
+                      {"rows", rows}};
+  WriteAtomically((out / "eval.json").string(), j.dump(2) + "\n");
+  std::printf("%d frames over %.1f m in %.1f s; table: %s\n", r.frames, r.evaluated_m, r.wall_time_s,
+              (out / "eval.json").string().c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -419,6 +460,18 @@ int main(int argc, char** argv) {
   eval->add_option("--iterations", iterations, "Particle filter iterations per image")->check(CLI::Range(1, 100000));
   eval->add_option("--seed", seed, "Seed of the particle stream");
 
+  std::string arc_scenario, arc_out;
+  trail::sim::ArcEvalOptions arc_options;
+  bool scenario_ranges = false;
+  auto* arc_eval = app.add_subcommand("eval", "Seed 001's Table I: the arc tracker's three cue sets against the truth");
+  arc_eval->add_option("scenario", arc_scenario, "Scenario YAML file (default: the embedded default)");
+  arc_eval->add_option("--out", arc_out, "Output directory (default: trailbed-out/<scenario name>/eval)");
+  arc_eval->add_option("--step", arc_options.step_m, "Frame spacing along the trail (m)");
+  arc_eval->add_option("--length", arc_options.length_m, "Trail length to evaluate from the start (m; default: all)");
+  arc_eval->add_option("--weave", arc_options.weave_m, "The driver's weave about the centreline (m)");
+  arc_eval->add_flag("--scenario-ranges", scenario_ranges,
+                     "Use the scenario's tracker.arc range and limits instead of Table I's (d_max 2 m, kappa 0)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -431,6 +484,10 @@ int main(int argc, char** argv) {
     if (*render) return RenderAll(render_scenario, render_s, render_lateral, render_out);
     if (*find) return FindTrail(images, json_out, iterations, seed);
     if (*eval) return EvalImages(image_dir, mask_dir, json_out, overlay_dir, iterations, seed);
+    if (*arc_eval) {
+      arc_options.table1_setting = !scenario_ranges;
+      return EvalArc(arc_scenario, arc_out, arc_options);
+    }
   } catch (const trail::sim::ScenarioError& e) {
     std::fprintf(stderr, "trailbed: %s\n", e.what());
     return 2;

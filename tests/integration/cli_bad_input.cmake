@@ -28,8 +28,11 @@ expect_failure(missing_file "scenario file not found" ${TRAILBED} run "${WORK_DI
 file(WRITE "${WORK_DIR}/not_an_image.jpg" "this is text")
 expect_failure(bad_image "cannot decode image" ${TRAILBED} find-trail "${WORK_DIR}/not_an_image.jpg" --json "${WORK_DIR}/out.json")
 expect_failure(bad_option "" ${TRAILBED} run --no-such-option)
+expect_failure(eval_bad_step "eval --step = 0" ${TRAILBED} eval --step 0 --out "${WORK_DIR}/out_eval")
+file(WRITE "${WORK_DIR}/arc_no_lens.yaml" "tracker:\n  kind: arc\n")
+expect_failure(arc_without_fisheye "fisheye.enabled" ${TRAILBED} run "${WORK_DIR}/arc_no_lens.yaml" --out "${WORK_DIR}/out_arc")
 
-foreach(d out_unknown out_type out_negative out_broken out_missing)
+foreach(d out_unknown out_type out_negative out_broken out_missing out_eval out_arc)
   if(EXISTS "${WORK_DIR}/${d}")
     message(FATAL_ERROR "bad input left output behind: ${WORK_DIR}/${d}")
   endif()

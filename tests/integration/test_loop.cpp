@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "trail/sim/bed.hpp"
+#include "trail/sim/eval.hpp"
 
 namespace trail::sim {
 namespace {
@@ -97,6 +98,30 @@ TEST(Loop, Seed001sArcTrackerSteersTheOmniRigAlongThePark) {
   int near = 0;
   for (const FrameRecord& f : r.frames) near += std::abs(f.arc.dx - f.trail_dx_m) < 0.25;
   EXPECT_GT(near, static_cast<int>(0.9 * static_cast<double>(r.frames.size())));
+}
+
+// Seed 001's Table I, a short stretch of it: rows per section and cue set,
+// the appearance cue on the default field trail close to the truth.
+TEST(Eval, TheArcTrackersTableHasEveryCueSetAndTracksOnAppearance) {
+  ArcEvalOptions o;
+  o.length_m = 8;
+  o.step_m = 0.2;
+  const ArcEvalResult r = EvaluateArcTracker(DefaultScenario(), o);
+  EXPECT_GE(r.frames, 28);  // 8 m every 0.2 m, less the first 10
+  ASSERT_EQ(r.rows.size(), 6u);  // field and all, three cue sets each
+  for (const ArcEvalRow& row : r.rows) {
+    EXPECT_EQ(row.frames, r.frames);
+    EXPECT_GE(row.median_overlap, 0.0);
+    EXPECT_LE(row.median_overlap, 1.0);
+    if (row.cues == "L_appear") {
+      EXPECT_GT(row.median_overlap, 0.8) << row.section;
+      EXPECT_LT(row.median_dx_error_m, 0.1) << row.section;
+      EXPECT_LT(row.median_theta_error_deg, 5.0) << row.section;
+    }
+  }
+  // Same scenario, same build: the same table.
+  const ArcEvalResult again = EvaluateArcTracker(DefaultScenario(), o);
+  for (size_t i = 0; i < r.rows.size(); ++i) EXPECT_EQ(again.rows[i].median_overlap, r.rows[i].median_overlap);
 }
 
 }  // namespace

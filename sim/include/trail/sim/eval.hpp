@@ -1,0 +1,56 @@
+#pragma once
+/// Offline evaluation of seed 001's arc tracker, as its Table I: the robot
+/// driven along the trail by the truth (a person's weave about the
+/// centreline, not the tracker's steering), the fisheye pair rendered at
+/// fixed spacing, and the tracker run in sequence on the left picture (and
+/// the right, for structure) with three cue sets — L_appear, L_structure,
+/// L_appear + L_structure — against the bed's ground truth. Per section type:
+/// median overlap (seed 001's, of the estimated and the true state's regions)
+/// and median absolute errors of theta, dx and w.
+
+#include <string>
+#include <vector>
+
+#include "trail/sim/scenario.hpp"
+
+namespace trail::sim {
+
+struct ArcEvalOptions {
+  /// Spacing of the frames along the trail (m): 0.075 is seed 001's 10 Hz at
+  /// 0.75 m/s. In [0.01, 5].
+  double step_m{0.15};
+  /// The driver's weave about the centreline: amplitude (m) and wavelength
+  /// (m). Amplitude in [0, 1], wavelength in [1, 1000].
+  double weave_m{0.2};
+  double weave_wavelength_m{12.0};
+  /// Evaluate at most this much trail from run.start_s_m (m); <= 0: to
+  /// run.end_margin_m before its end.
+  double length_m{0};
+  /// Frames skipped at the start while the filters converge. >= 0.
+  int converge_frames{10};
+  /// Seed 001's Table I setting: d_max = 2 m and kappa fixed at 0. When
+  /// false the scenario's tracker.arc range and limits are used.
+  bool table1_setting{true};
+  void Validate() const;
+};
+
+struct ArcEvalRow {
+  std::string section;  ///< field, mixed, forest, campus, park, or "all"
+  std::string cues;     ///< "L_appear", "L_structure", "L_appear+L_structure"
+  int frames{0};
+  double median_overlap{0};
+  double median_theta_error_deg{0}, median_dx_error_m{0}, median_w_error_m{0};
+};
+
+struct ArcEvalResult {
+  std::vector<ArcEvalRow> rows;
+  int frames{0};
+  double evaluated_m{0};
+  double wall_time_s{0};
+};
+
+/// Runs the evaluation on the scenario's world, light and fisheye rig (the
+/// pair is used whether or not the scenario enables it).
+ArcEvalResult EvaluateArcTracker(const Scenario& scenario, const ArcEvalOptions& options);
+
+}  // namespace trail::sim
