@@ -4,6 +4,7 @@ add_library(trail_tracker
   src/appearance.cpp
   src/arc_tracker.cpp
   src/fisheye_model.cpp
+  src/lidar_obstacles.cpp
   src/pinhole_camera.cpp
   src/stereo_structure.cpp
   src/textons.cpp

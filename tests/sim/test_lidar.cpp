@@ -8,6 +8,7 @@
 #include <set>
 
 #include "trail/sim/lidar.hpp"
+#include "trail/tracker/lidar_obstacles.hpp"
 #include "trail/sim/mesh_library.hpp"
 #include "trail/sim/ray_scene.hpp"
 #include "trail/sim/robot.hpp"
@@ -279,6 +280,67 @@ TEST(Lidar, GrassAndBushesReturnHits) {
   EXPECT_TRUE(kinds.count(worlds::AssetClass::kGrass)) << "no grass return";
   EXPECT_TRUE(kinds.count(worlds::AssetClass::kBush)) << "no bush return";
   EXPECT_GT(scene.rebuilds(), 1);  // the window moved along
+}
+
+tracker::PlanarScan Planar(const LaserScan& s) {
+  return {s.angle_min_rad, s.angle_increment_rad, s.range_min_m, s.range_max_m, s.ranges};
+}
+
+TEST_F(LidarGeometry, TheGroundstrikeFilterRemovesAnInclineAndKeepsAnObstacleAtTheSameRange) {
+  // Seed 000 III on the bed's own SICK and Hokuyo (their noise on). An
+  // incline rising 0.25 from 1 m ahead meets the SICK's plane (0.5 m up) at
+  // x ~3 m: the Hokuyo's profile, fitted by RANSAC, predicts it, and the
+  // SICK's hits there go as ground.
+  const double grade = 0.25;
+  std::vector<Eigen::Vector2d> pts;
+  std::vector<double> widths;
+  for (int i = 0; i <= 30; ++i) {
+    pts.emplace_back(i, 0);
+    widths.push_back(1.2);
+  }
+  worlds::Heightfield hf({-20, -20}, 0.25, 241, 161);
+  for (int j = 0; j < hf.ny(); ++j)
+    for (int i = 0; i < hf.nx(); ++i) hf.at(i, j) = static_cast<float>(grade * std::max(0.0, hf.Vertex(i, j).x() - 1.0));
+  const worlds::World incline(worlds::WorldSpec{}, hf, worlds::Trail(pts, widths, 1.0));
+  Lidar sick(SickLms291(), 3), hokuyo(HokuyoUrg04lx(), 4);
+  const tracker::GroundstrikeOptions options;
+  {
+    RayScene scene(incline);
+    const LaserScan s = sick.Scan(scene, Eigen::Isometry3d::Identity(), 0);
+    const LaserScan h = hokuyo.Scan(scene, Eigen::Isometry3d::Identity(), 0);
+    int ground_hits = 0;
+    for (size_t i = 0; i < s.ranges.size(); ++i) ground_hits += s.truth_kind[i] == HitKind::kGround;
+    ASSERT_GT(ground_hits, 20);  // the SICK does strike the incline
+    const auto line = tracker::FitGroundProfile(Planar(h), hokuyo.mount(), options);
+    ASSERT_TRUE(line.has_value());
+    EXPECT_NEAR(line->slope, grade, 0.03);
+    const auto strike = tracker::GroundstrikeDistance(*line, sick.mount().translation().z(), options.min_slope);
+    ASSERT_TRUE(strike.has_value());
+    EXPECT_NEAR(*strike, 3.0, 0.2);
+    EXPECT_TRUE(tracker::SickObstacles(Planar(s), sick.mount(), strike, options.margin_m).empty());
+    // Unfiltered, every one of those hits would be an obstacle.
+    EXPECT_GE(tracker::SickObstacles(Planar(s), sick.mount(), std::nullopt, 0).size(), static_cast<size_t>(ground_hits));
+  }
+  // Flat ground, a crate on the trail 3 m ahead (where the incline was
+  // struck): the profile is level, there is no groundstrike, its hits stay.
+  worlds::WorldSpec spec = FlatSpec();
+  worlds::PropSpec crate{(dir_ / "crate.obj").string(), 5.0 + 3.0 + 0.2, 0.0, 0.0, 1.0};
+  crate.solid_box_m = {0.6, 0.4, 1.0};
+  spec.props = {crate};
+  const worlds::World flat = worlds::World::Generate(spec);
+  RayScene scene(flat);
+  const Eigen::Isometry3d X_WV = VehicleAt(flat, 5.0);
+  const LaserScan s = sick.Scan(scene, X_WV, 0);
+  const LaserScan h = hokuyo.Scan(scene, X_WV, 0);
+  const auto line = tracker::FitGroundProfile(Planar(h), hokuyo.mount(), options);
+  ASSERT_TRUE(line.has_value());
+  EXPECT_NEAR(line->slope, 0.0, 0.02);
+  const auto strike = tracker::GroundstrikeDistance(*line, sick.mount().translation().z(), options.min_slope);
+  EXPECT_FALSE(strike.has_value());
+  const auto obstacles = tracker::SickObstacles(Planar(s), sick.mount(), strike, options.margin_m);
+  int on_crate = 0;
+  for (const Eigen::Vector2d& o : obstacles) on_crate += std::abs(o.x() - 2.9) < 0.15 && std::abs(o.y()) < 0.35;
+  EXPECT_GE(on_crate, 5);
 }
 
 TEST(Lidar, BadSpecsNameTheField) {
