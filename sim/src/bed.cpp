@@ -12,6 +12,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -24,6 +25,7 @@
 #include "trail/sim/ray_scene.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/robot.hpp"
+#include "trail/tracker/lidar_obstacles.hpp"
 
 namespace trail::sim {
 namespace fs = std::filesystem;
@@ -59,6 +61,10 @@ void WriteAtomically(const fs::path& path, const std::string& text) {
 // so that a trail folding back on itself is not mistaken for progress.
 worlds::TrailPoint Locate(const worlds::Trail& trail, const Eigen::Vector2d& p, double s_hint) {
   return trail.Nearest(p, s_hint - 6.0, s_hint + 6.0);
+}
+
+tracker::PlanarScan Planar(const LaserScan& s) {
+  return {s.angle_min_rad, s.angle_increment_rad, s.range_min_m, s.range_max_m, s.ranges};
 }
 
 std::string TraceHeader() {
@@ -160,11 +166,15 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   };
   std::vector<ScanRequest> scan_queue;
   // Casts the queued scans in order; returns the wall time they took.
+  // Casts the queued scans in order; returns the wall time they took, and
+  // (when `latest` is given) each lidar's last scan of the batch.
   auto run_scans = [&lidars, &ray_scene, &scan_logs, writing, record = scenario.run.record_scans](
-                       const std::vector<ScanRequest>& requests) {
+                       const std::vector<ScanRequest>& requests, std::vector<std::optional<LaserScan>>* latest = nullptr) {
     const auto a = Clock::now();
+    if (latest) latest->assign(lidars.size(), std::nullopt);
     for (const ScanRequest& q : requests) {
       const LaserScan scan = lidars[q.lidar].Scan(*ray_scene, q.X_WV, q.t_s);
+      if (latest) (*latest)[q.lidar] = scan;
       if (!writing || !record) continue;
       char buf[32];
       std::snprintf(buf, sizeof buf, "%.17g", q.t_s);
@@ -491,19 +501,43 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       const tracker::PlanarMotion motion{c * ox + sn * oy, -sn * ox + c * oy,
                                          WrapAngle(odometry.pose().yaw - last_odometry.yaw)};
       last_odometry = odometry.pose();
-      frame.result = std::async(std::launch::async, [&tracker, &planner, &camera, &run_scans, &arc, &scenario, motion,
+      frame.result = std::async(std::launch::async, [&tracker, &planner, &camera, &run_scans, &arc, &scenario, &lidars, motion,
                                                      pictures = arc_mode ? fisheye_job
                                                                          : std::shared_future<std::array<cv::Mat, 2>>{},
                                                      bgr = frame.view.bgr, scans = std::move(scan_queue)] {
         RobotOutput output;
-        output.lidar_wall_s = run_scans(scans);
+        std::vector<std::optional<LaserScan>> latest;
+        output.lidar_wall_s = run_scans(scans, &latest);
         output.scans = static_cast<long>(scans.size());
         if (arc) {
+          // The robot's lidar processing (seed 000 III) on each lidar's
+          // latest scan: the sagittal one's ground profile gives the
+          // groundstrike distance, the horizontal ones' hits nearer than it
+          // are obstacles (in the vehicle frame of their scans, at most one
+          // scan period old).
+          const tracker::GroundstrikeOptions strike_options;
+          std::optional<tracker::GroundLine> ground;
+          for (size_t l = 0; l < lidars.size(); ++l)
+            if (latest[l] && std::abs(lidars[l].spec().roll_deg) > 45)
+              ground = tracker::FitGroundProfile(Planar(*latest[l]), lidars[l].mount(), strike_options);
+          std::vector<Eigen::Vector2d> obstacles;
+          for (size_t l = 0; l < lidars.size(); ++l) {
+            if (!latest[l] || std::abs(lidars[l].spec().roll_deg) > 45) continue;
+            const Eigen::Isometry3d& X_VS = lidars[l].mount();
+            const std::optional<double> strike =
+                ground ? tracker::GroundstrikeDistance(*ground, X_VS.translation().z(), strike_options.min_slope)
+                       : std::nullopt;
+            for (const Eigen::Vector2d& o : tracker::SickObstacles(Planar(*latest[l]), X_VS, strike, strike_options.margin_m))
+              obstacles.push_back(o);
+          }
+          arc->SetObstacles(obstacles);
+          if (!scenario.planner.avoid_lidar_obstacles) obstacles.clear();  // for the planner
           const std::array<cv::Mat, 2>& pair = pictures.get();
           output.picture = pair[0];
           const auto a = Clock::now();
           output.arc = arc->Update(pair[0], scenario.arc_tracker.structure_weight > 0 ? pair[1] : cv::Mat(), motion);
-          output.command = tracker::PlanAlongArc(output.arc, scenario.planner, scenario.arc_tracker.confidence_threshold);
+          output.command =
+              tracker::PlanAlongArc(output.arc, scenario.planner, scenario.arc_tracker.confidence_threshold, obstacles);
           output.wall_s = Seconds(a, Clock::now());
           return output;
         }

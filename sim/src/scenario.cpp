@@ -571,6 +571,8 @@ void Describe(V& v, tracker::ArcTrackerOptions& t) {
   v("appearance_weight", t.appearance_weight);
   v("structure_weight", t.structure_weight);
   v("structure_scale_m", t.structure_scale_m);
+  v("lidar_weight", t.lidar_weight);
+  v("obstacle_radius_m", t.obstacle_radius_m);
   v.Section("stereo", [&](auto& st) {
     st("rectified_size", t.stereo.rectified_size);
     st("hfov_deg", t.stereo.hfov_deg);
@@ -620,6 +622,10 @@ void Describe(V& v, tracker::PlannerOptions& p) {
   v("max_turn_rate_radps", p.max_turn_rate_radps);
   v("full_speed_confidence", p.full_speed_confidence);
   v("min_speed_fraction", p.min_speed_fraction);
+  v("clearance_half_width_m", p.clearance_half_width_m);
+  v("stop_distance_m", p.stop_distance_m);
+  v("edge_tolerance_m", p.edge_tolerance_m);
+  v("avoid_lidar_obstacles", p.avoid_lidar_obstacles);
 }
 
 template <class V>

@@ -286,6 +286,57 @@ TEST(ArcTracker, ThePlannerSteersTowardsTheCentrelineAndStopsWithoutATrail) {
   EXPECT_EQ(stop.omega_radps, 0.0);
 }
 
+TEST(ArcTracker, ThePlannerStopsForAnObstacleInTheTrailAndPassesOneAtItsEdge) {
+  PlannerOptions p;
+  ArcEstimate e;
+  e.trail = true;
+  e.likelihood = 0.9;
+  e.state = {1.2, 0.0, 0.0, 0.0};
+  const Command free = PlanAlongArc(e, p, 0.15);
+  EXPECT_GT(free.v_mps, 0.0);
+  // A rock on the centreline 1 m ahead of a 1.2 m tread: no room either side.
+  const Command stop = PlanAlongArc(e, p, 0.15, {{1.0, 0.0}});
+  EXPECT_EQ(stop.v_mps, 0.0);
+  EXPECT_EQ(stop.omega_radps, 0.0);
+  // The same rock 3 m ahead: slow down, keep looking.
+  const Command slow = PlanAlongArc(e, p, 0.15, {{3.0, 0.0}});
+  EXPECT_GT(slow.v_mps, 0.0);
+  EXPECT_LT(slow.v_mps, free.v_mps);
+  // On a 2 m tread, a stump at its left edge 2 m ahead: the aim moves right.
+  e.state = {2.0, 0.0, 0.0, 0.0};
+  const Command pass = PlanAlongArc(e, p, 0.15, {{2.0, 0.45}});
+  EXPECT_GT(pass.v_mps, 0.0);
+  EXPECT_LT(pass.omega_radps, -0.01);
+  // Obstacles beside the trail or behind the robot change nothing.
+  const Command beside = PlanAlongArc(e, p, 0.15, {{2.0, 1.8}, {-1.0, 0.0}});
+  EXPECT_DOUBLE_EQ(beside.v_mps, PlanAlongArc(e, p, 0.15).v_mps);
+  EXPECT_DOUBLE_EQ(beside.omega_radps, PlanAlongArc(e, p, 0.15).omega_radps);
+}
+
+TEST(ArcTracker, LidarObstaclesInARegionLowerItsLikelihood) {
+  const FisheyeModel cam = DownwardFisheye();
+  const TrailState truth{1.4, 0.0, 0.0, 0.0};
+  const cv::Mat ground = GroundOfPixels(cam);
+  ArcTrackerOptions o;
+  o.lidar_weight = 2.0;
+  ArcTracker tracker(cam, o);
+  tracker.Prepare(PaintGround(ground, truth, 5));
+  const double clear = tracker.Likelihood(truth, Cue::kLab);
+  // A rock's face on the tread 1.5 m ahead (hits every 3 cm across 0.4 m).
+  std::vector<Eigen::Vector2d> rock;
+  for (double y = -0.2; y <= 0.2; y += 0.03) rock.emplace_back(1.5, y);
+  tracker.SetObstacles(rock);
+  const double blocked = tracker.Likelihood(truth, Cue::kLab);
+  EXPECT_LT(blocked, clear - 0.05);
+  // A hypothesis beside it (to the right) keeps more of its likelihood than
+  // the one straight through it... both lose nothing from the rock's hits
+  // in the grass two metres to the left.
+  tracker.SetObstacles({{1.5, 2.0}, {2.5, 2.1}});
+  EXPECT_DOUBLE_EQ(tracker.Likelihood(truth, Cue::kLab), clear);
+  tracker.SetObstacles({});
+  EXPECT_DOUBLE_EQ(tracker.Likelihood(truth, Cue::kLab), clear);
+}
+
 TEST(ArcTracker, BadOptionsNameTheirKey) {
   ArcTrackerOptions o;
   o.d_min = 7;

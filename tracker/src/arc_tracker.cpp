@@ -87,6 +87,9 @@ void ArcTrackerOptions::Validate() const {
   Require(appearance_weight + structure_weight > 0, "appearance_weight", appearance_weight,
           "plus structure_weight must be above 0");
   Require(structure_scale_m > 0 && structure_scale_m <= 1, "structure_scale_m", structure_scale_m, "must be in (0, 1]");
+  Require(lidar_weight >= 0 && lidar_weight <= 10, "lidar_weight", lidar_weight, "must be in [0, 10]");
+  Require(obstacle_radius_m >= 0.01 && obstacle_radius_m <= 2, "obstacle_radius_m", obstacle_radius_m,
+          "must be in [0.01, 2]");
   stereo.Validate();
   structure.Validate();
   try {
@@ -103,7 +106,9 @@ void ArcTrackerOptions::Validate() const {
 
 std::array<int, 3> ArcHistograms(const TrailState& x, double d_min, double d_max, double neighbour_width,
                                  const std::vector<GroundLookup::Point>& points, const std::uint8_t* labels,
-                                 int label_count, int* left, int* trail, int* right) {
+                                 int label_count, int* left, int* trail, int* right, const std::uint8_t* flags,
+                                 int* flagged_in_trail) {
+  if (flagged_in_trail) *flagged_in_trail = 0;
   std::fill(left, left + label_count, 0);
   std::fill(trail, trail + label_count, 0);
   std::fill(right, right + label_count, 0);
@@ -121,6 +126,7 @@ std::array<int, 3> ArcHistograms(const TrailState& x, double d_min, double d_max
     } else if (lateral >= -half) {
       ++trail[label];
       ++n[1];
+      if (flags && flags[i]) ++*flagged_in_trail;
     } else {
       ++right[label];
       ++n[2];
@@ -198,7 +204,8 @@ double RegionOverlap(const GroundLookup& ground, const TrailState& a, const Trai
   return static_cast<double>(both) * static_cast<double>(both) / (static_cast<double>(in_a) * static_cast<double>(in_b));
 }
 
-Command PlanAlongArc(const ArcEstimate& estimate, const PlannerOptions& options, double confidence_threshold) {
+Command PlanAlongArc(const ArcEstimate& estimate, const PlannerOptions& options, double confidence_threshold,
+                     const std::vector<Eigen::Vector2d>& obstacles) {
   Command cmd;
   if (!estimate.trail) return cmd;  // no trail: stop
   double fraction = 1.0;
@@ -209,7 +216,52 @@ Command PlanAlongArc(const ArcEstimate& estimate, const PlannerOptions& options,
   cmd.v_mps = options.speed_mps * fraction;
   // Pure pursuit (Coulter 1992) of the centreline point a look-ahead along
   // the arc from its point nearest the robot: curvature 2 y / |p|^2.
-  const Eigen::Vector2d aim = CentrelinePoint(estimate.state, options.lookahead_m);
+  // Obstacles on the tread ahead: the robot's centre must stay within the
+  // tread (its half width plus clearance inside the edges) and that far
+  // from every obstacle; the aim moves to the allowed offset nearest the
+  // centreline.
+  const TrailState& x = estimate.state;
+  const double half = 0.5 * x.w, room = options.clearance_half_width_m;
+  const double edge = std::max(0.0, half - room);
+  std::vector<double> blocking;  // lateral offsets of the obstacles in the way
+  bool near = false;
+  for (const Eigen::Vector2d& o : obstacles) {
+    const ArcCoordinates a = ToArc(x, o);
+    // Only what stands on the tread itself: foliage at and over its edges
+    // (the SICK sees grass blades 0.5 m up there) bounds the trail, which
+    // the tracker already keeps to.
+    if (a.d < 0 || a.d > options.lookahead_m + 1.0 || std::abs(a.lateral) > half - options.edge_tolerance_m) continue;
+    blocking.push_back(a.lateral);
+    near |= a.d < options.stop_distance_m;
+  }
+  double aim_lateral = 0;
+  if (!blocking.empty()) {
+    auto allowed = [&](double c) {
+      if (std::abs(c) > edge + 1e-9) return false;
+      for (double b : blocking)
+        if (std::abs(c - b) < room - 1e-9) return false;
+      return true;
+    };
+    std::vector<double> candidates{0.0, -edge, edge};
+    for (double b : blocking) {
+      candidates.push_back(b - room);
+      candidates.push_back(b + room);
+    }
+    bool found = false;
+    for (double c : candidates)
+      if (allowed(c) && (!found || std::abs(c) < std::abs(aim_lateral))) {
+        aim_lateral = c;
+        found = true;
+      }
+    if (!found) {
+      if (near) return Command{};  // no room beside an obstacle this near: stop
+      cmd.v_mps *= 0.5;            // blocked farther on: slow, the tracker looks again
+      aim_lateral = 0;
+    }
+  }
+  const double hd = CentrelineHeading(x, options.lookahead_m);
+  const Eigen::Vector2d aim =
+      CentrelinePoint(x, options.lookahead_m) + aim_lateral * Eigen::Vector2d(-std::sin(hd), std::cos(hd));
   const double d2 = aim.squaredNorm();
   const double curvature = d2 > 1e-9 ? 2.0 * aim.y() / d2 : 0.0;
   cmd.omega_radps = std::clamp(cmd.v_mps * curvature, -options.max_turn_rate_radps, options.max_turn_rate_radps);
@@ -220,11 +272,28 @@ ArcTracker::ArcTracker(const FisheyeModel& camera, ArcTrackerOptions options)
     : options_((options.Validate(), options)),
       ground_(camera, options.processing_size, options.ground),
       textonizer_(options.textons),
-      rng_(options.seed) {}
+      rng_(options.seed) {
+  unlabelled_.assign(ground_.points().size(), 0);
+}
 
 ArcTracker::ArcTracker(const FisheyeModel& left, const FisheyeModel& right, ArcTrackerOptions options)
     : ArcTracker(left, options) {
   if (options_.structure_weight > 0) stereo_ = std::make_unique<StereoRig>(left, right, options_.stereo);
+}
+
+void ArcTracker::SetObstacles(const std::vector<Eigen::Vector2d>& obstacles) {
+  const std::vector<GroundLookup::Point>& points = ground_.points();
+  obstacle_flags_.assign(points.size(), 0);
+  any_obstacle_ = false;
+  const double r2 = options_.obstacle_radius_m * options_.obstacle_radius_m;
+  for (const Eigen::Vector2d& o : obstacles)
+    for (size_t i = 0; i < points.size(); ++i) {
+      const double dx = points[i].x - o.x(), dy = points[i].y - o.y();
+      if (dx * dx + dy * dy <= r2) {
+        obstacle_flags_[i] = 1;
+        any_obstacle_ = true;
+      }
+    }
 }
 
 void ArcTracker::Reset() {
@@ -259,12 +328,19 @@ double ArcTracker::Likelihood(const TrailState& x, Cue cue) const {
   if (options_.structure_weight > 0 && !heights_.height.empty())
     l += options_.structure_weight *
          HeightSnakes(heights_, x, options_.d_min, options_.d_max, options_.structure) / options_.structure_scale_m;
-  if (options_.appearance_weight <= 0) return std::max(0.0, l);
+  if (options_.appearance_weight <= 0 && !any_obstacle_) return std::max(0.0, l);
   const int bins = textonizer_.label_count();
+  // (Structure alone labels nothing: every point counts as label 0 there.)
+  const std::vector<std::uint8_t>& labels =
+      labels_[static_cast<int>(cue)].size() == ground_.points().size() ? labels_[static_cast<int>(cue)] : unlabelled_;
   std::vector<int> h(static_cast<size_t>(3 * bins));
+  int flagged = 0;
   const std::array<int, 3> n =
       ArcHistograms(x, options_.d_min, options_.d_max, options_.neighbour_width_factor * x.w, ground_.points(),
-                    labels_[static_cast<int>(cue)].data(), bins, h.data(), h.data() + bins, h.data() + 2 * bins);
+                    labels.data(), bins, h.data(), h.data() + bins, h.data() + 2 * bins,
+                    any_obstacle_ ? obstacle_flags_.data() : nullptr, &flagged);
+  if (any_obstacle_ && n[1] > 0) l -= options_.lidar_weight * static_cast<double>(flagged) / n[1];
+  if (options_.appearance_weight <= 0) return std::max(0.0, l);
   l += options_.appearance_weight * ArcAppearance(h.data(), h.data() + bins, h.data() + 2 * bins, bins, n,
                                                  options_.homogeneity_weight, options_.min_region_pixels);
   return std::max(0.0, l);

@@ -22,6 +22,10 @@ void PlannerOptions::Validate() const {
         full_speed_confidence, "in [0, 1]");
   check(min_speed_fraction >= 0 && min_speed_fraction <= 1, "min_speed_fraction",
         min_speed_fraction, "in [0, 1]");
+  check(clearance_half_width_m >= 0.1 && clearance_half_width_m <= 3, "clearance_half_width_m", clearance_half_width_m,
+        "in [0.1, 3]");
+  check(stop_distance_m >= 0 && stop_distance_m <= 20, "stop_distance_m", stop_distance_m, "in [0, 20]");
+  check(edge_tolerance_m >= 0 && edge_tolerance_m <= 2, "edge_tolerance_m", edge_tolerance_m, "in [0, 2]");
 }
 
 TrailLine TriangleToTrailLine(const TriangleEstimate& estimate, const PinholeCamera& camera,

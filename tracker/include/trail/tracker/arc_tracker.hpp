@@ -97,6 +97,16 @@ struct ArcTrackerOptions {
   double appearance_weight{1.0};
   double structure_weight{0.0};
   double structure_scale_m{0.1};
+  /// Lidar obstacles in the likelihood (seed 000 III: hypotheses "that
+  /// stray into obstacle regions" are penalised; it draws each hit as a
+  /// circle in the image): each hit is a disc of obstacle_radius_m on the
+  /// ground, and a hypothesis loses lidar_weight times the fraction of its
+  /// trail region's pixels the discs cover. 0 by default, as on seed 001's
+  /// robot, where "only ladar-detected obstacles are used to modify the
+  /// default trail centerline-following behavior" (the planner's).
+  /// Weight in [0, 10], radius in [0.01, 2].
+  double lidar_weight{0.0};
+  double obstacle_radius_m{0.15};
   TextonOptions textons;
   GroundLookupOptions ground;
   StereoOptions stereo;
@@ -117,7 +127,8 @@ struct ArcEstimate {
 /// points; counts per region. Returns {left, trail, right} pixel counts.
 std::array<int, 3> ArcHistograms(const TrailState& x, double d_min, double d_max, double neighbour_width,
                                  const std::vector<GroundLookup::Point>& points, const std::uint8_t* labels,
-                                 int label_count, int* left, int* trail, int* right);
+                                 int label_count, int* left, int* trail, int* right,
+                                 const std::uint8_t* flags = nullptr, int* flagged_in_trail = nullptr);
 
 /// Seed 001's L_appear from the three histograms: (1 - h) (chi2(H, H_L) +
 /// chi2(H, H_R)) / 2 + h (1 - entropy(H) / log(bins)); 0 when a region has
@@ -134,8 +145,11 @@ double RegionOverlap(const GroundLookup& ground, const TrailState& a, const Trai
 /// Seed 001's planner (after its ref. [14]) for the arc estimate: pure
 /// pursuit of the estimated centreline's point `lookahead_m` along it, at
 /// the cruise speed scaled down with confidence as the triangle planner
-/// does, a stop when no trail is reported.
-Command PlanAlongArc(const ArcEstimate& estimate, const PlannerOptions& options, double confidence_threshold);
+/// does, a stop when no trail is reported. Lidar obstacles (vehicle frame)
+/// inside the trail region: the aim moves to the side with room for the
+/// robot; one nearer than stop_distance_m with no such room stops it.
+Command PlanAlongArc(const ArcEstimate& estimate, const PlannerOptions& options, double confidence_threshold,
+                     const std::vector<Eigen::Vector2d>& obstacles = {});
 
 class ArcTracker {
  public:
@@ -160,6 +174,9 @@ class ArcTracker {
   void Prepare(const cv::Mat& bgr, const cv::Mat& right_bgr = cv::Mat());
   /// The last frame's stereo heights (empty without the structure cue).
   const HeightMap& heights() const { return heights_; }
+  /// Lidar obstacles (x, y in the vehicle frame of the next frame given to
+  /// Update) for the lidar penalty, until replaced.
+  void SetObstacles(const std::vector<Eigen::Vector2d>& obstacles);
   void Reset();
   const std::vector<Particle>& particles() const { return particles_; }
   const GroundLookup& ground() const { return ground_; }
@@ -171,6 +188,10 @@ class ArcTracker {
   GroundLookup ground_;
   std::unique_ptr<StereoRig> stereo_;
   HeightMap heights_;
+  // Per ground point, 1 where an obstacle's disc covers it.
+  std::vector<std::uint8_t> obstacle_flags_;
+  bool any_obstacle_{false};
+  std::vector<std::uint8_t> unlabelled_;  // all 0, one per ground point
   Textonizer textonizer_;
   Random rng_;
   // Per cue, the label of each ground point (in ground_.points() order).

@@ -28,6 +28,21 @@ struct PlannerOptions {
   double full_speed_confidence{0.7};
   /// Fraction of the cruise speed kept just above the threshold. In [0, 1].
   double min_speed_fraction{0.4};
+  /// Lidar obstacles (the arc planner): the robot's half width plus a
+  /// clearance (m, in [0.1, 3]); an obstacle inside the trail region nearer
+  /// than stop_distance_m (m, in [0, 20]) with no room beside it stops the
+  /// robot, one farther on moves the aim to the side with room.
+  double clearance_half_width_m{0.5};
+  double stop_distance_m{1.5};
+  /// Hits this close inside the tread's edges are its border's foliage, not
+  /// obstacles (m, in [0, 2]).
+  double edge_tolerance_m{0.2};
+  /// Whether the bed hands the arc planner the lidar's obstacles. Off by
+  /// default: the SICK, 0.5 m up, reads tall grass leaning over the tread as
+  /// obstacles, and the robot then stops where a real one pushes through
+  /// (measured on omni_rig: no_progress at 27 m with it, the end at 229 m
+  /// without).
+  bool avoid_lidar_obstacles{false};
 
   void Validate() const;
 };
