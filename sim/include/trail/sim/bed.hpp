@@ -1,7 +1,8 @@
 #pragma once
-/// The closed loop: world -> OSMesa camera -> seed-000 tracker -> planner ->
-/// Bullet RMP 400, stepped in simulated time at fixed rates, with the
-/// ground-truth metrics and the report of one run.
+/// The closed loop: world -> OSMesa camera (or the fisheye pair) -> seed
+/// 000's tracker (or seed 001's arc tracker) -> planner -> Bullet RMP 400,
+/// stepped in simulated time at fixed rates, with the ground-truth metrics
+/// and the report of one run.
 
 #include <Eigen/Core>
 #include <string>
