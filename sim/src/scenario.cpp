@@ -523,6 +523,15 @@ void Describe(V& v, RobotSpec& r) {
 }
 
 template <class V>
+void DescribeTextons(V& s, tracker::TextonOptions& t) {
+  s("k", t.k);
+  s("over_saturated", t.over_saturated);
+  s("under_saturated", t.under_saturated);
+  s("max_iterations", t.max_iterations);
+  s("epsilon", t.epsilon);
+}
+
+template <class V>
 void Describe(V& v, tracker::TriangleTrackerOptions& t) {
   v("processing_size", t.processing_size);
   v("particles", t.particles);
@@ -534,13 +543,7 @@ void Describe(V& v, tracker::TriangleTrackerOptions& t) {
   v("diffusion", t.diffusion);
   v("reinit_fraction", t.reinit_fraction);
   v("seed", t.seed);
-  v.Section("textons", [&](auto& s) {
-    s("k", t.textons.k);
-    s("over_saturated", t.textons.over_saturated);
-    s("under_saturated", t.textons.under_saturated);
-    s("max_iterations", t.textons.max_iterations);
-    s("epsilon", t.textons.epsilon);
-  });
+  v.Section("textons", [&](auto& s) { DescribeTextons(s, t.textons); });
   v.Section("appearance", [&](auto& s) {
     s("min_neighbour_fraction", t.appearance.min_neighbour_fraction);
     s("min_neighbour_pixels", t.appearance.min_neighbour_pixels);
@@ -599,13 +602,7 @@ void Describe(V& v, tracker::ArcTrackerOptions& t) {
     l("dx_max", t.limits.dx_max);
     l("theta_max", t.limits.theta_max);
   });
-  v.Section("textons", [&](auto& s) {
-    s("k", t.textons.k);
-    s("over_saturated", t.textons.over_saturated);
-    s("under_saturated", t.textons.under_saturated);
-    s("max_iterations", t.textons.max_iterations);
-    s("epsilon", t.textons.epsilon);
-  });
+  v.Section("textons", [&](auto& s) { DescribeTextons(s, t.textons); });
   v.Section("ground", [&](auto& g) {
     g("max_range_m", t.ground.max_range_m);
     g("forward_half_only", t.ground.forward_half_only);

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <utility>
 #include <vector>
 #include <cstdio>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -218,6 +220,20 @@ TEST(FisheyeRender, TheRobotsChassisIsInTheRearHalf) {
   EXPECT_NEAR(below, rig.position_m.z(), 0.03);
 }
 
+// The pair's calibrations as the tracker reads them: written by the bed's
+// SaveFisheyeCalibration, loaded by tracker::FisheyeModel.
+std::pair<tracker::FisheyeModel, tracker::FisheyeModel> CalibratedPair(const FisheyeRigSpec& rig) {
+  const auto dir = std::filesystem::temp_directory_path();
+  std::array<tracker::FisheyeModel, 2> m;
+  for (int side = 0; side < 2; ++side) {
+    const auto file = dir / (side == 0 ? "trailbed_test_left.yaml" : "trailbed_test_right.yaml");
+    SaveFisheyeCalibration(rig.lens, rig.Mount(side == 0), file.string());
+    m[static_cast<size_t>(side)] = tracker::FisheyeModel::Load(file.string());
+    std::filesystem::remove(file);
+  }
+  return {m[0], m[1]};
+}
+
 TEST(FisheyeRender, StereoHeightsShowTheTreadBelowTheGrassBesideIt) {
   // Seed 001's structure cue on the bed's fisheye pair: the forward halves
   // rectified and matched (SGBM), heights on a ground grid. On the default
@@ -231,13 +247,7 @@ TEST(FisheyeRender, StereoHeightsShowTheTreadBelowTheGrassBesideIt) {
   Renderer renderer(world, sc.light);
   const FisheyeRigSpec& rig = sc.fisheye;
   FisheyeCamera lens(rig.lens, rig.cube_face_px);
-  const auto dir = std::filesystem::temp_directory_path();
-  SaveFisheyeCalibration(rig.lens, rig.Mount(true), (dir / "test_stereo_left.yaml").string());
-  SaveFisheyeCalibration(rig.lens, rig.Mount(false), (dir / "test_stereo_right.yaml").string());
-  const tracker::FisheyeModel left = tracker::FisheyeModel::Load((dir / "test_stereo_left.yaml").string());
-  const tracker::FisheyeModel right = tracker::FisheyeModel::Load((dir / "test_stereo_right.yaml").string());
-  std::filesystem::remove(dir / "test_stereo_left.yaml");
-  std::filesystem::remove(dir / "test_stereo_right.yaml");
+  const auto [left, right] = CalibratedPair(rig);
   const tracker::StereoRig stereo(left, right);
   EXPECT_NEAR(stereo.baseline_m(), rig.baseline_m, 1e-9);
   const double s = 12.0;
@@ -302,13 +312,7 @@ FollowErrors FollowTheRenderedTrail(const tracker::ArcTrackerOptions& options, b
   Renderer renderer(world, sc.light);
   const FisheyeRigSpec& rig = sc.fisheye;
   FisheyeCamera lens(rig.lens, rig.cube_face_px);
-  const auto dir = std::filesystem::temp_directory_path();
-  SaveFisheyeCalibration(rig.lens, rig.Mount(true), (dir / "test_arc_left.yaml").string());
-  SaveFisheyeCalibration(rig.lens, rig.Mount(false), (dir / "test_arc_right.yaml").string());
-  const tracker::FisheyeModel left = tracker::FisheyeModel::Load((dir / "test_arc_left.yaml").string());
-  const tracker::FisheyeModel right = tracker::FisheyeModel::Load((dir / "test_arc_right.yaml").string());
-  std::filesystem::remove(dir / "test_arc_left.yaml");
-  std::filesystem::remove(dir / "test_arc_right.yaml");
+  const auto [left, right] = CalibratedPair(rig);
   tracker::ArcTracker arc = stereo ? tracker::ArcTracker(left, right, options) : tracker::ArcTracker(left, options);
   const worlds::Trail& trail = world.trail();
   auto pose = [&](double s) {

@@ -180,7 +180,8 @@ TEST_F(LidarGeometry, NoiseHasTheConfiguredSpreadAndItsOwnStream) {
 }
 
 // Flat to x = 5 m, then rising at `grade`.
-worlds::World InclineAhead(double grade) {
+// Level ground rising at `grade` from x = start_m on.
+worlds::World InclineAhead(double grade, double start_m = 5.0) {
   std::vector<Eigen::Vector2d> pts;
   std::vector<double> widths;
   for (int i = 0; i <= 30; ++i) {
@@ -189,7 +190,8 @@ worlds::World InclineAhead(double grade) {
   }
   worlds::Heightfield hf({-20, -20}, 0.25, 241, 161);
   for (int j = 0; j < hf.ny(); ++j)
-    for (int i = 0; i < hf.nx(); ++i) hf.at(i, j) = static_cast<float>(grade * std::max(0.0, hf.Vertex(i, j).x() - 5.0));
+    for (int i = 0; i < hf.nx(); ++i)
+      hf.at(i, j) = static_cast<float>(grade * std::max(0.0, hf.Vertex(i, j).x() - start_m));
   return worlds::World(worlds::WorldSpec{}, hf, worlds::Trail(pts, widths, 1.0));
 }
 
@@ -292,16 +294,7 @@ TEST_F(LidarGeometry, TheGroundstrikeFilterRemovesAnInclineAndKeepsAnObstacleAtT
   // x ~3 m: the Hokuyo's profile, fitted by RANSAC, predicts it, and the
   // SICK's hits there go as ground.
   const double grade = 0.25;
-  std::vector<Eigen::Vector2d> pts;
-  std::vector<double> widths;
-  for (int i = 0; i <= 30; ++i) {
-    pts.emplace_back(i, 0);
-    widths.push_back(1.2);
-  }
-  worlds::Heightfield hf({-20, -20}, 0.25, 241, 161);
-  for (int j = 0; j < hf.ny(); ++j)
-    for (int i = 0; i < hf.nx(); ++i) hf.at(i, j) = static_cast<float>(grade * std::max(0.0, hf.Vertex(i, j).x() - 1.0));
-  const worlds::World incline(worlds::WorldSpec{}, hf, worlds::Trail(pts, widths, 1.0));
+  const worlds::World incline = InclineAhead(grade, 1.0);
   Lidar sick(SickLms291(), 3), hokuyo(HokuyoUrg04lx(), 4);
   const tracker::GroundstrikeOptions options;
   {

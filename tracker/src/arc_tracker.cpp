@@ -15,24 +15,6 @@ void Require(bool ok, const std::string& key, double value, const char* rule) {
   if (!ok) throw std::invalid_argument("tracker.arc." + key + " = " + std::to_string(value) + ": " + rule);
 }
 
-// Whether the ray o + t r (t > 0) meets the box before t_ground.
-bool RayMeetsBox(const Eigen::Vector3d& o, const Eigen::Vector3d& r, const Eigen::Vector3d& lo,
-                 const Eigen::Vector3d& hi, double t_ground) {
-  double t0 = 0, t1 = t_ground;
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(r[a]) < 1e-12) {
-      if (o[a] < lo[a] || o[a] > hi[a]) return false;
-      continue;
-    }
-    double ta = (lo[a] - o[a]) / r[a], tb = (hi[a] - o[a]) / r[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-    if (t0 > t1) return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 void GroundLookupOptions::Validate() const {
@@ -58,7 +40,7 @@ GroundLookup::GroundLookup(const FisheyeModel& camera, cv::Size processing, cons
       const double t = -o.z() / r.z();
       const Eigen::Vector3d p = o + t * r;
       if (t <= 0 || p.head<2>().norm() > options.max_range_m) continue;
-      if (RayMeetsBox(o, r, options.body_min, options.body_max, t)) continue;
+      if (SegmentMeetsBox(o, r, options.body_min, options.body_max, t)) continue;
       points_.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()), v * processing.width + u});
     }
 }

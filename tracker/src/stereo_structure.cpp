@@ -16,7 +16,15 @@ void Require(bool ok, const std::string& key, double value, const char* rule) {
   if (!ok) throw std::invalid_argument(key + " = " + std::to_string(value) + ": " + rule);
 }
 
-// Whether the segment o + t r, t in (0, t_max), meets the box.
+
+double Median(std::vector<double>& v) {
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(mid), v.end());
+  return v[mid];
+}
+
+}  // namespace
+
 bool SegmentMeetsBox(const Eigen::Vector3d& o, const Eigen::Vector3d& r, const Eigen::Vector3d& lo,
                      const Eigen::Vector3d& hi, double t_max) {
   double t0 = 0, t1 = t_max;
@@ -33,14 +41,6 @@ bool SegmentMeetsBox(const Eigen::Vector3d& o, const Eigen::Vector3d& r, const E
   }
   return true;
 }
-
-double Median(std::vector<double>& v) {
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(mid), v.end());
-  return v[mid];
-}
-
-}  // namespace
 
 void StereoOptions::Validate() const {
   const std::string k = "tracker.arc.stereo.";

@@ -69,6 +69,11 @@ class StereoRig {
   cv::Mat valid_;  // CV_8UC1: both lenses see the pixel and it is not the robot
 };
 
+/// Whether the segment o + t r, t in (0, t_max), meets the axis-aligned box
+/// [lo, hi] (the robot's body in its own cameras' rays).
+bool SegmentMeetsBox(const Eigen::Vector3d& o, const Eigen::Vector3d& r, const Eigen::Vector3d& lo,
+                     const Eigen::Vector3d& hi, double t_max);
+
 struct StructureOptions {
   /// Depth intervals along each edge (seed 001: "discretized into n depth
   /// intervals"). In [3, 100].
