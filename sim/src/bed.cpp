@@ -507,7 +507,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
                                                      bgr = frame.view.bgr, scans = std::move(scan_queue)] {
         RobotOutput output;
         std::vector<std::optional<LaserScan>> latest;
-        output.lidar_wall_s = run_scans(scans, &latest);
+        output.lidar_wall_s = run_scans(scans, arc ? &latest : nullptr);  // the latest scans feed only the arc tracker
         output.scans = static_cast<long>(scans.size());
         if (arc) {
           // The robot's lidar processing (seed 000 III) on each lidar's

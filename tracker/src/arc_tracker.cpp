@@ -267,6 +267,7 @@ void ArcTracker::SetObstacles(const std::vector<Eigen::Vector2d>& obstacles) {
   const std::vector<GroundLookup::Point>& points = ground_.points();
   obstacle_flags_.assign(points.size(), 0);
   any_obstacle_ = false;
+  if (options_.lidar_weight <= 0) return;  // not in the likelihood: nothing to mark
   const double r2 = options_.obstacle_radius_m * options_.obstacle_radius_m;
   for (const Eigen::Vector2d& o : obstacles)
     for (size_t i = 0; i < points.size(); ++i) {
