@@ -22,6 +22,7 @@ add_library(trail_sim
   src/renderer.cpp
   src/robot.cpp
   src/scenario.cpp
+  src/suite.cpp
   src/world_map.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp")
 add_library(trail::sim ALIAS trail_sim)

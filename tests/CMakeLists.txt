@@ -39,3 +39,33 @@ add_test(NAME assets_generator_reproduces_committed_files
                  -DMESH_DIR=${PROJECT_SOURCE_DIR}/assets/meshes -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/assets_out
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/assets/generator_reproduces.cmake)
 set_tests_properties(assets_generator_reproduces_committed_files PROPERTIES LABELS "unit")
+
+# The suite runner: a crash and a hang are errors, junit.xml validates, -j 1,
+# -j 2 and merged shards agree, a killed suite resumes.
+add_test(NAME suite_runner
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/suite/test_suite.sh $<TARGET_FILE:trailbed>
+                 ${CMAKE_CURRENT_BINARY_DIR}/suite)
+set_tests_properties(suite_runner PROPERTIES LABELS "integration" TIMEOUT 600)
+
+# Every scenario file in scenarios/ validates.
+file(GLOB_RECURSE scenario_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
+add_test(NAME scenarios_check COMMAND trailbed check ${scenario_files})
+set_tests_properties(scenarios_check PROPERTIES LABELS "unit")
+
+# docs/scenario-reference.md is what this build generates.
+add_test(NAME scenario_reference_is_current
+         COMMAND ${CMAKE_COMMAND} -DTRAILBED=$<TARGET_FILE:trailbed>
+                 -DREFERENCE=${PROJECT_SOURCE_DIR}/docs/scenario-reference.md
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/reference
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/reference_is_current.cmake)
+set_tests_properties(scenario_reference_is_current PROPERTIES LABELS "unit")
+
+# Each regression scenario is a test of its own, passing when the run meets
+# the scenario's expectations: `ctest -L regression` is the headless
+# regression run (the same set as `trailbed suite scenarios/regression`).
+file(GLOB regression_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/regression/*.yaml)
+foreach(file ${regression_files})
+  get_filename_component(name ${file} NAME_WE)
+  add_test(NAME scenario.${name} COMMAND trailbed run ${file} --out ${CMAKE_CURRENT_BINARY_DIR}/scenarios/${name})
+  set_tests_properties(scenario.${name} PROPERTIES LABELS "scenario;regression" TIMEOUT 1800)
+endforeach()

@@ -6,9 +6,16 @@
 //   trailbed find-trail IMAGE... --json OUT  seed-000 single-image mode on photographs
 //   trailbed eval-images --images DIR --masks DIR   overlap against segmentation masks
 //   trailbed eval [SCENARIO] [--out DIR]     seed 001's Table I for the arc tracker's three cue sets
+//   trailbed check FILE...                   validate scenario files
+//   trailbed scenario-reference [--out FILE] every scenario key: type, default, unit, allowed values
+//   trailbed suite DIR|FILE... [-j N]        many runs, one process each: junit.xml, summary.json/html
+//   trailbed merge DIR... --out DIR          combine a sharded suite's folders
 
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -28,6 +35,7 @@
 #include "trail/sim/mesh_library.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/scenario.hpp"
+#include "trail/sim/suite.hpp"
 #include "trail/sim/world_map.hpp"
 #include "trail/tracker/triangle_tracker.hpp"
 
@@ -71,6 +79,56 @@ nlohmann::json EstimateJson(const std::string& file, const TriangleEstimate& e) 
           {"trail", e.trail}};
 }
 
+// Progress of a long command: on a terminal, one line redrawn in place (at
+// most 4 times a second); otherwise (a CI log, a suite's log file) a plain
+// line every 30 s.
+class ProgressPrinter {
+ public:
+  ProgressPrinter() : terminal_(isatty(fileno(stderr)) != 0) {}
+  ~ProgressPrinter() { Done(); }
+  /// `event`: a line that must be seen (a finished run), printed above the
+  /// progress line on a terminal, and always in a log.
+  void Update(const std::string& line, const std::string& event = "") {
+    if (!event.empty()) {
+      std::fprintf(stderr, terminal_ ? "\r\033[K%s\n" : "%s\n", event.c_str());
+      dirty_ = false;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    if (since < (terminal_ ? 0.25 : 30.0) && printed_ && event.empty()) return;
+    last_ = now;
+    printed_ = true;
+    if (terminal_) {
+      std::fprintf(stderr, "\r\033[K%s", line.c_str());
+      dirty_ = true;
+    } else {
+      std::fprintf(stderr, "%s\n", line.c_str());
+    }
+    std::fflush(stderr);
+  }
+  void Done() {
+    if (dirty_) std::fprintf(stderr, "\n");
+    dirty_ = false;
+  }
+
+ private:
+  bool terminal_;
+  bool printed_{false}, dirty_{false};
+  std::chrono::steady_clock::time_point last_{};
+};
+
+std::string Eta(double seconds) {
+  if (!(seconds >= 0) || !std::isfinite(seconds)) return "--";
+  const long total = std::lround(seconds);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ldm%02lds", total / 60, total % 60);
+  return buf;
+}
+
+// Exit codes: 0 ran and met its expectations, 3 ran and missed one, 2 bad
+// input, 1 any other error.
+constexpr int kExpectationsNotMet = 3;
+
 int Run(const std::string& scenario_path, std::string out_dir) {
   const trail::sim::Scenario scenario =
       scenario_path.empty() ? trail::sim::DefaultScenario() : trail::sim::LoadScenario(scenario_path);
@@ -78,13 +136,78 @@ int Run(const std::string& scenario_path, std::string out_dir) {
   std::printf("trailbed: running scenario '%s' (%s)\n", scenario.name.c_str(),
               scenario_path.empty() ? "embedded default" : scenario_path.c_str());
   std::fflush(stdout);
-  const trail::sim::RunResult r = trail::sim::RunScenario(scenario, out_dir);
+  ProgressPrinter printer;
+  const auto start = std::chrono::steady_clock::now();
+  const trail::sim::RunResult r =
+      trail::sim::RunScenario(scenario, out_dir, [&](const trail::sim::RunProgress& p) {
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double f = p.fraction();
+        const int filled = static_cast<int>(std::lround(20 * f));
+        char line[200];
+        std::snprintf(line, sizeof line, "[%s%s] %3.0f%%  %.0f of %.0f m  t = %.0f s  ETA %s",
+                      std::string(static_cast<size_t>(filled), '#').c_str(),
+                      std::string(static_cast<size_t>(20 - filled), '-').c_str(), 100 * f, p.distance_m, p.route_m,
+                      p.sim_time_s, Eta(f > 0.01 ? wall * (1 - f) / f : -1).c_str());
+        printer.Update(line);
+      });
+  printer.Done();
   std::printf("autonomous distance: %.1f m (stopped by %s after %.1f s simulated)\n",
               r.autonomous_distance_m, r.failure_reason.c_str(), r.sim_time_s);
+  if (scenario.run.mode != "until_failure")
+    std::printf("with restarts: %.1f m on its own in %zu segments (longest %.1f m), %d interventions (%.1f per km)\n",
+                r.total_autonomous_distance_m, r.segments.size(), r.longest_segment_m, r.interventions,
+                r.interventions_per_km);
   std::printf("median overlap: %.3f   real-time factor: %.1f (%.1f s wall)\n", r.median_overlap,
               r.real_time_factor, r.wall_time_s);
+  for (const trail::sim::ExpectationOutcome& e : r.expectations)
+    std::printf("expect %s: %s\n", e.passed ? "met" : "NOT MET", e.message.c_str());
   std::printf("report: %s\n", (fs::path(out_dir) / "report.json").string().c_str());
-  return 0;
+  return r.passed() ? 0 : kExpectationsNotMet;
+}
+
+// Loads every file; prints one line per file; 2 when any is bad.
+int Check(const std::vector<std::string>& files) {
+  int bad = 0;
+  for (const std::string& f : files) {
+    try {
+      const trail::sim::Scenario s = trail::sim::LoadScenario(f);
+      std::printf("ok: %s (scenario '%s'%s)\n", f.c_str(), s.name.c_str(),
+                  s.files.size() > 1 ? (", with " + std::to_string(s.files.size() - 1) + " included").c_str() : "");
+    } catch (const trail::sim::ScenarioError& e) {
+      std::fprintf(stderr, "trailbed: %s\n", e.what());
+      ++bad;
+    } catch (const trail::sim::MeshError& e) {
+      std::fprintf(stderr, "trailbed: %s\n", e.what());
+      ++bad;
+    }
+  }
+  if (bad > 0) std::fprintf(stderr, "trailbed: %d of %zu scenario files are bad\n", bad, files.size());
+  return bad > 0 ? 2 : 0;
+}
+
+// The outcome line of a suite, and its exit code: 0 all passed, 3 some
+// failed or erred.
+int SuiteOutcome(const std::vector<trail::sim::SuiteCase>& cases, const std::string& out) {
+  size_t passed = 0;
+  for (const auto& c : cases) {
+    passed += c.status == "passed";
+    if (c.status != "passed")
+      std::printf("%s %s: %s\n", c.status == "failed" ? "FAILED" : "ERROR ", c.name.c_str(), c.message.c_str());
+  }
+  std::printf("%zu of %zu scenarios passed; junit: %s, summary: %s\n", passed, cases.size(),
+              (fs::path(out) / "junit.xml").string().c_str(), (fs::path(out) / "summary.html").string().c_str());
+  return passed == cases.size() ? 0 : kExpectationsNotMet;
+}
+
+int Suite(trail::sim::SuiteOptions options, const std::string& shard) {
+  if (!shard.empty()) options.shard = trail::sim::Shard::Parse(shard);
+  if (options.trailbed.empty()) options.trailbed = fs::read_symlink("/proc/self/exe").string();
+  ProgressPrinter printer;
+  const auto cases = trail::sim::RunSuite(options, [&](const trail::sim::SuiteProgress& p) {
+    printer.Update("suite " + trail::sim::ProgressLine(p, 20), p.finished.empty() ? "" : "suite: " + p.finished);
+  });
+  printer.Done();
+  return SuiteOutcome(cases, options.out_dir);
 }
 
 int World(const std::string& scenario_path, std::string out_dir) {
@@ -472,6 +595,33 @@ int main(int argc, char** argv) {
   arc_eval->add_flag("--scenario-ranges", scenario_ranges,
                      "Use the scenario's tracker.arc range and limits instead of Table I's (d_max 2 m, kappa 0)");
 
+  std::vector<std::string> check_files;
+  auto* check = app.add_subcommand("check", "Validate scenario files (exit 2 when any is bad)");
+  check->add_option("files", check_files, "Scenario YAML files")->required();
+
+  trail::sim::SuiteOptions suite_options;
+  std::string shard;
+  auto* suite = app.add_subcommand("suite", "Run many scenarios, each in its own process; junit.xml + summary");
+  suite->add_option("inputs", suite_options.inputs, "Scenario files or folders of *.yaml")->required();
+  suite->add_option("-j,--jobs", suite_options.jobs, "Runs at the same time")->check(CLI::Range(1, 256));
+  suite->add_option("--out", suite_options.out_dir, "Output folder (default: trailbed-out/suite)");
+  suite->add_option("--timeout", suite_options.timeout_s, "Wall time (s) after which a run is killed (an error)")
+      ->check(CLI::PositiveNumber);
+  suite->add_option("--shard", shard, "Run only shard K of N (K/N): every N-th scenario in path order");
+  suite->add_option("--trailbed", suite_options.trailbed, "The trailbed executable each run is (default: this one)");
+  suite->add_flag("--rerun", suite_options.rerun, "Rerun scenarios that already have a result in --out");
+
+  std::string reference_out;
+  auto* reference = app.add_subcommand("scenario-reference",
+                                       "Write the scenario keys' reference (docs/scenario-reference.md) from the structs");
+  reference->add_option("--out", reference_out, "Output file (default: standard output)");
+
+  std::vector<std::string> merge_dirs;
+  std::string merge_out;
+  auto* merge = app.add_subcommand("merge", "Combine the output folders of a suite's shards");
+  merge->add_option("folders", merge_dirs, "Shard output folders")->required();
+  merge->add_option("--out", merge_out, "Merged output folder")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -479,6 +629,16 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return Run(scenario_path, out_dir);
+    if (*check) return Check(check_files);
+    if (*reference) {
+      if (reference_out.empty())
+        std::fputs(trail::sim::ScenarioReference().c_str(), stdout);
+      else
+        WriteAtomically(reference_out, trail::sim::ScenarioReference());
+      return 0;
+    }
+    if (*suite) return Suite(suite_options, shard);
+    if (*merge) return SuiteOutcome(trail::sim::MergeSuites(merge_dirs, merge_out), merge_out);
     if (*world) return World(world_scenario, world_out);
     if (*view) return View(view_scenario, view_s, view_lateral, view_out, view_mask);
     if (*render) return RenderAll(render_scenario, render_s, render_lateral, render_out);
@@ -495,6 +655,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "trailbed: %s\n", e.what());
     return 2;
   } catch (const InputError& e) {
+    std::fprintf(stderr, "trailbed: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "trailbed: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

@@ -36,6 +36,13 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
+// A number as a person reads it in a message: up to 4 significant digits.
+std::string Number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
 double WrapAngle(double a) { return std::remainder(a, 2 * std::numbers::pi); }
 
 double Median(std::vector<double> v) {
@@ -71,7 +78,7 @@ std::string TraceHeader() {
   return "t_s,x_m,y_m,z_m,yaw_rad,s_m,lateral_m,heading_error_rad,width_m,"
          "x_top,y_top,x_left,x_right,cue,likelihood,trail,v_mps,omega_radps,overlap,"
          "odom_x_m,odom_y_m,odom_yaw_rad,gyro_yaw_rate_radps,exposure,trail_kappa_per_m,trail_dx_m,trail_theta_rad,"
-         "est_w_m,est_kappa_per_m,est_dx_m,est_theta_rad\n";
+         "est_w_m,est_kappa_per_m,est_dx_m,est_theta_rad,segment\n";
 }
 
 std::string TraceRow(const FrameRecord& f) {
@@ -79,13 +86,13 @@ std::string TraceRow(const FrameRecord& f) {
   std::snprintf(buf, sizeof buf,
                 "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
                 "%s,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-                "%.17g,%.17g,%.17g,%.17g\n",
+                "%.17g,%.17g,%.17g,%.17g,%d\n",
                 f.t_s, f.x_m, f.y_m, f.z_m, f.yaw_rad, f.s_m, f.lateral_m, f.heading_error_rad,
                 f.width_m, f.triangle.x_top, f.triangle.y_top, f.triangle.x_left, f.triangle.x_right,
                 std::string(tracker::CueName(f.cue)).c_str(), f.likelihood, f.trail ? 1 : 0, f.v_mps,
                 f.omega_radps, f.overlap, f.odom_x_m, f.odom_y_m, f.odom_yaw_rad, f.gyro_yaw_rate_radps,
                 f.exposure, f.trail_kappa_per_m, f.trail_dx_m, f.trail_theta_rad, f.arc.w, f.arc.kappa, f.arc.dx,
-                f.arc.theta);
+                f.arc.theta, f.segment);
   return buf;
 }
 
@@ -130,7 +137,62 @@ cv::Mat DrawArcOverlay(const cv::Mat& bgr, const tracker::FisheyeModel& camera, 
   return out;
 }
 
-RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
+bool RunResult::passed() const {
+  return std::all_of(expectations.begin(), expectations.end(), [](const ExpectationOutcome& e) { return e.passed; });
+}
+
+std::optional<double> MetricValue(const RunResult& r, const std::string& metric) {
+  if (metric == "autonomous_distance_m") return r.autonomous_distance_m;
+  if (metric == "total_autonomous_distance_m") return r.total_autonomous_distance_m;
+  if (metric == "longest_segment_m") return r.longest_segment_m;
+  if (metric == "interventions") return r.interventions;
+  if (metric == "interventions_per_km") return r.interventions_per_km;
+  if (metric == "median_overlap") return r.median_overlap;
+  if (metric == "trail_reported_fraction") return r.trail_reported_fraction;
+  if (metric == "odometry_drift_per_m") return r.odometry_drift_per_m;
+  if (metric == "sim_time_s") return r.sim_time_s;
+  if (metric == "frames") return static_cast<double>(r.frames.size());
+  if (metric == "kinect_valid_depth_fraction")
+    return r.kinect_frames > 0 ? std::optional<double>(r.kinect_valid_sum / static_cast<double>(r.kinect_frames))
+                               : std::nullopt;
+  // A bug: ExpectableMetrics() names a metric this function does not know.
+  std::fprintf(stderr, "trailbed: bug: no value for metric '%s'\n", metric.c_str());
+  std::abort();
+}
+
+std::vector<ExpectationOutcome> CheckExpectations(const Expectations& expect, const RunResult& result) {
+  std::vector<ExpectationOutcome> out;
+  char buf[256];
+  for (const MetricBound& b : expect.bounds) {
+    const std::optional<double> value = MetricValue(result, b.metric);
+    ExpectationOutcome o{b.metric, false, ""};
+    std::string wanted;
+    if (b.min) wanted += ">= " + Number(*b.min);
+    if (b.max) wanted += std::string(wanted.empty() ? "" : " and ") + "<= " + Number(*b.max);
+    if (!value) {
+      o.message = b.metric + ": the run has no such value, expected " + wanted;
+    } else {
+      o.passed = (!b.min || *value >= *b.min) && (!b.max || *value <= *b.max);
+      std::snprintf(buf, sizeof buf, "%s = %s, expected %s", b.metric.c_str(), Number(*value).c_str(), wanted.c_str());
+      o.message = buf;
+      if (b.min && *value < *b.min) o.message += " (" + Number(*b.min - *value) + " short)";
+      if (b.max && *value > *b.max) o.message += " (" + Number(*value - *b.max) + " over)";
+    }
+    out.push_back(o);
+  }
+  if (!expect.failure_reasons.empty()) {
+    const auto& r = expect.failure_reasons;
+    ExpectationOutcome o{"failure_reason", std::find(r.begin(), r.end(), result.failure_reason) != r.end(), ""};
+    std::string allowed;
+    for (const auto& name : r) allowed += (allowed.empty() ? "" : ", ") + name;
+    o.message = "failure_reason = " + result.failure_reason + ", expected one of: " + allowed;
+    out.push_back(o);
+  }
+  return out;
+}
+
+RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
+                      const std::function<void(const RunProgress&)>& progress) {
   scenario.Validate();
   const auto wall_start = Clock::now();
   RunResult result;
@@ -146,8 +208,9 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   result.world_hash = world.Hash();
   const worlds::Trail& trail = world.trail();
   const double s0 = scenario.run.start_s_m;
-  Physics physics(world, scenario.robot, trail.PointAt(s0), trail.HeadingAt(s0),
-                  scenario.run.physics_rate_hz);
+  // The robot's physics; a restart builds it anew where the person puts it.
+  auto physics = std::make_unique<Physics>(world, scenario.robot, trail.PointAt(s0), trail.HeadingAt(s0),
+                                           scenario.run.physics_rate_hz);
   // The robot's own motion sensing, from the start pose; the gyro has its
   // own random stream.
   Odometry odometry(scenario.robot, scenario.proprioception,
@@ -268,7 +331,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   // and white balance settle on the start pose first.
   {
     constexpr int kSettleFrames = 20;
-    const Eigen::Isometry3d X_WV0 = physics.VehiclePose();
+    const Eigen::Isometry3d X_WV0 = physics->VehiclePose();
     renderer.SetHeadlightPose(X_WV0);
     // Every camera sees the robot where its view reaches it, and its shadow.
     renderer.SetRobotPose(X_WV0);
@@ -287,8 +350,14 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
   trace << TraceHeader();
   const RunSpec& run = scenario.run;
   const int steps_per_frame = static_cast<int>(std::lround(run.physics_rate_hz / scenario.camera.rate_hz));
-  const double s_end = trail.length() - run.end_margin_m;
+  const double s_end = run.distance_m > 0 ? s0 + run.distance_m : trail.length() - run.end_margin_m;
+  const bool restarts = run.mode != "until_failure";
   double s_now = s0, s_best = s0;
+  // The current segment (from the start or the last restart).
+  int segment = 0;
+  double segment_s = s0, segment_t = 0;
+  double drift_error_m = 0, drift_distance_m = 0;
+  std::string last_collision_with;
   double progress_mark_s = s0, progress_mark_t = 0;
   double lost_since = -1;
   double next_overlay_t = 0;
@@ -315,12 +384,22 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     std::future<RobotOutput> result;
   };
   std::deque<Pending> pending;
+  // Waits for the robot's work in flight; its commands are dropped, its
+  // scans counted.
+  auto drain_pending = [&] {
+    for (Pending& frame : pending) {
+      const RobotOutput output = frame.result.get();
+      result.stages.lidar_s += output.lidar_wall_s;
+      result.scans += output.scans;
+    }
+    pending.clear();
+  };
   Pose2 last_odometry = odometry.pose();
   const long latency_steps = std::lround(run.command_latency_s * run.physics_rate_hz);
 
   for (long step = 0;; ++step) {
     const double t = static_cast<double>(step) / run.physics_rate_hz;
-    const Eigen::Isometry3d X_WV = physics.VehiclePose();
+    const Eigen::Isometry3d X_WV = physics->VehiclePose();
     const Eigen::Vector2d p = X_WV.translation().head<2>();
     const worlds::TrailPoint here = Locate(trail, p, s_now);
     s_now = here.s;
@@ -339,13 +418,17 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     }
     if (failure.empty()) {
       // Running into a trunk, rock, log or railing with the body.
-      if (const auto hit = physics.ChassisContact()) {
+      if (const auto hit = physics->ChassisContact()) {
         failure = "collision";
         const worlds::Solid& solid = world.solids()[*hit];
         const auto& names = world.asset_names();
-        result.collision_with = solid.instance >= 0 ? names[world.instances()[solid.instance].asset] : "solid";
-        result.collision_at_m = X_WV.translation();
-        result.collision_speed_mps = physics.Velocity().norm();
+        const std::string with = solid.instance >= 0 ? names[world.instances()[solid.instance].asset] : "solid";
+        if (result.collision_with.empty()) {  // the first collision of the run
+          result.collision_at_m = X_WV.translation();
+          result.collision_speed_mps = physics->Velocity().norm();
+        }
+        result.collision_with = result.collision_with.empty() ? with : result.collision_with;
+        last_collision_with = with;
       }
     }
     if (failure.empty() && s_now >= s_end) failure = "end_of_trail";
@@ -357,12 +440,42 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
     if (failure.empty() && lost_since >= 0 && t - lost_since > run.lost_time_s) failure = "tracker_lost";
     if (failure.empty() && t >= run.max_time_s) failure = "time_limit";
     if (!failure.empty()) {
-      result.failure_reason = failure;
       const Eigen::Vector2d err = X_WV.translation().head<2>() - Eigen::Vector2d(odometry.pose().x, odometry.pose().y);
-      result.odometry_drift_per_m = odometry.distance_m() > 1.0 ? err.norm() / odometry.distance_m() : 0.0;
+      if (odometry.distance_m() > 1.0) {
+        drift_error_m += err.norm();
+        drift_distance_m += odometry.distance_m();
+      }
+      result.segments.push_back({segment_s, s_best, segment_t, t, failure,
+                                 failure == "collision" ? last_collision_with : std::string()});
+      const double s_restart = s_best + run.restart_advance_m;
+      const bool restartable = restarts && failure != "end_of_trail" && failure != "time_limit";
+      if (restartable && result.interventions >= run.max_interventions) failure = "intervention_limit";
+      else if (restartable && s_restart >= s_end) failure = "end_of_trail";
+      if (restartable && failure == result.segments.back().reason) {
+        // A person puts the robot back on the centreline, past where it got
+        // to, facing along the trail; the software starts afresh there.
+        drain_pending();
+        physics = std::make_unique<Physics>(world, scenario.robot, trail.PointAt(s_restart), trail.HeadingAt(s_restart),
+                                            run.physics_rate_hz);
+        odometry = Odometry(scenario.robot, scenario.proprioception,
+                            Pose2{trail.PointAt(s_restart).x(), trail.PointAt(s_restart).y(), trail.HeadingAt(s_restart)});
+        last_odometry = odometry.pose();
+        tracker.Reset();
+        if (arc) arc->Reset();
+        ++result.interventions;
+        ++segment;
+        s_now = s_best = progress_mark_s = segment_s = s_restart;
+        progress_mark_t = segment_t = t;
+        lost_since = -1;
+        continue;
+      }
+      result.failure_reason = failure;
       result.sim_time_s = t;
       break;
     }
+
+    if (progress && step % static_cast<long>(std::lround(run.physics_rate_hz)) == 0)
+      progress(RunProgress{t, run.max_time_s, s_best - s0, s_end - s0});
 
     renderer.SetHeadlightPose(X_WV);
     renderer.SetRobotPose(X_WV);
@@ -458,8 +571,8 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
         // velocity and yaw rate now.
         const double shutter = scenario.camera.effects.ShutterSeconds(frame.record.exposure);
         Eigen::Isometry3d X_WV1 = X_WV;
-        X_WV1.translation() += physics.Velocity() * shutter;
-        X_WV1.linear() = Eigen::AngleAxisd(physics.YawRate() * shutter, Eigen::Vector3d::UnitZ()) * X_WV.linear();
+        X_WV1.translation() += physics->Velocity() * shutter;
+        X_WV1.linear() = Eigen::AngleAxisd(physics->YawRate() * shutter, Eigen::Vector3d::UnitZ()) * X_WV.linear();
         const Eigen::Isometry3d X_C0_C1 = X_WC.inverse() * X_WV1 * X_VC;
         frame.view = perspective.Render(renderer, X_WC, frame.record.exposure, false, &X_C0_C1);
       } else {
@@ -470,6 +583,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       frame.apply_step = step + latency_steps;
       FrameRecord& f = frame.record;
       f.t_s = t;
+      f.segment = segment;
       f.x_m = X_WV.translation().x();
       f.y_m = X_WV.translation().y();
       f.z_m = X_WV.translation().z();
@@ -489,7 +603,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       f.odom_x_m = odometry.pose().x;
       f.odom_y_m = odometry.pose().y;
       f.odom_yaw_rad = odometry.pose().yaw;
-      f.gyro_yaw_rate_radps = gyro.Read(physics.YawRate());
+      f.gyro_yaw_rate_radps = gyro.Read(physics->YawRate());
       // One tracker, frames in order: the previous frame's work must be done.
       const auto w0 = Clock::now();
       if (!pending.empty()) pending.back().result.wait();
@@ -562,7 +676,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       result.stages.tracker_s += output.wall_s;
       result.stages.lidar_s += output.lidar_wall_s;
       result.scans += output.scans;
-      physics.SetCommand(output.command.v_mps, output.command.omega_radps);
+      physics->SetCommand(output.command.v_mps, output.command.omega_radps);
       const tracker::TriangleEstimate& estimate = output.estimate;
       FrameRecord& f = frame.record;
       const RenderedView& view = frame.view;
@@ -607,27 +721,30 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       }
     }
     const auto p0 = Clock::now();
-    physics.Step();
-    odometry.Update(physics.WheelAngles());
+    physics->Step();
+    odometry.Update(physics->WheelAngles());
     result.stages.physics_s += Seconds(p0, Clock::now());
   }
 
   if (fisheye_job.valid()) fisheye_job.wait();
   // Work still in flight when the run ended: its scans belong to the log.
-  for (Pending& frame : pending) {
-    const RobotOutput output = frame.result.get();
-    result.stages.lidar_s += output.lidar_wall_s;
-    result.scans += output.scans;
-  }
-  pending.clear();
+  drain_pending();
   result.stages.lidar_s += run_scans(scan_queue);
   result.scans += static_cast<long>(scan_queue.size());
 
-  result.autonomous_distance_m = s_best - s0;
+  result.autonomous_distance_m = result.segments.front().distance_m();
+  for (const Segment& seg : result.segments) {
+    result.total_autonomous_distance_m += seg.distance_m();
+    result.longest_segment_m = std::max(result.longest_segment_m, seg.distance_m());
+  }
+  result.interventions_per_km =
+      1000.0 * result.interventions / std::max(1.0, result.total_autonomous_distance_m);
+  result.odometry_drift_per_m = drift_distance_m > 0 ? drift_error_m / drift_distance_m : 0.0;
   result.median_overlap = Median(overlaps);
   result.trail_reported_fraction = overlaps.empty() ? 0 : static_cast<double>(reported) / static_cast<double>(overlaps.size());
   result.wall_time_s = Seconds(wall_start, Clock::now());
   result.real_time_factor = result.wall_time_s > 0 ? result.sim_time_s / result.wall_time_s : 0;
+  result.expectations = CheckExpectations(scenario.expect, result);
 
   if (writing) {
     WriteAtomically(out / "trace.csv", trace.str());
@@ -652,6 +769,19 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
       j["collision_at_m"] = {result.collision_at_m.x(), result.collision_at_m.y(), result.collision_at_m.z()};
       j["collision_speed_mps"] = result.collision_speed_mps;
     }
+    j["mode"] = run.mode;
+    j["total_autonomous_distance_m"] = result.total_autonomous_distance_m;
+    j["longest_segment_m"] = result.longest_segment_m;
+    j["interventions"] = result.interventions;
+    j["interventions_per_km"] = result.interventions_per_km;
+    nlohmann::json segments = nlohmann::json::array();
+    for (const Segment& seg : result.segments) {
+      nlohmann::json js = {{"start_s_m", seg.start_s_m}, {"end_s_m", seg.end_s_m}, {"distance_m", seg.distance_m()},
+                           {"start_t_s", seg.start_t_s}, {"end_t_s", seg.end_t_s}, {"reason", seg.reason}};
+      if (!seg.collision_with.empty()) js["collision_with"] = seg.collision_with;
+      segments.push_back(js);
+    }
+    j["segments"] = segments;
     j["odometry_drift_per_m"] = result.odometry_drift_per_m;
     j["sim_time_s"] = result.sim_time_s;
     j["wall_time_s"] = result.wall_time_s;
@@ -674,6 +804,12 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir) {
                               {"kinect", result.stages.kinect_s},
                               {"waiting_for_tracker", result.stages.waiting_for_tracker_s}};
     j["renderer"] = renderer.GlVersion();
+    j["scenario_files"] = scenario.files;
+    j["passed"] = result.passed();
+    nlohmann::json expectations = nlohmann::json::array();
+    for (const ExpectationOutcome& e : result.expectations)
+      expectations.push_back({{"metric", e.metric}, {"passed", e.passed}, {"message", e.message}});
+    j["expectations"] = expectations;
     WriteAtomically(out / "report.json", j.dump(2) + "\n");
   }
   return result;

@@ -25,10 +25,10 @@ constexpr double kDaylightRedOverBlue = 1.65;
 
 }  // namespace
 
-void CameraEffectsSpec::Validate() const {
-  auto check = [](bool ok, const std::string& key, double v, const char* rule) {
+void CameraEffectsSpec::Validate(const std::string& prefix) const {
+  auto check = [&prefix](bool ok, const std::string& key, double v, const char* rule) {
     if (!ok)
-      throw std::invalid_argument("camera.effects." + key + " = " + std::to_string(v) + " is invalid: must be " + rule);
+      throw std::invalid_argument(prefix + "." + key + " = " + std::to_string(v) + " is invalid: must be " + rule);
   };
   const ExposureSpec& e = exposure;
   check(e.value > 0 && e.value <= 100, "exposure.value", e.value, "in (0, 100]");

@@ -130,6 +130,7 @@ void FisheyeLensSpec::Validate(const std::string& key) const {
   check(cx < 0 || cx < width, "cx", cx, "negative (the centre) or inside the image");
   check(cy < 0 || cy < height, "cy", cy, "negative (the centre) or inside the image");
   for (double k : kb) check(std::isfinite(k) && std::abs(k) <= 10, "kb", k, "each in [-10, 10]");
+  for (double a : pol) check(std::isfinite(a), "pol", a, "a list of finite numbers");
   if (model == LensModel::kScaramuzza && !pol.empty())
     check(pol[0] > 0, "pol", pol[0], "a list whose a0 is positive (+z is the optical axis)");
   if (model == LensModel::kEquisolid)
@@ -233,7 +234,7 @@ void FisheyeRigSpec::Validate() const {
   check(cube_face_px >= 64 && cube_face_px <= 2048, "cube_face_px", cube_face_px, "in [64, 2048]");
   check(near_m > 0 && near_m < far_m, "near_m", near_m, "positive and below far_m");
   check(far_m <= 5000, "far_m", far_m, "at most 5000");
-  effects.Validate();
+  effects.Validate("fisheye.effects");
 }
 
 Eigen::Isometry3d FisheyeRigSpec::Mount(bool left) const {

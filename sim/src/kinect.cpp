@@ -47,7 +47,7 @@ void KinectSpec::Validate(const std::string& key) const {
   check(interference_noise_gain >= 1 && interference_noise_gain <= 10, "interference_noise_gain",
         interference_noise_gain, "in [1, 10]");
   check(rate_hz > 0 && rate_hz <= 100, "rate_hz", rate_hz, "in (0, 100]");
-  effects.Validate();
+  effects.Validate(key + ".effects");
 }
 
 Intrinsics KinectSpec::intrinsics() const {

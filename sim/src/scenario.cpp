@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <limits>
 #include <filesystem>
 #include <optional>
 #include <fstream>
@@ -32,6 +33,77 @@ std::string Join(const std::vector<std::string>& items) {
 
 template <class V>
 void DescribeEffects(V& e, CameraEffectsSpec& fx);
+
+// The keys of one item of each list (the documentation reads them too).
+template <class V>
+void DescribeItem(V& r, worlds::SectionSpec& sec) {
+  r("type", sec.type);
+  r("length_m", sec.length_m);
+  r("material", sec.material);
+}
+template <class V>
+void DescribeItem(V& r, worlds::ObstacleSpec& o) {
+  r("type", o.type);
+  r("s_m", o.s_m);
+  r("lateral_m", o.lateral_m);
+  r("yaw_deg", o.yaw_deg);
+  r("height_m", o.height_m);
+  r("scale", o.scale);
+}
+template <class V>
+void DescribeItem(V& r, worlds::PropSpec& p) {
+  r("mesh", p.mesh);
+  r("s_m", p.s_m);
+  r("lateral_m", p.lateral_m);
+  r("yaw_deg", p.yaw_deg);
+  r("scale", p.scale);
+  r("solid_radius_m", p.solid_radius_m);
+  r("solid_height_m", p.solid_height_m);
+  r("solid_box_m", p.solid_box_m);
+}
+// A lidar's keys after its model (which chooses the preset they override).
+template <class V>
+void DescribeItem(V& r, LidarSpec& l) {
+  r("name", l.name);
+  r("position_m", l.position_m);
+  r("roll_deg", l.roll_deg);
+  r("pitch_deg", l.pitch_deg);
+  r("yaw_deg", l.yaw_deg);
+  r("fov_deg", l.fov_deg);
+  r("step_deg", l.step_deg);
+  r("min_range_m", l.min_range_m);
+  r("max_range_m", l.max_range_m);
+  r("rate_hz", l.rate_hz);
+  r("noise_sigma_m", l.noise_sigma_m);
+  r("noise_fraction", l.noise_fraction);
+  r("resolution_m", l.resolution_m);
+  r("beam_divergence_mrad", l.beam_divergence_mrad);
+}
+// A Kinect's keys after its side (which chooses the preset they override).
+template <class V>
+void DescribeItem(V& r, KinectSpec& k) {
+  r("name", k.name);
+  r("position_m", k.position_m);
+  r("yaw_deg", k.yaw_deg);
+  r("pitch_deg", k.pitch_deg);
+  r("width", k.width);
+  r("height", k.height);
+  r("hfov_deg", k.hfov_deg);
+  r("min_range_m", k.min_range_m);
+  r("max_range_m", k.max_range_m);
+  r("baseline_m", k.baseline_m);
+  r("disparity_step_px", k.disparity_step_px);
+  r("noise_a_m", k.noise_a_m);
+  r("noise_b_per_m", k.noise_b_per_m);
+  r("noise_z0_m", k.noise_z0_m);
+  r("noise_angle_m", k.noise_angle_m);
+  r("washout_half_irradiance", k.washout_half_irradiance);
+  r("washout_steepness", k.washout_steepness);
+  r("interference_dropout", k.interference_dropout);
+  r("interference_noise_gain", k.interference_noise_gain);
+  r("rate_hz", k.rate_hz);
+  r.Section("effects", [&](auto& e) { DescribeEffects(e, k.effects); });
+}
 
 // Reads one YAML map into struct fields, remembering which keys it knows so
 // that any other key is reported as unknown, with the allowed ones.
@@ -118,6 +190,48 @@ class Reader {
     if (!n.IsScalar()) throw ScenarioError(Bad(n, key, "a string"));
     out = n.Scalar();
   }
+  void Parse(const YAML::Node& n, const std::string& key, std::optional<double>& out) const {
+    double v = 0;
+    Parse(n, key, v);
+    out = v;
+  }
+  // `expect`: a map of metric -> {min, max}, and failure_reason -> [reasons].
+  void Parse(const YAML::Node& n, const std::string& key, Expectations& out) const {
+    if (!n.IsMap()) throw ScenarioError(Bad(n, key, "a map of metrics to bounds ({min, max})"));
+    out = {};
+    const std::vector<std::string>& metrics = ExpectableMetrics();
+    for (const auto& kv : n) {
+      const std::string metric = kv.first.as<std::string>();
+      const std::string item = key + "." + metric;
+      if (metric == "failure_reason") {
+        const std::string allowed = "a list of reasons, each one of: " + Join(FailureReasons());
+        if (!kv.second.IsSequence()) throw ScenarioError(Bad(kv.second, item, allowed.c_str()));
+        for (const auto& reason : kv.second) {
+          std::string name;
+          Parse(reason, item, name);
+          if (std::find(FailureReasons().begin(), FailureReasons().end(), name) == FailureReasons().end())
+            throw ScenarioError(Bad(reason, item, allowed.c_str()));
+          out.failure_reasons.push_back(name);
+        }
+        continue;
+      }
+      if (std::find(metrics.begin(), metrics.end(), metric) == metrics.end())
+        throw ScenarioError(Where(source_, kv.first) + ": unknown key '" + item + "' (allowed: failure_reason, " +
+                            Join(metrics) + ")");
+      if (!kv.second.IsMap()) throw ScenarioError(Bad(kv.second, item, "a map {min, max}"));
+      MetricBound bound{metric, std::nullopt, std::nullopt};
+      Reader r(kv.second, item + ".", source_);
+      r("min", bound.min);
+      r("max", bound.max);
+      r.Finish();
+      if (!bound.min && !bound.max)
+        throw ScenarioError(Where(source_, kv.second) + ": key '" + item + "' needs min, max or both");
+      if (bound.min && bound.max && *bound.min > *bound.max)
+        throw ScenarioError(Where(source_, kv.second) + ": key '" + item + "': min " + std::to_string(*bound.min) +
+                            " is above max " + std::to_string(*bound.max));
+      out.bounds.push_back(bound);
+    }
+  }
   template <int N>
   void Parse(const YAML::Node& n, const std::string& key, Eigen::Matrix<double, N, 1>& out) const {
     const std::string what = "a list of " + std::to_string(N) + " numbers";
@@ -199,9 +313,7 @@ class Reader {
       if (!n[i].IsMap()) throw ScenarioError(Bad(n[i], item, "a map {type, length_m, material}"));
       worlds::SectionSpec sec;
       Reader r(n[i], item + ".", source_);
-      r("type", sec.type);
-      r("length_m", sec.length_m);
-      r("material", sec.material);
+      DescribeItem(r, sec);
       r.Finish();
       if (!n[i]["type"]) throw ScenarioError(Where(source_, n[i]) + ": key '" + item + ".type' is required (one of: " +
                                              worlds::AllowedNames<worlds::SectionType>() + ")");
@@ -231,28 +343,12 @@ class Reader {
   }
   void Parse(const YAML::Node& n, const std::string& key, std::vector<worlds::ObstacleSpec>& out) const {
     ParseList(n, key, out, "obstacles ({type, s_m, lateral_m, yaw_deg, height_m, scale})", "type",
-              [](Reader& r, worlds::ObstacleSpec& o) {
-                r("type", o.type);
-                r("s_m", o.s_m);
-                r("lateral_m", o.lateral_m);
-                r("yaw_deg", o.yaw_deg);
-                r("height_m", o.height_m);
-                r("scale", o.scale);
-              });
+              [](Reader& r, worlds::ObstacleSpec& o) { DescribeItem(r, o); });
   }
   void Parse(const YAML::Node& n, const std::string& key, std::vector<worlds::PropSpec>& out) const {
     ParseList(n, key, out, "props ({mesh, s_m, lateral_m, yaw_deg, scale, solid_radius_m, solid_height_m, solid_box_m})",
               "mesh",
-              [](Reader& r, worlds::PropSpec& p) {
-                r("mesh", p.mesh);
-                r("s_m", p.s_m);
-                r("lateral_m", p.lateral_m);
-                r("yaw_deg", p.yaw_deg);
-                r("scale", p.scale);
-                r("solid_radius_m", p.solid_radius_m);
-                r("solid_height_m", p.solid_height_m);
-                r("solid_box_m", p.solid_box_m);
-              });
+              [](Reader& r, worlds::PropSpec& p) { DescribeItem(r, p); });
   }
   // Each lidar starts from its model's preset; the other keys override it.
   void Parse(const YAML::Node& n, const std::string& key, std::vector<LidarSpec>& out) const {
@@ -269,20 +365,7 @@ class Reader {
                 else if (m)
                   throw ScenarioError(Where(source_, m) + ": key '" + key + "[].model': value '" + model +
                                       "' is not one of: sick_lms291, hokuyo_urg04lx");
-                r("name", l.name);
-                r("position_m", l.position_m);
-                r("roll_deg", l.roll_deg);
-                r("pitch_deg", l.pitch_deg);
-                r("yaw_deg", l.yaw_deg);
-                r("fov_deg", l.fov_deg);
-                r("step_deg", l.step_deg);
-                r("min_range_m", l.min_range_m);
-                r("max_range_m", l.max_range_m);
-                r("rate_hz", l.rate_hz);
-                r("noise_sigma_m", l.noise_sigma_m);
-                r("noise_fraction", l.noise_fraction);
-                r("resolution_m", l.resolution_m);
-                r("beam_divergence_mrad", l.beam_divergence_mrad);
+                DescribeItem(r, l);
               });
   }
   // Each Kinect starts from seed 002's left or right one; the other keys override it.
@@ -301,27 +384,7 @@ class Reader {
                 else if (m)
                   throw ScenarioError(Where(source_, m) + ": key '" + key + "[].side': value '" + side +
                                       "' is not one of: left, right");
-                r("name", k.name);
-                r("position_m", k.position_m);
-                r("yaw_deg", k.yaw_deg);
-                r("pitch_deg", k.pitch_deg);
-                r("width", k.width);
-                r("height", k.height);
-                r("hfov_deg", k.hfov_deg);
-                r("min_range_m", k.min_range_m);
-                r("max_range_m", k.max_range_m);
-                r("baseline_m", k.baseline_m);
-                r("disparity_step_px", k.disparity_step_px);
-                r("noise_a_m", k.noise_a_m);
-                r("noise_b_per_m", k.noise_b_per_m);
-                r("noise_z0_m", k.noise_z0_m);
-                r("noise_angle_m", k.noise_angle_m);
-                r("washout_half_irradiance", k.washout_half_irradiance);
-                r("washout_steepness", k.washout_steepness);
-                r("interference_dropout", k.interference_dropout);
-                r("interference_noise_gain", k.interference_noise_gain);
-                r("rate_hz", k.rate_hz);
-                r.Section("effects", [&](auto& e) { DescribeEffects(e, k.effects); });
+                DescribeItem(r, k);
               });
   }
   void Parse(const YAML::Node& n, const std::string& key, tracker::TrianglePrior::Kind& out) const {
@@ -639,6 +702,37 @@ void Describe(V& v, RunSpec& r) {
   v("tip_over_deg", r.tip_over_deg);
   v("overlay_every_s", r.overlay_every_s);
   v("record_scans", r.record_scans);
+  v("mode", r.mode);
+  v("distance_m", r.distance_m);
+  v("restart_advance_m", r.restart_advance_m);
+  v("max_interventions", r.max_interventions);
+}
+
+// Every key of a scenario file (`include` is read before).
+template <class V>
+void DescribeScenario(V& top, Scenario& s) {
+  top("name", s.name);
+  top("seed", s.seed);
+  top.Section("world", [&](auto& v) { Describe(v, s.world); });
+  top.Section("light", [&](auto& v) { Describe(v, s.light); });
+  top.Section("camera", [&](auto& v) { Describe(v, s.camera); });
+  top.Section("fisheye", [&](auto& v) { Describe(v, s.fisheye); });
+  top("kinects", s.kinects);
+  top("lidars", s.lidars);
+  top.Section("robot", [&](auto& v) { Describe(v, s.robot); });
+  top.Section("proprioception", [&](auto& v) {
+    v("encoder_counts_per_rev", s.proprioception.encoder_counts_per_rev);
+    v("gyro_noise_radps", s.proprioception.gyro_noise_radps);
+    v("gyro_bias_max_radps", s.proprioception.gyro_bias_max_radps);
+  });
+  top.Section("tracker", [&](auto& v) {
+    v("kind", s.tracker_kind);
+    Describe(v, s.tracker);
+    v.Section("arc", [&](auto& a) { Describe(a, s.arc_tracker); });
+  });
+  top.Section("planner", [&](auto& v) { Describe(v, s.planner); });
+  top.Section("run", [&](auto& v) { Describe(v, s.run); });
+  top("expect", s.expect);
 }
 
 }  // namespace
@@ -664,6 +758,13 @@ void RunSpec::Validate() const {
   check(end_margin_m >= 0, "end_margin_m", end_margin_m, ">= 0");
   check(tip_over_deg > 0 && tip_over_deg <= 90, "tip_over_deg", tip_over_deg, "in (0, 90]");
   check(overlay_every_s >= 0, "overlay_every_s", overlay_every_s, ">= 0");
+  if (mode != "until_failure" && mode != "restarts" && mode != "fixed_distance")
+    throw std::invalid_argument("run.mode = '" + mode +
+                                "' is invalid: must be one of: until_failure, restarts, fixed_distance");
+  check(distance_m >= 0 && std::isfinite(distance_m), "distance_m", distance_m, ">= 0");
+  if (mode == "fixed_distance") check(distance_m > 0, "distance_m", distance_m, "> 0 with mode fixed_distance");
+  check(restart_advance_m >= 0 && restart_advance_m <= 50, "restart_advance_m", restart_advance_m, "in [0, 50]");
+  check(max_interventions >= 1, "max_interventions", max_interventions, ">= 1");
 }
 
 void Scenario::Validate() const {
@@ -710,82 +811,563 @@ void Scenario::Validate() const {
     throw std::invalid_argument("camera.rate_hz = " + std::to_string(camera.rate_hz) +
                                 " is invalid: must divide run.physics_rate_hz (" +
                                 std::to_string(run.physics_rate_hz) + ")");
+  if (run.distance_m > 0 && run.start_s_m + run.distance_m > world.trail.length_m - run.end_margin_m)
+    throw std::invalid_argument("run.distance_m = " + std::to_string(run.distance_m) +
+                                " is invalid: start_s_m + distance_m must be at most world.trail.length_m - end_margin_m");
   if (run.start_s_m + run.end_margin_m >= world.trail.length_m)
     throw std::invalid_argument("run.start_s_m = " + std::to_string(run.start_s_m) +
                                 " is invalid: start_s_m + end_margin_m must be below world.trail.length_m");
 }
 
-Scenario ParseScenario(const std::string& yaml_text, const std::string& source) {
+const std::vector<std::string>& ExpectableMetrics() {
+  static const std::vector<std::string> names{"autonomous_distance_m",
+                                              "total_autonomous_distance_m",
+                                              "longest_segment_m",
+                                              "interventions",
+                                              "interventions_per_km",
+                                              "median_overlap",
+                                              "trail_reported_fraction",
+                                              "odometry_drift_per_m",
+                                              "sim_time_s",
+                                              "frames",
+                                              "kinect_valid_depth_fraction"};
+  return names;
+}
+
+const std::vector<std::string>& FailureReasons() {
+  static const std::vector<std::string> names{"off_trail",    "collision",  "no_progress",       "tracker_lost",
+                                              "tipped_over",  "end_of_trail", "time_limit", "intervention_limit"};
+  return names;
+}
+
+namespace {
+
+// One file of a scenario: its own keys, before its includes are merged in.
+struct Document {
+  YAML::Node root;
+  std::string source;
+};
+
+YAML::Node LoadYaml(const std::string& text, const std::string& source) {
   YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
+    root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
-    throw ScenarioError(source + ":" + std::to_string(e.mark.line + 1) + ":" +
-                        std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+    throw ScenarioError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                        ": YAML syntax error: " + e.msg);
   }
-  if (root && !root.IsNull() && !root.IsMap())
-    throw ScenarioError(source + ": a scenario must be a map of keys to values");
+  if (root && !root.IsNull() && !root.IsMap()) throw ScenarioError(source + ": a scenario must be a map of keys to values");
+  return root;
+}
+
+std::string ReadText(const std::string& path, const std::string& what) {
+  if (!std::filesystem::is_regular_file(path)) throw ScenarioError(what + " not found");
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(what + " cannot be read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// `over` on top of `base`: maps merge key by key, anything else replaces.
+YAML::Node Merge(const YAML::Node& base, const YAML::Node& over) {
+  if (!base || base.IsNull()) return over;
+  if (!over || over.IsNull()) return base;
+  if (!base.IsMap() || !over.IsMap()) return over;
+  YAML::Node merged(YAML::NodeType::Map);
+  for (const auto& kv : base) merged[kv.first.as<std::string>()] = kv.second;
+  for (const auto& kv : over) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& lookup = merged;  // a const lookup never inserts
+    const YAML::Node existing = lookup[key];
+    merged[key] = existing ? Merge(existing, kv.second) : kv.second;
+  }
+  return merged;
+}
+
+// The keys of one document read into a scenario (types and names checked,
+// nothing validated yet).
+Scenario ReadKeys(const YAML::Node& root, const std::string& source) {
   Scenario s;
   Reader top(root, "", source);
-  top("name", s.name);
-  top("seed", s.seed);
-  top.Section("world", [&](auto& v) { Describe(v, s.world); });
-  top.Section("light", [&](auto& v) { Describe(v, s.light); });
-  top.Section("camera", [&](auto& v) { Describe(v, s.camera); });
-  top.Section("fisheye", [&](auto& v) { Describe(v, s.fisheye); });
-  top("kinects", s.kinects);
-  top("lidars", s.lidars);
-  top.Section("robot", [&](auto& v) { Describe(v, s.robot); });
-  top.Section("proprioception", [&](auto& v) {
-    v("encoder_counts_per_rev", s.proprioception.encoder_counts_per_rev);
-    v("gyro_noise_radps", s.proprioception.gyro_noise_radps);
-    v("gyro_bias_max_radps", s.proprioception.gyro_bias_max_radps);
-  });
-  top.Section("tracker", [&](auto& v) {
-    v("kind", s.tracker_kind);
-    Describe(v, s.tracker);
-    v.Section("arc", [&](auto& a) { Describe(a, s.arc_tracker); });
-  });
-  top.Section("planner", [&](auto& v) { Describe(v, s.planner); });
-  top.Section("run", [&](auto& v) { Describe(v, s.run); });
+  DescribeScenario(top, s);
   top.Finish();
+  return s;
+}
+
+// The document's own keys without `include`.
+YAML::Node WithoutInclude(const YAML::Node& root) {
+  if (!root || !root.IsMap() || !root["include"]) return root;
+  YAML::Node own(YAML::NodeType::Map);
+  for (const auto& kv : root)
+    if (kv.first.as<std::string>() != "include") own[kv.first.as<std::string>()] = kv.second;
+  return own;
+}
+
+// `root` (read from `source`) with its includes merged under it; every file
+// read is checked on its own first, so that an error names its own file and
+// line, and is appended to `docs`.
+YAML::Node Resolve(const YAML::Node& root, const std::string& source, std::vector<std::string>& chain,
+                   std::vector<Document>& docs) {
+  const YAML::Node own = WithoutInclude(root);
+  ReadKeys(own, source);
+  docs.push_back({own, source});
+  // A prop's mesh is named relative to the file that names it.
+  const std::filesystem::path folder = std::filesystem::path(source).parent_path();
+  if (const YAML::Node props = own && own.IsMap() && own["world"] && own["world"].IsMap() ? own["world"]["props"] : YAML::Node();
+      props && props.IsSequence())
+    for (YAML::Node prop : props)
+      if (prop.IsMap() && prop["mesh"] && std::filesystem::path(prop["mesh"].Scalar()).is_relative())
+        prop["mesh"] = (folder / prop["mesh"].Scalar()).lexically_normal().string();
+  const YAML::Node& lookup = root;
+  const YAML::Node include = root && root.IsMap() ? lookup["include"] : YAML::Node(YAML::NodeType::Undefined);
+  if (!include) return own;
+  std::vector<YAML::Node> names;
+  if (include.IsScalar())
+    names.push_back(include);
+  else if (include.IsSequence())
+    for (const auto& n : include) names.push_back(n);
+  if (names.empty() || std::any_of(names.begin(), names.end(), [](const YAML::Node& n) { return !n.IsScalar(); }))
+    throw ScenarioError(Where(source, include) + ": key 'include' must be a scenario file or a list of them");
+  YAML::Node merged;
+  for (const YAML::Node& name : names) {
+    const std::string path = (folder / name.Scalar()).lexically_normal().string();
+    if (std::find(chain.begin(), chain.end(), path) != chain.end())
+      throw ScenarioError(Where(source, name) + ": key 'include': '" + name.Scalar() + "' includes itself (through " +
+                          Join(chain) + ")");
+    const std::string what = Where(source, name) + ": key 'include': scenario file '" + name.Scalar() + "'";
+    if (!std::filesystem::is_regular_file(path)) throw ScenarioError(what + " not found (looked for " + path + ")");
+    const std::string text = ReadText(path, what);
+    chain.push_back(path);
+    merged = Merge(merged, Resolve(LoadYaml(text, path), path, chain, docs));
+    chain.pop_back();
+  }
+  return Merge(merged, own);
+}
+
+// Where the key a validation message starts with ("camera.width = ...",
+// "lidars[1].rate_hz = ...") is set: the nearest file that sets it, with
+// its line; `fallback` when no file does.
+std::string KeyLocation(const std::string& message, const std::vector<Document>& docs, const std::string& fallback) {
+  const std::string path = message.substr(0, message.find(' '));
+  for (const Document& doc : docs) {
+    YAML::Node node = doc.root;
+    bool found = true;
+    size_t i = 0;
+    while (found && i < path.size()) {
+      if (path[i] == '.') {
+        ++i;
+        continue;
+      }
+      if (path[i] == '[') {
+        const size_t close = path.find(']', i);
+        if (close == std::string::npos || !node.IsSequence()) {
+          found = false;
+          break;
+        }
+        const size_t index = std::strtoul(path.c_str() + i + 1, nullptr, 10);
+        if (index >= node.size()) found = false;
+        else node = YAML::Node(node[index]);
+        i = close + 1;
+        continue;
+      }
+      const size_t end = path.find_first_of(".[", i);
+      const std::string key = path.substr(i, end == std::string::npos ? std::string::npos : end - i);
+      const YAML::Node& lookup = node;
+      if (!node.IsMap() || !lookup[key]) found = false;
+      else node = YAML::Node(lookup[key]);
+      i = end == std::string::npos ? path.size() : end;
+    }
+    if (found && node) return Where(doc.source, node);
+  }
+  return fallback;
+}
+
+Scenario ParseDocument(const YAML::Node& root, const std::string& source, bool name_from_file) {
+  std::vector<std::string> chain{std::filesystem::path(source).lexically_normal().string()};
+  std::vector<Document> docs;
+  const YAML::Node merged = Resolve(root, source, chain, docs);
+  Scenario s = ReadKeys(merged, source);
+  for (const Document& d : docs) s.files.push_back(d.source);
+  if (name_from_file && !(root && root.IsMap() && root["name"])) s.name = std::filesystem::path(source).stem().string();
   // Streams not given a seed of their own derive theirs from the scenario's.
-  const bool world_seeded = root && root.IsMap() && root["world"] && root["world"].IsMap() &&
-                            root["world"]["seed"];
-  const bool tracker_seeded = root && root.IsMap() && root["tracker"] && root["tracker"].IsMap() &&
-                              root["tracker"]["seed"];
-  if (!world_seeded) s.world.seed = s.seed;
-  if (!tracker_seeded) s.tracker.seed = worlds::StreamSeed(s.seed, "tracker");
-  const bool arc_seeded = root && root.IsMap() && root["tracker"] && root["tracker"].IsMap() && root["tracker"]["arc"] &&
-                          root["tracker"]["arc"].IsMap() && root["tracker"]["arc"]["seed"];
-  if (!arc_seeded) s.arc_tracker.seed = worlds::StreamSeed(s.seed, "tracker/arc");
+  auto has = [&merged](std::initializer_list<const char*> keys) {
+    YAML::Node n = merged;
+    for (const char* k : keys) {
+      const YAML::Node& lookup = n;
+      if (!n || !n.IsMap() || !lookup[k]) return false;
+      n = YAML::Node(lookup[k]);
+    }
+    return true;
+  };
+  if (!has({"world", "seed"})) s.world.seed = s.seed;
+  if (!has({"tracker", "seed"})) s.tracker.seed = worlds::StreamSeed(s.seed, "tracker");
+  if (!has({"tracker", "arc", "seed"})) s.arc_tracker.seed = worlds::StreamSeed(s.seed, "tracker/arc");
   try {
     s.Validate();
   } catch (const std::invalid_argument& e) {
-    throw ScenarioError(source + ": " + e.what());
+    throw ScenarioError(KeyLocation(e.what(), docs, source) + ": " + e.what());
   }
   return s;
 }
 
+}  // namespace
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source) {
+  return ParseDocument(LoadYaml(yaml_text, source), source, false);
+}
+
 Scenario LoadScenario(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path))
-    throw ScenarioError(path + ": scenario file not found");
-  std::ifstream in(path);
-  if (!in) throw ScenarioError(path + ": cannot read scenario file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  Scenario s = ParseScenario(text.str(), path);
-  // A prop's mesh path is relative to the scenario file, and must exist.
-  const std::filesystem::path base = std::filesystem::path(path).parent_path();
-  for (size_t i = 0; i < s.world.props.size(); ++i) {
-    std::filesystem::path mesh(s.world.props[i].mesh);
-    if (mesh.is_relative()) mesh = base / mesh;
-    if (!std::filesystem::is_regular_file(mesh))
+  const std::string text = ReadText(path, path + ": scenario file");
+  Scenario s = ParseDocument(LoadYaml(text, path), path, true);
+  // A prop's mesh (named relative to the file that names it) must exist.
+  for (size_t i = 0; i < s.world.props.size(); ++i)
+    if (!std::filesystem::is_regular_file(s.world.props[i].mesh))
       throw ScenarioError(path + ": key 'world.props[" + std::to_string(i) + "].mesh': mesh file '" +
-                          s.world.props[i].mesh + "' not found (looked for " + mesh.string() + ")");
-    s.world.props[i].mesh = mesh.lexically_normal().string();
-  }
+                          s.world.props[i].mesh + "' not found");
   return s;
+}
+
+namespace {
+
+// One row of the scenario reference.
+struct KeyDoc {
+  std::string key, type, default_value, unit, allowed;
+};
+
+std::string Format(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// The unit a key's suffix names (STYLE: SI, any other unit in the name).
+std::string UnitOf(const std::string& key) {
+  static const std::pair<const char*, const char*> suffixes[] = {
+      {"_per_m2", "1/m²"}, {"_per_km", "1/km"}, {"_per_ha", "1/ha"}, {"_per_m", "1/m"},  {"_per_rev", "1/rev"},
+      {"_mps2", "m/s²"},   {"_mps", "m/s"},     {"_radps", "rad/s"}, {"_mrad", "mrad"},  {"_deg", "deg"},
+      {"_rad", "rad"},     {"_hz", "Hz"},       {"_kg", "kg"},       {"_nm", "N m"},     {"_px", "px"},
+      {"_m", "m"},         {"_s", "s"},         {"_h", "h"}};
+  for (const auto& [suffix, unit] : suffixes) {
+    const std::string s(suffix);
+    if (key.size() > s.size() && key.compare(key.size() - s.size(), s.size(), s) == 0) return unit;
+  }
+  return "";
+}
+
+// Writes the reference by visiting a probe scenario (every optional part
+// present): each value's type and default, and what Validate() says of a
+// value it cannot accept (NaN for numbers, the extremes for integers), so
+// the allowed ranges are the ones the code enforces.
+class Documenter {
+ public:
+  Documenter(std::string prefix, std::vector<KeyDoc>& rows, Scenario& probe)
+      : prefix_(std::move(prefix)), rows_(rows), probe_(probe) {}
+
+  template <class T>
+  void operator()(const char* key, T& value) {
+    const std::string path = prefix_ + key;
+    KeyDoc row{path, TypeOf(value), Show(value), UnitOf(key), ""};
+    row.allowed = Allowed(path, value);
+    rows_.push_back(row);
+    Items(path, value);
+  }
+  template <class F>
+  void Section(const char* key, F&& describe) {
+    Documenter sub(prefix_ + key + ".", rows_, probe_);
+    describe(sub);
+  }
+
+ private:
+  // What Validate() says when `value` is `bad`; "" when it accepts it.
+  template <class T>
+  std::string Rejection(const std::string& path, T& value, const T& bad) {
+    const T good = value;
+    value = bad;
+    // The prior's mean and covariance are used (and checked) only by the
+    // Gaussian prior.
+    const auto kind = probe_.tracker.prior.kind;
+    if (path.rfind("tracker.prior.", 0) == 0) probe_.tracker.prior.kind = tracker::TrianglePrior::Kind::kGaussian;
+    std::string message;
+    try {
+      probe_.Validate();
+    } catch (const std::invalid_argument& e) {
+      message = e.what();
+    }
+    probe_.tracker.prior.kind = kind;
+    value = good;
+    if (message.empty()) return "";
+    const std::string said = message.substr(0, message.find(' '));
+    const size_t must = message.find("is invalid: ");
+    std::string rule = must == std::string::npos ? message : message.substr(must + 12);
+    if (said.rfind(path, 0) != 0 && path.find("[]") == std::string::npos) rule += " (checked as " + said + ")";
+    return rule;
+  }
+  static std::string OrAny(const std::string& rule, const char* any) { return rule.empty() ? any : rule; }
+
+  std::string Allowed(const std::string& path, double& v) {
+    return OrAny(Rejection(path, v, std::numeric_limits<double>::quiet_NaN()), "any number");
+  }
+  std::string Allowed(const std::string& path, int& v) {
+    std::string rule = Rejection(path, v, std::numeric_limits<int>::min());
+    if (rule.empty()) rule = Rejection(path, v, std::numeric_limits<int>::max());
+    return OrAny(rule, "any integer");
+  }
+  std::string Allowed(const std::string&, std::uint64_t&) { return "an integer in [0, 2^64)"; }
+  std::string Allowed(const std::string&, bool&) { return "true, false"; }
+  std::string Allowed(const std::string& path, std::string& v) {
+    if (path.size() > 5 && path.compare(path.size() - 5, 5, ".mesh") == 0)
+      return "a mesh file assimp reads (OBJ, PLY, glTF, ...), named relative to the scenario file that names it";
+    return OrAny(Rejection(path, v, std::string("\x01")), "any text");
+  }
+  template <int N>
+  std::string Allowed(const std::string& path, Eigen::Matrix<double, N, 1>& v) {
+    return OrAny(Rejection(path, v, Eigen::Matrix<double, N, 1>::Constant(std::numeric_limits<double>::quiet_NaN()).eval()),
+                 "any numbers");
+  }
+  std::string Allowed(const std::string& path, Eigen::Matrix4d& v) {
+    return OrAny(Rejection(path, v, Eigen::Matrix4d::Constant(std::numeric_limits<double>::quiet_NaN()).eval()),
+                 "any numbers");
+  }
+  template <size_t N>
+  std::string Allowed(const std::string& path, std::array<double, N>& v) {
+    std::array<double, N> bad;
+    bad.fill(std::numeric_limits<double>::quiet_NaN());
+    return OrAny(Rejection(path, v, bad), "any numbers");
+  }
+  std::string Allowed(const std::string& path, std::vector<double>& v) {
+    return OrAny(Rejection(path, v, std::vector<double>(std::max<size_t>(v.size(), 1), std::numeric_limits<double>::quiet_NaN())),
+                 "any numbers");
+  }
+  std::string Allowed(const std::string& path, cv::Size& v) {
+    return OrAny(Rejection(path, v, cv::Size(-1, -1)), "any sizes");
+  }
+  std::string Allowed(const std::string&, worlds::Season&) { return "one of: " + worlds::AllowedNames<worlds::Season>(); }
+  std::string Allowed(const std::string&, worlds::SectionType&) {
+    return "one of: " + worlds::AllowedNames<worlds::SectionType>();
+  }
+  std::string Allowed(const std::string&, std::optional<worlds::Material>&) {
+    return "one of: " + worlds::AllowedNames<worlds::Material>();
+  }
+  std::string Allowed(const std::string&, worlds::ObstacleType&) {
+    return "one of: " + worlds::AllowedNames<worlds::ObstacleType>();
+  }
+  std::string Allowed(const std::string&, LensModel&) { return "one of: equidistant, equisolid, kannala_brandt, scaramuzza"; }
+  std::string Allowed(const std::string&, tracker::TrianglePrior::Kind&) { return "one of: uniform, gaussian"; }
+  template <class T>
+  std::string Allowed(const std::string&, std::vector<T>&) {
+    return "a list of maps with the keys below";
+  }
+  std::string Allowed(const std::string&, Expectations&) { return "see Expectations below"; }
+
+  static std::string TypeOf(double) { return "number"; }
+  static std::string TypeOf(int) { return "integer"; }
+  static std::string TypeOf(std::uint64_t) { return "integer"; }
+  static std::string TypeOf(bool) { return "bool"; }
+  static std::string TypeOf(const std::string&) { return "string"; }
+  template <int N>
+  static std::string TypeOf(const Eigen::Matrix<double, N, 1>&) {
+    return N == 3 ? "[x, y, z]" : "list of " + std::to_string(N) + " numbers";
+  }
+  static std::string TypeOf(const Eigen::Matrix4d&) { return "4x4 matrix"; }
+  template <size_t N>
+  static std::string TypeOf(const std::array<double, N>&) {
+    return "list of " + std::to_string(N) + " numbers";
+  }
+  static std::string TypeOf(const std::vector<double>&) { return "list of numbers"; }
+  static std::string TypeOf(const cv::Size&) { return "[width, height]"; }
+  template <class T>
+  static std::string TypeOf(const std::vector<T>&) {
+    return "list of maps";
+  }
+  static std::string TypeOf(const Expectations&) { return "map"; }
+  template <class T>
+  static std::string TypeOf(const T&) {
+    return "name";
+  }
+
+  static std::string Show(double v) { return Format(v); }
+  static std::string Show(int v) { return std::to_string(v); }
+  static std::string Show(std::uint64_t v) { return std::to_string(v); }
+  static std::string Show(bool v) { return v ? "true" : "false"; }
+  static std::string Show(const std::string& v) { return v.empty() ? "(empty)" : "`" + v + "`"; }
+  template <class M>
+  static std::string ShowList(const M& v, long n) {
+    std::string out = "[";
+    for (long i = 0; i < n; ++i) out += (i ? ", " : "") + Format(v[static_cast<size_t>(i)]);
+    return out + "]";
+  }
+  template <int N>
+  static std::string Show(const Eigen::Matrix<double, N, 1>& v) {
+    std::string out = "[";
+    for (int i = 0; i < N; ++i) out += (i ? ", " : "") + Format(v[i]);
+    return out + "]";
+  }
+  static std::string Show(const Eigen::Matrix4d& m) {
+    std::string out = "[";
+    for (int r = 0; r < 4; ++r) out += std::string(r ? ", " : "") + Show(Eigen::Vector4d(m.row(r).transpose()));
+    return out + "]";
+  }
+  template <size_t N>
+  static std::string Show(const std::array<double, N>& v) {
+    return ShowList(v, static_cast<long>(N));
+  }
+  static std::string Show(const std::vector<double>& v) { return ShowList(v, static_cast<long>(v.size())); }
+  static std::string Show(const cv::Size& v) { return "[" + std::to_string(v.width) + ", " + std::to_string(v.height) + "]"; }
+  static std::string Show(worlds::Season v) { return "`" + std::string(worlds::Name(v)) + "`"; }
+  static std::string Show(worlds::SectionType v) { return "`" + std::string(worlds::Name(v)) + "`"; }
+  static std::string Show(const std::optional<worlds::Material>& v) {
+    return v ? "`" + std::string(worlds::Name(*v)) + "`" : "the section type's";
+  }
+  static std::string Show(worlds::ObstacleType v) { return "`" + std::string(worlds::Name(v)) + "`"; }
+  static std::string Show(LensModel v) { return "`" + std::string(Name(v)) + "`"; }
+  static std::string Show(tracker::TrianglePrior::Kind v) {
+    return v == tracker::TrianglePrior::Kind::kUniform ? "`uniform`" : "`gaussian`";
+  }
+  template <class T>
+  static std::string Show(const std::vector<T>&) {
+    return "none";
+  }
+  static std::string Show(const Expectations&) { return "none"; }
+
+  // A list's item keys, probed on the probe's own items (a preset each).
+  template <class T>
+  void Items(const std::string&, T&) {}
+  template <class T>
+  void ItemRows(const std::string& path, std::vector<T>& items, const char* preset_key,
+                const std::vector<std::string>& presets) {
+    std::vector<std::vector<KeyDoc>> per_item(items.size());
+    for (size_t i = 0; i < items.size(); ++i) {
+      Documenter sub(path + "[" + std::to_string(i) + "].", per_item[i], probe_);
+      DescribeItem(sub, items[i]);
+    }
+    if (preset_key)
+      rows_.push_back({path + "[]." + preset_key, "name", "(required)", "",
+                       "one of: " + [&] {
+                         std::string all;
+                         for (const auto& p : presets) all += (all.empty() ? "" : ", ") + p;
+                         return all;
+                       }() + "; the preset the other keys override"});
+    for (size_t k = 0; k < per_item[0].size(); ++k) {
+      KeyDoc row = per_item[0][k];
+      row.key = path + "[]" + row.key.substr(row.key.find(']') + 1);
+      // Presets that differ are shown side by side.
+      bool same = true;
+      for (size_t i = 1; i < items.size(); ++i) same = same && per_item[i][k].default_value == row.default_value;
+      if (!same && !presets.empty()) {
+        row.default_value.clear();
+        for (size_t i = 0; i < items.size(); ++i)
+          row.default_value += (i ? "; " : "") + presets[i] + ": " + per_item[i][k].default_value;
+      }
+      rows_.push_back(row);
+    }
+  }
+  void Items(const std::string& path, std::vector<worlds::SectionSpec>& v) { ItemRows(path, v, nullptr, {}); }
+  void Items(const std::string& path, std::vector<worlds::ObstacleSpec>& v) { ItemRows(path, v, nullptr, {}); }
+  void Items(const std::string& path, std::vector<worlds::PropSpec>& v) { ItemRows(path, v, nullptr, {}); }
+  void Items(const std::string& path, std::vector<LidarSpec>& v) {
+    ItemRows(path, v, "model", {"sick_lms291", "hokuyo_urg04lx"});
+  }
+  void Items(const std::string& path, std::vector<KinectSpec>& v) { ItemRows(path, v, "side", {"left", "right"}); }
+
+  std::string prefix_;
+  std::vector<KeyDoc>& rows_;
+  Scenario& probe_;
+};
+
+// The intent of each top-level key, where the structs' own comments are.
+const std::pair<const char*, const char*> kSections[] = {
+    {"name", "The run's name (reports, the output folder). A file that does not set it is named after the file."},
+    {"seed", "Seed of every random stream of the run; each stream (world, each sensor, the tracker) derives its own."},
+    {"world", "The procedural world: terrain, trail, sections, vegetation, bridge, obstacles, props "
+              "(`worlds/include/trail/worlds/world.hpp`, `objects.hpp`)."},
+    {"light", "Sun, sky, twilight and night, headlights (`sim/include/trail/sim/renderer.hpp`, LightSpec)."},
+    {"camera", "Seed 000's forward perspective camera and its effects stages (`camera.hpp`, `camera_effects.hpp`)."},
+    {"fisheye", "Seed 001's downward fisheye stereo pair (`fisheye.hpp`, FisheyeRigSpec); off unless enabled."},
+    {"kinects", "Seed 002's Kinect-style RGB-D cameras, each from the left or right preset (`kinect.hpp`)."},
+    {"lidars", "Laser scanners, each from the SICK LMS 291 or Hokuyo URG-04LX preset (`lidar.hpp`)."},
+    {"robot", "The Segway RMP 400 in Bullet (`robot.hpp`, RobotSpec)."},
+    {"proprioception", "Wheel encoders and the yaw-rate gyro (`proprioception.hpp`)."},
+    {"tracker", "Which tracker steers (`kind`), seed 000's triangle tracker's options "
+                "(`tracker/include/trail/tracker/triangle_tracker.hpp`) and seed 001's arc tracker's (`tracker.arc`, "
+                "`arc_tracker.hpp`)."},
+    {"planner", "The planner that turns the estimate into (v, omega) (`triangle_planner.hpp`, PlannerOptions)."},
+    {"run", "Stepping, failure rules, run mode and outputs (`sim/include/trail/sim/scenario.hpp`, RunSpec)."},
+    {"expect", "What the run must achieve to pass (see Expectations below)."}};
+
+}  // namespace
+
+std::string ScenarioReference() {
+  // The probe is a scenario of defaults (what a missing key gives) with
+  // every optional part: the pair, both Kinects, both lidar presets, a
+  // section, an obstacle and a prop.
+  Scenario probe;
+  probe.fisheye.enabled = true;
+  probe.kinects = {KinectLeft(), KinectRight()};
+  probe.lidars = {SickLms291(), HokuyoUrg04lx()};
+  probe.world.sections = {worlds::SectionSpec{}};
+  probe.world.sections[0].length_m = probe.world.trail.length_m;
+  probe.world.obstacles = {worlds::ObstacleSpec{}};
+  probe.world.props = {worlds::PropSpec{}};
+  probe.world.props[0].mesh = "meshes/stump.obj";
+  probe.Validate();
+  std::vector<KeyDoc> rows;
+  Documenter doc("", rows, probe);
+  DescribeScenario(doc, probe);
+  std::ostringstream md;
+  md << "# Scenario reference\n\n"
+        "Generated by `trailbed scenario-reference` from the scenario structs and their validation "
+        "(`sim/src/scenario.cpp`); do not edit by hand: a test checks that this file matches the build.\n\n"
+        "A scenario is a YAML map. Every key is optional and has the default below; an unknown key, a value of "
+        "the wrong type or out of range is an error naming the file, the line, the key and what is allowed. "
+        "Units are SI unless the key's suffix names another (`_deg`, `_hz`, `_mps`, ...). The *allowed* column "
+        "is what the validation says of a value it cannot take.\n\n"
+        "`include: BASE.yaml` (or a list of files) makes a file an override of its bases, named relative to the "
+        "including file: maps merge key by key, any other value (a number, a list) replaces the base's. The "
+        "structs' comments in the headers named below say what each key does.\n\n";
+  std::string section;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const KeyDoc& r = rows[i];
+    const std::string top = r.key.substr(0, r.key.find_first_of(".["));
+    if (top != section) {
+      section = top;
+      md << "\n## `" << top << "`\n\n";
+      for (const auto& [name, text] : kSections)
+        if (top == name) md << text << "\n\n";
+      md << "| key | type | default | unit | allowed |\n|---|---|---|---|---|\n";
+    }
+    std::string allowed = r.allowed;
+    for (char& c : allowed)
+      if (c == '|') c = '/';
+    md << "| `" << r.key << "` | " << r.type << " | " << r.default_value << " | " << r.unit << " | " << allowed << " |\n";
+  }
+  md << "\n## Expectations\n\n"
+        "`expect` maps a metric of the run's report to bounds, `{min: A}`, `{max: B}` or both; "
+        "`failure_reason: [..]` lists the reasons the run may end with. A run that misses one exits with code 3 "
+        "(`trailbed run`), and is a failure in `trailbed suite` (junit.xml, summary.html).\n\n"
+        "| metric | meaning |\n|---|---|\n";
+  const std::pair<const char*, const char*> meanings[] = {
+      {"autonomous_distance_m", "arc length (m) driven on its own before the first failure"},
+      {"total_autonomous_distance_m", "the sum over the segments between restarts (m)"},
+      {"longest_segment_m", "the longest segment (m)"},
+      {"interventions", "restarts (run.mode restarts or fixed_distance)"},
+      {"interventions_per_km", "restarts per km of autonomous distance"},
+      {"median_overlap", "median per-frame overlap of the estimate with the true trail, in [0, 1]"},
+      {"trail_reported_fraction", "fraction of frames in which the tracker reported a trail"},
+      {"odometry_drift_per_m", "wheel odometry's position error per metre driven"},
+      {"sim_time_s", "simulated time (s) when the run ended"},
+      {"frames", "tracker frames"},
+      {"kinect_valid_depth_fraction", "mean valid-depth fraction of the Kinects' frames"}};
+  for (const std::string& metric : ExpectableMetrics()) {
+    const char* meaning = "";
+    for (const auto& [name, text] : meanings)
+      if (metric == name) meaning = text;
+    md << "| `" << metric << "` | " << meaning << " |\n";
+  }
+  md << "\n`failure_reason` names: ";
+  for (size_t i = 0; i < FailureReasons().size(); ++i) md << (i ? ", " : "") << "`" << FailureReasons()[i] << "`";
+  md << ".\n";
+  return md.str();
 }
 
 const std::string& DefaultScenarioText() {

@@ -78,6 +78,49 @@ TEST(Loop, FallenBranchScenarioEndsInACollisionWithTheBranch) {
   EXPECT_EQ(report["collision_with"], "branch");
 }
 
+// The papers' live runs: after each failure a person puts the robot back
+// past where it got to, and it goes on. Over the first 70 m of the fallen
+// branch's trail it runs into the branch, is restarted past it, and
+// covers the route in segments that the report lists.
+TEST(Loop, WithRestartsTheRobotIsPutBackPastEachFailureAndCoversItsRoute) {
+  Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/fallen_branch.yaml");
+  s.run.mode = "fixed_distance";
+  s.run.distance_m = 70;
+  s.run.overlay_every_s = 0;
+  s.expect.bounds = {{"interventions", std::nullopt, 0.0}};  // missed on purpose: the branch is in the way
+  const fs::path out = OutDir("restarts");
+  const RunResult r = RunScenario(s, out.string());
+  ASSERT_GE(r.segments.size(), 2u);
+  EXPECT_EQ(r.segments[0].reason, "collision");
+  EXPECT_EQ(r.segments[0].collision_with, "branch");
+  EXPECT_NEAR(r.autonomous_distance_m, r.segments[0].distance_m(), 1e-12);
+  EXPECT_EQ(r.interventions, static_cast<int>(r.segments.size()) - 1);
+  for (size_t i = 1; i < r.segments.size(); ++i) {
+    // Each restart is restart_advance_m past the farthest point reached.
+    EXPECT_NEAR(r.segments[i].start_s_m, r.segments[i - 1].end_s_m + s.run.restart_advance_m, 1e-9);
+    EXPECT_GE(r.segments[i].start_t_s, r.segments[i - 1].end_t_s);
+  }
+  EXPECT_EQ(r.failure_reason, "end_of_trail");
+  // The route is covered: the last segment reached its end, or failed so
+  // near it that the next restart would have been past it.
+  const Segment& last = r.segments.back();
+  EXPECT_GE(last.end_s_m + (last.reason == "end_of_trail" ? 0.0 : s.run.restart_advance_m),
+            s.run.start_s_m + s.run.distance_m);
+  EXPECT_GT(r.total_autonomous_distance_m, r.autonomous_distance_m);
+  EXPECT_NEAR(r.interventions_per_km, 1000.0 * r.interventions / r.total_autonomous_distance_m, 1e-9);
+  // The expectation is checked, and fails as it should.
+  ASSERT_EQ(r.expectations.size(), 1u);
+  EXPECT_FALSE(r.passed());
+  EXPECT_NE(r.expectations[0].message.find("over"), std::string::npos) << r.expectations[0].message;
+  // The trace numbers the segments; the report lists them.
+  EXPECT_EQ(r.frames.front().segment, 0);
+  EXPECT_EQ(r.frames.back().segment, r.interventions);
+  const auto report = nlohmann::json::parse(Slurp(out / "report.json"));
+  EXPECT_EQ(report["segments"].size(), r.segments.size());
+  EXPECT_EQ(report["interventions"].get<int>(), r.interventions);
+  EXPECT_FALSE(report["passed"].get<bool>());
+}
+
 // Seed 001's arc tracker steering on its own rig: the omni_rig scenario
 // cut to the first 70 m of its park path (bridge included), the tracker
 // calibrated from the bed's fisheye_left.yaml.

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "trail/sim/bed.hpp"
 #include "trail/sim/scenario.hpp"
 
 namespace trail::sim {
@@ -234,6 +235,181 @@ TEST(Scenario, BadLidarsAreNamed) {
   EXPECT_NE(missing.find("lidars[0].model' is required"), std::string::npos) << missing;
   const std::string unknown = error("lidars: [{model: sick_lms291, colour: red}]\n");
   EXPECT_NE(unknown.find("unknown key 'lidars[0].colour'"), std::string::npos) << unknown;
+}
+
+}  // namespace
+}  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+bool Has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+std::string ParseError(const std::string& yaml) {
+  try {
+    ParseScenario(yaml, "test.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A folder of scenario files for one test, removed afterwards.
+class ScenarioFiles {
+ public:
+  explicit ScenarioFiles(const std::string& test)
+      : dir_(std::filesystem::temp_directory_path() / ("trailbed_scenario_" + test)) {
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_ / "base");
+  }
+  ~ScenarioFiles() { std::filesystem::remove_all(dir_); }
+  std::string Write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir_ / name) << text;
+    return (dir_ / name).string();
+  }
+
+ private:
+  std::filesystem::path dir_;
+};
+
+std::string LoadError(const std::string& path) {
+  try {
+    LoadScenario(path);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scenario, AnIncludedBaseIsOverriddenKeyByKey) {
+  const ScenarioFiles files("include");
+  files.Write("base/rig.yaml",
+              "name: rig\nseed: 4\ncamera: {width: 320, height: 240}\n"
+              "lidars: [{model: sick_lms291}, {model: hokuyo_urg04lx}]\nrun: {max_time_s: 60}\n");
+  const std::string path = files.Write("night.yaml",
+                                       "include: base/rig.yaml\ncamera: {height: 200}\n"
+                                       "lidars: [{model: sick_lms291}]\nrun: {mode: restarts}\n");
+  const Scenario s = LoadScenario(path);
+  EXPECT_EQ(s.name, "night");       // its own file's name, not the base's
+  EXPECT_EQ(s.seed, 4u);            // from the base
+  EXPECT_EQ(s.camera.width, 320);   // the base's, in a merged map
+  EXPECT_EQ(s.camera.height, 200);  // overridden
+  ASSERT_EQ(s.lidars.size(), 1u);   // a list replaces the base's
+  EXPECT_DOUBLE_EQ(s.run.max_time_s, 60);
+  EXPECT_EQ(s.run.mode, "restarts");
+  ASSERT_EQ(s.files.size(), 2u);
+  EXPECT_TRUE(Has(s.files[1], "rig.yaml"));
+}
+
+TEST(Scenario, IncludeErrorsNameTheFileThatHasThem) {
+  const ScenarioFiles files("include_errors");
+  files.Write("base/bad_key.yaml", "camera:\n  widht: 3\n");
+  const std::string e = LoadError(files.Write("a.yaml", "include: base/bad_key.yaml\n"));
+  EXPECT_TRUE(Has(e, "bad_key.yaml:2")) << e;
+  EXPECT_TRUE(Has(e, "unknown key 'camera.widht'")) << e;
+  // Out of range in the base: found on its own line there.
+  files.Write("base/bad_value.yaml", "seed: 3\ncamera:\n  width: 3\n");
+  const std::string r = LoadError(files.Write("b.yaml", "include: base/bad_value.yaml\nseed: 5\n"));
+  EXPECT_TRUE(Has(r, "bad_value.yaml:3")) << r;
+  EXPECT_TRUE(Has(r, "camera.width")) << r;
+  EXPECT_TRUE(Has(r, "[16, 4096]")) << r;
+  const std::string missing = LoadError(files.Write("c.yaml", "seed: 2\ninclude: base/none.yaml\n"));
+  EXPECT_TRUE(Has(missing, "c.yaml:2")) << missing;
+  EXPECT_TRUE(Has(missing, "'base/none.yaml' not found")) << missing;
+  files.Write("loop_a.yaml", "include: loop_b.yaml\n");
+  const std::string loop = LoadError(files.Write("loop_b.yaml", "include: loop_a.yaml\n"));
+  EXPECT_TRUE(Has(loop, "includes itself")) << loop;
+  const std::string type = LoadError(files.Write("d.yaml", "include: {file: x}\n"));
+  EXPECT_TRUE(Has(type, "must be a scenario file or a list of them")) << type;
+}
+
+TEST(Scenario, AnOutOfRangeValueNamesItsLine) {
+  const std::string e = ParseError("seed: 1\nrun:\n  max_time_s: 60\n  tip_over_deg: 120\n");
+  EXPECT_TRUE(Has(e, "test.yaml:4")) << e;
+  EXPECT_TRUE(Has(e, "run.tip_over_deg")) << e;
+  EXPECT_TRUE(Has(e, "(0, 90]")) << e;
+  const std::string item = ParseError("lidars:\n  - {model: sick_lms291}\n  - {model: hokuyo_urg04lx, max_range_m: 500}\n");
+  EXPECT_TRUE(Has(item, "test.yaml:3")) << item;
+}
+
+TEST(Scenario, ExpectationsAreReadStrictly) {
+  const Scenario s = ParseScenario(
+      "expect:\n  autonomous_distance_m: {min: 300}\n  interventions_per_km: {max: 4}\n"
+      "  median_overlap: {min: 0.5, max: 1}\n  failure_reason: [end_of_trail, time_limit]\n",
+      "x");
+  ASSERT_EQ(s.expect.bounds.size(), 3u);
+  EXPECT_EQ(s.expect.bounds[0].metric, "autonomous_distance_m");
+  EXPECT_DOUBLE_EQ(*s.expect.bounds[0].min, 300);
+  EXPECT_FALSE(s.expect.bounds[0].max);
+  EXPECT_DOUBLE_EQ(*s.expect.bounds[1].max, 4);
+  EXPECT_EQ(s.expect.failure_reasons, (std::vector<std::string>{"end_of_trail", "time_limit"}));
+  const std::string unknown = ParseError("expect:\n  distance: {min: 3}\n");
+  EXPECT_TRUE(Has(unknown, "test.yaml:2")) << unknown;
+  EXPECT_TRUE(Has(unknown, "unknown key 'expect.distance'")) << unknown;
+  EXPECT_TRUE(Has(unknown, "autonomous_distance_m")) << unknown;
+  EXPECT_TRUE(Has(ParseError("expect:\n  median_overlap: {min: 0.9, max: 0.5}\n"), "is above max"));
+  EXPECT_TRUE(Has(ParseError("expect:\n  median_overlap: {}\n"), "needs min, max or both"));
+  EXPECT_TRUE(Has(ParseError("expect:\n  median_overlap: {least: 1}\n"), "unknown key 'expect.median_overlap.least'"));
+  const std::string reason = ParseError("expect:\n  failure_reason: [crashed]\n");
+  EXPECT_TRUE(Has(reason, "'crashed'")) << reason;
+  EXPECT_TRUE(Has(reason, "end_of_trail")) << reason;
+}
+
+TEST(Scenario, RunModesAreChecked) {
+  EXPECT_TRUE(Has(ParseError("run: {mode: forever}\n"), "until_failure, restarts, fixed_distance"));
+  EXPECT_TRUE(Has(ParseError("run: {mode: fixed_distance}\n"), "run.distance_m"));
+  EXPECT_TRUE(Has(ParseError("world: {trail: {length_m: 100}}\nrun: {distance_m: 95}\n"), "start_s_m + distance_m"));
+  const Scenario s = ParseScenario("world: {trail: {length_m: 100}}\nrun: {mode: fixed_distance, distance_m: 50}\n", "x");
+  EXPECT_EQ(s.run.mode, "fixed_distance");
+  EXPECT_EQ(s.run.max_interventions, 100);
+}
+
+TEST(Scenario, TheReferenceListsEveryKeyWithWhatItAllows) {
+  const std::string md = ScenarioReference();
+  // Keys from every part, with the rules the validation enforces.
+  EXPECT_TRUE(Has(md, "| `camera.width` | integer | 640 |  | must be in [16, 4096] |")) << md.substr(0, 3000);
+  EXPECT_TRUE(Has(md, "| `run.tip_over_deg` | number | 45 | deg | must be in (0, 90] |"));
+  EXPECT_TRUE(Has(md, "`lidars[].model`"));
+  EXPECT_TRUE(Has(md, "sick_lms291: 8; hokuyo_urg04lx: 4"));  // max_range_m per preset
+  EXPECT_TRUE(Has(md, "`tracker.arc.d_max`"));
+  EXPECT_TRUE(Has(md, "`world.sections[].material`"));
+  EXPECT_TRUE(Has(md, "| `interventions_per_km` |"));
+  EXPECT_TRUE(Has(md, "| `light.sky_model` | string | `manual` |"));
+}
+
+}  // namespace
+}  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+TEST(Expectations, AreCheckedAgainstARunsResult) {
+  RunResult r;
+  r.autonomous_distance_m = 212.4;
+  r.median_overlap = 0.8;
+  r.failure_reason = "off_trail";
+  Expectations expect;
+  expect.bounds = {{"autonomous_distance_m", 300.0, std::nullopt},
+                   {"median_overlap", 0.6, 1.0},
+                   {"kinect_valid_depth_fraction", 0.5, std::nullopt}};
+  expect.failure_reasons = {"end_of_trail", "time_limit"};
+  const std::vector<ExpectationOutcome> got = CheckExpectations(expect, r);
+  ASSERT_EQ(got.size(), 4u);
+  EXPECT_FALSE(got[0].passed);
+  EXPECT_EQ(got[0].message, "autonomous_distance_m = 212.4, expected >= 300 (87.6 short)");
+  EXPECT_TRUE(got[1].passed) << got[1].message;
+  EXPECT_FALSE(got[2].passed);  // a run without Kinects has no valid fraction
+  EXPECT_NE(got[2].message.find("no such value"), std::string::npos);
+  EXPECT_FALSE(got[3].passed);
+  EXPECT_EQ(got[3].message, "failure_reason = off_trail, expected one of: end_of_trail, time_limit");
+  r.expectations = got;
+  EXPECT_FALSE(r.passed());
+  r.expectations = CheckExpectations(Expectations{{{"median_overlap", std::nullopt, 0.9}}, {"off_trail"}}, r);
+  EXPECT_TRUE(r.passed());
+  // Every metric `expect` accepts has a value in a run's result.
+  RunResult with_kinects;
+  with_kinects.kinect_frames = 2;
+  for (const std::string& m : ExpectableMetrics()) EXPECT_TRUE(MetricValue(with_kinects, m).has_value()) << m;
 }
 
 }  // namespace

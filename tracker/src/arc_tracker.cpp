@@ -19,8 +19,10 @@ void Require(bool ok, const std::string& key, double value, const char* rule) {
 
 void GroundLookupOptions::Validate() const {
   Require(max_range_m > 0 && max_range_m <= 100, "ground.max_range_m", max_range_m, "must be in (0, 100]");
-  for (int a = 0; a < 3; ++a)
+  for (int a = 0; a < 3; ++a) {
+    Require(std::isfinite(body_min[a]), "ground.body_min", body_min[a], "must be finite");
     Require(body_max[a] >= body_min[a], "ground.body_max", body_max[a], "must not be below body_min on any axis");
+  }
 }
 
 GroundLookup::GroundLookup(const FisheyeModel& camera, cv::Size processing, const GroundLookupOptions& options)
@@ -62,6 +64,8 @@ void ArcTrackerOptions::Validate() const {
           "must be in [0, 1]");
   Require(weight_exponent >= 1 && weight_exponent <= 64, "weight_exponent", weight_exponent, "must be in [1, 64]");
   Require(min_region_pixels >= 1, "min_region_pixels", min_region_pixels, "must be >= 1");
+  Require(confidence_threshold >= 0 && confidence_threshold <= 1, "confidence_threshold", confidence_threshold,
+          "must be in [0, 1]");
   Require(processing_size.width >= 16 && processing_size.height >= 12, "processing_size", processing_size.width,
           "must be at least 16x12");
   Require(appearance_weight >= 0 && appearance_weight <= 10, "appearance_weight", appearance_weight, "must be in [0, 10]");

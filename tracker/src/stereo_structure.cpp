@@ -57,6 +57,10 @@ void StereoOptions::Validate() const {
   Require(grid_half_width_m > 0 && grid_half_width_m <= 50, k + "grid_half_width_m", grid_half_width_m,
           "must be in (0, 50]");
   Require(max_range_m > 0, k + "max_range_m", max_range_m, "must be > 0");
+  for (int a = 0; a < 3; ++a) {
+    Require(std::isfinite(body_min[a]), k + "body_min", body_min[a], "must be finite");
+    Require(body_max[a] >= body_min[a], k + "body_max", body_max[a], "must not be below body_min on any axis");
+  }
 }
 
 std::optional<float> HeightMap::At(double x, double y) const {

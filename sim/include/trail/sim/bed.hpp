@@ -5,6 +5,9 @@
 /// and the report of one run.
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +18,7 @@ namespace trail::sim {
 /// One camera frame of a run, as written to trace.csv.
 struct FrameRecord {
   double t_s{0};
+  int segment{0};                                    // 0 until the first restart, then 1, ...
   double x_m{0}, y_m{0}, z_m{0}, yaw_rad{0};        // vehicle pose (truth)
   double s_m{0}, lateral_m{0}, heading_error_rad{0}, width_m{0};  // truth vs trail
   tracker::Triangle triangle;                        // estimate (image px)
@@ -42,20 +46,49 @@ struct StageTimes {
   double waiting_for_tracker_s{0};
 };
 
+/// One expectation of the scenario (`expect`) checked against a run.
+struct ExpectationOutcome {
+  /// The metric (or "failure_reason").
+  std::string metric;
+  bool passed{false};
+  /// What was expected and what the run gave, e.g. "autonomous_distance_m
+  /// = 212.4, expected >= 300 (88 short)".
+  std::string message;
+};
+
+/// A stretch the robot drove on its own: from the start or a restart to
+/// the failure that ended it (or the end of the route).
+struct Segment {
+  double start_s_m{0}, end_s_m{0};  // arc length where it began, and the farthest it reached
+  double start_t_s{0}, end_t_s{0};
+  std::string reason;               // what ended it (RunResult::failure_reason's names)
+  std::string collision_with;       // for a collision: the asset run into
+  double distance_m() const { return end_s_m - start_s_m; }
+};
+
 /// Outcome of one run.
 struct RunResult {
-  /// Arc length (m) covered along the centreline before the run ended.
+  /// Arc length (m) covered along the centreline before the first failure.
   double autonomous_distance_m{0};
-  /// off_trail, collision, no_progress, tracker_lost, tipped_over,
-  /// end_of_trail, time_limit.
+  /// Why the run ended: off_trail, collision, no_progress, tracker_lost,
+  /// tipped_over (these only with run.mode until_failure), end_of_trail
+  /// (the end of the route), time_limit, intervention_limit.
   std::string failure_reason;
-  /// For a collision: the asset the robot's body ran into (e.g. "log"),
-  /// where (m, world) and at what speed (m/s).
+  /// Every stretch driven on its own (one with until_failure); the sum of
+  /// their distances, the longest, the restarts between them, and restarts
+  /// per km of autonomous distance (the papers' live-run figures).
+  std::vector<Segment> segments;
+  double total_autonomous_distance_m{0};
+  double longest_segment_m{0};
+  int interventions{0};
+  double interventions_per_km{0};
+  /// For a collision (the run's first): the asset the robot's body ran
+  /// into (e.g. "log"), where (m, world) and at what speed (m/s).
   std::string collision_with;
   Eigen::Vector3d collision_at_m{0, 0, 0};
   double collision_speed_mps{0};
-  /// Odometry's position error (m) against the true pose when the run ended,
-  /// per metre driven.
+  /// Odometry's position error (m) against the true pose at the end of
+  /// each segment, per metre driven (summed over segments).
   double odometry_drift_per_m{0};
   double sim_time_s{0};
   double wall_time_s{0};
@@ -74,13 +107,38 @@ struct RunResult {
   long kinect_frames{0};
   double kinect_valid_sum{0};
   std::uint64_t world_hash{0};
+  /// The scenario's expectations checked against this run, in its order.
+  std::vector<ExpectationOutcome> expectations;
+  /// Every expectation met (true when there are none).
+  bool passed() const;
+};
+
+/// The value of one of ExpectableMetrics() in `result` (nullopt when the
+/// run has none, e.g. the Kinects' valid fraction of a run without Kinects).
+std::optional<double> MetricValue(const RunResult& result, const std::string& metric);
+
+/// Checks `expect` against `result`.
+std::vector<ExpectationOutcome> CheckExpectations(const Expectations& expect, const RunResult& result);
+
+/// How far a run has got, for a progress display.
+struct RunProgress {
+  double sim_time_s{0}, max_time_s{0};
+  /// Arc length gained so far, and what is left to the end of the trail (m).
+  double distance_m{0}, route_m{0};
+  /// Fraction done: the larger of distance and time.
+  double fraction() const {
+    return std::min(1.0, std::max(route_m > 0 ? distance_m / route_m : 0.0, max_time_s > 0 ? sim_time_s / max_time_s : 0.0));
+  }
 };
 
 /// Runs `scenario` until its first failure. When `out_dir` is not empty, it
 /// holds afterwards: camera.yaml (the calibration the tracker read),
 /// trace.csv, overlays/*.png, lidar_<name>.csv when run.record_scans, and
 /// report.json (written last, atomically).
-RunResult RunScenario(const Scenario& scenario, const std::string& out_dir);
+/// `progress`, when given, is called once per simulated second (it cannot
+/// change the run).
+RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
+                      const std::function<void(const RunProgress&)>& progress = {});
 
 /// Draws the estimated triangle (red LAB, green AB, blue L) and the true
 /// trail's outline (yellow) on a copy of `bgr`.

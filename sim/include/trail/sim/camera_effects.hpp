@@ -81,8 +81,9 @@ struct CameraEffectsSpec {
   /// Shutter time (s) of a frame taken at `exposure`.
   double ShutterSeconds(double exposure) const;
 
-  /// Throws std::invalid_argument naming camera.effects.<key>.
-  void Validate() const;
+  /// Throws std::invalid_argument naming <prefix>.<key> (the effects of the
+  /// camera at `prefix`).
+  void Validate(const std::string& prefix = "camera.effects") const;
 };
 
 /// The camera's state from frame to frame (exposure and white balance

@@ -5,6 +5,7 @@
 /// the file, the key and the allowed values).
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -56,12 +57,51 @@ struct RunSpec {
   /// Write every lidar scan to lidar_<name>.csv (large: a SICK at 75 Hz
   /// writes 4.5 k scans a minute).
   bool record_scans{false};
+  /// How the run goes on after a failure: "until_failure" (it ends there),
+  /// "restarts" (as in the papers' live runs, a person puts the robot back
+  /// on the centreline restart_advance_m past the farthest point it reached,
+  /// facing along the trail, and it goes on to the end of its route), or
+  /// "fixed_distance" (restarts over a route of exactly distance_m).
+  std::string mode{"until_failure"};
+  /// Length (m) of the route from start_s_m (0: to the end of the trail, less
+  /// end_margin_m). Required (> 0) by fixed_distance. >= 0.
+  double distance_m{0.0};
+  /// Where a restart puts the robot: this far (m) past the farthest arc
+  /// length it reached (past the log it ran into). In [0, 50].
+  double restart_advance_m{2.0};
+  /// The run ends (intervention_limit) at this many restarts. >= 1.
+  int max_interventions{100};
 
   void Validate() const;
 };
 
+/// A bound on one metric of a run's report (`expect.<metric>: {min, max}`).
+struct MetricBound {
+  std::string metric;
+  std::optional<double> min, max;
+};
+
+/// What a run must achieve to pass (`expect`): what a regression scenario
+/// promises, so that a drop is caught.
+struct Expectations {
+  /// Bounds on report metrics, in the order the file gives them.
+  std::vector<MetricBound> bounds;
+  /// `expect.failure_reason: [..]`: the run must end for one of these
+  /// reasons (empty: any).
+  std::vector<std::string> failure_reasons;
+
+  bool empty() const { return bounds.empty() && failure_reasons.empty(); }
+};
+
+/// The metrics `expect` may bound: the deterministic numbers of a run's
+/// report (never wall time).
+const std::vector<std::string>& ExpectableMetrics();
+/// The reasons a run ends (RunResult::failure_reason).
+const std::vector<std::string>& FailureReasons();
+
 struct Scenario {
-  /// Name used in reports.
+  /// Name used in reports. A scenario file that does not set it (itself,
+  /// not through an include) is named after the file.
   std::string name{"default"};
   /// Seed of every random stream of the run (world, tracker).
   std::uint64_t seed{1};
@@ -86,6 +126,11 @@ struct Scenario {
   tracker::ArcTrackerOptions arc_tracker;
   tracker::PlannerOptions planner;
   RunSpec run;
+  /// What the run must achieve (`expect`; none by default).
+  Expectations expect;
+  /// The files this scenario was read from: itself, then what it includes,
+  /// nearest first (empty for a scenario parsed from text).
+  std::vector<std::string> files;
 
   /// Checks every part; throws std::invalid_argument naming the key.
   void Validate() const;
@@ -97,10 +142,17 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Parses YAML text; `source` names it in error messages.
+/// Parses YAML text; `source` names it in error messages. An `include`
+/// is read relative to `source`'s folder.
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source);
-/// Reads and parses a scenario file.
+/// Reads and parses a scenario file. `include: BASE.yaml` (a path relative
+/// to the including file, or a list of them, later ones overriding earlier
+/// ones) makes the file an override of its bases: maps merge key by key,
+/// any other value (a number, a list) replaces the base's.
 Scenario LoadScenario(const std::string& path);
+/// docs/scenario-reference.md: every key with its type, default, unit and
+/// allowed values, generated from the structs and their validation.
+std::string ScenarioReference();
 /// The embedded default scenario (a copy of scenarios/default.yaml).
 Scenario DefaultScenario();
 /// Text of the embedded default scenario.

@@ -1,0 +1,16 @@
+# A forest trail covered in leaf litter: the tread's colour close to the
+# forest floor's, the low-contrast case of seed 000.
+include: ../include/regression_rig.yaml
+seed: 31
+world:
+  sections: [{type: forest, length_m: 320, material: leaf_litter}]
+light: {sun_azimuth_deg: 180, sun_elevation_deg: 35}
+# Expected of the current trackers, with a margin (measured on this build:
+# 183.0 m to the first failure, 307.0 m on its own in all,
+# 3.3 interventions per km, median overlap 0.916).
+expect:
+  autonomous_distance_m: {min: 145}
+  total_autonomous_distance_m: {min: 280}
+  interventions_per_km: {max: 8}
+  median_overlap: {min: 0.85}
+  failure_reason: [end_of_trail]

@@ -1,0 +1,16 @@
+# A sun 8 degrees up, straight ahead of the robot for much of the trail:
+# glare, long shadows, the camera's auto-exposure fighting the sky.
+include: ../include/regression_rig.yaml
+seed: 29
+world:
+  sections: [{type: mixed, length_m: 320, material: dirt}]
+light: {sun_azimuth_deg: 90, sun_elevation_deg: 8}
+# Expected of the current trackers, with a margin (measured on this build:
+# 63.4 m to the first failure, 297.0 m on its own in all,
+# 20.2 interventions per km, median overlap 0.900).
+expect:
+  autonomous_distance_m: {min: 50}
+  total_autonomous_distance_m: {min: 270}
+  interventions_per_km: {max: 34}
+  median_overlap: {min: 0.80}
+  failure_reason: [end_of_trail]

@@ -1,0 +1,17 @@
+# A park trail with a 60 m wooden bridge over a gully (seed 001's park).
+include: ../include/regression_rig.yaml
+seed: 26
+world:
+  sections: [{type: park, length_m: 320}]
+  trail: {sharp_turns_per_km: 0}
+  bridge: {length_m: 60}
+light: {sun_azimuth_deg: 250, sun_elevation_deg: 30}
+# Expected of the current trackers, with a margin (measured on this build:
+# 36.2 m to the first failure, 299.0 m on its own in all,
+# 16.7 interventions per km, median overlap 0.908).
+expect:
+  autonomous_distance_m: {min: 25}
+  total_autonomous_distance_m: {min: 270}
+  interventions_per_km: {max: 29}
+  median_overlap: {min: 0.85}
+  failure_reason: [end_of_trail]

@@ -1,0 +1,19 @@
+# Dusk (seed 002): the sun 2 degrees up, the camera near its exposure
+# limit, both Kinects measuring (their depth is valid again as the sun
+# fades).
+include: ../include/regression_rig.yaml
+seed: 27
+light: {sun_azimuth_deg: 260, sun_elevation_deg: 2, sun_intensity: 0.12, sky_intensity: 0.08}
+kinects:
+  - {side: left}
+  - {side: right}
+# Expected of the current trackers, with a margin (measured on this build:
+# 309.0 m to the first failure, 309.0 m on its own in all,
+# 0.0 interventions per km, median overlap 0.902).
+expect:
+  autonomous_distance_m: {min: 245}
+  total_autonomous_distance_m: {min: 280}
+  interventions_per_km: {max: 3}
+  median_overlap: {min: 0.85}
+  kinect_valid_depth_fraction: {min: 0.70}
+  failure_reason: [end_of_trail]
