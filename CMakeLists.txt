@@ -22,7 +22,7 @@ include(TrailHelpers)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(Bullet REQUIRED)   # CMake's FindBullet, not Bullet's CONFIG file
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(assimp REQUIRED)
 find_package(embree 3 REQUIRED)  # ray casting for the lidars
@@ -31,6 +31,7 @@ find_package(PCL 1.10 QUIET REQUIRED COMPONENTS common)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(NLopt REQUIRED)  # trailbed tune's derivative-free optimisers
 find_package(Threads REQUIRED)
 
 add_subdirectory(tracker)

@@ -21,8 +21,12 @@ add_library(trail_sim
   src/ray_scene.cpp
   src/renderer.cpp
   src/robot.cpp
+  src/run_report.cpp
+  src/plot.cpp
   src/scenario.cpp
   src/suite.cpp
+  src/sweep.cpp
+  src/tune.cpp
   src/world_map.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp")
 add_library(trail::sim ALIAS trail_sim)
@@ -31,8 +35,8 @@ target_include_directories(trail_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(trail_sim SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
 target_link_libraries(trail_sim
   PUBLIC trail::worlds trail::tracker opencv_core
-  PRIVATE PkgConfig::OSMESA ${BULLET_LIBRARIES} opencv_imgproc opencv_imgcodecs
-          yaml-cpp nlohmann_json::nlohmann_json assimp::assimp embree)
+  PRIVATE PkgConfig::OSMESA ${BULLET_LIBRARIES} opencv_imgproc opencv_imgcodecs opencv_videoio
+          yaml-cpp nlohmann_json::nlohmann_json assimp::assimp embree NLopt::nlopt)
 # Where the built-in meshes live (overridable at run time by TRAILBED_ASSETS).
 target_compile_definitions(trail_sim PRIVATE TRAIL_BUILTIN_MESH_DIR="${PROJECT_SOURCE_DIR}/assets/meshes")
 

@@ -10,7 +10,7 @@ trail_add_test(test_worlds SOURCES worlds/test_world.cpp worlds/test_objects.cpp
 trail_add_test(test_sim
   SOURCES sim/test_renderer.cpp sim/test_physics.cpp sim/test_scenario.cpp sim/test_world_map.cpp
           sim/test_lidar.cpp sim/test_camera_effects.cpp sim/test_fisheye.cpp
-          sim/test_kinect.cpp sim/test_light.cpp
+          sim/test_kinect.cpp sim/test_light.cpp sim/test_tune.cpp
   LIBS trail::sim opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 # The closed loop: long (tens of seconds), labelled so a short set can skip it.
@@ -69,3 +69,15 @@ foreach(file ${regression_files})
   add_test(NAME scenario.${name} COMMAND trailbed run ${file} --out ${CMAKE_CURRENT_BINARY_DIR}/scenarios/${name})
   set_tests_properties(scenario.${name} PROPERTIES LABELS "scenario;regression" TIMEOUT 1800)
 endforeach()
+
+# Sweeps (local, and sharded through GNU parallel + merged) and tuning.
+add_test(NAME sweep_and_tune
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/suite/test_sweep_tune.sh $<TARGET_FILE:trailbed>
+                 ${CMAKE_CURRENT_BINARY_DIR}/sweep_tune)
+set_tests_properties(sweep_and_tune PROPERTIES LABELS "integration" TIMEOUT 900)
+
+# The HTML reports render in headless Chromium: every image, plot and video loads.
+add_test(NAME reports_render_in_chromium
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/reports_render.sh $<TARGET_FILE:trailbed>
+                 ${CMAKE_CURRENT_BINARY_DIR}/reports)
+set_tests_properties(reports_render_in_chromium PROPERTIES LABELS "integration" TIMEOUT 600)

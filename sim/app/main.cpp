@@ -9,7 +9,9 @@
 //   trailbed check FILE...                   validate scenario files
 //   trailbed scenario-reference [--out FILE] every scenario key: type, default, unit, allowed values
 //   trailbed suite DIR|FILE... [-j N]        many runs, one process each: junit.xml, summary.json/html
-//   trailbed merge DIR... --out DIR          combine a sharded suite's folders
+//   trailbed sweep FILE [-j N]               vary scenario keys, plot the metric against them
+//   trailbed merge DIR... --out DIR          combine a sharded suite's (or sweep's) folders
+//   trailbed tune FILE [-j N]                maximise a metric over scenarios by changing keys (NLopt)
 
 #include <CLI/CLI.hpp>
 #include <unistd.h>
@@ -36,6 +38,8 @@
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/scenario.hpp"
 #include "trail/sim/suite.hpp"
+#include "trail/sim/sweep.hpp"
+#include "trail/sim/tune.hpp"
 #include "trail/sim/world_map.hpp"
 #include "trail/tracker/triangle_tracker.hpp"
 
@@ -165,11 +169,57 @@ int Run(const std::string& scenario_path, std::string out_dir) {
   return r.passed() ? 0 : kExpectationsNotMet;
 }
 
+// What a YAML file in scenarios/ is: a sweep (parameters + scenario), a
+// tuning file (parameters + scenarios) or a scenario.
+std::string KindOf(const std::string& file) {
+  std::ifstream in(file);
+  std::string line;
+  bool parameters = false, scenario = false, scenarios = false;
+  while (std::getline(in, line)) {
+    parameters = parameters || line.rfind("parameters:", 0) == 0;
+    scenario = scenario || line.rfind("scenario:", 0) == 0;
+    scenarios = scenarios || line.rfind("scenarios:", 0) == 0;
+  }
+  return !parameters ? "scenario" : scenarios ? "tuning" : scenario ? "sweep" : "scenario";
+}
+
+// A sweep's or tuning file's scenarios, each written and loaded in a
+// scratch folder (removed); returns how many.
+size_t CheckRuns(const std::string& file, const std::string& kind) {
+  const fs::path scratch = fs::temp_directory_path() / ("trailbed_check_" + std::to_string(getpid()));
+  fs::remove_all(scratch);
+  size_t n = 0;
+  try {
+    if (kind == "sweep") {
+      const trail::sim::SweepSpec spec = trail::sim::LoadSweep(file);
+      n = trail::sim::WriteSweepScenarios(spec, trail::sim::PlanSweep(spec), scratch.string()).size();
+    } else {
+      const trail::sim::TuneSpec spec = trail::sim::LoadTune(file);
+      std::vector<std::pair<std::string, std::string>> keys;
+      for (const auto& p : spec.parameters) keys.emplace_back(p.key, std::to_string(p.start));
+      for (const std::string& s : spec.scenarios)
+        trail::sim::WriteOverrideScenario(s, scratch.string(), "start_" + std::to_string(n++), std::nullopt, keys,
+                                          spec.overrides, file, "a check of " + file);
+    }
+  } catch (...) {
+    fs::remove_all(scratch);
+    throw;
+  }
+  fs::remove_all(scratch);
+  return n;
+}
+
 // Loads every file; prints one line per file; 2 when any is bad.
 int Check(const std::vector<std::string>& files) {
   int bad = 0;
   for (const std::string& f : files) {
     try {
+      const std::string kind = fs::is_regular_file(f) ? KindOf(f) : "scenario";
+      if (kind != "scenario") {
+        const size_t runs = CheckRuns(f, kind);
+        std::printf("ok: %s (%s of %zu scenarios)\n", f.c_str(), kind.c_str(), runs);
+        continue;
+      }
       const trail::sim::Scenario s = trail::sim::LoadScenario(f);
       std::printf("ok: %s (scenario '%s'%s)\n", f.c_str(), s.name.c_str(),
                   s.files.size() > 1 ? (", with " + std::to_string(s.files.size() - 1) + " included").c_str() : "");
@@ -199,15 +249,75 @@ int SuiteOutcome(const std::vector<trail::sim::SuiteCase>& cases, const std::str
   return passed == cases.size() ? 0 : kExpectationsNotMet;
 }
 
-int Suite(trail::sim::SuiteOptions options, const std::string& shard) {
+int Suite(trail::sim::SuiteOptions options, const std::string& shard, const std::string& sweep_file) {
   if (!shard.empty()) options.shard = trail::sim::Shard::Parse(shard);
   if (options.trailbed.empty()) options.trailbed = fs::read_symlink("/proc/self/exe").string();
+  const std::string what = sweep_file.empty() ? "suite" : "sweep";
   ProgressPrinter printer;
-  const auto cases = trail::sim::RunSuite(options, [&](const trail::sim::SuiteProgress& p) {
-    printer.Update("suite " + trail::sim::ProgressLine(p, 20), p.finished.empty() ? "" : "suite: " + p.finished);
-  });
+  auto progress = [&](const trail::sim::SuiteProgress& p) {
+    printer.Update(what + " " + trail::sim::ProgressLine(p, 20), p.finished.empty() ? "" : what + ": " + p.finished);
+  };
+  if (sweep_file.empty()) {
+    const auto cases = trail::sim::RunSuite(options, progress);
+    printer.Done();
+    return SuiteOutcome(cases, options.out_dir);
+  }
+  const trail::sim::SweepSpec spec = trail::sim::LoadSweep(sweep_file);
+  if (options.out_dir.empty()) options.out_dir = (fs::path("trailbed-out") / ("sweep_" + spec.name)).string();
+  const auto cases = trail::sim::RunSweep(spec, options, progress);
   printer.Done();
-  return SuiteOutcome(cases, options.out_dir);
+  size_t errors = 0;
+  for (const auto& c : cases) errors += c.status == "error";
+  std::printf("sweep '%s': %zu runs (%zu errors) of %s; report: %s\n", spec.name.c_str(), cases.size(), errors,
+              spec.metric.c_str(), (fs::path(options.out_dir) / "sweep.html").string().c_str());
+  return errors == 0 ? 0 : kExpectationsNotMet;
+}
+
+int Tune(const std::string& file, trail::sim::SuiteOptions options) {
+  const trail::sim::TuneSpec spec = trail::sim::LoadTune(file);
+  if (options.out_dir.empty()) options.out_dir = (fs::path("trailbed-out") / ("tune_" + spec.name)).string();
+  if (options.trailbed.empty()) options.trailbed = fs::read_symlink("/proc/self/exe").string();
+  const size_t runs = spec.scenarios.size() * spec.seeds.size();
+  std::printf("trailbed: tuning '%s' (%s, at most %d evaluations of %zu runs each)\n", spec.name.c_str(),
+              spec.algorithm.c_str(), spec.max_evaluations, runs);
+  std::fflush(stdout);
+  const auto start = std::chrono::steady_clock::now();
+  const trail::sim::TuneResult r =
+      trail::sim::RunTune(spec, options, [&](int n, const trail::sim::TuneEvaluation& e, double best) {
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::string values;
+        for (size_t k = 0; k < spec.parameters.size(); ++k) {
+          char buf[96];
+          std::snprintf(buf, sizeof buf, "%s%s=%.4g", k ? ", " : "", spec.parameters[k].key.c_str(), e.x[k]);
+          values += buf;
+        }
+        // Every evaluation is a line (a person reads the optimiser's path);
+        // the ETA assumes every evaluation takes as long as those so far.
+        std::fprintf(stderr, "tune: evaluation %d/%d  %s -> %.4g (best %.4g)  ETA %s\n", n + 1, spec.max_evaluations,
+                     values.c_str(), e.value, best, Eta(wall / (n + 1) * (spec.max_evaluations - n - 1)).c_str());
+      });
+  std::printf("best mean %s: %.4g (start %.4g) after %zu evaluations (%s)\n", spec.objective.c_str(), r.best_value,
+              r.history.front().value, r.history.size(), r.stopped_by.c_str());
+  for (size_t k = 0; k < spec.parameters.size(); ++k)
+    std::printf("  %s: %.6g\n", spec.parameters[k].key.c_str(), r.best_x[k]);
+  std::printf("report: %s; tuned scenarios in %s\n", (fs::path(options.out_dir) / "tune.html").string().c_str(),
+              (fs::path(options.out_dir) / "tuned").string().c_str());
+  return 0;
+}
+
+// A suite's shards merged; a sweep's too (its plan comes along).
+int Merge(const std::vector<std::string>& dirs, const std::string& out) {
+  const auto cases = trail::sim::MergeSuites(dirs, out);
+  for (const std::string& d : dirs) {
+    const fs::path plan = fs::path(d) / "sweep_plan.json";
+    if (!fs::is_regular_file(plan)) continue;
+    if (fs::weakly_canonical(plan) != fs::weakly_canonical(fs::path(out) / "sweep_plan.json"))
+      fs::copy_file(plan, fs::path(out) / "sweep_plan.json", fs::copy_options::overwrite_existing);
+    trail::sim::WriteSweepReport(cases, out);
+    std::printf("sweep report: %s\n", (fs::path(out) / "sweep.html").string().c_str());
+    break;
+  }
+  return SuiteOutcome(cases, out);
 }
 
 int World(const std::string& scenario_path, std::string out_dir) {
@@ -596,8 +706,8 @@ int main(int argc, char** argv) {
                      "Use the scenario's tracker.arc range and limits instead of Table I's (d_max 2 m, kappa 0)");
 
   std::vector<std::string> check_files;
-  auto* check = app.add_subcommand("check", "Validate scenario files (exit 2 when any is bad)");
-  check->add_option("files", check_files, "Scenario YAML files")->required();
+  auto* check = app.add_subcommand("check", "Validate scenario, sweep and tuning files (exit 2 when any is bad)");
+  check->add_option("files", check_files, "YAML files")->required();
 
   trail::sim::SuiteOptions suite_options;
   std::string shard;
@@ -615,6 +725,32 @@ int main(int argc, char** argv) {
   auto* reference = app.add_subcommand("scenario-reference",
                                        "Write the scenario keys' reference (docs/scenario-reference.md) from the structs");
   reference->add_option("--out", reference_out, "Output file (default: standard output)");
+
+  std::string sweep_file;
+  trail::sim::SuiteOptions sweep_options;
+  sweep_options.out_dir.clear();
+  std::string sweep_shard;
+  auto* sweep = app.add_subcommand("sweep", "Vary scenario keys over a grid or random samples, plot the metric");
+  sweep->add_option("file", sweep_file, "Sweep YAML file")->required();
+  sweep->add_option("-j,--jobs", sweep_options.jobs, "Runs at the same time")->check(CLI::Range(1, 256));
+  sweep->add_option("--out", sweep_options.out_dir, "Output folder (default: trailbed-out/sweep_<name>)");
+  sweep->add_option("--timeout", sweep_options.timeout_s, "Wall time (s) after which a run is killed (an error)")
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("--shard", sweep_shard, "Run only shard K of N (K/N) of the sweep's runs");
+  sweep->add_option("--trailbed", sweep_options.trailbed, "The trailbed executable each run is (default: this one)");
+  sweep->add_flag("--rerun", sweep_options.rerun, "Rerun runs that already have a result in --out");
+
+  std::string tune_file;
+  trail::sim::SuiteOptions tune_options;
+  tune_options.out_dir.clear();
+  auto* tune = app.add_subcommand("tune", "Maximise a metric over scenarios and seeds by changing keys (NLopt)");
+  tune->add_option("file", tune_file, "Tuning YAML file")->required();
+  tune->add_option("-j,--jobs", tune_options.jobs, "Runs at the same time (within an evaluation)")
+      ->check(CLI::Range(1, 256));
+  tune->add_option("--out", tune_options.out_dir, "Output folder (default: trailbed-out/tune_<name>)");
+  tune->add_option("--timeout", tune_options.timeout_s, "Wall time (s) after which a run is killed (it scores 0)")
+      ->check(CLI::PositiveNumber);
+  tune->add_option("--trailbed", tune_options.trailbed, "The trailbed executable each run is (default: this one)");
 
   std::vector<std::string> merge_dirs;
   std::string merge_out;
@@ -637,8 +773,10 @@ int main(int argc, char** argv) {
         WriteAtomically(reference_out, trail::sim::ScenarioReference());
       return 0;
     }
-    if (*suite) return Suite(suite_options, shard);
-    if (*merge) return SuiteOutcome(trail::sim::MergeSuites(merge_dirs, merge_out), merge_out);
+    if (*suite) return Suite(suite_options, shard, "");
+    if (*sweep) return Suite(sweep_options, sweep_shard, sweep_file);
+    if (*merge) return Merge(merge_dirs, merge_out);
+    if (*tune) return Tune(tune_file, tune_options);
     if (*world) return World(world_scenario, world_out);
     if (*view) return View(view_scenario, view_s, view_lateral, view_out, view_mask);
     if (*render) return RenderAll(render_scenario, render_s, render_lateral, render_out);

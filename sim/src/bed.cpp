@@ -1,4 +1,5 @@
 #include "trail/sim/bed.hpp"
+#include "trail/sim/run_report.hpp"
 
 #include <algorithm>
 #include <array>
@@ -384,6 +385,11 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
     std::future<RobotOutput> result;
   };
   std::deque<Pending> pending;
+  // The camera's frames with their overlays, when the run writes a video.
+  std::unique_ptr<OverlayVideo> video;
+  if (writing && run.video)
+    video = std::make_unique<OverlayVideo>((out / "video.mp4").string(),
+                                           arc_mode ? rig.rate_hz : scenario.camera.rate_hz);
   // Waits for the robot's work in flight; its commands are dropped, its
   // scans counted.
   auto drain_pending = [&] {
@@ -708,16 +714,20 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
       else if (lost_since < 0)
         lost_since = f.t_s;
 
-      if (writing && run.overlay_every_s > 0 && f.t_s >= next_overlay_t) {
+      const bool png_due = writing && run.overlay_every_s > 0 && f.t_s >= next_overlay_t;
+      if (png_due || video) {
         char name[64], caption[160];
         std::snprintf(name, sizeof name, "frame_%07.1fs.png", f.t_s);
         std::snprintf(caption, sizeof caption, "t=%.1fs s=%.1fm %s L=%.2f overlap=%.2f", f.t_s, f.s_m,
                       std::string(tracker::CueName(f.cue)).c_str(), f.likelihood, f.overlap);
-        cv::imwrite((out / "overlays" / name).string(),
-                    arc ? DrawArcOverlay(output.picture, left_model, truth, output.arc, scenario.arc_tracker.d_min,
-                                         scenario.arc_tracker.d_max, caption)
-                        : DrawOverlay(view.bgr, view.trail_mask, estimate, caption));
-        next_overlay_t += run.overlay_every_s;
+        const cv::Mat overlay = arc ? DrawArcOverlay(output.picture, left_model, truth, output.arc,
+                                                     scenario.arc_tracker.d_min, scenario.arc_tracker.d_max, caption)
+                                    : DrawOverlay(view.bgr, view.trail_mask, estimate, caption);
+        if (video) video->Add(overlay);
+        if (png_due) {
+          cv::imwrite((out / "overlays" / name).string(), overlay);
+          next_overlay_t += run.overlay_every_s;
+        }
       }
     }
     const auto p0 = Clock::now();
@@ -758,6 +768,8 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
         head << "\n";
         WriteAtomically(out / ("lidar_" + spec.name + ".csv"), head.str() + scan_logs[l].str());
       }
+    const std::string codec = video ? video->Close() : std::string();
+    WriteRunReport(world, scenario, result, out.string(), codec);
     nlohmann::json j;
     j["scenario"] = scenario.name;
     j["seed"] = scenario.seed;

@@ -482,6 +482,7 @@ void Describe(V& v, worlds::WorldSpec& w) {
   v("section_length_mean_m", w.section_length_mean_m);
   v.Section("appearance", [&](auto& a) {
     a("texture_contrast", w.appearance.texture_contrast);
+    a("tread_contrast", w.appearance.tread_contrast);
     a("section_blend_m", w.appearance.section_blend_m);
   });
 }
@@ -702,6 +703,7 @@ void Describe(V& v, RunSpec& r) {
   v("tip_over_deg", r.tip_over_deg);
   v("overlay_every_s", r.overlay_every_s);
   v("record_scans", r.record_scans);
+  v("video", r.video);
   v("mode", r.mode);
   v("distance_m", r.distance_m);
   v("restart_advance_m", r.restart_advance_m);

@@ -65,6 +65,13 @@ void WriteFile(const std::filesystem::path& path, const std::string& bytes) {
 
 }  // namespace
 
+cv::Point WorldMapPixel(const worlds::World& world, int max_side, const Eigen::Vector2d& q) {
+  const auto& hf = world.terrain();
+  const int stride = std::max(1, (std::max(hf.nx(), hf.ny()) + max_side - 1) / max_side);
+  return cv::Point(cvRound((q.x() - hf.origin().x()) / hf.cell() / stride),
+                   cvRound((hf.ny() - 1 - (q.y() - hf.origin().y()) / hf.cell()) / stride));
+}
+
 cv::Mat DrawWorldMap(const worlds::World& world, int max_side) {
   const auto& hf = world.terrain();
   const int stride = std::max(1, (std::max(hf.nx(), hf.ny()) + max_side - 1) / max_side);
@@ -97,10 +104,7 @@ cv::Mat DrawWorldMap(const worlds::World& world, int max_side) {
                                           cv::saturate_cast<uchar>(colour[2]));
     }
   }
-  auto to_px = [&](const Eigen::Vector2d& q) {
-    return cv::Point(cvRound((q.x() - hf.origin().x()) / hf.cell() / stride),
-                     cvRound((hf.ny() - 1 - (q.y() - hf.origin().y()) / hf.cell()) / stride));
-  };
+  auto to_px = [&](const Eigen::Vector2d& q) { return WorldMapPixel(world, max_side, q); };
   // Distance marks every 50 m, start and end.
   const auto& trail = world.trail();
   const double font = std::max(0.4, 0.5 * w / 1000.0);

@@ -508,6 +508,7 @@ void WorldSpec::Validate() const {
           trail.straight_start_m, "in [0, length_m]");
   Require(In(appearance.texture_contrast, 0, 1), "appearance.texture_contrast",
           appearance.texture_contrast, "in [0, 1]");
+  Require(In(appearance.tread_contrast, 0, 1), "appearance.tread_contrast", appearance.tread_contrast, "in [0, 1]");
   Require(In(appearance.section_blend_m, 0, 100), "appearance.section_blend_m",
           appearance.section_blend_m, "in [0, 100]");
   Require(In(trail.trough_depth_m, 0, 0.5), "trail.trough_depth_m", trail.trough_depth_m, "in [0, 0.5]");
@@ -857,8 +858,12 @@ Eigen::Vector3d Blend(const std::vector<SectionRun>& runs, const World& world, d
 }  // namespace
 
 Eigen::Vector3d World::TreadAlbedoAt(double s) const {
-  return Blend(sections_, *this, s, spec_.appearance.section_blend_m,
-               [](const SectionRun& r) { return MaterialAlbedo(r.material); });
+  const Eigen::Vector3d tread = Blend(sections_, *this, s, spec_.appearance.section_blend_m,
+                                      [](const SectionRun& r) { return MaterialAlbedo(r.material); });
+  const double contrast = spec_.appearance.tread_contrast;
+  if (contrast == 1.0) return tread;  // exactly the material's
+  const Eigen::Vector3d border = BorderAlbedoAt(s);
+  return border + contrast * (tread - border);
 }
 
 Eigen::Vector3d World::BorderAlbedoAt(double s) const {

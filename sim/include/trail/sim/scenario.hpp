@@ -57,6 +57,10 @@ struct RunSpec {
   /// Write every lidar scan to lidar_<name>.csv (large: a SICK at 75 Hz
   /// writes 4.5 k scans a minute).
   bool record_scans{false};
+  /// Write video.mp4: every tracker frame with its overlay, shown in
+  /// report.html. Off by default: H.264 encoding costs about 40 % of a
+  /// run's wall time on two cores.
+  bool video{false};
   /// How the run goes on after a failure: "until_failure" (it ends there),
   /// "restarts" (as in the papers' live runs, a person puts the robot back
   /// on the centreline restart_advance_m past the farthest point it reached,

@@ -15,6 +15,9 @@ namespace trail::sim {
 /// worlds: at most `max_side` pixels a side), with a legend.
 cv::Mat DrawWorldMap(const worlds::World& world, int max_side = 4096);
 
+/// Where the world point `p` (x, y) is on DrawWorldMap(world, max_side).
+cv::Point WorldMapPixel(const worlds::World& world, int max_side, const Eigen::Vector2d& p);
+
 /// Length, width and curvature distributions, lengths per section type and
 /// per tread material, terrain extent and grades, and the world hash.
 nlohmann::json WorldStatistics(const worlds::World& world);

@@ -151,6 +151,10 @@ struct AppearanceSpec {
   double texture_contrast{0.35};
   /// Length (m) over which albedos blend at a section boundary. In [0, 100].
   double section_blend_m{6.0};
+  /// How far the tread's albedo is from the ground's beside it: 1 the
+  /// material's own, 0 the border's (no colour contrast left, only texture,
+  /// shade and structure). In [0, 1]. The low-contrast stress knob.
+  double tread_contrast{1.0};
 };
 
 /// Everything that defines a world. Same spec -> same world, bit for bit.
