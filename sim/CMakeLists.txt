@@ -20,6 +20,7 @@ add_library(trail_sim
   src/proprioception.cpp
   src/ray_scene.cpp
   src/renderer.cpp
+  src/replay.cpp
   src/robot.cpp
   src/run_report.cpp
   src/plot.cpp

@@ -6,6 +6,7 @@
 //   trailbed find-trail IMAGE... --json OUT  seed-000 single-image mode on photographs
 //   trailbed eval-images --images DIR --masks DIR   overlap against segmentation masks
 //   trailbed eval [SCENARIO] [--out DIR]     seed 001's Table I for the arc tracker's three cue sets
+//   trailbed replay LOG [--scenario FILE]    the tracker open-loop over a recorded log
 //   trailbed check FILE...                   validate scenario files
 //   trailbed scenario-reference [--out FILE] every scenario key: type, default, unit, allowed values
 //   trailbed suite DIR|FILE... [-j N]        many runs, one process each: junit.xml, summary.json/html
@@ -36,6 +37,7 @@
 #include "trail/sim/lidar.hpp"
 #include "trail/sim/mesh_library.hpp"
 #include "trail/sim/renderer.hpp"
+#include "trail/sim/replay.hpp"
 #include "trail/sim/scenario.hpp"
 #include "trail/sim/suite.hpp"
 #include "trail/sim/sweep.hpp"
@@ -133,9 +135,10 @@ std::string Eta(double seconds) {
 // input, 1 any other error.
 constexpr int kExpectationsNotMet = 3;
 
-int Run(const std::string& scenario_path, std::string out_dir) {
-  const trail::sim::Scenario scenario =
+int Run(const std::string& scenario_path, std::string out_dir, bool record) {
+  trail::sim::Scenario scenario =
       scenario_path.empty() ? trail::sim::DefaultScenario() : trail::sim::LoadScenario(scenario_path);
+  scenario.run.record = scenario.run.record || record;
   if (out_dir.empty()) out_dir = (fs::path("trailbed-out") / scenario.name).string();
   std::printf("trailbed: running scenario '%s' (%s)\n", scenario.name.c_str(),
               scenario_path.empty() ? "embedded default" : scenario_path.c_str());
@@ -165,8 +168,33 @@ int Run(const std::string& scenario_path, std::string out_dir) {
               r.real_time_factor, r.wall_time_s);
   for (const trail::sim::ExpectationOutcome& e : r.expectations)
     std::printf("expect %s: %s\n", e.passed ? "met" : "NOT MET", e.message.c_str());
-  std::printf("report: %s\n", (fs::path(out_dir) / "report.json").string().c_str());
+  std::printf("report: %s (and report.html)\n", (fs::path(out_dir) / "report.json").string().c_str());
+  if (scenario.run.record) std::printf("log for trailbed replay: %s\n", (fs::path(out_dir) / "log").string().c_str());
   return r.passed() ? 0 : kExpectationsNotMet;
+}
+
+// The tracker over a recorded log, with a scenario's tracker and planner
+// options (default: the structs' defaults for the log's tracker).
+int Replay(const std::string& log_dir, const std::string& scenario_path, std::string out_dir) {
+  if (!fs::is_directory(log_dir)) throw InputError(log_dir + ": no such log folder");
+  trail::sim::Scenario scenario;
+  if (!scenario_path.empty()) {
+    scenario = trail::sim::LoadScenario(scenario_path);
+  } else {
+    std::ifstream in(fs::path(log_dir) / "log.yaml");
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("tracker: ", 0) == 0) scenario.tracker_kind = line.substr(9);
+  }
+  if (out_dir.empty()) out_dir = (fs::path(log_dir) / "replay").string();
+  const trail::sim::ReplayResult r = trail::sim::ReplayLog(log_dir, scenario, out_dir);
+  std::printf("replayed %d frames with the %s tracker: trail reported on %d, %.2f ms a frame\n", r.frames,
+              scenario.tracker_kind.c_str(), r.reported, 1000 * r.tracker_s_per_frame);
+  if (r.median_overlap >= 0) std::printf("median overlap with the truth: %.3f\n", r.median_overlap);
+  if (r.median_dx_error_m >= 0)
+    std::printf("median errors: dx %.3f m, theta %.2f deg, w %.3f m\n", r.median_dx_error_m, r.median_theta_error_deg,
+                r.median_w_error_m);
+  std::printf("estimates: %s\n", (fs::path(out_dir) / "replay.csv").string().c_str());
+  return 0;
 }
 
 // What a YAML file in scenarios/ is: a sweep (parameters + scenario), a
@@ -651,6 +679,14 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "Run a scenario in closed loop (default: the embedded default scenario)");
   run->add_option("scenario", scenario_path, "Scenario YAML file");
   run->add_option("--out", out_dir, "Output directory (default: trailbed-out/<scenario name>)");
+  bool record = false;
+  run->add_flag("--record", record, "Also write DIR/log: the frames, calibration and odometry trailbed replay reads");
+
+  std::string replay_log, replay_scenario, replay_out;
+  auto* replay = app.add_subcommand("replay", "Run the tracker open-loop over a recorded log (images + calibration + odometry)");
+  replay->add_option("log", replay_log, "Log folder (as trailbed run --record writes, or a real robot's)")->required();
+  replay->add_option("--scenario", replay_scenario, "Scenario whose tracker and planner options to use");
+  replay->add_option("--out", replay_out, "Output folder (default: LOG/replay)");
 
   std::string world_scenario, world_out;
   auto* world = app.add_subcommand("world", "Write an overhead map and statistics of a scenario's world");
@@ -764,7 +800,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    if (*run) return Run(scenario_path, out_dir);
+    if (*run) return Run(scenario_path, out_dir, record);
+    if (*replay) return Replay(replay_log, replay_scenario, replay_out);
     if (*check) return Check(check_files);
     if (*reference) {
       if (reference_out.empty())

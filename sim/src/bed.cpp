@@ -1,4 +1,5 @@
 #include "trail/sim/bed.hpp"
+#include "trail/sim/replay.hpp"
 #include "trail/sim/run_report.hpp"
 
 #include <algorithm>
@@ -372,7 +373,8 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
   struct RobotOutput {
     tracker::TriangleEstimate estimate;
     tracker::ArcEstimate arc;
-    cv::Mat picture;  // the fisheye picture the arc tracker saw
+    cv::Mat picture;        // the fisheye picture the arc tracker saw
+    cv::Mat picture_right;  // and the right one (the log keeps it)
     tracker::Command command;
     double wall_s{0};
     double lidar_wall_s{0};
@@ -387,6 +389,13 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
   std::deque<Pending> pending;
   // The camera's frames with their overlays, when the run writes a video.
   std::unique_ptr<OverlayVideo> video;
+  // The log `trailbed replay` reads, when the run records one.
+  std::unique_ptr<LogWriter> log;
+  if (writing && run.record)
+    log = std::make_unique<LogWriter>(
+        (out / "log").string(), scenario.tracker_kind,
+        arc_mode ? std::vector<std::string>{(out / "fisheye_left.yaml").string(), (out / "fisheye_right.yaml").string()}
+                 : std::vector<std::string>{(out / "camera.yaml").string()});
   if (writing && run.video)
     video = std::make_unique<OverlayVideo>((out / "video.mp4").string(),
                                            arc_mode ? rig.rate_hz : scenario.camera.rate_hz);
@@ -654,6 +663,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
           if (!scenario.planner.avoid_lidar_obstacles) obstacles.clear();  // for the planner
           const std::array<cv::Mat, 2>& pair = pictures.get();
           output.picture = pair[0];
+          output.picture_right = pair[1];
           const auto a = Clock::now();
           output.arc = arc->Update(pair[0], scenario.arc_tracker.structure_weight > 0 ? pair[1] : cv::Mat(), motion);
           output.command =
@@ -714,6 +724,9 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
       else if (lost_since < 0)
         lost_since = f.t_s;
 
+      if (log)
+        log->Add(f.t_s, arc ? output.picture : view.bgr, arc ? output.picture_right : cv::Mat(),
+                 arc ? cv::Mat() : view.trail_mask, f.odom_x_m, f.odom_y_m, f.odom_yaw_rad, truth, f.segment);
       const bool png_due = writing && run.overlay_every_s > 0 && f.t_s >= next_overlay_t;
       if (png_due || video) {
         char name[64], caption[160];
@@ -768,6 +781,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
         head << "\n";
         WriteAtomically(out / ("lidar_" + spec.name + ".csv"), head.str() + scan_logs[l].str());
       }
+    if (log) log->Close();
     const std::string codec = video ? video->Close() : std::string();
     WriteRunReport(world, scenario, result, out.string(), codec);
     nlohmann::json j;

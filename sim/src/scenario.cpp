@@ -704,6 +704,7 @@ void Describe(V& v, RunSpec& r) {
   v("overlay_every_s", r.overlay_every_s);
   v("record_scans", r.record_scans);
   v("video", r.video);
+  v("record", r.record);
   v("mode", r.mode);
   v("distance_m", r.distance_m);
   v("restart_advance_m", r.restart_advance_m);

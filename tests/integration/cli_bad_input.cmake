@@ -32,7 +32,16 @@ expect_failure(eval_bad_step "eval --step = 0" ${TRAILBED} eval --step 0 --out "
 file(WRITE "${WORK_DIR}/arc_no_lens.yaml" "tracker:\n  kind: arc\n")
 expect_failure(arc_without_fisheye "fisheye.enabled" ${TRAILBED} run "${WORK_DIR}/arc_no_lens.yaml" --out "${WORK_DIR}/out_arc")
 
-foreach(d out_unknown out_type out_negative out_broken out_missing out_eval out_arc)
+# A log with a broken odometry file: named with its line.
+file(MAKE_DIRECTORY "${WORK_DIR}/bad_log/images")
+file(WRITE "${WORK_DIR}/bad_log/log.yaml" "format: trailbed-log 1\ntracker: triangle\n")
+file(WRITE "${WORK_DIR}/bad_log/frames.csv" "t_s,image\n0,images/000000.png\n")
+file(WRITE "${WORK_DIR}/bad_log/odometry.csv" "t_s,x_m,y_m,yaw_rad\n0,zero,0,0\n")
+file(WRITE "${WORK_DIR}/bad_log/camera.yaml" "%YAML:1.0\n")
+expect_failure(bad_log "odometry.csv:2: column 'x_m': 'zero' is not a number" ${TRAILBED} replay "${WORK_DIR}/bad_log" --out "${WORK_DIR}/out_replay")
+expect_failure(no_log "no such log folder" ${TRAILBED} replay "${WORK_DIR}/no_log" --out "${WORK_DIR}/out_replay")
+
+foreach(d out_replay out_unknown out_type out_negative out_broken out_missing out_eval out_arc)
   if(EXISTS "${WORK_DIR}/${d}")
     message(FATAL_ERROR "bad input left output behind: ${WORK_DIR}/${d}")
   endif()

@@ -7,6 +7,7 @@
 
 #include "trail/sim/bed.hpp"
 #include "trail/sim/eval.hpp"
+#include "trail/sim/replay.hpp"
 
 namespace trail::sim {
 namespace {
@@ -119,6 +120,63 @@ TEST(Loop, WithRestartsTheRobotIsPutBackPastEachFailureAndCoversItsRoute) {
   EXPECT_EQ(report["segments"].size(), r.segments.size());
   EXPECT_EQ(report["interventions"].get<int>(), r.interventions);
   EXPECT_FALSE(report["passed"].get<bool>());
+}
+
+// The columns `names` of a CSV file, row by row, as text.
+std::vector<std::vector<std::string>> Columns(const fs::path& file, const std::vector<std::string>& names) {
+  std::istringstream in(Slurp(file));
+  std::string line;
+  std::getline(in, line);
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    return cells;
+  };
+  const std::vector<std::string> header = split(line);
+  std::vector<size_t> index;
+  for (const std::string& n : names) index.push_back(static_cast<size_t>(std::find(header.begin(), header.end(), n) - header.begin()));
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(in, line)) {
+    const auto cells = split(line);
+    std::vector<std::string> row;
+    for (size_t i : index) row.push_back(i < cells.size() ? cells[i] : "?");
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// A recorded run replayed open-loop gives the closed loop's estimates and
+// commands bit for bit: the log holds everything the robot's software saw.
+TEST(Replay, ARecordedRunReplaysToTheSameEstimatesAndCommands) {
+  Scenario tri = DefaultScenario();
+  tri.world.sections = {{worlds::SectionType::kField, 40.0, std::nullopt}};
+  tri.world.trail.length_m = 40;
+  tri.run.max_time_s = 8;
+  tri.run.record = true;
+  tri.run.overlay_every_s = 0;
+  Scenario arc = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/omni_rig.yaml");
+  arc.world.sections = {{worlds::SectionType::kPark, 40.0, std::nullopt}};
+  arc.world.trail.length_m = 40;
+  arc.world.bridge.length_m = 0;
+  arc.run.max_time_s = 5;
+  arc.run.record = true;
+  arc.run.overlay_every_s = 0;
+  const std::vector<std::string> triangle_columns{"x_top", "y_top", "x_left", "x_right", "cue", "likelihood",
+                                                  "trail", "v_mps", "omega_radps"};
+  const std::vector<std::string> arc_columns{"est_w_m", "est_kappa_per_m", "est_dx_m", "est_theta_rad", "cue",
+                                             "likelihood", "trail", "v_mps", "omega_radps"};
+  for (const auto& [s, columns] : {std::pair{tri, triangle_columns}, std::pair{arc, arc_columns}}) {
+    const fs::path out = OutDir("replay_" + s.tracker_kind);
+    const RunResult run = RunScenario(s, out.string());
+    const ReplayResult replay = ReplayLog((out / "log").string(), s, (out / "replayed").string());
+    EXPECT_EQ(replay.frames, static_cast<int>(run.frames.size())) << s.tracker_kind;
+    const auto closed = Columns(out / "trace.csv", columns), open = Columns(out / "replayed" / "replay.csv", columns);
+    ASSERT_EQ(closed.size(), open.size()) << s.tracker_kind;
+    ASSERT_GT(closed.size(), 30u);
+    EXPECT_EQ(closed, open) << s.tracker_kind;
+    EXPECT_GT(replay.median_overlap, 0.5) << s.tracker_kind;  // scored against the recorded truth
+  }
 }
 
 // Seed 001's arc tracker steering on its own rig: the omni_rig scenario

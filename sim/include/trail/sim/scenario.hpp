@@ -61,6 +61,10 @@ struct RunSpec {
   /// report.html. Off by default: H.264 encoding costs about 40 % of a
   /// run's wall time on two cores.
   bool video{false};
+  /// Write log/: every tracker frame's image(s), the calibration, the
+  /// odometry and the truth, the folder `trailbed replay` reads
+  /// (`trailbed run --record`).
+  bool record{false};
   /// How the run goes on after a failure: "until_failure" (it ends there),
   /// "restarts" (as in the papers' live runs, a person puts the robot back
   /// on the centreline restart_advance_m past the farthest point it reached,
