@@ -81,3 +81,10 @@ add_test(NAME reports_render_in_chromium
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/reports_render.sh $<TARGET_FILE:trailbed>
                  ${CMAKE_CURRENT_BINARY_DIR}/reports)
 set_tests_properties(reports_render_in_chromium PROPERTIES LABELS "integration" TIMEOUT 600)
+
+# A sweep as a Slurm job array on a single-node Slurm started for the test
+# (skipped where it cannot be started).
+add_test(NAME sweep_on_slurm
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/suite/test_slurm.sh $<TARGET_FILE:trailbed>
+                 ${CMAKE_CURRENT_BINARY_DIR}/slurm ${PROJECT_SOURCE_DIR})
+set_tests_properties(sweep_on_slurm PROPERTIES LABELS "integration" TIMEOUT 600 SKIP_RETURN_CODE 77)

@@ -6,7 +6,7 @@ world:
   sections: [{type: forest, length_m: 320, material: leaf_litter}]
 light: {sun_azimuth_deg: 180, sun_elevation_deg: 35}
 # Expected of the current trackers, with a margin (measured on this build:
-# 183.0 m to the first failure, 307.0 m on its own in all,
+# 183.2 m to the first failure, 307.0 m on its own in all,
 # 3.3 interventions per km, median overlap 0.916).
 expect:
   autonomous_distance_m: {min: 145}

@@ -6,11 +6,11 @@ world:
   sections: [{type: mixed, length_m: 320, material: dirt}]
 light: {sun_azimuth_deg: 90, sun_elevation_deg: 8}
 # Expected of the current trackers, with a margin (measured on this build:
-# 63.4 m to the first failure, 297.0 m on its own in all,
-# 20.2 interventions per km, median overlap 0.900).
+# 72.1 m to the first failure, 299.0 m on its own in all,
+# 16.7 interventions per km, median overlap 0.898).
 expect:
-  autonomous_distance_m: {min: 50}
+  autonomous_distance_m: {min: 55}
   total_autonomous_distance_m: {min: 270}
-  interventions_per_km: {max: 34}
+  interventions_per_km: {max: 29}
   median_overlap: {min: 0.80}
   failure_reason: [end_of_trail]

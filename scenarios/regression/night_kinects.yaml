@@ -13,7 +13,7 @@ kinects:
   - {side: right}
 # Expected of the current trackers, with a margin (measured on this build:
 # 309.0 m to the first failure, 309.0 m on its own in all,
-# 0.0 interventions per km, median overlap 0.195).
+# 0.0 interventions per km, median overlap 0.198).
 expect:
   autonomous_distance_m: {min: 245}
   total_autonomous_distance_m: {min: 280}

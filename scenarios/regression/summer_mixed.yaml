@@ -5,7 +5,7 @@ world:
   sections: [{type: mixed, length_m: 320, material: gravel}]
 light: {sun_azimuth_deg: 200, sun_elevation_deg: 40}
 # Expected of the current trackers, with a margin (measured on this build:
-# 23.7 m to the first failure, 275.0 m on its own in all,
+# 20.4 m to the first failure, 275.0 m on its own in all,
 # 61.8 interventions per km, median overlap 0.870).
 expect:
   autonomous_distance_m: {min: 15}

@@ -10,11 +10,11 @@ world:
   trail: {length_m: 340}
 light: {sun_elevation_deg: 25, sky_intensity: 0.6}
 # Expected of the current trackers, with a margin (measured on this build:
-# 11.9 m to the first failure, 269.0 m on its own in all,
-# 111.5 interventions per km, median overlap 0.802).
+# 11.9 m to the first failure, 271.0 m on its own in all,
+# 107.0 interventions per km, median overlap 0.786).
 expect:
   autonomous_distance_m: {min: 5}
-  total_autonomous_distance_m: {min: 240}
-  interventions_per_km: {max: 171}
-  median_overlap: {min: 0.75}
+  total_autonomous_distance_m: {min: 250}
+  interventions_per_km: {max: 164}
+  median_overlap: {min: 0.70}
   failure_reason: [end_of_trail]

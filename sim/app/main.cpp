@@ -745,17 +745,24 @@ int main(int argc, char** argv) {
   auto* check = app.add_subcommand("check", "Validate scenario, sweep and tuning files (exit 2 when any is bad)");
   check->add_option("files", check_files, "YAML files")->required();
 
+  // The options of the commands that run many runs (suite, sweep, tune).
+  auto runner_options = [](CLI::App* cmd, trail::sim::SuiteOptions& o, const std::string& out_default,
+                           std::string* shard) {
+    cmd->add_option("-j,--jobs", o.jobs, "Runs at the same time")->check(CLI::Range(1, 256));
+    cmd->add_option("--out", o.out_dir, "Output folder (default: " + out_default + ")");
+    cmd->add_option("--timeout", o.timeout_s, "Wall time (s) after which a run is killed (an error; scores 0 in tune)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--trailbed", o.trailbed, "The trailbed executable each run is (default: this one)");
+    if (!shard) return;
+    cmd->add_option("--shard", *shard, "Run only shard K of N (K/N): every N-th run in a fixed order");
+    cmd->add_flag("--rerun", o.rerun, "Rerun runs that already have a result in --out");
+  };
+
   trail::sim::SuiteOptions suite_options;
   std::string shard;
   auto* suite = app.add_subcommand("suite", "Run many scenarios, each in its own process; junit.xml + summary");
   suite->add_option("inputs", suite_options.inputs, "Scenario files or folders of *.yaml")->required();
-  suite->add_option("-j,--jobs", suite_options.jobs, "Runs at the same time")->check(CLI::Range(1, 256));
-  suite->add_option("--out", suite_options.out_dir, "Output folder (default: trailbed-out/suite)");
-  suite->add_option("--timeout", suite_options.timeout_s, "Wall time (s) after which a run is killed (an error)")
-      ->check(CLI::PositiveNumber);
-  suite->add_option("--shard", shard, "Run only shard K of N (K/N): every N-th scenario in path order");
-  suite->add_option("--trailbed", suite_options.trailbed, "The trailbed executable each run is (default: this one)");
-  suite->add_flag("--rerun", suite_options.rerun, "Rerun scenarios that already have a result in --out");
+  runner_options(suite, suite_options, "trailbed-out/suite", &shard);
 
   std::string reference_out;
   auto* reference = app.add_subcommand("scenario-reference",
@@ -768,25 +775,14 @@ int main(int argc, char** argv) {
   std::string sweep_shard;
   auto* sweep = app.add_subcommand("sweep", "Vary scenario keys over a grid or random samples, plot the metric");
   sweep->add_option("file", sweep_file, "Sweep YAML file")->required();
-  sweep->add_option("-j,--jobs", sweep_options.jobs, "Runs at the same time")->check(CLI::Range(1, 256));
-  sweep->add_option("--out", sweep_options.out_dir, "Output folder (default: trailbed-out/sweep_<name>)");
-  sweep->add_option("--timeout", sweep_options.timeout_s, "Wall time (s) after which a run is killed (an error)")
-      ->check(CLI::PositiveNumber);
-  sweep->add_option("--shard", sweep_shard, "Run only shard K of N (K/N) of the sweep's runs");
-  sweep->add_option("--trailbed", sweep_options.trailbed, "The trailbed executable each run is (default: this one)");
-  sweep->add_flag("--rerun", sweep_options.rerun, "Rerun runs that already have a result in --out");
+  runner_options(sweep, sweep_options, "trailbed-out/sweep_<name>", &sweep_shard);
 
   std::string tune_file;
   trail::sim::SuiteOptions tune_options;
   tune_options.out_dir.clear();
   auto* tune = app.add_subcommand("tune", "Maximise a metric over scenarios and seeds by changing keys (NLopt)");
   tune->add_option("file", tune_file, "Tuning YAML file")->required();
-  tune->add_option("-j,--jobs", tune_options.jobs, "Runs at the same time (within an evaluation)")
-      ->check(CLI::Range(1, 256));
-  tune->add_option("--out", tune_options.out_dir, "Output folder (default: trailbed-out/tune_<name>)");
-  tune->add_option("--timeout", tune_options.timeout_s, "Wall time (s) after which a run is killed (it scores 0)")
-      ->check(CLI::PositiveNumber);
-  tune->add_option("--trailbed", tune_options.trailbed, "The trailbed executable each run is (default: this one)");
+  runner_options(tune, tune_options, "trailbed-out/tune_<name>", nullptr);
 
   std::vector<std::string> merge_dirs;
   std::string merge_out;

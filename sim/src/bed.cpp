@@ -410,6 +410,11 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
     pending.clear();
   };
   Pose2 last_odometry = odometry.pose();
+  // The newest camera frame the tracker has not taken yet (and, with the
+  // arc tracker, the pair's pictures of it).
+  std::optional<Pending> captured;
+  std::shared_future<std::array<cv::Mat, 2>> captured_pictures;
+  const long steps_per_tracker = std::lround(run.physics_rate_hz / scenario.tracker_rate_hz);
   const long latency_steps = std::lround(run.command_latency_s * run.physics_rate_hz);
 
   for (long step = 0;; ++step) {
@@ -475,6 +480,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
         odometry = Odometry(scenario.robot, scenario.proprioception,
                             Pose2{trail.PointAt(s_restart).x(), trail.PointAt(s_restart).y(), trail.HeadingAt(s_restart)});
         last_odometry = odometry.pose();
+        captured.reset();
         tracker.Reset();
         if (arc) arc->Reset();
         ++result.interventions;
@@ -619,20 +625,31 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
       f.odom_y_m = odometry.pose().y;
       f.odom_yaw_rad = odometry.pose().yaw;
       f.gyro_yaw_rate_radps = gyro.Read(physics->YawRate());
+      // The newest frame, until the tracker takes it (a frame it has not
+      // taken when the next arrives is dropped, as on a robot whose
+      // tracker runs slower than its camera).
+      captured = std::move(frame);
+      captured_pictures = arc_mode ? fisheye_job : std::shared_future<std::array<cv::Mat, 2>>{};
+    }
+
+    if (captured && step % steps_per_tracker == 0) {
+      // The tracker's tick: it takes the newest frame.
+      Pending frame = std::move(*captured);
+      captured.reset();
+      frame.apply_step = std::max(frame.apply_step, static_cast<long>(step));
       // One tracker, frames in order: the previous frame's work must be done.
       const auto w0 = Clock::now();
       if (!pending.empty()) pending.back().result.wait();
       result.stages.waiting_for_tracker_s += Seconds(w0, Clock::now());
-      // The odometry's motion since the last frame, in the last frame's
-      // vehicle frame (the arc tracker's prediction).
+      // The odometry's motion between the frames' captures, in the last
+      // frame's vehicle frame (the arc tracker's prediction).
+      const Pose2 now{frame.record.odom_x_m, frame.record.odom_y_m, frame.record.odom_yaw_rad};
       const double c = std::cos(last_odometry.yaw), sn = std::sin(last_odometry.yaw);
-      const double ox = odometry.pose().x - last_odometry.x, oy = odometry.pose().y - last_odometry.y;
-      const tracker::PlanarMotion motion{c * ox + sn * oy, -sn * ox + c * oy,
-                                         WrapAngle(odometry.pose().yaw - last_odometry.yaw)};
-      last_odometry = odometry.pose();
+      const double ox = now.x - last_odometry.x, oy = now.y - last_odometry.y;
+      const tracker::PlanarMotion motion{c * ox + sn * oy, -sn * ox + c * oy, WrapAngle(now.yaw - last_odometry.yaw)};
+      last_odometry = now;
       frame.result = std::async(std::launch::async, [&tracker, &planner, &camera, &run_scans, &arc, &scenario, &lidars, motion,
-                                                     pictures = arc_mode ? fisheye_job
-                                                                         : std::shared_future<std::array<cv::Mat, 2>>{},
+                                                     pictures = captured_pictures,
                                                      bgr = frame.view.bgr, scans = std::move(scan_queue)] {
         RobotOutput output;
         std::vector<std::optional<LaserScan>> latest;

@@ -1,5 +1,7 @@
 #include "trail/sim/plot.hpp"
 
+#include "markup.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -65,17 +67,6 @@ class PngCanvas : public Canvas {
   cv::Mat& img_;
 };
 
-std::string Escape(const std::string& text) {
-  std::string out;
-  for (char ch : text) {
-    if (ch == '&') out += "&amp;";
-    else if (ch == '<') out += "&lt;";
-    else if (ch == '>') out += "&gt;";
-    else out += ch;
-  }
-  return out;
-}
-
 class SvgCanvas : public Canvas {
  public:
   void Line(double x0, double y0, double x1, double y1, Rgb c, double width) override {
@@ -103,7 +94,7 @@ class SvgCanvas : public Canvas {
       std::snprintf(buf, sizeof buf, " transform=\"rotate(-90 %.1f %.1f)\"", x, y);
       out_ << buf;
     }
-    out_ << ">" << Escape(text) << "</text>\n";
+    out_ << ">" << markup::Escape(text) << "</text>\n";
   }
   std::string str() const { return out_.str(); }
 
@@ -175,7 +166,7 @@ void Draw(const Plot& plot, Canvas& c) {
   }
   c.Line(left, top + h, left + w, top + h, kAxis, 1.5);
   c.Line(left, top, left, top + h, kAxis, 1.5);
-  c.Text(left + 0.5 * w, 20, plot.title, 26, kAxis, 1);
+  c.Text(0.5 * plot.width, 20, plot.title, 26, kAxis, 1);
   c.Text(left + 0.5 * w, top + h + 38, plot.x_label, 22, kAxis, 1);
   c.Text(18, top + 0.5 * h, plot.y_label, 22, kAxis, 1, true);
 
@@ -183,7 +174,7 @@ void Draw(const Plot& plot, Canvas& c) {
     const PlotSeries& s = plot.series[k];
     const Rgb col = kPalette[k % (sizeof kPalette / sizeof kPalette[0])];
     for (size_t i = 0; i < s.sample_x.size() && i < s.sample_y.size(); ++i)
-      c.Dot(X(s.sample_x[i]), Y(s.sample_y[i]), 2.2, Rgb{(col.r + 2 * 255) / 3, (col.g + 2 * 255) / 3, (col.b + 2 * 255) / 3});
+      c.Dot(X(s.sample_x[i]), Y(s.sample_y[i]), 2.5, Rgb{(col.r + 255) / 2, (col.g + 255) / 2, (col.b + 255) / 2});
     for (size_t i = 0; i < s.x.size() && i < s.lo.size() && i < s.hi.size(); ++i) {
       c.Line(X(s.x[i]), Y(s.lo[i]), X(s.x[i]), Y(s.hi[i]), col, 1.2);
       c.Line(X(s.x[i]) - 4, Y(s.lo[i]), X(s.x[i]) + 4, Y(s.lo[i]), col, 1.2);

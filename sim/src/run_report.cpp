@@ -11,6 +11,7 @@
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
+#include "markup.hpp"
 #include "strict_yaml.hpp"
 #include "trail/sim/plot.hpp"
 #include "trail/sim/world_map.hpp"
@@ -30,17 +31,7 @@ double Median(std::vector<double> v) {
   return v[m];
 }
 
-std::string Html(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '&') out += "&amp;";
-    else if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
-}
+std::string Html(const std::string& text) { return markup::Escape(text); }
 
 std::string Fixed(double v, int digits) {
   char buf[32];

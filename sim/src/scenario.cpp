@@ -730,6 +730,7 @@ void DescribeScenario(V& top, Scenario& s) {
   });
   top.Section("tracker", [&](auto& v) {
     v("kind", s.tracker_kind);
+    v("rate_hz", s.tracker_rate_hz);
     Describe(v, s.tracker);
     v.Section("arc", [&](auto& a) { Describe(a, s.arc_tracker); });
   });
@@ -814,6 +815,15 @@ void Scenario::Validate() const {
     throw std::invalid_argument("camera.rate_hz = " + std::to_string(camera.rate_hz) +
                                 " is invalid: must divide run.physics_rate_hz (" +
                                 std::to_string(run.physics_rate_hz) + ")");
+  {
+    const double camera_rate = tracker_kind == "arc" ? fisheye.rate_hz : camera.rate_hz;
+    const double ts = run.physics_rate_hz / tracker_rate_hz;
+    if (!(tracker_rate_hz > 0 && tracker_rate_hz <= camera_rate + 1e-9) || std::abs(ts - std::round(ts)) > 1e-9)
+      throw std::invalid_argument("tracker.rate_hz = " + std::to_string(tracker_rate_hz) +
+                                  " is invalid: must be positive, at most its camera's rate (" +
+                                  std::to_string(camera_rate) + " Hz) and divide run.physics_rate_hz (" +
+                                  std::to_string(run.physics_rate_hz) + ")");
+  }
   if (run.distance_m > 0 && run.start_s_m + run.distance_m > world.trail.length_m - run.end_margin_m)
     throw std::invalid_argument("run.distance_m = " + std::to_string(run.distance_m) +
                                 " is invalid: start_s_m + distance_m must be at most world.trail.length_m - end_margin_m");

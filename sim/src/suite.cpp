@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "markup.hpp"
 #include "trail/sim/scenario.hpp"
 
 namespace trail::sim {
@@ -109,20 +110,7 @@ nlohmann::json Outcome(const SuiteCase& c) {
   return j;
 }
 
-std::string Xml(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string Xml(const std::string& text) { return markup::Escape(text); }
 
 std::string Seconds(double s) {
   char buf[32];

@@ -14,6 +14,7 @@
 
 #include "trail/sim/plot.hpp"
 #include "trail/sim/scenario.hpp"
+#include "markup.hpp"
 #include "strict_yaml.hpp"
 #include "trail/worlds/random.hpp"
 
@@ -338,14 +339,14 @@ void WriteSweepReport(const std::vector<SuiteCase>& cases, const std::string& ou
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>sweep " << plan["name"].get<std::string>()
     << "</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
        "td,th{border:1px solid #bbb;padding:3px 8px}figure{display:inline-block;margin:1em}</style>\n</head>\n<body>\n"
-    << "<h1>sweep " << plan["name"].get<std::string>() << "</h1>\n<p>" << metric << " over " << points.size()
+    << "<h1>sweep " << markup::Escape(plan["name"].get<std::string>()) << "</h1>\n<p>" << metric << " over " << points.size()
     << " points; every run's outcome: <a href=\"summary.html\">summary</a>.</p>\n"
     << figures << "<table>\n<tr><th>point</th>";
-  for (const auto& p : params) h << "<th>" << p["key"].get<std::string>() << "</th>";
+  for (const auto& p : params) h << "<th>" << markup::Escape(p["key"].get<std::string>()) << "</th>";
   h << "<th>mean</th><th>min</th><th>max</th><th>by seed</th></tr>\n";
   for (const auto& row : rows) {
     h << "<tr><td>" << row["point"].get<int>() << "</td>";
-    for (const auto& v : row["values"]) h << "<td>" << v.get<std::string>() << "</td>";
+    for (const auto& v : row["values"]) h << "<td>" << markup::Escape(v.get<std::string>()) << "</td>";
     auto cell = [&row](const char* k) { return row.contains(k) ? Number(row[k].get<double>()) : std::string("-"); };
     h << "<td>" << cell("mean") << "</td><td>" << cell("min") << "</td><td>" << cell("max") << "</td><td>";
     for (const auto& [seed, v] : row["by_seed"].items()) h << "s" << seed << ": " << Number(v.get<double>()) << " ";

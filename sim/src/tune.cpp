@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "markup.hpp"
 #include "strict_yaml.hpp"
 #include "trail/sim/plot.hpp"
 #include "trail/sim/sweep.hpp"
@@ -288,7 +289,7 @@ TuneResult RunTune(const TuneSpec& spec, SuiteOptions suite,
     << spec.seeds.size() << " seeds: start " << Number(result.history[0].value) << ", best "
     << Number(result.best_value) << " after " << result.history.size() << " evaluations (" << spec.algorithm << ", "
     << result.stopped_by << ").</p>\n<img src=\"convergence.png\" alt=\"convergence\">\n<table>\n<tr><th>evaluation</th>";
-  for (const TuneParameter& p : spec.parameters) h << "<th>" << p.key << "</th>";
+  for (const TuneParameter& p : spec.parameters) h << "<th>" << markup::Escape(p.key) << "</th>";
   h << "<th>objective</th></tr>\n";
   for (size_t i = 0; i < result.history.size(); ++i) {
     h << "<tr><td>" << i << "</td>";

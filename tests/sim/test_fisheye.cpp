@@ -223,10 +223,12 @@ TEST(FisheyeRender, TheRobotsChassisIsInTheRearHalf) {
 // The pair's calibrations as the tracker reads them: written by the bed's
 // SaveFisheyeCalibration, loaded by tracker::FisheyeModel.
 std::pair<tracker::FisheyeModel, tracker::FisheyeModel> CalibratedPair(const FisheyeRigSpec& rig) {
+  // Named after the test: tests run in parallel processes.
   const auto dir = std::filesystem::temp_directory_path();
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
   std::array<tracker::FisheyeModel, 2> m;
   for (int side = 0; side < 2; ++side) {
-    const auto file = dir / (side == 0 ? "trailbed_test_left.yaml" : "trailbed_test_right.yaml");
+    const auto file = dir / ("trailbed_" + test + (side == 0 ? "_left.yaml" : "_right.yaml"));
     SaveFisheyeCalibration(rig.lens, rig.Mount(side == 0), file.string());
     m[static_cast<size_t>(side)] = tracker::FisheyeModel::Load(file.string());
     std::filesystem::remove(file);

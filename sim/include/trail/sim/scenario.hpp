@@ -129,6 +129,11 @@ struct Scenario {
   /// forward camera, or "arc", seed 001's on the left fisheye (needs
   /// fisheye.enabled; the forward camera is then not rendered).
   std::string tracker_kind{"triangle"};
+  /// The rate (Hz) the tracker runs at (`tracker.rate_hz`; seed 001's live
+  /// target): at each tick it takes the newest frame of its camera (the
+  /// forward camera, or the fisheye pair), frames it has no time for are
+  /// dropped. At most its camera's rate; must divide run.physics_rate_hz.
+  double tracker_rate_hz{8.0};
   tracker::TriangleTrackerOptions tracker;
   /// Seed 001's arc tracker (`tracker.arc`).
   tracker::ArcTrackerOptions arc_tracker;
