@@ -1030,6 +1030,20 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source) 
   return ParseDocument(LoadYaml(yaml_text, source), source, false);
 }
 
+std::string ResolvedScenarioYaml(const std::string& path) {
+  const std::string text = ReadText(path, path + ": scenario file");
+  std::vector<std::string> chain{std::filesystem::path(path).lexically_normal().string()};
+  std::vector<Document> docs;
+  YAML::Node merged = Resolve(LoadYaml(text, path), path, chain, docs);
+  if (merged && merged.IsMap() && merged["world"] && merged["world"].IsMap() && merged["world"]["props"] &&
+      merged["world"]["props"].IsSequence())
+    for (YAML::Node prop : merged["world"]["props"])
+      if (prop.IsMap() && prop["mesh"]) prop["mesh"] = std::filesystem::absolute(prop["mesh"].Scalar()).string();
+  YAML::Emitter e;
+  e << merged;
+  return e.c_str();
+}
+
 Scenario LoadScenario(const std::string& path) {
   const std::string text = ReadText(path, path + ": scenario file");
   Scenario s = ParseDocument(LoadYaml(text, path), path, true);

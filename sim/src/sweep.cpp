@@ -42,8 +42,8 @@ std::string Number(double v) {
   return buf;
 }
 
-// Sets `key` (dotted) to the scalar `value` in the YAML map `root`.
-void SetKey(YAML::Node root, const std::string& key, const std::string& value) {
+// Sets `key` (dotted) to the node `value` in the YAML map `root`.
+void SetNode(YAML::Node root, const std::string& key, const YAML::Node& value) {
   std::vector<std::string> parts;
   std::stringstream ss(key);
   for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
@@ -55,7 +55,26 @@ void SetKey(YAML::Node root, const std::string& key, const std::string& value) {
     YAML::Node child = node[parts[i]];
     node.reset(child);
   }
-  node[parts.back()] = YAML::Load(value);  // a number stays a number, a name a string
+  node[parts.back()] = value;
+}
+
+// The node at dotted `key` of `root`, or an undefined node.
+YAML::Node Lookup(const YAML::Node& root, const std::string& key) {
+  std::stringstream ss(key);
+  YAML::Node node;
+  node.reset(root);
+  for (std::string p; std::getline(ss, p, '.');) {
+    const YAML::Node& lookup = node;  // a const lookup never inserts
+    if (!node.IsMap() || !lookup[p]) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node child = lookup[p];
+    node.reset(child);
+  }
+  return node;
+}
+
+// Sets `key` (dotted) to the scalar `value` in the YAML map `root`.
+void SetKey(YAML::Node root, const std::string& key, const std::string& value) {
+  SetNode(root, key, YAML::Load(value));  // a number stays a number, a name a string
 }
 
 std::string Label(const std::string& key) { return key.substr(key.find_last_of('.') + 1); }
@@ -95,9 +114,9 @@ SweepSpec LoadSweep(const std::string& path) {
     SweepParameter sp;
     if (!p["key"]) throw ScenarioError(Where(path, p) + ": key '" + item + ".key' is required (a scenario key)");
     sp.key = Scalar<std::string>(p["key"], path, item + ".key", "a dotted scenario key");
-    if (sp.key.find('[') != std::string::npos || sp.key == "seed" || sp.key == "name" || sp.key == "include")
+    if (sp.key == "seed" || sp.key == "name" || sp.key == "include")
       throw ScenarioError(Where(path, p["key"]) + ": key '" + item + ".key': '" + sp.key +
-                          "' cannot be swept (a key of a map, not of a list item; the seeds have their own key)");
+                          "' cannot be swept (the seeds have their own key)");
     if (p["values"] && p["range"])
       throw ScenarioError(Where(path, p) + ": key '" + item + "' has both values and range: give one");
     if (p["values"]) {
@@ -170,7 +189,30 @@ std::string WriteOverrideScenario(const std::string& base, const std::string& di
                                   const std::string& overrides, const std::string& origin, const std::string& comment) {
   fs::create_directories(dir);
   YAML::Node root = overrides.empty() ? YAML::Node(YAML::NodeType::Map) : YAML::Load(overrides);
-  for (const auto& [key, value] : keys) SetKey(root, key, value);
+  std::optional<YAML::Node> resolved;  // the base with its includes, read when a key names a list item
+  for (const auto& [key, value] : keys) {
+    const size_t open = key.find('[');
+    if (open == std::string::npos) {
+      SetKey(root, key, value);
+      continue;
+    }
+    // `list[i].rest`: an include replaces a list whole, so the override
+    // carries the base's list (or its own) with item i changed.
+    const size_t close = key.find(']', open);
+    const std::string list_key = key.substr(0, open);
+    const std::string rest = close != std::string::npos && close + 2 <= key.size() ? key.substr(close + 2) : "";
+    const long index = std::strtol(key.c_str() + open + 1, nullptr, 10);
+    if (!resolved) resolved = YAML::Load(ResolvedScenarioYaml(base));
+    YAML::Node list = Lookup(root, list_key);
+    if (!list || !list.IsSequence()) list = YAML::Clone(Lookup(*resolved, list_key));
+    if (close == std::string::npos || rest.empty() || !list.IsSequence() || index < 0 ||
+        index >= static_cast<long>(list.size()))
+      throw ScenarioError(origin + ": key '" + key + "': the scenario " + base + " has no item " +
+                          std::to_string(index) + " in '" + list_key + "' (a list key is written list[i].key)");
+    YAML::Node item = list[static_cast<size_t>(index)];
+    SetKey(item, rest, value);
+    SetNode(root, list_key, list);
+  }
   root["name"] = name;
   if (seed) root["seed"] = *seed;
   root.SetStyle(YAML::EmitterStyle::Block);  // its keys follow the include line

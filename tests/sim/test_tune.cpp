@@ -41,3 +41,47 @@ TEST(Tune, TheBestIsNeverWorseThanTheStartAndStaysInTheBox) {
 
 }  // namespace
 }  // namespace trail::sim
+
+#include <filesystem>
+#include <fstream>
+
+#include "trail/sim/scenario.hpp"
+#include "trail/sim/sweep.hpp"
+
+namespace trail::sim {
+namespace {
+
+// A sweep or tuning key may name an item of a list the base scenario has
+// (through its own include): the override carries the whole list with
+// that item changed, the others as they were.
+TEST(Sweep, AKeyOfAListItemChangesThatItemOnly) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_sweep_list_key";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "base");
+  std::ofstream(dir / "base" / "rig.yaml") << "lidars: [{model: sick_lms291}, {model: hokuyo_urg04lx, name: ground}]\n";
+  std::ofstream(dir / "scenario.yaml") << "include: base/rig.yaml\nseed: 3\n";
+  const std::string file =
+      WriteOverrideScenario((dir / "scenario.yaml").string(), (dir / "out").string(), "point", 7,
+                            {{"lidars[1].max_range_m", "3.5"}, {"lidars[1].rate_hz", "5"}, {"light.sun_elevation_deg", "12"}},
+                            "", "test", "a test");
+  const Scenario s = LoadScenario(file);
+  ASSERT_EQ(s.lidars.size(), 2u);
+  EXPECT_EQ(s.lidars[0].name, "sick");
+  EXPECT_DOUBLE_EQ(s.lidars[0].max_range_m, SickLms291().max_range_m);
+  EXPECT_EQ(s.lidars[1].name, "ground");
+  EXPECT_DOUBLE_EQ(s.lidars[1].max_range_m, 3.5);
+  EXPECT_DOUBLE_EQ(s.lidars[1].rate_hz, 5);
+  EXPECT_DOUBLE_EQ(s.light.sun_elevation_deg, 12);
+  EXPECT_EQ(s.seed, 7u);
+  try {
+    WriteOverrideScenario((dir / "scenario.yaml").string(), (dir / "out").string(), "bad", 7,
+                          {{"lidars[4].max_range_m", "3"}}, "", "sweep.yaml", "a test");
+    ADD_FAILURE() << "no error for a list item the scenario lacks";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("lidars[4].max_range_m"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace trail::sim

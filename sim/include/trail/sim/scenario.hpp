@@ -163,6 +163,11 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source);
 /// ones) makes the file an override of its bases: maps merge key by key,
 /// any other value (a number, a list) replaces the base's.
 Scenario LoadScenario(const std::string& path);
+/// The scenario file with its includes merged, as YAML text (prop meshes
+/// as absolute paths): what a generated override needs to change one item
+/// of a list it inherits. Throws ScenarioError like LoadScenario.
+std::string ResolvedScenarioYaml(const std::string& path);
+
 /// docs/scenario-reference.md: every key with its type, default, unit and
 /// allowed values, generated from the structs and their validation.
 std::string ScenarioReference();

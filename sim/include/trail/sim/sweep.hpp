@@ -17,7 +17,8 @@ namespace trail::sim {
 /// One varied key: a list of values (numbers or names), or a numeric range
 /// sampled in `steps` even steps (grid) or uniformly (random design).
 struct SweepParameter {
-  /// Dotted scenario key, e.g. light.sun_elevation_deg.
+  /// Dotted scenario key, e.g. light.sun_elevation_deg, or a list item's,
+  /// e.g. lidars[1].max_range_m.
   std::string key;
   /// The values as YAML scalars (grid; or the range's steps).
   std::vector<std::string> values;
@@ -72,7 +73,8 @@ std::vector<std::string> WriteSweepScenarios(const SweepSpec& spec, const std::v
                                              const std::string& dir);
 
 /// Writes <dir>/<name>.yaml: an include of `base` with `overrides` (YAML
-/// text of a map, may be empty), each (dotted key, scalar) of `keys`, the
+/// text of a map, may be empty), each (dotted key, scalar) of `keys` (a
+/// key `list[i].rest` copies the base's list and changes item i), the
 /// name and (when given) the seed; loads it, so that a bad key is an error
 /// (ScenarioError naming `origin`) before anything runs. Returns its path.
 std::string WriteOverrideScenario(const std::string& base, const std::string& dir, const std::string& name,
