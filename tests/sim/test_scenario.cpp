@@ -243,16 +243,8 @@ TEST(Scenario, BadLidarsAreNamed) {
 namespace trail::sim {
 namespace {
 
-bool Has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
-std::string ParseError(const std::string& yaml) {
-  try {
-    ParseScenario(yaml, "test.yaml");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "";
-}
+// (Contains and ErrorOf are the file's own helpers above: one anonymous
+// namespace per file.)
 
 // A folder of scenario files for one test, removed afterwards.
 class ScenarioFiles {
@@ -298,38 +290,38 @@ TEST(Scenario, AnIncludedBaseIsOverriddenKeyByKey) {
   EXPECT_DOUBLE_EQ(s.run.max_time_s, 60);
   EXPECT_EQ(s.run.mode, "restarts");
   ASSERT_EQ(s.files.size(), 2u);
-  EXPECT_TRUE(Has(s.files[1], "rig.yaml"));
+  EXPECT_TRUE(Contains(s.files[1], "rig.yaml"));
 }
 
 TEST(Scenario, IncludeErrorsNameTheFileThatHasThem) {
   const ScenarioFiles files("include_errors");
   files.Write("base/bad_key.yaml", "camera:\n  widht: 3\n");
   const std::string e = LoadError(files.Write("a.yaml", "include: base/bad_key.yaml\n"));
-  EXPECT_TRUE(Has(e, "bad_key.yaml:2")) << e;
-  EXPECT_TRUE(Has(e, "unknown key 'camera.widht'")) << e;
+  EXPECT_TRUE(Contains(e, "bad_key.yaml:2")) << e;
+  EXPECT_TRUE(Contains(e, "unknown key 'camera.widht'")) << e;
   // Out of range in the base: found on its own line there.
   files.Write("base/bad_value.yaml", "seed: 3\ncamera:\n  width: 3\n");
   const std::string r = LoadError(files.Write("b.yaml", "include: base/bad_value.yaml\nseed: 5\n"));
-  EXPECT_TRUE(Has(r, "bad_value.yaml:3")) << r;
-  EXPECT_TRUE(Has(r, "camera.width")) << r;
-  EXPECT_TRUE(Has(r, "[16, 4096]")) << r;
+  EXPECT_TRUE(Contains(r, "bad_value.yaml:3")) << r;
+  EXPECT_TRUE(Contains(r, "camera.width")) << r;
+  EXPECT_TRUE(Contains(r, "[16, 4096]")) << r;
   const std::string missing = LoadError(files.Write("c.yaml", "seed: 2\ninclude: base/none.yaml\n"));
-  EXPECT_TRUE(Has(missing, "c.yaml:2")) << missing;
-  EXPECT_TRUE(Has(missing, "'base/none.yaml' not found")) << missing;
+  EXPECT_TRUE(Contains(missing, "c.yaml:2")) << missing;
+  EXPECT_TRUE(Contains(missing, "'base/none.yaml' not found")) << missing;
   files.Write("loop_a.yaml", "include: loop_b.yaml\n");
   const std::string loop = LoadError(files.Write("loop_b.yaml", "include: loop_a.yaml\n"));
-  EXPECT_TRUE(Has(loop, "includes itself")) << loop;
+  EXPECT_TRUE(Contains(loop, "includes itself")) << loop;
   const std::string type = LoadError(files.Write("d.yaml", "include: {file: x}\n"));
-  EXPECT_TRUE(Has(type, "must be a scenario file or a list of them")) << type;
+  EXPECT_TRUE(Contains(type, "must be a scenario file or a list of them")) << type;
 }
 
 TEST(Scenario, AnOutOfRangeValueNamesItsLine) {
-  const std::string e = ParseError("seed: 1\nrun:\n  max_time_s: 60\n  tip_over_deg: 120\n");
-  EXPECT_TRUE(Has(e, "test.yaml:4")) << e;
-  EXPECT_TRUE(Has(e, "run.tip_over_deg")) << e;
-  EXPECT_TRUE(Has(e, "(0, 90]")) << e;
-  const std::string item = ParseError("lidars:\n  - {model: sick_lms291}\n  - {model: hokuyo_urg04lx, max_range_m: 500}\n");
-  EXPECT_TRUE(Has(item, "test.yaml:3")) << item;
+  const std::string e = ErrorOf("seed: 1\nrun:\n  max_time_s: 60\n  tip_over_deg: 120\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:4")) << e;
+  EXPECT_TRUE(Contains(e, "run.tip_over_deg")) << e;
+  EXPECT_TRUE(Contains(e, "(0, 90]")) << e;
+  const std::string item = ErrorOf("lidars:\n  - {model: sick_lms291}\n  - {model: hokuyo_urg04lx, max_range_m: 500}\n");
+  EXPECT_TRUE(Contains(item, "test.yaml:3")) << item;
 }
 
 TEST(Scenario, ExpectationsAreReadStrictly) {
@@ -343,22 +335,22 @@ TEST(Scenario, ExpectationsAreReadStrictly) {
   EXPECT_FALSE(s.expect.bounds[0].max);
   EXPECT_DOUBLE_EQ(*s.expect.bounds[1].max, 4);
   EXPECT_EQ(s.expect.failure_reasons, (std::vector<std::string>{"end_of_trail", "time_limit"}));
-  const std::string unknown = ParseError("expect:\n  distance: {min: 3}\n");
-  EXPECT_TRUE(Has(unknown, "test.yaml:2")) << unknown;
-  EXPECT_TRUE(Has(unknown, "unknown key 'expect.distance'")) << unknown;
-  EXPECT_TRUE(Has(unknown, "autonomous_distance_m")) << unknown;
-  EXPECT_TRUE(Has(ParseError("expect:\n  median_overlap: {min: 0.9, max: 0.5}\n"), "is above max"));
-  EXPECT_TRUE(Has(ParseError("expect:\n  median_overlap: {}\n"), "needs min, max or both"));
-  EXPECT_TRUE(Has(ParseError("expect:\n  median_overlap: {least: 1}\n"), "unknown key 'expect.median_overlap.least'"));
-  const std::string reason = ParseError("expect:\n  failure_reason: [crashed]\n");
-  EXPECT_TRUE(Has(reason, "'crashed'")) << reason;
-  EXPECT_TRUE(Has(reason, "end_of_trail")) << reason;
+  const std::string unknown = ErrorOf("expect:\n  distance: {min: 3}\n");
+  EXPECT_TRUE(Contains(unknown, "test.yaml:2")) << unknown;
+  EXPECT_TRUE(Contains(unknown, "unknown key 'expect.distance'")) << unknown;
+  EXPECT_TRUE(Contains(unknown, "autonomous_distance_m")) << unknown;
+  EXPECT_TRUE(Contains(ErrorOf("expect:\n  median_overlap: {min: 0.9, max: 0.5}\n"), "is above max"));
+  EXPECT_TRUE(Contains(ErrorOf("expect:\n  median_overlap: {}\n"), "needs min, max or both"));
+  EXPECT_TRUE(Contains(ErrorOf("expect:\n  median_overlap: {least: 1}\n"), "unknown key 'expect.median_overlap.least'"));
+  const std::string reason = ErrorOf("expect:\n  failure_reason: [crashed]\n");
+  EXPECT_TRUE(Contains(reason, "'crashed'")) << reason;
+  EXPECT_TRUE(Contains(reason, "end_of_trail")) << reason;
 }
 
 TEST(Scenario, RunModesAreChecked) {
-  EXPECT_TRUE(Has(ParseError("run: {mode: forever}\n"), "until_failure, restarts, fixed_distance"));
-  EXPECT_TRUE(Has(ParseError("run: {mode: fixed_distance}\n"), "run.distance_m"));
-  EXPECT_TRUE(Has(ParseError("world: {trail: {length_m: 100}}\nrun: {distance_m: 95}\n"), "start_s_m + distance_m"));
+  EXPECT_TRUE(Contains(ErrorOf("run: {mode: forever}\n"), "until_failure, restarts, fixed_distance"));
+  EXPECT_TRUE(Contains(ErrorOf("run: {mode: fixed_distance}\n"), "run.distance_m"));
+  EXPECT_TRUE(Contains(ErrorOf("world: {trail: {length_m: 100}}\nrun: {distance_m: 95}\n"), "start_s_m + distance_m"));
   const Scenario s = ParseScenario("world: {trail: {length_m: 100}}\nrun: {mode: fixed_distance, distance_m: 50}\n", "x");
   EXPECT_EQ(s.run.mode, "fixed_distance");
   EXPECT_EQ(s.run.max_interventions, 100);
@@ -367,14 +359,14 @@ TEST(Scenario, RunModesAreChecked) {
 TEST(Scenario, TheReferenceListsEveryKeyWithWhatItAllows) {
   const std::string md = ScenarioReference();
   // Keys from every part, with the rules the validation enforces.
-  EXPECT_TRUE(Has(md, "| `camera.width` | integer | 640 |  | must be in [16, 4096] |")) << md.substr(0, 3000);
-  EXPECT_TRUE(Has(md, "| `run.tip_over_deg` | number | 45 | deg | must be in (0, 90] |"));
-  EXPECT_TRUE(Has(md, "`lidars[].model`"));
-  EXPECT_TRUE(Has(md, "sick_lms291: 8; hokuyo_urg04lx: 4"));  // max_range_m per preset
-  EXPECT_TRUE(Has(md, "`tracker.arc.d_max`"));
-  EXPECT_TRUE(Has(md, "`world.sections[].material`"));
-  EXPECT_TRUE(Has(md, "| `interventions_per_km` |"));
-  EXPECT_TRUE(Has(md, "| `light.sky_model` | string | `manual` |"));
+  EXPECT_TRUE(Contains(md, "| `camera.width` | integer | 640 |  | must be in [16, 4096] |")) << md.substr(0, 3000);
+  EXPECT_TRUE(Contains(md, "| `run.tip_over_deg` | number | 45 | deg | must be in (0, 90] |"));
+  EXPECT_TRUE(Contains(md, "`lidars[].model`"));
+  EXPECT_TRUE(Contains(md, "sick_lms291: 8; hokuyo_urg04lx: 4"));  // max_range_m per preset
+  EXPECT_TRUE(Contains(md, "`tracker.arc.d_max`"));
+  EXPECT_TRUE(Contains(md, "`world.sections[].material`"));
+  EXPECT_TRUE(Contains(md, "| `interventions_per_km` |"));
+  EXPECT_TRUE(Contains(md, "| `light.sky_model` | string | `manual` |"));
 }
 
 }  // namespace
