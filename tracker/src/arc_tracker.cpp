@@ -6,6 +6,7 @@
 #include <string>
 #include <opencv2/imgproc.hpp>
 
+#include "arc_regions.hpp"
 #include "trail/tracker/appearance.hpp"
 
 namespace trail::tracker {
@@ -98,65 +99,11 @@ std::array<int, 3> ArcHistograms(const TrailState& x, double d_min, double d_max
   std::fill(left, left + label_count, 0);
   std::fill(trail, trail + label_count, 0);
   std::fill(right, right + label_count, 0);
-  std::array<int, 3> n{0, 0, 0};
-  const double half = 0.5 * x.w, outer = half + neighbour_width;
-  const double ct = std::cos(x.theta), st = std::sin(x.theta);
-  // c0 and the arc's frame (t0 along, n0 to the left).
-  const double c0x = -x.dx * st, c0y = x.dx * ct;
-  const double reach2 = (d_max + outer) * (d_max + outer);
-  auto count = [&](size_t i, double lateral) {
-    const int label = labels[i];
-    if (lateral > half) {
-      ++left[label];
-      ++n[0];
-    } else if (lateral >= -half) {
-      ++trail[label];
-      ++n[1];
-      if (flags && flags[i]) ++*flagged_in_trail;
-    } else {
-      ++right[label];
-      ++n[2];
-    }
-  };
-  const double k = x.kappa;
-  if (std::abs(k) < 1e-6) {
-    for (size_t i = 0; i < points.size(); ++i) {
-      const double qx = points[i].x - c0x, qy = points[i].y - c0y;
-      const double a = qx * ct + qy * st, b = -qx * st + qy * ct;
-      if (a < d_min || a > d_max || std::abs(b) > outer) continue;
-      count(i, b);
-    }
-    return n;
-  }
-  // ToArc without its atan2 and square root (the same classes; a test
-  // checks): with u = (1 - kappa b, kappa a), kappa d is u's angle, so d in
-  // [d_min, d_max] is u inside the wedge between the angles kappa d_min and
-  // kappa d_max (|kappa| (d_max - d_min) wide, below pi as the options
-  // keep kappa_max d_max < 3); the lateral offset (1 - |u|) / kappa within
-  // a band is |u|^2 within the band's squared bounds.
-  const double lo = std::min(k * d_min, k * d_max), hi = std::max(k * d_min, k * d_max);
-  const double cl = std::cos(lo), sl = std::sin(lo), ch = std::cos(hi), sh = std::sin(hi);
-  // |u| = 1 - kappa lateral: the band edges' |u|, ordered.
-  auto sq = [](double v) { return v * v; };
-  const double ak = std::abs(k);
-  const double in_lo = sq(std::max(0.0, 1 - ak * half)), in_hi = sq(1 + ak * half);
-  const double out_lo = sq(std::max(0.0, 1 - ak * outer)), out_hi = sq(1 + ak * outer);
-  for (size_t i = 0; i < points.size(); ++i) {
-    const double qx = points[i].x - c0x, qy = points[i].y - c0y;
-    if (qx * qx + qy * qy > reach2) continue;
-    const double a = qx * ct + qy * st, b = -qx * st + qy * ct;
-    const double ux = 1.0 - k * b, uy = k * a;
-    // Inside the wedge: left of the ray at lo, right of the ray at hi.
-    if (cl * uy - sl * ux < 0 || ch * uy - sh * ux > 0) continue;
-    const double u2 = ux * ux + uy * uy;
-    if (u2 < out_lo || u2 > out_hi) continue;
-    // Tread, or which side: |u| < 1 is towards the circle's centre, the
-    // left for kappa > 0.
-    const bool inside = u2 >= in_lo && u2 <= in_hi;
-    const bool towards_centre = u2 < 1.0;
-    count(i, inside ? 0.0 : (towards_centre == (k > 0)) ? outer : -outer);
-  }
-  return n;
+  int* histograms[3] = {left, trail, right};
+  return ClassifyArc(x, d_min, d_max, neighbour_width, points.data(), points.size(), [&](std::size_t i, int region) {
+    ++histograms[region][labels[i]];
+    if (region == 1 && flags && flags[i]) ++*flagged_in_trail;
+  });
 }
 
 double ArcAppearance(const int* left, const int* trail, const int* right, int label_count,
@@ -254,6 +201,65 @@ Command PlanAlongArc(const ArcEstimate& estimate, const PlannerOptions& options,
   return cmd;
 }
 
+void AdvanceParticles(std::vector<ArcParticle>& particles, const std::vector<double>& weights,
+                      const PlanarMotion& motion, const ArcDynamics& dynamics, Random& rng) {
+  const auto n = static_cast<size_t>(dynamics.particles);
+  const TrailStateLimits& l = dynamics.limits;
+  auto sample_limits = [&] {
+    return TrailState{rng.Uniform(l.w_min, l.w_max), rng.Uniform(-l.kappa_max, l.kappa_max),
+                      rng.Uniform(-l.dx_max, l.dx_max), rng.Uniform(-l.theta_max, l.theta_max)};
+  };
+  auto random_cue = [&] {
+    return static_cast<Cue>(std::min(dynamics.cues - 1, static_cast<int>(rng.Uniform() * dynamics.cues)));
+  };
+  if (particles.empty() || weights.size() != particles.size()) {
+    particles.resize(n);
+    for (ArcParticle& p : particles) {
+      const TrailState x = sample_limits();
+      p = {x, random_cue()};
+    }
+    return;
+  }
+  // Resample by the last weights (systematic), predict each survivor by
+  // the odometry's motion (seed 001: "a prior p(X_t | X_t-1) ... derived
+  // from the robot's dynamics") plus a random walk, let its cue change now
+  // and then, and redraw a few from the limits.
+  double total = 0;
+  for (double w : weights) total += w;
+  std::vector<ArcParticle> next(n);
+  if (total > 0) {
+    const double step = total / static_cast<double>(n);
+    double target = rng.Uniform() * step, acc = weights[0];
+    size_t j = 0;
+    for (size_t i = 0; i < n; ++i) {
+      while (acc < target && j + 1 < particles.size()) acc += weights[++j];
+      next[i] = particles[j];
+      target += step;
+    }
+  } else {
+    for (ArcParticle& p : next) {
+      const TrailState x = sample_limits();
+      p = {x, random_cue()};
+    }
+  }
+  const Eigen::Vector4d& sd = dynamics.diffusion;
+  for (ArcParticle& p : next) {
+    TrailState x = Predict(p.state, motion);
+    x.w += sd[0] * rng.Gaussian();
+    x.kappa += sd[1] * rng.Gaussian();
+    x.dx += sd[2] * rng.Gaussian();
+    x.theta += sd[3] * rng.Gaussian();
+    p.state = l.Clamp(x);
+    if (rng.Uniform() < dynamics.cue_switch_probability) p.cue = random_cue();
+  }
+  const auto fresh = static_cast<size_t>(std::lround(dynamics.reinit_fraction * static_cast<double>(n)));
+  for (size_t i = 0; i < fresh && i < n; ++i) {
+    const TrailState x = sample_limits();
+    next[n - 1 - i] = {x, random_cue()};
+  }
+  particles = std::move(next);
+}
+
 ArcTracker::ArcTracker(const FisheyeModel& camera, ArcTrackerOptions options)
     : options_((options.Validate(), options)),
       ground_(camera, options.processing_size, options.ground),
@@ -333,12 +339,6 @@ double ArcTracker::Likelihood(const TrailState& x, Cue cue) const {
   return std::max(0.0, l);
 }
 
-TrailState ArcTracker::SampleLimits() {
-  const TrailStateLimits& l = options_.limits;
-  return {rng_.Uniform(l.w_min, l.w_max), rng_.Uniform(-l.kappa_max, l.kappa_max), rng_.Uniform(-l.dx_max, l.dx_max),
-          rng_.Uniform(-l.theta_max, l.theta_max)};
-}
-
 ArcEstimate ArcTracker::Update(const cv::Mat& bgr, const PlanarMotion& motion) {
   return Update(bgr, cv::Mat(), motion);
 }
@@ -346,44 +346,10 @@ ArcEstimate ArcTracker::Update(const cv::Mat& bgr, const PlanarMotion& motion) {
 ArcEstimate ArcTracker::Update(const cv::Mat& bgr, const cv::Mat& right_bgr, const PlanarMotion& motion) {
   Prepare(bgr, right_bgr);
   const auto n = static_cast<size_t>(options_.particles);
-  auto random_cue = [this] { return static_cast<Cue>(std::min(kCueCount - 1, static_cast<int>(rng_.Uniform() * kCueCount))); };
-  if (particles_.empty()) {
-    particles_.resize(n);
-    for (Particle& p : particles_) p = {SampleLimits(), random_cue()};
-  } else {
-    // Resample by the last weights (systematic), predict each survivor by
-    // the odometry's motion (seed 001: "a prior p(X_t | X_t-1) ... derived
-    // from the robot's dynamics") plus a random walk, let its cue change now
-    // and then, and redraw a few from the limits.
-    double total = 0;
-    for (double w : weights_) total += w;
-    std::vector<Particle> next(n);
-    if (total > 0) {
-      const double step = total / static_cast<double>(n);
-      double target = rng_.Uniform() * step, acc = weights_[0];
-      size_t j = 0;
-      for (size_t i = 0; i < n; ++i) {
-        while (acc < target && j + 1 < particles_.size()) acc += weights_[++j];
-        next[i] = particles_[j];
-        target += step;
-      }
-    } else {
-      for (Particle& p : next) p = {SampleLimits(), random_cue()};
-    }
-    const Eigen::Vector4d& sd = options_.diffusion;
-    for (Particle& p : next) {
-      TrailState x = Predict(p.state, motion);
-      x.w += sd[0] * rng_.Gaussian();
-      x.kappa += sd[1] * rng_.Gaussian();
-      x.dx += sd[2] * rng_.Gaussian();
-      x.theta += sd[3] * rng_.Gaussian();
-      p.state = options_.limits.Clamp(x);
-      if (rng_.Uniform() < options_.cue_switch_probability) p.cue = random_cue();
-    }
-    const auto fresh = static_cast<size_t>(std::lround(options_.reinit_fraction * static_cast<double>(n)));
-    for (size_t i = 0; i < fresh && i < n; ++i) next[n - 1 - i] = {SampleLimits(), random_cue()};
-    particles_ = std::move(next);
-  }
+  AdvanceParticles(particles_, weights_, motion,
+                   {options_.particles, options_.limits, options_.diffusion, options_.cue_switch_probability,
+                    options_.reinit_fraction, kCueCount},
+                   rng_);
   weights_.assign(n, 0.0);
   size_t best = 0;
   double best_l = -1;

@@ -151,12 +151,36 @@ double RegionOverlap(const GroundLookup& ground, const TrailState& a, const Trai
 Command PlanAlongArc(const ArcEstimate& estimate, const PlannerOptions& options, double confidence_threshold,
                      const std::vector<Eigen::Vector2d>& obstacles = {});
 
+/// A hypothesis of the arc trackers' particle filters: a trail state and
+/// the cue it is weighed with.
+struct ArcParticle {
+  TrailState state;
+  Cue cue{Cue::kLab};
+};
+
+/// How the particles move from frame to frame (the ArcTrackerOptions of the
+/// same names); `cues` is how many of the cues the particles draw from.
+struct ArcDynamics {
+  int particles{200};
+  TrailStateLimits limits;
+  Eigen::Vector4d diffusion{0.05, 0.02, 0.06, 0.04};
+  double cue_switch_probability{0.1};
+  double reinit_fraction{0.05};
+  int cues{kCueCount};
+};
+
+/// Seed 001's particle prior, one frame: with no particles yet (or no
+/// weights for them), `dynamics.particles` drawn uniformly within the
+/// limits; otherwise systematic resampling by `weights`, each survivor
+/// predicted by the odometry's motion (Predict), a Gaussian random walk,
+/// clamped to the limits, its cue changed now and then, and a fraction
+/// redrawn from the limits (recovery).
+void AdvanceParticles(std::vector<ArcParticle>& particles, const std::vector<double>& weights,
+                      const PlanarMotion& motion, const ArcDynamics& dynamics, Random& rng);
+
 class ArcTracker {
  public:
-  struct Particle {
-    TrailState state;
-    Cue cue{Cue::kLab};
-  };
+  using Particle = ArcParticle;
   ArcTracker(const FisheyeModel& camera, ArcTrackerOptions options = {});
   /// With the right lens of the stereo pair too (for the structure cue).
   ArcTracker(const FisheyeModel& left, const FisheyeModel& right, ArcTrackerOptions options = {});
@@ -183,7 +207,6 @@ class ArcTracker {
   const ArcTrackerOptions& options() const { return options_; }
 
  private:
-  TrailState SampleLimits();
   ArcTrackerOptions options_;
   GroundLookup ground_;
   std::unique_ptr<StereoRig> stereo_;
