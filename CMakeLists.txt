@@ -27,7 +27,8 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(assimp REQUIRED)
 find_package(embree 3 REQUIRED)  # ray casting for the lidars
 set(CMAKE_DISABLE_FIND_PACKAGE_VTK TRUE)
-find_package(PCL 1.10 QUIET REQUIRED COMPONENTS common)
+find_package(PCL 1.10 QUIET REQUIRED COMPONENTS common search kdtree features)
+find_package(OpenMP REQUIRED COMPONENTS CXX)  # PCL's parallel normal estimation
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)

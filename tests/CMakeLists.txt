@@ -2,7 +2,7 @@ include(GoogleTest)
 
 trail_add_test(test_tracker
   SOURCES tracker/test_appearance.cpp tracker/test_triangle_tracker.cpp tracker/test_arc_tracker.cpp
-          tracker/test_pinhole_camera.cpp tracker/synthetic.cpp
+          tracker/test_pinhole_camera.cpp tracker/test_kinect_tracker.cpp tracker/synthetic.cpp
   LIBS trail::tracker opencv_imgproc)
 
 trail_add_test(test_worlds SOURCES worlds/test_world.cpp worlds/test_objects.cpp LIBS trail::worlds)

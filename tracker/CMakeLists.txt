@@ -4,6 +4,8 @@ add_library(trail_tracker
   src/appearance.cpp
   src/arc_tracker.cpp
   src/fisheye_model.cpp
+  src/kinect_normals.cpp
+  src/kinect_tracker.cpp
   src/lidar_obstacles.cpp
   src/pinhole_camera.cpp
   src/stereo_structure.cpp
@@ -16,3 +18,8 @@ add_library(trail::tracker ALIAS trail_tracker)
 trail_target_defaults(trail_tracker)
 target_include_directories(trail_tracker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(trail_tracker PUBLIC opencv_core opencv_imgproc opencv_calib3d Eigen3::Eigen)
+# PCL (seed 002's normals) only in src/kinect_normals.cpp; its OpenMP
+# estimator needs OpenMP.
+target_include_directories(trail_tracker SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(trail_tracker PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(trail_tracker PRIVATE ${PCL_LIBRARIES} OpenMP::OpenMP_CXX)

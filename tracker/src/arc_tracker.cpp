@@ -121,12 +121,17 @@ double ArcAppearance(const int* left, const int* trail, const int* right, int la
 }
 
 double RegionOverlap(const GroundLookup& ground, const TrailState& a, const TrailState& b, double d_min, double d_max) {
+  return RegionOverlap(ground.points(), a, b, d_min, d_max);
+}
+
+double RegionOverlap(const std::vector<GroundLookup::Point>& points, const TrailState& a, const TrailState& b,
+                     double d_min, double d_max) {
   long in_a = 0, in_b = 0, both = 0;
   auto inside = [d_min, d_max](const TrailState& x, const Eigen::Vector2d& g) {
     const ArcCoordinates c = ToArc(x, g);
     return c.d >= d_min && c.d <= d_max && std::abs(c.lateral) <= 0.5 * x.w;
   };
-  for (const GroundLookup::Point& p : ground.points()) {
+  for (const GroundLookup::Point& p : points) {
     const Eigen::Vector2d g(p.x, p.y);
     const bool ia = inside(a, g), ib = inside(b, g);
     in_a += ia;

@@ -141,6 +141,9 @@ double ArcAppearance(const int* left, const int* trail, const int* right, int la
 /// of `ground` (seed 001 compares the estimate with the ground truth's state
 /// reprojected over the same [d_min, d_max]). 0 when either is empty.
 double RegionOverlap(const GroundLookup& ground, const TrailState& a, const TrailState& b, double d_min, double d_max);
+/// The same over any set of ground points (e.g. a map's cells).
+double RegionOverlap(const std::vector<GroundLookup::Point>& points, const TrailState& a, const TrailState& b,
+                     double d_min, double d_max);
 
 /// Seed 001's planner (after its ref. [14]) for the arc estimate: pure
 /// pursuit of the estimated centreline's point `lookahead_m` along it, at

@@ -1,0 +1,318 @@
+// Seed 002's Kinect tracker on synthetic RGB-D frames: a height field and
+// a colour field ray-cast through two calibrated pinhole cameras mounted as
+// on seed 002's robot, so the true trail state is known exactly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <numbers>
+
+#include "trail/tracker/kinect_tracker.hpp"
+
+namespace trail::tracker {
+namespace {
+
+// Seed 002's mounts: 1.2 m up, yawed 30 degrees out, pitched 45 down, a
+// 57-degree view at 320x240.
+// (The tests' frames are cast at the tracker's processing size, 160x120,
+// except where the sampling down from 320x240 is what is tested.)
+PinholeCamera Kinect(double yaw_deg, int width = 160) {
+  PinholeCamera c;
+  c.width = width;
+  c.height = width * 3 / 4;
+  c.fx = c.fy = 0.5 * c.width / std::tan(0.5 * 57.0 * std::numbers::pi / 180.0);
+  c.cx = 0.5 * c.width - 0.5;
+  c.cy = 0.5 * c.height - 0.5;
+  const double y = yaw_deg * std::numbers::pi / 180.0, p = 45.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector3d z(std::cos(p) * std::cos(y), std::cos(p) * std::sin(y), -std::sin(p));
+  const Eigen::Vector3d x(std::sin(y), -std::cos(y), 0.0);
+  Eigen::Matrix3d R;
+  R.col(0) = x;
+  R.col(1) = z.cross(x);
+  R.col(2) = z;
+  c.X_VC = Eigen::Isometry3d::Identity();
+  c.X_VC.linear() = R;
+  c.X_VC.translation() = Eigen::Vector3d(0.35, yaw_deg > 0 ? 0.1 : -0.1, 1.2);
+  return c;
+}
+
+std::vector<PinholeCamera> Pair() { return {Kinect(30), Kinect(-30)}; }
+
+// Deterministic value noise in [-1, 1] on a `cell` m lattice.
+double Hash(long i, long j, std::uint64_t seed) {
+  std::uint64_t h = static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint64_t>(j) * 0xC2B2AE3D27D4EB4Full ^ seed;
+  h ^= h >> 31;
+  h *= 0xBF58476D1CE4E5B9ull;
+  h ^= h >> 29;
+  return static_cast<double>(h >> 11) * 0x1.0p-52 - 1.0;
+}
+double ValueNoise(double x, double y, double cell, std::uint64_t seed) {
+  const double u = x / cell, v = y / cell;
+  const long i = static_cast<long>(std::floor(u)), j = static_cast<long>(std::floor(v));
+  const double a = u - static_cast<double>(i), b = v - static_cast<double>(j);
+  const double sa = a * a * (3 - 2 * a), sb = b * b * (3 - 2 * b);
+  return (1 - sa) * ((1 - sb) * Hash(i, j, seed) + sb * Hash(i, j + 1, seed)) +
+         sa * ((1 - sb) * Hash(i + 1, j, seed) + sb * Hash(i + 1, j + 1, seed));
+}
+
+struct Scene {
+  std::function<double(double, double)> height;        // ground height at (x, y), V
+  std::function<cv::Vec3b(double, double)> colour;     // BGR at (x, y)
+  bool depth{true};                                    // false: no depth anywhere (sunlight)
+};
+
+// Both cameras' frames of `scene`: each pixel's ray marched to the height
+// field (depth along the optical axis), coloured where it lands.
+std::vector<KinectImage> Capture(const std::vector<PinholeCamera>& cameras, const Scene& scene) {
+  std::vector<KinectImage> frames;
+  for (const PinholeCamera& c : cameras) {
+    KinectImage f;
+    f.bgr = cv::Mat(c.height, c.width, CV_8UC3, cv::Scalar(0, 0, 0));
+    f.depth = cv::Mat(c.height, c.width, CV_32F, cv::Scalar(0));
+    const Eigen::Vector3d o = c.X_VC.translation();
+    for (int v = 0; v < c.height; ++v)
+      for (int u = 0; u < c.width; ++u) {
+        const Eigen::Vector3d ray = c.Ray({static_cast<double>(u), static_cast<double>(v)});
+        const Eigen::Vector3d r = c.X_VC.linear() * (ray / ray.z());
+        auto above = [&](double z) {
+          const Eigen::Vector3d p = o + z * r;
+          return p.z() - scene.height(p.x(), p.y());
+        };
+        double lo = 0.3, hi = -1;
+        for (double z = 0.3; z <= 5.0; z += 0.02) {
+          if (above(z) <= 0) {
+            hi = z;
+            break;
+          }
+          lo = z;
+        }
+        if (hi < 0) continue;  // nothing within 5 m (sky)
+        for (int k = 0; k < 20; ++k) {
+          const double mid = 0.5 * (lo + hi);
+          (above(mid) > 0 ? lo : hi) = mid;
+        }
+        const Eigen::Vector3d p = o + hi * r;
+        f.bgr.at<cv::Vec3b>(v, u) = scene.colour(p.x(), p.y());
+        if (scene.depth) f.depth.at<float>(v, u) = static_cast<float>(hi);
+      }
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+bool OnTrail(const TrailState& x, double px, double py) {
+  return std::abs(ToArc(x, {px, py}).lateral) <= 0.5 * x.w;
+}
+
+cv::Vec3b Grey(double x, double y) {
+  const auto g = static_cast<unsigned char>(120 + 12 * ValueNoise(x, y, 0.05, 7));
+  return {g, g, g};
+}
+
+// Hypotheses around the truth: shifted, turned, narrowed and widened.
+std::vector<TrailState> Around(const TrailState& t) {
+  std::vector<TrailState> out;
+  for (double d : {-0.6, -0.4, 0.4, 0.6}) out.push_back({t.w, t.kappa, t.dx + d, t.theta});
+  for (double d : {-0.35, 0.35}) out.push_back({t.w, t.kappa, t.dx, t.theta + d});
+  for (double f : {0.5, 2.0}) out.push_back({t.w * f, t.kappa, t.dx, t.theta});
+  return out;
+}
+
+const TrailState kTruth{1.2, 0.1, 0.15, -0.05};
+
+TEST(KinectCueWeighting, StructureAtNightAppearanceInSunAndMonotoneBetween) {
+  const CueWeightingOptions o;
+  // Night: depth everywhere, colour dark. Sun: no depth, colour well exposed.
+  EXPECT_DOUBLE_EQ(WeighCues(0.9, 0.02, o).structure, 1.0);
+  EXPECT_DOUBLE_EQ(WeighCues(0.0, 0.9, o).appearance, 1.0);
+  const CueWeights none = WeighCues(0.0, 0.0, o);
+  EXPECT_EQ(none.appearance + none.structure, 0.0);
+  // From night to day the depth share falls and the exposed share rises:
+  // the structure weight falls all the way.
+  double last = 2;
+  for (double light = 0; light <= 1.0001; light += 0.05) {
+    const CueWeights w = WeighCues(0.9 * (1 - light), 0.02 + 0.9 * light, o);
+    EXPECT_NEAR(w.appearance + w.structure, 1.0, 1e-12);
+    EXPECT_LE(w.structure, last + 1e-12) << light;
+    last = w.structure;
+  }
+  EXPECT_EQ(last, 0.0);
+}
+
+TEST(KinectNormals, APlaneGivesItsNormalWhateverTheThreads) {
+  std::vector<Eigen::Vector3f> flat, tilted;
+  const double slope = 30.0 * std::numbers::pi / 180.0;
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 40; ++j) {
+      const auto x = static_cast<float>(0.05 * i), y = static_cast<float>(0.05 * j);
+      flat.emplace_back(x, y, 0.0f);
+      tilted.emplace_back(x, y, static_cast<float>(std::tan(slope) * x));
+    }
+  for (float n : NormalVerticals(flat, 25, 2)) EXPECT_NEAR(n, 1.0, 1e-5);
+  for (float n : NormalVerticals(tilted, 25, 2)) EXPECT_NEAR(n, std::cos(slope), 1e-4);
+  std::vector<Eigen::Vector3f> rough = flat;
+  for (size_t i = 0; i < rough.size(); ++i) rough[i].z() = static_cast<float>(0.03 * Hash(static_cast<long>(i), 3, 5));
+  EXPECT_EQ(NormalVerticals(rough, 25, 1), NormalVerticals(rough, 25, 2));
+}
+
+TEST(KinectMaps, PointsLandInTheirCellsAndTheCamerasSeeTheGroundAhead) {
+  KinectTracker tracker({Kinect(30, 320), Kinect(-30, 320)});
+  const Scene flat{[](double, double) { return 0.0; }, Grey};
+  tracker.Prepare(Capture(tracker.cameras(), flat));
+  const KinectMaps& m = tracker.maps();
+  ASSERT_GT(m.points.size(), 20000u);  // most of the 2 x 160 x 120 pixels
+  EXPECT_GT(m.valid_depth_fraction, 0.95);
+  for (const Eigen::Vector3f& p : m.points) EXPECT_NEAR(p.z(), 0.0, 1e-3);
+  // The pair's ground view: from about half a metre ahead, a wide fan.
+  float x_lo = 1e9f, x_hi = -1e9f, y_lo = 1e9f, y_hi = -1e9f;
+  for (const GroundLookup::Point& c : tracker.ground_cells()) {
+    x_lo = std::min(x_lo, c.x);
+    x_hi = std::max(x_hi, c.x);
+    y_lo = std::min(y_lo, c.y);
+    y_hi = std::max(y_hi, c.y);
+  }
+  EXPECT_NEAR(x_lo, 0.5, 0.2);
+  EXPECT_GT(x_hi, 2.2);
+  EXPECT_LT(y_lo, -1.5);
+  EXPECT_GT(y_hi, 1.5);
+  // Flat and uniform: no structure anywhere.
+  for (size_t i = 0; i < m.structure_cells.size(); ++i) {
+    EXPECT_LT(m.height_mad[i], 2e-3);
+    EXPECT_LT(m.normal_mad[i], 2e-3);
+  }
+}
+
+TEST(KinectCues, HeightPeaksAtTheTruthOnATrailBetweenRaisedBumpyBorders) {
+  // No colour contrast at all; the borders 15 cm up and bumpy.
+  const Scene scene{[](double x, double y) {
+                      return OnTrail(kTruth, x, y) ? 0.0 : 0.15 + 0.08 * ValueNoise(x, y, 0.15, 11);
+                    },
+                    Grey};
+  KinectTracker tracker(Pair());
+  tracker.Prepare(Capture(tracker.cameras(), scene));
+  const KinectCues at = tracker.Cues(kTruth);
+  EXPECT_GT(at.height, 0.01) << "m of MAD";
+  for (const TrailState& off : Around(kTruth))
+    EXPECT_LT(tracker.Cues(off).height, at.height) << off.dx << " " << off.theta << " " << off.w;
+}
+
+TEST(KinectCues, NormalsPeakAtTheTruthOnASmoothTrailBetweenEqualHeightRoughBorders) {
+  // The borders rough at 5 cm but as high as the tread on average.
+  const Scene scene{[](double x, double y) { return OnTrail(kTruth, x, y) ? 0.0 : 0.025 * ValueNoise(x, y, 0.06, 13); },
+                    Grey};
+  KinectTracker tracker(Pair());
+  tracker.Prepare(Capture(tracker.cameras(), scene));
+  const KinectCues at = tracker.Cues(kTruth);
+  EXPECT_GT(at.normal, 0.01);
+  for (const TrailState& off : Around(kTruth))
+    EXPECT_LT(tracker.Cues(off).normal, at.normal) << off.dx << " " << off.theta << " " << off.w;
+}
+
+TEST(KinectCues, StructureIsFlatWhereTheGroundIsAllAlike) {
+  const Scene scene{[](double, double) { return 0.0; }, Grey};
+  KinectTracker tracker(Pair());
+  tracker.Prepare(Capture(tracker.cameras(), scene));
+  for (TrailState x : Around(kTruth)) {
+    const KinectCues c = tracker.Cues(x);
+    EXPECT_NEAR(c.height, 0.0, 1e-3);
+    EXPECT_NEAR(c.normal, 0.0, 1e-3);
+  }
+}
+
+TEST(KinectCues, ColourPeaksAtTheTruthFromTheGroundPlaneWhenSunlightLeavesNoDepth) {
+  // Seed 002 Fig. 5: a bright scene without depth; the labels are put on
+  // the ground plane.
+  const Scene scene{[](double, double) { return 0.0; },
+                    [](double x, double y) {
+                      const double n = 10 * ValueNoise(x, y, 0.05, 3);
+                      return OnTrail(kTruth, x, y) ? cv::Vec3b(static_cast<unsigned char>(90 + n), static_cast<unsigned char>(130 + n), static_cast<unsigned char>(170 + n))
+                                                   : cv::Vec3b(static_cast<unsigned char>(60 + n), static_cast<unsigned char>(150 + n), static_cast<unsigned char>(80 + n));
+                    },
+                    false};
+  KinectTracker tracker(Pair());
+  tracker.Prepare(Capture(tracker.cameras(), scene));
+  EXPECT_EQ(tracker.maps().valid_depth_fraction, 0.0);
+  EXPECT_TRUE(tracker.maps().structure_cells.empty());
+  EXPECT_DOUBLE_EQ(tracker.weights().appearance, 1.0);
+  const double at = tracker.Likelihood(kTruth);
+  EXPECT_GT(at, 0.5);
+  for (const TrailState& off : Around(kTruth))
+    EXPECT_LT(tracker.Likelihood(off), at) << off.dx << " " << off.theta << " " << off.w;
+}
+
+TEST(KinectTracker, FollowsACurvingTrailThroughASequenceWithOdometry) {
+  // A trail of curvature 0.15 in the world; the robot drives along its
+  // centreline at 0.1 m a frame, so in each frame the truth is the same arc
+  // seen from further on: dx = 0, theta = 0 (the robot on it), and the
+  // odometry says how it moved.
+  const double kappa = 0.15;
+  const double step = 0.1;
+  KinectTrackerOptions options;
+  options.particles = 150;
+  KinectTracker tracker(Pair(), options);
+  int good = 0;
+  for (int frame = 0; frame < 12; ++frame) {
+    // The world trail: a circle of radius 1/kappa through the start, seen
+    // from the robot's pose on it after frame * step of arc.
+    const double s = frame * step;
+    const double a = kappa * s;
+    const Eigen::Vector2d robot(std::sin(a) / kappa, (1 - std::cos(a)) / kappa);
+    const double yaw = a;
+    auto world_of = [&](double x, double y) {
+      return Eigen::Vector2d(robot.x() + std::cos(yaw) * x - std::sin(yaw) * y,
+                             robot.y() + std::sin(yaw) * x + std::cos(yaw) * y);
+    };
+    const Eigen::Vector2d centre(0, 1 / kappa);
+    auto on_trail = [&](double x, double y) { return std::abs((world_of(x, y) - centre).norm() - 1 / kappa) <= 0.6; };
+    const Scene scene{[&](double x, double y) {
+                        const Eigen::Vector2d w = world_of(x, y);
+                        return on_trail(x, y) ? 0.0 : 0.025 * ValueNoise(w.x(), w.y(), 0.06, 13);
+                      },
+                      [&](double x, double y) {
+                        const Eigen::Vector2d w = world_of(x, y);
+                        return Grey(w.x(), w.y());
+                      }};
+    const PlanarMotion motion = frame == 0 ? PlanarMotion{}
+                                           : PlanarMotion{std::sin(kappa * step) / kappa,
+                                                          (1 - std::cos(kappa * step)) / kappa, kappa * step};
+    const KinectEstimate e = tracker.Update(Capture(tracker.cameras(), scene), motion);
+    if (frame < 4) continue;  // settling
+    const TrailState truth{1.2, kappa, 0.0, 0.0};
+    EXPECT_TRUE(e.arc.trail) << frame;
+    EXPECT_GT(e.weights.structure, 0.4);  // depth nearly everywhere, the grey well exposed: both count
+    good += RegionOverlap(tracker.ground_cells(), e.arc.state, truth, options.d_min, options.d_max) > 0.6;
+  }
+  EXPECT_GE(good, 7) << "of 8 frames";
+}
+
+TEST(KinectTracker, TheSameFramesGiveTheSameEstimates) {
+  const Scene scene{[](double x, double y) { return OnTrail(kTruth, x, y) ? 0.0 : 0.025 * ValueNoise(x, y, 0.06, 13); },
+                    Grey};
+  const std::vector<KinectImage> frames = Capture(Pair(), scene);
+  KinectTracker a(Pair()), b(Pair());
+  for (int i = 0; i < 3; ++i) {
+    const KinectEstimate ea = a.Update(frames, {0.1, 0, 0}), eb = b.Update(frames, {0.1, 0, 0});
+    EXPECT_EQ(ea.arc.state.w, eb.arc.state.w);
+    EXPECT_EQ(ea.arc.state.dx, eb.arc.state.dx);
+    EXPECT_EQ(ea.arc.likelihood, eb.arc.likelihood);
+  }
+}
+
+TEST(KinectTracker, BadOptionsAndFramesAreNamed) {
+  KinectTrackerOptions o;
+  o.map.cell_m = 0;
+  try {
+    KinectTracker t(Pair(), o);
+    FAIL() << "accepted cell_m 0";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("tracker.kinect.map.cell_m"), std::string::npos) << e.what();
+  }
+  o = {};
+  o.textons.k = 1;
+  EXPECT_THROW(KinectTracker(Pair(), o), std::invalid_argument);
+  KinectTracker t(Pair());
+  EXPECT_THROW(t.Prepare({KinectImage{}}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace trail::tracker
