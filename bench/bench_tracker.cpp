@@ -10,9 +10,11 @@
 #include <filesystem>
 
 #include "trail/sim/fisheye.hpp"
+#include "trail/sim/kinect.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/scenario.hpp"
 #include "trail/tracker/arc_tracker.hpp"
+#include "trail/tracker/kinect_tracker.hpp"
 #include "trail/tracker/stereo_structure.hpp"
 #include "trail/tracker/triangle_tracker.hpp"
 
@@ -124,3 +126,124 @@ void BM_StereoStructure(benchmark::State& state) {
 BENCHMARK(BM_StereoStructure)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
+
+namespace {
+
+// Seed 002's pair at dusk along the default trail (both Kinects' colour and
+// measured depth, 320x240), and their calibrations as the bed writes them.
+struct KinectSequence {
+  std::vector<std::vector<trail::tracker::KinectImage>> frames;
+  std::vector<trail::tracker::PinholeCamera> cameras;
+};
+const KinectSequence& DuskKinectFrames() {
+  static const KinectSequence sequence = [] {
+    trail::sim::Scenario sc = trail::sim::DefaultScenario();
+    sc.light.sun_elevation_deg = 2;
+    sc.light.sun_intensity = 0.12;
+    sc.light.sky_intensity = 0.08;
+    const trail::worlds::World world = trail::worlds::World::Generate(sc.world);
+    trail::sim::Renderer renderer(world, sc.light);
+    trail::sim::Kinect left(trail::sim::KinectLeft(), 1), right(trail::sim::KinectRight(), 2);
+    KinectSequence out;
+    out.cameras = {trail::sim::CalibrationOf(left.spec()), trail::sim::CalibrationOf(right.spec())};
+    for (double s = 5; s < 14; s += 0.075) {
+      Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+      X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
+      X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      renderer.SetRobotPose(X_WV);
+      const auto pair = trail::sim::Kinect::CaptureTogether(renderer, X_WV, {&left, &right}, {&right, &left});
+      out.frames.push_back({{pair[0].bgr, pair[0].depth}, {pair[1].bgr, pair[1].depth}});
+    }
+    return out;
+  }();
+  return sequence;
+}
+
+}  // namespace
+
+// Seed 002's maps of one pair: joint k-means of both pictures at 160x120,
+// every pixel placed in the 0.1 m grid, PCL's k = 25 normals of the depth
+// points (two threads), height and normal MAD windows.
+void BM_KinectMaps(benchmark::State& state) {
+  const KinectSequence& seq = DuskKinectFrames();
+  trail::tracker::KinectTrackerOptions options;
+  options.map.threads = static_cast<int>(state.range(0));
+  trail::tracker::KinectTracker tracker(seq.cameras, options);
+  size_t i = 0;
+  double points = 0;
+  for (auto _ : state) {
+    tracker.Prepare(seq.frames[i++ % seq.frames.size()]);
+    points += static_cast<double>(tracker.maps().points.size());
+  }
+  state.counters["depth_points"] = points / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_KinectMaps)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The normals alone (PCL, k = 25) on one pair's depth points.
+void BM_KinectNormals(benchmark::State& state) {
+  const KinectSequence& seq = DuskKinectFrames();
+  trail::tracker::KinectTracker tracker(seq.cameras);
+  tracker.Prepare(seq.frames[0]);
+  const std::vector<Eigen::Vector3f> points = tracker.maps().points;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(trail::tracker::NormalVerticals(points, 25, static_cast<int>(state.range(0))).data());
+  state.counters["points"] = static_cast<double>(points.size());
+}
+BENCHMARK(BM_KinectNormals)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One whole frame of seed 002's tracker: the maps and 200 particles
+// predicted by odometry and weighed on them.
+void BM_KinectTrackerFrame(benchmark::State& state) {
+  const KinectSequence& seq = DuskKinectFrames();
+  trail::tracker::KinectTracker tracker(seq.cameras);
+  size_t i = 0;
+  double found = 0;
+  for (auto _ : state) {
+    const auto e = tracker.Update(seq.frames[i++ % seq.frames.size()], {0.075, 0.0, 0.0});
+    found += e.arc.trail ? 1 : 0;
+  }
+  state.counters["trail_found"] = found / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_KinectTrackerFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same with PCL's organised search on each camera's pixel grid.
+void BM_KinectNormalsOrganised(benchmark::State& state) {
+  const KinectSequence& seq = DuskKinectFrames();
+  const auto& cam = seq.cameras[0];
+  const cv::Mat& depth = seq.frames[0][0].depth;
+  std::vector<Eigen::Vector3f> grid(160 * 120, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  for (int v = 0; v < 120; ++v)
+    for (int u = 0; u < 160; ++u) {
+      const float z = depth.at<float>(2 * v + 1, 2 * u + 1);
+      if (z <= 0) continue;
+      const Eigen::Vector3d r = cam.Ray({2.0 * u + 1, 2.0 * v + 1});
+      grid[static_cast<size_t>(v * 160 + u)] = (cam.X_VC * (r / r.z() * z)).cast<float>();
+    }
+  for (auto _ : state) {
+    for (int c = 0; c < 2; ++c)
+      benchmark::DoNotOptimize(
+          trail::tracker::OrganizedNormalVerticals(grid, 160, 120, 25, static_cast<int>(state.range(0))).data());
+  }
+}
+BENCHMARK(BM_KinectNormalsOrganised)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same with the window search (9x9 pixels) the tracker uses.
+void BM_KinectNormalsWindow(benchmark::State& state) {
+  const KinectSequence& seq = DuskKinectFrames();
+  const auto& cam = seq.cameras[0];
+  const cv::Mat& depth = seq.frames[0][0].depth;
+  std::vector<Eigen::Vector3f> grid(160 * 120, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  for (int v = 0; v < 120; ++v)
+    for (int u = 0; u < 160; ++u) {
+      const float z = depth.at<float>(2 * v + 1, 2 * u + 1);
+      if (z <= 0) continue;
+      const Eigen::Vector3d r = cam.Ray({2.0 * u + 1, 2.0 * v + 1});
+      grid[static_cast<size_t>(v * 160 + u)] = (cam.X_VC * (r / r.z() * z)).cast<float>();
+    }
+  for (auto _ : state) {
+    for (int c = 0; c < 2; ++c)
+      benchmark::DoNotOptimize(
+          trail::tracker::WindowNormalVerticals(grid, 160, 120, 25, 4, static_cast<int>(state.range(0))).data());
+  }
+}
+BENCHMARK(BM_KinectNormalsWindow)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -6,6 +6,7 @@ add_library(trail_tracker
   src/fisheye_model.cpp
   src/kinect_normals.cpp
   src/kinect_tracker.cpp
+  src/kinect_window_normals.cpp
   src/lidar_obstacles.cpp
   src/pinhole_camera.cpp
   src/stereo_structure.cpp

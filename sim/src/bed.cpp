@@ -18,6 +18,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
+#include <tuple>
 #include <unistd.h>
 
 #include "trail/sim/camera_effects.hpp"
@@ -134,6 +135,95 @@ cv::Mat DrawArcOverlay(const cv::Mat& bgr, const tracker::FisheyeModel& camera, 
   cv::polylines(out, outline(truth), true, cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
   cv::polylines(out, outline(estimate.state), true, kCueColour[static_cast<int>(estimate.cue)], estimate.trail ? 2 : 1,
                 cv::LINE_AA);
+  cv::putText(out, caption, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(out, caption, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  return out;
+}
+
+cv::Mat DrawKinectOverlay(const std::vector<cv::Mat>& pictures, const tracker::KinectTracker& tracker,
+                          const tracker::KinectMaps& m, const tracker::TrailState& truth,
+                          const tracker::KinectEstimate& estimate, const std::string& caption) {
+  const tracker::KinectTrackerOptions& o = tracker.options();
+  const cv::Scalar kTruth(0, 255, 255), kEstimate(0, 0, 255);
+  const int thick = estimate.arc.trail ? 2 : 1;
+  // The pictures, each with both regions through its calibration (the
+  // outline's points behind a camera left out).
+  std::vector<cv::Mat> row;
+  for (size_t c = 0; c < pictures.size() && c < tracker.cameras().size(); ++c) {
+    const tracker::PinholeCamera& cam = tracker.cameras()[c];
+    cv::Mat picture = pictures[c].clone();
+    auto outline = [&](const tracker::TrailState& x) {
+      std::vector<cv::Point> poly;
+      for (const Eigen::Vector2d& g : tracker::Outlines(x, o.d_min, o.d_max, x.w, 24).trail)
+        if (const auto uv = cam.Project(cam.X_VC.inverse() * Eigen::Vector3d(g.x(), g.y(), 0.0)))
+          poly.emplace_back(cvRound(uv->x() * picture.cols / cam.width), cvRound(uv->y() * picture.rows / cam.height));
+      return poly;
+    };
+    cv::polylines(picture, outline(truth), true, kTruth, 1, cv::LINE_AA);
+    cv::polylines(picture, outline(estimate.arc.state), true, kEstimate, thick, cv::LINE_AA);
+    row.push_back(picture);
+  }
+  cv::Mat top;
+  cv::hconcat(row, top);
+  // The maps, 4 px a cell, x forward up the page and y to the left.
+  constexpr int kPx = 4;
+  const cv::Size map_size(m.cols * kPx, m.rows * kPx);
+  auto to_px = [&](double x, double y) {
+    return cv::Point(cvRound((m.cols - (y - m.y_min_m) / m.cell_m) * kPx), cvRound((m.rows - (x - m.x_min_m) / m.cell_m) * kPx));
+  };
+  auto cell_rect = [&](int cell) {
+    const int r = cell / m.cols, c = cell % m.cols;
+    return cv::Rect((m.cols - 1 - c) * kPx, (m.rows - 1 - r) * kPx, kPx, kPx);
+  };
+  auto draw_regions = [&](cv::Mat& map) {
+    for (const auto& [x, colour, width] :
+         {std::tuple{truth, kTruth, 1}, std::tuple{estimate.arc.state, kEstimate, thick}}) {
+      std::vector<cv::Point> poly;
+      for (const Eigen::Vector2d& g : tracker::Outlines(x, o.d_min, o.d_max, x.w, 24).trail) poly.push_back(to_px(g.x(), g.y()));
+      cv::polylines(map, poly, true, colour, width, cv::LINE_AA);
+    }
+    // The robot's origin.
+    cv::circle(map, to_px(0, 0), 3, cv::Scalar(255, 255, 255), -1);
+  };
+  std::vector<cv::Mat> maps;
+  {
+    // Mode labels in a fixed palette (seed 002 Fig. 4b).
+    cv::Mat map(map_size, CV_8UC3, cv::Scalar(40, 40, 40));
+    for (size_t i = 0; i < m.colour_cells.size(); ++i) {
+      const int label = m.labels[i];
+      cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar((label * 180 / std::max(1, m.label_count)) % 180, 200, 230)), bgr;
+      cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+      map(cell_rect(m.colour_cells[i].pixel)).setTo(bgr.at<cv::Vec3b>(0, 0));
+    }
+    draw_regions(map);
+    maps.push_back(map);
+  }
+  for (int which = 0; which < 2; ++which) {
+    // Badness in false colour, 0 to twice the likelihood's scale.
+    cv::Mat grey(map_size, CV_8UC1, cv::Scalar(0)), mask(map_size, CV_8UC1, cv::Scalar(0));
+    const std::vector<float>& v = which == 0 ? m.height_mad : m.normal_mad;
+    const double full = 2 * (which == 0 ? o.height_scale_m : o.normal_scale);
+    for (size_t i = 0; i < m.structure_cells.size(); ++i) {
+      const cv::Rect r = cell_rect(m.structure_cells[i].pixel);
+      grey(r).setTo(cv::saturate_cast<uchar>(255.0 * v[i] / full));
+      mask(r).setTo(255);
+    }
+    cv::Mat map;
+    cv::applyColorMap(grey, map, cv::COLORMAP_INFERNO);
+    map.setTo(cv::Scalar(40, 40, 40), mask == 0);
+    draw_regions(map);
+    maps.push_back(map);
+  }
+  cv::Mat bottom;
+  cv::hconcat(maps, bottom);
+  const int width = std::max(top.cols, bottom.cols);
+  cv::Mat out(top.rows + bottom.rows + 24, width, CV_8UC3, cv::Scalar(0, 0, 0));
+  top.copyTo(out(cv::Rect(0, 0, top.cols, top.rows)));
+  bottom.copyTo(out(cv::Rect(0, top.rows + 24, bottom.cols, bottom.rows)));
+  char legend[160];
+  std::snprintf(legend, sizeof legend, "labels | height MAD | normal MAD   weights: colour %.2f structure %.2f",
+                estimate.weights.appearance, estimate.weights.structure);
+  cv::putText(out, legend, {8, top.rows + 17}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
   cv::putText(out, caption, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
   cv::putText(out, caption, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
   return out;
@@ -302,14 +392,26 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
   }
   const long steps_per_fisheye = rig.enabled ? std::lround(scenario.run.physics_rate_hz / rig.rate_hz) : 0;
   // Seed 002's Kinects, when listed: colour and measured depth, each its own
-  // streams; their tracker joins the loop with its own issue, so for now the
-  // frames are measured and written for a person to look at.
+  // streams. Each one's calibration is written to <name>.yaml; with
+  // tracker.kind kinect, seed 002's tracker knows them from those files
+  // only and steers on their frames.
+  const bool kinect_mode = scenario.tracker_kind == "kinect";
   std::vector<Kinect> kinects;
   std::vector<long> steps_per_kinect;
+  std::vector<tracker::PinholeCamera> kinect_calibrations;
+  std::vector<std::string> kinect_calibration_files;
   for (const KinectSpec& spec : scenario.kinects) {
     kinects.emplace_back(spec, worlds::StreamSeed(scenario.seed, "kinect/" + spec.name));
     steps_per_kinect.push_back(std::lround(scenario.run.physics_rate_hz / spec.rate_hz));
+    const fs::path file = writing ? out / (spec.name + ".yaml")
+                                  : fs::temp_directory_path() / ("trailbed_" + spec.name + "_" + std::to_string(getpid()) + ".yaml");
+    CalibrationOf(spec).Save(file.string());
+    kinect_calibrations.push_back(tracker::PinholeCamera::Load(file.string()));
+    if (writing) kinect_calibration_files.push_back(file.string());
+    else fs::remove(file);
   }
+  std::unique_ptr<tracker::KinectTracker> kinect_tracker;
+  if (kinect_mode) kinect_tracker = std::make_unique<tracker::KinectTracker>(kinect_calibrations, scenario.kinect_tracker);
   double next_kinect_overlay_t = 0;
   double next_fisheye_overlay_t = 0;
   // The pair's remaps and camera effects, on the other core; its result is
@@ -337,7 +439,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
     renderer.SetHeadlightPose(X_WV0);
     // Every camera sees the robot where its view reaches it, and its shadow.
     renderer.SetRobotPose(X_WV0);
-    for (int n = 0; !arc_mode && n < kSettleFrames; ++n)
+    for (int n = 0; scenario.tracker_kind == "triangle" && n < kSettleFrames; ++n)
       camera_effects.Apply(perspective.Render(renderer, X_WV0 * X_VC, camera_effects.exposure()).bgr);
     for (int n = 0; fisheye && n < kSettleFrames; ++n)
       for (int side = 0; side < 2; ++side) {
@@ -373,6 +475,9 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
   struct RobotOutput {
     tracker::TriangleEstimate estimate;
     tracker::ArcEstimate arc;
+    tracker::KinectEstimate kinect;
+    // The Kinect tracker's maps of this frame, when its overlay is drawn.
+    std::shared_ptr<const tracker::KinectMaps> kinect_maps;
     cv::Mat picture;        // the fisheye picture the arc tracker saw
     cv::Mat picture_right;  // and the right one (the log keeps it)
     tracker::Command command;
@@ -384,6 +489,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
     long apply_step{0};
     FrameRecord record;
     RenderedView view;
+    std::vector<tracker::KinectImage> kinect;  // the Kinects' frames (seed 002's tracker)
     std::future<RobotOutput> result;
   };
   std::deque<Pending> pending;
@@ -394,11 +500,14 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
   if (writing && run.record)
     log = std::make_unique<LogWriter>(
         (out / "log").string(), scenario.tracker_kind,
-        arc_mode ? std::vector<std::string>{(out / "fisheye_left.yaml").string(), (out / "fisheye_right.yaml").string()}
-                 : std::vector<std::string>{(out / "camera.yaml").string()});
+        arc_mode      ? std::vector<std::string>{(out / "fisheye_left.yaml").string(), (out / "fisheye_right.yaml").string()}
+        : kinect_mode ? kinect_calibration_files
+                      : std::vector<std::string>{(out / "camera.yaml").string()});
   if (writing && run.video)
     video = std::make_unique<OverlayVideo>((out / "video.mp4").string(),
-                                           arc_mode ? rig.rate_hz : scenario.camera.rate_hz);
+                                           arc_mode      ? rig.rate_hz
+                                           : kinect_mode ? scenario.kinects[0].rate_hz
+                                                         : scenario.camera.rate_hz);
   // Waits for the robot's work in flight; its commands are dropped, its
   // scans counted.
   auto drain_pending = [&] {
@@ -483,6 +592,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
         captured.reset();
         tracker.Reset();
         if (arc) arc->Reset();
+        if (kinect_tracker) kinect_tracker->Reset();
         ++result.interventions;
         ++segment;
         s_now = s_best = progress_mark_s = segment_s = s_restart;
@@ -539,6 +649,35 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
       result.stages.fisheye_s += Seconds(t0, Clock::now());
     }
 
+    // A frame's record: when its command takes effect, where the robot
+    // truly is and how the trail lies, what its odometry and gyro say.
+    auto stamp = [&](Pending& frame) {
+      frame.apply_step = step + latency_steps;
+      FrameRecord& f = frame.record;
+      f.t_s = t;
+      f.segment = segment;
+      f.x_m = X_WV.translation().x();
+      f.y_m = X_WV.translation().y();
+      f.z_m = X_WV.translation().z();
+      const Eigen::Vector3d fwd = X_WV.linear().col(0);
+      f.yaw_rad = std::atan2(fwd.y(), fwd.x());
+      f.s_m = here.s;
+      f.lateral_m = here.lateral;
+      f.heading_error_rad = WrapAngle(f.yaw_rad - here.heading);
+      f.width_m = here.width;
+      // The trail's state in the robot frame (seed 001's w, kappa, dx, theta).
+      {
+        const double a = std::max(0.0, here.s - 0.5), b = std::min(trail.length(), here.s + 0.5);
+        f.trail_kappa_per_m = b > a ? WrapAngle(trail.HeadingAt(b) - trail.HeadingAt(a)) / (b - a) : 0.0;
+        f.trail_dx_m = -here.lateral;
+        f.trail_theta_rad = -f.heading_error_rad;
+      }
+      f.odom_x_m = odometry.pose().x;
+      f.odom_y_m = odometry.pose().y;
+      f.odom_yaw_rad = odometry.pose().yaw;
+      f.gyro_yaw_rate_radps = gyro.Read(physics->YawRate());
+    };
+
     if (!kinects.empty()) {
       const auto t0 = Clock::now();
       // The Kinects due now, their views drawn together.
@@ -554,6 +693,22 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
       const std::vector<KinectFrame> frames =
           due.empty() ? std::vector<KinectFrame>{} : Kinect::CaptureTogether(renderer, X_WV, capturing, partners);
       const bool any = !due.empty();
+      if (kinect_mode && due.size() == kinects.size()) {
+        // Seed 002's tracker's frame: every Kinect's picture and depth, the
+        // depth in whole millimetres as the Kinect's driver delivers it
+        // (libfreenect's FREENECT_DEPTH_MM), so a log holds it exactly.
+        Pending frame;
+        frame.record.exposure = kinects[0].exposure();
+        for (const KinectFrame& k : frames) {
+          cv::Mat mm, depth;
+          k.depth.convertTo(mm, CV_16U, 1000.0);
+          mm.convertTo(depth, CV_32F, 0.001);
+          frame.kinect.push_back({k.bgr, depth});
+        }
+        stamp(frame);
+        captured = std::move(frame);
+        captured_pictures = {};
+      }
       for (size_t n = 0; n < due.size(); ++n) {
         const size_t i = due[n];
         const KinectFrame& frame = frames[n];
@@ -574,7 +729,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
       }
     }
 
-    if (arc_mode ? step % steps_per_fisheye == 0 : step % steps_per_frame == 0) {
+    if (!kinect_mode && (arc_mode ? step % steps_per_fisheye == 0 : step % steps_per_frame == 0)) {
       // Camera frame: render at the true pose now; the robot's software then
       // works on it while the simulation goes on, and its command takes
       // effect command_latency_s later (in simulated time, so the result
@@ -601,30 +756,7 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
       }
       if (!arc_mode) frame.view.bgr = camera_effects.Apply(frame.view.bgr);
       result.stages.render_s += Seconds(t0, Clock::now());
-      frame.apply_step = step + latency_steps;
-      FrameRecord& f = frame.record;
-      f.t_s = t;
-      f.segment = segment;
-      f.x_m = X_WV.translation().x();
-      f.y_m = X_WV.translation().y();
-      f.z_m = X_WV.translation().z();
-      const Eigen::Vector3d fwd = X_WV.linear().col(0);
-      f.yaw_rad = std::atan2(fwd.y(), fwd.x());
-      f.s_m = here.s;
-      f.lateral_m = here.lateral;
-      f.heading_error_rad = WrapAngle(f.yaw_rad - here.heading);
-      f.width_m = here.width;
-      // The trail's state in the robot frame (seed 001's w, kappa, dx, theta).
-      {
-        const double a = std::max(0.0, here.s - 0.5), b = std::min(trail.length(), here.s + 0.5);
-        f.trail_kappa_per_m = b > a ? WrapAngle(trail.HeadingAt(b) - trail.HeadingAt(a)) / (b - a) : 0.0;
-        f.trail_dx_m = -here.lateral;
-        f.trail_theta_rad = -f.heading_error_rad;
-      }
-      f.odom_x_m = odometry.pose().x;
-      f.odom_y_m = odometry.pose().y;
-      f.odom_yaw_rad = odometry.pose().yaw;
-      f.gyro_yaw_rate_radps = gyro.Read(physics->YawRate());
+      stamp(frame);
       // The newest frame, until the tracker takes it (a frame it has not
       // taken when the next arrives is dropped, as on a robot whose
       // tracker runs slower than its camera).
@@ -648,14 +780,18 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
       const double ox = now.x - last_odometry.x, oy = now.y - last_odometry.y;
       const tracker::PlanarMotion motion{c * ox + sn * oy, -sn * ox + c * oy, WrapAngle(now.yaw - last_odometry.yaw)};
       last_odometry = now;
-      frame.result = std::async(std::launch::async, [&tracker, &planner, &camera, &run_scans, &arc, &scenario, &lidars, motion,
-                                                     pictures = captured_pictures,
-                                                     bgr = frame.view.bgr, scans = std::move(scan_queue)] {
+      frame.result = std::async(std::launch::async, [&tracker, &planner, &camera, &run_scans, &arc, &kinect_tracker,
+                                                     &scenario, &lidars, motion, pictures = captured_pictures,
+                                                     bgr = frame.view.bgr, kinect_frames = frame.kinect,
+                                                     keep_maps = video || (writing && run.overlay_every_s > 0 &&
+                                                                           frame.record.t_s >= next_overlay_t),
+                                                     scans = std::move(scan_queue)] {
         RobotOutput output;
         std::vector<std::optional<LaserScan>> latest;
-        output.lidar_wall_s = run_scans(scans, arc ? &latest : nullptr);  // the latest scans feed only the arc tracker
+        // The latest scans feed only the arc trackers (seed 001's and 002's).
+        output.lidar_wall_s = run_scans(scans, arc || kinect_tracker ? &latest : nullptr);
         output.scans = static_cast<long>(scans.size());
-        if (arc) {
+        if (arc || kinect_tracker) {
           // The robot's lidar processing (seed 000 III) on each lidar's
           // latest scan: the sagittal one's ground profile gives the
           // groundstrike distance, the horizontal ones' hits nearer than it
@@ -676,8 +812,18 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
             for (const Eigen::Vector2d& o : tracker::SickObstacles(Planar(*latest[l]), X_VS, strike, strike_options.margin_m))
               obstacles.push_back(o);
           }
-          arc->SetObstacles(obstacles);
+          if (arc) arc->SetObstacles(obstacles);
           if (!scenario.planner.avoid_lidar_obstacles) obstacles.clear();  // for the planner
+          if (kinect_tracker) {
+            const auto a = Clock::now();
+            output.kinect = kinect_tracker->Update(kinect_frames, motion);
+            output.arc = output.kinect.arc;
+            if (keep_maps) output.kinect_maps = std::make_shared<const tracker::KinectMaps>(kinect_tracker->maps());
+            output.command = tracker::PlanAlongArc(output.arc, scenario.planner,
+                                                   scenario.kinect_tracker.confidence_threshold, obstacles);
+            output.wall_s = Seconds(a, Clock::now());
+            return output;
+          }
           const std::array<cv::Mat, 2>& pair = pictures.get();
           output.picture = pair[0];
           output.picture_right = pair[1];
@@ -714,15 +860,22 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
       FrameRecord& f = frame.record;
       const RenderedView& view = frame.view;
       const tracker::TrailState truth{f.width_m, f.trail_kappa_per_m, f.trail_dx_m, f.trail_theta_rad};
-      if (arc) {
+      if (arc || kinect_tracker) {
         f.cue = output.arc.cue;
         f.likelihood = output.arc.likelihood;
         f.trail = output.arc.trail;
         f.arc = output.arc.state;
         // Seed 001's overlap: the estimate's region against the true
-        // state's, over the same arc range, as the left lens sees them.
-        f.overlap = tracker::RegionOverlap(arc->ground(), output.arc.state, truth, scenario.arc_tracker.d_min,
-                                           scenario.arc_tracker.d_max);
+        // state's, over the same arc range, as the left lens sees them (or
+        // as the Kinects see the ground: the map cells in their view).
+        f.overlap = arc ? tracker::RegionOverlap(arc->ground(), output.arc.state, truth, scenario.arc_tracker.d_min,
+                                                 scenario.arc_tracker.d_max)
+                        : tracker::RegionOverlap(kinect_tracker->ground_cells(), output.arc.state, truth,
+                                                 scenario.kinect_tracker.d_min, scenario.kinect_tracker.d_max);
+        if (kinect_tracker) {
+          result.kinect_structure_weight_sum += output.kinect.weights.structure;
+          ++result.kinect_tracked_frames;
+        }
       } else {
         f.triangle = estimate.triangle;
         f.cue = estimate.cue;
@@ -741,7 +894,9 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
       else if (lost_since < 0)
         lost_since = f.t_s;
 
-      if (log)
+      if (log && kinect_tracker)
+        log->AddKinect(f.t_s, frame.kinect, f.odom_x_m, f.odom_y_m, f.odom_yaw_rad, truth, f.segment);
+      else if (log)
         log->Add(f.t_s, arc ? output.picture : view.bgr, arc ? output.picture_right : cv::Mat(),
                  arc ? cv::Mat() : view.trail_mask, f.odom_x_m, f.odom_y_m, f.odom_yaw_rad, truth, f.segment);
       const bool png_due = writing && run.overlay_every_s > 0 && f.t_s >= next_overlay_t;
@@ -750,11 +905,19 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
         std::snprintf(name, sizeof name, "frame_%07.1fs.png", f.t_s);
         std::snprintf(caption, sizeof caption, "t=%.1fs s=%.1fm %s L=%.2f overlap=%.2f", f.t_s, f.s_m,
                       std::string(tracker::CueName(f.cue)).c_str(), f.likelihood, f.overlap);
-        const cv::Mat overlay = arc ? DrawArcOverlay(output.picture, left_model, truth, output.arc,
-                                                     scenario.arc_tracker.d_min, scenario.arc_tracker.d_max, caption)
-                                    : DrawOverlay(view.bgr, view.trail_mask, estimate, caption);
-        if (video) video->Add(overlay);
-        if (png_due) {
+        cv::Mat overlay;
+        if (arc) {
+          overlay = DrawArcOverlay(output.picture, left_model, truth, output.arc, scenario.arc_tracker.d_min,
+                                   scenario.arc_tracker.d_max, caption);
+        } else if (kinect_tracker && output.kinect_maps) {
+          std::vector<cv::Mat> pictures;
+          for (const tracker::KinectImage& k : frame.kinect) pictures.push_back(k.bgr);
+          overlay = DrawKinectOverlay(pictures, *kinect_tracker, *output.kinect_maps, truth, output.kinect, caption);
+        } else if (!kinect_tracker) {
+          overlay = DrawOverlay(view.bgr, view.trail_mask, estimate, caption);
+        }
+        if (video && !overlay.empty()) video->Add(overlay);
+        if (png_due && !overlay.empty()) {
           cv::imwrite((out / "overlays" / name).string(), overlay);
           next_overlay_t += run.overlay_every_s;
         }
@@ -837,6 +1000,9 @@ RunResult RunScenario(const Scenario& scenario, const std::string& out_dir,
     j["kinect_frames"] = result.kinect_frames;
     if (result.kinect_frames > 0)
       j["kinect_valid_depth_fraction"] = result.kinect_valid_sum / static_cast<double>(result.kinect_frames);
+    if (result.kinect_tracked_frames > 0)
+      j["kinect_structure_weight_mean"] =
+          result.kinect_structure_weight_sum / static_cast<double>(result.kinect_tracked_frames);
     j["trail_length_m"] = trail.length();
     j["stage_wall_time_s"] = {{"world", result.stages.world_s},
                               {"render", result.stages.render_s},

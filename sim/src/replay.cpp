@@ -101,6 +101,7 @@ cv::Mat ReadImage(const fs::path& path, int flags, const std::string& where) {
 struct LogWriter::Impl {
   fs::path dir;
   std::string kind;
+  std::vector<std::string> cameras;  // the Kinects' names (kinect)
   std::ostringstream frames, odometry, truth;
   int n{0};
   bool closed{false};
@@ -114,7 +115,16 @@ LogWriter::LogWriter(const std::string& dir, const std::string& tracker_kind,
   fs::create_directories(impl_->dir / "images");
   for (const std::string& f : calibration_files)
     fs::copy_file(f, impl_->dir / fs::path(f).filename(), fs::copy_options::overwrite_existing);
-  impl_->frames << (tracker_kind == "arc" ? "t_s,image,image_right,segment\n" : "t_s,image,mask,segment\n");
+  if (tracker_kind == "kinect") {
+    impl_->frames << "t_s";
+    for (size_t i = 0; i < calibration_files.size(); ++i) {
+      impl_->cameras.push_back(fs::path(calibration_files[i]).stem().string());
+      impl_->frames << ",image_" << i << ",depth_" << i;
+    }
+    impl_->frames << ",segment\n";
+  } else {
+    impl_->frames << (tracker_kind == "arc" ? "t_s,image,image_right,segment\n" : "t_s,image,mask,segment\n");
+  }
   impl_->odometry << "t_s,x_m,y_m,yaw_rad\n";
   impl_->truth << "t_s,w_m,kappa_per_m,dx_m,theta_rad\n";
 }
@@ -142,6 +152,27 @@ void LogWriter::Add(double t_s, const cv::Mat& image, const cv::Mat& image_right
   m.truth << G(t_s) << "," << G(truth.w) << "," << G(truth.kappa) << "," << G(truth.dx) << "," << G(truth.theta) << "\n";
 }
 
+void LogWriter::AddKinect(double t_s, const std::vector<tracker::KinectImage>& frames, double odom_x_m,
+                          double odom_y_m, double odom_yaw_rad, const tracker::TrailState& truth, int segment) {
+  Impl& m = *impl_;
+  const int n = m.n++;
+  m.frames << G(t_s);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    char stem[48];
+    std::snprintf(stem, sizeof stem, "images/%06d_%zu", n, i);
+    const std::string image = std::string(stem) + ".png", depth = std::string(stem) + "_depth_mm.png";
+    cv::imwrite((m.dir / image).string(), frames[i].bgr);
+    // Whole millimetres, 16 bits, as the Kinect's driver delivers them.
+    cv::Mat mm;
+    frames[i].depth.convertTo(mm, CV_16U, 1000.0);
+    cv::imwrite((m.dir / depth).string(), mm);
+    m.frames << "," << image << "," << depth;
+  }
+  m.frames << "," << segment << "\n";
+  m.odometry << G(t_s) << "," << G(odom_x_m) << "," << G(odom_y_m) << "," << G(odom_yaw_rad) << "\n";
+  m.truth << G(t_s) << "," << G(truth.w) << "," << G(truth.kappa) << "," << G(truth.dx) << "," << G(truth.theta) << "\n";
+}
+
 void LogWriter::Close() {
   Impl& m = *impl_;
   if (m.closed) return;
@@ -149,25 +180,42 @@ void LogWriter::Close() {
   strict::WriteFile(m.dir / "frames.csv", m.frames.str());
   strict::WriteFile(m.dir / "odometry.csv", m.odometry.str());
   strict::WriteFile(m.dir / "truth.csv", m.truth.str());
+  std::string cameras;
+  for (const std::string& c : m.cameras) cameras += (cameras.empty() ? "" : ", ") + c;
   strict::WriteFile(m.dir / "log.yaml",
                     "# A trailbed log (see README, Logs and replay): `trailbed replay` runs the tracker over it.\n"
-                    "format: trailbed-log 1\ntracker: " + m.kind + "\n");
+                    "format: trailbed-log 1\ntracker: " + m.kind + "\n" +
+                        (m.kind == "kinect" ? "cameras: [" + cameras + "]\n" : std::string()));
 }
 
 ReplayResult ReplayLog(const std::string& log_dir, const Scenario& scenario, const std::string& out_dir) {
   const fs::path dir(log_dir);
   const YAML::Node manifest = strict::LoadMap((dir / "log.yaml").string(), "log");
-  strict::CheckKeys(manifest, (dir / "log.yaml").string(), "", {"format", "tracker"});
+  strict::CheckKeys(manifest, (dir / "log.yaml").string(), "", {"format", "tracker", "cameras"});
   const std::string where = (dir / "log.yaml").string();
   if (!manifest["format"] || manifest["format"].as<std::string>() != "trailbed-log 1")
     throw ScenarioError(where + ": key 'format' must be 'trailbed-log 1'");
   const std::string kind = manifest["tracker"] ? manifest["tracker"].as<std::string>() : "";
-  if (kind != "triangle" && kind != "arc")
-    throw ScenarioError(where + ": key 'tracker': '" + kind + "' is not one of: triangle, arc");
+  if (kind != "triangle" && kind != "arc" && kind != "kinect")
+    throw ScenarioError(where + ": key 'tracker': '" + kind + "' is not one of: triangle, arc, kinect");
+  std::vector<std::string> cameras;
+  if (kind == "kinect") {
+    if (!manifest["cameras"] || !manifest["cameras"].IsSequence() || manifest["cameras"].size() == 0)
+      throw ScenarioError(where + ": key 'cameras' must list the Kinects' names (their calibrations are <name>.yaml)");
+    for (const YAML::Node& c : manifest["cameras"]) cameras.push_back(c.as<std::string>());
+  }
   if (kind != scenario.tracker_kind)
     throw ScenarioError(where + ": the log is for the " + kind + " tracker, the scenario's tracker.kind is " +
                         scenario.tracker_kind);
-  const Csv frames = Csv::Read(dir / "frames.csv", {"t_s", "image"});
+  std::vector<std::string> frame_columns{"t_s"};
+  if (kind == "kinect")
+    for (size_t i = 0; i < cameras.size(); ++i) {
+      frame_columns.push_back("image_" + std::to_string(i));
+      frame_columns.push_back("depth_" + std::to_string(i));
+    }
+  else
+    frame_columns.push_back("image");
+  const Csv frames = Csv::Read(dir / "frames.csv", frame_columns);
   const Csv odometry = Csv::Read(dir / "odometry.csv", {"t_s", "x_m", "y_m", "yaw_rad"});
   if (odometry.rows.size() != frames.rows.size())
     throw ScenarioError(odometry.file + ": " + std::to_string(odometry.rows.size()) + " rows, frames.csv has " +
@@ -187,8 +235,9 @@ ReplayResult ReplayLog(const std::string& log_dir, const Scenario& scenario, con
   }
 
   // The robot's software, calibrated from the log's own files.
-  const bool arc = kind == "arc";
+  const bool arc = kind == "arc", kinect = kind == "kinect";
   std::unique_ptr<tracker::ArcTracker> arc_tracker;
+  std::unique_ptr<tracker::KinectTracker> kinect_tracker;
   std::unique_ptr<tracker::TriangleTracker> triangle;
   tracker::PinholeCamera camera;
   const bool structure = arc && scenario.arc_tracker.structure_weight > 0;
@@ -199,6 +248,10 @@ ReplayResult ReplayLog(const std::string& log_dir, const Scenario& scenario, con
           left, tracker::FisheyeModel::Load((dir / "fisheye_right.yaml").string()), scenario.arc_tracker);
     else
       arc_tracker = std::make_unique<tracker::ArcTracker>(left, scenario.arc_tracker);
+  } else if (kinect) {
+    std::vector<tracker::PinholeCamera> calibrations;
+    for (const std::string& c : cameras) calibrations.push_back(tracker::PinholeCamera::Load((dir / (c + ".yaml")).string()));
+    kinect_tracker = std::make_unique<tracker::KinectTracker>(calibrations, scenario.kinect_tracker);
   } else {
     camera = tracker::PinholeCamera::Load((dir / "camera.yaml").string());
     triangle = std::make_unique<tracker::TriangleTracker>(scenario.tracker);
@@ -215,13 +268,30 @@ ReplayResult ReplayLog(const std::string& log_dir, const Scenario& scenario, con
   double last_x = 0, last_y = 0, last_yaw = 0;
   for (size_t i = 0; i < frames.rows.size(); ++i) {
     const std::string at = frames.file + ":" + std::to_string(i + 2);
-    const cv::Mat image = ReadImage(dir / frames.Cell(i, "image"), cv::IMREAD_COLOR, at);
+    cv::Mat image;
+    std::vector<tracker::KinectImage> kinect_frames;
+    if (kinect) {
+      for (size_t c = 0; c < cameras.size(); ++c) {
+        const std::string n = std::to_string(c);
+        tracker::KinectImage k;
+        k.bgr = ReadImage(dir / frames.Cell(i, "image_" + n), cv::IMREAD_COLOR, at);
+        const cv::Mat mm = ReadImage(dir / frames.Cell(i, "depth_" + n), cv::IMREAD_ANYDEPTH, at);
+        if (mm.type() != CV_16U)
+          throw ScenarioError(at + ": depth image '" + frames.Cell(i, "depth_" + n) +
+                              "' must be 16-bit (millimetres, 0 = no return)");
+        mm.convertTo(k.depth, CV_32F, 0.001);
+        kinect_frames.push_back(k);
+      }
+    } else {
+      image = ReadImage(dir / frames.Cell(i, "image"), cv::IMREAD_COLOR, at);
+    }
     const double x = odometry.Number(i, "x_m"), y = odometry.Number(i, "y_m"), yaw = odometry.Number(i, "yaw_rad");
     const int seg = frames.Has("segment") ? static_cast<int>(frames.Number(i, "segment")) : 0;
     if (i == 0 || seg != segment) {
       // A new segment (the robot was put back): the software starts afresh.
       if (i > 0) {
         if (arc) arc_tracker->Reset();
+        else if (kinect) kinect_tracker->Reset();
         else triangle->Reset();
       }
       segment = seg;
@@ -246,30 +316,35 @@ ReplayResult ReplayLog(const std::string& log_dir, const Scenario& scenario, con
       }
       est = arc_tracker->Update(image, right, motion);
       command = tracker::PlanAlongArc(est, scenario.planner, scenario.arc_tracker.confidence_threshold, {});
+    } else if (kinect) {
+      est = kinect_tracker->Update(kinect_frames, motion).arc;
+      command = tracker::PlanAlongArc(est, scenario.planner, scenario.kinect_tracker.confidence_threshold, {});
     } else {
       tri = triangle->Track(image);
       command = planner.Plan(tri, camera);
     }
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     double overlap = -1;
-    if (arc && has_truth) {
+    if ((arc || kinect) && has_truth) {
       const tracker::TrailState t{truth.Number(i, "w_m"), truth.Number(i, "kappa_per_m"), truth.Number(i, "dx_m"),
                                   truth.Number(i, "theta_rad")};
-      overlap = tracker::RegionOverlap(arc_tracker->ground(), est.state, t, scenario.arc_tracker.d_min,
-                                       scenario.arc_tracker.d_max);
+      overlap = arc ? tracker::RegionOverlap(arc_tracker->ground(), est.state, t, scenario.arc_tracker.d_min,
+                                             scenario.arc_tracker.d_max)
+                    : tracker::RegionOverlap(kinect_tracker->ground_cells(), est.state, t,
+                                             scenario.kinect_tracker.d_min, scenario.kinect_tracker.d_max);
       dx_err.push_back(std::abs(est.state.dx - t.dx));
       theta_err.push_back(std::abs(std::remainder(est.state.theta - t.theta, 2 * std::numbers::pi)) * kDeg);
       w_err.push_back(std::abs(est.state.w - t.w));
-    } else if (!arc && frames.Has("mask") && !frames.Cell(i, "mask").empty()) {
+    } else if (!arc && !kinect && frames.Has("mask") && !frames.Cell(i, "mask").empty()) {
       overlap = tracker::TriangleOverlap(tri.triangle, ReadImage(dir / frames.Cell(i, "mask"), cv::IMREAD_GRAYSCALE, at));
     }
     if (overlap >= 0) overlaps.push_back(overlap);
-    const bool reported = arc ? est.trail : tri.trail;
+    const bool reported = arc || kinect ? est.trail : tri.trail;
     result.reported += reported ? 1 : 0;
     csv << frames.Cell(i, "t_s") << "," << G(tri.triangle.x_top) << "," << G(tri.triangle.y_top) << ","
         << G(tri.triangle.x_left) << "," << G(tri.triangle.x_right) << "," << G(est.state.w) << ","
         << G(est.state.kappa) << "," << G(est.state.dx) << "," << G(est.state.theta) << ","
-        << tracker::CueName(arc ? est.cue : tri.cue) << "," << G(arc ? est.likelihood : tri.likelihood) << ","
+        << tracker::CueName(arc || kinect ? est.cue : tri.cue) << "," << G(arc || kinect ? est.likelihood : tri.likelihood) << ","
         << (reported ? 1 : 0) << "," << G(command.v_mps) << "," << G(command.omega_radps) << "," << G(overlap) << "\n";
     ++result.frames;
   }

@@ -676,6 +676,59 @@ void Describe(V& v, tracker::ArcTrackerOptions& t) {
 }
 
 template <class V>
+void Describe(V& v, tracker::KinectTrackerOptions& t) {
+  v("particles", t.particles);
+  v("d_min", t.d_min);
+  v("d_max", t.d_max);
+  v("neighbour_width_factor", t.neighbour_width_factor);
+  v("diffusion", t.diffusion);
+  v("reinit_fraction", t.reinit_fraction);
+  v("homogeneity_weight", t.homogeneity_weight);
+  v("height_weight", t.height_weight);
+  v("normal_weight", t.normal_weight);
+  v("height_scale_m", t.height_scale_m);
+  v("normal_scale", t.normal_scale);
+  v("automatic_weighting", t.automatic_weighting);
+  v("appearance_weight", t.appearance_weight);
+  v("structure_weight", t.structure_weight);
+  v("weight_exponent", t.weight_exponent);
+  v("min_region_cells", t.min_region_cells);
+  v("confidence_threshold", t.confidence_threshold);
+  v("seed", t.seed);
+  v.Section("weighting", [&](auto& w) {
+    w("depth_low", t.weighting.depth_low);
+    w("depth_high", t.weighting.depth_high);
+    w("exposed_low", t.weighting.exposed_low);
+    w("exposed_high", t.weighting.exposed_high);
+  });
+  v.Section("map", [&](auto& m) {
+    m("cell_m", t.map.cell_m);
+    m("x_min_m", t.map.x_min_m);
+    m("x_max_m", t.map.x_max_m);
+    m("y_max_m", t.map.y_max_m);
+    m("processing_size", t.map.processing_size);
+    m("height_window_m", t.map.height_window_m);
+    m("normal_window_m", t.map.normal_window_m);
+    m("normal_neighbours", t.map.normal_neighbours);
+    m("normal_search", t.map.normal_search);
+    m("normal_window_px", t.map.normal_window_px);
+    m("min_window_points", t.map.min_window_points);
+    m("max_height_m", t.map.max_height_m);
+    m("threads", t.map.threads);
+    m("dark_level", t.map.dark_level);
+    m("bright_level", t.map.bright_level);
+  });
+  v.Section("limits", [&](auto& l) {
+    l("w_min", t.limits.w_min);
+    l("w_max", t.limits.w_max);
+    l("kappa_max", t.limits.kappa_max);
+    l("dx_max", t.limits.dx_max);
+    l("theta_max", t.limits.theta_max);
+  });
+  v.Section("textons", [&](auto& s) { DescribeTextons(s, t.textons); });
+}
+
+template <class V>
 void Describe(V& v, tracker::PlannerOptions& p) {
   v("speed_mps", p.speed_mps);
   v("lookahead_m", p.lookahead_m);
@@ -733,6 +786,7 @@ void DescribeScenario(V& top, Scenario& s) {
     v("rate_hz", s.tracker_rate_hz);
     Describe(v, s.tracker);
     v.Section("arc", [&](auto& a) { Describe(a, s.arc_tracker); });
+    v.Section("kinect", [&](auto& k) { Describe(k, s.kinect_tracker); });
   });
   top.Section("planner", [&](auto& v) { Describe(v, s.planner); });
   top.Section("run", [&](auto& v) { Describe(v, s.run); });
@@ -778,11 +832,22 @@ void Scenario::Validate() const {
   robot.Validate();
   proprioception.Validate();
   tracker.Validate();
-  if (tracker_kind != "triangle" && tracker_kind != "arc")
-    throw std::invalid_argument("tracker.kind = '" + tracker_kind + "' is invalid: must be one of: triangle, arc");
+  if (tracker_kind != "triangle" && tracker_kind != "arc" && tracker_kind != "kinect")
+    throw std::invalid_argument("tracker.kind = '" + tracker_kind +
+                                "' is invalid: must be one of: triangle, arc, kinect");
   arc_tracker.Validate();
+  kinect_tracker.Validate();
   if (tracker_kind == "arc" && !fisheye.enabled)
     throw std::invalid_argument("tracker.kind = 'arc' needs fisheye.enabled: true (it tracks on the left fisheye)");
+  if (tracker_kind == "kinect" && kinects.empty())
+    throw std::invalid_argument("tracker.kind = 'kinect' needs at least one Kinect in kinects (seed 002's pair: "
+                                "kinects: [{name: kinect_left}, {name: kinect_right}])");
+  if (tracker_kind == "kinect")
+    for (size_t i = 1; i < kinects.size(); ++i)
+      if (kinects[i].rate_hz != kinects[0].rate_hz)
+        throw std::invalid_argument("kinects[" + std::to_string(i) + "].rate_hz = " + std::to_string(kinects[i].rate_hz) +
+                                    " is invalid: with tracker.kind 'kinect' every Kinect must run at kinects[0]'s rate (" +
+                                    std::to_string(kinects[0].rate_hz) + " Hz), the tracker takes their frames together");
   planner.Validate();
   run.Validate();
   fisheye.Validate();
@@ -816,7 +881,9 @@ void Scenario::Validate() const {
                                 " is invalid: must divide run.physics_rate_hz (" +
                                 std::to_string(run.physics_rate_hz) + ")");
   {
-    const double camera_rate = tracker_kind == "arc" ? fisheye.rate_hz : camera.rate_hz;
+    const double camera_rate = tracker_kind == "arc"                          ? fisheye.rate_hz
+                               : tracker_kind == "kinect" && !kinects.empty() ? kinects[0].rate_hz
+                                                                              : camera.rate_hz;
     const double ts = run.physics_rate_hz / tracker_rate_hz;
     if (!(tracker_rate_hz > 0 && tracker_rate_hz <= camera_rate + 1e-9) || std::abs(ts - std::round(ts)) > 1e-9)
       throw std::invalid_argument("tracker.rate_hz = " + std::to_string(tracker_rate_hz) +
@@ -1016,6 +1083,7 @@ Scenario ParseDocument(const YAML::Node& root, const std::string& source, bool n
   if (!has({"world", "seed"})) s.world.seed = s.seed;
   if (!has({"tracker", "seed"})) s.tracker.seed = worlds::StreamSeed(s.seed, "tracker");
   if (!has({"tracker", "arc", "seed"})) s.arc_tracker.seed = worlds::StreamSeed(s.seed, "tracker/arc");
+  if (!has({"tracker", "kinect", "seed"})) s.kinect_tracker.seed = worlds::StreamSeed(s.seed, "tracker/kinect");
   try {
     s.Validate();
   } catch (const std::invalid_argument& e) {

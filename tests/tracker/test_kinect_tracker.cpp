@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <numbers>
 
 #include "trail/tracker/kinect_tracker.hpp"
@@ -153,6 +154,46 @@ TEST(KinectNormals, APlaneGivesItsNormalWhateverTheThreads) {
   std::vector<Eigen::Vector3f> rough = flat;
   for (size_t i = 0; i < rough.size(); ++i) rough[i].z() = static_cast<float>(0.03 * Hash(static_cast<long>(i), 3, 5));
   EXPECT_EQ(NormalVerticals(rough, 25, 1), NormalVerticals(rough, 25, 2));
+}
+
+TEST(KinectNormals, TheWindowSearchGivesPCLsKNearestNormals) {
+  // One camera's cloud of a rough scene (bumps of a few centimetres, a
+  // raised border: depth edges), organised by pixel.
+  const PinholeCamera cam = Kinect(30);
+  const Scene scene{[](double x, double y) {
+                      return (OnTrail(kTruth, x, y) ? 0.0 : 0.1) + 0.02 * ValueNoise(x, y, 0.06, 13);
+                    },
+                    Grey};
+  const KinectImage frame = Capture({cam}, scene)[0];
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<Eigen::Vector3f> grid(static_cast<size_t>(cam.width * cam.height), Eigen::Vector3f::Constant(nan));
+  std::vector<Eigen::Vector3f> points;
+  std::vector<size_t> pixel_of;
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) {
+      const float z = frame.depth.at<float>(v, u);
+      if (z <= 0) continue;
+      const Eigen::Vector3d r = cam.Ray({static_cast<double>(u), static_cast<double>(v)});
+      const size_t i = static_cast<size_t>(v) * cam.width + u;
+      grid[i] = (cam.X_VC * (r / r.z() * z)).cast<float>();
+      points.push_back(grid[i]);
+      pixel_of.push_back(i);
+    }
+  ASSERT_GT(points.size(), 15000u);
+  const std::vector<float> pcl = NormalVerticals(points, 25, 2);
+  const std::vector<float> window = WindowNormalVerticals(grid, cam.width, cam.height, 25, 4, 2);
+  const std::vector<float> organised = OrganizedNormalVerticals(grid, cam.width, cam.height, 25, 2);
+  int same = 0, same_organised = 0;
+  for (size_t j = 0; j < points.size(); ++j) {
+    same += std::abs(window[pixel_of[j]] - pcl[j]) < 1e-3f;
+    same_organised += std::abs(organised[pixel_of[j]] - pcl[j]) < 1e-3f;
+  }
+  const double n = static_cast<double>(points.size());
+  std::printf("window %.4f organised %.4f\n", same / n, same_organised / n);
+  EXPECT_GT(same / n, 0.97);
+  EXPECT_GT(same_organised / n, 0.97);
+  // And the threads do not change it.
+  EXPECT_EQ(window, WindowNormalVerticals(grid, cam.width, cam.height, 25, 4, 1));
 }
 
 TEST(KinectMaps, PointsLandInTheirCellsAndTheCamerasSeeTheGroundAhead) {

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <opencv2/imgproc.hpp>
 
 #include "arc_regions.hpp"
@@ -44,6 +45,13 @@ void KinectMapOptions::Validate() const {
           "must be in [map.cell_m, 3]");
   Require(normal_neighbours >= 3 && normal_neighbours <= 200, "map.normal_neighbours", normal_neighbours,
           "must be in [3, 200]");
+  if (normal_search != "window" && normal_search != "pcl")
+    throw std::invalid_argument("tracker.kinect.map.normal_search = '" + normal_search +
+                                "': must be one of: window, pcl");
+  Require(normal_window_px >= 3 && normal_window_px <= 31 && normal_window_px % 2 == 1, "map.normal_window_px",
+          normal_window_px, "must be odd, in [3, 31]");
+  Require(normal_window_px * normal_window_px >= normal_neighbours, "map.normal_window_px", normal_window_px,
+          "squared must hold map.normal_neighbours");
   Require(min_window_points >= 1, "map.min_window_points", min_window_points, "must be >= 1");
   Require(max_height_m > 0 && max_height_m <= 10, "map.max_height_m", max_height_m, "must be in (0, 10]");
   Require(threads >= 1 && threads <= 64, "map.threads", threads, "must be in [1, 64]");
@@ -193,6 +201,11 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
   std::vector<Placed> placed;
   std::vector<cv::Vec3b> colours;
   std::vector<int> first_of_camera;
+  // Each camera's depth points as an organised cloud (NaN: none), and the
+  // index in maps.points of each, for the normals.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<std::vector<Eigen::Vector3f>> grids(frames.size());
+  std::vector<std::vector<int>> grid_points(frames.size());
   long valid = 0, exposed = 0, pixels = 0;
   for (size_t c = 0; c < frames.size(); ++c) {
     const KinectImage& f = frames[c];
@@ -211,6 +224,8 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
         depth.at<float>(v, u) = f.depth.at<float>(static_cast<int>(sy * (v + 0.5)), static_cast<int>(sx * (u + 0.5)));
     const Eigen::Vector3f o = cameras_[c].X_VC.translation().cast<float>();
     first_of_camera.push_back(static_cast<int>(colours.size()));
+    grids[c].assign(static_cast<size_t>(size.area()), Eigen::Vector3f::Constant(nan));
+    grid_points[c].assign(static_cast<size_t>(size.area()), -1);
     for (int v = 0; v < size.height; ++v) {
       const auto* px = bgr.ptr<cv::Vec3b>(v);
       const auto* z = depth.ptr<float>(v);
@@ -230,6 +245,8 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
           if (cell >= 0 && p.z() <= m.max_height_m) {
             point = static_cast<int>(maps.points.size());
             maps.points.push_back(p);
+            grids[c][i] = p;
+            grid_points[c][i] = point;
           }
         }
         if (cell < 0) continue;
@@ -306,7 +323,16 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
   // then for each cell the median absolute deviation of their heights over
   // the height window and of their normals' vertical component over the
   // normal window (seed 002 II-D).
-  const std::vector<float> vertical = NormalVerticals(maps.points, m.normal_neighbours, m.threads);
+  std::vector<float> vertical(maps.points.size(), 0.0f);
+  for (size_t c = 0; c < grids.size(); ++c) {
+    const std::vector<float> v =
+        m.normal_search == "pcl"
+            ? OrganizedNormalVerticals(grids[c], size.width, size.height, m.normal_neighbours, m.threads)
+            : WindowNormalVerticals(grids[c], size.width, size.height, m.normal_neighbours, m.normal_window_px / 2,
+                                    m.threads);
+    for (size_t i = 0; i < v.size(); ++i)
+      if (grid_points[c][i] >= 0) vertical[static_cast<size_t>(grid_points[c][i])] = v[i];
+  }
   std::vector<int> start(static_cast<size_t>(cells) + 1, 0);
   std::vector<int> cell_of(maps.points.size());
   for (size_t i = 0; i < maps.points.size(); ++i) {
@@ -324,31 +350,57 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
   }
   const int height_reach = std::max(0, static_cast<int>(std::lround(0.5 * m.height_window_m / m.cell_m - 0.5)));
   const int normal_reach = std::max(0, static_cast<int>(std::lround(0.5 * m.normal_window_m / m.cell_m - 0.5)));
-  std::vector<float> heights, verticals;
-  for (int cell = 0; cell < cells; ++cell) {
-    const int row = cell / cols, col = cell % cols;
-    auto gather = [&](int reach, bool height, std::vector<float>& out) {
+  // Each cell gives a window at most kCellSample of its points (evenly
+  // spread through its list), so that the dense cells near the cameras do
+  // not outweigh a window's farther cells, nor take the time.
+  constexpr int kCellSample = 16;
+  std::vector<float> height_mad(static_cast<size_t>(cells), -1.0f), normal_mad(static_cast<size_t>(cells), -1.0f);
+  auto band = [&](int row0, int row1) {
+    std::vector<float> heights, verticals;
+    auto gather = [&](int row, int col, int reach, bool height, std::vector<float>& out) {
       out.clear();
       for (int r = std::max(0, row - reach); r <= std::min(rows - 1, row + reach); ++r)
         for (int c = std::max(0, col - reach); c <= std::min(cols - 1, col + reach); ++c) {
-          const int k = r * cols + c;
-          for (int j = start[static_cast<size_t>(k)]; j < start[static_cast<size_t>(k) + 1]; ++j) {
-            const auto i = static_cast<size_t>(order[static_cast<size_t>(j)]);
+          const auto k = static_cast<size_t>(r * cols + c);
+          const int first = start[k], count = start[k + 1] - start[k];
+          const int take = std::min(count, kCellSample);
+          for (int t = 0; t < take; ++t) {
+            const auto i = static_cast<size_t>(order[static_cast<size_t>(first + t * count / take)]);
             out.push_back(height ? maps.points[i].z() : vertical[i]);
           }
         }
     };
-    // A cell counts only if a point of its own is there (its window alone
-    // would smear the map past what the cameras saw).
-    if (start[static_cast<size_t>(cell) + 1] == start[static_cast<size_t>(cell)]) continue;
-    gather(height_reach, true, heights);
-    gather(normal_reach, false, verticals);
-    if (static_cast<int>(heights.size()) < m.min_window_points || static_cast<int>(verticals.size()) < m.min_window_points)
-      continue;
+    for (int row = row0; row < row1; ++row)
+      for (int col = 0; col < cols; ++col) {
+        const int cell = row * cols + col;
+        // A cell counts only if a point of its own is there (its window
+        // alone would smear the map past what the cameras saw).
+        if (start[static_cast<size_t>(cell) + 1] == start[static_cast<size_t>(cell)]) continue;
+        gather(row, col, height_reach, true, heights);
+        gather(row, col, normal_reach, false, verticals);
+        if (static_cast<int>(heights.size()) < m.min_window_points ||
+            static_cast<int>(verticals.size()) < m.min_window_points)
+          continue;
+        height_mad[static_cast<size_t>(cell)] = Mad(heights);
+        normal_mad[static_cast<size_t>(cell)] = Mad(verticals);
+      }
+  };
+  {
+    // Row bands on the threads: each cell's values depend on the points
+    // alone, so the result is the same with any number of them.
+    const int bands = std::clamp(m.threads, 1, std::max(1, rows));
+    std::vector<std::thread> workers;
+    for (int b = 1; b < bands; ++b) workers.emplace_back(band, b * rows / bands, (b + 1) * rows / bands);
+    band(0, rows / bands);
+    for (std::thread& w : workers) w.join();
+  }
+  for (int cell = 0; cell < cells; ++cell) {
+    if (height_mad[static_cast<size_t>(cell)] < 0) continue;
+    const int row = cell / cols, col = cell % cols;
     maps.structure_cells.push_back({static_cast<float>(maps.x_min_m + (row + 0.5) * m.cell_m),
                                     static_cast<float>(maps.y_min_m + (col + 0.5) * m.cell_m), cell});
-    maps.height_mad.push_back(Mad(heights));
-    maps.normal_mad.push_back(Mad(verticals));
+    maps.height_mad.push_back(height_mad[static_cast<size_t>(cell)]);
+    maps.normal_mad.push_back(normal_mad[static_cast<size_t>(cell)]);
   }
 }
 

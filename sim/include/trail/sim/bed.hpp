@@ -106,6 +106,10 @@ struct RunResult {
   /// Kinect frames (all Kinects) and the sum of their valid-depth fractions.
   long kinect_frames{0};
   double kinect_valid_sum{0};
+  /// Frames seed 002's tracker took, and the sum of the weight it gave the
+  /// structural cues (seed 002 III's automatic weighting).
+  long kinect_tracked_frames{0};
+  double kinect_structure_weight_sum{0};
   std::uint64_t world_hash{0};
   /// The scenario's expectations checked against this run, in its order.
   std::vector<ExpectationOutcome> expectations;
@@ -150,5 +154,15 @@ cv::Mat DrawOverlay(const cv::Mat& bgr, const cv::Mat& trail_mask,
 /// fisheye, on a copy of `bgr`.
 cv::Mat DrawArcOverlay(const cv::Mat& bgr, const tracker::FisheyeModel& camera, const tracker::TrailState& truth,
                        const tracker::ArcEstimate& estimate, double d_min, double d_max, const std::string& caption);
+
+/// Seed 002's view of one frame: the Kinects' pictures side by side with the
+/// estimated (red; thick when reported as trail) and true (yellow) regions
+/// over [d_min, d_max] projected through their calibrations, and under them
+/// the tracker's three vehicle-coordinate maps (mode label, height MAD,
+/// normal MAD of `maps`, the tracker's of that frame; x forward up the
+/// page) with the same two outlines.
+cv::Mat DrawKinectOverlay(const std::vector<cv::Mat>& pictures, const tracker::KinectTracker& tracker,
+                          const tracker::KinectMaps& maps, const tracker::TrailState& truth,
+                          const tracker::KinectEstimate& estimate, const std::string& caption);
 
 }  // namespace trail::sim

@@ -28,6 +28,7 @@
 #include "trail/sim/camera.hpp"
 #include "trail/sim/camera_effects.hpp"
 #include "trail/sim/renderer.hpp"
+#include "trail/tracker/pinhole_camera.hpp"
 
 namespace trail::sim {
 
@@ -77,6 +78,10 @@ struct KinectSpec {
   Eigen::Isometry3d Mount() const;
 };
 
+/// The calibration the robot gets for a Kinect (its registered colour and
+/// depth view, no distortion), as the sim writes it to <name>.yaml.
+tracker::PinholeCamera CalibrationOf(const KinectSpec& spec);
+
 /// Seed 002's pair: left (+y, yawed +30 deg) and right.
 KinectSpec KinectLeft();
 KinectSpec KinectRight();
@@ -104,6 +109,8 @@ class Kinect {
                                                   const std::vector<Kinect*>& kinects,
                                                   const std::vector<const Kinect*>& others);
   const KinectSpec& spec() const { return spec_; }
+  /// The colour camera's exposure now (for the next frame).
+  double exposure() const { return effects_.exposure(); }
 
   /// The depth stages alone, on an exact depth image and its near-infrared
   /// irradiance (CV_8UC1, 127 = 1), as Capture applies them. `other_X_CO`

@@ -1,15 +1,20 @@
 #pragma once
 /// Open-loop replay: the robot's software (seed 000's triangle tracker and
-/// its planner, or seed 001's arc tracker and its planner) run over a
+/// its planner, seed 001's arc tracker or seed 002's Kinect tracker and
+/// their planner) run over a
 /// recorded log — images, calibration, odometry — so the same regression
 /// runs on a real robot's data. `trailbed run --record` writes such a log.
 ///
 /// A log is a folder (docs in README, "Logs and replay"):
-///   log.yaml        format: trailbed-log 1; tracker: triangle | arc
+///   log.yaml        format: trailbed-log 1; tracker: triangle | arc | kinect;
+///                   cameras: [names] (kinect: the Kinects, in order)
 ///   camera.yaml     the forward camera's calibration (OpenCV YAML; triangle)
 ///   fisheye_left.yaml, fisheye_right.yaml   the fisheye pair's (arc)
+///   <name>.yaml     each Kinect's (kinect; its registered colour and depth)
 ///   frames.csv      t_s,image[,image_right][,mask][,segment]: one row a frame,
-///                   paths relative to the folder
+///                   paths relative to the folder; kinect:
+///                   t_s,image_0,depth_0[,image_1,depth_1 ...][,segment], the
+///                   depth 16-bit PNG in millimetres (0 = no return)
 ///   odometry.csv    t_s,x_m,y_m,yaw_rad: the wheel odometry's pose at each
 ///                   frame (its first row at the first frame)
 ///   truth.csv       optional: t_s,w_m,kappa_per_m,dx_m,theta_rad, the true
@@ -29,8 +34,9 @@ namespace trail::sim {
 /// Writes a log as a run goes (the bed's `run.record`).
 class LogWriter {
  public:
-  /// `tracker_kind` triangle or arc; the calibration files are copied from
-  /// `calibration_files` (already written by the bed).
+  /// `tracker_kind` triangle, arc or kinect; the calibration files are
+  /// copied from `calibration_files` (already written by the bed; kinect:
+  /// one per Kinect, in the frames' order, named after it).
   LogWriter(const std::string& dir, const std::string& tracker_kind, const std::vector<std::string>& calibration_files);
   ~LogWriter();
   LogWriter(const LogWriter&) = delete;
@@ -40,6 +46,9 @@ class LogWriter {
   /// trail mask (for overlap; empty: none).
   void Add(double t_s, const cv::Mat& image, const cv::Mat& image_right, const cv::Mat& mask, double odom_x_m,
            double odom_y_m, double odom_yaw_rad, const tracker::TrailState& truth, int segment);
+  /// One frame of the Kinect tracker: every Kinect's picture and depth.
+  void AddKinect(double t_s, const std::vector<tracker::KinectImage>& frames, double odom_x_m, double odom_y_m,
+                 double odom_yaw_rad, const tracker::TrailState& truth, int segment);
   /// Writes the CSV files (atomically).
   void Close();
 

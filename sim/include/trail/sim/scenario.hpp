@@ -18,6 +18,7 @@
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/robot.hpp"
 #include "trail/tracker/arc_tracker.hpp"
+#include "trail/tracker/kinect_tracker.hpp"
 #include "trail/tracker/triangle_planner.hpp"
 #include "trail/tracker/triangle_tracker.hpp"
 #include "trail/worlds/world.hpp"
@@ -126,8 +127,10 @@ struct Scenario {
   RobotSpec robot;
   ProprioceptionSpec proprioception;
   /// Which tracker steers (`tracker.kind`): "triangle", seed 000's on the
-  /// forward camera, or "arc", seed 001's on the left fisheye (needs
-  /// fisheye.enabled; the forward camera is then not rendered).
+  /// forward camera, "arc", seed 001's on the left fisheye (needs
+  /// fisheye.enabled), or "kinect", seed 002's on the listed Kinects (needs
+  /// at least one, all at one rate); the forward camera is rendered only
+  /// for the triangle tracker.
   std::string tracker_kind{"triangle"};
   /// The rate (Hz) the tracker runs at (`tracker.rate_hz`; seed 001's live
   /// target): at each tick it takes the newest frame of its camera (the
@@ -137,6 +140,8 @@ struct Scenario {
   tracker::TriangleTrackerOptions tracker;
   /// Seed 001's arc tracker (`tracker.arc`).
   tracker::ArcTrackerOptions arc_tracker;
+  /// Seed 002's Kinect tracker (tracker.kind: kinect), on the listed Kinects.
+  tracker::KinectTrackerOptions kinect_tracker;
   tracker::PlannerOptions planner;
   RunSpec run;
   /// What the run must achieve (`expect`; none by default).

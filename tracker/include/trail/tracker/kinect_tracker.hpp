@@ -20,6 +20,7 @@
 #include <array>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 #include "trail/tracker/arc_tracker.hpp"
@@ -58,6 +59,14 @@ struct KinectMapOptions {
   double normal_window_m{0.3};
   /// Neighbours for each point's normal (seed 002: PCL, k = 25). In [3, 200].
   int normal_neighbours{25};
+  /// How the neighbours are found in each camera's organised cloud:
+  /// "window", the k nearest among the normal_window_px^2 pixels around
+  /// the point (WindowNormalVerticals: PCL's normal wherever the cloud's k
+  /// nearest lie in the window, at a tenth of the cost), or "pcl", PCL's own
+  /// organised k-nearest-neighbour search.
+  std::string normal_search{"window"};
+  /// The window's side (px, odd, in [3, 31]; its square at least k).
+  int normal_window_px{9};
   /// A window needs this many depth points for a badness value. >= 1.
   int min_window_points{6};
   /// Depth points higher than this above the ground plane (canopy, trunks
@@ -214,5 +223,21 @@ class KinectTracker {
 /// Point Cloud Library with k-nearest neighborhoods (k = 25)"); 0 where PCL
 /// finds no normal.
 std::vector<float> NormalVerticals(const std::vector<Eigen::Vector3f>& points, int k, int threads);
+/// The same for an organised cloud (one camera's pixel grid, row-major,
+/// width x height, NaN where a pixel has no point), with PCL's organised
+/// nearest-neighbour search; 0 for pixels without a point.
+std::vector<float> OrganizedNormalVerticals(const std::vector<Eigen::Vector3f>& grid, int width, int height, int k,
+                                            int threads);
+
+/// The same normals found without a search structure: each point's k
+/// nearest (in 3-D) among the points of the (2 reach + 1)^2 pixels around
+/// it, the plane through them by their covariance's smallest eigenvector
+/// (PCL's computePointNormal). Where the k nearest of the whole cloud lie
+/// within the window, as on the surfaces a depth camera sees they nearly
+/// always do, this is PCL's k-nearest-neighbour normal (a test compares);
+/// it costs a tenth of PCL's organised search. 0 for pixels without a
+/// point or with fewer than 3 neighbours. Deterministic for any threads.
+std::vector<float> WindowNormalVerticals(const std::vector<Eigen::Vector3f>& grid, int width, int height, int k,
+                                         int reach, int threads);
 
 }  // namespace trail::tracker
