@@ -3,9 +3,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numbers>
 
 #include "trail/sim/kinect.hpp"
+#include "trail/sim/scenario.hpp"
+#include "trail/tracker/kinect_tracker.hpp"
 #include "helpers.hpp"
 
 namespace trail::sim {
@@ -232,6 +235,119 @@ TEST(Kinect, BadSpecsAreNamed) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("kinects[0].max_range_m"), std::string::npos) << e.what();
   }
+}
+
+// Seed 002's tracker on the bed's own Kinect pair, on the default field
+// trail (a tread between grass and tufts): frames after the colour cameras'
+// exposure has settled, the tracker calibrated from the files the bed writes.
+class KinectTrackerOnRenderedFrames : public ::testing::Test {
+ protected:
+  static constexpr double kS = 20.0;
+  std::vector<tracker::KinectImage> Frames(const LightSpec& light, tracker::KinectTracker** tracker_out = nullptr) {
+    const Scenario sc = DefaultScenario();
+    worlds::WorldSpec spec = sc.world;
+    spec.trail.length_m = 40;
+    world_ = std::make_unique<worlds::World>(worlds::World::Generate(spec));
+    Renderer renderer(*world_, light);
+    Kinect left(KinectLeft(), 1), right(KinectRight(), 2);
+    const Eigen::Isometry3d X_WV = testing::VehicleOnTrail(*world_, kS);
+    renderer.SetRobotPose(X_WV);
+    renderer.SetHeadlightPose(X_WV);
+    std::vector<KinectFrame> pair;
+    for (int n = 0; n < 20; ++n) pair = Kinect::CaptureTogether(renderer, X_WV, {&left, &right}, {&right, &left});
+    const fs::path dir = fs::path(::testing::TempDir());
+    std::vector<tracker::PinholeCamera> cameras;
+    for (const Kinect* k : {&left, &right}) {
+      const std::string file = (dir / ("trailbed_test_" + k->spec().name + ".yaml")).string();
+      CalibrationOf(k->spec()).Save(file);
+      cameras.push_back(tracker::PinholeCamera::Load(file));
+      fs::remove(file);
+    }
+    tracker_ = std::make_unique<tracker::KinectTracker>(cameras);
+    if (tracker_out) *tracker_out = tracker_.get();
+    return {{pair[0].bgr, pair[0].depth}, {pair[1].bgr, pair[1].depth}};
+  }
+  // The true state at kS as the bed computes it (the robot on the centreline).
+  tracker::TrailState Truth() const {
+    const worlds::Trail& t = world_->trail();
+    return {t.WidthAt(kS), WrapAngle(t.HeadingAt(kS + 0.5) - t.HeadingAt(kS - 0.5)), 0.0, 0.0};
+  }
+  static double WrapAngle(double a) { return std::remainder(a, 2 * std::numbers::pi); }
+  std::unique_ptr<worlds::World> world_;
+  std::unique_ptr<tracker::KinectTracker> tracker_;
+};
+
+// Night as the bed's night scenarios have it: the Preetham sky an hour
+// after midnight's eve (starlight), with or without the robot's headlights.
+LightSpec TrueNight(bool headlights) {
+  LightSpec l;
+  l.sky_model = "preetham";
+  l.solar_time_h = 23;
+  l.headlights = headlights;
+  return l;
+}
+
+LightSpec Dusk() {
+  LightSpec l;
+  l.sun_elevation_deg = 2;
+  l.sun_intensity = 0.12;
+  l.sky_intensity = 0.08;
+  return l;
+}
+
+TEST_F(KinectTrackerOnRenderedFrames, TheWeightsMoveToStructureAtNightAndToAppearanceInSun) {
+  // From darkest to brightest: starlight with no light of the robot's own,
+  // starlight with its headlights, dusk, the default sun. Measured (valid
+  // depth, well-exposed colour -> structure weight): 0.80, 0.00 -> 1;
+  // 0.80, 0.27 -> 0.88; 0.70, 1.00 -> 0.41; 0.03, 1.00 -> 0.
+  std::vector<double> structure;
+  for (const LightSpec& light : {TrueNight(false), TrueNight(true), Dusk(), DefaultScenario().light}) {
+    tracker::KinectTracker* t = nullptr;
+    const std::vector<tracker::KinectImage> frames = Frames(light, &t);
+    t->Prepare(frames);
+    structure.push_back(t->weights().structure);
+  }
+  EXPECT_GT(structure[0], 0.9);  // dark: depth everywhere, the colour black
+  EXPECT_LT(structure[3], 0.1);  // sun: the depth washed out
+  for (size_t i = 1; i < structure.size(); ++i) EXPECT_LE(structure[i], structure[i - 1]) << i;
+}
+
+TEST_F(KinectTrackerOnRenderedFrames, AtNightTheStructuralCuesPeakAtTheTruth) {
+  // Starlight and headlights: the tufts and grass beside the tread are
+  // rougher and higher than it. Measured at the truth: height 0.024 m of
+  // MAD more beside than on the tread, normal 0.075.
+  tracker::KinectTracker* t = nullptr;
+  const std::vector<tracker::KinectImage> frames = Frames(TrueNight(true), &t);
+  t->Prepare(frames);
+  const tracker::TrailState truth = Truth();
+  const tracker::KinectCues at = t->Cues(truth);
+  EXPECT_GT(at.height, 0.01);
+  EXPECT_GT(at.normal, 0.03);
+  EXPECT_GE(t->Likelihood(truth), t->options().confidence_threshold);
+  std::vector<tracker::TrailState> off;
+  for (double d : {-0.5, 0.5}) off.push_back({truth.w, truth.kappa, truth.dx + d, truth.theta});
+  for (double d : {-0.3, 0.3}) off.push_back({truth.w, truth.kappa, truth.dx, truth.theta + d});
+  for (double f : {0.5, 1.8}) off.push_back({truth.w * f, truth.kappa, truth.dx, truth.theta});
+  for (const tracker::TrailState& x : off) {
+    const tracker::KinectCues c = t->Cues(x);
+    EXPECT_LT(c.height, at.height) << x.dx << " " << x.theta << " " << x.w;
+    EXPECT_LT(c.normal, at.normal) << x.dx << " " << x.theta << " " << x.w;
+    EXPECT_LT(t->Likelihood(x), t->Likelihood(truth)) << x.dx << " " << x.theta << " " << x.w;
+  }
+}
+
+TEST_F(KinectTrackerOnRenderedFrames, InSunTheColourMapFromTheGroundPlanePeaksAtTheTruth) {
+  tracker::KinectTracker* t = nullptr;
+  const std::vector<tracker::KinectImage> frames = Frames(DefaultScenario().light, &t);
+  t->Prepare(frames);
+  const tracker::TrailState truth = Truth();
+  const double at = t->Likelihood(truth);
+  EXPECT_GE(at, t->options().confidence_threshold);
+  for (double d : {-0.5, 0.5})
+    EXPECT_LT(t->Likelihood({truth.w, truth.kappa, truth.dx + d, truth.theta}), at) << "dx " << d;
+  for (double d : {-0.3, 0.3})
+    EXPECT_LT(t->Likelihood({truth.w, truth.kappa, truth.dx, truth.theta + d}), at) << "theta " << d;
+  for (double f : {0.5, 1.8}) EXPECT_LT(t->Likelihood({truth.w * f, truth.kappa, truth.dx, truth.theta}), at) << "w x" << f;
 }
 
 }  // namespace

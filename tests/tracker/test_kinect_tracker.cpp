@@ -189,7 +189,6 @@ TEST(KinectNormals, TheWindowSearchGivesPCLsKNearestNormals) {
     same_organised += std::abs(organised[pixel_of[j]] - pcl[j]) < 1e-3f;
   }
   const double n = static_cast<double>(points.size());
-  std::printf("window %.4f organised %.4f\n", same / n, same_organised / n);
   EXPECT_GT(same / n, 0.97);
   EXPECT_GT(same_organised / n, 0.97);
   // And the threads do not change it.

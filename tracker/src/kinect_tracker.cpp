@@ -232,8 +232,12 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
       for (int u = 0; u < size.width; ++u) {
         const size_t i = static_cast<size_t>(v) * size.width + u;
         ++pixels;
+        // Under-exposed by its luma (BT.601; a dark picture's colour noise
+        // lifts single channels, not the mean), over-exposed by any
+        // clipped channel.
         const int brightest = std::max({px[u][0], px[u][1], px[u][2]});
-        exposed += brightest > m.dark_level && brightest < m.bright_level;
+        const int luma = (29 * px[u][0] + 150 * px[u][1] + 77 * px[u][2]) >> 8;
+        exposed += luma > m.dark_level && brightest < m.bright_level;
         int cell = ground_cell_[c][i];
         int point = -1;
         if (z[u] > 0 && std::isfinite(z[u])) {

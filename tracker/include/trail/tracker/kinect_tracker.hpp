@@ -75,10 +75,12 @@ struct KinectMapOptions {
   /// Threads for the normals (PCL's OpenMP estimator; the result does not
   /// depend on it). In [1, 64].
   int threads{2};
-  /// Colour pixels whose brightest channel lies strictly between these
-  /// (8-bit) are "well-exposed" (seed 002 III: "neither under- nor
-  /// over-saturated"). 0 <= dark < bright <= 255.
-  int dark_level{24};
+  /// A colour pixel is "well-exposed" (seed 002 III: "neither under- nor
+  /// over-saturated") when its luma (BT.601, 8-bit) is above dark_level and
+  /// its brightest channel below bright_level. The dark level sits ~2.5
+  /// stops under mid-grey: a night picture at the camera's highest gain is
+  /// read noise of about that size. 0 <= dark < bright <= 255.
+  int dark_level{40};
   int bright_level{245};
   void Validate() const;
 };
