@@ -1,7 +1,9 @@
 # Seed 002's Kinect rig at dusk on a field trail: two Kinect-style RGB-D
 # cameras 1.2 m up, yawed 30 degrees out, tilted 45 degrees down. The sun
 # is 4 degrees up and weak: depth survives in shade and where the low sun
-# grazes, and the colour camera runs at high gain (noisier).
+# grazes, and the colour camera runs at high gain (noisier). Seed 002's
+# tracker steers on the pair: colour, height and normal maps, the cues
+# weighed by how much depth and how much well-exposed colour there is.
 name: kinect_dusk
 seed: 11
 world:
@@ -21,3 +23,5 @@ camera:
 kinects:
   - {side: left}
   - {side: right}
+tracker:
+  kind: kinect

@@ -162,18 +162,25 @@ TEST(Replay, ARecordedRunReplaysToTheSameEstimatesAndCommands) {
   arc.run.max_time_s = 5;
   arc.run.record = true;
   arc.run.overlay_every_s = 0;
+  Scenario kinect = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/kinect_dusk.yaml");
+  kinect.world.sections = {{worlds::SectionType::kField, 40.0, std::nullopt}};
+  kinect.world.trail.length_m = 40;
+  kinect.run.max_time_s = 5;
+  kinect.run.record = true;
+  kinect.run.overlay_every_s = 0;
   const std::vector<std::string> triangle_columns{"x_top", "y_top", "x_left", "x_right", "cue", "likelihood",
                                                   "trail", "v_mps", "omega_radps"};
   const std::vector<std::string> arc_columns{"est_w_m", "est_kappa_per_m", "est_dx_m", "est_theta_rad", "cue",
                                              "likelihood", "trail", "v_mps", "omega_radps"};
-  for (const auto& [s, columns] : {std::pair{tri, triangle_columns}, std::pair{arc, arc_columns}}) {
+  for (const auto& [s, columns] :
+       {std::pair{tri, triangle_columns}, std::pair{arc, arc_columns}, std::pair{kinect, arc_columns}}) {
     const fs::path out = OutDir("replay_" + s.tracker_kind);
     const RunResult run = RunScenario(s, out.string());
     const ReplayResult replay = ReplayLog((out / "log").string(), s, (out / "replayed").string());
     EXPECT_EQ(replay.frames, static_cast<int>(run.frames.size())) << s.tracker_kind;
     const auto closed = Columns(out / "trace.csv", columns), open = Columns(out / "replayed" / "replay.csv", columns);
     ASSERT_EQ(closed.size(), open.size()) << s.tracker_kind;
-    ASSERT_GT(closed.size(), 30u);
+    ASSERT_GT(closed.size(), 30u) << s.tracker_kind;
     EXPECT_EQ(closed, open) << s.tracker_kind;
     EXPECT_GT(replay.median_overlap, 0.5) << s.tracker_kind;  // scored against the recorded truth
   }
@@ -199,6 +206,34 @@ TEST(Loop, Seed001sArcTrackerSteersTheOmniRigAlongThePark) {
   int near = 0;
   for (const FrameRecord& f : r.frames) near += std::abs(f.arc.dx - f.trail_dx_m) < 0.25;
   EXPECT_GT(near, static_cast<int>(0.9 * static_cast<double>(r.frames.size())));
+}
+
+// Seed 002's tracker on its own rig: kinect_dusk's pair on 60 m of field
+// trail at night (starlight and the robot's headlights), where the colour
+// camera sees little and the depth is nearly all there.
+TEST(Loop, Seed002sKinectTrackerSteersAtNightOnStructure) {
+  Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/kinect_dusk.yaml");
+  ASSERT_EQ(s.tracker_kind, "kinect");
+  s.world.sections = {{worlds::SectionType::kField, 70.0, std::nullopt}};
+  s.world.trail.length_m = 70;
+  s.light = LightSpec{};
+  s.light.sky_model = "preetham";
+  s.light.solar_time_h = 23;
+  s.light.headlights = true;
+  s.run.overlay_every_s = 20;
+  const fs::path out = OutDir("kinect_night");
+  const RunResult r = RunScenario(s, out.string());
+  EXPECT_EQ(r.failure_reason, "end_of_trail");
+  EXPECT_GT(r.autonomous_distance_m, 55.0);
+  EXPECT_GT(r.median_overlap, 0.6);
+  EXPECT_GT(r.trail_reported_fraction, 0.9);
+  // The weighting leaned on structure, and the calibrations were written.
+  ASSERT_GT(r.kinect_tracked_frames, 0);
+  EXPECT_GT(r.kinect_structure_weight_sum / static_cast<double>(r.kinect_tracked_frames), 0.7);
+  EXPECT_TRUE(fs::exists(out / "kinect_left.yaml"));
+  EXPECT_TRUE(fs::exists(out / "kinect_right.yaml"));
+  const nlohmann::json report = nlohmann::json::parse(Slurp(out / "report.json"));
+  EXPECT_GT(report.at("kinect_structure_weight_mean").get<double>(), 0.7);
 }
 
 // Seed 001's Table I, a short stretch of it: rows per section and cue set,

@@ -34,8 +34,8 @@ double Ramp(double x, double lo, double hi) { return std::clamp((x - lo) / (hi -
 
 void KinectMapOptions::Validate() const {
   Require(cell_m >= 0.02 && cell_m <= 1, "map.cell_m", cell_m, "must be in [0.02, 1]");
-  Require(std::isfinite(x_min_m) && x_min_m < x_max_m, "map.x_min_m", x_min_m, "must be below map.x_max_m");
   Require(x_max_m <= 20, "map.x_max_m", x_max_m, "must be at most 20");
+  Require(std::isfinite(x_min_m) && x_min_m < x_max_m, "map.x_min_m", x_min_m, "must be below map.x_max_m");
   Require(y_max_m > 0 && y_max_m <= 20, "map.y_max_m", y_max_m, "must be in (0, 20]");
   Require(processing_size.width >= 16 && processing_size.height >= 12, "map.processing_size", processing_size.width,
           "must be at least 16x12");
@@ -55,27 +55,35 @@ void KinectMapOptions::Validate() const {
   Require(min_window_points >= 1, "map.min_window_points", min_window_points, "must be >= 1");
   Require(max_height_m > 0 && max_height_m <= 10, "map.max_height_m", max_height_m, "must be in (0, 10]");
   Require(threads >= 1 && threads <= 64, "map.threads", threads, "must be in [1, 64]");
+  Require(bright_level >= 1 && bright_level <= 255, "map.bright_level", bright_level, "must be in [1, 255]");
   Require(dark_level >= 0 && dark_level < bright_level, "map.dark_level", dark_level,
           "must be in [0, map.bright_level)");
-  Require(bright_level <= 255, "map.bright_level", bright_level, "must be at most 255");
 }
 
 void CueWeightingOptions::Validate() const {
+  Require(depth_high > 0 && depth_high <= 1, "weighting.depth_high", depth_high, "must be in (0, 1]");
   Require(depth_low >= 0 && depth_low < depth_high, "weighting.depth_low", depth_low,
           "must be in [0, weighting.depth_high)");
-  Require(depth_high <= 1, "weighting.depth_high", depth_high, "must be at most 1");
+  Require(exposed_high > 0 && exposed_high <= 1, "weighting.exposed_high", exposed_high, "must be in (0, 1]");
   Require(exposed_low >= 0 && exposed_low < exposed_high, "weighting.exposed_low", exposed_low,
           "must be in [0, weighting.exposed_high)");
-  Require(exposed_high <= 1, "weighting.exposed_high", exposed_high, "must be at most 1");
 }
 
 void KinectTrackerOptions::Validate() const {
   Require(particles >= 1 && particles <= 100000, "particles", particles, "must be in [1, 100000]");
+  Require(d_max > 0 && d_max <= 20, "d_max", d_max, "must be in (0, 20] m");
   Require(d_min >= 0 && d_min < d_max, "d_min", d_min, "must be in [0, d_max)");
-  Require(d_max <= 20, "d_max", d_max, "must be at most 20 m");
   Require(neighbour_width_factor > 0 && neighbour_width_factor <= 3, "neighbour_width_factor", neighbour_width_factor,
           "must be in (0, 3]");
-  limits.Validate();
+  try {
+    limits.Validate();
+  } catch (const std::invalid_argument& e) {
+    // The same rules as the arc tracker's limits, under this key.
+    std::string what = e.what();
+    const std::string from = "tracker.arc.limits.";
+    if (what.rfind(from, 0) == 0) what = "tracker.kinect.limits." + what.substr(from.size());
+    throw std::invalid_argument(what);
+  }
   Require(limits.kappa_max * d_max < 3.0, "limits.kappa_max", limits.kappa_max, "times d_max must be below 3 rad");
   for (int i = 0; i < 4; ++i) Require(diffusion[i] >= 0, "diffusion", diffusion[i], "must be >= 0");
   Require(reinit_fraction >= 0 && reinit_fraction <= 1, "reinit_fraction", reinit_fraction, "must be in [0, 1]");
@@ -267,38 +275,61 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
 
   // Colour: both pictures' pixels clustered together (seed 002 II-C: "a
   // small set of exemplar colors for both Kinect RGB images jointly (after
-  // post-processing to try to match their separate exposures)"): each
-  // camera's lightness scaled so its mean over unsaturated pixels is the
-  // pair's.
+  // post-processing to try to match their separate exposures)"). The
+  // exposures are matched where the cameras see the same ground: for the
+  // map cells both see, the mean lightness of each camera's pixels there
+  // gives their exposure ratio (an exposure gain g scales L + 16 by g^(1/3)
+  // above CIE L's linear toe), and each camera's L + 16 is scaled to the
+  // cameras' geometric mean. Too few shared cells: whole pictures' means.
   std::vector<std::uint8_t> pixel_labels;
   if (!colours.empty()) {
     cv::Mat row(1, static_cast<int>(colours.size()), CV_8UC3, colours.data());
     LabImage lab = ToLab(row, options_.textons);
     first_of_camera.push_back(static_cast<int>(colours.size()));
-    std::vector<double> mean_l;
-    double sum_all = 0;
-    long n_all = 0;
     const auto* l = lab.lab.ptr<cv::Vec3f>(0);
     const auto* sat = lab.saturation.ptr<std::uint8_t>(0);
-    for (size_t c = 0; c + 1 < first_of_camera.size(); ++c) {
-      double sum = 0;
-      long n = 0;
-      for (int i = first_of_camera[c]; i < first_of_camera[c + 1]; ++i)
-        if (sat[i] == 0) {
-          sum += l[i][0];
-          ++n;
+    const size_t n_cameras = first_of_camera.size() - 1;
+    if (n_cameras > 1) {
+      // Per camera and cell: sum of L + 16 and count of unsaturated pixels.
+      std::vector<std::vector<double>> cell_sum(n_cameras, std::vector<double>(static_cast<size_t>(cells), 0.0));
+      std::vector<std::vector<int>> cell_n(n_cameras, std::vector<int>(static_cast<size_t>(cells), 0));
+      std::vector<double> whole(n_cameras, 0.0);
+      std::vector<long> whole_n(n_cameras, 0);
+      for (size_t c = 0; c < n_cameras; ++c)
+        for (int i = first_of_camera[c]; i < first_of_camera[c + 1]; ++i) {
+          if (sat[i] != 0) continue;
+          const auto cell = static_cast<size_t>(placed[static_cast<size_t>(i)].cell);
+          cell_sum[c][cell] += l[i][0] + 16.0;
+          ++cell_n[c][cell];
+          whole[c] += l[i][0] + 16.0;
+          ++whole_n[c];
         }
-      mean_l.push_back(n > 0 ? sum / static_cast<double>(n) : 0.0);
-      sum_all += sum;
-      n_all += n;
-    }
-    if (n_all > 0 && mean_l.size() > 1) {
-      const double pair_mean = sum_all / static_cast<double>(n_all);
+      // Each camera's level against camera 0's, on the cells both see
+      // (3 pixels each at least), else on the whole pictures.
+      constexpr int kMinPixels = 3, kMinCells = 10;
+      std::vector<double> log_ratio(n_cameras, 0.0);
+      for (size_t c = 1; c < n_cameras; ++c) {
+        double mine = 0, reference = 0;
+        int shared = 0;
+        for (size_t cell = 0; cell < static_cast<size_t>(cells); ++cell)
+          if (cell_n[c][cell] >= kMinPixels && cell_n[0][cell] >= kMinPixels) {
+            mine += cell_sum[c][cell] / cell_n[c][cell];
+            reference += cell_sum[0][cell] / cell_n[0][cell];
+            ++shared;
+          }
+        if (shared < kMinCells) {
+          mine = whole_n[c] > 0 ? whole[c] / static_cast<double>(whole_n[c]) : 0.0;
+          reference = whole_n[0] > 0 ? whole[0] / static_cast<double>(whole_n[0]) : 0.0;
+        }
+        if (mine > 0 && reference > 0) log_ratio[c] = std::log(mine / reference);
+      }
+      double mean_log = 0;
+      for (double r : log_ratio) mean_log += r / static_cast<double>(n_cameras);
       auto* lw = lab.lab.ptr<cv::Vec3f>(0);
-      for (size_t c = 0; c < mean_l.size(); ++c) {
-        if (mean_l[c] <= 1e-6) continue;
-        const auto gain = static_cast<float>(pair_mean / mean_l[c]);
-        for (int i = first_of_camera[c]; i < first_of_camera[c + 1]; ++i) lw[i][0] = std::min(100.0f, lw[i][0] * gain);
+      for (size_t c = 0; c < n_cameras; ++c) {
+        const auto gain = static_cast<float>(std::exp(mean_log - log_ratio[c]));
+        for (int i = first_of_camera[c]; i < first_of_camera[c + 1]; ++i)
+          lw[i][0] = std::clamp((lw[i][0] + 16.0f) * gain - 16.0f, 0.0f, 100.0f);
       }
     }
     const cv::Mat labels = textonizer_.Label(lab, Cue::kLab);
