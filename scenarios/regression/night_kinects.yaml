@@ -11,6 +11,8 @@ light:
 kinects:
   - {side: left}
   - {side: right}
+tracker:
+  kind: kinect
 # Expected of the current trackers, with a margin (measured on this build:
 # 309.0 m to the first failure, 309.0 m on its own in all,
 # 0.0 interventions per km, median overlap 0.198).

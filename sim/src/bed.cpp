@@ -244,6 +244,10 @@ std::optional<double> MetricValue(const RunResult& r, const std::string& metric)
   if (metric == "odometry_drift_per_m") return r.odometry_drift_per_m;
   if (metric == "sim_time_s") return r.sim_time_s;
   if (metric == "frames") return static_cast<double>(r.frames.size());
+  if (metric == "kinect_structure_weight_mean")
+    return r.kinect_tracked_frames > 0
+               ? std::optional<double>(r.kinect_structure_weight_sum / static_cast<double>(r.kinect_tracked_frames))
+               : std::nullopt;
   if (metric == "kinect_valid_depth_fraction")
     return r.kinect_frames > 0 ? std::optional<double>(r.kinect_valid_sum / static_cast<double>(r.kinect_frames))
                                : std::nullopt;

@@ -693,6 +693,7 @@ void Describe(V& v, tracker::KinectTrackerOptions& t) {
   v("structure_weight", t.structure_weight);
   v("weight_exponent", t.weight_exponent);
   v("min_region_cells", t.min_region_cells);
+  v("min_visible_fraction", t.min_visible_fraction);
   v("confidence_threshold", t.confidence_threshold);
   v("seed", t.seed);
   v.Section("weighting", [&](auto& w) {
@@ -910,7 +911,8 @@ const std::vector<std::string>& ExpectableMetrics() {
                                               "odometry_drift_per_m",
                                               "sim_time_s",
                                               "frames",
-                                              "kinect_valid_depth_fraction"};
+                                              "kinect_valid_depth_fraction",
+                                              "kinect_structure_weight_mean"};
   return names;
 }
 
@@ -1452,7 +1454,9 @@ std::string ScenarioReference() {
       {"odometry_drift_per_m", "wheel odometry's position error per metre driven"},
       {"sim_time_s", "simulated time (s) when the run ended"},
       {"frames", "tracker frames"},
-      {"kinect_valid_depth_fraction", "mean valid-depth fraction of the Kinects' frames"}};
+      {"kinect_valid_depth_fraction", "mean valid-depth fraction of the Kinects' frames"},
+      {"kinect_structure_weight_mean",
+       "mean weight seed 002's tracker gave its structural cues (0: colour alone, 1: structure alone)"}};
   for (const std::string& metric : ExpectableMetrics()) {
     const char* meaning = "";
     for (const auto& [name, text] : meanings)

@@ -236,6 +236,42 @@ TEST(Loop, Seed002sKinectTrackerSteersAtNightOnStructure) {
   EXPECT_GT(report.at("kinect_structure_weight_mean").get<double>(), 0.7);
 }
 
+// Seed 001's planner (after its ref. [14]) with lidar obstacles: a big rock
+// on the tread of a bare field trail, seed 002's rig with the SICK and the
+// Hokuyo, in sun (the tracker on its colour map). With
+// planner.avoid_lidar_obstacles the robot stops short of the rock and
+// stays stopped (the run ends in no_progress); without, it drives into it.
+TEST(Loop, ThePlannerStopsForAnObstacleOnTheTread) {
+  Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/kinect_dusk.yaml");
+  s.world.sections = {{worlds::SectionType::kField, 40.0, std::nullopt}};
+  s.world.trail.length_m = 40;
+  s.world.vegetation.enabled = false;
+  s.world.obstacle_scatter.per_km = 0;
+  worlds::ObstacleSpec rock;
+  rock.type = worlds::ObstacleType::kRock;
+  rock.s_m = 16;
+  rock.lateral_m = 0;
+  rock.scale = 1.5;  // about 0.9 m high and 1 m across
+  s.world.obstacles = {rock};
+  s.light = LightSpec{};
+  s.lidars = {SickLms291(), HokuyoUrg04lx()};
+  s.run.max_time_s = 60;
+  s.run.no_progress_time_s = 10;
+  s.run.overlay_every_s = 0;
+  s.planner.avoid_lidar_obstacles = true;
+  const RunResult stopped = RunScenario(s, OutDir("planner_stops").string());
+  EXPECT_EQ(stopped.failure_reason, "no_progress");
+  EXPECT_TRUE(stopped.collision_with.empty()) << stopped.collision_with;
+  const double front = stopped.frames.back().s_m + 0.5 * s.robot.footprint_m.x();
+  EXPECT_LT(front, rock.s_m - 0.4) << "stopped with its front at " << front << " m";
+  EXPECT_GT(front, rock.s_m - 3.0) << "stopped with its front at " << front << " m";
+  EXPECT_EQ(stopped.frames.back().v_mps, 0.0);
+  s.planner.avoid_lidar_obstacles = false;
+  const RunResult hit = RunScenario(s, OutDir("planner_drives_on").string());
+  EXPECT_EQ(hit.failure_reason, "collision");
+  EXPECT_NE(hit.collision_with.find("rock"), std::string::npos) << hit.collision_with;
+}
+
 // Seed 001's Table I, a short stretch of it: rows per section and cue set,
 // the appearance cue on the default field trail close to the truth.
 TEST(Eval, TheArcTrackersTableHasEveryCueSetAndTracksOnAppearance) {

@@ -321,6 +321,7 @@ TEST_F(KinectTrackerOnRenderedFrames, AtNightTheStructuralCuesPeakAtTheTruth) {
   t->Prepare(frames);
   const tracker::TrailState truth = Truth();
   const tracker::KinectCues at = t->Cues(truth);
+  std::printf("visible %.2f %.2f %.2f\n", at.visible[0], at.visible[1], at.visible[2]);
   EXPECT_GT(at.height, 0.01);
   EXPECT_GT(at.normal, 0.03);
   EXPECT_GE(t->Likelihood(truth), t->options().confidence_threshold);

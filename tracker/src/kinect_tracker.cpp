@@ -101,6 +101,8 @@ void KinectTrackerOptions::Validate() const {
   weighting.Validate();
   Require(weight_exponent >= 1 && weight_exponent <= 64, "weight_exponent", weight_exponent, "must be in [1, 64]");
   Require(min_region_cells >= 1, "min_region_cells", min_region_cells, "must be >= 1");
+  Require(min_visible_fraction >= 0 && min_visible_fraction <= 1, "min_visible_fraction", min_visible_fraction,
+          "must be in [0, 1]");
   Require(confidence_threshold >= 0 && confidence_threshold <= 1, "confidence_threshold", confidence_threshold,
           "must be in [0, 1]");
   try {
@@ -440,6 +442,20 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
 }
 
 KinectCues KinectTracker::Cues(const TrailState& x) const {
+  KinectCues cues = RawCues(x);
+  // Seed 000's minimum visible area, for regions on a map: a hypothesis
+  // whose regions the cameras mostly do not see (a wide region reaching
+  // past the view, its neighbours the few rough cells at the view's edge)
+  // scores nothing.
+  for (double v : cues.visible)
+    if (v < options_.min_visible_fraction) {
+      cues.colour = cues.height = cues.normal = 0;
+      break;
+    }
+  return cues;
+}
+
+KinectCues KinectTracker::RawCues(const TrailState& x) const {
   KinectCues cues;
   const double neighbour = options_.neighbour_width_factor * x.w;
   const int bins = maps_.label_count;
@@ -449,6 +465,15 @@ KinectCues KinectTracker::Cues(const TrailState& x) const {
                                       maps_.labels.data(), bins, h.data(), h.data() + bins, h.data() + 2 * bins);
     cues.colour = ArcAppearance(h.data(), h.data() + bins, h.data() + 2 * bins, bins, cues.colour_cells,
                                 options_.homogeneity_weight, options_.min_region_cells);
+    // How much of each region the cameras see: its cells with colour over
+    // its area in cells (a band between lateral offsets a < b along the arc
+    // has area L (b - a) (1 - kappa (a + b) / 2)).
+    const double length = options_.d_max - options_.d_min, cell2 = maps_.cell_m * maps_.cell_m;
+    const double mid = 0.5 * (x.w + neighbour);
+    const std::array<double, 3> area{length * neighbour * (1 - x.kappa * mid), length * x.w,
+                                     length * neighbour * (1 + x.kappa * mid)};
+    for (size_t r = 0; r < 3; ++r)
+      cues.visible[r] = area[r] > 0 ? std::min(1.0, cues.colour_cells[r] * cell2 / area[r]) : 0.0;
   }
   if (!maps_.structure_cells.empty()) {
     std::array<double, 3> height{0, 0, 0}, normal{0, 0, 0};

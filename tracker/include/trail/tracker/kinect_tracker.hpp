@@ -131,6 +131,8 @@ struct KinectCues {
   double normal{0};  ///< the same for the normals' vertical component
   /// Cells of each region with colour and with structure {left, trail, right}.
   std::array<int, 3> colour_cells{0, 0, 0}, structure_cells{0, 0, 0};
+  /// The share of each region's area the cameras see (cells with colour).
+  std::array<double, 3> visible{0, 0, 0};
 };
 
 struct KinectTrackerOptions {
@@ -165,6 +167,9 @@ struct KinectTrackerOptions {
   double weight_exponent{8.0};
   /// A region needs this many cells for its cue to count. >= 1.
   int min_region_cells{12};
+  /// Every region must be seen over this share of its area, or the
+  /// hypothesis scores 0 (seed 000's minimum visible area). In [0, 1].
+  double min_visible_fraction{0.4};
   /// The estimate is reported as trail when its likelihood reaches this.
   double confidence_threshold{0.15};
   /// k-means over both pictures jointly (seed 002: k = 8 in CIE-Lab).
@@ -193,6 +198,8 @@ class KinectTracker {
   /// The three cues and the weighted likelihood of one hypothesis on the
   /// last prepared frames.
   KinectCues Cues(const TrailState& x) const;
+  /// The cues without the minimum-visible-area rule.
+  KinectCues RawCues(const TrailState& x) const;
   double Likelihood(const TrailState& x) const;
   const KinectMaps& maps() const { return maps_; }
   const CueWeights& weights() const { return weights_; }
