@@ -9,13 +9,15 @@ kinects:
   - {side: right}
 tracker:
   kind: kinect
-# Expected of the current trackers, with a margin (measured on this build:
-# 309.0 m to the first failure, 309.0 m on its own in all,
-# 0.0 interventions per km, median overlap 0.902).
+# Seed 002's tracker steers, colour and structure about evenly weighed.
+# Expected of it, with a margin (measured on this build: 309.0 m to the
+# first failure, 309.0 m on its own in all, 0.0 interventions per km,
+# median overlap 0.873, structure weight 0.428).
 expect:
   autonomous_distance_m: {min: 245}
   total_autonomous_distance_m: {min: 280}
   interventions_per_km: {max: 3}
-  median_overlap: {min: 0.85}
+  median_overlap: {min: 0.82}
   kinect_valid_depth_fraction: {min: 0.70}
+  kinect_structure_weight_mean: {min: 0.3, max: 0.6}
   failure_reason: [end_of_trail]

@@ -315,13 +315,13 @@ TEST_F(KinectTrackerOnRenderedFrames, TheWeightsMoveToStructureAtNightAndToAppea
 TEST_F(KinectTrackerOnRenderedFrames, AtNightTheStructuralCuesPeakAtTheTruth) {
   // Starlight and headlights: the tufts and grass beside the tread are
   // rougher and higher than it. Measured at the truth: height 0.024 m of
-  // MAD more beside than on the tread, normal 0.075.
+  // MAD more beside than on the tread, normal 0.075; the cameras see 99 %,
+  // 84 % and 97 % of the left, trail and right regions.
   tracker::KinectTracker* t = nullptr;
   const std::vector<tracker::KinectImage> frames = Frames(TrueNight(true), &t);
   t->Prepare(frames);
   const tracker::TrailState truth = Truth();
   const tracker::KinectCues at = t->Cues(truth);
-  std::printf("visible %.2f %.2f %.2f\n", at.visible[0], at.visible[1], at.visible[2]);
   EXPECT_GT(at.height, 0.01);
   EXPECT_GT(at.normal, 0.03);
   EXPECT_GE(t->Likelihood(truth), t->options().confidence_threshold);

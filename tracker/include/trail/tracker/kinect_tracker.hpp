@@ -169,7 +169,7 @@ struct KinectTrackerOptions {
   int min_region_cells{12};
   /// Every region must be seen over this share of its area, or the
   /// hypothesis scores 0 (seed 000's minimum visible area). In [0, 1].
-  double min_visible_fraction{0.4};
+  double min_visible_fraction{0.6};
   /// The estimate is reported as trail when its likelihood reaches this.
   double confidence_threshold{0.15};
   /// k-means over both pictures jointly (seed 002: k = 8 in CIE-Lab).
