@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <numbers>
 
@@ -243,10 +244,12 @@ TEST(Kinect, BadSpecsAreNamed) {
 class KinectTrackerOnRenderedFrames : public ::testing::Test {
  protected:
   static constexpr double kS = 20.0;
-  std::vector<tracker::KinectImage> Frames(const LightSpec& light, tracker::KinectTracker** tracker_out = nullptr) {
+  std::vector<tracker::KinectImage> Frames(const LightSpec& light, tracker::KinectTracker** tracker_out = nullptr,
+                                           const std::function<void(worlds::WorldSpec&)>& edit = {}) {
     const Scenario sc = DefaultScenario();
     worlds::WorldSpec spec = sc.world;
     spec.trail.length_m = 40;
+    if (edit) edit(spec);
     world_ = std::make_unique<worlds::World>(worlds::World::Generate(spec));
     Renderer renderer(*world_, light);
     Kinect left(KinectLeft(), 1), right(KinectRight(), 2);
@@ -334,6 +337,28 @@ TEST_F(KinectTrackerOnRenderedFrames, AtNightTheStructuralCuesPeakAtTheTruth) {
     EXPECT_LT(c.height, at.height) << x.dx << " " << x.theta << " " << x.w;
     EXPECT_LT(c.normal, at.normal) << x.dx << " " << x.theta << " " << x.w;
     EXPECT_LT(t->Likelihood(x), t->Likelihood(truth)) << x.dx << " " << x.theta << " " << x.w;
+  }
+}
+
+TEST_F(KinectTrackerOnRenderedFrames, StructureCarriesNothingWhereTheGroundIsBareAndSmooth) {
+  // No vegetation, no roughness, no trough: the tread differs from the
+  // ground beside it in colour only. Height and normal contrasts stay near
+  // zero for every hypothesis (the Kinect's own depth noise is all there is).
+  tracker::KinectTracker* t = nullptr;
+  const std::vector<tracker::KinectImage> frames = Frames(TrueNight(true), &t, [](worlds::WorldSpec& w) {
+    w.trail.trough_depth_m = 0;
+    w.terrain.roughness_amplitude_m = 0;
+    w.vegetation.enabled = false;
+  });
+  t->Prepare(frames);
+  const tracker::TrailState truth = Truth();
+  std::vector<tracker::TrailState> all{truth};
+  for (double d : {-0.5, 0.5}) all.push_back({truth.w, truth.kappa, truth.dx + d, truth.theta});
+  for (double f : {0.5, 1.8}) all.push_back({truth.w * f, truth.kappa, truth.dx, truth.theta});
+  for (const tracker::TrailState& x : all) {
+    const tracker::KinectCues c = t->Cues(x);
+    EXPECT_LT(std::abs(c.height), 0.003) << x.dx << " " << x.w;
+    EXPECT_LT(std::abs(c.normal), 0.01) << x.dx << " " << x.w;
   }
 }
 
