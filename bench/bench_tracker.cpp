@@ -247,3 +247,50 @@ void BM_KinectNormalsWindow(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_KinectNormalsWindow)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Seed 001's tracker with every cue at once (seed 001 could not run
+// appearance and stereo together at 8 Hz): appearance on the left lens,
+// stereo structure on the pair, the lidar penalty for a few obstacle hits;
+// one whole frame on two threads (SGBM's), on rendered pairs along the
+// default trail.
+void BM_ArcTrackerAllCues(benchmark::State& state) {
+  const trail::sim::Scenario sc = trail::sim::DefaultScenario();
+  const trail::worlds::World world = trail::worlds::World::Generate(sc.world);
+  trail::sim::Renderer renderer(world, sc.light);
+  const trail::sim::FisheyeRigSpec& rig = sc.fisheye;
+  trail::sim::FisheyeCamera lens(rig.lens, rig.cube_face_px);
+  std::vector<std::array<cv::Mat, 2>> pairs;
+  const double step = 0.094;  // 0.75 m/s at 8 Hz
+  for (double s = 5; s < 8; s += step) {
+    Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
+    X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
+    X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    renderer.SetRobotPose(X_WV);
+    const auto atlases =
+        lens.RenderFaces(renderer, {X_WV * rig.Mount(true), X_WV * rig.Mount(false)}, rig.near_m, rig.far_m, {1.6, 1.6});
+    pairs.push_back({lens.Remap(atlases[0]).bgr, lens.Remap(atlases[1]).bgr});
+  }
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(true), (dir / "bench_all_left.yaml").string());
+  trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(false), (dir / "bench_all_right.yaml").string());
+  const auto left = trail::tracker::FisheyeModel::Load((dir / "bench_all_left.yaml").string());
+  const auto right = trail::tracker::FisheyeModel::Load((dir / "bench_all_right.yaml").string());
+  std::filesystem::remove(dir / "bench_all_left.yaml");
+  std::filesystem::remove(dir / "bench_all_right.yaml");
+  trail::tracker::ArcTrackerOptions options;
+  options.structure_weight = 1.0;
+  options.lidar_weight = 1.0;
+  trail::tracker::ArcTracker tracker(left, right, options);
+  const std::vector<Eigen::Vector2d> obstacles{{3.0, 1.2}, {3.1, 1.25}, {4.5, -1.4}, {2.2, -1.0}};
+  cv::setNumThreads(2);
+  size_t i = 0;
+  double found = 0;
+  for (auto _ : state) {
+    const auto& p = pairs[i++ % pairs.size()];
+    tracker.SetObstacles(obstacles);
+    found += tracker.Update(p[0], p[1], {step, 0.0, 0.0}).trail ? 1 : 0;
+  }
+  cv::setNumThreads(-1);
+  state.counters["trail_found"] = found / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_ArcTrackerAllCues)->Unit(benchmark::kMillisecond)->UseRealTime();

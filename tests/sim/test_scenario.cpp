@@ -401,6 +401,7 @@ TEST(Expectations, AreCheckedAgainstARunsResult) {
   // Every metric `expect` accepts has a value in a run's result.
   RunResult with_kinects;
   with_kinects.kinect_frames = 2;
+  with_kinects.kinect_tracked_frames = 2;  // and seed 002's tracker steering
   for (const std::string& m : ExpectableMetrics()) EXPECT_TRUE(MetricValue(with_kinects, m).has_value()) << m;
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 #include <opencv2/core.hpp>
 
+#include "../../tracker/src/arc_regions.hpp"  // the private classifier, tested here
 #include "trail/tracker/arc_tracker.hpp"
 #include "trail/tracker/trail_state.hpp"
 
@@ -169,6 +170,29 @@ TEST(ArcTracker, RegionHistogramsClassifyEveryGroundPointAsItsArcCoordinatesSay)
   }
 }
 
+TEST(ArcTracker, TheBucketedClassificationCountsExactlyWhatTheFullOneDoes) {
+  // The likelihood visits only the 0.5 m buckets a hypothesis' regions
+  // reach: the same points, region by region and label by label, for
+  // hypotheses all over the limits.
+  const FisheyeModel cam = DownwardFisheye();
+  const GroundLookup g(cam, {160, 120}, GroundLookupOptions{});
+  const BucketedPoints buckets(g.points(), 0.5);
+  std::vector<std::uint8_t> labels(g.points().size());
+  for (size_t i = 0; i < labels.size(); ++i) labels[i] = static_cast<std::uint8_t>((i * 7919) % 10);
+  Random rng(5);
+  const TrailStateLimits l;
+  for (int k = 0; k < 300; ++k) {
+    const TrailState x{rng.Uniform(l.w_min, l.w_max), rng.Uniform(-l.kappa_max, l.kappa_max),
+                       rng.Uniform(-l.dx_max, l.dx_max), rng.Uniform(-l.theta_max, l.theta_max)};
+    int full[30], fast[30] = {};
+    const std::array<int, 3> n = ArcHistograms(x, 0.5, 6.0, x.w, g.points(), labels.data(), 10, full, full + 10, full + 20);
+    const std::array<int, 3> m =
+        buckets.Classify(x, 0.5, 6.0, x.w, [&](std::size_t i, int region) { ++fast[10 * region + labels[i]]; });
+    ASSERT_EQ(n, m) << x.w << " " << x.kappa << " " << x.dx << " " << x.theta;
+    for (int b = 0; b < 30; ++b) ASSERT_EQ(full[b], fast[b]);
+  }
+}
+
 TEST(ArcTracker, TheAppearanceLikelihoodPeaksAtTheTrueStateAndIsFlatWithoutContrast) {
   const FisheyeModel cam = DownwardFisheye();
   const TrailState truth{1.4, 0.1, 0.25, 0.15};
@@ -307,6 +331,12 @@ TEST(ArcTracker, ThePlannerStopsForAnObstacleInTheTrailAndPassesOneAtItsEdge) {
   const Command pass = PlanAlongArc(e, p, 0.15, {{2.0, 0.45}});
   EXPECT_GT(pass.v_mps, 0.0);
   EXPECT_LT(pass.omega_radps, -0.01);
+  // An obstacle in the robot's own path 1 m ahead stops it even where the
+  // estimate puts it beside the tread (a region slid beside a rock).
+  e.state = {0.6, 0.0, 0.8, 0.0};  // a narrow region 0.8 m to the left
+  const Command swept = PlanAlongArc(e, p, 0.15, {{1.0, 0.05}});
+  EXPECT_EQ(swept.v_mps, 0.0);
+  e.state = {2.0, 0.0, 0.0, 0.0};
   // Obstacles beside the trail or behind the robot change nothing.
   const Command beside = PlanAlongArc(e, p, 0.15, {{2.0, 1.8}, {-1.0, 0.0}});
   EXPECT_DOUBLE_EQ(beside.v_mps, PlanAlongArc(e, p, 0.15).v_mps);

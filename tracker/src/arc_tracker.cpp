@@ -203,6 +203,17 @@ Command PlanAlongArc(const ArcEstimate& estimate, const PlannerOptions& options,
   const double d2 = aim.squaredNorm();
   const double curvature = d2 > 1e-9 ? 2.0 * aim.y() / d2 : 0.0;
   cmd.omega_radps = std::clamp(cmd.v_mps * curvature, -options.max_turn_rate_radps, options.max_turn_rate_radps);
+  // Whatever the estimate says, an obstacle in the robot's own swept path
+  // (its half width plus clearance about the arc it is about to drive)
+  // nearer than the stop distance stops it: a tracker looking at a scene
+  // that no longer moves can slide its region beside the obstacle, and the
+  // check above would then let the robot drive into it.
+  const double c = cmd.v_mps > 1e-9 ? cmd.omega_radps / cmd.v_mps : 0.0;
+  for (const Eigen::Vector2d& o : obstacles) {
+    if (o.x() <= 0 || o.norm() > options.stop_distance_m) continue;
+    const double off = std::abs(c) < 1e-6 ? std::abs(o.y()) : std::abs((o - Eigen::Vector2d(0, 1 / c)).norm() - 1 / std::abs(c));
+    if (off < room) return Command{};
+  }
   return cmd;
 }
 
@@ -271,6 +282,7 @@ ArcTracker::ArcTracker(const FisheyeModel& camera, ArcTrackerOptions options)
       textonizer_(options.textons),
       rng_(options.seed) {
   unlabelled_.assign(ground_.points().size(), 0);
+  buckets_ = std::make_shared<const BucketedPoints>(ground_.points(), 0.5);
 }
 
 ArcTracker::ArcTracker(const FisheyeModel& left, const FisheyeModel& right, ArcTrackerOptions options)
@@ -333,10 +345,15 @@ double ArcTracker::Likelihood(const TrailState& x, Cue cue) const {
       labels_[static_cast<int>(cue)].size() == ground_.points().size() ? labels_[static_cast<int>(cue)] : unlabelled_;
   std::vector<int> h(static_cast<size_t>(3 * bins));
   int flagged = 0;
-  const std::array<int, 3> n =
-      ArcHistograms(x, options_.d_min, options_.d_max, options_.neighbour_width_factor * x.w, ground_.points(),
-                    labels.data(), bins, h.data(), h.data() + bins, h.data() + 2 * bins,
-                    any_obstacle_ ? obstacle_flags_.data() : nullptr, &flagged);
+  // ArcHistograms over the buckets the regions reach (the same counts).
+  int* histograms[3] = {h.data(), h.data() + bins, h.data() + 2 * bins};
+  const std::uint8_t* label = labels.data();
+  const std::uint8_t* flags = any_obstacle_ ? obstacle_flags_.data() : nullptr;
+  const std::array<int, 3> n = buckets_->Classify(x, options_.d_min, options_.d_max,
+                                                  options_.neighbour_width_factor * x.w, [&](std::size_t i, int region) {
+                                                    ++histograms[region][label[i]];
+                                                    if (region == 1 && flags && flags[i]) ++flagged;
+                                                  });
   if (any_obstacle_ && n[1] > 0) l -= options_.lidar_weight * static_cast<double>(flagged) / n[1];
   if (options_.appearance_weight <= 0) return std::max(0.0, l);
   l += options_.appearance_weight * ArcAppearance(h.data(), h.data() + bins, h.data() + 2 * bins, bins, n,

@@ -28,6 +28,8 @@
 
 namespace trail::tracker {
 
+class BucketedPoints;  // the ground points bucketed for the likelihood (private)
+
 struct GroundLookupOptions {
   /// Ground points farther than this from the vehicle origin are not
   /// searched (m). In (0, 100].
@@ -150,7 +152,9 @@ double RegionOverlap(const std::vector<GroundLookup::Point>& points, const Trail
 /// the cruise speed scaled down with confidence as the triangle planner
 /// does, a stop when no trail is reported. Lidar obstacles (vehicle frame)
 /// inside the trail region: the aim moves to the side with room for the
-/// robot; one nearer than stop_distance_m with no such room stops it.
+/// robot; one nearer than stop_distance_m with no such room stops it, and
+/// so does any obstacle nearer than that within the robot's half width plus
+/// clearance of the arc it is about to drive.
 Command PlanAlongArc(const ArcEstimate& estimate, const PlannerOptions& options, double confidence_threshold,
                      const std::vector<Eigen::Vector2d>& obstacles = {});
 
@@ -212,6 +216,7 @@ class ArcTracker {
  private:
   ArcTrackerOptions options_;
   GroundLookup ground_;
+  std::shared_ptr<const BucketedPoints> buckets_;
   std::unique_ptr<StereoRig> stereo_;
   HeightMap heights_;
   // Per ground point, 1 where an obstacle's disc covers it.

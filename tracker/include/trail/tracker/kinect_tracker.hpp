@@ -168,8 +168,10 @@ struct KinectTrackerOptions {
   /// A region needs this many cells for its cue to count. >= 1.
   int min_region_cells{12};
   /// Every region must be seen over this share of its area, or the
-  /// hypothesis scores 0 (seed 000's minimum visible area). In [0, 1].
-  double min_visible_fraction{0.6};
+  /// hypothesis scores 0 (seed 000's minimum visible area). Off by default:
+  /// at night 0.6 took one world's run from 26 m to the end of its trail
+  /// and another's from the end to 7 m (see README). In [0, 1].
+  double min_visible_fraction{0.0};
   /// The estimate is reported as trail when its likelihood reaches this.
   double confidence_threshold{0.15};
   /// k-means over both pictures jointly (seed 002: k = 8 in CIE-Lab).
