@@ -8,6 +8,7 @@
 
 #include <array>
 #include <filesystem>
+#include <limits>
 
 #include "trail/sim/fisheye.hpp"
 #include "trail/sim/kinect.hpp"
@@ -206,8 +207,9 @@ void BM_KinectTrackerFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_KinectTrackerFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The same with PCL's organised search on each camera's pixel grid.
-void BM_KinectNormalsOrganised(benchmark::State& state) {
+// The left Kinect's first dusk frame as an organised 160x120 cloud in the
+// vehicle frame (NaN where there is no depth), as the tracker builds it.
+std::vector<Eigen::Vector3f> LeftKinectGrid() {
   const KinectSequence& seq = DuskKinectFrames();
   const auto& cam = seq.cameras[0];
   const cv::Mat& depth = seq.frames[0][0].depth;
@@ -219,6 +221,12 @@ void BM_KinectNormalsOrganised(benchmark::State& state) {
       const Eigen::Vector3d r = cam.Ray({2.0 * u + 1, 2.0 * v + 1});
       grid[static_cast<size_t>(v * 160 + u)] = (cam.X_VC * (r / r.z() * z)).cast<float>();
     }
+  return grid;
+}
+
+// The same with PCL's organised search on each camera's pixel grid.
+void BM_KinectNormalsOrganised(benchmark::State& state) {
+  const std::vector<Eigen::Vector3f> grid = LeftKinectGrid();
   for (auto _ : state) {
     for (int c = 0; c < 2; ++c)
       benchmark::DoNotOptimize(
@@ -229,17 +237,7 @@ BENCHMARK(BM_KinectNormalsOrganised)->ArgName("threads")->Arg(1)->Arg(2)->Unit(b
 
 // The same with the window search (9x9 pixels) the tracker uses.
 void BM_KinectNormalsWindow(benchmark::State& state) {
-  const KinectSequence& seq = DuskKinectFrames();
-  const auto& cam = seq.cameras[0];
-  const cv::Mat& depth = seq.frames[0][0].depth;
-  std::vector<Eigen::Vector3f> grid(160 * 120, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
-  for (int v = 0; v < 120; ++v)
-    for (int u = 0; u < 160; ++u) {
-      const float z = depth.at<float>(2 * v + 1, 2 * u + 1);
-      if (z <= 0) continue;
-      const Eigen::Vector3d r = cam.Ray({2.0 * u + 1, 2.0 * v + 1});
-      grid[static_cast<size_t>(v * 160 + u)] = (cam.X_VC * (r / r.z() * z)).cast<float>();
-    }
+  const std::vector<Eigen::Vector3f> grid = LeftKinectGrid();
   for (auto _ : state) {
     for (int c = 0; c < 2; ++c)
       benchmark::DoNotOptimize(

@@ -59,8 +59,7 @@ Eigen::Isometry3d CameraMount(const CameraSpec& spec) {
   return X_VC;
 }
 
-tracker::PinholeCamera CalibrationOf(const CameraSpec& spec) {
-  const Intrinsics k = IntrinsicsOf(spec);
+tracker::PinholeCamera CalibrationOf(const Intrinsics& k, const Eigen::Isometry3d& X_VC) {
   tracker::PinholeCamera cam;
   cam.width = k.width;
   cam.height = k.height;
@@ -68,8 +67,13 @@ tracker::PinholeCamera CalibrationOf(const CameraSpec& spec) {
   cam.fy = k.fy;
   cam.cx = k.cx;
   cam.cy = k.cy;
+  cam.X_VC = X_VC;
+  return cam;
+}
+
+tracker::PinholeCamera CalibrationOf(const CameraSpec& spec) {
+  tracker::PinholeCamera cam = CalibrationOf(IntrinsicsOf(spec), CameraMount(spec));
   for (int i = 0; i < 5; ++i) cam.distortion[i] = spec.distortion[static_cast<size_t>(i)];
-  cam.X_VC = CameraMount(spec);
   return cam;
 }
 

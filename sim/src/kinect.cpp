@@ -72,18 +72,7 @@ Eigen::Isometry3d KinectSpec::Mount() const {
   return X;
 }
 
-tracker::PinholeCamera CalibrationOf(const KinectSpec& spec) {
-  const Intrinsics k = spec.intrinsics();
-  tracker::PinholeCamera cam;
-  cam.width = k.width;
-  cam.height = k.height;
-  cam.fx = k.fx;
-  cam.fy = k.fy;
-  cam.cx = k.cx;
-  cam.cy = k.cy;
-  cam.X_VC = spec.Mount();
-  return cam;
-}
+tracker::PinholeCamera CalibrationOf(const KinectSpec& spec) { return CalibrationOf(spec.intrinsics(), spec.Mount()); }
 
 KinectSpec KinectLeft() { return KinectSpec{}; }
 

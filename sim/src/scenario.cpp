@@ -587,6 +587,15 @@ void Describe(V& v, RobotSpec& r) {
 }
 
 template <class V>
+void DescribeLimits(V& l, tracker::TrailStateLimits& t) {
+  l("w_min", t.w_min);
+  l("w_max", t.w_max);
+  l("kappa_max", t.kappa_max);
+  l("dx_max", t.dx_max);
+  l("theta_max", t.theta_max);
+}
+
+template <class V>
 void DescribeTextons(V& s, tracker::TextonOptions& t) {
   s("k", t.k);
   s("over_saturated", t.over_saturated);
@@ -659,13 +668,7 @@ void Describe(V& v, tracker::ArcTrackerOptions& t) {
     st("edge_offset_m", t.structure.edge_offset_m);
     st("min_valid_fraction", t.structure.min_valid_fraction);
   });
-  v.Section("limits", [&](auto& l) {
-    l("w_min", t.limits.w_min);
-    l("w_max", t.limits.w_max);
-    l("kappa_max", t.limits.kappa_max);
-    l("dx_max", t.limits.dx_max);
-    l("theta_max", t.limits.theta_max);
-  });
+  v.Section("limits", [&](auto& l) { DescribeLimits(l, t.limits); });
   v.Section("textons", [&](auto& s) { DescribeTextons(s, t.textons); });
   v.Section("ground", [&](auto& g) {
     g("max_range_m", t.ground.max_range_m);
@@ -719,13 +722,7 @@ void Describe(V& v, tracker::KinectTrackerOptions& t) {
     m("dark_level", t.map.dark_level);
     m("bright_level", t.map.bright_level);
   });
-  v.Section("limits", [&](auto& l) {
-    l("w_min", t.limits.w_min);
-    l("w_max", t.limits.w_max);
-    l("kappa_max", t.limits.kappa_max);
-    l("dx_max", t.limits.dx_max);
-    l("theta_max", t.limits.theta_max);
-  });
+  v.Section("limits", [&](auto& l) { DescribeLimits(l, t.limits); });
   v.Section("textons", [&](auto& s) { DescribeTextons(s, t.textons); });
 }
 

@@ -58,6 +58,9 @@ Eigen::Isometry3d CameraMount(const CameraSpec& spec);
 /// The calibration a robot would carry for this camera (what the bed writes
 /// to camera.yaml): intrinsics, distortion, mount pose.
 tracker::PinholeCamera CalibrationOf(const CameraSpec& spec);
+/// A distortion-free calibration from intrinsics and the camera's pose on
+/// the vehicle (the Kinects').
+tracker::PinholeCamera CalibrationOf(const Intrinsics& k, const Eigen::Isometry3d& X_VC);
 
 /// Pixel of p_C (camera coordinates); false behind the camera.
 bool ProjectPinhole(const Intrinsics& k, const Eigen::Vector3d& p_C, Eigen::Vector2d* uv);
