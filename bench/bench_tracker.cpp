@@ -90,17 +90,16 @@ void BM_ArcTrackerFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_ArcTrackerFrame)->Unit(benchmark::kMillisecond);
 
-// Seed 001's structure cue for one fisheye pair: rectify both forward
-// halves to 480x320, SGBM (64 disparities, 5 px blocks, 3-way), reproject
-// to a 5 cm height grid; on rendered pairs along the default trail.
-void BM_StereoStructure(benchmark::State& state) {
+// The default world's fisheye pair (left, right pictures) rendered at arc
+// lengths s0, s0 + step, ... below s1, the robot drawn where it stands.
+std::vector<std::array<cv::Mat, 2>> FisheyePairsAlongTheDefaultTrail(double s0, double s1, double step) {
   const trail::sim::Scenario sc = trail::sim::DefaultScenario();
   const trail::worlds::World world = trail::worlds::World::Generate(sc.world);
   trail::sim::Renderer renderer(world, sc.light);
   const trail::sim::FisheyeRigSpec& rig = sc.fisheye;
   trail::sim::FisheyeCamera lens(rig.lens, rig.cube_face_px);
   std::vector<std::array<cv::Mat, 2>> pairs;
-  for (double s = 5; s < 25; s += 2) {
+  for (double s = s0; s < s1; s += step) {
     Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
     X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
     X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -109,6 +108,15 @@ void BM_StereoStructure(benchmark::State& state) {
         lens.RenderFaces(renderer, {X_WV * rig.Mount(true), X_WV * rig.Mount(false)}, rig.near_m, rig.far_m, {1.6, 1.6});
     pairs.push_back({lens.Remap(atlases[0]).bgr, lens.Remap(atlases[1]).bgr});
   }
+  return pairs;
+}
+
+// Seed 001's structure cue for one fisheye pair: rectify both forward
+// halves to 480x320, SGBM (64 disparities, 5 px blocks, 3-way), reproject
+// to a 5 cm height grid; on rendered pairs along the default trail.
+void BM_StereoStructure(benchmark::State& state) {
+  const trail::sim::FisheyeRigSpec rig = trail::sim::DefaultScenario().fisheye;
+  const std::vector<std::array<cv::Mat, 2>> pairs = FisheyePairsAlongTheDefaultTrail(5, 25, 2);
   const std::filesystem::path dir = std::filesystem::temp_directory_path();
   trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(true), (dir / "bench_stereo_left.yaml").string());
   trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(false), (dir / "bench_stereo_right.yaml").string());
@@ -252,22 +260,9 @@ BENCHMARK(BM_KinectNormalsWindow)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benc
 // one whole frame on two threads (SGBM's), on rendered pairs along the
 // default trail.
 void BM_ArcTrackerAllCues(benchmark::State& state) {
-  const trail::sim::Scenario sc = trail::sim::DefaultScenario();
-  const trail::worlds::World world = trail::worlds::World::Generate(sc.world);
-  trail::sim::Renderer renderer(world, sc.light);
-  const trail::sim::FisheyeRigSpec& rig = sc.fisheye;
-  trail::sim::FisheyeCamera lens(rig.lens, rig.cube_face_px);
-  std::vector<std::array<cv::Mat, 2>> pairs;
+  const trail::sim::FisheyeRigSpec rig = trail::sim::DefaultScenario().fisheye;
   const double step = 0.094;  // 0.75 m/s at 8 Hz
-  for (double s = 5; s < 8; s += step) {
-    Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
-    X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
-    X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    renderer.SetRobotPose(X_WV);
-    const auto atlases =
-        lens.RenderFaces(renderer, {X_WV * rig.Mount(true), X_WV * rig.Mount(false)}, rig.near_m, rig.far_m, {1.6, 1.6});
-    pairs.push_back({lens.Remap(atlases[0]).bgr, lens.Remap(atlases[1]).bgr});
-  }
+  const std::vector<std::array<cv::Mat, 2>> pairs = FisheyePairsAlongTheDefaultTrail(5, 8, step);
   const std::filesystem::path dir = std::filesystem::temp_directory_path();
   trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(true), (dir / "bench_all_left.yaml").string());
   trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(false), (dir / "bench_all_right.yaml").string());
