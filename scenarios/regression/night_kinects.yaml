@@ -15,9 +15,9 @@ tracker:
   kind: kinect
 # Seed 002's tracker steers, on structure mostly (its weighting gives the
 # structural cues 0.87 here). Expected of it, with a margin (measured on
-# this build: 26.4 m to the first failure, 303.0 m on its own in all,
-# 9.9 interventions per km (3, all off_trail), median overlap 0.714,
-# structure weight 0.875; seed 000's tracker on the forward camera reached
+# this build: 30.0 m to the first failure, 301.0 m on its own in all,
+# 13.3 interventions per km (4, all off_trail), median overlap 0.719,
+# structure weight 0.874; seed 000's tracker on the forward camera reached
 # the end without a failure, with a median overlap of 0.198).
 expect:
   autonomous_distance_m: {min: 20}

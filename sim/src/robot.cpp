@@ -26,6 +26,42 @@ double RampTowards(double current, double target, double up, double down) {
   return current + std::clamp(delta, -limit, limit);
 }
 
+// Rolling resistance: the torque c_rr r N against a wheel's roll over the
+// ground, the motor's to overcome. Bullet's own rolling friction is not
+// used: its solver caps the rolling impulse at the friction coefficient
+// itself, so the resistance it gives depends on the step (at 200 Hz ~0.6
+// of c_rr r N, at 800 Hz ~1.2). This is one solver row between the wheel
+// and the still ground: the wheel's spin about its axle held at zero with
+// at most c_rr r N dt of impulse, solved with the motor and the contacts
+// (Coulomb friction: it slows the roll, never reverses it).
+class RollingResistance final : public btTypedConstraint {
+ public:
+  explicit RollingResistance(btRigidBody& wheel) : btTypedConstraint(D6_CONSTRAINT_TYPE, wheel) {}
+  void Set(const btVector3& axle, double max_impulse) {
+    axle_ = axle;
+    max_impulse_ = static_cast<btScalar>(max_impulse);
+  }
+  void getInfo1(btConstraintInfo1* info) override {
+    info->m_numConstraintRows = max_impulse_ > 0 ? 1 : 0;
+    info->nub = 0;
+  }
+  void getInfo2(btConstraintInfo2* info) override {
+    for (int i = 0; i < 3; ++i) {
+      info->m_J1angularAxis[i] = axle_[i];
+      if (info->m_J2angularAxis) info->m_J2angularAxis[i] = -axle_[i];
+    }
+    info->m_constraintError[0] = 0;  // no roll
+    info->m_lowerLimit[0] = -max_impulse_;
+    info->m_upperLimit[0] = max_impulse_;
+  }
+  void setParam(int, btScalar, int) override {}
+  btScalar getParam(int, int) const override { return 0; }
+
+ private:
+  btVector3 axle_{0, 1, 0};
+  btScalar max_impulse_{0};
+};
+
 }  // namespace
 
 void RobotSpec::Validate() const {
@@ -51,6 +87,8 @@ void RobotSpec::Validate() const {
   check(max_accel_mps2 > 0 && max_accel_mps2 <= 50, "max_accel_mps2", max_accel_mps2, "in (0, 50]");
   check(max_decel_mps2 > 0 && max_decel_mps2 <= 50, "max_decel_mps2", max_decel_mps2, "in (0, 50]");
   check(skid_track_factor >= 1 && skid_track_factor <= 4, "skid_track_factor", skid_track_factor, "in [1, 4]");
+  check(cornering_saturation_rad > 0 && cornering_saturation_rad <= 1.5, "cornering_saturation_rad",
+        cornering_saturation_rad, "in (0, 1.5]");
   check(footprint_m.x() > 0 && footprint_m.y() > 0, "footprint_m", footprint_m.minCoeff(), "positive");
 }
 
@@ -72,6 +110,7 @@ struct Physics::Impl {
   std::array<std::unique_ptr<btDefaultMotionState>, 4> wheel_states;
   std::array<std::unique_ptr<btRigidBody>, 4> wheels;
   std::array<std::unique_ptr<btHingeConstraint>, 4> hinges;
+  std::array<std::unique_ptr<RollingResistance>, 4> rolling;
   // The world's solids near the trail: trunks, rocks, logs, the bridge.
   std::vector<std::unique_ptr<btCollisionShape>> solid_shapes;
   std::vector<std::unique_ptr<btCollisionObject>> solids;
@@ -79,11 +118,18 @@ struct Physics::Impl {
   std::array<worlds::Surface, 4> surfaces{};
   std::array<double, 4> surface_s{-1, -1, -1, -1};  // last arc length found under each wheel
   double left{0}, right{0};                // after the acceleration ramp
+  // Rolling resistance: each wheel's lever arm (c_rr times its radius, m)
+  // on the normal force its contacts carried in the last step (N).
+  std::array<double, 4> rolling_arm_m{};
+  std::array<double, 4> normal_force_n{};
+  std::array<double, 4> lateral_ratio{1, 1, 1, 1};
 
   Impl() : dispatcher(&config) {}
   ~Impl() {
     for (auto& h : hinges)
       if (h) dynamics.removeConstraint(h.get());
+    for (auto& r : rolling)
+      if (r) dynamics.removeConstraint(r.get());
     for (auto& w : wheels)
       if (w) dynamics.removeRigidBody(w.get());
     if (chassis) dynamics.removeRigidBody(chassis.get());
@@ -230,7 +276,7 @@ Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen
                                                   m.wheel_states[w].get(), m.wheel_shape.get(),
                                                   wheel_inertia);
     info.m_friction = static_cast<btScalar>(spec_.wheel_friction);
-    info.m_rollingFriction = 0.0f;
+    info.m_rollingFriction = 0.0f;  // RollingResistance instead
     m.wheels[w] = std::make_unique<btRigidBody>(info);
     m.wheels[w]->setActivationState(DISABLE_DEACTIVATION);
     m.dynamics.addRigidBody(m.wheels[w].get());
@@ -239,6 +285,8 @@ Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen
                                                       ToBt(offsets[w] - Eigen::Vector3d(0, 0, h)),
                                                       btVector3(0, 0, 0), axis, axis);
     m.dynamics.addConstraint(m.hinges[w].get(), true);  // no chassis-wheel contacts
+    m.rolling[w] = std::make_unique<RollingResistance>(*m.wheels[w]);
+    m.dynamics.addConstraint(m.rolling[w].get());
   }
   for (int w = 0; w < 4; ++w) m.surfaces[w] = worlds::Surface::kDirt;
   UpdateWheelSurfaces();
@@ -254,15 +302,12 @@ void Physics::UpdateWheelSurfaces() {
     const worlds::SurfaceFriction f = worlds::FrictionOf(surface);
     // Bullet multiplies the two bodies' coefficients; the ground's are 1.
     m.wheels[w]->setFriction(static_cast<btScalar>(spec_.wheel_friction * f.mu));
-    // Rolling resistance: Bullet's rolling friction is a lever arm (m) on
-    // the normal force, so c_rr times the wheel radius.
-    m.wheels[w]->setRollingFriction(static_cast<btScalar>(f.rolling * spec_.wheel_radius_m));
+    m.rolling_arm_m[w] = f.rolling * spec_.wheel_radius_m;
     // Sideways, soft ground resists more than it grips along the wheel (the
     // tyre, sunk in, pushes soil aside): friction scaled along the axle
     // (the wheel's local y, which its spin leaves in place). That ratio is
     // what sets a skid-steer's effective track in turns.
-    m.wheels[w]->setAnisotropicFriction(btVector3(1, static_cast<btScalar>(f.lateral), 1),
-                                        btCollisionObject::CF_ANISOTROPIC_FRICTION);
+    m.lateral_ratio[w] = f.lateral;  // scaled by the slip angle each step
   }
 }
 
@@ -296,10 +341,51 @@ void Physics::Step() {
     const auto rate = static_cast<btScalar>(-surface / spec_.wheel_radius_m);
     m.hinges[w]->enableAngularMotor(true, rate, max_impulse);
   }
+  SetWheelContactLimits();
   m.dynamics.stepSimulation(static_cast<btScalar>(dt_), 0);
+  MeasureWheelLoads();
   time_ += dt_;
   // What is under the wheels changes over decimetres: look every 10 steps.
   if (++steps_ % 10 == 0) UpdateWheelSurfaces();
+}
+
+void Physics::SetWheelContactLimits() {
+  Impl& m = *impl_;
+  const btMatrix3x3& basis = m.chassis->getWorldTransform().getBasis();
+  const btVector3 forward = basis.getColumn(0), axle = basis.getColumn(1);
+  for (int w = 0; w < 4; ++w) {
+    m.rolling[w]->Set(axle, m.rolling_arm_m[w] * m.normal_force_n[w] * dt_);
+    // A rolling tyre's side force grows with its slip angle and saturates
+    // at the ground's Coulomb limit (Pacejka: rubber peaks at 4-8 degrees;
+    // Wong: later on soft soil). Bullet's contact friction is Coulomb at
+    // any slip, which makes a skid-steer slip as much in a gentle curve as
+    // in a tight one (its achieved radius 1.4-1.5 times the commanded at
+    // 6 m, against 1.1-1.2 at 0.75 m). So the side friction is scaled by
+    // slip angle / saturation angle, never below 5 %; at a standstill the
+    // angle is large and the tyre holds with its whole friction.
+    const btVector3 v = m.wheels[w]->getLinearVelocity();
+    const double slip_angle = std::atan2(std::abs(v.dot(axle)), std::abs(v.dot(forward)));
+    const double side = std::clamp(slip_angle / spec_.cornering_saturation_rad, 0.05, 1.0);
+    m.wheels[w]->setAnisotropicFriction(btVector3(1, static_cast<btScalar>(m.lateral_ratio[w] * side), 1),
+                                        btCollisionObject::CF_ANISOTROPIC_FRICTION);
+  }
+}
+
+void Physics::MeasureWheelLoads() {
+  // The normal force on each wheel: its contacts' normal impulses over the
+  // step, against the terrain or any solid (a deck, a rock).
+  Impl& m = *impl_;
+  m.normal_force_n.fill(0.0);
+  const int n = m.dispatcher.getNumManifolds();
+  for (int k = 0; k < n; ++k) {
+    const btPersistentManifold* manifold = m.dispatcher.getManifoldByIndexInternal(k);
+    for (int w = 0; w < 4; ++w) {
+      const btCollisionObject* wheel = m.wheels[w].get();
+      if (manifold->getBody0() != wheel && manifold->getBody1() != wheel) continue;
+      for (int c = 0; c < manifold->getNumContacts(); ++c)
+        m.normal_force_n[w] += manifold->getContactPoint(c).getAppliedImpulse() / dt_;
+    }
+  }
 }
 
 Eigen::Isometry3d Physics::VehiclePose() const {

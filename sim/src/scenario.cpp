@@ -435,6 +435,7 @@ void Describe(V& v, worlds::WorldSpec& w) {
     t("curvature_wavelength_m", w.trail.curvature_wavelength_m);
     t("straight_start_m", w.trail.straight_start_m);
     t("trough_depth_m", w.trail.trough_depth_m);
+    t("border_roughness_m", w.trail.border_roughness_m);
     t("border_raggedness_m", w.trail.border_raggedness_m);
     t("border_ragged_wavelength_m", w.trail.border_ragged_wavelength_m);
     t("straight_runs_per_km", w.trail.straight_runs_per_km);
@@ -583,6 +584,7 @@ void Describe(V& v, RobotSpec& r) {
   v("max_accel_mps2", r.max_accel_mps2);
   v("max_decel_mps2", r.max_decel_mps2);
   v("skid_track_factor", r.skid_track_factor);
+  v("cornering_saturation_rad", r.cornering_saturation_rad);
   v("footprint_m", r.footprint_m);
 }
 

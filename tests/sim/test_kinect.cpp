@@ -362,6 +362,35 @@ TEST_F(KinectTrackerOnRenderedFrames, StructureCarriesNothingWhereTheGroundIsBar
   }
 }
 
+TEST_F(KinectTrackerOnRenderedFrames, NormalsPeakOnASmoothTreadBetweenEqualHeightRoughBorders) {
+  // Seed 002's favourable case for its normal cue: no trough, no
+  // vegetation, no terrain roughness; beside the tread tussocky ground
+  // (trail.border_roughness_m 0.1 m), as high as the tread on average.
+  // Starlight and headlights. The terrain grid (0.25 m) carries bumps of
+  // half a metre, not the centimetre clumps of the synthetic test, so the
+  // contrast is small: measured 0.0042 at the truth, 0.0023 at most off it
+  // (0.0157 against 0.0087 with 0.2 m bumps); tall grass gives 0.075.
+  tracker::KinectTracker* t = nullptr;
+  const std::vector<tracker::KinectImage> frames = Frames(TrueNight(true), &t, [](worlds::WorldSpec& w) {
+    w.trail.trough_depth_m = 0;
+    w.trail.border_roughness_m = 0.1;
+    w.terrain.roughness_amplitude_m = 0;
+    w.vegetation.enabled = false;
+  });
+  t->Prepare(frames);
+  const tracker::TrailState truth = Truth();
+  const tracker::KinectCues at = t->Cues(truth);
+  EXPECT_GT(at.normal, 0.003);
+  std::vector<tracker::TrailState> off;
+  for (double d : {-0.5, 0.5}) off.push_back({truth.w, truth.kappa, truth.dx + d, truth.theta});
+  for (double d : {-0.3, 0.3}) off.push_back({truth.w, truth.kappa, truth.dx, truth.theta + d});
+  for (double f : {0.5, 1.8}) off.push_back({truth.w * f, truth.kappa, truth.dx, truth.theta});
+  for (const tracker::TrailState& x : off) {
+    const tracker::KinectCues c = t->Cues(x);
+    EXPECT_LT(c.normal, at.normal) << x.dx << " " << x.theta << " " << x.w;
+  }
+}
+
 TEST_F(KinectTrackerOnRenderedFrames, InSunTheColourMapFromTheGroundPlanePeaksAtTheTruth) {
   tracker::KinectTracker* t = nullptr;
   const std::vector<tracker::KinectImage> frames = Frames(DefaultScenario().light, &t);

@@ -6,6 +6,7 @@
 #include <map>
 #include <numbers>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "trail/sim/proprioception.hpp"
@@ -228,6 +229,46 @@ worlds::World WithMudAcross(worlds::World world) {
   mud.radius_across_m = 1.5;
   world.AddTreadPatch(mud);
   return world;
+}
+
+// How far the robot gets in 6 s at 1 m/s on flat `material` with motors of
+// `torque_nm` per wheel, stepped at `rate_hz`.
+double DriveWithTorque(worlds::Material material, double torque_nm, double rate_hz) {
+  RobotSpec spec;
+  spec.max_wheel_torque_nm = torque_nm;
+  const worlds::World world = Incline(0.0, material);
+  Physics physics(world, spec, {2, 0}, 0.0, rate_hz);
+  physics.SetCommand(1.0, 0.0);
+  for (int i = 0; i < static_cast<int>(6 * rate_hz); ++i) physics.Step();
+  return physics.VehiclePose().translation().x() - 2.0;
+}
+
+TEST(Physics, RollingResistanceIsATorqueTheMotorsMustOvercomeAtAnyStepRate) {
+  // Rolling resistance c_rr N against each wheel's roll, N its share of the
+  // weight: a motor weaker than c_rr r N cannot start the robot, one a
+  // little stronger can, whatever the physics rate (Bullet's own rolling
+  // friction gave 0.6 of it at 200 Hz and 1.2 at 800 Hz). The rear wheels
+  // carry ~5 % more than a quarter, so "a little" is 1.4 times.
+  const RobotSpec robot;
+  const double quarter_weight = 9.81 * (robot.chassis_mass_kg + robot.payload_mass_kg + 4 * robot.wheel_mass_kg) / 4;
+  const std::pair<worlds::Material, worlds::Surface> treads[] = {
+      {worlds::Material::kAsphalt, worlds::Surface::kAsphalt},
+      {worlds::Material::kDirt, worlds::Surface::kDirt},
+      {worlds::Material::kLeafLitter, worlds::Surface::kLeafLitter}};
+  for (const auto& [m, surface] : treads) {
+    const double c_rr = worlds::FrictionOf(surface).rolling;
+    const double needed = c_rr * robot.wheel_radius_m * quarter_weight;
+    for (double rate : {100.0, 200.0, 800.0}) {
+      const std::string what = std::string(worlds::Name(m)) + " at " + std::to_string(rate) + " Hz";
+      // (Stalled: the solver lets it creep a few centimetres at 100 Hz.)
+      EXPECT_LT(DriveWithTorque(m, 0.85 * needed, rate), 0.05) << what;
+      EXPECT_GT(DriveWithTorque(m, 1.4 * needed, rate), 0.3) << what;
+    }
+  }
+  // And the resistance costs speed where torque runs short: with 2 N m
+  // per wheel, ahead on asphalt, stopped on dirt.
+  EXPECT_GT(DriveWithTorque(worlds::Material::kAsphalt, 2.0, 200), 0.5);
+  EXPECT_LT(DriveWithTorque(worlds::Material::kDirt, 2.0, 200), 0.03);
 }
 
 TEST(Physics, TheRobotSpinsItsWheelsInMudOnASlopeItClimbsOnDirt) {
@@ -464,6 +505,55 @@ TEST(Physics, ThePayloadsHeightSetsTheSlopeItTipsOn) {
     }
     EXPECT_LT(deg(min_up_z), 15 + 3) << "yaw " << yaw;
   }
+}
+
+}  // namespace
+}  // namespace trail::sim
+
+namespace trail::sim {
+namespace {
+
+// The radius (m) the robot drives at when commanded (v, v / radius) on flat
+// ground of `material` (or the grass beside it): its mean speed over its
+// mean yaw rate, once settled.
+double AchievedRadius(worlds::Material material, bool on_grass, double radius, double v) {
+  const worlds::World world = TestGround([](double, double) { return 0.0; }, material, 16.0);
+  Physics physics(world, RobotSpec{}, {10, on_grass ? 12.0 : 0.0}, 0.0, 200);
+  physics.SetCommand(v, v / radius);
+  for (int i = 0; i < 200 * 4; ++i) physics.Step();
+  double yaw_rate = 0, speed = 0;
+  for (int i = 0; i < 200 * 3; ++i) {
+    physics.Step();
+    yaw_rate += physics.YawRate();
+    speed += physics.Velocity().head<2>().norm();
+  }
+  return speed / yaw_rate;
+}
+
+TEST(Physics, CommandedTurnsComeOutAsWideAsTheSkidFactorAllows) {
+  // SetCommand turns (v, omega) into wheel speeds through an effective track
+  // of 1.6 times the geometric one. What the robot then drives is the
+  // commanded radius times (effective track factor / 1.6): from a tight
+  // 0.75 m turn to a 6 m trail curve, at a walk and at 1 m/s, on hard and
+  // soft ground, the achieved radius stays within 0.95-1.4 of the command,
+  // i.e. factors of 1.5-2.25 (about the published 1.5-2, Mandow et al.
+  // 2007). With Coulomb side friction at every slip angle the gentle
+  // curves came out up to 1.47 times too wide.
+  for (const auto& [material, on_grass, name] :
+       {std::tuple{worlds::Material::kAsphalt, false, "asphalt"}, std::tuple{worlds::Material::kDirt, false, "dirt"},
+        std::tuple{worlds::Material::kLeafLitter, false, "leaf litter"},
+        std::tuple{worlds::Material::kDirt, true, "grass"}}) {
+    for (double radius : {0.75, 1.5, 3.0, 6.0}) {
+      for (double v : {0.5, 1.0}) {
+        const double ratio = AchievedRadius(material, on_grass, radius, v) / radius;
+        EXPECT_GT(ratio, 0.95) << name << ", " << radius << " m at " << v << " m/s";
+        EXPECT_LT(ratio, 1.4) << name << ", " << radius << " m at " << v << " m/s";
+      }
+    }
+  }
+  // A tight turn slips more on grass than on asphalt.
+  EXPECT_GT(AchievedRadius(worlds::Material::kDirt, true, 0.75, 0.5),
+            1.08 * AchievedRadius(worlds::Material::kAsphalt, false, 0.75, 0.5));
 }
 
 }  // namespace

@@ -229,6 +229,42 @@ TEST(Trail, TroughLowersTheTreadByItsDepth) {
   }
 }
 
+TEST(Trail, BorderRoughnessBumpsTheGroundBesideTheTreadNotTheTread) {
+  // Zero-mean bumps beside a smooth tread: the tread's heights unchanged,
+  // the borders as high on average, but rough.
+  WorldSpec smooth;
+  smooth.trail.length_m = 120;
+  smooth.terrain.roughness_amplitude_m = 0;
+  WorldSpec rough = smooth;
+  rough.trail.border_roughness_m = 0.05;
+  const World a = World::Generate(smooth), b = World::Generate(rough);
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (double s = 5; s < 115; s += 0.37) {
+    const Eigen::Vector2d c = a.trail().PointAt(s);
+    const double h = a.trail().HeadingAt(s);
+    const Eigen::Vector2d side(-std::sin(h), std::cos(h));
+    const auto [left, right] = a.trail().EdgesAt(s);
+    // The centreline: every grid vertex around it on the tread (or, on
+    // the narrowest trail, within millimetres of its edge, where the bumps
+    // fade to nothing).
+    EXPECT_NEAR(a.GroundAt(c).z(), b.GroundAt(c).z(), 1e-4) << s;
+    for (double off : {0.4, 0.9, 1.6, 2.5}) {
+      for (double sign : {-1.0, 1.0}) {
+        const Eigen::Vector2d p = c + sign * ((sign > 0 ? left : right) + off) * side;
+        const double d = b.GroundAt(p).z() - a.GroundAt(p).z();
+        sum += d;
+        sum2 += d * d;
+        ++n;
+      }
+    }
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_LT(std::abs(mean), 0.005);  // as high as before
+  EXPECT_GT(sd, 0.01);               // but bumpy
+  EXPECT_LT(sd, 0.05);
+}
+
 TEST(Trail, RaggedBordersStayWithinTheirAmplitude) {
   WorldSpec spec;
   spec.trail.length_m = 300;

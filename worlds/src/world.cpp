@@ -512,6 +512,7 @@ void WorldSpec::Validate() const {
   Require(In(appearance.section_blend_m, 0, 100), "appearance.section_blend_m",
           appearance.section_blend_m, "in [0, 100]");
   Require(In(trail.trough_depth_m, 0, 0.5), "trail.trough_depth_m", trail.trough_depth_m, "in [0, 0.5]");
+  Require(In(trail.border_roughness_m, 0, 0.2), "trail.border_roughness_m", trail.border_roughness_m, "in [0, 0.2]");
   Require(In(trail.border_raggedness_m, 0, std::min(0.5, 0.25 * trail.width_min_m)),
           "trail.border_raggedness_m", trail.border_raggedness_m, "in [0, min(0.5, width_min_m / 4)]");
   Require(In(trail.border_ragged_wavelength_m, 0.2, 20), "trail.border_ragged_wavelength_m",
@@ -802,13 +803,23 @@ World World::Generate(const WorldSpec& spec) {
   ShapeAlongTrail(spec.terrain, trail, StreamSeed(spec.seed, "shape"), terrain);
   // The tread is worn a few centimetres into the ground; the trough's sides
   // slope over ~25 cm across the border.
-  if (spec.trail.trough_depth_m > 0) {
-    const TrailField field = FieldOf(terrain, trail, 1.0);
+  // Beside it, the ground cover's bumps (border_roughness_m), fading in
+  // over the first 25 cm past the edge.
+  if (spec.trail.trough_depth_m > 0 || spec.trail.border_roughness_m > 0) {
+    // (Beyond the field's reach every vertex counts as 1 m off the tread.)
+    const TrailField field = FieldOf(terrain, trail, std::max(1.0, 0.5 * spec.trail.width_max_m + 0.5));
+    const std::uint64_t bump_seed = StreamSeed(spec.seed, "border_roughness");
     for (int j = 0; j < terrain.ny(); ++j)
       for (int i = 0; i < terrain.nx(); ++i) {
         const double d = field.edge_distance_m[static_cast<size_t>(j) * terrain.nx() + i];
         const double u = std::clamp((0.15 - d) / 0.25, 0.0, 1.0);
         terrain.at(i, j) -= static_cast<float>(spec.trail.trough_depth_m * u * u * (3 - 2 * u));
+        if (spec.trail.border_roughness_m > 0) {
+          const double b = std::clamp(d / 0.25, 0.0, 1.0);
+          const Eigen::Vector3d v = terrain.Vertex(i, j);
+          terrain.at(i, j) += static_cast<float>(spec.trail.border_roughness_m * b * b * (3 - 2 * b) *
+                                                 Fbm(bump_seed, v.x() / 0.5, v.y() / 0.5, 2));
+        }
       }
   }
   World world(spec, std::move(terrain), std::move(trail), std::move(sections));

@@ -50,6 +50,10 @@ struct RobotSpec {
   /// track_m * skid_track_factor, since a skid-steer robot slips sideways
   /// when it turns (1.5-2 on loose ground: Mandow et al. 2007). In [1, 4].
   double skid_track_factor{1.6};
+  /// Slip angle (rad) at which a tyre's side force reaches the ground's
+  /// friction limit; below it the force grows in proportion (6 degrees:
+  /// off-road rubber tyres on firm soil). In (0, 1.5].
+  double cornering_saturation_rad{0.1};
   /// Outline of the robot on the ground (m): length and width.
   Eigen::Vector2d footprint_m{1.1, 0.76};
 
@@ -103,6 +107,8 @@ class Physics {
 
  private:
   void UpdateWheelSurfaces();
+  void SetWheelContactLimits();
+  void MeasureWheelLoads();
   const worlds::World& world_;
   struct Impl;
   std::unique_ptr<Impl> impl_;

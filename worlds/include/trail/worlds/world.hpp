@@ -111,6 +111,12 @@ struct TrailSpec {
   /// Depth (m) of the tread below its borders (seed 001: trails are worn a
   /// few centimetres into the ground). In [0, 0.5].
   double trough_depth_m{0.04};
+  /// Amplitude (m) of the bumps of the ground cover beside a tread worn
+  /// smooth (clumps, tussocks, roots): zero-mean, at the terrain grid's
+  /// finest scale (~0.5 m), so the borders stand as high as the tread on
+  /// average and differ from it in roughness only (seed 002's normal cue).
+  /// None on the tread, all of it 0.25 m beyond its edge. In [0, 0.2].
+  double border_roughness_m{0.0};
   /// Amplitude (m) of each border's wander about its nominal line (ragged,
   /// indistinct edges). In [0, 0.5], below width_min_m / 4.
   double border_raggedness_m{0.05};
