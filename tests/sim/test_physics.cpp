@@ -375,10 +375,20 @@ namespace {
 
 // Effective track (m) on a surface: wheel speeds v -+ dv for 8 s, then
 // (v_right - v_left) / achieved yaw rate over the last 4 s.
-double EffectiveTrack(worlds::Material material, bool on_grass) {
+double EffectiveTrack(worlds::Material material, bool on_grass, bool in_mud = false) {
   // A tread 8 m wide: the robot's circles (~1.2 m radius) stay on it, or
-  // on the grass when it starts 8 m to the side.
-  const worlds::World world = TestGround([](double, double) { return 0.0; }, material, 8.0);
+  // on the grass when it starts 8 m to the side, or in a mud patch 2.5 m
+  // about their centre.
+  worlds::World world = TestGround([](double, double) { return 0.0; }, material, 8.0);
+  if (in_mud) {
+    worlds::TreadPatch mud;
+    mud.kind = worlds::TreadPatch::Kind::kMud;
+    mud.s = 10.0;
+    mud.centre = {10.0, 1.2};
+    mud.radius_along_m = 2.5;
+    mud.radius_across_m = 2.5;
+    world.AddTreadPatch(mud);
+  }
   Physics physics(world, RobotSpec{}, {10, on_grass ? 8.0 : 0.0}, 0.0, 200);
   const double v = 0.5, dv = 0.25;
   physics.SetWheelSpeeds(v - dv, v + dv);
@@ -409,14 +419,18 @@ TEST(Physics, SkidSteeringTurnsWiderThanItsTrack) {
     EXPECT_LT(factor[name], 2.1) << name;
   }
   factor["grass"] = EffectiveTrack(worlds::Material::kDirt, true) / track;
-  EXPECT_GT(factor["grass"], 1.5);
-  EXPECT_LT(factor["grass"], 2.1);
+  factor["mud"] = EffectiveTrack(worlds::Material::kDirt, false, true) / track;
+  for (const char* soft : {"grass", "mud"}) {
+    EXPECT_GT(factor[soft], 1.5) << soft;
+    EXPECT_LT(factor[soft], 2.1) << soft;
+  }
   // Soft ground resists a skidding wheel more sideways (worlds::FrictionOf's
-  // lateral ratio): more slip in turns on grass and leaf litter than on
+  // lateral ratio): more slip in turns on grass, mud and leaf litter than on
   // dirt, on dirt than on asphalt. So a commanded turn (through
   // skid_track_factor 1.6) comes out wider on grass: 1.6 / factor of the
   // commanded rate.
   EXPECT_GT(factor["grass"], factor["dirt"] + 0.08);
+  EXPECT_GT(factor["mud"], factor["dirt"] + 0.08);
   EXPECT_GT(factor["leaf_litter"], factor["dirt"] + 0.05);
   EXPECT_GT(factor["dirt"], factor["asphalt"] + 0.05);
 }
