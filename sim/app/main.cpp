@@ -5,7 +5,7 @@
 //   trailbed render [SCENARIO] --at S [--out DIR]  every sensor's output at arc length S
 //   trailbed find-trail IMAGE... --json OUT  seed-000 single-image mode on photographs
 //   trailbed eval-images --images DIR --masks DIR   overlap against segmentation masks
-//   trailbed eval [SCENARIO] [--out DIR]     seed 001's Table I for the arc tracker's three cue sets
+//   trailbed eval [SCENARIO] [--tracker arc|kinect]  seed 001's Table I (arc) or the Kinect tracker's cue sets
 //   trailbed replay LOG [--scenario FILE]    the tracker open-loop over a recorded log
 //   trailbed check FILE...                   validate scenario files
 //   trailbed scenario-reference [--out FILE] every scenario key: type, default, unit, allowed values
@@ -630,7 +630,8 @@ int EvalImages(const std::string& image_dir, const std::string& mask_dir, const 
   return 0;
 }
 
-int EvalArc(const std::string& scenario_path, const std::string& out_dir, const trail::sim::ArcEvalOptions& options) {
+int EvalArc(const std::string& scenario_path, const std::string& out_dir, const trail::sim::ArcEvalOptions& options,
+            const std::string& which) {
   using namespace trail::sim;
   const Scenario scenario = scenario_path.empty() ? DefaultScenario() : LoadScenario(scenario_path);
   try {
@@ -639,9 +640,15 @@ int EvalArc(const std::string& scenario_path, const std::string& out_dir, const 
     throw InputError(e.what());
   }
   const fs::path out = out_dir.empty() ? fs::path("trailbed-out") / scenario.name / "eval" : fs::path(out_dir);
-  std::printf("trailbed: evaluating seed 001's arc tracker on '%s' (frames every %.3g m)\n", scenario.name.c_str(),
-              options.step_m);
-  const ArcEvalResult r = EvaluateArcTracker(scenario, options);
+  const bool kinect = which == "kinect";
+  std::printf("trailbed: evaluating %s on '%s' (frames every %.3g m)\n",
+              kinect ? "seed 002's Kinect tracker" : "seed 001's arc tracker", scenario.name.c_str(), options.step_m);
+  ArcEvalResult r;
+  try {
+    r = kinect ? EvaluateKinectTracker(scenario, options) : EvaluateArcTracker(scenario, options);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
   std::printf("%-8s %-22s %7s %8s %10s %8s %8s\n", "section", "cues", "frames", "overlap", "theta deg", "dx m", "w m");
   nlohmann::json rows = nlohmann::json::array();
   for (const ArcEvalRow& row : r.rows) {
@@ -657,6 +664,7 @@ int EvalArc(const std::string& scenario_path, const std::string& out_dir, const 
   }
   fs::create_directories(out);
   nlohmann::json j = {{"scenario", scenario.name},
+                      {"tracker", kinect ? "kinect" : "arc"},
                       {"frames", r.frames},
                       {"evaluated_m", r.evaluated_m},
                       {"step_m", options.step_m},
@@ -732,12 +740,15 @@ int main(int argc, char** argv) {
   std::string arc_scenario, arc_out;
   trail::sim::ArcEvalOptions arc_options;
   bool scenario_ranges = false;
-  auto* arc_eval = app.add_subcommand("eval", "Seed 001's Table I: the arc tracker's three cue sets against the truth");
+  std::string eval_tracker = "arc";
+  auto* arc_eval = app.add_subcommand("eval", "Three cue sets against the truth: seed 001's Table I (arc tracker) or seed 002's Kinect tracker");
   arc_eval->add_option("scenario", arc_scenario, "Scenario YAML file (default: the embedded default)");
   arc_eval->add_option("--out", arc_out, "Output directory (default: trailbed-out/<scenario name>/eval)");
   arc_eval->add_option("--step", arc_options.step_m, "Frame spacing along the trail (m)");
   arc_eval->add_option("--length", arc_options.length_m, "Trail length to evaluate from the start (m; default: all)");
   arc_eval->add_option("--weave", arc_options.weave_m, "The driver's weave about the centreline (m)");
+  arc_eval->add_option("--tracker", eval_tracker, "arc: seed 001's Table I (L_appear, L_structure, both); kinect: seed 002's tracker (L_colour, L_structure, weighted)")
+      ->check(CLI::IsMember({"arc", "kinect"}));
   arc_eval->add_flag("--scenario-ranges", scenario_ranges,
                      "Use the scenario's tracker.arc range and limits instead of Table I's (d_max 2 m, kappa 0)");
 
@@ -817,7 +828,7 @@ int main(int argc, char** argv) {
     if (*eval) return EvalImages(image_dir, mask_dir, json_out, overlay_dir, iterations, seed);
     if (*arc_eval) {
       arc_options.table1_setting = !scenario_ranges;
-      return EvalArc(arc_scenario, arc_out, arc_options);
+      return EvalArc(arc_scenario, arc_out, arc_options, eval_tracker);
     }
   } catch (const trail::sim::ScenarioError& e) {
     std::fprintf(stderr, "trailbed: %s\n", e.what());

@@ -296,5 +296,47 @@ TEST(Eval, TheArcTrackersTableHasEveryCueSetAndTracksOnAppearance) {
   for (size_t i = 0; i < r.rows.size(); ++i) EXPECT_EQ(again.rows[i].median_overlap, r.rows[i].median_overlap);
 }
 
+// Seed 002's Kinect tracker offline: its three cue sets on the same frames.
+// In the default scenario's sun the Kinects' depth is washed out: colour
+// carries the tracker, structure nothing, and the automatic weighting puts
+// it all on colour. By starlight alone (no headlights) the pictures are
+// black: structure carries it, and the weighting puts it all there. (With
+// headlights colour still tracks best: the weighting, which counts the
+// well-exposed pixels, gives structure 0.87 there and loses ~0.06 of
+// overlap; README.)
+TEST(Eval, TheKinectTrackersTableWeighsColourInSunAndStructureAtNight) {
+  ArcEvalOptions o;
+  o.length_m = 8;
+  o.step_m = 0.2;
+  auto row = [](const ArcEvalResult& r, const std::string& cues) {
+    for (const ArcEvalRow& x : r.rows)
+      if (x.section == "all" && x.cues == cues) return x;
+    ADD_FAILURE() << "no row " << cues;
+    return ArcEvalRow{};
+  };
+  const ArcEvalResult sun = EvaluateKinectTracker(DefaultScenario(), o);
+  EXPECT_GE(sun.frames, 28);
+  ASSERT_EQ(sun.rows.size(), 6u);
+  EXPECT_GT(row(sun, "L_colour").median_overlap, 0.75);
+  EXPECT_LT(row(sun, "L_colour").median_dx_error_m, 0.15);
+  EXPECT_NEAR(row(sun, "weighted").median_overlap, row(sun, "L_colour").median_overlap, 0.05);
+  EXPECT_LT(row(sun, "L_structure").median_overlap, row(sun, "L_colour").median_overlap - 0.2);
+  Scenario night = DefaultScenario();
+  night.light.sky_model = "preetham";
+  night.light.solar_time_h = 23;
+  night.light.headlights = false;
+  const ArcEvalResult dark = EvaluateKinectTracker(night, o);
+  EXPECT_GT(row(dark, "L_structure").median_overlap, 0.6);
+  EXPECT_NEAR(row(dark, "weighted").median_overlap, row(dark, "L_structure").median_overlap, 0.05);
+  EXPECT_LT(row(dark, "L_colour").median_overlap, row(dark, "L_structure").median_overlap - 0.2);
+  // Same scenario, same build: the same table.
+  const ArcEvalResult again = EvaluateKinectTracker(DefaultScenario(), o);
+  for (size_t i = 0; i < sun.rows.size(); ++i) EXPECT_EQ(again.rows[i].median_overlap, sun.rows[i].median_overlap);
+  // Seed 002's tracker takes a pair.
+  Scenario one = DefaultScenario();
+  one.kinects = {KinectLeft()};
+  EXPECT_THROW(EvaluateKinectTracker(one, o), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace trail::sim

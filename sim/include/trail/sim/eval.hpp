@@ -53,4 +53,12 @@ struct ArcEvalResult {
 /// pair is used whether or not the scenario enables it).
 ArcEvalResult EvaluateArcTracker(const Scenario& scenario, const ArcEvalOptions& options);
 
+/// The same drive for seed 002's Kinect tracker on the scenario's Kinect
+/// pair (seed 002's mounts when it lists none), three trackers on the same
+/// frames: "L_colour" (the colour map alone), "L_structure" (height and
+/// normal MAD alone), "weighted" (seed 002's automatic weighting, as it
+/// steers); overlap over the map cells the pair sees. The tracker's own
+/// arc range (table1_setting does not apply).
+ArcEvalResult EvaluateKinectTracker(const Scenario& scenario, const ArcEvalOptions& options);
+
 }  // namespace trail::sim
