@@ -29,8 +29,9 @@ double RampTowards(double current, double target, double up, double down) {
 // Rolling resistance: the torque c_rr r N against a wheel's roll over the
 // ground, the motor's to overcome. Bullet's own rolling friction is not
 // used: its solver caps the rolling impulse at the friction coefficient
-// itself, so the resistance it gives depends on the step (at 200 Hz ~0.6
-// of c_rr r N, at 800 Hz ~1.2). This is one solver row between the wheel
+// itself, so the resistance it gives depends on the step (the torque that
+// starts the robot was 0.4-0.7 of c_rr r N at 100 Hz, ~0.7 at 200 Hz,
+// 1.1-1.4 at 800 Hz). This is one solver row between the wheel
 // and the still ground: the wheel's spin about its axle held at zero with
 // at most c_rr r N dt of impulse, solved with the motor and the contacts
 // (Coulomb friction: it slows the roll, never reverses it).

@@ -246,9 +246,10 @@ double DriveWithTorque(worlds::Material material, double torque_nm, double rate_
 TEST(Physics, RollingResistanceIsATorqueTheMotorsMustOvercomeAtAnyStepRate) {
   // Rolling resistance c_rr N against each wheel's roll, N its share of the
   // weight: a motor weaker than c_rr r N cannot start the robot, one a
-  // little stronger can, whatever the physics rate (Bullet's own rolling
-  // friction gave 0.6 of it at 200 Hz and 1.2 at 800 Hz). The rear wheels
-  // carry ~5 % more than a quarter, so "a little" is 1.4 times.
+  // little stronger can, whatever the physics rate (with Bullet's own
+  // rolling friction ~0.7 of it started it at 200 Hz, 1.1-1.4 was needed
+  // at 800 Hz). The rear wheels carry ~5 % more than a quarter, so "a
+  // little" is 1.4 times.
   const RobotSpec robot;
   const double quarter_weight = 9.81 * (robot.chassis_mass_kg + robot.payload_mass_kg + 4 * robot.wheel_mass_kg) / 4;
   const std::pair<worlds::Material, worlds::Surface> treads[] = {
