@@ -196,8 +196,8 @@ ArcEvalResult EvaluateKinectTracker(const Scenario& scenario, const ArcEvalOptio
   std::vector<KinectSpec> specs = scenario.kinects;
   if (specs.empty()) specs = {KinectLeft(), KinectRight()};
   if (specs.size() != 2)
-    throw std::invalid_argument("eval --tracker kinect: the scenario lists " + std::to_string(specs.size()) +
-                                " Kinects; seed 002's tracker takes a pair (2, or none for seed 002's own)");
+    throw std::invalid_argument("eval --tracker kinect: the scenario's kinects list has " + std::to_string(specs.size()) +
+                                " entries; seed 002's tracker takes a pair (2 entries, or none for seed 002's mounts)");
   std::vector<Kinect> kinects;
   std::vector<tracker::PinholeCamera> calibrations;
   for (const KinectSpec& spec : specs) {
