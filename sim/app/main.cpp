@@ -647,7 +647,7 @@ int EvalArc(const std::string& scenario_path, const std::string& out_dir, const 
   try {
     r = kinect ? EvaluateKinectTracker(scenario, options) : EvaluateArcTracker(scenario, options);
   } catch (const std::invalid_argument& e) {
-    throw InputError(e.what());
+    throw InputError((scenario_path.empty() ? std::string("the default scenario") : scenario_path) + ": " + e.what());
   }
   std::printf("%-8s %-22s %7s %8s %10s %8s %8s\n", "section", "cues", "frames", "overlap", "theta deg", "dx m", "w m");
   nlohmann::json rows = nlohmann::json::array();

@@ -31,7 +31,7 @@ expect_failure(bad_option "" ${TRAILBED} run --no-such-option)
 expect_failure(eval_bad_step "eval --step = 0" ${TRAILBED} eval --step 0 --out "${WORK_DIR}/out_eval")
 expect_failure(eval_bad_tracker "--tracker: foo not in {arc,kinect}" ${TRAILBED} eval --tracker foo --out "${WORK_DIR}/out_eval")
 file(WRITE "${WORK_DIR}/one_kinect.yaml" "kinects:\n  - {side: left}\n")
-expect_failure(eval_one_kinect "kinects list has 1 entries"
+expect_failure(eval_one_kinect "one_kinect.yaml: eval --tracker kinect: the scenario's kinects list has 1 entries"
                ${TRAILBED} eval "${WORK_DIR}/one_kinect.yaml" --tracker kinect --out "${WORK_DIR}/out_eval_kinect")
 file(WRITE "${WORK_DIR}/arc_no_lens.yaml" "tracker:\n  kind: arc\n")
 expect_failure(arc_without_fisheye "fisheye.enabled" ${TRAILBED} run "${WORK_DIR}/arc_no_lens.yaml" --out "${WORK_DIR}/out_arc")
