@@ -276,6 +276,14 @@ class KinectTrackerOnRenderedFrames : public ::testing::Test {
     return {t.WidthAt(kS), WrapAngle(t.HeadingAt(kS + 0.5) - t.HeadingAt(kS - 0.5)), 0.0, 0.0};
   }
   static double WrapAngle(double a) { return std::remainder(a, 2 * std::numbers::pi); }
+  // Shifted by 0.5 m, turned by 0.3 rad, halved and widened 1.8 times.
+  static std::vector<tracker::TrailState> OffTheTruth(const tracker::TrailState& truth) {
+    std::vector<tracker::TrailState> off;
+    for (double d : {-0.5, 0.5}) off.push_back({truth.w, truth.kappa, truth.dx + d, truth.theta});
+    for (double d : {-0.3, 0.3}) off.push_back({truth.w, truth.kappa, truth.dx, truth.theta + d});
+    for (double f : {0.5, 1.8}) off.push_back({truth.w * f, truth.kappa, truth.dx, truth.theta});
+    return off;
+  }
   std::unique_ptr<worlds::World> world_;
   std::unique_ptr<tracker::KinectTracker> tracker_;
 };
@@ -328,11 +336,7 @@ TEST_F(KinectTrackerOnRenderedFrames, AtNightTheStructuralCuesPeakAtTheTruth) {
   EXPECT_GT(at.height, 0.01);
   EXPECT_GT(at.normal, 0.03);
   EXPECT_GE(t->Likelihood(truth), t->options().confidence_threshold);
-  std::vector<tracker::TrailState> off;
-  for (double d : {-0.5, 0.5}) off.push_back({truth.w, truth.kappa, truth.dx + d, truth.theta});
-  for (double d : {-0.3, 0.3}) off.push_back({truth.w, truth.kappa, truth.dx, truth.theta + d});
-  for (double f : {0.5, 1.8}) off.push_back({truth.w * f, truth.kappa, truth.dx, truth.theta});
-  for (const tracker::TrailState& x : off) {
+  for (const tracker::TrailState& x : OffTheTruth(truth)) {
     const tracker::KinectCues c = t->Cues(x);
     EXPECT_LT(c.height, at.height) << x.dx << " " << x.theta << " " << x.w;
     EXPECT_LT(c.normal, at.normal) << x.dx << " " << x.theta << " " << x.w;
@@ -381,11 +385,7 @@ TEST_F(KinectTrackerOnRenderedFrames, NormalsPeakOnASmoothTreadBetweenEqualHeigh
   const tracker::TrailState truth = Truth();
   const tracker::KinectCues at = t->Cues(truth);
   EXPECT_GT(at.normal, 0.003);
-  std::vector<tracker::TrailState> off;
-  for (double d : {-0.5, 0.5}) off.push_back({truth.w, truth.kappa, truth.dx + d, truth.theta});
-  for (double d : {-0.3, 0.3}) off.push_back({truth.w, truth.kappa, truth.dx, truth.theta + d});
-  for (double f : {0.5, 1.8}) off.push_back({truth.w * f, truth.kappa, truth.dx, truth.theta});
-  for (const tracker::TrailState& x : off) {
+  for (const tracker::TrailState& x : OffTheTruth(truth)) {
     const tracker::KinectCues c = t->Cues(x);
     EXPECT_LT(c.normal, at.normal) << x.dx << " " << x.theta << " " << x.w;
   }
