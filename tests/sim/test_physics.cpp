@@ -7,6 +7,7 @@
 #include <numbers>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "trail/sim/proprioception.hpp"
@@ -219,17 +220,20 @@ TEST(Physics, TractionDependsOnTheSurface) {
   EXPECT_LT(ClimbFor6s(Incline(std::tan(30.0 * std::numbers::pi / 180), worlds::Material::kLeafLitter)), 0.0);
 }
 
-// A mud patch across the whole tread from x ~3.5 m to ~8.5 m.
-worlds::World WithMudAcross(worlds::World world) {
+// `world` with a mud patch about (x, y) on its straight trail along +x.
+worlds::World WithMud(worlds::World world, double x, double y, double radius_along_m, double radius_across_m) {
   worlds::TreadPatch mud;
   mud.kind = worlds::TreadPatch::Kind::kMud;
-  mud.s = 6.0;
-  mud.centre = {6.0, 0.0};
-  mud.radius_along_m = 2.5;
-  mud.radius_across_m = 1.5;
+  mud.s = x;
+  mud.centre = {x, y};
+  mud.radius_along_m = radius_along_m;
+  mud.radius_across_m = radius_across_m;
   world.AddTreadPatch(mud);
   return world;
 }
+
+// A mud patch across the whole tread from x ~3.5 m to ~8.5 m.
+worlds::World WithMudAcross(worlds::World world) { return WithMud(std::move(world), 6.0, 0.0, 2.5, 1.5); }
 
 // How far the robot gets in 6 s at 1 m/s on flat `material` with motors of
 // `torque_nm` per wheel, stepped at `rate_hz`.
@@ -381,15 +385,7 @@ double EffectiveTrack(worlds::Material material, bool on_grass, bool in_mud = fa
   // on the grass when it starts 8 m to the side, or in a mud patch 2.5 m
   // about their centre.
   worlds::World world = TestGround([](double, double) { return 0.0; }, material, 8.0);
-  if (in_mud) {
-    worlds::TreadPatch mud;
-    mud.kind = worlds::TreadPatch::Kind::kMud;
-    mud.s = 10.0;
-    mud.centre = {10.0, 1.2};
-    mud.radius_along_m = 2.5;
-    mud.radius_across_m = 2.5;
-    world.AddTreadPatch(mud);
-  }
+  if (in_mud) world = WithMud(std::move(world), 10.0, 1.2, 2.5, 2.5);
   Physics physics(world, RobotSpec{}, {10, on_grass ? 8.0 : 0.0}, 0.0, 200);
   const double v = 0.5, dv = 0.25;
   physics.SetWheelSpeeds(v - dv, v + dv);
