@@ -6,8 +6,8 @@ world:
   sections: [{type: mixed, length_m: 320, material: dirt}]
 light: {sun_azimuth_deg: 90, sun_elevation_deg: 8}
 # Expected of the current trackers, with a margin (measured on this build:
-# 72.1 m to the first failure, 301.0 m on its own in all,
-# 13.3 interventions per km, median overlap 0.902).
+# 72.1 m to the first failure, 299.0 m on its own in all,
+# 16.7 interventions per km, median overlap 0.902).
 expect:
   autonomous_distance_m: {min: 55}
   total_autonomous_distance_m: {min: 270}

@@ -15,8 +15,8 @@ tracker:
   kind: kinect
 # Seed 002's tracker steers, on structure mostly (its weighting gives the
 # structural cues 0.87 here). Expected of it, with a margin (measured on
-# this build: 30.0 m to the first failure, 301.0 m on its own in all,
-# 13.3 interventions per km (4, all off_trail), median overlap 0.719,
+# this build: 26.3 m to the first failure, 301.0 m on its own in all,
+# 13.3 interventions per km (4, all off_trail), median overlap 0.717,
 # structure weight 0.874; seed 000's tracker on the forward camera reached
 # the end without a failure, with a median overlap of 0.198).
 expect:

@@ -11,7 +11,7 @@ world:
 light: {sun_elevation_deg: 25, sky_intensity: 0.6}
 # Expected of the current trackers, with a margin (measured on this build:
 # 11.9 m to the first failure, 271.0 m on its own in all,
-# 107.0 interventions per km, median overlap 0.774).
+# 107.0 interventions per km, median overlap 0.799).
 expect:
   autonomous_distance_m: {min: 5}
   total_autonomous_distance_m: {min: 250}

@@ -149,6 +149,15 @@ Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen
   Impl& m = *impl_;
   m.dynamics.setGravity(btVector3(0, 0, -9.81f));
   m.dynamics.setForceUpdateAllAabbs(false);
+  // The sequential-impulse solver's passes over the rows each step. With
+  // Bullet's default 10 the motor and friction rows of a robot standing on
+  // a slope are left unconverged, and what is left over slips every step:
+  // commanded to stand on dirt, it crept 0.26 m in 10 s down a 10-degree
+  // incline and 0.16 m across one (0.36 / 0.30 m at 20 degrees), the
+  // creep Bullet vehicles are known for. 30 passes leave 2 cm (5 cm at 20
+  // degrees) for ~10 % more time a step; 100 would leave millimetres at
+  // three times the cost.
+  m.dynamics.getSolverInfo().m_numIterations = 30;
 
   // Terrain: Bullet centres a heightfield on its bounding box.
   const auto& hf = world.terrain();

@@ -208,14 +208,36 @@ TEST(Loop, Seed001sArcTrackerSteersTheOmniRigAlongThePark) {
   EXPECT_GT(near, static_cast<int>(0.9 * static_cast<double>(r.frames.size())));
 }
 
-// Seed 002's tracker on its own rig: kinect_dusk's pair on 60 m of field
+// How far along the trail a robot that did not steer would get: straight
+// on from the start along the trail's heading there, until it is off the
+// tread by the run's margin (as the bed's off_trail failure).
+double BlindDistance(const Scenario& s) {
+  const worlds::World world = worlds::World::Generate(s.world);
+  const worlds::Trail& trail = world.trail();
+  const double s0 = s.run.start_s_m, heading = trail.HeadingAt(s0);
+  const Eigen::Vector2d start = trail.PointAt(s0), direction(std::cos(heading), std::sin(heading));
+  for (double d = 0; d < trail.length(); d += 0.05) {
+    const worlds::TrailPoint tp = trail.Nearest(start + d * direction);
+    if (std::abs(tp.lateral) - 0.5 * tp.width > s.run.off_trail_margin_m) return tp.s - s0;
+  }
+  return trail.length() - s0;
+}
+
+// Seed 002's tracker on its own rig: kinect_dusk's pair on 70 m of field
 // trail at night (starlight and the robot's headlights), where the colour
-// camera sees little and the depth is nearly all there.
+// camera sees little and the depth is nearly all there; the tread worn
+// smooth between rough borders (world.trail.border_roughness_m), the
+// structure the tracker's height and normal maps look for. It steers to
+// the end, well past where a robot that did not steer would leave the
+// trail. Not every world goes so well: over 17 worlds (seeds 1-17) it
+// reached the end in 11 with rough borders, the others failing at 5-36 m
+// (7 of 17 without them; see README).
 TEST(Loop, Seed002sKinectTrackerSteersAtNightOnStructure) {
   Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/kinect_dusk.yaml");
   ASSERT_EQ(s.tracker_kind, "kinect");
   s.world.sections = {{worlds::SectionType::kField, 70.0, std::nullopt}};
   s.world.trail.length_m = 70;
+  s.world.trail.border_roughness_m = 0.05;
   s.light = LightSpec{};
   s.light.sky_model = "preetham";
   s.light.solar_time_h = 23;
@@ -225,6 +247,7 @@ TEST(Loop, Seed002sKinectTrackerSteersAtNightOnStructure) {
   const RunResult r = RunScenario(s, out.string());
   EXPECT_EQ(r.failure_reason, "end_of_trail");
   EXPECT_GT(r.autonomous_distance_m, 55.0);
+  EXPECT_GT(r.autonomous_distance_m, BlindDistance(s) + 20.0);
   EXPECT_GT(r.median_overlap, 0.6);
   EXPECT_GT(r.trail_reported_fraction, 0.9);
   // The weighting leaned on structure, and the calibrations were written.

@@ -463,6 +463,34 @@ SideSlopeRun DriveAcross(const worlds::World& world, const RobotSpec& spec, doub
   return run;
 }
 
+// How far (m) the robot, commanded to stand, drifts in 10 s on dirt facing
+// up an incline of `deg` degrees (or across it, the slope to its right),
+// after 3 s to settle from its start.
+double ParkedDrift(double deg, bool across) {
+  const double g = std::tan(deg * std::numbers::pi / 180);
+  const worlds::World world =
+      across ? TestGround([g](double, double y) { return g * y; }, worlds::Material::kDirt, 30.0)
+             : TestGround([g](double x, double) { return g * x; }, worlds::Material::kDirt, 30.0);
+  Physics physics(world, RobotSpec{}, {10, 0}, 0.0, 200);
+  physics.SetCommand(0.0, 0.0);
+  for (int i = 0; i < 200 * 3; ++i) physics.Step();
+  const Eigen::Vector3d settled = physics.VehiclePose().translation();
+  for (int i = 0; i < 200 * 10; ++i) physics.Step();
+  return (physics.VehiclePose().translation() - settled).norm();
+}
+
+TEST(Physics, ParkedOnASlopeItStaysPut) {
+  // A skid-steer commanded to stand holds on any slope its tyres grip (dirt,
+  // 0.7: up to 35 degrees): its motors hold the wheels, the tyres the
+  // ground. Bullet vehicles are known to creep here (unconverged motor and
+  // friction rows leave a little slip every step); this robot crept 0.26 m
+  // in 10 s down a 10-degree incline and 0.16 m across one.
+  for (const bool across : {false, true}) {
+    EXPECT_LT(ParkedDrift(10, across), 0.035) << (across ? "across" : "up") << " a 10-degree slope";
+    EXPECT_LT(ParkedDrift(20, across), 0.08) << (across ? "across" : "up") << " a 20-degree slope";
+  }
+}
+
 TEST(Physics, TipsOverOnAnExcessiveSideSlopeAndSlidesWhereGripIsLow) {
   // The RMP 400 with its default payload has its centre of mass 6 cm above
   // the axles (0.32 m up) over a 0.62 m track: it tips at atan(0.31 / 0.32)
@@ -546,10 +574,12 @@ TEST(Physics, CommandedTurnsComeOutAsWideAsTheSkidFactorAllows) {
   // of 1.6 times the geometric one. What the robot then drives is the
   // commanded radius times (effective track factor / 1.6): from a tight
   // 0.75 m turn to a 6 m trail curve, at a walk and at 1 m/s, on hard and
-  // soft ground, the achieved radius stays within 0.95-1.4 of the command,
-  // i.e. factors of 1.5-2.25 (about the published 1.5-2, Mandow et al.
-  // 2007). With Coulomb side friction at every slip angle the gentle
-  // curves came out up to 1.47 times too wide.
+  // soft ground, the achieved radius stays within 0.88-1.4 of the command,
+  // i.e. factors of 1.4-2.25 (about the published 1.5-2, Mandow et al.
+  // 2007). The factor falls as the curve opens (the tyres' side force
+  // grows with slip angle, small in a gentle curve): measured 1.75-2.0 at
+  // 0.75 m, 1.45-1.65 at 6 m. With Coulomb side friction at every slip
+  // angle the gentle curves came out up to 1.47 times too wide.
   for (const auto& [material, on_grass, name] :
        {std::tuple{worlds::Material::kAsphalt, false, "asphalt"}, std::tuple{worlds::Material::kDirt, false, "dirt"},
         std::tuple{worlds::Material::kLeafLitter, false, "leaf litter"},
@@ -557,7 +587,7 @@ TEST(Physics, CommandedTurnsComeOutAsWideAsTheSkidFactorAllows) {
     for (double radius : {0.75, 1.5, 3.0, 6.0}) {
       for (double v : {0.5, 1.0}) {
         const double ratio = AchievedRadius(material, on_grass, radius, v) / radius;
-        EXPECT_GT(ratio, 0.95) << name << ", " << radius << " m at " << v << " m/s";
+        EXPECT_GT(ratio, 0.88) << name << ", " << radius << " m at " << v << " m/s";
         EXPECT_LT(ratio, 1.4) << name << ", " << radius << " m at " << v << " m/s";
       }
     }
