@@ -155,8 +155,8 @@ Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen
   // commanded to stand on dirt, it crept 0.26 m in 10 s down a 10-degree
   // incline and 0.16 m across one (0.36 / 0.30 m at 20 degrees), the
   // creep Bullet vehicles are known for. 30 passes leave 2 cm (5 cm at 20
-  // degrees) for ~10 % more time a step; 100 would leave millimetres at
-  // three times the cost.
+  // degrees) for ~7 us more a step (24 -> 31 us on a 250 m world, 33 -> 40
+  // on 2 km); 100 would leave millimetres at about three times the cost.
   m.dynamics.getSolverInfo().m_numIterations = 30;
 
   // Terrain: Bullet centres a heightfield on its bounding box.
