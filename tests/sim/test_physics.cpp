@@ -481,7 +481,7 @@ double ParkedDrift(double deg, bool across) {
 
 TEST(Physics, ParkedOnASlopeItStaysPut) {
   // A skid-steer commanded to stand holds on any slope its tyres grip (dirt,
-  // 0.7: up to 35 degrees): its motors hold the wheels, the tyres the
+  // 0.65: up to 33 degrees): its motors hold the wheels, the tyres the
   // ground. Bullet vehicles are known to creep here (unconverged motor and
   // friction rows leave a little slip every step); this robot crept 0.26 m
   // in 10 s down a 10-degree incline and 0.16 m across one.
