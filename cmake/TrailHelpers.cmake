@@ -16,7 +16,9 @@ endfunction()
 # One GoogleTest executable registered with CTest, test by test.
 function(trail_add_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
-  add_executable(${name} ${ARG_SOURCES})
+  # crash_stack.cpp: a crash's stack in the test's output (it has no tests).
+  add_executable(${name} ${ARG_SOURCES} ${PROJECT_SOURCE_DIR}/tests/crash_stack.cpp)
+  set_target_properties(${name} PROPERTIES ENABLE_EXPORTS ON)
   trail_target_defaults(${name})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
