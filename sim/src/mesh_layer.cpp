@@ -108,7 +108,10 @@ constexpr float kCanopyOnly = 100.0f;     // m: far canopies without trunks beyo
 // cell's box) beyond which the next coarser mesh is drawn, and beyond which
 // nothing is. Grass only near the camera; trees out to the haze.
 // lod3 (trees only): beyond it a cell's crowns merge into one lumpy canopy
-// and each trunk is a three-sided prism.
+// and each trunk is a three-sided prism. From 25 m rather than 35: the
+// crowns of 25-35 m cost a 640x480 forest frame ~2 M instructions of ~140 M;
+// from 20 m they would save 5 M, but the merged canopies (lit as a stand's
+// sunlit top) then show paler than the crowns' shaded sides beside them.
 struct Group {
   float cell, lod1, lod2, lod3, max;
   bool closed;  // every mesh of the group is closed: back faces can go
@@ -117,7 +120,7 @@ constexpr Group kGroups[] = {
     {8, 1, 8, 1e9f, 12, false},          // 0: short grass tufts
     {16, 3, 25, 1e9f, 35, false},        // 1: tall grass
     {16, 8, 20, 1e9f, 110, true},        // 2: bushes, rocks
-    {8, 4, 15, 35, 400, true},           // 3: trees
+    {8, 4, 15, 25, 400, true},           // 3: trees
     {32, 400, 400, 1e9f, 400, false},    // 4: logs, branches, the bridge, props, anything else
 };
 
@@ -188,7 +191,9 @@ MeshLayer::MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir,
     : world_(world), sun_dir_(sun_dir), daylight_(day) {
   for (int v = 0; v < 8; ++v)
     programs_[v] = gl::Link(kMeshVs, kMeshFs,
-                            (std::string(gl::ShadowDefines(v)) + (v & 4 ? "#define GRAIN_PER_VERTEX\n" : "")).c_str());
+                            (std::string(gl::ShadowDefines(v)) + (v & 4 ? "#define GRAIN_PER_VERTEX\n" : "") +
+                             (day.headlights ? "#define HEADLIGHTS\n" : ""))
+                                .c_str());
   const auto& names = world.asset_names();
   const auto builtin = worlds::BuiltinAssets();
   lods_.assign(names.size(), {});
@@ -309,15 +314,25 @@ MeshLayer::~MeshLayer() {
 // (each vertex pushed out to the box, so the outline keeps the crowns'
 // extent), in the crowns' mean colour; each trunk a three-sided prism up to
 // its crown. ~30 triangles for a cell instead of ~25 per tree.
-void MeshLayer::BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& verts,
-                               std::vector<std::uint32_t>& idx) const {
+void MeshLayer::BuildFarCanopy(const Batch& batch, const std::vector<InstanceLight>& lights,
+                               std::vector<BakedVertex>& verts, std::vector<std::uint32_t>& idx) const {
   Eigen::AlignedBox3f crowns;
   Eigen::Vector3f foliage = Eigen::Vector3f::Zero();
   float tint = 0;
   std::uint8_t role = static_cast<std::uint8_t>(SurfaceRole::kFoliageBroadleaf);
-  // Far away, trunks stand in the canopy's shade and the canopy's top in
-  // the sun: the averages of what the full meshes would get.
-  float light_sun = 0.15f, light_sky = 0.45f;
+  // Lit as the trees' own meshes are: trunks with the light at their feet,
+  // the canopy with that near their tops (the cell's means). A fixed
+  // sunlit top (0.8 of the sun, 0.9 of the sky) showed merged canopies
+  // paler than the crowns beside them.
+  float foot_sun = 0, foot_sky = 0, top_sun = 0, top_sky = 0;
+  for (const InstanceLight& il : lights) {
+    foot_sun += il.sun[0];
+    foot_sky += il.sky[0];
+    top_sun += il.sun[1];
+    top_sky += il.sky[1];
+  }
+  const float count = static_cast<float>(std::max<size_t>(lights.size(), 1));
+  float light_sun = foot_sun / count, light_sky = foot_sky / count;
   auto vertex = [&](const Eigen::Vector3f& p, const Eigen::Vector3f& n, const Eigen::Vector3f& albedo, std::uint8_t r,
                     float t) {
     BakedVertex bv;
@@ -363,8 +378,8 @@ void MeshLayer::BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& ver
   const float n = static_cast<float>(batch.instances.size());
   foliage /= n;
   tint /= n;
-  light_sun = 0.8f;
-  light_sky = 0.9f;
+  light_sun = top_sun / count;
+  light_sky = top_sky / count;
   static const Icosahedron ico;
   const Eigen::Vector3f centre = crowns.center(), half = 0.5f * crowns.sizes();
   const auto base = static_cast<std::uint32_t>(verts.size());
@@ -449,7 +464,7 @@ void MeshLayer::Build(Batch& batch) {
     batch.start[l] = static_cast<GLsizei>(idx.size());
     batch.first_vertex[l] = static_cast<GLuint>(verts.size());
     if (l == 3) {
-      if (kGroups[batch.group].lod3 < 1e8f) BuildFarCanopy(batch, verts, idx);
+      if (kGroups[batch.group].lod3 < 1e8f) BuildFarCanopy(batch, lights, verts, idx);
       batch.count[l] = static_cast<GLsizei>(idx.size()) - batch.start[l];
       batch.last_vertex[l] = static_cast<GLuint>(std::max<size_t>(verts.size(), 1) - 1);
       continue;

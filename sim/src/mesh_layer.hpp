@@ -62,6 +62,9 @@ struct MeshDaylight {
   /// The sky's light through a canopy (see the renderer's sky_light).
   Eigen::Vector3f canopy_rgb{0.45f, 0.45f, 0.45f};
   bool winter{false};
+  /// The robot's headlights can be on in this run (else the shaders leave
+  /// them out: llvmpipe evaluates both sides of a branch per vertex).
+  bool headlights{false};
 };
 
 class MeshLayer {
@@ -114,7 +117,8 @@ class MeshLayer {
   // sky's visibility there.
   void Light(BakedVertex& bv, const Eigen::Vector3f& n, Eigen::Vector3f albedo, std::uint8_t role, float tint,
              float sun_visible, float sky_visible) const;
-  void BuildFarCanopy(const Batch& batch, std::vector<BakedVertex>& verts, std::vector<std::uint32_t>& idx) const;
+  void BuildFarCanopy(const Batch& batch, const std::vector<InstanceLight>& lights, std::vector<BakedVertex>& verts,
+                      std::vector<std::uint32_t>& idx) const;
   // Per tree asset: the crown's box at scale 1, mean foliage and bark
   // albedos, foliage role, trunk radius (for the merged far canopy).
   struct CrownInfo {

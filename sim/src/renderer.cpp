@@ -132,7 +132,8 @@ in vec4 v_trail;   // edge distance, s, signed lateral offset, distance beyond a
 in float v_exact;  // 1 where all three vertices are near the trail
 in vec2 v_ir;
 @SHADOW_FS@
-uniform sampler2D u_edges;  // left and right border distances per centreline sample
+uniform sampler2D u_edges;  // left and right border distances per centreline sample, over u_edge_scale
+uniform float u_edge_scale;
 uniform float u_spacing;
 uniform int u_points;
 uniform sampler2D u_noise;
@@ -149,7 +150,7 @@ void main() {
     float g = clamp(v_trail.y / u_spacing, 0.0, float(u_points - 1));
     int i = min(int(g), u_points - 2);
     vec4 ab = texelFetch(u_edges, ivec2(i & 4095, i >> 12), 0);
-    vec2 e = mix(ab.xy, ab.zw, g - float(i));
+    vec2 e = mix(ab.xy, ab.zw, g - float(i)) * u_edge_scale;
     tread = v_trail.w <= 0.0 && (v_trail.z >= 0.0 ? v_trail.z <= e.x : -v_trail.z <= e.y);
   } else {
     tread = v_trail.x < 0.0;
@@ -244,12 +245,15 @@ void main() {
 }
 )";
 
+// The sky is drawn as a fan over the part of the view where it can show
+// (SkyRegion: u_corners, normalised device coordinates).
 const char* kSkyVs = R"(#version 330 core
 uniform mat4 u_inv_view_proj;
 uniform vec3 u_eye;
+uniform vec2 u_corners[5];
 out vec3 v_ray;
 void main() {
-  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2)) * 2.0 - 1.0;
+  vec2 p = u_corners[gl_VertexID];
   vec4 far_point = u_inv_view_proj * vec4(p, 1.0, 1.0);
   v_ray = far_point.xyz / far_point.w - u_eye;
   gl_Position = vec4(p, 1.0, 1.0);
@@ -601,7 +605,13 @@ vec3 sky_light(float sky) {
 
 // The robot's headlights, per vertex, spliced where a vertex shader says
 // @HEADLIGHT@: a cone with a soft edge, cosine on the surface, 1 / r^2.
-constexpr const char* kHeadlight = R"(uniform int u_head_on;
+// Compiled in only where a run can switch them on (HEADLIGHTS): llvmpipe
+// evaluates both sides of a branch, so a run without them would pay for
+// the cone per vertex (~1-2 M instructions a 640x480 frame).
+constexpr const char* kHeadlight = R"(#ifndef HEADLIGHTS
+vec3 headlight(vec3 p, vec3 n) { return vec3(0.0); }
+#else
+uniform int u_head_on;
 uniform vec3 u_head_pos;
 uniform vec3 u_head_dir;
 uniform vec3 u_head_rgb;
@@ -614,6 +624,7 @@ vec3 headlight(vec3 p, vec3 n) {
   float spot = smoothstep(u_head_cone.y, u_head_cone.x, dot(l, u_head_dir));
   return u_head_rgb * (spot * max(dot(n, -l), 0.0) / r2);
 }
+#endif
 )";
 
 static GLuint Compile(GLenum type, const char* raw, const char* defines) {
@@ -674,6 +685,44 @@ bool BoxInFrustum(const Eigen::Matrix4f& m, const Eigen::Vector3f& lo, const Eig
 
 }  // namespace gl
 
+// The part of a view where the sky can show, as a convex polygon in
+// normalised device coordinates (none, or 3-5 corners). Terrain at least
+// `min_z` high is drawn out to `reach` (the far plane or the terrain's edge,
+// whichever is nearer), so a ray from `eye` falling more steeply than
+// (eye z - min_z) / reach meets ground before it gets there. The ray to a
+// point p of the far plane is affine in p, so its z is too; against the
+// ray's longest length over the view (at a corner) that bound is a half
+// plane, which cuts the view's square. On llvmpipe every pixel the sky's
+// draw covers costs a depth test even where the ground hides it (~6 M
+// instructions a 640x480 forest frame).
+std::vector<Eigen::Vector2f> SkyRegion(const Eigen::Matrix4f& view_proj, const Eigen::Vector3f& eye, float min_z,
+                                       float reach) {
+  const std::vector<Eigen::Vector2f> square = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  const float drop = std::max(eye.z() - min_z, 0.0f);
+  if (!(reach > 0) || drop >= reach) return square;
+  const Eigen::Matrix4f inv = view_proj.inverse();
+  auto ray = [&](const Eigen::Vector2f& p) {
+    const Eigen::Vector4f q = inv * Eigen::Vector4f(p.x(), p.y(), 1, 1);
+    return Eigen::Vector3f(q.head<3>() / q.w() - eye);
+  };
+  float longest = 0;
+  for (const auto& c : square) longest = std::max(longest, ray(c).norm());
+  // Sky possible where ray z >= -sin(steepest) x longest (a superset of
+  // ray z / |ray| >= -sin(steepest)); ray z = a x + b y + c.
+  const float c = ray({0, 0}).z(), a = ray({1, 0}).z() - c, b = ray({0, 1}).z() - c;
+  const float bound = drop / std::max(reach, 1e-3f) * longest;
+  auto side = [&](const Eigen::Vector2f& p) { return a * p.x() + b * p.y() + c + bound; };
+  std::vector<Eigen::Vector2f> out;
+  for (size_t i = 0; i < square.size(); ++i) {
+    const Eigen::Vector2f& p = square[i];
+    const Eigen::Vector2f& q = square[(i + 1) % square.size()];
+    const float sp = side(p), sq = side(q);
+    if (sp >= 0) out.push_back(p);
+    if ((sp >= 0) != (sq >= 0)) out.push_back(p + (q - p) * (sp / (sp - sq)));
+  }
+  return out.size() >= 3 ? out : std::vector<Eigen::Vector2f>{};
+}
+
 struct Renderer::Impl {
   LightSpec light;
   Eigen::Isometry3d headlight_pose{Eigen::Isometry3d::Identity()};
@@ -686,6 +735,7 @@ struct Renderer::Impl {
   GLuint sky_cube{0};  // the sky's radiance at exposure 1 by direction
   void BakeSky();
   float trail_spacing{1};
+  float edge_scale{1};  // m: the widest border distance (the edge texture's 1)
   int trail_points{0};
   GLuint ibo[kLevels]{};
   std::array<GLsizei, kParts> index_start[kLevels]{}, index_count[kLevels]{};
@@ -747,6 +797,7 @@ struct Renderer::Impl {
   std::vector<Visible> visible;
   // What fine tiles are built from.
   const worlds::World* world_{nullptr};
+  float terrain_min_z{0};  // the lowest heightfield vertex (m)
   std::vector<unsigned char> noise_;
   worlds::World::TrailField field_;
   std::vector<float> arc_length_;
@@ -899,6 +950,7 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, std::vector<unsigned
   world_ = &world;
   noise_ = std::move(noise);
   const auto& hf = world.terrain();
+  terrain_min_z = hf.min_height();
   field_ = world.ComputeTrailField(kTrailFieldRadius);
   // Arc length of the nearest trail point for every vertex, for its
   // section's albedos.
@@ -1042,7 +1094,10 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   impl_->light = light;
   impl_->sky = ResolveLight(light);
   impl_->appearance = world.spec().appearance;
-  for (int v = 0; v < 4; ++v) impl_->terrain_programs[v] = gl::Link(kTerrainVs, kTerrainFs, gl::ShadowDefines(v));
+  const bool headlights = light.headlights && light.headlight_intensity > 0;
+  for (int v = 0; v < 4; ++v)
+    impl_->terrain_programs[v] = gl::Link(
+        kTerrainVs, kTerrainFs, (std::string(gl::ShadowDefines(v)) + (headlights ? "#define HEADLIGHTS\n" : "")).c_str());
   impl_->sky_program = gl::Link(kSkyVs, kSkyFs);
   glGenVertexArrays(1, &impl_->sky_vao);
   impl_->BakeSky();
@@ -1056,22 +1111,31 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   // The trail's ragged border distances: texel i holds (left, right) at
-  // sample i and at sample i + 1, so one fetch serves a fragment.
+  // sample i and at sample i + 1, so one fetch serves a fragment. In 8 bits
+  // of the widest distance (3 mm steps for a 0.85 m half width): on
+  // llvmpipe the fetch of four floats cost ~2 M instructions more a 640x480
+  // frame.
   {
     const auto& trail = world.trail();
     const int n = static_cast<int>(trail.points().size());
     const int rows = (n + kEdgeTextureWidth - 1) / kEdgeTextureWidth;
-    std::vector<float> edges(static_cast<size_t>(rows) * kEdgeTextureWidth * 4, 0.0f);
+    std::vector<std::array<double, 4>> samples(static_cast<size_t>(n));
+    double widest = 1e-3;
     for (int i = 0; i < n; ++i) {
       const auto [left, right] = trail.EdgesAt(i * trail.spacing());
       const auto [left1, right1] = trail.EdgesAt(std::min(i + 1, n - 1) * trail.spacing());
-      const float texel[4] = {static_cast<float>(left), static_cast<float>(right), static_cast<float>(left1),
-                              static_cast<float>(right1)};
-      std::copy(texel, texel + 4, edges.begin() + 4 * static_cast<long>(i));
+      samples[static_cast<size_t>(i)] = {left, right, left1, right1};
+      widest = std::max({widest, left, right});
     }
+    impl_->edge_scale = static_cast<float>(widest);
+    std::vector<std::uint8_t> edges(static_cast<size_t>(rows) * kEdgeTextureWidth * 4, 0);
+    for (size_t i = 0; i < samples.size(); ++i)
+      for (int c = 0; c < 4; ++c)
+        edges[4 * i + static_cast<size_t>(c)] =
+            static_cast<std::uint8_t>(std::lround(std::clamp(samples[i][static_cast<size_t>(c)] / widest, 0.0, 1.0) * 255.0));
     glGenTextures(1, &impl_->edge_texture);
     glBindTexture(GL_TEXTURE_2D, impl_->edge_texture);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, kEdgeTextureWidth, rows, 0, GL_RGBA, GL_FLOAT, edges.data());
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, kEdgeTextureWidth, rows, 0, GL_RGBA, GL_UNSIGNED_BYTE, edges.data());
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     impl_->trail_spacing = static_cast<float>(trail.spacing());
@@ -1096,6 +1160,7 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   daylight.sky_rgb = impl_->sky.ambient_rgb.cast<float>();
   daylight.canopy_rgb = impl_->CanopyRgb();
   daylight.winter = impl_->winter;
+  daylight.headlights = headlights;
   impl_->meshes = std::make_unique<MeshLayer>(world, impl_->sun_dir_, daylight);
   impl_->BuildCasterShade();
 }
@@ -1503,6 +1568,7 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
     glBindTexture(GL_TEXTURE_2D, m.edge_texture);
     glUniform1i(glGetUniformLocation(prog, "u_edges"), 1);
     glUniform1f(glGetUniformLocation(prog, "u_spacing"), m.trail_spacing);
+    glUniform1f(glGetUniformLocation(prog, "u_edge_scale"), m.edge_scale);
     glUniform1i(glGetUniformLocation(prog, "u_points"), m.trail_points);
     glActiveTexture(GL_TEXTURE0);
     glUniform3fv(glGetUniformLocation(prog, "u_sun_dir"), 1, sun.data());
@@ -1645,8 +1711,20 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
   glBindTexture(GL_TEXTURE_CUBE_MAP, m.sky_cube);
   glUniform1i(glGetUniformLocation(m.sky_program, "u_sky"), 4);
   glActiveTexture(GL_TEXTURE0);
-  glBindVertexArray(m.sky_vao);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  // Out to the far plane or the terrain's edge, whichever is nearer.
+  const worlds::Heightfield& hf = m.world_->terrain();
+  const Eigen::Vector2f lo = hf.origin().cast<float>();
+  const Eigen::Vector2f hi = lo + Eigen::Vector2f(static_cast<float>((hf.nx() - 1) * hf.cell()),
+                                                  static_cast<float>((hf.ny() - 1) * hf.cell()));
+  const float to_edge = std::min({eye.x() - lo.x(), hi.x() - eye.x(), eye.y() - lo.y(), hi.y() - eye.y()});
+  const std::vector<Eigen::Vector2f> region =
+      SkyRegion(view_proj, eye, m.terrain_min_z, std::min(static_cast<float>(far_m), to_edge));
+  if (!region.empty()) {
+    glUniform2fv(glGetUniformLocation(m.sky_program, "u_corners"), static_cast<GLsizei>(region.size()),
+                 region.front().data());
+    glBindVertexArray(m.sky_vao);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, static_cast<GLsizei>(region.size()));
+  }
 
   glBindVertexArray(0);
   glDepthMask(GL_TRUE);

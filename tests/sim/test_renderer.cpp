@@ -260,6 +260,40 @@ TEST(Renderer, NoCracksBetweenLevelsOfDetail) {
   EXPECT_EQ(sky_pixels, 0);
 }
 
+// The sky is drawn only where it can show (above the steepest ray that
+// could miss the ground): no pixel may keep what the previous view left in
+// the framebuffer, wherever the camera looks, in a hilly world and at its
+// trail's ends (near the terrain's edge).
+TEST(Renderer, EveryPixelIsDrawnWhereverTheViewLooks) {
+  Scenario sc = RendererScenario();
+  sc.world.terrain.undulation_amplitude_m = 4.0;
+  sc.world.terrain.undulation_wavelength_m = 60;
+  const worlds::World world = worlds::World::Generate(sc.world);
+  Renderer renderer(world, sc.light);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  auto view = [&](double s, double pitch_deg, double turn_deg) {
+    CameraSpec cam = sc.camera;
+    cam.pitch_deg = pitch_deg;
+    const Eigen::Isometry3d turn(Eigen::AngleAxisd(turn_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+    return PoseOnTrail(world, s) * turn * CameraMount(cam);
+  };
+  const double end = world.trail().length() - 0.5;
+  int compared = 0;
+  for (const double s : {0.5, 40.0, 95.0, 150.0, end})
+    for (const double turn : {0.0, 180.0})
+      for (const double pitch : {89.0, 45.0, 18.0, 5.0, 0.0, -10.0, -60.0}) {
+        // Once after a view of the sky, once after one of the ground.
+        renderer.Render(view(s, -80, 0), k, sc.camera.near_m, sc.camera.far_m);
+        const RenderedView after_sky = renderer.Render(view(s, pitch, turn), k, sc.camera.near_m, sc.camera.far_m);
+        renderer.Render(view(s, 89, 0), k, sc.camera.near_m, sc.camera.far_m);
+        const RenderedView after_ground = renderer.Render(view(s, pitch, turn), k, sc.camera.near_m, sc.camera.far_m);
+        ASSERT_EQ(cv::norm(after_sky.bgr, after_ground.bgr, cv::NORM_INF), 0.0)
+            << "s " << s << " pitch " << pitch << " turn " << turn;
+        ++compared;
+      }
+  EXPECT_EQ(compared, 70);
+}
+
 TEST(Renderer, SameViewSameImage) {
   const Scenario sc = RendererScenario();
   const worlds::World world = worlds::World::Generate(sc.world);
