@@ -6,8 +6,10 @@ world:
   sections: [{type: mixed, length_m: 320, material: dirt}]
 light: {sun_azimuth_deg: 90, sun_elevation_deg: 8}
 # Expected of the current trackers, with a margin (measured on this build:
-# 72.1 m to the first failure, 299.0 m on its own in all,
-# 16.7 interventions per km, median overlap 0.902).
+# 72.1 m to the first failure, 297.0 m on its own in all, 20.2 interventions
+# per km, median overlap 0.895; on the build before, whose sky covered the
+# whole view and whose far canopies began at 35 m: 72.1 m, 299.0 m, 16.7,
+# 0.902).
 expect:
   autonomous_distance_m: {min: 55}
   total_autonomous_distance_m: {min: 270}
