@@ -110,8 +110,9 @@ constexpr float kCanopyOnly = 100.0f;     // m: far canopies without trunks beyo
 // lod3 (trees only): beyond it a cell's crowns merge into one lumpy canopy
 // and each trunk is a three-sided prism. From 25 m rather than 35: the
 // crowns of 25-35 m cost a 640x480 forest frame ~2 M instructions of ~140 M;
-// from 20 m they would save 5 M, but the merged canopies (lit as a stand's
-// sunlit top) then show paler than the crowns' shaded sides beside them.
+// from 20 m they would save 5 M, but the merged canopies (smooth blobs
+// that fill the gaps between crowns) then show paler than the crowns
+// beside them.
 struct Group {
   float cell, lod1, lod2, lod3, max;
   bool closed;  // every mesh of the group is closed: back faces can go
