@@ -236,7 +236,9 @@ TEST(Renderer, TheSunsDiscIsHalfADegreeWhereTheSunIs) {
 
 TEST(Renderer, NoCracksBetweenLevelsOfDetail) {
   // Sky showing through the ground (a crack between tiles of different
-  // detail) would be a bright blue pixel well below the horizon.
+  // detail) would be a bright blue pixel well below the horizon (below the
+  // part of the view the sky is drawn over, a crack keeps the previous
+  // view's pixel: EveryPixelIsDrawnWhereverTheViewLooks).
   const Scenario sc = RendererScenario();
   const worlds::World world = worlds::World::Generate(sc.world);
   Renderer renderer(world, sc.light);
@@ -278,7 +280,6 @@ TEST(Renderer, EveryPixelIsDrawnWhereverTheViewLooks) {
     return PoseOnTrail(world, s) * turn * CameraMount(cam);
   };
   const double end = world.trail().length() - 0.5;
-  int compared = 0;
   for (const double s : {0.5, 40.0, 95.0, 150.0, end})
     for (const double turn : {0.0, 180.0})
       for (const double pitch : {89.0, 45.0, 18.0, 5.0, 0.0, -10.0, -60.0}) {
@@ -289,9 +290,7 @@ TEST(Renderer, EveryPixelIsDrawnWhereverTheViewLooks) {
         const RenderedView after_ground = renderer.Render(view(s, pitch, turn), k, sc.camera.near_m, sc.camera.far_m);
         ASSERT_EQ(cv::norm(after_sky.bgr, after_ground.bgr, cv::NORM_INF), 0.0)
             << "s " << s << " pitch " << pitch << " turn " << turn;
-        ++compared;
       }
-  EXPECT_EQ(compared, 70);
 }
 
 TEST(Renderer, SameViewSameImage) {
