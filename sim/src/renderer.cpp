@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -1742,10 +1743,15 @@ RenderedView Renderer::ReadBack(int width, int height, double near_m, double far
   // a quarter of what cv::mixChannels took).
   RenderedView view;
   cv::cvtColor(rgba, view.bgr, cv::COLOR_RGBA2BGR);
-  cv::Mat& alpha = m.alpha;
-  cv::extractChannel(rgba, alpha, 3);
-  if (with_depth) cv::bitwise_and(alpha, cv::Scalar(127), view.sun_ir);
-  cv::compare(alpha, cv::Scalar(128), view.trail_mask, cv::CMP_GE);
+  if (with_depth) {
+    cv::Mat& alpha = m.alpha;
+    cv::extractChannel(rgba, alpha, 3);
+    cv::bitwise_and(alpha, cv::Scalar(127), view.sun_ir);
+  }
+  // The mask straight from the pixels read as int32: the alpha's top bit is
+  // the sign (half the time of extracting the alpha first).
+  static_assert(std::endian::native == std::endian::little, "the alpha is each int32's top byte");
+  cv::compare(cv::Mat(height, width, CV_32SC1, rgba.data), cv::Scalar(0), view.trail_mask, cv::CMP_LT);
   if (with_depth) {
     // Window depth back to the distance along the optical axis (m); the
     // far plane (sky) reads 0.
