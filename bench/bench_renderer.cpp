@@ -3,6 +3,8 @@
 // its trees, bushes and grass.
 #include <benchmark/benchmark.h>
 
+#include <stdexcept>
+
 #include "trail/sim/camera.hpp"
 #include "trail/sim/camera_effects.hpp"
 #include "trail/sim/fisheye.hpp"
@@ -20,6 +22,13 @@ trail::sim::Scenario ScenarioOf(int kind) {
   return scenario;
 }
 
+// Every run of a renderer benchmark draws the same frames: the first
+// kWalkFrames poses, 100 m of trail (five minutes of a forest view at
+// 12 ms). With a time-based iteration count a faster build or a faster
+// phase of the machine walked farther and drew other places, and a short
+// run (Google Benchmark's default 0.5 s) only the first ~10 m.
+constexpr int kWalkFrames = 400;
+
 // The vehicle on the trail every 0.25 m.
 std::vector<Eigen::Isometry3d> VehiclePoses(const trail::worlds::World& world) {
   std::vector<Eigen::Isometry3d> poses;
@@ -29,6 +38,8 @@ std::vector<Eigen::Isometry3d> VehiclePoses(const trail::worlds::World& world) {
     X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     poses.push_back(X_WV);
   }
+  if (poses.size() < static_cast<size_t>(kWalkFrames))
+    throw std::runtime_error("bench_renderer: the trail is shorter than the benchmarks' walk");
   return poses;
 }
 
@@ -69,6 +80,7 @@ BENCHMARK(BM_Render)
     ->Args({320, 240, 0})
     ->Args({640, 480, 1})
     ->Args({320, 240, 1})
+    ->Iterations(kWalkFrames)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime();
@@ -143,7 +155,11 @@ BENCHMARK(BM_Fisheye)
     ->ArgNames({"world", "far", "face"})
     ->Args({0, 60, 288})
     ->Args({1, 60, 288})
-    ->Args({1, 100, 384})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+    ->Args({1, 100, 384})
+    ->Iterations(kWalkFrames)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 
 // The stereo pair as the bed renders it at each of its frames: both lenses'
 // cube faces in one batch (ten views), then both remaps.
@@ -164,7 +180,14 @@ void BM_FisheyePair(benchmark::State& state) {
   }
   state.SetLabel(state.range(0) == 0 ? "field (default)" : "forest");
 }
-BENCHMARK(BM_FisheyePair)->ArgNames({"world"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_FisheyePair)
+    ->ArgNames({"world"})
+    ->Arg(0)
+    ->Arg(1)
+    ->Iterations(kWalkFrames)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 
 }  // namespace
 
@@ -197,6 +220,14 @@ void BM_KinectPair(benchmark::State& state) {
   state.counters["valid"] = valid / (2.0 * static_cast<double>(state.iterations()));
   state.SetLabel(state.range(0) == 0 ? "field (default)" : "forest");
 }
-BENCHMARK(BM_KinectPair)->ArgNames({"world", "w"})->Args({0, 320})->Args({1, 320})->Args({1, 640})->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+BENCHMARK(BM_KinectPair)
+    ->ArgNames({"world", "w"})
+    ->Args({0, 320})
+    ->Args({1, 320})
+    ->Args({1, 640})
+    ->Iterations(kWalkFrames)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
 
 }  // namespace
