@@ -23,8 +23,8 @@ trail::sim::Scenario ScenarioOf(int kind) {
 }
 
 // Every run of a renderer benchmark draws the same frames: the first
-// kWalkFrames poses, 100 m of trail (five minutes of a forest view at
-// 12 ms). With a time-based iteration count a faster build or a faster
+// kWalkFrames poses, 100 m of trail (about five seconds of a forest view
+// at 12 ms a frame). With a time-based iteration count a faster build or
 // phase of the machine walked farther and drew other places, and a short
 // run (Google Benchmark's default 0.5 s) only the first ~10 m.
 constexpr int kWalkFrames = 400;

@@ -1749,7 +1749,8 @@ RenderedView Renderer::ReadBack(int width, int height, double near_m, double far
     cv::bitwise_and(alpha, cv::Scalar(127), view.sun_ir);
   }
   // The mask straight from the pixels read as int32: the alpha's top bit is
-  // the sign (half the time of extracting the alpha first).
+  // the sign (0.07-0.09 ms at 640x480 against 0.11-0.16 extracting the
+  // alpha first).
   static_assert(std::endian::native == std::endian::little, "the alpha is each int32's top byte");
   cv::compare(cv::Mat(height, width, CV_32SC1, rgba.data), cv::Scalar(0), view.trail_mask, cv::CMP_LT);
   if (with_depth) {
