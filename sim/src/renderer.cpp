@@ -24,12 +24,23 @@ namespace {
 constexpr int kTileCells = 32;                  // cells per tile side
 constexpr int kTileVerts = kTileCells + 1;      // vertices per tile side
 constexpr int kGridVerts = kTileVerts * kTileVerts;
+// Then skirt vertices: a row below each of the tile's four sides and below
+// its two midlines (between quadrants of different levels).
+constexpr int kSkirtRows = 6;
+constexpr int kAllVerts = kGridVerts + kSkirtRows * kTileVerts;
 constexpr int kLevels = 6;                      // strides 1, 2, 4, 8, 16, 32
 constexpr float kFullDetailRange = 3.5f;        // m; each level doubles it
 constexpr int kNoiseSize = 256;                 // texels per side of the noise texture
+constexpr int kNoiseLayers = 9;                 // its mip levels 0..8 (256 .. 1 texels a side)
 constexpr float kSkirtDepth = 0.5f;             // hides cracks between levels (m)
 constexpr double kTrailFieldRadius = 6.0;       // m
-constexpr float kExactRange = 2.5f;             // m from the centreline
+// The border per fragment where a triangle's corners all lie this near the
+// centreline (m): 5 m, so that the 2-8 m cells of far terrain that straddle
+// the border are exact too (at 2.5 m their per-vertex border showed the far
+// trail as steps). It costs nothing: llvmpipe runs both sides of the
+// shader's branch. Within kTrailFieldRadius: s and the offset hold at every
+// corner.
+constexpr float kExactRange = 5.0f;
 constexpr int kEdgeTextureWidth = 4096;         // texels per row of the border texture (2^12)
 constexpr int kCoarse = 4;                      // fine tiles per coarse tile side
 constexpr int kCovered = 1000;                  // level_of: drawn by the other tile set
@@ -137,7 +148,7 @@ uniform sampler2D u_edges;  // left and right border distances per centreline sa
 uniform float u_edge_scale;
 uniform float u_spacing;
 uniform int u_points;
-uniform sampler2D u_noise;
+uniform sampler2DArray u_noise_layers;  // mip level k in layer k (MakeNoiseLayers)
 uniform float u_contrast;
 layout(location = 0) out vec4 o_color;
 void main() {
@@ -156,7 +167,7 @@ void main() {
   } else {
     tread = v_trail.x < 0.0;
   }
-  vec4 fine = textureLod(u_noise, v_uv, v_lod) * 2.0 - 1.0;  // ~0.4 m grain
+  vec4 fine = texture(u_noise_layers, vec3(v_uv, v_lod)) * 2.0 - 1.0;  // ~0.4 m grain
   vec3 colour = tread ? v_tread.rgb * (1.0 + v_tread.w * fine.g) : v_border.rgb * (1.0 + v_border.w * fine.r);
 #ifdef ANY_SHADOW
   float vis = shadow_visible();
@@ -315,6 +326,54 @@ std::vector<unsigned char> MakeNoiseTexture() {
   return texels;
 }
 
+// The noise's mip levels for per-fragment lookups, each scaled back up to
+// the full size (bilinear, wrapping) as one layer of a 2D array texture: a
+// shader picks the layer for its own level of detail (the level
+// GL_LINEAR_MIPMAP_NEAREST would choose) and filters within it. On llvmpipe
+// a lookup at an explicit level computes every fragment's level sizes and
+// offsets apart and gathers from them; a layer index is one offset. A
+// 640x480 frame took 8-12 % less wall time so (interleaved runs: field
+// 9.36 -> 8.42 ms, forest 11.0 -> 9.6 ms with the quadrant levels below),
+// though callgrind counted only ~5 % fewer instructions: the rest was
+// memory traffic it does not see. The images differ from the mipmapped
+// lookup's by at most 2 of 255 (the layers' re-interpolation).
+// Level k is the 2x2 box average of level k - 1, as glGenerateMipmap makes.
+std::vector<unsigned char> MakeNoiseLayers(const std::vector<unsigned char>& base) {
+  const size_t layer_bytes = static_cast<size_t>(kNoiseSize) * kNoiseSize * 4;
+  std::vector<unsigned char> layers(layer_bytes * kNoiseLayers);
+  std::copy(base.begin(), base.end(), layers.begin());
+  std::vector<double> level(base.begin(), base.end());
+  for (int k = 1, n = kNoiseSize / 2; k < kNoiseLayers; ++k, n /= 2) {
+    std::vector<double> next(static_cast<size_t>(n) * n * 4);
+    const int m = 2 * n;  // the finer level's size
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+        for (int c = 0; c < 4; ++c) {
+          auto at = [&](int xi, int yi) { return level[(static_cast<size_t>(yi) * m + xi) * 4 + c]; };
+          next[(static_cast<size_t>(y) * n + x) * 4 + c] =
+              0.25 * (at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) + at(2 * x + 1, 2 * y + 1));
+        }
+    level = std::move(next);
+    unsigned char* out = layers.data() + layer_bytes * k;
+    for (int y = 0; y < kNoiseSize; ++y)
+      for (int x = 0; x < kNoiseSize; ++x) {
+        // The base texel's centre in this level's texels.
+        const double u = (x + 0.5) * n / kNoiseSize - 0.5, v = (y + 0.5) * n / kNoiseSize - 0.5;
+        const double fu = std::floor(u), fv = std::floor(v), tu = u - fu, tv = v - fv;
+        const int x0 = (static_cast<int>(fu) % n + n) % n, y0 = (static_cast<int>(fv) % n + n) % n;
+        const int x1 = (x0 + 1) % n, y1 = (y0 + 1) % n;
+        for (int c = 0; c < 4; ++c) {
+          auto at = [&](int xi, int yi) { return level[(static_cast<size_t>(yi) * n + xi) * 4 + c]; };
+          const double value =
+              (at(x0, y0) * (1 - tu) + at(x1, y0) * tu) * (1 - tv) + (at(x0, y1) * (1 - tu) + at(x1, y1) * tu) * tv;
+          out[(static_cast<size_t>(y) * kNoiseSize + x) * 4 + c] =
+              static_cast<unsigned char>(std::clamp(std::lround(value), 0L, 255L));
+        }
+      }
+  }
+  return layers;
+}
+
 struct Vertex {
   float pos[3];
   float normal[3];
@@ -354,15 +413,20 @@ std::array<float, 3> SampleNoise(const std::vector<unsigned char>& texels, doubl
 }
 
 // Index list for one tile at stride 2^level: grid triangles split along the
-// (i+1, j)-(i, j+1) diagonal like the heightfield, then a skirt for each of
-// the four sides (bottom, top, left, right), drawn only where the neighbour
-// across that side has another level of detail (the only place a crack can
-// open).
+// (i+1, j)-(i, j+1) diagonal like the heightfield, then skirts, drawn only
+// where the neighbour across a side has another level of detail (the only
+// place a crack can open).
 // Parts of a tile's index list: the grid's four quadrants (x, then y),
-// culled one by one where a tile is near (its triangles are dense there),
-// then the skirts of sides 0..3.
+// culled one by one where a tile is near (its triangles are dense there)
+// and each at its own level in a fine tile; the skirts of the tile's sides
+// 0..3 (bottom, top, left, right), for a tile drawn at one level; then each
+// quadrant's skirts of its sides 0..3 (on the tile's border or a midline).
 constexpr int kQuadrants = 4;
-constexpr int kParts = kQuadrants + 4;
+constexpr int kHalf = kTileCells / 2;
+constexpr int kQuadrantSkirts = kQuadrants + 4;  // part of quadrant q's side: + 4 q + side
+constexpr int kParts = kQuadrantSkirts + 4 * kQuadrants;
+constexpr int kQuadrantLevels = 5;  // a fine tile's quadrants: strides up to kHalf
+
 struct TileIndexList {
   std::vector<GLuint> idx;
   std::array<GLsizei, kParts> start{}, count{};
@@ -372,7 +436,6 @@ TileIndexList TileIndices(int stride) {
   TileIndexList out;
   auto& idx = out.idx;
   auto g = [](int i, int j) { return static_cast<GLuint>(j * kTileVerts + i); };
-  constexpr int kHalf = kTileCells / 2;
   for (int q = 0; q < kQuadrants; ++q) {
     out.start[q] = static_cast<GLsizei>(idx.size());
     // A stride wider than a quadrant: the whole grid in the first.
@@ -387,25 +450,40 @@ TileIndexList TileIndices(int stride) {
     }
     out.count[q] = static_cast<GLsizei>(idx.size()) - out.start[q];
   }
-  // Skirt vertices follow the grid: bottom row, top row, left column, right
-  // column, kTileVerts each, hanging kSkirtDepth below their border vertex.
-  auto skirt = [](int side, int k) { return static_cast<GLuint>(kGridVerts + side * kTileVerts + k); };
-  auto border = [g](int side, int k) {
-    switch (side) {
+  // Skirt vertices follow the grid: below the bottom row, the top row, the
+  // left column, the right column, the middle row and the middle column,
+  // kTileVerts each, hanging kSkirtDepth below their grid vertex.
+  // Line 0..5 as that order; a skirt along line `line` from k0 to k1.
+  auto grid_on = [g](int line, int k) {
+    switch (line) {
       case 0: return g(k, 0);
       case 1: return g(k, kTileCells);
       case 2: return g(0, k);
-      default: return g(kTileCells, k);
+      case 3: return g(kTileCells, k);
+      case 4: return g(k, kHalf);
+      default: return g(kHalf, k);
     }
   };
-  for (int side = 0; side < 4; ++side) {
-    out.start[kQuadrants + side] = static_cast<GLsizei>(idx.size());
-    for (int k = 0; k < kTileCells; k += stride) {
-      const GLuint a = border(side, k), b = border(side, k + stride);
-      const GLuint sa = skirt(side, k), sb = skirt(side, k + stride);
+  auto skirt = [&](int part, int line, int k0, int k1) {
+    out.start[part] = static_cast<GLsizei>(idx.size());
+    for (int k = k0; k < k1; k += stride) {
+      const GLuint a = grid_on(line, k), b = grid_on(line, k + stride);
+      const GLuint sa = static_cast<GLuint>(kGridVerts + line * kTileVerts + k);
+      const GLuint sb = static_cast<GLuint>(kGridVerts + line * kTileVerts + k + stride);
       idx.insert(idx.end(), {a, b, sa, b, sb, sa});
     }
-    out.count[kQuadrants + side] = static_cast<GLsizei>(idx.size()) - out.start[kQuadrants + side];
+    out.count[part] = static_cast<GLsizei>(idx.size()) - out.start[part];
+  };
+  for (int side = 0; side < 4; ++side) skirt(kQuadrants + side, side, 0, kTileCells);
+  if (stride <= kHalf) {
+    for (int q = 0; q < kQuadrants; ++q) {
+      const int qx = q % 2, qy = q / 2;
+      const int i0 = qx * kHalf, j0 = qy * kHalf;
+      skirt(kQuadrantSkirts + 4 * q + 0, qy == 0 ? 0 : 4, i0, i0 + kHalf);  // bottom
+      skirt(kQuadrantSkirts + 4 * q + 1, qy == 0 ? 4 : 1, i0, i0 + kHalf);  // top
+      skirt(kQuadrantSkirts + 4 * q + 2, qx == 0 ? 2 : 5, j0, j0 + kHalf);  // left
+      skirt(kQuadrantSkirts + 4 * q + 3, qx == 0 ? 5 : 3, j0, j0 + kHalf);  // right
+    }
   }
   return out;
 }
@@ -732,21 +810,22 @@ struct Renderer::Impl {
   void SetHeadlightUniforms(GLuint program, float exposure) const;
   SkyLight sky;  // resolved once: the sun is fixed for a run
   worlds::AppearanceSpec appearance;
-  GLuint terrain_programs[4]{}, sky_program{0}, sky_vao{0}, noise_texture{0}, edge_texture{0};
+  GLuint terrain_programs[4]{}, sky_program{0}, sky_vao{0}, noise_layers{0}, edge_texture{0};
   GLuint sky_cube{0};  // the sky's radiance at exposure 1 by direction
   void BakeSky();
   float trail_spacing{1};
   float edge_scale{1};  // m: the widest border distance (the edge texture's 1)
   int trail_points{0};
-  GLuint ibo[kLevels]{};
+  GLuint ibo{0};  // every level's tile indices (index_start: where each part begins)
   std::array<GLsizei, kParts> index_start[kLevels]{}, index_count[kLevels]{};
   // Fine tiles (kTileCells cells a side; vao 0 until built) and coarse
   // tiles (kCoarse x kCoarse fine tiles each, every kCoarse-th vertex).
   int tiles_x{0}, tiles_y{0}, coarse_x{0}, coarse_y{0};
   std::vector<Tile> tiles, coarse;
-  // Per tile, this frame: its level of detail, -1 when not drawn, kCovered
-  // when a coarse tile stands for it (or, for a coarse tile, when its fine
-  // tiles are drawn instead).
+  // This frame's level of detail of each fine tile's quadrants (kQuadrants
+  // a tile) and of each coarse tile: -1 when not drawn, kCovered when a
+  // coarse tile stands for the fine one (or, for a coarse tile, when its
+  // fine tiles are drawn instead).
   std::vector<int> level_of, coarse_level_of;
   struct Framebuffer {
     int width{0}, height{0}, slot{0};
@@ -892,7 +971,7 @@ Vertex Renderer::Impl::VertexAt(int i, int j) const {
 // At level L a coarse tile draws exactly the triangles of its fine tiles at
 // level L + 2 (the same lattice), so switching costs no change in the image.
 Tile Renderer::Impl::MakeTile(int ti, int tj, int step) const {
-  static thread_local std::vector<Vertex> verts(kGridVerts + 4 * kTileVerts);
+  static thread_local std::vector<Vertex> verts(kAllVerts);
   Tile tile;
   float max_sun = 0;
   tile.lo.setConstant(1e30f);
@@ -908,11 +987,16 @@ Tile Renderer::Impl::MakeTile(int ti, int tj, int step) const {
     }
   }
   for (int k = 0; k < kTileVerts; ++k) {
-    const int border[4] = {k, kTileCells * kTileVerts + k, k * kTileVerts, k * kTileVerts + kTileCells};
-    for (int side = 0; side < 4; ++side) {
-      Vertex v = verts[border[side]];
+    const int line[kSkirtRows] = {k,
+                                  kTileCells * kTileVerts + k,
+                                  k * kTileVerts,
+                                  k * kTileVerts + kTileCells,
+                                  kHalf * kTileVerts + k,
+                                  k * kTileVerts + kHalf};
+    for (int row = 0; row < kSkirtRows; ++row) {
+      Vertex v = verts[line[row]];
       v.pos[2] -= kSkirtDepth * static_cast<float>(step);
-      verts[kGridVerts + side * kTileVerts + k] = v;
+      verts[kGridVerts + row * kTileVerts + k] = v;
     }
   }
   tile.lo.z() -= kSkirtDepth * static_cast<float>(step);
@@ -965,7 +1049,7 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, std::vector<unsigned
       t.tx = tx;
       t.ty = ty;
     }
-  level_of.assign(tiles.size(), -1);
+  level_of.assign(tiles.size() * kQuadrants, -1);
   // Coarse tiles cover the whole terrain from the start; fine ones are built
   // when the camera comes near and freed when it has gone.
   coarse_x = (tiles_x + kCoarse - 1) / kCoarse;
@@ -1103,14 +1187,18 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   glGenVertexArrays(1, &impl_->sky_vao);
   impl_->BakeSky();
   const std::vector<unsigned char> noise = MakeNoiseTexture();
-  glGenTextures(1, &impl_->noise_texture);
-  glBindTexture(GL_TEXTURE_2D, impl_->noise_texture);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, kNoiseSize, kNoiseSize, 0, GL_RGBA, GL_UNSIGNED_BYTE, noise.data());
-  glGenerateMipmap(GL_TEXTURE_2D);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  {
+    const std::vector<unsigned char> layers = MakeNoiseLayers(noise);
+    glGenTextures(1, &impl_->noise_layers);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, impl_->noise_layers);
+    glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_RGBA8, kNoiseSize, kNoiseSize, kNoiseLayers, 0, GL_RGBA,
+                 GL_UNSIGNED_BYTE, layers.data());
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
+  }
   // The trail's ragged border distances: texel i holds (left, right) at
   // sample i and at sample i + 1, so one fetch serves a fragment. In 8 bits
   // of the widest distance (3 mm steps for a 0.85 m half width): on
@@ -1142,15 +1230,24 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
     impl_->trail_spacing = static_cast<float>(trail.spacing());
     impl_->trail_points = n;
   }
-  for (int level = 0; level < kLevels; ++level) {
-    const TileIndexList list = TileIndices(1 << level);
-    const std::vector<GLuint>& idx = list.idx;
-    glGenBuffers(1, &impl_->ibo[level]);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, impl_->ibo[level]);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(GLuint)),
-                 idx.data(), GL_STATIC_DRAW);
-    impl_->index_start[level] = list.start;
-    impl_->index_count[level] = list.count;
+  {
+    // Every level's index list in one buffer (a fine tile's quadrants can
+    // each have their own).
+    std::vector<GLuint> all;
+    for (int level = 0; level < kLevels; ++level) {
+      const TileIndexList list = TileIndices(1 << level);
+      for (int part = 0; part < kParts; ++part) {
+        impl_->index_start[level][part] = static_cast<GLsizei>(all.size()) + list.start[part];
+        impl_->index_count[level][part] = list.count[part];
+      }
+      all.insert(all.end(), list.idx.begin(), list.idx.end());
+    }
+    glBindVertexArray(0);
+    glGenBuffers(1, &impl_->ibo);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, impl_->ibo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(all.size() * sizeof(GLuint)), all.data(),
+                 GL_STATIC_DRAW);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
   }
   impl_->sun_dir_ = light.SunDirection();
   impl_->BuildTiles(world, noise);  // keeps a copy of the noise for fine tiles
@@ -1171,9 +1268,9 @@ Renderer::~Renderer() {
   context_->MakeCurrent();
   for (auto& t : impl_->tiles) Impl::FreeTile(t);
   for (auto& t : impl_->coarse) Impl::FreeTile(t);
-  glDeleteBuffers(kLevels, impl_->ibo);
+  glDeleteBuffers(1, &impl_->ibo);
   glDeleteVertexArrays(1, &impl_->sky_vao);
-  glDeleteTextures(1, &impl_->noise_texture);
+  glDeleteTextures(1, &impl_->noise_layers);
   glDeleteTextures(1, &impl_->edge_texture);
   impl_->meshes.reset();
   for (GLuint p : impl_->terrain_programs) glDeleteProgram(p);
@@ -1533,7 +1630,7 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
     ml.eye = eye;
     ml.exposure = exposure;
     ml.haze_distance_m = static_cast<float>(m.light.haze_distance_m);
-    ml.noise_texture = m.noise_texture;
+    ml.noise_layers = m.noise_layers;
     ml.texels_per_pixel_at_1m = static_cast<float>(kNoiseSize / std::min(k.fx, k.fy));
     ml.lod_scale = lod_scale;
     ml.solid_lod_scale = solid_lod_scale;
@@ -1563,8 +1660,8 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
     glUniform3fv(glGetUniformLocation(prog, "u_sky_reflect"), 1, sky_reflect.data());
     glUniformMatrix4fv(glGetUniformLocation(prog, "u_view_proj"), 1, GL_FALSE, view_proj.data());
     glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D, m.noise_texture);
-    glUniform1i(glGetUniformLocation(prog, "u_noise"), 0);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, m.noise_layers);
+    glUniform1i(glGetUniformLocation(prog, "u_noise_layers"), 0);
     glActiveTexture(GL_TEXTURE1);
     glBindTexture(GL_TEXTURE_2D, m.edge_texture);
     glUniform1i(glGetUniformLocation(prog, "u_edges"), 1);
@@ -1594,10 +1691,12 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
 
   // Visible tiles, drawn near to far so the early depth test rejects hidden
   // fragments before they are shaded. Level of detail from the distance to a
-  // tile's box: full resolution within kFullDetailRange, then each level
-  // doubles the stride and the range. Where a whole coarse tile would draw
-  // its fine tiles at level 2 or coarser, it stands for them (one draw
-  // instead of sixteen).
+  // fine tile's quadrant's box (a coarse tile's): full resolution within
+  // kFullDetailRange, then each level doubles the stride and the range. Where
+  // a whole coarse tile would draw its fine tiles at level 2 or coarser, it
+  // stands for them (one draw instead of sixteen). Per quadrant rather than
+  // per tile, the far half of a near tile is not drawn at the near half's
+  // detail: ~1 % of a frame.
   auto level_for = [lod_scale](float dist) {
     int level = 0;
     for (float range = kFullDetailRange; level + 1 < kLevels + 2 && dist * lod_scale > range; range *= 2.0f) ++level;
@@ -1620,7 +1719,9 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
     if (level >= 2) {
       m.coarse_level_of[c] = std::min(level - 2, kLevels - 1);
       for (int ty = ty0; ty < ty1; ++ty)
-        for (int tx = tx0; tx < tx1; ++tx) m.level_of[static_cast<size_t>(ty) * m.tiles_x + tx] = kCovered;
+        for (int tx = tx0; tx < tx1; ++tx)
+          for (int q = 0; q < kQuadrants; ++q)
+            m.level_of[(static_cast<size_t>(ty) * m.tiles_x + tx) * kQuadrants + q] = kCovered;
       visible.push_back({dist, &ct, true});
       continue;
     }
@@ -1636,21 +1737,34 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
         }
         const float d = (eye.cwiseMax(tile.lo).cwiseMin(tile.hi) - eye).norm();
         if (d > far_m || !gl::BoxInFrustum(view_proj, tile.lo, tile.hi)) continue;
-        m.level_of[static_cast<size_t>(ty) * m.tiles_x + tx] = std::min(level_for(d), kLevels - 1);
+        // Each quadrant at the level of its own distance (a tile's far side
+        // is 8 m beyond its near one): at most a quadrant's stride.
+        const Eigen::Vector3f mid = 0.5f * (tile.lo + tile.hi);
+        for (int q = 0; q < kQuadrants; ++q) {
+          const Eigen::Vector3f lo(q % 2 ? mid.x() : tile.lo.x(), q / 2 ? mid.y() : tile.lo.y(), tile.lo.z());
+          const Eigen::Vector3f hi(q % 2 ? tile.hi.x() : mid.x(), q / 2 ? tile.hi.y() : mid.y(), tile.hi.z());
+          const float dq = (eye.cwiseMax(lo).cwiseMin(hi) - eye).norm();
+          m.level_of[(static_cast<size_t>(ty) * m.tiles_x + tx) * kQuadrants + q] =
+              std::min(level_for(dq), kQuadrantLevels - 1);
+        }
         visible.push_back({d, &tile, false});
       }
   }
   std::sort(visible.begin(), visible.end(), [](const Impl::Visible& a, const Impl::Visible& b) {
     return a.dist < b.dist || (a.dist == b.dist && a.tile < b.tile);
   });
-  auto level_at = [&m](bool is_coarse, int tx, int ty) {
-    const int w = is_coarse ? m.coarse_x : m.tiles_x, h = is_coarse ? m.coarse_y : m.tiles_y;
-    if (tx < 0 || ty < 0 || tx >= w || ty >= h) return -1;
-    return (is_coarse ? m.coarse_level_of : m.level_of)[static_cast<size_t>(ty * w + tx)];
+  // A coarse tile's level, or a fine tile's quadrant's (-1 where nothing is
+  // drawn, kCovered where the other set draws).
+  auto coarse_level_at = [&m](int tx, int ty) {
+    if (tx < 0 || ty < 0 || tx >= m.coarse_x || ty >= m.coarse_y) return -1;
+    return m.coarse_level_of[static_cast<size_t>(ty * m.coarse_x + tx)];
+  };
+  auto quadrant_level_at = [&m](int tx, int ty, int q) {
+    if (tx < 0 || ty < 0 || tx >= m.tiles_x || ty >= m.tiles_y) return -1;
+    return m.level_of[static_cast<size_t>(ty * m.tiles_x + tx) * kQuadrants + q];
   };
   for (const Impl::Visible& v : visible) {
     const Tile& tile = *v.tile;
-    const int level = level_at(v.is_coarse, tile.tx, tile.ty);
     int variant = 0;
     if ((frame_variant & 1) && tile.max_unmapped_sun > kMinShadedSun && m.CasterShadeReaches(tile) &&
         gl::BoxInFrustum(m.world_shadow.vp, tile.lo, tile.hi))
@@ -1658,43 +1772,66 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
     variant |= variant_of(tile.lo, tile.hi) & 2;
     use_variant(variant);
     glBindVertexArray(tile.vao);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo[level]);
-    // Parts first to last-but-one (consecutive in the index buffer: one draw).
-    auto draw = [&](int first, int last) {
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo);
+    // Parts first to last of one level (consecutive in the index buffer: one draw).
+    auto draw = [&](int level, int first, int last) {
       const GLsizei start = m.index_start[level][first];
       const GLsizei count = m.index_start[level][last] + m.index_count[level][last] - start;
-      glDrawRangeElements(GL_TRIANGLES, 0, kGridVerts + 4 * kTileVerts - 1, count, GL_UNSIGNED_INT,
+      if (count <= 0) return;
+      glDrawRangeElements(GL_TRIANGLES, 0, kAllVerts - 1, count, GL_UNSIGNED_INT,
                           reinterpret_cast<void*>(static_cast<size_t>(start) * sizeof(GLuint)));
       stats_.triangles_drawn += count / 3;
     };
-    // The grid's quadrants in view, runs of them in one draw: a near tile
-    // is mostly beside or behind the camera, and every vertex sent costs
-    // the vertex shader and every triangle the setup, seen or not.
+    // Each quadrant's level (a coarse tile's all alike) and whether it is in
+    // view: a near tile is mostly beside or behind the camera, and every
+    // vertex sent costs the vertex shader and every triangle the setup.
+    int level[kQuadrants];
+    bool seen[kQuadrants];
     const Eigen::Vector3f mid = 0.5f * (tile.lo + tile.hi);
-    int run = -1;
-    for (int q = 0; q <= kQuadrants; ++q) {
-      bool seen = false;
-      if (q < kQuadrants && m.index_count[level][q] > 0) {
-        const Eigen::Vector3f lo(q % 2 ? mid.x() : tile.lo.x(), q / 2 ? mid.y() : tile.lo.y(), tile.lo.z());
-        const Eigen::Vector3f hi(q % 2 ? tile.hi.x() : mid.x(), q / 2 ? tile.hi.y() : mid.y(), tile.hi.z());
-        seen = m.index_count[level][1] == 0 || gl::BoxInFrustum(view_proj, lo, hi);
-      }
-      if (seen && run < 0) run = q;
-      if (!seen && run >= 0) {
-        draw(run, q - 1);
+    for (int q = 0; q < kQuadrants; ++q) {
+      level[q] = v.is_coarse ? coarse_level_at(tile.tx, tile.ty) : quadrant_level_at(tile.tx, tile.ty, q);
+      const Eigen::Vector3f lo(q % 2 ? mid.x() : tile.lo.x(), q / 2 ? mid.y() : tile.lo.y(), tile.lo.z());
+      const Eigen::Vector3f hi(q % 2 ? tile.hi.x() : mid.x(), q / 2 ? tile.hi.y() : mid.y(), tile.hi.z());
+      seen[q] = m.index_count[level[q]][q] > 0 &&
+                (m.index_count[level[q]][1] == 0 || gl::BoxInFrustum(view_proj, lo, hi));
+    }
+    // Runs of quadrants in view at one level: one draw each.
+    for (int q = 0, run = -1; q <= kQuadrants; ++q) {
+      const bool extends = q < kQuadrants && seen[q] && run >= 0 && level[q] == level[run];
+      if (run >= 0 && !extends) {
+        draw(level[run], run, q - 1);
         run = -1;
       }
+      if (q < kQuadrants && seen[q] && run < 0) run = q;
     }
-    const int neighbour[4] = {level_at(v.is_coarse, tile.tx, tile.ty - 1), level_at(v.is_coarse, tile.tx, tile.ty + 1),
-                              level_at(v.is_coarse, tile.tx - 1, tile.ty), level_at(v.is_coarse, tile.tx + 1, tile.ty)};
-    for (int side = 0; side < 4; ++side)
-      if (neighbour[side] >= 0 && neighbour[side] != level) draw(kQuadrants + side, kQuadrants + side);
+    // Skirts where the neighbour across a side has another level.
+    if (v.is_coarse) {
+      const int neighbour[4] = {coarse_level_at(tile.tx, tile.ty - 1), coarse_level_at(tile.tx, tile.ty + 1),
+                                coarse_level_at(tile.tx - 1, tile.ty), coarse_level_at(tile.tx + 1, tile.ty)};
+      for (int side = 0; side < 4; ++side)
+        if (neighbour[side] >= 0 && neighbour[side] != level[0]) draw(level[0], kQuadrants + side, kQuadrants + side);
+    } else {
+      for (int q = 0; q < kQuadrants; ++q) {
+        if (!seen[q]) continue;
+        const int qx = q % 2, qy = q / 2;
+        // Across each side (bottom, top, left, right): this tile's other
+        // quadrant or the neighbouring tile's.
+        const int neighbour[4] = {
+            qy == 1 ? level[q - 2] : quadrant_level_at(tile.tx, tile.ty - 1, q + 2),
+            qy == 0 ? level[q + 2] : quadrant_level_at(tile.tx, tile.ty + 1, q - 2),
+            qx == 1 ? level[q - 1] : quadrant_level_at(tile.tx - 1, tile.ty, q + 1),
+            qx == 0 ? level[q + 1] : quadrant_level_at(tile.tx + 1, tile.ty, q - 1)};
+        for (int side = 0; side < 4; ++side)
+          if (neighbour[side] >= 0 && neighbour[side] != level[q])
+            draw(level[q], kQuadrantSkirts + 4 * q + side, kQuadrantSkirts + 4 * q + side);
+      }
+    }
     ++stats_.tiles_drawn;
   }
   stats_.fine_tiles_resident = 0;
   for (const Tile& t : m.tiles) stats_.fine_tiles_resident += t.vao ? 1 : 0;
   stats_.resident_bytes += static_cast<size_t>(stats_.fine_tiles_resident + static_cast<int>(m.coarse.size())) *
-                           (kGridVerts + 4 * kTileVerts) * sizeof(Vertex);
+                           kAllVerts * sizeof(Vertex);
   // Sky last, at the far plane, so only pixels the terrain left empty pay
   // for its shading (early depth test).
   glDepthFunc(GL_LEQUAL);
