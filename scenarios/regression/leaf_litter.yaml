@@ -7,9 +7,8 @@ world:
 light: {sun_azimuth_deg: 180, sun_elevation_deg: 35}
 # Expected of the current trackers, with a margin (measured on this build:
 # 60.5 m to the first failure, 305.0 m on its own in all, 6.6 interventions
-# per km, median overlap 0.916; on the build before, whose sky covered the
-# whole view and whose far canopies began at 35 m: 183.0 m, 307.0 m, 3.3,
-# 0.916).
+# per km, median overlap 0.915; on the build before, whose grain came from a
+# mipmapped texture: 60.5 m, 305.0 m, 6.6, 0.916).
 expect:
   autonomous_distance_m: {min: 45}
   total_autonomous_distance_m: {min: 280}

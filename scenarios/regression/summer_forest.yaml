@@ -5,10 +5,9 @@ world:
   sections: [{type: forest, length_m: 320, material: dirt}]
 light: {sun_azimuth_deg: 160, sun_elevation_deg: 50}
 # Expected of the current trackers, with a margin (measured on this build:
-# 195.3 m to the first failure, 307.0 m on its own in all, 3.3 interventions
-# per km, median overlap 0.918; on the build before, whose sky covered the
-# whole view and whose far canopies began at 35 m: 309.0 m, 309.0 m, 0.0,
-# 0.919).
+# 196.9 m to the first failure, 307.0 m on its own in all, 3.3 interventions
+# per km, median overlap 0.917; on the build before, whose grain came from a
+# mipmapped texture: 195.3 m, 307.0 m, 3.3, 0.918).
 expect:
   autonomous_distance_m: {min: 155}
   total_autonomous_distance_m: {min: 280}

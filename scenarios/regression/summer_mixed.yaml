@@ -5,10 +5,9 @@ world:
   sections: [{type: mixed, length_m: 320, material: gravel}]
 light: {sun_azimuth_deg: 200, sun_elevation_deg: 40}
 # Expected of the current trackers, with a margin (measured on this build:
-# 17.4 m to the first failure, 275.0 m on its own in all, 61.8 interventions
-# per km, median overlap 0.873; on the build before, whose sky covered the
-# whole view and whose far canopies began at 35 m: 20.4 m, 273.0 m, 65.9,
-# 0.878).
+# 17.4 m to the first failure, 279.0 m on its own in all, 53.8 interventions
+# per km, median overlap 0.875; on the build before, whose grain came from a
+# mipmapped texture: 17.4 m, 275.0 m, 61.8, 0.873).
 expect:
   autonomous_distance_m: {min: 15}
   total_autonomous_distance_m: {min: 250}

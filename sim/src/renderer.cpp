@@ -24,10 +24,6 @@ namespace {
 constexpr int kTileCells = 32;                  // cells per tile side
 constexpr int kTileVerts = kTileCells + 1;      // vertices per tile side
 constexpr int kGridVerts = kTileVerts * kTileVerts;
-// Then skirt vertices: a row below each of the tile's four sides and below
-// its two midlines (between quadrants of different levels).
-constexpr int kSkirtRows = 6;
-constexpr int kAllVerts = kGridVerts + kSkirtRows * kTileVerts;
 constexpr int kLevels = 6;                      // strides 1, 2, 4, 8, 16, 32
 constexpr float kFullDetailRange = 3.5f;        // m; each level doubles it
 constexpr int kNoiseSize = 256;                 // texels per side of the noise texture
@@ -332,11 +328,11 @@ std::vector<unsigned char> MakeNoiseTexture() {
 // GL_LINEAR_MIPMAP_NEAREST would choose) and filters within it. On llvmpipe
 // a lookup at an explicit level computes every fragment's level sizes and
 // offsets apart and gathers from them; a layer index is one offset. A
-// 640x480 frame took 8-12 % less wall time so (interleaved runs: field
-// 9.36 -> 8.42 ms, forest 11.0 -> 9.6 ms with the quadrant levels below),
-// though callgrind counted only ~5 % fewer instructions: the rest was
-// memory traffic it does not see. The images differ from the mipmapped
-// lookup's by at most 2 of 255 (the layers' re-interpolation).
+// 640x480 frame took ~5 % less wall time so (interleaved runs: field
+// 9.71 -> 9.25 ms, forest 11.30 -> 10.80 ms; callgrind: 21 M + 101 M
+// instructions a forest frame instead of 21 M + 106 M). The images differ
+// from the mipmapped lookup's by at most 2 of 255 (the layers'
+// re-interpolation).
 // Level k is the 2x2 box average of level k - 1, as glGenerateMipmap makes.
 std::vector<unsigned char> MakeNoiseLayers(const std::vector<unsigned char>& base) {
   const size_t layer_bytes = static_cast<size_t>(kNoiseSize) * kNoiseSize * 4;
@@ -413,20 +409,15 @@ std::array<float, 3> SampleNoise(const std::vector<unsigned char>& texels, doubl
 }
 
 // Index list for one tile at stride 2^level: grid triangles split along the
-// (i+1, j)-(i, j+1) diagonal like the heightfield, then skirts, drawn only
-// where the neighbour across a side has another level of detail (the only
-// place a crack can open).
+// (i+1, j)-(i, j+1) diagonal like the heightfield, then a skirt for each of
+// the four sides (bottom, top, left, right), drawn only where the neighbour
+// across that side has another level of detail (the only place a crack can
+// open).
 // Parts of a tile's index list: the grid's four quadrants (x, then y),
-// culled one by one where a tile is near (its triangles are dense there)
-// and each at its own level in a fine tile; the skirts of the tile's sides
-// 0..3 (bottom, top, left, right), for a tile drawn at one level; then each
-// quadrant's skirts of its sides 0..3 (on the tile's border or a midline).
+// culled one by one where a tile is near (its triangles are dense there),
+// then the skirts of sides 0..3.
 constexpr int kQuadrants = 4;
-constexpr int kHalf = kTileCells / 2;
-constexpr int kQuadrantSkirts = kQuadrants + 4;  // part of quadrant q's side: + 4 q + side
-constexpr int kParts = kQuadrantSkirts + 4 * kQuadrants;
-constexpr int kQuadrantLevels = 5;  // a fine tile's quadrants: strides up to kHalf
-
+constexpr int kParts = kQuadrants + 4;
 struct TileIndexList {
   std::vector<GLuint> idx;
   std::array<GLsizei, kParts> start{}, count{};
@@ -436,6 +427,7 @@ TileIndexList TileIndices(int stride) {
   TileIndexList out;
   auto& idx = out.idx;
   auto g = [](int i, int j) { return static_cast<GLuint>(j * kTileVerts + i); };
+  constexpr int kHalf = kTileCells / 2;
   for (int q = 0; q < kQuadrants; ++q) {
     out.start[q] = static_cast<GLsizei>(idx.size());
     // A stride wider than a quadrant: the whole grid in the first.
@@ -450,40 +442,25 @@ TileIndexList TileIndices(int stride) {
     }
     out.count[q] = static_cast<GLsizei>(idx.size()) - out.start[q];
   }
-  // Skirt vertices follow the grid: below the bottom row, the top row, the
-  // left column, the right column, the middle row and the middle column,
-  // kTileVerts each, hanging kSkirtDepth below their grid vertex.
-  // Line 0..5 as that order; a skirt along line `line` from k0 to k1.
-  auto grid_on = [g](int line, int k) {
-    switch (line) {
+  // Skirt vertices follow the grid: bottom row, top row, left column, right
+  // column, kTileVerts each, hanging kSkirtDepth below their border vertex.
+  auto skirt = [](int side, int k) { return static_cast<GLuint>(kGridVerts + side * kTileVerts + k); };
+  auto border = [g](int side, int k) {
+    switch (side) {
       case 0: return g(k, 0);
       case 1: return g(k, kTileCells);
       case 2: return g(0, k);
-      case 3: return g(kTileCells, k);
-      case 4: return g(k, kHalf);
-      default: return g(kHalf, k);
+      default: return g(kTileCells, k);
     }
   };
-  auto skirt = [&](int part, int line, int k0, int k1) {
-    out.start[part] = static_cast<GLsizei>(idx.size());
-    for (int k = k0; k < k1; k += stride) {
-      const GLuint a = grid_on(line, k), b = grid_on(line, k + stride);
-      const GLuint sa = static_cast<GLuint>(kGridVerts + line * kTileVerts + k);
-      const GLuint sb = static_cast<GLuint>(kGridVerts + line * kTileVerts + k + stride);
+  for (int side = 0; side < 4; ++side) {
+    out.start[kQuadrants + side] = static_cast<GLsizei>(idx.size());
+    for (int k = 0; k < kTileCells; k += stride) {
+      const GLuint a = border(side, k), b = border(side, k + stride);
+      const GLuint sa = skirt(side, k), sb = skirt(side, k + stride);
       idx.insert(idx.end(), {a, b, sa, b, sb, sa});
     }
-    out.count[part] = static_cast<GLsizei>(idx.size()) - out.start[part];
-  };
-  for (int side = 0; side < 4; ++side) skirt(kQuadrants + side, side, 0, kTileCells);
-  if (stride <= kHalf) {
-    for (int q = 0; q < kQuadrants; ++q) {
-      const int qx = q % 2, qy = q / 2;
-      const int i0 = qx * kHalf, j0 = qy * kHalf;
-      skirt(kQuadrantSkirts + 4 * q + 0, qy == 0 ? 0 : 4, i0, i0 + kHalf);  // bottom
-      skirt(kQuadrantSkirts + 4 * q + 1, qy == 0 ? 4 : 1, i0, i0 + kHalf);  // top
-      skirt(kQuadrantSkirts + 4 * q + 2, qx == 0 ? 2 : 5, j0, j0 + kHalf);  // left
-      skirt(kQuadrantSkirts + 4 * q + 3, qx == 0 ? 5 : 3, j0, j0 + kHalf);  // right
-    }
+    out.count[kQuadrants + side] = static_cast<GLsizei>(idx.size()) - out.start[kQuadrants + side];
   }
   return out;
 }
@@ -816,16 +793,15 @@ struct Renderer::Impl {
   float trail_spacing{1};
   float edge_scale{1};  // m: the widest border distance (the edge texture's 1)
   int trail_points{0};
-  GLuint ibo{0};  // every level's tile indices (index_start: where each part begins)
+  GLuint ibo[kLevels]{};
   std::array<GLsizei, kParts> index_start[kLevels]{}, index_count[kLevels]{};
   // Fine tiles (kTileCells cells a side; vao 0 until built) and coarse
   // tiles (kCoarse x kCoarse fine tiles each, every kCoarse-th vertex).
   int tiles_x{0}, tiles_y{0}, coarse_x{0}, coarse_y{0};
   std::vector<Tile> tiles, coarse;
-  // This frame's level of detail of each fine tile's quadrants (kQuadrants
-  // a tile) and of each coarse tile: -1 when not drawn, kCovered when a
-  // coarse tile stands for the fine one (or, for a coarse tile, when its
-  // fine tiles are drawn instead).
+  // Per tile, this frame: its level of detail, -1 when not drawn, kCovered
+  // when a coarse tile stands for it (or, for a coarse tile, when its fine
+  // tiles are drawn instead).
   std::vector<int> level_of, coarse_level_of;
   struct Framebuffer {
     int width{0}, height{0}, slot{0};
@@ -971,7 +947,7 @@ Vertex Renderer::Impl::VertexAt(int i, int j) const {
 // At level L a coarse tile draws exactly the triangles of its fine tiles at
 // level L + 2 (the same lattice), so switching costs no change in the image.
 Tile Renderer::Impl::MakeTile(int ti, int tj, int step) const {
-  static thread_local std::vector<Vertex> verts(kAllVerts);
+  static thread_local std::vector<Vertex> verts(kGridVerts + 4 * kTileVerts);
   Tile tile;
   float max_sun = 0;
   tile.lo.setConstant(1e30f);
@@ -987,16 +963,11 @@ Tile Renderer::Impl::MakeTile(int ti, int tj, int step) const {
     }
   }
   for (int k = 0; k < kTileVerts; ++k) {
-    const int line[kSkirtRows] = {k,
-                                  kTileCells * kTileVerts + k,
-                                  k * kTileVerts,
-                                  k * kTileVerts + kTileCells,
-                                  kHalf * kTileVerts + k,
-                                  k * kTileVerts + kHalf};
-    for (int row = 0; row < kSkirtRows; ++row) {
-      Vertex v = verts[line[row]];
+    const int border[4] = {k, kTileCells * kTileVerts + k, k * kTileVerts, k * kTileVerts + kTileCells};
+    for (int side = 0; side < 4; ++side) {
+      Vertex v = verts[border[side]];
       v.pos[2] -= kSkirtDepth * static_cast<float>(step);
-      verts[kGridVerts + row * kTileVerts + k] = v;
+      verts[kGridVerts + side * kTileVerts + k] = v;
     }
   }
   tile.lo.z() -= kSkirtDepth * static_cast<float>(step);
@@ -1049,7 +1020,7 @@ void Renderer::Impl::BuildTiles(const worlds::World& world, std::vector<unsigned
       t.tx = tx;
       t.ty = ty;
     }
-  level_of.assign(tiles.size() * kQuadrants, -1);
+  level_of.assign(tiles.size(), -1);
   // Coarse tiles cover the whole terrain from the start; fine ones are built
   // when the camera comes near and freed when it has gone.
   coarse_x = (tiles_x + kCoarse - 1) / kCoarse;
@@ -1230,24 +1201,15 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
     impl_->trail_spacing = static_cast<float>(trail.spacing());
     impl_->trail_points = n;
   }
-  {
-    // Every level's index list in one buffer (a fine tile's quadrants can
-    // each have their own).
-    std::vector<GLuint> all;
-    for (int level = 0; level < kLevels; ++level) {
-      const TileIndexList list = TileIndices(1 << level);
-      for (int part = 0; part < kParts; ++part) {
-        impl_->index_start[level][part] = static_cast<GLsizei>(all.size()) + list.start[part];
-        impl_->index_count[level][part] = list.count[part];
-      }
-      all.insert(all.end(), list.idx.begin(), list.idx.end());
-    }
-    glBindVertexArray(0);
-    glGenBuffers(1, &impl_->ibo);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, impl_->ibo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(all.size() * sizeof(GLuint)), all.data(),
-                 GL_STATIC_DRAW);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+  for (int level = 0; level < kLevels; ++level) {
+    const TileIndexList list = TileIndices(1 << level);
+    const std::vector<GLuint>& idx = list.idx;
+    glGenBuffers(1, &impl_->ibo[level]);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, impl_->ibo[level]);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(GLuint)),
+                 idx.data(), GL_STATIC_DRAW);
+    impl_->index_start[level] = list.start;
+    impl_->index_count[level] = list.count;
   }
   impl_->sun_dir_ = light.SunDirection();
   impl_->BuildTiles(world, noise);  // keeps a copy of the noise for fine tiles
@@ -1268,7 +1230,7 @@ Renderer::~Renderer() {
   context_->MakeCurrent();
   for (auto& t : impl_->tiles) Impl::FreeTile(t);
   for (auto& t : impl_->coarse) Impl::FreeTile(t);
-  glDeleteBuffers(1, &impl_->ibo);
+  glDeleteBuffers(kLevels, impl_->ibo);
   glDeleteVertexArrays(1, &impl_->sky_vao);
   glDeleteTextures(1, &impl_->noise_layers);
   glDeleteTextures(1, &impl_->edge_texture);
@@ -1691,12 +1653,10 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
 
   // Visible tiles, drawn near to far so the early depth test rejects hidden
   // fragments before they are shaded. Level of detail from the distance to a
-  // fine tile's quadrant's box (a coarse tile's): full resolution within
-  // kFullDetailRange, then each level doubles the stride and the range. Where
-  // a whole coarse tile would draw its fine tiles at level 2 or coarser, it
-  // stands for them (one draw instead of sixteen). Per quadrant rather than
-  // per tile, the far half of a near tile is not drawn at the near half's
-  // detail: ~1 % of a frame.
+  // tile's box: full resolution within kFullDetailRange, then each level
+  // doubles the stride and the range. Where a whole coarse tile would draw
+  // its fine tiles at level 2 or coarser, it stands for them (one draw
+  // instead of sixteen).
   auto level_for = [lod_scale](float dist) {
     int level = 0;
     for (float range = kFullDetailRange; level + 1 < kLevels + 2 && dist * lod_scale > range; range *= 2.0f) ++level;
@@ -1719,9 +1679,7 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
     if (level >= 2) {
       m.coarse_level_of[c] = std::min(level - 2, kLevels - 1);
       for (int ty = ty0; ty < ty1; ++ty)
-        for (int tx = tx0; tx < tx1; ++tx)
-          for (int q = 0; q < kQuadrants; ++q)
-            m.level_of[(static_cast<size_t>(ty) * m.tiles_x + tx) * kQuadrants + q] = kCovered;
+        for (int tx = tx0; tx < tx1; ++tx) m.level_of[static_cast<size_t>(ty) * m.tiles_x + tx] = kCovered;
       visible.push_back({dist, &ct, true});
       continue;
     }
@@ -1737,34 +1695,21 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
         }
         const float d = (eye.cwiseMax(tile.lo).cwiseMin(tile.hi) - eye).norm();
         if (d > far_m || !gl::BoxInFrustum(view_proj, tile.lo, tile.hi)) continue;
-        // Each quadrant at the level of its own distance (a tile's far side
-        // is 8 m beyond its near one): at most a quadrant's stride.
-        const Eigen::Vector3f mid = 0.5f * (tile.lo + tile.hi);
-        for (int q = 0; q < kQuadrants; ++q) {
-          const Eigen::Vector3f lo(q % 2 ? mid.x() : tile.lo.x(), q / 2 ? mid.y() : tile.lo.y(), tile.lo.z());
-          const Eigen::Vector3f hi(q % 2 ? tile.hi.x() : mid.x(), q / 2 ? tile.hi.y() : mid.y(), tile.hi.z());
-          const float dq = (eye.cwiseMax(lo).cwiseMin(hi) - eye).norm();
-          m.level_of[(static_cast<size_t>(ty) * m.tiles_x + tx) * kQuadrants + q] =
-              std::min(level_for(dq), kQuadrantLevels - 1);
-        }
+        m.level_of[static_cast<size_t>(ty) * m.tiles_x + tx] = std::min(level_for(d), kLevels - 1);
         visible.push_back({d, &tile, false});
       }
   }
   std::sort(visible.begin(), visible.end(), [](const Impl::Visible& a, const Impl::Visible& b) {
     return a.dist < b.dist || (a.dist == b.dist && a.tile < b.tile);
   });
-  // A coarse tile's level, or a fine tile's quadrant's (-1 where nothing is
-  // drawn, kCovered where the other set draws).
-  auto coarse_level_at = [&m](int tx, int ty) {
-    if (tx < 0 || ty < 0 || tx >= m.coarse_x || ty >= m.coarse_y) return -1;
-    return m.coarse_level_of[static_cast<size_t>(ty * m.coarse_x + tx)];
-  };
-  auto quadrant_level_at = [&m](int tx, int ty, int q) {
-    if (tx < 0 || ty < 0 || tx >= m.tiles_x || ty >= m.tiles_y) return -1;
-    return m.level_of[static_cast<size_t>(ty * m.tiles_x + tx) * kQuadrants + q];
+  auto level_at = [&m](bool is_coarse, int tx, int ty) {
+    const int w = is_coarse ? m.coarse_x : m.tiles_x, h = is_coarse ? m.coarse_y : m.tiles_y;
+    if (tx < 0 || ty < 0 || tx >= w || ty >= h) return -1;
+    return (is_coarse ? m.coarse_level_of : m.level_of)[static_cast<size_t>(ty * w + tx)];
   };
   for (const Impl::Visible& v : visible) {
     const Tile& tile = *v.tile;
+    const int level = level_at(v.is_coarse, tile.tx, tile.ty);
     int variant = 0;
     if ((frame_variant & 1) && tile.max_unmapped_sun > kMinShadedSun && m.CasterShadeReaches(tile) &&
         gl::BoxInFrustum(m.world_shadow.vp, tile.lo, tile.hi))
@@ -1772,66 +1717,43 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
     variant |= variant_of(tile.lo, tile.hi) & 2;
     use_variant(variant);
     glBindVertexArray(tile.vao);
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo);
-    // Parts first to last of one level (consecutive in the index buffer: one draw).
-    auto draw = [&](int level, int first, int last) {
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo[level]);
+    // Parts first to last-but-one (consecutive in the index buffer: one draw).
+    auto draw = [&](int first, int last) {
       const GLsizei start = m.index_start[level][first];
       const GLsizei count = m.index_start[level][last] + m.index_count[level][last] - start;
-      if (count <= 0) return;
-      glDrawRangeElements(GL_TRIANGLES, 0, kAllVerts - 1, count, GL_UNSIGNED_INT,
+      glDrawRangeElements(GL_TRIANGLES, 0, kGridVerts + 4 * kTileVerts - 1, count, GL_UNSIGNED_INT,
                           reinterpret_cast<void*>(static_cast<size_t>(start) * sizeof(GLuint)));
       stats_.triangles_drawn += count / 3;
     };
-    // Each quadrant's level (a coarse tile's all alike) and whether it is in
-    // view: a near tile is mostly beside or behind the camera, and every
-    // vertex sent costs the vertex shader and every triangle the setup.
-    int level[kQuadrants];
-    bool seen[kQuadrants];
+    // The grid's quadrants in view, runs of them in one draw: a near tile
+    // is mostly beside or behind the camera, and every vertex sent costs
+    // the vertex shader and every triangle the setup, seen or not.
     const Eigen::Vector3f mid = 0.5f * (tile.lo + tile.hi);
-    for (int q = 0; q < kQuadrants; ++q) {
-      level[q] = v.is_coarse ? coarse_level_at(tile.tx, tile.ty) : quadrant_level_at(tile.tx, tile.ty, q);
-      const Eigen::Vector3f lo(q % 2 ? mid.x() : tile.lo.x(), q / 2 ? mid.y() : tile.lo.y(), tile.lo.z());
-      const Eigen::Vector3f hi(q % 2 ? tile.hi.x() : mid.x(), q / 2 ? tile.hi.y() : mid.y(), tile.hi.z());
-      seen[q] = m.index_count[level[q]][q] > 0 &&
-                (m.index_count[level[q]][1] == 0 || gl::BoxInFrustum(view_proj, lo, hi));
-    }
-    // Runs of quadrants in view at one level: one draw each.
-    for (int q = 0, run = -1; q <= kQuadrants; ++q) {
-      const bool extends = q < kQuadrants && seen[q] && run >= 0 && level[q] == level[run];
-      if (run >= 0 && !extends) {
-        draw(level[run], run, q - 1);
+    int run = -1;
+    for (int q = 0; q <= kQuadrants; ++q) {
+      bool seen = false;
+      if (q < kQuadrants && m.index_count[level][q] > 0) {
+        const Eigen::Vector3f lo(q % 2 ? mid.x() : tile.lo.x(), q / 2 ? mid.y() : tile.lo.y(), tile.lo.z());
+        const Eigen::Vector3f hi(q % 2 ? tile.hi.x() : mid.x(), q / 2 ? tile.hi.y() : mid.y(), tile.hi.z());
+        seen = m.index_count[level][1] == 0 || gl::BoxInFrustum(view_proj, lo, hi);
+      }
+      if (seen && run < 0) run = q;
+      if (!seen && run >= 0) {
+        draw(run, q - 1);
         run = -1;
       }
-      if (q < kQuadrants && seen[q] && run < 0) run = q;
     }
-    // Skirts where the neighbour across a side has another level.
-    if (v.is_coarse) {
-      const int neighbour[4] = {coarse_level_at(tile.tx, tile.ty - 1), coarse_level_at(tile.tx, tile.ty + 1),
-                                coarse_level_at(tile.tx - 1, tile.ty), coarse_level_at(tile.tx + 1, tile.ty)};
-      for (int side = 0; side < 4; ++side)
-        if (neighbour[side] >= 0 && neighbour[side] != level[0]) draw(level[0], kQuadrants + side, kQuadrants + side);
-    } else {
-      for (int q = 0; q < kQuadrants; ++q) {
-        if (!seen[q]) continue;
-        const int qx = q % 2, qy = q / 2;
-        // Across each side (bottom, top, left, right): this tile's other
-        // quadrant or the neighbouring tile's.
-        const int neighbour[4] = {
-            qy == 1 ? level[q - 2] : quadrant_level_at(tile.tx, tile.ty - 1, q + 2),
-            qy == 0 ? level[q + 2] : quadrant_level_at(tile.tx, tile.ty + 1, q - 2),
-            qx == 1 ? level[q - 1] : quadrant_level_at(tile.tx - 1, tile.ty, q + 1),
-            qx == 0 ? level[q + 1] : quadrant_level_at(tile.tx + 1, tile.ty, q - 1)};
-        for (int side = 0; side < 4; ++side)
-          if (neighbour[side] >= 0 && neighbour[side] != level[q])
-            draw(level[q], kQuadrantSkirts + 4 * q + side, kQuadrantSkirts + 4 * q + side);
-      }
-    }
+    const int neighbour[4] = {level_at(v.is_coarse, tile.tx, tile.ty - 1), level_at(v.is_coarse, tile.tx, tile.ty + 1),
+                              level_at(v.is_coarse, tile.tx - 1, tile.ty), level_at(v.is_coarse, tile.tx + 1, tile.ty)};
+    for (int side = 0; side < 4; ++side)
+      if (neighbour[side] >= 0 && neighbour[side] != level) draw(kQuadrants + side, kQuadrants + side);
     ++stats_.tiles_drawn;
   }
   stats_.fine_tiles_resident = 0;
   for (const Tile& t : m.tiles) stats_.fine_tiles_resident += t.vao ? 1 : 0;
   stats_.resident_bytes += static_cast<size_t>(stats_.fine_tiles_resident + static_cast<int>(m.coarse.size())) *
-                           kAllVerts * sizeof(Vertex);
+                           (kGridVerts + 4 * kTileVerts) * sizeof(Vertex);
   // Sky last, at the far plane, so only pixels the terrain left empty pay
   // for its shading (early depth test).
   glDepthFunc(GL_LEQUAL);
