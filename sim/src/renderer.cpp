@@ -72,14 +72,16 @@ uniform float u_haze_dist;
 uniform float u_texels_per_pixel_at_1m;  // noise texels (at 1 cycle/m) per pixel, 1 m away
 uniform float u_grain_cycles_per_m;
 uniform vec2 u_ir;  // weights of the direct sun and of the sky in the near-infrared irradiance
-out vec2 v_uv;
-out float v_lod;
-out vec2 v_ir;      // near-infrared irradiance (1: clear noon sun on a facing surface): sun's part, sky's part
+// Scalars ride in the spare lanes of wider varyings: llvmpipe sets up and
+// interpolates each varying as four lanes, per triangle and per pixel
+// (packing these two cut a fisheye view's work by 4 %, bit-identical).
+out vec4 v_uv;  // xy: the grain's texture position; z: its mip level; w: 1 where all three vertices are near the trail
+out vec3 v_ir;  // near-infrared irradiance (1: clear noon sun on a facing surface), sun's part and sky's part;
+                // z: the factor on the colour where the sun is shadowed (shadow_coords)
 @SHADOW_VS@
 out vec4 v_tread;   // sRGB of the tread here with haze; w: the grain's gain
 out vec4 v_border;  // the same for the ground beside it
 out vec4 v_trail;
-out float v_exact;
 @TO_SRGB@
 @HEADLIGHT@
 @SKY_LIGHT@
@@ -89,18 +91,18 @@ vec4 encode(vec3 r, vec3 h, float amplitude) {
   return vec4(to_srgb(r + h), amplitude * share / 2.2);
 }
 void main() {
-  v_uv = a_pos.xy * u_grain_cycles_per_m;
+  v_uv.xy = a_pos.xy * u_grain_cycles_per_m;
   v_trail = a_trail;
-  v_exact = a_exact;
+  v_uv.w = a_exact;
   vec3 n = normalize(a_normal);
   float sun_t = sun_transmittance(a_pos, a_light.x, a_light.z);
   vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) * sun_t + sky_light(a_light.y) * (0.6 + 0.4 * n.z) * a_light.y +
                      headlight(a_pos, n)) *
                     u_exposure;
-  v_ir = u_ir * vec2(max(dot(n, u_sun_dir), 0.0) * sun_t, (0.6 + 0.4 * n.z) * a_light.y);
+  v_ir = vec3(u_ir * vec2(max(dot(n, u_sun_dir), 0.0) * sun_t, (0.6 + 0.4 * n.z) * a_light.y), 0.0);
 #ifdef ANY_SHADOW
-  shadow_coords(a_pos, dot(u_sun_rgb, vec3(0.2126, 0.7152, 0.0722)) * max(dot(n, u_sun_dir), 0.0) * sun_t,
-                dot(u_sky_rgb, vec3(0.2126, 0.7152, 0.0722)) * (0.6 + 0.4 * n.z) * a_light.y);
+  v_ir.z = shadow_coords(a_pos, dot(u_sun_rgb, vec3(0.2126, 0.7152, 0.0722)) * max(dot(n, u_sun_dir), 0.0) * sun_t,
+                         dot(u_sky_rgb, vec3(0.2126, 0.7152, 0.0722)) * (0.6 + 0.4 * n.z) * a_light.y);
 #endif
   float dist = length(a_pos - u_eye);
   float haze = exp(-dist / u_haze_dist);
@@ -123,7 +125,7 @@ void main() {
   // the along- and across-view footprints), without their cost.
   float grazing = max(abs(dot(n, (u_eye - a_pos) / max(dist, 1e-3))), 0.15);
   float footprint = u_texels_per_pixel_at_1m * dist / sqrt(grazing);
-  v_lod = log2(max(footprint * u_grain_cycles_per_m, 1e-6));
+  v_uv.z = log2(max(footprint * u_grain_cycles_per_m, 1e-6));
   gl_Position = u_view_proj * vec4(a_pos, 1.0);
 }
 )";
@@ -132,13 +134,11 @@ void main() {
 // CPU from a fixed hash, so every run sees the same ground), mipmapped so
 // that detail finer than a pixel fades instead of aliasing.
 const char* kTerrainFs = R"(#version 330 core
-in vec2 v_uv;
-in float v_lod;
+in vec4 v_uv;
 in vec4 v_tread;
 in vec4 v_border;
 in vec4 v_trail;   // edge distance, s, signed lateral offset, distance beyond an end (m)
-in float v_exact;  // 1 where all three vertices are near the trail
-in vec2 v_ir;
+in vec3 v_ir;
 @SHADOW_FS@
 uniform sampler2D u_edges;  // left and right border distances per centreline sample, over u_edge_scale
 uniform float u_edge_scale;
@@ -153,7 +153,7 @@ void main() {
   // worlds::Trail::EdgesAt), so the tread is as fine as the world, not as
   // the mesh; farther away the per-vertex edge distance suffices.
   bool tread;
-  if (v_exact > 0.999) {
+  if (v_uv.w > 0.999) {
     // Texel i holds the border distances at samples i and i + 1.
     float g = clamp(v_trail.y / u_spacing, 0.0, float(u_points - 1));
     int i = min(int(g), u_points - 2);
@@ -163,11 +163,11 @@ void main() {
   } else {
     tread = v_trail.x < 0.0;
   }
-  vec4 fine = texture(u_noise_layers, vec3(v_uv, v_lod)) * 2.0 - 1.0;  // ~0.4 m grain
+  vec4 fine = texture(u_noise_layers, v_uv.xyz) * 2.0 - 1.0;  // ~0.4 m grain
   vec3 colour = tread ? v_tread.rgb * (1.0 + v_tread.w * fine.g) : v_border.rgb * (1.0 + v_border.w * fine.r);
 #ifdef ANY_SHADOW
   float vis = shadow_visible();
-  colour = shadowed(colour, v_shade, vis);
+  colour = shadowed(colour, v_ir.z, vis);
   float ir = v_ir.x * vis + v_ir.y;
 #else
   float ir = v_ir.x + v_ir.y;
@@ -542,9 +542,11 @@ constexpr const char* kToSrgb = R"(vec3 to_srgb(vec3 c) {
 // draw uses the variant of the maps that can shade it, so ground no
 // caster's shadow reaches pays nothing.
 // Vertex side, spliced where a shader says @SHADOW_VS@: shadow_coords(p,
-// sun, sky) sets each map's position of p and v_shade, the factor on the
+// sun, sky) sets each map's position of p and returns the factor on the
 // encoded colour where the sun is shadowed (from the sun's and the sky's
-// luminance on the surface; a power per vertex, not per fragment).
+// luminance on the surface; a power per vertex, not per fragment), for the
+// shader to pass on in a varying with others (llvmpipe's triangle setup and
+// interpolation work per four-wide varying, so scalars share one).
 constexpr const char* kShadowVs = R"(#ifdef SUN_SHADOW
 uniform mat4 u_shadow_vp;  // world -> the sun's map of the world's casters, [0, 1]^3
 out vec3 v_shadow;
@@ -565,7 +567,6 @@ float sun_transmittance(vec3 p, float full, float unmapped) {
 #endif
 }
 #ifdef ANY_SHADOW
-out float v_shade;
 // Each map's position of p.
 void shadow_positions(vec3 p) {
 #ifdef SUN_SHADOW
@@ -575,10 +576,10 @@ void shadow_positions(vec3 p) {
   v_robot_shadow = (u_robot_shadow_vp * vec4(p, 1.0)).xyz * 0.5 + 0.5;
 #endif
 }
-void shadow_coords(vec3 p, float sun_part, float sky_part) {
-  // The sky's share of the light, ~2.2 gamma for the encoded ratio.
-  v_shade = pow(sky_part / max(sun_part + sky_part, 1e-6), 0.4545);
+float shadow_coords(vec3 p, float sun_part, float sky_part) {
   shadow_positions(p);
+  // The sky's share of the light, ~2.2 gamma for the encoded ratio.
+  return pow(sky_part / max(sun_part + sky_part, 1e-6), 0.4545);
 }
 #endif
 )";
@@ -627,10 +628,7 @@ vec3 shadowed(vec3 c, float shade, float vis) {
 
 // Fragment side of a per-fragment lookup, spliced where a shader says
 // @SHADOW_FS@.
-constexpr const char* kShadowFs = R"(#ifdef ANY_SHADOW
-in float v_shade;
-#endif
-#ifdef SUN_SHADOW
+constexpr const char* kShadowFs = R"(#ifdef SUN_SHADOW
 in vec3 v_shadow;
 #endif
 #ifdef ROBOT_SHADOW
