@@ -6,11 +6,11 @@ world:
   sections: [{type: forest, length_m: 320, material: leaf_litter}]
 light: {sun_azimuth_deg: 180, sun_elevation_deg: 35}
 # Expected of the current trackers, with a margin (measured on this build:
-# 60.5 m to the first failure, 305.0 m on its own in all, 6.6 interventions
-# per km, median overlap 0.915; on the build before, whose grain came from a
-# mipmapped texture: 60.5 m, 305.0 m, 6.6, 0.916).
+# 183.1 m to the first failure, 307.0 m on its own in all, 3.3 interventions
+# per km, median overlap 0.914; on the build before, whose grain came from
+# array layers: 60.5 m, 305.0 m, 6.6, 0.915).
 expect:
-  autonomous_distance_m: {min: 45}
+  autonomous_distance_m: {min: 145}
   total_autonomous_distance_m: {min: 280}
   interventions_per_km: {max: 8}
   median_overlap: {min: 0.85}

@@ -6,12 +6,12 @@ world:
   sections: [{type: mixed, length_m: 320, material: dirt}]
 light: {sun_azimuth_deg: 90, sun_elevation_deg: 8}
 # Expected of the current trackers, with a margin (measured on this build:
-# 31.4 m to the first failure, 297.0 m on its own in all, 20.2 interventions
-# per km, median overlap 0.899; on the build before, whose grain came from a
-# mipmapped texture: 72.1 m, 297.0 m, 20.2, 0.895).
+# 72.1 m to the first failure, 299.0 m on its own in all, 16.7 interventions
+# per km, median overlap 0.902; on the build before, whose grain came from
+# array layers: 31.4 m, 297.0 m, 20.2, 0.899).
 expect:
-  autonomous_distance_m: {min: 25}
+  autonomous_distance_m: {min: 55}
   total_autonomous_distance_m: {min: 270}
   interventions_per_km: {max: 29}
-  median_overlap: {min: 0.80}
+  median_overlap: {min: 0.85}
   failure_reason: [end_of_trail]

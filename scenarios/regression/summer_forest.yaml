@@ -5,12 +5,12 @@ world:
   sections: [{type: forest, length_m: 320, material: dirt}]
 light: {sun_azimuth_deg: 160, sun_elevation_deg: 50}
 # Expected of the current trackers, with a margin (measured on this build:
-# 196.9 m to the first failure, 307.0 m on its own in all, 3.3 interventions
-# per km, median overlap 0.917; on the build before, whose grain came from a
-# mipmapped texture: 195.3 m, 307.0 m, 3.3, 0.918).
+# 309.0 m to the first failure (the end), 309.0 m on its own in all, 0.0
+# interventions per km, median overlap 0.918; on the build before, whose
+# grain came from array layers: 196.9 m, 307.0 m, 3.3, 0.917).
 expect:
-  autonomous_distance_m: {min: 155}
+  autonomous_distance_m: {min: 245}
   total_autonomous_distance_m: {min: 280}
-  interventions_per_km: {max: 8}
+  interventions_per_km: {max: 3}
   median_overlap: {min: 0.85}
   failure_reason: [end_of_trail]

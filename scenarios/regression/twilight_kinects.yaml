@@ -12,9 +12,8 @@ tracker:
 # Seed 002's tracker steers, colour and structure about evenly weighed.
 # Expected of it, with a margin (measured on this build: 309.0 m to the
 # first failure, 309.0 m on its own in all, 0.0 interventions per km,
-# median overlap 0.879, structure weight 0.428; the build before, whose
-# grain came from a mipmapped texture: the same but a median overlap of
-# 0.880).
+# median overlap 0.877, structure weight 0.428; the build before, whose
+# grain came from array layers: the same but a median overlap of 0.879).
 expect:
   autonomous_distance_m: {min: 245}
   total_autonomous_distance_m: {min: 280}

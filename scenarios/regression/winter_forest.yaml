@@ -10,9 +10,9 @@ world:
   trail: {length_m: 340}
 light: {sun_elevation_deg: 25, sky_intensity: 0.6}
 # Expected of the current trackers, with a margin (measured on this build:
-# 12.0 m to the first failure, 261.0 m on its own in all, 130.3
-# interventions per km, median overlap 0.817; on the build before, whose
-# grain came from a mipmapped texture: 7.4 m, 273.0 m, 102.6, 0.794).
+# 12.0 m to the first failure, 267.0 m on its own in all, 116.1
+# interventions per km, median overlap 0.807; on the build before, whose
+# grain came from array layers: 12.0 m, 261.0 m, 130.3, 0.817).
 expect:
   autonomous_distance_m: {min: 5}
   total_autonomous_distance_m: {min: 250}

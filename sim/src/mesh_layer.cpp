@@ -39,7 +39,8 @@ out vec4 v_color;
 @SHADOW_LOOKUP@
 @SHADOWED@
 #ifdef GRAIN_PER_VERTEX
-uniform sampler2DArray u_noise_layers;  // mip level k in layer k
+uniform sampler2DRect u_noise_atlas;  // the grain's mip levels (MakeNoiseAtlas)
+@GRAIN@
 #else
 out vec4 v_grain;  // texture position, mip level, amplitude
 #endif
@@ -72,7 +73,7 @@ void main() {
   vec2 uv = plane * 1.7;
   float lod = log2(max(u_texels_per_pixel_at_1m * dist * 1.7, 1e-6));
 #ifdef GRAIN_PER_VERTEX
-  colour *= 1.0 + grain * (texture(u_noise_layers, vec3(uv, lod)).r * 2.0 - 1.0);
+  colour *= 1.0 + grain * (grain_at(u_noise_atlas, vec3(uv, lod)).r * 2.0 - 1.0);
 #else
   v_grain = vec4(uv, lod, grain);
 #endif
@@ -85,14 +86,15 @@ const char* kMeshFs = R"(#version 330 core
 in vec4 v_color;  // sRGB and the alpha as written
 #ifndef GRAIN_PER_VERTEX
 in vec4 v_grain;  // the grain's texture position, mip level and amplitude
-uniform sampler2DArray u_noise_layers;  // mip level k in layer k
+uniform sampler2DRect u_noise_atlas;  // the grain's mip levels (MakeNoiseAtlas)
+@GRAIN@
 #endif
 layout(location = 0) out vec4 o_color;
 void main() {
 #ifdef GRAIN_PER_VERTEX
   o_color = v_color;
 #else
-  float fine = texture(u_noise_layers, v_grain.xyz).r * 2.0 - 1.0;
+  float fine = grain_at(u_noise_atlas, v_grain.xyz).r * 2.0 - 1.0;
   o_color = vec4(v_color.rgb * (1.0 + v_grain.w * fine), v_color.a);
 #endif
 }
@@ -720,8 +722,8 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
     glUniform1i(glGetUniformLocation(program, "u_robot_shadow"), 3);
     if (light.set_headlight) light.set_headlight(program);
     glActiveTexture(GL_TEXTURE5);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, light.noise_layers);
-    glUniform1i(glGetUniformLocation(program, "u_noise_layers"), 5);
+    glBindTexture(GL_TEXTURE_RECTANGLE, light.noise_atlas);
+    glUniform1i(glGetUniformLocation(program, "u_noise_atlas"), 5);
     glActiveTexture(GL_TEXTURE0);
   };
   long triangles = 0;

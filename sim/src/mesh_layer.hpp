@@ -37,7 +37,7 @@ struct MeshLighting {
   float exposure{1}, haze_distance_m{350};
   /// Noise texels (at 1 cycle/m) per pixel 1 m away, for the grain's mip level.
   float texels_per_pixel_at_1m{0.5};
-  GLuint noise_layers{0};  // the grain's mip levels as the layers of an array texture (MakeNoiseLayers)
+  GLuint noise_atlas{0};  // the grain's mip levels side by side in one texture (MakeNoiseAtlas; grain_at() in GLSL)
   /// Distances are multiplied by this to pick a level of detail (the
   /// reference camera's focal length over this view's).
   float lod_scale{1};

@@ -27,7 +27,13 @@ constexpr int kGridVerts = kTileVerts * kTileVerts;
 constexpr int kLevels = 6;                      // strides 1, 2, 4, 8, 16, 32
 constexpr float kFullDetailRange = 3.5f;        // m; each level doubles it
 constexpr int kNoiseSize = 256;                 // texels per side of the noise texture
-constexpr int kNoiseLayers = 9;                 // its mip levels 0..8 (256 .. 1 texels a side)
+constexpr int kNoiseLevels = 9;                 // its mip levels 0..8 (256 .. 1 texels a side)
+// The levels' atlas (MakeNoiseAtlas): level k is a block of n + 2 rows and
+// columns (n = 256 >> k: the level and a wrapped texel on each side),
+// stacked from row AtlasRow(k).
+constexpr int AtlasRow(int level) { return 2 * kNoiseSize - 2 * (kNoiseSize >> level) + 2 * level; }
+constexpr int kAtlasWidth = kNoiseSize + 2;
+constexpr int kAtlasHeight = AtlasRow(kNoiseLevels - 1) + 3;
 constexpr float kSkirtDepth = 0.5f;             // hides cracks between levels (m)
 constexpr double kTrailFieldRadius = 6.0;       // m
 // The border per fragment where a triangle's corners all lie this near the
@@ -144,8 +150,9 @@ uniform sampler2D u_edges;  // left and right border distances per centreline sa
 uniform float u_edge_scale;
 uniform float u_spacing;
 uniform int u_points;
-uniform sampler2DArray u_noise_layers;  // mip level k in layer k (MakeNoiseLayers)
+uniform sampler2DRect u_noise_atlas;  // the grain's mip levels side by side (MakeNoiseAtlas)
 uniform float u_contrast;
+@GRAIN@
 layout(location = 0) out vec4 o_color;
 void main() {
   // Near the trail the border is evaluated per fragment from the lateral
@@ -163,7 +170,7 @@ void main() {
   } else {
     tread = v_trail.x < 0.0;
   }
-  vec4 fine = texture(u_noise_layers, v_uv.xyz) * 2.0 - 1.0;  // ~0.4 m grain
+  vec4 fine = grain_at(u_noise_atlas, v_uv.xyz) * 2.0 - 1.0;  // ~0.4 m grain
   vec3 colour = tread ? v_tread.rgb * (1.0 + v_tread.w * fine.g) : v_border.rgb * (1.0 + v_border.w * fine.r);
 #ifdef ANY_SHADOW
   float vis = shadow_visible();
@@ -322,52 +329,66 @@ std::vector<unsigned char> MakeNoiseTexture() {
   return texels;
 }
 
-// The noise's mip levels for per-fragment lookups, each scaled back up to
-// the full size (bilinear, wrapping) as one layer of a 2D array texture: a
-// shader picks the layer for its own level of detail (the level
-// GL_LINEAR_MIPMAP_NEAREST would choose) and filters within it. On llvmpipe
-// a lookup at an explicit level computes every fragment's level sizes and
-// offsets apart and gathers from them; a layer index is one offset. A
-// 640x480 frame took ~5 % less wall time so (interleaved runs: field
-// 9.71 -> 9.25 ms, forest 11.30 -> 10.80 ms; callgrind: 21 M + 101 M
-// instructions a forest frame instead of 21 M + 106 M). The images differ
-// from the mipmapped lookup's by at most 2 of 255 (the layers'
-// re-interpolation).
-// Level k is the 2x2 box average of level k - 1, as glGenerateMipmap makes.
-std::vector<unsigned char> MakeNoiseLayers(const std::vector<unsigned char>& base) {
-  const size_t layer_bytes = static_cast<size_t>(kNoiseSize) * kNoiseSize * 4;
-  std::vector<unsigned char> layers(layer_bytes * kNoiseLayers);
-  std::copy(base.begin(), base.end(), layers.begin());
+// The noise's mip levels for per-fragment lookups, in one 2D texture: level
+// k's n x n texels (n = 256 >> k, each the 2x2 box average of level k - 1,
+// as glGenerateMipmap makes them) framed by a copy of the texels that wrap
+// around each edge, so that a bilinear lookup inside the frame filters as
+// GL_REPEAT would; the blocks are stacked from row AtlasRow(k). A shader
+// picks the level for its own footprint (the one GL_LINEAR_MIPMAP_NEAREST
+// would choose; the lookup is the GLSL grain_at(), spliced at @GRAIN@).
+// Why not a mipmapped texture: on llvmpipe a lookup at an explicit level
+// computes every fragment's level sizes and offsets apart and gathers from
+// them. Why not the levels scaled back up to full size as the layers of an
+// array texture (the build before; a layer index is one offset): a far
+// fragment then reads texels 2^k apart, so nearly every pixel of far
+// ground misses the cache, and the nine layers (2.3 MB) did not fit in L2
+// beside the framebuffer. The atlas is 0.55 MB and a level's texels are
+// about a pixel apart (cachegrind, a 16-frame forest walk: 27 M L1 read
+// misses instead of 47 M; frames 0-13 % faster in interleaved series, more
+// so when the machine is slow; see README). It is a rectangle texture, so
+// the shader adds a block's offset in texels. The images differ from the
+// layers' by at most 2 of 255 (the layers' second interpolation).
+std::vector<unsigned char> MakeNoiseAtlas(const std::vector<unsigned char>& base) {
+  std::vector<unsigned char> atlas(static_cast<size_t>(kAtlasWidth) * kAtlasHeight * 4, 0);
   std::vector<double> level(base.begin(), base.end());
-  for (int k = 1, n = kNoiseSize / 2; k < kNoiseLayers; ++k, n /= 2) {
-    std::vector<double> next(static_cast<size_t>(n) * n * 4);
-    const int m = 2 * n;  // the finer level's size
-    for (int y = 0; y < n; ++y)
-      for (int x = 0; x < n; ++x)
-        for (int c = 0; c < 4; ++c) {
-          auto at = [&](int xi, int yi) { return level[(static_cast<size_t>(yi) * m + xi) * 4 + c]; };
-          next[(static_cast<size_t>(y) * n + x) * 4 + c] =
-              0.25 * (at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) + at(2 * x + 1, 2 * y + 1));
-        }
-    level = std::move(next);
-    unsigned char* out = layers.data() + layer_bytes * k;
-    for (int y = 0; y < kNoiseSize; ++y)
-      for (int x = 0; x < kNoiseSize; ++x) {
-        // The base texel's centre in this level's texels.
-        const double u = (x + 0.5) * n / kNoiseSize - 0.5, v = (y + 0.5) * n / kNoiseSize - 0.5;
-        const double fu = std::floor(u), fv = std::floor(v), tu = u - fu, tv = v - fv;
-        const int x0 = (static_cast<int>(fu) % n + n) % n, y0 = (static_cast<int>(fv) % n + n) % n;
-        const int x1 = (x0 + 1) % n, y1 = (y0 + 1) % n;
-        for (int c = 0; c < 4; ++c) {
-          auto at = [&](int xi, int yi) { return level[(static_cast<size_t>(yi) * n + xi) * 4 + c]; };
-          const double value =
-              (at(x0, y0) * (1 - tu) + at(x1, y0) * tu) * (1 - tv) + (at(x0, y1) * (1 - tu) + at(x1, y1) * tu) * tv;
-          out[(static_cast<size_t>(y) * kNoiseSize + x) * 4 + c] =
-              static_cast<unsigned char>(std::clamp(std::lround(value), 0L, 255L));
-        }
+  for (int k = 0, n = kNoiseSize; k < kNoiseLevels; ++k, n /= 2) {
+    if (k > 0) {
+      std::vector<double> next(static_cast<size_t>(n) * n * 4);
+      const int m = 2 * n;  // the finer level's size
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x)
+          for (int c = 0; c < 4; ++c) {
+            auto at = [&](int xi, int yi) { return level[(static_cast<size_t>(yi) * m + xi) * 4 + c]; };
+            next[(static_cast<size_t>(y) * n + x) * 4 + c] =
+                0.25 * (at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) + at(2 * x + 1, 2 * y + 1));
+          }
+      level = std::move(next);
+    }
+    for (int by = 0; by < n + 2; ++by)
+      for (int bx = 0; bx < n + 2; ++bx) {
+        const int x = (bx - 1 + n) % n, y = (by - 1 + n) % n;  // the frame wraps
+        for (int c = 0; c < 4; ++c)
+          atlas[(static_cast<size_t>(AtlasRow(k) + by) * kAtlasWidth + bx) * 4 + c] = static_cast<unsigned char>(
+              std::clamp(std::lround(level[(static_cast<size_t>(y) * n + x) * 4 + c]), 0L, 255L));
       }
   }
-  return layers;
+  return atlas;
+}
+
+// grain_at(atlas, p): the noise at texture position p.xy (1 = one period, wrapping)
+// and mip level p.z (rounded as GL_LINEAR_MIPMAP_NEAREST rounds it, clamped
+// to the levels), bilinear within that level's block of MakeNoiseAtlas.
+const std::string& GrainSnippet() {
+  static const std::string text = [] {
+    const std::string size = std::to_string(kNoiseSize);
+    return "vec4 grain_at(sampler2DRect atlas, vec3 p) {\n"
+           "  int level = int(clamp(p.z + 0.5, 0.0, " + std::to_string(kNoiseLevels - 1) + ".0));\n"
+           "  float n = float(" + size + " >> level);\n"
+           "  // One texel inside the block's frame, which starts at row 2 size - 2 n + 2 level (AtlasRow).\n"
+           "  return texture(atlas, fract(p.xy) * n + vec2(1.0, float(" + std::to_string(2 * kNoiseSize + 1) + " + 2 * level) - 2.0 * n));\n"
+           "}\n";
+  }();
+  return text;
 }
 
 struct Vertex {
@@ -688,7 +709,7 @@ static GLuint Compile(GLenum type, const char* raw, const char* defines) {
   const std::pair<std::string_view, const char*> snippets[] = {
       {"@TO_SRGB@", kToSrgb},           {"@SHADOW_VS@", kShadowVs}, {"@SHADOW_FS@", kShadowFs},
       {"@SHADOW_LOOKUP@", kShadowLookup}, {"@SHADOWED@", kShadowed}, {"@SKY_LIGHT@", kSkyLight},
-      {"@HEADLIGHT@", kHeadlight}};
+      {"@HEADLIGHT@", kHeadlight},      {"@GRAIN@", GrainSnippet().c_str()}};
   // In this order: a snippet may itself splice later ones.
   for (const auto& [tag, snippet] : snippets)
     for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag)) text.replace(at, tag.size(), snippet);
@@ -785,7 +806,7 @@ struct Renderer::Impl {
   void SetHeadlightUniforms(GLuint program, float exposure) const;
   SkyLight sky;  // resolved once: the sun is fixed for a run
   worlds::AppearanceSpec appearance;
-  GLuint terrain_programs[4]{}, sky_program{0}, sky_vao{0}, noise_layers{0}, edge_texture{0};
+  GLuint terrain_programs[4]{}, sky_program{0}, sky_vao{0}, noise_atlas{0}, edge_texture{0};
   GLuint sky_cube{0};  // the sky's radiance at exposure 1 by direction
   void BakeSky();
   float trail_spacing{1};
@@ -1157,16 +1178,15 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   impl_->BakeSky();
   const std::vector<unsigned char> noise = MakeNoiseTexture();
   {
-    const std::vector<unsigned char> layers = MakeNoiseLayers(noise);
-    glGenTextures(1, &impl_->noise_layers);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, impl_->noise_layers);
-    glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_RGBA8, kNoiseSize, kNoiseSize, kNoiseLayers, 0, GL_RGBA,
-                 GL_UNSIGNED_BYTE, layers.data());
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_REPEAT);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_REPEAT);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, 0);
+    const std::vector<unsigned char> atlas = MakeNoiseAtlas(noise);
+    glGenTextures(1, &impl_->noise_atlas);
+    glBindTexture(GL_TEXTURE_RECTANGLE, impl_->noise_atlas);
+    glTexImage2D(GL_TEXTURE_RECTANGLE, 0, GL_RGBA8, kAtlasWidth, kAtlasHeight, 0, GL_RGBA, GL_UNSIGNED_BYTE, atlas.data());
+    glTexParameteri(GL_TEXTURE_RECTANGLE, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_RECTANGLE, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_RECTANGLE, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_RECTANGLE, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glBindTexture(GL_TEXTURE_RECTANGLE, 0);
   }
   // The trail's ragged border distances: texel i holds (left, right) at
   // sample i and at sample i + 1, so one fetch serves a fragment. In 8 bits
@@ -1230,7 +1250,7 @@ Renderer::~Renderer() {
   for (auto& t : impl_->coarse) Impl::FreeTile(t);
   glDeleteBuffers(kLevels, impl_->ibo);
   glDeleteVertexArrays(1, &impl_->sky_vao);
-  glDeleteTextures(1, &impl_->noise_layers);
+  glDeleteTextures(1, &impl_->noise_atlas);
   glDeleteTextures(1, &impl_->edge_texture);
   impl_->meshes.reset();
   for (GLuint p : impl_->terrain_programs) glDeleteProgram(p);
@@ -1590,7 +1610,7 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
     ml.eye = eye;
     ml.exposure = exposure;
     ml.haze_distance_m = static_cast<float>(m.light.haze_distance_m);
-    ml.noise_layers = m.noise_layers;
+    ml.noise_atlas = m.noise_atlas;
     ml.texels_per_pixel_at_1m = static_cast<float>(kNoiseSize / std::min(k.fx, k.fy));
     ml.lod_scale = lod_scale;
     ml.solid_lod_scale = solid_lod_scale;
@@ -1620,8 +1640,8 @@ void Renderer::DrawView(const Eigen::Isometry3d& X_WC, const Intrinsics& k, doub
     glUniform3fv(glGetUniformLocation(prog, "u_sky_reflect"), 1, sky_reflect.data());
     glUniformMatrix4fv(glGetUniformLocation(prog, "u_view_proj"), 1, GL_FALSE, view_proj.data());
     glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_2D_ARRAY, m.noise_layers);
-    glUniform1i(glGetUniformLocation(prog, "u_noise_layers"), 0);
+    glBindTexture(GL_TEXTURE_RECTANGLE, m.noise_atlas);
+    glUniform1i(glGetUniformLocation(prog, "u_noise_atlas"), 0);
     glActiveTexture(GL_TEXTURE1);
     glBindTexture(GL_TEXTURE_2D, m.edge_texture);
     glUniform1i(glGetUniformLocation(prog, "u_edges"), 1);
