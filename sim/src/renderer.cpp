@@ -343,9 +343,9 @@ std::vector<unsigned char> MakeNoiseTexture() {
 // fragment then reads texels 2^k apart, so nearly every pixel of far
 // ground misses the cache, and the nine layers (2.3 MB) did not fit in L2
 // beside the framebuffer. The atlas is 0.55 MB and a level's texels are
-// about a pixel apart (cachegrind, a 16-frame forest walk: 27 M L1 read
-// misses instead of 47 M; frames 0-13 % faster in interleaved series, more
-// so when the machine is slow; see README). It is a rectangle texture, so
+// about a pixel apart (cachegrind, a forest run of bench/render_instructions:
+// 27 M L1 read misses instead of 47 M; frames 0-13 % faster in interleaved
+// series; see README). It is a rectangle texture, so
 // the shader adds a block's offset in texels. The images differ from the
 // layers' by at most 2 of 255 (the layers' second interpolation).
 std::vector<unsigned char> MakeNoiseAtlas(const std::vector<unsigned char>& base) {
