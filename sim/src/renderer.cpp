@@ -34,6 +34,14 @@ constexpr int kNoiseLevels = 9;                 // its mip levels 0..8 (256 .. 1
 constexpr int AtlasRow(int level) { return 2 * kNoiseSize - 2 * (kNoiseSize >> level) + 2 * level; }
 constexpr int kAtlasWidth = kNoiseSize + 2;
 constexpr int kAtlasHeight = AtlasRow(kNoiseLevels - 1) + 3;
+// grain_at() in GLSL assumes this layout: each block right after the one
+// before, and the last one (a single texel framed) ending the atlas.
+constexpr bool AtlasBlocksAbut() {
+  for (int k = 0; k + 1 < kNoiseLevels; ++k)
+    if (AtlasRow(k + 1) != AtlasRow(k) + (kNoiseSize >> k) + 2) return false;
+  return AtlasRow(0) == 0 && (kNoiseSize >> (kNoiseLevels - 1)) == 1;
+}
+static_assert(AtlasBlocksAbut(), "the noise atlas's blocks must abut, level 0 first and the last 1 x 1");
 constexpr float kSkirtDepth = 0.5f;             // hides cracks between levels (m)
 constexpr double kTrailFieldRadius = 6.0;       // m
 // The border per fragment where a triangle's corners all lie this near the
