@@ -6,6 +6,8 @@ function(trail_add_benchmark name)
 endfunction()
 
 trail_add_benchmark(bench_renderer bench_renderer.cpp)
+# The reference workload calls OpenGL itself.
+target_link_libraries(bench_renderer PRIVATE PkgConfig::OSMESA)
 trail_add_benchmark(bench_tracker bench_tracker.cpp)
 trail_add_benchmark(bench_loop bench_loop.cpp)
 trail_add_benchmark(bench_worlds bench_worlds.cpp)

@@ -4,10 +4,16 @@
 #include <benchmark/benchmark.h>
 
 #include <stdexcept>
+#include <vector>
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
 
 #include "trail/sim/camera.hpp"
 #include "trail/sim/camera_effects.hpp"
 #include "trail/sim/fisheye.hpp"
+#include "trail/sim/gl_context.hpp"
 #include "trail/sim/kinect.hpp"
 #include "trail/sim/renderer.hpp"
 #include "trail/sim/scenario.hpp"
@@ -229,5 +235,86 @@ BENCHMARK(BM_KinectPair)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime();
+
+}  // namespace
+
+namespace {
+
+// The machine's phase, for reading the figures above: a fixed llvmpipe
+// workload with no trailbed code in it but the context. An 80 x 80 grid of
+// quads (12.8 k triangles of 8 x 6 pixels, each vertex's colour from its
+// index) over a 640x480 framebuffer with a depth test, drawn and read
+// back. Its time moves only with the machine (this host's CPUs are shared:
+// in one session it ran at half its usual speed for minutes); a renderer
+// figure is comparable to another one only where this one is too.
+constexpr const char* kReferenceVs = R"(#version 330 core
+out vec3 v_colour;
+void main() {
+  const ivec2 corner[6] = ivec2[6](ivec2(0, 0), ivec2(1, 0), ivec2(0, 1), ivec2(1, 0), ivec2(1, 1), ivec2(0, 1));
+  int quad = gl_VertexID / 6;
+  ivec2 p = ivec2(quad % 80, quad / 80) + corner[gl_VertexID % 6];
+  gl_Position = vec4(vec2(p) / 40.0 - 1.0, float(quad % 7) / 7.0 - 0.5, 1.0);
+  v_colour = fract(vec3(p.x, p.y, quad) * vec3(0.13, 0.29, 0.071));
+}
+)";
+constexpr const char* kReferenceFs = R"(#version 330 core
+in vec3 v_colour;
+layout(location = 0) out vec4 o_colour;
+void main() { o_colour = vec4(v_colour, 1.0); }
+)";
+
+GLuint CompiledShader(GLenum kind, const char* source) {
+  const GLuint shader = glCreateShader(kind);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) throw std::runtime_error("bench_renderer: the reference workload's shader does not compile");
+  return shader;
+}
+
+void BM_LlvmpipeReference(benchmark::State& state) {
+  trail::sim::GlContext context;
+  const GLuint program = glCreateProgram();
+  const GLuint vs = CompiledShader(GL_VERTEX_SHADER, kReferenceVs), fs = CompiledShader(GL_FRAGMENT_SHADER, kReferenceFs);
+  glAttachShader(program, vs);
+  glAttachShader(program, fs);
+  glLinkProgram(program);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  GLint ok = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (!ok) throw std::runtime_error("bench_renderer: the reference workload's program does not link");
+  constexpr int kWidth = 640, kHeight = 480;
+  GLuint fbo = 0, colour = 0, depth = 0, vao = 0;
+  glGenRenderbuffers(1, &colour);
+  glBindRenderbuffer(GL_RENDERBUFFER, colour);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, kWidth, kHeight);
+  glGenRenderbuffers(1, &depth);
+  glBindRenderbuffer(GL_RENDERBUFFER, depth);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, kWidth, kHeight);
+  glGenFramebuffers(1, &fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+  glViewport(0, 0, kWidth, kHeight);
+  glEnable(GL_DEPTH_TEST);
+  glGenVertexArrays(1, &vao);
+  glBindVertexArray(vao);
+  glUseProgram(program);
+  std::vector<unsigned char> pixels(4 * kWidth * kHeight);
+  for (auto _ : state) {
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glDrawArrays(GL_TRIANGLES, 0, 80 * 80 * 6);
+    glReadPixels(0, 0, kWidth, kHeight, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
+    benchmark::DoNotOptimize(pixels.data());
+  }
+  glDeleteVertexArrays(1, &vao);
+  glDeleteFramebuffers(1, &fbo);
+  glDeleteRenderbuffers(1, &colour);
+  glDeleteRenderbuffers(1, &depth);
+  glDeleteProgram(program);
+}
+BENCHMARK(BM_LlvmpipeReference)->Iterations(400)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -7,8 +7,9 @@ world:
 light: {sun_azimuth_deg: 180, sun_elevation_deg: 35}
 # Expected of the current trackers, with a margin (measured on this build:
 # 183.1 m to the first failure, 307.0 m on its own in all, 3.3 interventions
-# per km, median overlap 0.914; on the build before, whose grain came from
-# array layers: 60.5 m, 305.0 m, 6.6, 0.915).
+# per km, median overlap 0.915; on the build before, whose near crowns'
+# grain was striped: 183.1 m, 307.0 m, 3.3, 0.914; on the one before that,
+# whose grain came from array layers: 60.5 m).
 expect:
   autonomous_distance_m: {min: 145}
   total_autonomous_distance_m: {min: 280}

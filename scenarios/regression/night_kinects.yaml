@@ -15,13 +15,12 @@ tracker:
   kind: kinect
 # Seed 002's tracker steers, on structure mostly (its weighting gives the
 # structural cues 0.87 here). Expected of it, with a margin (measured on
-# this build: 26.3 m to the first failure, 307.0 m on its own in all,
-# 3.3 interventions per km (1), longest 280.7 m, median overlap 0.719,
-# structure weight 0.874; the build before, whose grain came from array
-# layers: 26.9 m, 307.0 m, 3.3 (1), longest 280.1 m, 0.719; the one
-# before that, whose grain came from a mipmapped texture: 9.5 m, 303.0 m,
-# 9.9 (3), longest 229.7 m, 0.719; seed 000's tracker on the forward
-# camera reached the end without a failure, with a median overlap of
+# this build: 26.3 m to the first failure, 307.0 m on its own in all, 3.3
+# interventions per km (1), longest 280.7 m, median overlap 0.719, structure
+# weight 0.874; the same on the build before, whose near crowns' grain was
+# striped; the one before that, whose grain came from array layers: 26.9 m,
+# 307.0 m, 3.3 (1), longest 280.1 m, 0.719; seed 000's tracker on the
+# forward camera reached the end without a failure, with a median overlap of
 # 0.198).
 expect:
   autonomous_distance_m: {min: 5}

@@ -10,8 +10,8 @@ light:
   cloud_cover: 1.0
 # Expected of the current trackers, with a margin (measured on this build:
 # 181.4 m to the first failure, 303.0 m on its own in all, 9.9 interventions
-# per km, median overlap 0.929; on the build before, whose grain came from
-# array layers: 181.3 m, 303.0 m, 9.9, 0.930).
+# per km, median overlap 0.928; on the build before, whose near crowns'
+# grain was striped: 181.4 m, 303.0 m, 9.9, 0.929).
 expect:
   autonomous_distance_m: {min: 140}
   total_autonomous_distance_m: {min: 280}

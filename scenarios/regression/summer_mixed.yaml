@@ -5,9 +5,9 @@ world:
   sections: [{type: mixed, length_m: 320, material: gravel}]
 light: {sun_azimuth_deg: 200, sun_elevation_deg: 40}
 # Expected of the current trackers, with a margin (measured on this build:
-# 24.4 m to the first failure, 283.0 m on its own in all, 45.9 interventions
-# per km, median overlap 0.872; on the build before, whose grain came from
-# array layers: 17.4 m, 279.0 m, 53.8, 0.875).
+# 17.4 m to the first failure, 277.0 m on its own in all, 57.8 interventions
+# per km, median overlap 0.871; on the build before, whose near crowns'
+# grain was striped: 24.4 m, 283.0 m, 45.9, 0.872).
 expect:
   autonomous_distance_m: {min: 15}
   total_autonomous_distance_m: {min: 250}

@@ -11,9 +11,9 @@ tracker:
   kind: kinect
 # Seed 002's tracker steers, colour and structure about evenly weighed.
 # Expected of it, with a margin (measured on this build: 309.0 m to the
-# first failure, 309.0 m on its own in all, 0.0 interventions per km,
-# median overlap 0.877, structure weight 0.428; the build before, whose
-# grain came from array layers: the same but a median overlap of 0.879).
+# first failure, 309.0 m on its own in all, 0.0 interventions per km, median
+# overlap 0.878, structure weight 0.428; on the build before, whose near
+# crowns' grain was striped: the same but a median overlap of 0.877).
 expect:
   autonomous_distance_m: {min: 245}
   total_autonomous_distance_m: {min: 280}

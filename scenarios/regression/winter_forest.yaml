@@ -10,9 +10,9 @@ world:
   trail: {length_m: 340}
 light: {sun_elevation_deg: 25, sky_intensity: 0.6}
 # Expected of the current trackers, with a margin (measured on this build:
-# 12.0 m to the first failure, 267.0 m on its own in all, 116.1
-# interventions per km, median overlap 0.807; on the build before, whose
-# grain came from array layers: 12.0 m, 261.0 m, 130.3, 0.817).
+# 11.9 m to the first failure, 271.0 m on its own in all, 107.0
+# interventions per km, median overlap 0.813; on the build before, whose
+# near crowns' grain was striped: 12.0 m, 267.0 m, 116.1, 0.807).
 expect:
   autonomous_distance_m: {min: 5}
   total_autonomous_distance_m: {min: 250}

@@ -42,7 +42,12 @@ out vec4 v_color;
 uniform sampler2DRect u_noise_atlas;  // the grain's mip levels (MakeNoiseAtlas)
 @GRAIN@
 #else
-out vec4 v_grain;  // texture position, mip level, amplitude
+out vec4 v_grain;  // position (scaled to the grain's cycles) and mip level
+// The plane the grain is mapped along (0: xy, 1: yz, 2: xz) plus its
+// amplitude (< 1), from the provoking vertex: one plane for a whole
+// triangle (a plane per vertex interpolated unrelated coordinates across
+// the triangles where the choice changes, and striped them).
+flat out float v_grain_plane;
 #endif
 @TO_SRGB@
 @HEADLIGHT@
@@ -69,13 +74,13 @@ void main() {
   // Grain mapped along the plane the surface faces most (no streaks on
   // the sides of crowns and trunks).
   vec3 an = abs(n);
-  vec2 plane = an.z > max(an.x, an.y) ? a_pos.xy : an.x > an.y ? a_pos.yz : a_pos.xz;
-  vec2 uv = plane * 1.7;
   float lod = log2(max(u_texels_per_pixel_at_1m * dist * 1.7, 1e-6));
 #ifdef GRAIN_PER_VERTEX
-  colour *= 1.0 + grain * (grain_at(u_noise_atlas, vec3(uv, lod)).r * 2.0 - 1.0);
+  vec2 plane = an.z > max(an.x, an.y) ? a_pos.xy : an.x > an.y ? a_pos.yz : a_pos.xz;
+  colour *= 1.0 + grain * (grain_at(u_noise_atlas, vec3(plane * 1.7, lod)).r * 2.0 - 1.0);
 #else
-  v_grain = vec4(uv, lod, grain);
+  v_grain = vec4(a_pos * 1.7, lod);
+  v_grain_plane = (an.z > max(an.x, an.y) ? 0.0 : an.x > an.y ? 1.0 : 2.0) + grain;
 #endif
   v_color = vec4(colour, (tread + floor(clamp(ir, 0.0, 1.0) * 127.0 + 0.5)) / 255.0);
   gl_Position = u_view_proj * vec4(a_pos, 1.0);
@@ -85,7 +90,8 @@ void main() {
 const char* kMeshFs = R"(#version 330 core
 in vec4 v_color;  // sRGB and the alpha as written
 #ifndef GRAIN_PER_VERTEX
-in vec4 v_grain;  // the grain's texture position, mip level and amplitude
+in vec4 v_grain;  // the grain's position and mip level
+flat in float v_grain_plane;  // its plane and amplitude
 uniform sampler2DRect u_noise_atlas;  // the grain's mip levels (MakeNoiseAtlas)
 @GRAIN@
 #endif
@@ -94,8 +100,10 @@ void main() {
 #ifdef GRAIN_PER_VERTEX
   o_color = v_color;
 #else
-  float fine = grain_at(u_noise_atlas, v_grain.xyz).r * 2.0 - 1.0;
-  o_color = vec4(v_color.rgb * (1.0 + v_grain.w * fine), v_color.a);
+  vec3 p = v_grain.xyz;
+  vec2 plane = v_grain_plane < 1.0 ? p.xy : v_grain_plane < 2.0 ? p.yz : p.xz;
+  float fine = grain_at(u_noise_atlas, vec3(plane, v_grain.w)).r * 2.0 - 1.0;
+  o_color = vec4(v_color.rgb * (1.0 + fract(v_grain_plane) * fine), v_color.a);
 #endif
 }
 )";

@@ -470,6 +470,58 @@ TEST(Renderer, AUsersPropIsDrawn) {
   std::filesystem::remove_all(dir);
 }
 
+// The grain on a mesh is band-limited noise at the mip level its footprint
+// picks, so neighbouring pixels of a smooth surface correlate. A 1 m red
+// sphere (smooth normals) 4 m ahead under an overcast sky: what is left of
+// its image once its shading is blurred away must correlate with itself one
+// pixel over, as a bilinear lookup at about a texel a pixel does (measured
+// 0.74 across, 0.83 down). The grain was once mapped along a plane chosen
+// per vertex; across a triangle whose vertices chose differently it
+// interpolated unrelated coordinates, and near bushes and crowns came out
+// in fine stripes (0.29 and 0.31 here).
+TEST(Renderer, AMeshsGrainIsSmoothFromPixelToPixel) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_grain_render";
+  std::filesystem::create_directories(dir);
+  testing::WriteMarkerObj(dir / "sphere.obj", 1.0, 1.0);
+  Scenario sc = RendererScenario();
+  sc.world.trail.length_m = 60;
+  sc.world.vegetation.enabled = false;
+  sc.world.props = {worlds::PropSpec{(dir / "sphere.obj").string(), 12.0, 0.0, 0.0, 1.0, 0.0, 1.0}};
+  sc.light.sun_intensity = 0;
+  const worlds::World world = worlds::World::Generate(sc.world);
+  Renderer renderer(world, sc.light);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const RenderedView view =
+      renderer.Render(PoseOnTrail(world, 8) * CameraMount(sc.camera), k, sc.camera.near_m, sc.camera.far_m);
+  std::filesystem::remove_all(dir);
+  cv::Mat mask(k.height, k.width, CV_8U, cv::Scalar(0));
+  for (int y = 0; y < k.height; ++y)
+    for (int x = 0; x < k.width; ++x) {
+      const cv::Vec3b c = view.bgr.at<cv::Vec3b>(y, x);
+      mask.at<uchar>(y, x) = c[2] > 2 * c[1] + 10 && c[2] > 2 * c[0] + 10 ? 255 : 0;
+    }
+  // Away from the outline, which the blur would smear in.
+  cv::erode(mask, mask, cv::Mat(), cv::Point(-1, -1), 6);
+  ASSERT_GT(cv::countNonZero(mask), 20000);
+  cv::Mat red, smooth;
+  cv::extractChannel(view.bgr, red, 2);
+  red.convertTo(red, CV_32F);
+  cv::GaussianBlur(red, smooth, cv::Size(0, 0), 2.5);
+  const cv::Mat residual = red - smooth;
+  double same = 0, across = 0, down = 0;
+  for (int y = 0; y + 1 < k.height; ++y)
+    for (int x = 0; x + 1 < k.width; ++x) {
+      if (!mask.at<uchar>(y, x) || !mask.at<uchar>(y, x + 1) || !mask.at<uchar>(y + 1, x)) continue;
+      const float r = residual.at<float>(y, x);
+      same += r * r;
+      across += r * residual.at<float>(y, x + 1);
+      down += r * residual.at<float>(y + 1, x);
+    }
+  ASSERT_GT(same, 0.0) << "the sphere shows no grain";
+  EXPECT_GT(across / same, 0.5);
+  EXPECT_GT(down / same, 0.5);
+}
+
 }  // namespace
 }  // namespace trail::sim
 
