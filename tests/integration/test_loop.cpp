@@ -235,8 +235,9 @@ double BlindDistance(const Scenario& s) {
 // Which seeds fail moves with any change of the image: with the grain read
 // from an atlas of its mip levels instead of array layers (images within
 // 2 of 255) it was 11 of 17 instead of 13, seeds 1, 10, 11 and 16 reaching
-// the end and 3, 7, 12, 13, 14 and 17 no longer. The test runs seed 2,
-// which reached it on both builds (so did 4, 5, 6, 8, 9 and 15).
+// the end and 3, 7, 12, 13, 14 and 17 no longer; with the near crowns'
+// grain on one plane per triangle, the same eleven. The test runs seed 2,
+// which reached it on all three builds (so did 4, 5, 6, 8, 9 and 15).
 TEST(Loop, Seed002sKinectTrackerSteersAtNightOnStructure) {
   Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/kinect_dusk.yaml");
   ASSERT_EQ(s.tracker_kind, "kinect");
