@@ -15,13 +15,13 @@ tracker:
   kind: kinect
 # Seed 002's tracker steers, on structure mostly (its weighting gives the
 # structural cues 0.87 here). Expected of it, with a margin (measured on
-# this build: 26.3 m to the first failure, 307.0 m on its own in all, 3.3
-# interventions per km (1), longest 280.7 m, median overlap 0.719, structure
-# weight 0.874; the same on the build before, whose near crowns' grain was
-# striped; the one before that, whose grain came from array layers: 26.9 m,
-# 307.0 m, 3.3 (1), longest 280.1 m, 0.719; seed 000's tracker on the
-# forward camera reached the end without a failure, with a median overlap of
-# 0.198).
+# this build: 53.2 m to the first failure, 301.0 m on its own in all, 13.3
+# interventions per km (4), longest 103.6 m, median overlap 0.714, structure
+# weight 0.875; on the build before, whose ground's grain stopped at 2.5 cm:
+# 26.3 m, 307.0 m, 3.3 (1), longest 280.7 m, 0.719, 0.874; the first failure
+# has moved between 9.5 m and 53 m with the images; seed 000's tracker on
+# the forward camera reached the end without a failure, with a median
+# overlap of 0.198, some builds ago).
 expect:
   autonomous_distance_m: {min: 5}
   total_autonomous_distance_m: {min: 283}

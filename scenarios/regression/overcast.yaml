@@ -9,11 +9,11 @@ light:
   solar_time_h: 14
   cloud_cover: 1.0
 # Expected of the current trackers, with a margin (measured on this build:
-# 181.4 m to the first failure, 303.0 m on its own in all, 9.9 interventions
-# per km, median overlap 0.928; on the build before, whose near crowns'
-# grain was striped: 181.4 m, 303.0 m, 9.9, 0.929).
+# 181.3 m to the first failure, 303.0 m on its own in all, 9.9 interventions
+# per km, median overlap 0.929; on the build before, whose ground's grain
+# stopped at 2.5 cm: 181.4 m, 303.0 m, 9.9, 0.928).
 expect:
-  autonomous_distance_m: {min: 140}
+  autonomous_distance_m: {min: 145}
   total_autonomous_distance_m: {min: 280}
   interventions_per_km: {max: 18}
   median_overlap: {min: 0.85}

@@ -7,9 +7,9 @@ world:
   bridge: {length_m: 60}
 light: {sun_azimuth_deg: 250, sun_elevation_deg: 30}
 # Expected of the current trackers, with a margin (measured on this build:
-# 38.8 m to the first failure, 299.0 m on its own in all, 16.7 interventions
-# per km, median overlap 0.906; on the build before, whose near crowns'
-# grain was striped: 38.5 m, 297.0 m, 20.2, 0.901).
+# 36.2 m to the first failure, 299.0 m on its own in all, 16.7 interventions
+# per km, median overlap 0.906; on the build before, whose ground's grain
+# stopped at 2.5 cm: 38.8 m, 299.0 m, 16.7, 0.906).
 expect:
   autonomous_distance_m: {min: 30}
   total_autonomous_distance_m: {min: 270}

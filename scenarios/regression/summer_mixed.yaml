@@ -5,12 +5,12 @@ world:
   sections: [{type: mixed, length_m: 320, material: gravel}]
 light: {sun_azimuth_deg: 200, sun_elevation_deg: 40}
 # Expected of the current trackers, with a margin (measured on this build:
-# 17.4 m to the first failure, 277.0 m on its own in all, 57.8 interventions
-# per km, median overlap 0.871; on the build before, whose near crowns'
-# grain was striped: 24.4 m, 283.0 m, 45.9, 0.872).
+# 24.5 m to the first failure, 277.0 m on its own in all, 57.8 interventions
+# per km, median overlap 0.878; on the build before, whose ground's grain
+# stopped at 2.5 cm: 17.4 m, 277.0 m, 57.8, 0.871).
 expect:
   autonomous_distance_m: {min: 15}
   total_autonomous_distance_m: {min: 250}
-  interventions_per_km: {max: 102}
+  interventions_per_km: {max: 90}
   median_overlap: {min: 0.80}
   failure_reason: [end_of_trail]

@@ -12,8 +12,8 @@ tracker:
 # Seed 002's tracker steers, colour and structure about evenly weighed.
 # Expected of it, with a margin (measured on this build: 309.0 m to the
 # first failure, 309.0 m on its own in all, 0.0 interventions per km, median
-# overlap 0.878, structure weight 0.428; on the build before, whose near
-# crowns' grain was striped: the same but a median overlap of 0.877).
+# overlap 0.876, structure weight 0.428; on the build before, whose ground's
+# grain stopped at 2.5 cm: the same but a median overlap of 0.878).
 expect:
   autonomous_distance_m: {min: 245}
   total_autonomous_distance_m: {min: 280}

@@ -10,12 +10,14 @@ world:
   trail: {length_m: 340}
 light: {sun_elevation_deg: 25, sky_intensity: 0.6}
 # Expected of the current trackers, with a margin (measured on this build:
-# 11.9 m to the first failure, 271.0 m on its own in all, 107.0
-# interventions per km, median overlap 0.813; on the build before, whose
-# near crowns' grain was striped: 12.0 m, 267.0 m, 116.1, 0.807).
+# 11.7 m to the first failure, 245.0 m on its own in all, 171.4
+# interventions per km, median overlap 0.823; on the build before, whose
+# ground's grain stopped at 2.5 cm: 11.9 m, 271.0 m, 107.0, 0.813). The
+# finer, stronger grain of this build cost the tracker here most: 42
+# interventions where it had 29, on the season's low-contrast tread.
 expect:
   autonomous_distance_m: {min: 5}
-  total_autonomous_distance_m: {min: 250}
-  interventions_per_km: {max: 164}
-  median_overlap: {min: 0.70}
+  total_autonomous_distance_m: {min: 220}
+  interventions_per_km: {max: 261}
+  median_overlap: {min: 0.75}
   failure_reason: [end_of_trail]

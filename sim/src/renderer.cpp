@@ -71,7 +71,7 @@ layout(location = 3) in vec3 a_patch;
 layout(location = 4) in vec3 a_tread;
 layout(location = 5) in vec3 a_border;
 layout(location = 6) in float a_exact;
-layout(location = 7) in float a_puddle;
+layout(location = 7) in vec3 a_surface;  // water cover (0..1), the tread's stones share and grain amplitude
 layout(location = 8) in vec3 a_light;  // sun and sky visibility (static: cast once per vertex);
                                        // z: the sun's without what the shadow map holds
 uniform mat4 u_view_proj;
@@ -90,8 +90,8 @@ uniform vec2 u_ir;  // weights of the direct sun and of the sky in the near-infr
 // interpolates each varying as four lanes, per triangle and per pixel
 // (packing these two cut a fisheye view's work by 4 %, bit-identical).
 out vec4 v_uv;  // xy: the grain's texture position; z: its mip level; w: 1 where all three vertices are near the trail
-out vec3 v_ir;  // near-infrared irradiance (1: clear noon sun on a facing surface), sun's part and sky's part;
-                // z: the factor on the colour where the sun is shadowed (shadow_coords)
+out vec4 v_ir;  // near-infrared irradiance (1: clear noon sun on a facing surface), sun's part and sky's part;
+                // z: the factor on the colour where the sun is shadowed (shadow_coords); w: the tread's stones share
 @SHADOW_VS@
 out vec4 v_tread;   // sRGB of the tread here with haze; w: the grain's gain
 out vec4 v_border;  // the same for the ground beside it
@@ -113,7 +113,7 @@ void main() {
   vec3 irradiance = (u_sun_rgb * max(dot(n, u_sun_dir), 0.0) * sun_t + sky_light(a_light.y) * (0.6 + 0.4 * n.z) * a_light.y +
                      headlight(a_pos, n)) *
                     u_exposure;
-  v_ir = vec3(u_ir * vec2(max(dot(n, u_sun_dir), 0.0) * sun_t, (0.6 + 0.4 * n.z) * a_light.y), 0.0);
+  v_ir = vec4(u_ir * vec2(max(dot(n, u_sun_dir), 0.0) * sun_t, (0.6 + 0.4 * n.z) * a_light.y), 0.0, a_surface.y);
 #ifdef ANY_SHADOW
   v_ir.z = shadow_coords(a_pos, dot(u_sun_rgb, vec3(0.2126, 0.7152, 0.0722)) * max(dot(n, u_sun_dir), 0.0) * sun_t,
                          dot(u_sky_rgb, vec3(0.2126, 0.7152, 0.0722)) * (0.6 + 0.4 * n.z) * a_light.y);
@@ -124,15 +124,15 @@ void main() {
   vec3 tread = a_tread * (1.0 + 0.7 * u_contrast * a_patch.r) * irradiance * haze;
   // Standing water mirrors the sky, more at grazing angles (Schlick's
   // Fresnel term for water, 2 % head-on).
-  if (a_puddle > 0.0) {
+  if (a_surface.x > 0.0) {
     float cos_view = abs(dot(n, (u_eye - a_pos) / max(dist, 1e-3)));
     float fresnel = 0.02 + 0.98 * pow(1.0 - cos_view, 5.0);
-    tread += a_puddle * fresnel * u_sky_reflect * haze;
+    tread += a_surface.x * fresnel * u_sky_reflect * haze;
   }
   vec3 border = a_border * (1.0 + 0.8 * u_contrast * a_patch.g);
   border.r *= 1.0 + 0.5 * u_contrast * a_patch.b;
-  v_tread = encode(tread, haze_rgb, 0.6 * u_contrast);
-  v_border = encode(border * irradiance * haze, haze_rgb, 0.8 * u_contrast);
+  v_tread = encode(tread, haze_rgb, a_surface.z * u_contrast);
+  v_border = encode(border * irradiance * haze, haze_rgb, 1.2 * u_contrast);
   // Mip level of the noise texture from the footprint of a pixel on the
   // ground (distance, foreshortened by the grazing angle): the same choice
   // the GPU makes from screen-space derivatives (here the geometric mean of
@@ -152,7 +152,7 @@ in vec4 v_uv;
 in vec4 v_tread;
 in vec4 v_border;
 in vec4 v_trail;   // edge distance, s, signed lateral offset, distance beyond an end (m)
-in vec3 v_ir;
+in vec4 v_ir;
 @SHADOW_FS@
 uniform sampler2D u_edges;  // left and right border distances per centreline sample, over u_edge_scale
 uniform float u_edge_scale;
@@ -179,7 +179,8 @@ void main() {
     tread = v_trail.x < 0.0;
   }
   vec4 fine = grain_at(u_noise_atlas, v_uv.xyz) * 2.0 - 1.0;  // ~0.4 m grain
-  vec3 colour = tread ? v_tread.rgb * (1.0 + v_tread.w * fine.g) : v_border.rgb * (1.0 + v_border.w * fine.r);
+  // The tread's grain: stones (G) or soil-like noise (B), as its material has them.
+  vec3 colour = tread ? v_tread.rgb * (1.0 + v_tread.w * mix(fine.b, fine.g, v_ir.w)) : v_border.rgb * (1.0 + v_border.w * fine.r);
 #ifdef ANY_SHADOW
   float vis = shadow_visible();
   colour = shadowed(colour, v_ir.z, vis);
@@ -298,17 +299,23 @@ void main() {
 }
 )";
 
-// Tileable value noise, four independent octave sums in RGBA (8 bit).
-std::vector<unsigned char> MakeNoiseTexture() {
+// Tileable value noise in RGBA: each channel a sum of `octaves` octaves,
+// lattice cells of 1/8 of the side and each next one half as wide, the
+// amplitudes falling by `falloff` an octave, from a fixed hash (so every run
+// sees the same ground). Values around 0.5, not yet clamped.
+unsigned NoiseHash(unsigned x, unsigned y, unsigned salt) {
+  unsigned h = x * 0x8da6b343u ^ y * 0xd8163841u ^ salt * 0xcb1ab31fu;
+  h ^= h >> 16;
+  h *= 0x7feb352du;
+  h ^= h >> 15;
+  h *= 0x846ca68bu;
+  h ^= h >> 16;
+  return h;
+}
+
+std::vector<double> ValueNoise(int octaves, double falloff) {
   auto lattice = [](int x, int y, unsigned salt) {
-    unsigned h = static_cast<unsigned>(x) * 0x8da6b343u ^ static_cast<unsigned>(y) * 0xd8163841u ^
-                 salt * 0xcb1ab31fu;
-    h ^= h >> 16;
-    h *= 0x7feb352du;
-    h ^= h >> 15;
-    h *= 0x846ca68bu;
-    h ^= h >> 16;
-    return static_cast<double>(h & 0xffffu) / 65535.0;
+    return static_cast<double>(NoiseHash(static_cast<unsigned>(x), static_cast<unsigned>(y), salt) & 0xffffu) / 65535.0;
   };
   auto noise = [&](double x, double y, int period, unsigned salt) {
     const int ix = static_cast<int>(std::floor(x)), iy = static_cast<int>(std::floor(y));
@@ -318,23 +325,106 @@ std::vector<unsigned char> MakeNoiseTexture() {
     const double a = v(ix, iy), b = v(ix + 1, iy), c = v(ix, iy + 1), d = v(ix + 1, iy + 1);
     return (a + (b - a) * ux) * (1 - uy) + (c + (d - c) * ux) * uy;
   };
-  std::vector<unsigned char> texels(static_cast<size_t>(kNoiseSize) * kNoiseSize * 4);
+  std::vector<double> value(static_cast<size_t>(kNoiseSize) * kNoiseSize * 4);
   for (int y = 0; y < kNoiseSize; ++y) {
     for (int x = 0; x < kNoiseSize; ++x) {
       for (int c = 0; c < 4; ++c) {
         double sum = 0, norm = 0, amp = 1;
-        for (int o = 0, period = 8; o < 4; ++o, period *= 2, amp *= 0.55) {
+        for (int o = 0, period = 8; o < octaves; ++o, period *= 2, amp *= falloff) {
           const double scale = static_cast<double>(period) / kNoiseSize;
           sum += amp * noise(x * scale, y * scale, period, static_cast<unsigned>(c * 16 + o));
           norm += amp;
         }
-        // Stretch the sum's contrast around 0.5 (a sum of octaves regresses to the mean).
-        const double v = std::clamp(0.5 + 1.8 * (sum / norm - 0.5), 0.0, 1.0);
-        texels[(static_cast<size_t>(y) * kNoiseSize + x) * 4 + c] = static_cast<unsigned char>(std::lround(v * 255));
+        value[(static_cast<size_t>(y) * kNoiseSize + x) * 4 + c] = sum / norm;
       }
     }
   }
+  return value;
+}
+
+std::vector<unsigned char> Quantised(const std::vector<double>& value) {
+  std::vector<unsigned char> texels(value.size());
+  for (size_t i = 0; i < value.size(); ++i)
+    texels[i] = static_cast<unsigned char>(std::lround(std::clamp(value[i], 0.0, 1.0) * 255));
   return texels;
+}
+
+// The coarse albedo patches' noise (sampled per vertex, one period 32 m):
+// four octaves, falling by 0.55, their sum's contrast stretched around 0.5
+// (a sum of octaves regresses to the mean).
+std::vector<unsigned char> MakePatchNoise() {
+  std::vector<double> value = ValueNoise(4, 0.55);
+  for (double& v : value) v = 0.5 + 1.8 * (v - 0.5);
+  return Quantised(value);
+}
+
+// The ground's fine grain (one period is 1 / kGrainCyclesPerM = 1.6 m, a
+// texel 6.3 mm): six octaves, lattice cells of 20 cm down to a texel, their
+// amplitudes falling by 0.8 an octave, a nearly flat spectrum as a
+// photograph of soil has down to its pixels (earlier builds used the
+// patches' recipe here too, four octaves down to 2.5 cm: the near tread was
+// 7 times smoother than the Freiburg Forest photographs' trails at the
+// finest scale and 3 times at 2-8 pixels; a test compares them). On top, G
+// (the tread's) holds stones: irregular elongated blobs of 0.5-2.8 cm in
+// radius along their long axis, mostly lighter than the soil,
+// shaded from one side; R (the ground beside the trail, and the meshes'
+// grain) holds short strokes like blades and needles seen from above; B,
+// soil-like noise without stones (the tread of asphalt, leaf litter and snow:
+// worlds::TextureOf), and A stay noise. The stones' and strokes' sizes and counts are a
+// judgement of what such ground looks like.
+std::vector<unsigned char> MakeGrainNoise() {
+  std::vector<double> value = ValueNoise(6, 0.8);
+  for (double& v : value) v = 0.5 + 2.0 * (v - 0.5);
+  // A uniform number in [0, 1) from the k-th draw of a feature stream.
+  auto uniform = [&](unsigned stream, unsigned k, unsigned what) {
+    return static_cast<double>(NoiseHash(k, what, stream) >> 8) / 16777216.0;
+  };
+  // Adds delta * coverage(dx, dy) around (cx, cy) in channel c, wrapping.
+  auto splat = [&](int c, double cx, double cy, double reach, auto coverage) {
+    for (int y = static_cast<int>(std::floor(cy - reach)); y <= static_cast<int>(std::ceil(cy + reach)); ++y)
+      for (int x = static_cast<int>(std::floor(cx - reach)); x <= static_cast<int>(std::ceil(cx + reach)); ++x) {
+        const double add = coverage(x + 0.5 - cx, y + 0.5 - cy);
+        if (add == 0.0) continue;
+        const int wx = ((x % kNoiseSize) + kNoiseSize) % kNoiseSize, wy = ((y % kNoiseSize) + kNoiseSize) % kNoiseSize;
+        value[(static_cast<size_t>(wy) * kNoiseSize + wx) * 4 + c] += add;
+      }
+  };
+  // Stones in G: ~230 per m^2, radii 0.5-2.8 cm along their long axis (most
+  // small), elongated, their outlines wobbling, lit from the -y side and
+  // darker at the rim on the +y side (light from above and ahead of the
+  // texture's frame; the sun is not known here).
+  constexpr unsigned kStones = 600;
+  for (unsigned k = 0; k < kStones; ++k) {
+    const double cx = uniform(1, k, 0) * kNoiseSize, cy = uniform(1, k, 1) * kNoiseSize;
+    const double u = uniform(1, k, 2), r = 0.8 + 3.7 * u * u;
+    const double squash = 0.55 + 0.45 * uniform(1, k, 3), turn = std::numbers::pi * uniform(1, k, 4);
+    const double phase2 = 2 * std::numbers::pi * uniform(1, k, 5), phase3 = 2 * std::numbers::pi * uniform(1, k, 6);
+    const double delta = (uniform(1, k, 7) < 0.7 ? 1.0 : -1.0) * (0.10 + 0.22 * uniform(1, k, 8));
+    const double ca = std::cos(turn), sa = std::sin(turn);
+    splat(1, cx, cy, r + 1.5, [&](double dx, double dy) {
+      const double a = dx * ca + dy * sa, b = (-dx * sa + dy * ca) / squash;
+      const double d = std::hypot(a, b), theta = std::atan2(b, a);
+      const double edge = r * (1.0 + 0.18 * std::sin(2 * theta + phase2) + 0.12 * std::sin(3 * theta + phase3));
+      const double inside = std::clamp(edge + 0.5 - d, 0.0, 1.0);  // a texel of soft edge
+      const double lit = 1.0 - 0.5 * std::clamp(dy / std::max(r, 1.0), -1.0, 1.0);
+      const double rim = std::clamp(1.0 - std::abs(d - edge - 0.5), 0.0, 1.0) * std::clamp(dy / std::max(d, 1e-6), 0.0, 1.0);
+      return delta * lit * inside - 0.12 * rim;
+    });
+  }
+  // Strokes in R: ~900 per m^2, 3-11 texels long, a texel wide, any direction.
+  constexpr unsigned kStrokes = 2300;
+  for (unsigned k = 0; k < kStrokes; ++k) {
+    const double cx = uniform(2, k, 0) * kNoiseSize, cy = uniform(2, k, 1) * kNoiseSize;
+    const double half = 0.5 * (3.0 + 8.0 * uniform(2, k, 2)), angle = std::numbers::pi * uniform(2, k, 3);
+    const double ax = std::cos(angle), ay = std::sin(angle);
+    const double delta = (uniform(2, k, 4) < 0.5 ? 1.0 : -1.0) * (0.08 + 0.17 * uniform(2, k, 5));
+    splat(0, cx, cy, half + 1.0, [&](double dx, double dy) {
+      const double along = dx * ax + dy * ay, across = -dx * ay + dy * ax;
+      const double d = std::hypot(std::max(std::abs(along) - half, 0.0), across);
+      return delta * std::clamp(1.0 - d, 0.0, 1.0);
+    });
+  }
+  return Quantised(value);
 }
 
 // The noise's mip levels for per-fragment lookups, in one 2D texture: level
@@ -408,7 +498,8 @@ struct Vertex {
   float patch[3];  // coarse albedo variation in [-1, 1] (~8 m patches)
   float tread[3];  // albedo of the tread and of the ground beside it at the
   float border[3]; // nearest trail section (linear RGB)
-  float puddle;    // 0..1 water cover: reflects the sky
+  float surface[3];  // 0..1 water cover (reflects the sky); the tread's stones share and grain amplitude
+                    // (worlds::MaterialTexture)
   float light[3];  // share of the direct sun and of the sky reaching here (shade of trees, bushes, solids),
                    // and of the sun without the solids the sun's shadow map holds
 };
@@ -936,6 +1027,9 @@ Vertex Renderer::Impl::VertexAt(int i, int j) const {
   for (int c = 0; c < 3; ++c) v.patch[c] = patch[c];
   const float s = arc_length_[idx];
   Eigen::Vector3d tread = world.TreadAlbedoAt(s);
+  const worlds::MaterialTexture texture = world.TreadTextureAt(s);
+  v.surface[1] = static_cast<float>(texture.stones);
+  v.surface[2] = static_cast<float>(texture.amplitude);
   const Eigen::Vector3d border = world.BorderAlbedoAt(s);
   // Mud darkens the tread; a puddle shows its dark bottom through the
   // water and, in the shader, the sky's reflection.
@@ -943,7 +1037,7 @@ Vertex Renderer::Impl::VertexAt(int i, int j) const {
     const auto [mud, puddle] = world.MudAndPuddleAt(p.head<2>(), field_.s_m[idx]);
     tread = tread + 0.85 * mud * (Eigen::Vector3d(0.11, 0.08, 0.055) - tread);
     tread = tread + puddle * (Eigen::Vector3d(0.05, 0.05, 0.055) - tread);
-    v.puddle = static_cast<float>(puddle);
+    v.surface[0] = static_cast<float>(puddle);
   }
   // Shade: the sun and the sky straight up, through crowns, bushes and past
   // trunks, rocks, logs and the bridge (the scene and the sun do not move,
@@ -1012,7 +1106,7 @@ Tile Renderer::Impl::MakeTile(int ti, int tj, int step) const {
   const Attribute attributes[] = {{0, 3, offsetof(Vertex, pos)},   {1, 3, offsetof(Vertex, normal)},
                                   {2, 4, offsetof(Vertex, trail)}, {3, 3, offsetof(Vertex, patch)},
                                   {4, 3, offsetof(Vertex, tread)}, {5, 3, offsetof(Vertex, border)},
-                                  {6, 1, offsetof(Vertex, exact)}, {7, 1, offsetof(Vertex, puddle)},
+                                  {6, 1, offsetof(Vertex, exact)}, {7, 3, offsetof(Vertex, surface)},
                                   {8, 3, offsetof(Vertex, light)}};
   for (const Attribute& a : attributes) {
     glEnableVertexAttribArray(a.location);
@@ -1184,9 +1278,8 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   impl_->sky_program = gl::Link(kSkyVs, kSkyFs);
   glGenVertexArrays(1, &impl_->sky_vao);
   impl_->BakeSky();
-  const std::vector<unsigned char> noise = MakeNoiseTexture();
   {
-    const std::vector<unsigned char> atlas = MakeNoiseAtlas(noise);
+    const std::vector<unsigned char> atlas = MakeNoiseAtlas(MakeGrainNoise());
     glGenTextures(1, &impl_->noise_atlas);
     glBindTexture(GL_TEXTURE_RECTANGLE, impl_->noise_atlas);
     glTexImage2D(GL_TEXTURE_RECTANGLE, 0, GL_RGBA8, kAtlasWidth, kAtlasHeight, 0, GL_RGBA, GL_UNSIGNED_BYTE, atlas.data());
@@ -1238,7 +1331,7 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
     impl_->index_count[level] = list.count;
   }
   impl_->sun_dir_ = light.SunDirection();
-  impl_->BuildTiles(world, noise);  // keeps a copy of the noise for fine tiles
+  impl_->BuildTiles(world, MakePatchNoise());  // keeps the patches' noise for fine tiles
   impl_->winter = world.spec().season == worlds::Season::kWinter;
   MeshDaylight daylight;
   daylight.sun_dir = impl_->sky.sun_dir.cast<float>();

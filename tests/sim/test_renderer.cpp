@@ -1,9 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "trail/sim/camera.hpp"
@@ -520,6 +525,90 @@ TEST(Renderer, AMeshsGrainIsSmoothFromPixelToPixel) {
   ASSERT_GT(same, 0.0) << "the sphere shows no grain";
   EXPECT_GT(across / same, 0.5);
   EXPECT_GT(down / same, 0.5);
+}
+
+// How textured the near tread is, as a share of its mean grey level (%):
+// the fine part (what a Gaussian of 2 px removes) and the middle part
+// (between Gaussians of 2 and 8 px), over the trail pixels of the lower half
+// of a 640-wide image, a few pixels in from the trail's border.
+struct TreadTexture {
+  double fine = 0, middle = 0;
+};
+std::optional<TreadTexture> TreadTextureOf(const cv::Mat& bgr, const cv::Mat& trail) {
+  cv::Mat grey, mask;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  grey.convertTo(grey, CV_32F);
+  cv::erode(trail, mask, cv::Mat::ones(7, 7, CV_8U));
+  mask.rowRange(0, mask.rows / 2).setTo(0);
+  if (cv::countNonZero(mask) < 500) return std::nullopt;
+  cv::Mat blur2, blur8;
+  cv::GaussianBlur(grey, blur2, cv::Size(0, 0), 2);
+  cv::GaussianBlur(grey, blur8, cv::Size(0, 0), 8);
+  cv::Scalar mean, sd_fine, sd_middle, unused;
+  cv::meanStdDev(grey, mean, unused, mask);
+  cv::meanStdDev(grey - blur2, unused, sd_fine, mask);
+  cv::meanStdDev(blur2 - blur8, unused, sd_middle, mask);
+  return TreadTexture{100 * sd_fine[0] / mean[0], 100 * sd_middle[0] / mean[0]};
+}
+
+double Quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5)];
+}
+
+// The near tread is as textured as real trails are: the fine and middle
+// parts of its texture (TreadTextureOf) at three places of the default trail
+// lie between the 10th and 90th percentiles of the Freiburg Forest
+// photographs' trails (Valada et al., ISER 2016; read from ../shared, or
+// TRAIL_FREIBURG_DIR; skipped where neither is). Until this test the
+// ground's grain stopped at 2.5 cm and the near tread measured 0.4 % and
+// 1.6 %, the photographs 2.1-4.8 % and 3.2-7.4 %.
+TEST(Renderer, TheNearTreadIsAsTexturedAsRealTrailPhotographs) {
+  const char* env = std::getenv("TRAIL_FREIBURG_DIR");
+  const std::filesystem::path data =
+      env ? std::filesystem::path(env) : std::filesystem::path(TRAIL_SOURCE_DIR) / ".." / "shared" / "data" / "freiburg_forest_dev";
+  if (!std::filesystem::is_directory(data / "masks")) GTEST_SKIP() << "no Freiburg Forest photographs at " << data;
+  std::vector<std::filesystem::path> masks;
+  for (const auto& entry : std::filesystem::directory_iterator(data / "masks")) masks.push_back(entry.path());
+  std::sort(masks.begin(), masks.end());
+  std::vector<double> fine, middle;
+  for (const auto& mask_path : masks) {
+    const std::filesystem::path rgb = data / "rgb" / (mask_path.stem().string() + ".jpg");
+    cv::Mat photo = cv::imread(rgb.string()), labels = cv::imread(mask_path.string());
+    ASSERT_FALSE(photo.empty()) << rgb;
+    ASSERT_FALSE(labels.empty()) << mask_path;
+    cv::Mat trail;
+    cv::inRange(labels, cv::Scalar(170, 170, 170), cv::Scalar(170, 170, 170), trail);
+    const cv::Size size(640, photo.rows * 640 / photo.cols);
+    cv::resize(photo, photo, size, 0, 0, cv::INTER_AREA);
+    cv::resize(trail, trail, size, 0, 0, cv::INTER_NEAREST);
+    if (const auto t = TreadTextureOf(photo, trail)) {
+      fine.push_back(t->fine);
+      middle.push_back(t->middle);
+    }
+  }
+  ASSERT_GT(fine.size(), 100u) << "photographs with a trail in " << data;
+  const Scenario sc = RendererScenario();
+  const worlds::World world = worlds::World::Generate(sc.world);
+  Renderer renderer(world, sc.light);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  std::vector<double> our_fine, our_middle;
+  for (const double s : {20.0, 60.0, 100.0}) {
+    const RenderedView v = renderer.Render(PoseOnTrail(world, s) * CameraMount(sc.camera), k, sc.camera.near_m, sc.camera.far_m);
+    const auto t = TreadTextureOf(v.bgr, v.trail_mask);
+    ASSERT_TRUE(t) << "no tread in view at s = " << s;
+    our_fine.push_back(t->fine);
+    our_middle.push_back(t->middle);
+  }
+  const double f = Quantile(our_fine, 0.5), m = Quantile(our_middle, 0.5);
+  EXPECT_GE(f, Quantile(fine, 0.1));
+  EXPECT_LE(f, Quantile(fine, 0.9));
+  EXPECT_GE(m, Quantile(middle, 0.1));
+  EXPECT_LE(m, Quantile(middle, 0.9));
+  std::printf("tread texture, fine / middle (%% of the mean): ours %.2f / %.2f; %zu photographs' 10th-50th-90th "
+              "percentiles %.2f-%.2f-%.2f / %.2f-%.2f-%.2f\n",
+              f, m, fine.size(), Quantile(fine, 0.1), Quantile(fine, 0.5), Quantile(fine, 0.9), Quantile(middle, 0.1),
+              Quantile(middle, 0.5), Quantile(middle, 0.9));
 }
 
 }  // namespace

@@ -171,6 +171,11 @@ TEST(Sections, ExplicitSectionsAndDefaultMaterials) {
   EXPECT_TRUE(w.TreadAlbedoAt(60).isApprox(MaterialAlbedo(Material::kAsphalt)));
   const Eigen::Vector3d mid = w.TreadAlbedoAt(40);
   EXPECT_TRUE(mid.isApprox(0.5 * (MaterialAlbedo(Material::kDirt) + MaterialAlbedo(Material::kAsphalt))));
+  // So do the materials' textures: the dirt's stones fade into the asphalt's
+  // even grain.
+  EXPECT_DOUBLE_EQ(w.TreadTextureAt(60).stones, TextureOf(Material::kAsphalt).stones);
+  EXPECT_DOUBLE_EQ(w.TreadTextureAt(60).amplitude, TextureOf(Material::kAsphalt).amplitude);
+  EXPECT_NEAR(w.TreadTextureAt(40).stones, 0.5 * (TextureOf(Material::kDirt).stones + TextureOf(Material::kAsphalt).stones), 1e-12);
 }
 
 TEST(Sections, GeneratedSequenceCoversTheTrailWithEveryKind) {

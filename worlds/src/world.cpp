@@ -450,6 +450,20 @@ Eigen::Vector3d MaterialAlbedo(Material material) {
   return {0.3, 0.3, 0.3};
 }
 
+// Judged from photographs of such trails: packed dirt and gravel show
+// stones and grit; asphalt a fine even aggregate; leaf litter blotches of
+// leaves, no stones; old snow is smooth.
+MaterialTexture TextureOf(Material material) {
+  switch (material) {
+    case Material::kDirt: return {1.0, 1.6};
+    case Material::kGravel: return {1.0, 1.8};
+    case Material::kAsphalt: return {0.0, 1.0};
+    case Material::kLeafLitter: return {0.0, 1.6};
+    case Material::kSnow: return {0.0, 0.6};
+  }
+  return {0.0, 1.0};
+}
+
 Eigen::Vector3d BorderAlbedo(SectionType type, Season season) {
   const bool winter = season == Season::kWinter;
   switch (type) {
@@ -875,6 +889,14 @@ Eigen::Vector3d World::TreadAlbedoAt(double s) const {
   if (contrast == 1.0) return tread;  // exactly the material's
   const Eigen::Vector3d border = BorderAlbedoAt(s);
   return border + contrast * (tread - border);
+}
+
+MaterialTexture World::TreadTextureAt(double s) const {
+  const Eigen::Vector3d t = Blend(sections_, *this, s, spec_.appearance.section_blend_m, [](const SectionRun& r) {
+    const MaterialTexture m = TextureOf(r.material);
+    return Eigen::Vector3d(m.stones, m.amplitude, 0.0);
+  });
+  return {t.x(), t.y()};
 }
 
 Eigen::Vector3d World::BorderAlbedoAt(double s) const {

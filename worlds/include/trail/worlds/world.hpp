@@ -46,6 +46,14 @@ Material DefaultMaterial(SectionType type, Season season);
 /// Diffuse albedo (linear RGB) of a tread material: packed dirt ~0.2-0.35,
 /// gravel ~0.4, asphalt ~0.1, leaf litter ~0.2, old snow ~0.8.
 Eigen::Vector3d MaterialAlbedo(Material material);
+/// How a tread material is textured at centimetre scale, for a renderer:
+/// the share of its fine texture that is stones (pebbles, grit) rather than
+/// soil-like noise, and the texture's relative amplitude.
+struct MaterialTexture {
+  double stones = 0;
+  double amplitude = 0;
+};
+MaterialTexture TextureOf(Material material);
 /// Albedo of the ground beside the trail: green grass or moss in summer,
 /// dormant straw-coloured grass and leaf fall in winter (low contrast with
 /// dirt, as in seed 001's winter runs).
@@ -316,6 +324,8 @@ class World {
   /// appearance.section_blend_m across section boundaries.
   Eigen::Vector3d TreadAlbedoAt(double s) const;
   Eigen::Vector3d BorderAlbedoAt(double s) const;
+  /// The tread's material texture at s, blended the same way.
+  MaterialTexture TreadTextureAt(double s) const;
 
   /// Ground point (m) at (x, y).
   Eigen::Vector3d GroundAt(const Eigen::Vector2d& p) const;
