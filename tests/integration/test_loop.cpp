@@ -236,8 +236,10 @@ double BlindDistance(const Scenario& s) {
 // from an atlas of its mip levels instead of array layers (images within
 // 2 of 255) it was 11 of 17 instead of 13, seeds 1, 10, 11 and 16 reaching
 // the end and 3, 7, 12, 13, 14 and 17 no longer; with the near crowns'
-// grain on one plane per triangle, the same eleven. The test runs seed 2,
-// which reached it on all three builds (so did 4, 5, 6, 8, 9 and 15).
+// grain on one plane per triangle, the same eleven; with the ground's grain
+// down to the texel and stones on the tread, 15 (all but 6 and 9, which
+// left the trail at 7.4 and 24.3 m). The test runs seed 2, which reached it
+// on all four builds (so did 4, 5, 8 and 15).
 TEST(Loop, Seed002sKinectTrackerSteersAtNightOnStructure) {
   Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/kinect_dusk.yaml");
   ASSERT_EQ(s.tracker_kind, "kinect");
