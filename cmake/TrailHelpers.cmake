@@ -33,7 +33,10 @@ function(trail_add_test name)
   # Tests are read from the sources (TEST(...) macros), so their properties,
   # a list of labels among them, are set here directly.
   gtest_add_tests(TARGET ${name} SOURCES ${ARG_SOURCES} TEST_LIST tests)
-  set_tests_properties(${tests} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+  # A test that cannot run here (GTEST_SKIP: data it needs is absent) is
+  # reported as skipped, not as passed.
+  set_tests_properties(${tests} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+                       SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
 # Fails the configure step when trail::tracker links a target of sim/ or
