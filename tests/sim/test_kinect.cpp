@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <numbers>
+#include <string>
 
 #include "trail/sim/kinect.hpp"
 #include "trail/sim/scenario.hpp"
@@ -49,11 +50,15 @@ KinectSpec Exact(KinectSpec k) {
 class KinectWall : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "trailbed_kinect";
+    // A directory of each test's own: ctest runs these tests in parallel
+    // processes (one rewriting a mesh another reads would break it).
+    dir_ = fs::path(::testing::TempDir()) /
+           ("trailbed_kinect_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::create_directories(dir_);
     testing::WriteBoxObj(dir_ / "wall.obj", 0.2, 6.0, 4.0);
     testing::WriteBoxObj(dir_ / "pole.obj", 0.1, 0.1, 4.0);
   }
+  void TearDown() override { fs::remove_all(dir_); }
   // A world with a wall whose face is `distance` ahead of the lens at s = 10.
   worlds::World WallAt(double distance, bool pole = false) const {
     worlds::WorldSpec spec = Flat();

@@ -6,6 +6,7 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <string>
 
 #include "trail/sim/lidar.hpp"
 #include "trail/tracker/lidar_obstacles.hpp"
@@ -83,11 +84,15 @@ double RayBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const worlds::
 class LidarGeometry : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "trailbed_lidar_props";
+    // A directory of each test's own: ctest runs these tests in parallel
+    // processes, and one rewriting a file another is reading broke its mesh.
+    dir_ = fs::path(::testing::TempDir()) /
+           ("trailbed_lidar_props_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::create_directories(dir_);
     WriteBoxObj(dir_ / "crate.obj", 0.6, 0.4, 1.0);
     WriteCylinder(dir_ / "drum.obj", 0.3, 1.2, 180);
   }
+  void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
 };
 
