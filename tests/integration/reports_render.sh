@@ -60,9 +60,11 @@ frame.onload = () => {
     const waiting = images.some(i => !i.complete) || videos.some(v => videoState(v) === 'pending');
     if (waiting && Date.now() - start < 8000) { setTimeout(done, 100); return; }
     const broken = images.filter(i => !i.complete || i.naturalWidth === 0).map(i => i.getAttribute('src'));
-    const badVideos = videos.filter(v => videoState(v) !== 'ok').map(v => v.getAttribute('src'));
+    const badVideos = videos.filter(v => videoState(v) === 'error').map(v => v.getAttribute('src'));
+    const slowVideos = videos.filter(v => videoState(v) === 'pending').map(v => v.getAttribute('src'));
     document.getElementById('result').textContent = (broken.length || badVideos.length)
         ? 'BROKEN images: ' + broken.join(' ') + ' videos: ' + badVideos.join(' ')
+        : slowVideos.length ? 'SLOW videos: ' + slowVideos.join(' ')
         : 'LOADED images=' + images.length + ' videos=' + videos.length;
   };
   videos.forEach(v => v.load());
@@ -71,11 +73,18 @@ frame.onload = () => {
 </script></body></html>
 HTML
   local dom="$work/dom_$(basename "$page" .html).txt" log="$work/console_$(basename "$page" .html).txt"
-  timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-dev-shm-usage --allow-file-access-from-files \
-    --autoplay-policy=no-user-gesture-required --enable-logging=stderr --v=0 --virtual-time-budget=15000 \
-    --dump-dom "file://$probe" >"$dom" 2>"$log" || fail "chromium could not open $page"
-  local result
-  result="$(grep -o 'LOADED[^<]*\|BROKEN[^<]*\|pending' "$dom" | head -1)"
+  local result attempt
+  # A video still loading when the wait ends (the machine busy with other
+  # tests: its decoder runs in real time, the page's clock in virtual time)
+  # is tried again; a video that fails to decode fails at once.
+  for attempt in 1 2 3; do
+    timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-dev-shm-usage --allow-file-access-from-files \
+      --autoplay-policy=no-user-gesture-required --enable-logging=stderr --v=0 --virtual-time-budget=15000 \
+      --dump-dom "file://$probe" >"$dom" 2>"$log" || fail "chromium could not open $page"
+    result="$(grep -o 'LOADED[^<]*\|BROKEN[^<]*\|SLOW[^<]*\|pending' "$dom" | head -1)"
+    [[ "$result" == SLOW* ]] || break
+    echo "$page: $result (attempt $attempt)" >&2
+  done
   echo "$page: $result"
   [[ "$result" == LOADED* ]] || fail "$page: $result"
   local images="${result#LOADED images=}"
