@@ -17,6 +17,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(TrailHelpers)
+include(TrailLayers)
 
 # Third-party dependencies, all from Debian packages.
 find_package(PkgConfig REQUIRED)
@@ -35,13 +36,17 @@ find_package(CLI11 REQUIRED)
 find_package(NLopt REQUIRED)  # trailbed tune's derivative-free optimisers
 find_package(Threads REQUIRED)
 
+add_subdirectory(common)
 add_subdirectory(tracker)
 add_subdirectory(worlds)
+add_subdirectory(robot)
 add_subdirectory(sim)
 add_subdirectory(assets)
 
-# The module rule of DESIGN.md: the tracker must run on a real robot's logs.
-trail_check_tracker_isolation()
+# Which layer may use which (docs/architecture.md): checked on every
+# source file's includes and every target's links.
+trail_check_layer_includes("${PROJECT_SOURCE_DIR}")
+trail_check_layer_links()
 
 if(TRAIL_BUILD_TESTS)
   enable_testing()

@@ -7,16 +7,16 @@
 
 #include <memory>
 
-#include "trail/sim/lidar.hpp"
-#include "trail/sim/scenario.hpp"
+#include "trail/sensors/lidar.hpp"
+#include "trail/scenario/load.hpp"
 
 namespace {
 
-using trail::sim::Lidar;
-using trail::sim::RayScene;
+using trail::sensors::Lidar;
+using trail::sensors::RayScene;
 
 trail::worlds::World Section(trail::worlds::SectionType type) {
-  trail::sim::Scenario scenario = trail::sim::DefaultScenario();
+  trail::specs::Scenario scenario = trail::scenario::DefaultScenario();
   scenario.world.trail.length_m = 300;
   scenario.world.sections = {{type, 300, std::nullopt}};
   if (type == trail::worlds::SectionType::kField) scenario.world.vegetation.field.grass_tufts_per_m2 = 6;  // dense meadow
@@ -31,7 +31,7 @@ Eigen::Isometry3d VehicleAt(const trail::worlds::World& world, double s) {
   return X;
 }
 
-void RunScans(benchmark::State& state, const trail::sim::LidarSpec& spec) {
+void RunScans(benchmark::State& state, const trail::specs::LidarSpec& spec) {
   const auto type = static_cast<trail::worlds::SectionType>(state.range(0));
   const trail::worlds::World world = Section(type);
   RayScene scene(world);
@@ -52,13 +52,13 @@ void RunScans(benchmark::State& state, const trail::sim::LidarSpec& spec) {
   state.counters["window_tris"] = static_cast<double>(scene.triangles_in_window());
 }
 
-void BM_SickScan(benchmark::State& state) { RunScans(state, trail::sim::SickLms291()); }
+void BM_SickScan(benchmark::State& state) { RunScans(state, trail::specs::SickLms291()); }
 void BM_SickScanOneRayPerBeam(benchmark::State& state) {
-  auto s = trail::sim::SickLms291();
+  auto s = trail::specs::SickLms291();
   s.beam_divergence_mrad = 0;
   RunScans(state, s);
 }
-void BM_HokuyoScan(benchmark::State& state) { RunScans(state, trail::sim::HokuyoUrg04lx()); }
+void BM_HokuyoScan(benchmark::State& state) { RunScans(state, trail::specs::HokuyoUrg04lx()); }
 
 void BM_RayCellsFromScratch(benchmark::State& state) {
   const trail::worlds::World world = Section(static_cast<trail::worlds::SectionType>(state.range(0)));

@@ -3,15 +3,16 @@
 // real-time factor = simulated time / wall time.
 #include <benchmark/benchmark.h>
 
-#include "trail/sim/bed.hpp"
+#include "trail/scenario/load.hpp"
+#include "trail/loop/closed_loop.hpp"
 
 namespace {
 
 void BM_DefaultScenario(benchmark::State& state) {
-  const trail::sim::Scenario sc = trail::sim::DefaultScenario();
+  const trail::specs::Scenario sc = trail::scenario::DefaultScenario();
   double sim = 0, wall = 0, render = 0, track = 0, physics = 0;
   for (auto _ : state) {
-    const trail::sim::RunResult r = trail::sim::RunScenario(sc, "");
+    const trail::loop::RunResult r = trail::loop::RunScenario(sc, "");
     sim += r.sim_time_s;
     wall += r.wall_time_s;
     render += r.stages.render_s;

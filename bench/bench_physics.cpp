@@ -3,18 +3,18 @@
 // rocks, logs near the trail) and the per-wheel surface lookups.
 #include <benchmark/benchmark.h>
 
-#include "trail/sim/robot.hpp"
-#include "trail/sim/scenario.hpp"
+#include "trail/physics/robot.hpp"
+#include "trail/scenario/load.hpp"
 
 namespace {
 
 void BM_PhysicsStep(benchmark::State& state) {
-  trail::sim::Scenario scenario = trail::sim::DefaultScenario();
+  trail::specs::Scenario scenario = trail::scenario::DefaultScenario();
   scenario.world.trail.length_m = static_cast<double>(state.range(0));
   scenario.world.sections.clear();  // random field / mixed / forest sections
   const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
   const auto& trail = world.trail();
-  trail::sim::Physics physics(world, scenario.robot, trail.PointAt(5), trail.HeadingAt(5), 200);
+  trail::physics::Physics physics(world, scenario.robot, trail.PointAt(5), trail.HeadingAt(5), 200);
   physics.SetCommand(1.0, 0.0);
   long steps = 0;
   for (auto _ : state) {

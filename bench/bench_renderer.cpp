@@ -10,18 +10,18 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 
-#include "trail/sim/camera.hpp"
-#include "trail/sim/camera_effects.hpp"
-#include "trail/sim/fisheye.hpp"
-#include "trail/sim/gl_context.hpp"
-#include "trail/sim/kinect.hpp"
-#include "trail/sim/renderer.hpp"
-#include "trail/sim/scenario.hpp"
+#include "trail/sensors/camera.hpp"
+#include "trail/sensors/camera_effects.hpp"
+#include "trail/sensors/fisheye.hpp"
+#include "trail/render/gl_context.hpp"
+#include "trail/sensors/kinect.hpp"
+#include "trail/render/renderer.hpp"
+#include "trail/scenario/load.hpp"
 
 namespace {
 
-trail::sim::Scenario ScenarioOf(int kind) {
-  trail::sim::Scenario scenario = trail::sim::DefaultScenario();
+trail::specs::Scenario ScenarioOf(int kind) {
+  trail::specs::Scenario scenario = trail::scenario::DefaultScenario();
   if (kind == 1) {
     scenario.world.sections = {{trail::worlds::SectionType::kForest, 250, std::nullopt}};
   }
@@ -50,14 +50,14 @@ std::vector<Eigen::Isometry3d> VehiclePoses(const trail::worlds::World& world) {
 }
 
 void BM_Render(benchmark::State& state) {
-  const trail::sim::Scenario scenario = ScenarioOf(static_cast<int>(state.range(2)));
+  const trail::specs::Scenario scenario = ScenarioOf(static_cast<int>(state.range(2)));
   const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
-  trail::sim::Renderer renderer(world, scenario.light);
-  trail::sim::CameraSpec camera = scenario.camera;
+  trail::render::Renderer renderer(world, scenario.light);
+  trail::specs::CameraSpec camera = scenario.camera;
   camera.width = static_cast<int>(state.range(0));
   camera.height = static_cast<int>(state.range(1));
-  const trail::sim::Intrinsics k = trail::sim::IntrinsicsOf(camera);
-  const Eigen::Isometry3d X_VC = trail::sim::CameraMount(scenario.camera);
+  const trail::specs::Intrinsics k = trail::specs::IntrinsicsOf(camera);
+  const Eigen::Isometry3d X_VC = trail::specs::CameraMount(scenario.camera);
   // The camera walks the trail 0.25 m per frame (2.5 m/s at 10 Hz), so the
   // cost of building mesh batches as they come into range is amortised as
   // in a run; the robot (and so its shadow's map) moves with it, as in a run.
@@ -102,7 +102,7 @@ void BM_CameraEffects(benchmark::State& state) {
   cv::Mat raw(h, w, CV_8UC3);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) raw.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(x % 256), static_cast<uchar>(y % 256), 128);
-  trail::sim::CameraEffects fx(trail::sim::CameraEffectsSpec{}, 1);
+  trail::sensors::CameraEffects fx(trail::specs::CameraEffectsSpec{}, 1);
   for (auto _ : state) {
     cv::Mat out = fx.Apply(raw);
     benchmark::DoNotOptimize(out.data);
@@ -115,7 +115,7 @@ BENCHMARK(BM_CameraEffects)->ArgNames({"w", "h"})->Args({640, 480})->Args({320, 
 // a 1/30 s shutter (one core).
 void BM_MotionBlur(benchmark::State& state) {
   const int w = 640, h = 480;
-  const trail::sim::Intrinsics k{w, h, 554.3, 554.3, 320, 240};
+  const trail::specs::Intrinsics k{w, h, 554.3, 554.3, 320, 240};
   cv::Mat bgr(h, w, CV_8UC3), depth(h, w, CV_32F);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
@@ -126,7 +126,7 @@ void BM_MotionBlur(benchmark::State& state) {
   X_C0_C1.translation() = Eigen::Vector3d(0, 0, 2.5 / 30.0);
   X_C0_C1.linear() = Eigen::AngleAxisd(0.3 / 30.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
   for (auto _ : state) {
-    cv::Mat out = trail::sim::MotionBlur(bgr, depth, k, X_C0_C1);
+    cv::Mat out = trail::sensors::MotionBlur(bgr, depth, k, X_C0_C1);
     benchmark::DoNotOptimize(out.data);
   }
 }
@@ -136,15 +136,15 @@ BENCHMARK(BM_MotionBlur)->Unit(benchmark::kMillisecond);
 
 namespace {
 
-// One fisheye view (seed 001's left lens: 185 degrees, 640x480, cube faces
+// One fisheye view (Rasmussen et al. 2011's left lens: 185 degrees, 640x480, cube faces
 // cropped to what the lens images), the robot's own mesh drawn, in the
 // default field and in a forest; the raw view, before the camera effects.
 void BM_Fisheye(benchmark::State& state) {
-  const trail::sim::Scenario scenario = ScenarioOf(static_cast<int>(state.range(0)));
+  const trail::specs::Scenario scenario = ScenarioOf(static_cast<int>(state.range(0)));
   const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
-  trail::sim::Renderer renderer(world, scenario.light);
-  const trail::sim::FisheyeRigSpec& rig = scenario.fisheye;
-  trail::sim::FisheyeCamera lens(rig.lens, static_cast<int>(state.range(2)));
+  trail::render::Renderer renderer(world, scenario.light);
+  const trail::specs::FisheyeRigSpec& rig = scenario.fisheye;
+  trail::sensors::FisheyeCamera lens(rig.lens, static_cast<int>(state.range(2)));
   const std::vector<Eigen::Isometry3d> poses = VehiclePoses(world);
   size_t i = 0;
   for (auto _ : state) {
@@ -170,11 +170,11 @@ BENCHMARK(BM_Fisheye)
 // The stereo pair as the bed renders it at each of its frames: both lenses'
 // cube faces in one batch (ten views), then both remaps.
 void BM_FisheyePair(benchmark::State& state) {
-  const trail::sim::Scenario scenario = ScenarioOf(static_cast<int>(state.range(0)));
+  const trail::specs::Scenario scenario = ScenarioOf(static_cast<int>(state.range(0)));
   const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
-  trail::sim::Renderer renderer(world, scenario.light);
-  const trail::sim::FisheyeRigSpec& rig = scenario.fisheye;
-  trail::sim::FisheyeCamera lens(rig.lens, rig.cube_face_px);
+  trail::render::Renderer renderer(world, scenario.light);
+  const trail::specs::FisheyeRigSpec& rig = scenario.fisheye;
+  trail::sensors::FisheyeCamera lens(rig.lens, rig.cube_face_px);
   const std::vector<Eigen::Isometry3d> poses = VehiclePoses(world);
   size_t i = 0;
   for (auto _ : state) {
@@ -199,28 +199,28 @@ BENCHMARK(BM_FisheyePair)
 
 namespace {
 
-// Seed 002's Kinect pair: both colour views with depth read back, the depth
+// the Kinect paper's Kinect pair: both colour views with depth read back, the depth
 // stages (range, projector shadows, wash-out, interference, noise,
-// disparity steps) and the colour camera effects, at 320x240 (what seed 002
+// disparity steps) and the colour camera effects, at 320x240 (what the Kinect paper
 // recorded; the default) and 640x480 (the device's own), along the trail at
 // dusk (the Kinects' light).
 void BM_KinectPair(benchmark::State& state) {
-  trail::sim::Scenario scenario = ScenarioOf(static_cast<int>(state.range(0)));
+  trail::specs::Scenario scenario = ScenarioOf(static_cast<int>(state.range(0)));
   scenario.light.sun_intensity = 0.05;
   scenario.light.sky_intensity = 0.1;
   const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
-  trail::sim::Renderer renderer(world, scenario.light);
-  trail::sim::KinectSpec ls = trail::sim::KinectLeft(), rs = trail::sim::KinectRight();
+  trail::render::Renderer renderer(world, scenario.light);
+  trail::specs::KinectSpec ls = trail::specs::KinectLeft(), rs = trail::specs::KinectRight();
   ls.width = rs.width = static_cast<int>(state.range(1));
   ls.height = rs.height = ls.width * 3 / 4;
-  trail::sim::Kinect left(ls, 1), right(rs, 2);
+  trail::sensors::Kinect left(ls, 1), right(rs, 2);
   const std::vector<Eigen::Isometry3d> poses = VehiclePoses(world);
   size_t i = 0;
   double valid = 0;
   for (auto _ : state) {
     const Eigen::Isometry3d& X_WV = poses[i++ % poses.size()];
     renderer.SetRobotPose(X_WV);
-    const auto frames = trail::sim::Kinect::CaptureTogether(renderer, X_WV, {&left, &right}, {&right, &left});
+    const auto frames = trail::sensors::Kinect::CaptureTogether(renderer, X_WV, {&left, &right}, {&right, &left});
     valid += frames[0].valid_fraction + frames[1].valid_fraction;
   }
   state.counters["valid"] = valid / (2.0 * static_cast<double>(state.iterations()));
@@ -274,7 +274,7 @@ GLuint CompiledShader(GLenum kind, const char* source) {
 }
 
 void BM_LlvmpipeReference(benchmark::State& state) {
-  trail::sim::GlContext context;
+  trail::render::GlContext context;
   const GLuint program = glCreateProgram();
   const GLuint vs = CompiledShader(GL_VERTEX_SHADER, kReferenceVs), fs = CompiledShader(GL_FRAGMENT_SHADER, kReferenceFs);
   glAttachShader(program, vs);

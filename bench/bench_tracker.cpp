@@ -1,4 +1,4 @@
-// Tracker speed: one sequence-mode frame of seed 000's tracker at 80x60
+// Tracker speed: one sequence-mode frame of the triangle tracker at 80x60
 // (Lab conversion, k-means for the three cues warm-started from the last
 // frame, one generation of 100 particles x 3 cues), on rendered frames of
 // the default world; and single-image mode (100 iterations) for scale.
@@ -10,10 +10,10 @@
 #include <filesystem>
 #include <limits>
 
-#include "trail/sim/fisheye.hpp"
-#include "trail/sim/kinect.hpp"
-#include "trail/sim/renderer.hpp"
-#include "trail/sim/scenario.hpp"
+#include "trail/sensors/fisheye.hpp"
+#include "trail/sensors/kinect.hpp"
+#include "trail/render/renderer.hpp"
+#include "trail/scenario/load.hpp"
 #include "trail/tracker/arc_tracker.hpp"
 #include "trail/tracker/kinect_tracker.hpp"
 #include "trail/tracker/stereo_structure.hpp"
@@ -22,16 +22,16 @@
 namespace {
 
 std::vector<cv::Mat> Frames(cv::Size size) {
-  const trail::sim::Scenario sc = trail::sim::DefaultScenario();
+  const trail::specs::Scenario sc = trail::scenario::DefaultScenario();
   const trail::worlds::World world = trail::worlds::World::Generate(sc.world);
-  trail::sim::Renderer renderer(world, sc.light);
-  const trail::sim::Intrinsics k = trail::sim::IntrinsicsOf(sc.camera);
+  trail::render::Renderer renderer(world, sc.light);
+  const trail::specs::Intrinsics k = trail::specs::IntrinsicsOf(sc.camera);
   std::vector<cv::Mat> frames;
   for (double s = 5; s < 65; s += 0.5) {  // 10 Hz at walking pace, roughly
     Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
     X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
     X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    cv::Mat bgr = renderer.Render(X_WV * trail::sim::CameraMount(sc.camera), k, 0.05, 400).bgr;
+    cv::Mat bgr = renderer.Render(X_WV * trail::specs::CameraMount(sc.camera), k, 0.05, 400).bgr;
     if (bgr.size() != size) cv::resize(bgr, bgr, size, 0, 0, cv::INTER_AREA);
     frames.push_back(bgr);
   }
@@ -41,7 +41,7 @@ std::vector<cv::Mat> Frames(cv::Size size) {
 // Arguments: the input image size (the filter always works at 80x60).
 void BM_TrackerSequenceFrame(benchmark::State& state) {
   const auto frames = Frames({static_cast<int>(state.range(0)), static_cast<int>(state.range(1))});
-  trail::tracker::TriangleTracker tracker(trail::sim::DefaultScenario().tracker);
+  trail::tracker::TriangleTracker tracker(trail::scenario::DefaultScenario().tracker);
   size_t i = 0;
   for (auto _ : state) benchmark::DoNotOptimize(tracker.Track(frames[i++ % frames.size()]).likelihood);
 }
@@ -55,16 +55,16 @@ void BM_TrackerSingleImage100Iterations(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackerSingleImage100Iterations)->Unit(benchmark::kMillisecond);
 
-// Seed 001's arc tracker: one frame (resize to 160x120, Lab and k-means of
+// the arc tracker: one frame (resize to 160x120, Lab and k-means of
 // the forward half's ground pixels for the three cues, 200 particles
 // predicted by odometry and weighed) on the left fisheye's rendered views
 // along the default world's trail, calibrated from the file the bed writes.
 void BM_ArcTrackerFrame(benchmark::State& state) {
-  const trail::sim::Scenario sc = trail::sim::DefaultScenario();
+  const trail::specs::Scenario sc = trail::scenario::DefaultScenario();
   const trail::worlds::World world = trail::worlds::World::Generate(sc.world);
-  trail::sim::Renderer renderer(world, sc.light);
-  const trail::sim::FisheyeRigSpec& rig = sc.fisheye;
-  trail::sim::FisheyeCamera lens(rig.lens, rig.cube_face_px);
+  trail::render::Renderer renderer(world, sc.light);
+  const trail::specs::FisheyeRigSpec& rig = sc.fisheye;
+  trail::sensors::FisheyeCamera lens(rig.lens, rig.cube_face_px);
   std::vector<cv::Mat> frames;
   const double step = 0.075;  // 0.75 m/s at 10 Hz
   for (double s = 5; s < 14; s += step) {
@@ -75,7 +75,7 @@ void BM_ArcTrackerFrame(benchmark::State& state) {
     frames.push_back(lens.Render(renderer, X_WV * rig.Mount(true), rig.near_m, rig.far_m, 1.6).bgr);
   }
   const std::filesystem::path calib = std::filesystem::temp_directory_path() / "bench_arc_fisheye_left.yaml";
-  trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(true), calib.string());
+  trail::sensors::SaveFisheyeCalibration(rig.lens, rig.Mount(true), calib.string());
   const trail::tracker::FisheyeModel model = trail::tracker::FisheyeModel::Load(calib.string());
   std::filesystem::remove(calib);
   trail::tracker::ArcTracker tracker(model);
@@ -93,11 +93,11 @@ BENCHMARK(BM_ArcTrackerFrame)->Unit(benchmark::kMillisecond);
 // The default world's fisheye pair (left, right pictures) rendered at arc
 // lengths s0, s0 + step, ... below s1, the robot drawn where it stands.
 std::vector<std::array<cv::Mat, 2>> FisheyePairsAlongTheDefaultTrail(double s0, double s1, double step) {
-  const trail::sim::Scenario sc = trail::sim::DefaultScenario();
+  const trail::specs::Scenario sc = trail::scenario::DefaultScenario();
   const trail::worlds::World world = trail::worlds::World::Generate(sc.world);
-  trail::sim::Renderer renderer(world, sc.light);
-  const trail::sim::FisheyeRigSpec& rig = sc.fisheye;
-  trail::sim::FisheyeCamera lens(rig.lens, rig.cube_face_px);
+  trail::render::Renderer renderer(world, sc.light);
+  const trail::specs::FisheyeRigSpec& rig = sc.fisheye;
+  trail::sensors::FisheyeCamera lens(rig.lens, rig.cube_face_px);
   std::vector<std::array<cv::Mat, 2>> pairs;
   for (double s = s0; s < s1; s += step) {
     Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
@@ -111,15 +111,15 @@ std::vector<std::array<cv::Mat, 2>> FisheyePairsAlongTheDefaultTrail(double s0, 
   return pairs;
 }
 
-// Seed 001's structure cue for one fisheye pair: rectify both forward
+// Rasmussen et al. 2011's structure cue for one fisheye pair: rectify both forward
 // halves to 480x320, SGBM (64 disparities, 5 px blocks, 3-way), reproject
 // to a 5 cm height grid; on rendered pairs along the default trail.
 void BM_StereoStructure(benchmark::State& state) {
-  const trail::sim::FisheyeRigSpec rig = trail::sim::DefaultScenario().fisheye;
+  const trail::specs::FisheyeRigSpec rig = trail::scenario::DefaultScenario().fisheye;
   const std::vector<std::array<cv::Mat, 2>> pairs = FisheyePairsAlongTheDefaultTrail(5, 25, 2);
   const std::filesystem::path dir = std::filesystem::temp_directory_path();
-  trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(true), (dir / "bench_stereo_left.yaml").string());
-  trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(false), (dir / "bench_stereo_right.yaml").string());
+  trail::sensors::SaveFisheyeCalibration(rig.lens, rig.Mount(true), (dir / "bench_stereo_left.yaml").string());
+  trail::sensors::SaveFisheyeCalibration(rig.lens, rig.Mount(false), (dir / "bench_stereo_right.yaml").string());
   const trail::tracker::StereoRig stereo(trail::tracker::FisheyeModel::Load((dir / "bench_stereo_left.yaml").string()),
                                          trail::tracker::FisheyeModel::Load((dir / "bench_stereo_right.yaml").string()));
   std::filesystem::remove(dir / "bench_stereo_left.yaml");
@@ -138,7 +138,7 @@ BENCHMARK(BM_StereoStructure)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmar
 
 namespace {
 
-// Seed 002's pair at dusk along the default trail (both Kinects' colour and
+// the Kinect paper's pair at dusk along the default trail (both Kinects' colour and
 // measured depth, 320x240), and their calibrations as the bed writes them.
 struct KinectSequence {
   std::vector<std::vector<trail::tracker::KinectImage>> frames;
@@ -146,21 +146,21 @@ struct KinectSequence {
 };
 const KinectSequence& DuskKinectFrames() {
   static const KinectSequence sequence = [] {
-    trail::sim::Scenario sc = trail::sim::DefaultScenario();
+    trail::specs::Scenario sc = trail::scenario::DefaultScenario();
     sc.light.sun_elevation_deg = 2;
     sc.light.sun_intensity = 0.12;
     sc.light.sky_intensity = 0.08;
     const trail::worlds::World world = trail::worlds::World::Generate(sc.world);
-    trail::sim::Renderer renderer(world, sc.light);
-    trail::sim::Kinect left(trail::sim::KinectLeft(), 1), right(trail::sim::KinectRight(), 2);
+    trail::render::Renderer renderer(world, sc.light);
+    trail::sensors::Kinect left(trail::specs::KinectLeft(), 1), right(trail::specs::KinectRight(), 2);
     KinectSequence out;
-    out.cameras = {trail::sim::CalibrationOf(left.spec()), trail::sim::CalibrationOf(right.spec())};
+    out.cameras = {trail::sensors::CalibrationOf(left.spec()), trail::sensors::CalibrationOf(right.spec())};
     for (double s = 5; s < 14; s += 0.075) {
       Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
       X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
       X_WV.linear() = Eigen::AngleAxisd(world.trail().HeadingAt(s), Eigen::Vector3d::UnitZ()).toRotationMatrix();
       renderer.SetRobotPose(X_WV);
-      const auto pair = trail::sim::Kinect::CaptureTogether(renderer, X_WV, {&left, &right}, {&right, &left});
+      const auto pair = trail::sensors::Kinect::CaptureTogether(renderer, X_WV, {&left, &right}, {&right, &left});
       out.frames.push_back({{pair[0].bgr, pair[0].depth}, {pair[1].bgr, pair[1].depth}});
     }
     return out;
@@ -170,7 +170,7 @@ const KinectSequence& DuskKinectFrames() {
 
 }  // namespace
 
-// Seed 002's maps of one pair: joint k-means of both pictures at 160x120,
+// the Kinect paper's maps of one pair: joint k-means of both pictures at 160x120,
 // every pixel placed in the 0.1 m grid, PCL's k = 25 normals of the depth
 // points (two threads), height and normal MAD windows.
 void BM_KinectMaps(benchmark::State& state) {
@@ -200,7 +200,7 @@ void BM_KinectNormals(benchmark::State& state) {
 }
 BENCHMARK(BM_KinectNormals)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// One whole frame of seed 002's tracker: the maps and 200 particles
+// One whole frame of the Kinect tracker: the maps and 200 particles
 // predicted by odometry and weighed on them.
 void BM_KinectTrackerFrame(benchmark::State& state) {
   const KinectSequence& seq = DuskKinectFrames();
@@ -254,18 +254,18 @@ void BM_KinectNormalsWindow(benchmark::State& state) {
 }
 BENCHMARK(BM_KinectNormalsWindow)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Seed 001's tracker with every cue at once (seed 001 could not run
+// the arc tracker with every cue at once (Rasmussen et al. 2011 could not run
 // appearance and stereo together at 8 Hz): appearance on the left lens,
 // stereo structure on the pair, the lidar penalty for a few obstacle hits;
 // one whole frame on two threads (SGBM's), on rendered pairs along the
 // default trail.
 void BM_ArcTrackerAllCues(benchmark::State& state) {
-  const trail::sim::FisheyeRigSpec rig = trail::sim::DefaultScenario().fisheye;
+  const trail::specs::FisheyeRigSpec rig = trail::scenario::DefaultScenario().fisheye;
   const double step = 0.094;  // 0.75 m/s at 8 Hz
   const std::vector<std::array<cv::Mat, 2>> pairs = FisheyePairsAlongTheDefaultTrail(5, 8, step);
   const std::filesystem::path dir = std::filesystem::temp_directory_path();
-  trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(true), (dir / "bench_all_left.yaml").string());
-  trail::sim::SaveFisheyeCalibration(rig.lens, rig.Mount(false), (dir / "bench_all_right.yaml").string());
+  trail::sensors::SaveFisheyeCalibration(rig.lens, rig.Mount(true), (dir / "bench_all_left.yaml").string());
+  trail::sensors::SaveFisheyeCalibration(rig.lens, rig.Mount(false), (dir / "bench_all_right.yaml").string());
   const auto left = trail::tracker::FisheyeModel::Load((dir / "bench_all_left.yaml").string());
   const auto right = trail::tracker::FisheyeModel::Load((dir / "bench_all_right.yaml").string());
   std::filesystem::remove(dir / "bench_all_left.yaml");

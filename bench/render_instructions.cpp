@@ -24,10 +24,10 @@
 #include <memory>
 #include <string>
 
-#include "trail/sim/camera.hpp"
-#include "trail/sim/fisheye.hpp"
-#include "trail/sim/renderer.hpp"
-#include "trail/sim/scenario.hpp"
+#include "trail/sensors/camera.hpp"
+#include "trail/sensors/fisheye.hpp"
+#include "trail/render/renderer.hpp"
+#include "trail/scenario/load.hpp"
 
 int main(int argc, char** argv) {
   const std::string world_name = argc > 1 ? argv[1] : "forest";
@@ -41,17 +41,17 @@ int main(int argc, char** argv) {
                  world_name.c_str(), view_name.c_str(), width);
     return 2;
   }
-  trail::sim::Scenario scenario = trail::sim::DefaultScenario();
+  trail::specs::Scenario scenario = trail::scenario::DefaultScenario();
   if (world_name == "forest") scenario.world.sections = {{trail::worlds::SectionType::kForest, 250, std::nullopt}};
   const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
-  trail::sim::Renderer renderer(world, scenario.light);
-  trail::sim::CameraSpec camera = scenario.camera;
+  trail::render::Renderer renderer(world, scenario.light);
+  trail::specs::CameraSpec camera = scenario.camera;
   camera.width = width;
   camera.height = width * 3 / 4;
-  const trail::sim::Intrinsics k = trail::sim::IntrinsicsOf(camera);
-  const Eigen::Isometry3d X_VC = trail::sim::CameraMount(scenario.camera);
-  std::unique_ptr<trail::sim::FisheyeCamera> lens;
-  if (view_name == "fisheye") lens = std::make_unique<trail::sim::FisheyeCamera>(scenario.fisheye.lens, 288);
+  const trail::specs::Intrinsics k = trail::specs::IntrinsicsOf(camera);
+  const Eigen::Isometry3d X_VC = trail::specs::CameraMount(scenario.camera);
+  std::unique_ptr<trail::sensors::FisheyeCamera> lens;
+  if (view_name == "fisheye") lens = std::make_unique<trail::sensors::FisheyeCamera>(scenario.fisheye.lens, 288);
   auto vehicle_at = [&world](double s) {
     Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
     X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
       if (i == 10) CALLGRIND_START_INSTRUMENTATION;
       const Eigen::Isometry3d X_WV = vehicle_at(s);
       renderer.SetRobotPose(X_WV);
-      const trail::sim::RenderedView view =
+      const trail::render::RenderedView view =
           lens ? lens->Render(renderer, X_WV * scenario.fisheye.Mount(true), scenario.fisheye.near_m, 60, 1.6)
                : renderer.Render(X_WV * X_VC, k, scenario.camera.near_m, scenario.camera.far_m);
       checksum += view.bgr.at<cv::Vec3b>(view.bgr.rows / 2, view.bgr.cols / 2)[1];

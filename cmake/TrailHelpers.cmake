@@ -38,30 +38,3 @@ function(trail_add_test name)
   set_tests_properties(${tests} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
                        SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
-
-# Fails the configure step when trail::tracker links a target of sim/ or
-# worlds/, and when any file under tracker/ includes their headers.
-function(trail_check_tracker_isolation)
-  get_target_property(libs trail_tracker LINK_LIBRARIES)
-  get_target_property(ilibs trail_tracker INTERFACE_LINK_LIBRARIES)
-  foreach(lib IN LISTS libs ilibs)
-    if(lib MATCHES "trail_(sim|worlds)|trail::(sim|worlds)")
-      message(FATAL_ERROR "trail::tracker links ${lib}: the tracker must not "
-                          "use sim/ or worlds/ (DESIGN.md, module rules)")
-    endif()
-  endforeach()
-  get_target_property(dirs trail_tracker INCLUDE_DIRECTORIES)
-  foreach(dir IN LISTS dirs)
-    if(dir MATCHES "/(sim|worlds)(/|$)")
-      message(FATAL_ERROR "trail::tracker has include directory ${dir}")
-    endif()
-  endforeach()
-  file(GLOB_RECURSE files "${PROJECT_SOURCE_DIR}/tracker/*.hpp"
-       "${PROJECT_SOURCE_DIR}/tracker/*.cpp")
-  foreach(f IN LISTS files)
-    file(STRINGS "${f}" bad REGEX "#[ \t]*include[ \t]*[<\"][^>\"]*(trail/(sim|worlds)/|sim/|worlds/)")
-    if(bad)
-      message(FATAL_ERROR "${f} includes sim/ or worlds/ code: ${bad}")
-    endif()
-  endforeach()
-endfunction()

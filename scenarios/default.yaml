@@ -1,5 +1,5 @@
 # The default scenario: a 250 m summer field trail of packed dirt through
-# grass under a mid-morning sun, driven by the seed-000 triangle tracker at
+# grass under a mid-morning sun, driven by the triangle tracker at
 # the paper's walking pace. `trailbed run` with no argument runs this file
 # (embedded in the binary at build time).
 name: default
@@ -20,7 +20,7 @@ world:
 light:
   sun_azimuth_deg: 135
   sun_elevation_deg: 45
-# 320x240, the size seed 000 evaluated its tracker on (downsampled to its
+# 320x240, the size Rasmussen et al. 2009 evaluated its tracker on (downsampled to its
 # 80x60 processing size, as here); the camera's default is 640x480.
 camera:
   width: 320
@@ -28,7 +28,7 @@ camera:
   hfov_deg: 60
   pitch_deg: 18
   rate_hz: 10
-# Seed 000's laser scanners: a SICK LMS 291 sweeping horizontally 0.5 m up
+# Rasmussen et al. 2009's laser scanners: a SICK LMS 291 sweeping horizontally 0.5 m up
 # and a Hokuyo URG-04LX sweeping the ground ahead (sagittal).
 lidars:
   - {model: sick_lms291}

@@ -1,4 +1,4 @@
-# The end of one of seed 001's winter runs: a fallen branch across the trail
+# The end of one of Rasmussen et al. 2011's winter runs: a fallen branch across the trail
 # 0.3 m up, below the SICK scan plane (0.5 m), a split log beside it, and a
 # log across the trail farther on. The camera-only tracker does not see
 # obstacles: the run ends in a collision, and report.json names what with.

@@ -1,7 +1,7 @@
-# Seed 002's Kinect rig at dusk on a field trail: two Kinect-style RGB-D
+# the Kinect paper's Kinect rig at dusk on a field trail: two Kinect-style RGB-D
 # cameras 1.2 m up, yawed 30 degrees out, tilted 45 degrees down. The sun
 # is 4 degrees up and weak: depth survives in shade and where the low sun
-# grazes, and the colour camera runs at high gain (noisier). Seed 002's
+# grazes, and the colour camera runs at high gain (noisier). the Kinect paper's
 # tracker steers on the pair: colour, height and normal maps, the cues
 # weighed by how much depth and how much well-exposed colour there is.
 name: kinect_dusk

@@ -1,7 +1,7 @@
 # The default field trail at night (23:00 solar time, midsummer, 40 N,
 # Preetham sky: starlight only) with the robot's headlights on: the camera's
 # exposure runs at its limit and the image is noisy; what the beam reaches
-# is all the seed-000 tracker has.
+# is all the triangle tracker has.
 name: night_headlights
 seed: 1
 world:

@@ -1,4 +1,4 @@
-# Seed 001's park site: a ~240 m gravel path with a 60 m wooden bridge in
+# Rasmussen et al. 2011's park site: a ~240 m gravel path with a 60 m wooden bridge in
 # the middle, late in the day, full sun on one side and the shade of woods
 # on the other (the woods past the bridge grow as densely as a forest).
 name: park_bridge

@@ -1,4 +1,4 @@
-# Seed 001's Table I course: its WCC loop's three sections in their order
+# Rasmussen et al. 2011's Table I course: its WCC loop's three sections in their order
 # (field 0.6 km, mixed 0.4 km, forest 0.7 km there), here 120 m, 90 m and
 # 130 m of them, late summer. `trailbed eval scenarios/table1.yaml` drives
 # it by the truth and scores the arc tracker's three cue sets per section;

@@ -1,4 +1,4 @@
-# Seed 001's late-winter runs: dormant, low-contrast vegetation (beech keeps
+# Rasmussen et al. 2011's late-winter runs: dormant, low-contrast vegetation (beech keeps
 # its dry brown leaves, grass is straw) and leaf fall over the forest trail,
 # through mixed woods into forest.
 name: winter_forest

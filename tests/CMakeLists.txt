@@ -1,5 +1,10 @@
 include(GoogleTest)
 
+# One test executable per library, its tests beside the layer they test
+# (tests/ mirrors the source tree); the closed loop and the command line in
+# integration/.
+trail_add_test(test_common SOURCES common/test_common.cpp LIBS trail::common)
+
 trail_add_test(test_tracker
   SOURCES tracker/test_appearance.cpp tracker/test_triangle_tracker.cpp tracker/test_arc_tracker.cpp
           tracker/test_pinhole_camera.cpp tracker/test_kinect_tracker.cpp tracker/synthetic.cpp
@@ -7,14 +12,20 @@ trail_add_test(test_tracker
 
 trail_add_test(test_worlds SOURCES worlds/test_world.cpp worlds/test_objects.cpp LIBS trail::worlds)
 
-trail_add_test(test_sim
-  SOURCES sim/test_renderer.cpp sim/test_physics.cpp sim/test_scenario.cpp sim/test_world_map.cpp
-          sim/test_lidar.cpp sim/test_camera_effects.cpp sim/test_fisheye.cpp
-          sim/test_kinect.cpp sim/test_light.cpp sim/test_tune.cpp
-  LIBS trail::sim opencv_calib3d opencv_imgcodecs nlohmann_json::nlohmann_json)
+trail_add_test(test_scenario SOURCES sim/scenario/test_scenario.cpp LIBS trail::scenario trail::report)
+trail_add_test(test_render SOURCES sim/render/test_renderer.cpp sim/render/test_sky.cpp
+               LIBS trail::sensors trail::scenario opencv_imgcodecs)
+trail_add_test(test_sensors
+  SOURCES sim/sensors/test_camera_effects.cpp sim/sensors/test_fisheye.cpp sim/sensors/test_kinect.cpp
+          sim/sensors/test_lidar.cpp
+  LIBS trail::sensors trail::physics trail::scenario opencv_calib3d opencv_imgcodecs)
+trail_add_test(test_physics SOURCES sim/physics/test_physics.cpp LIBS trail::physics)
+trail_add_test(test_report SOURCES sim/report/test_world_map.cpp sim/report/test_run_result.cpp LIBS trail::report trail::scenario
+               opencv_imgcodecs nlohmann_json::nlohmann_json)
+trail_add_test(test_batch SOURCES sim/batch/test_tune.cpp LIBS trail::batch)
 
 # The closed loop: long (tens of seconds), labelled so a short set can skip it.
-trail_add_test(test_loop SOURCES integration/test_loop.cpp LIBS trail::sim
+trail_add_test(test_loop SOURCES integration/test_loop.cpp LIBS trail::loop trail::scenario nlohmann_json::nlohmann_json
                LABELS "integration;scenario" TIMEOUT 900)
 
 # The command line as a user meets it: bad input, exit codes, no output left.
@@ -33,12 +44,19 @@ add_test(NAME determinism_across_threads
 set_tests_properties(determinism_across_threads PROPERTIES LABELS "integration;scenario" TIMEOUT 600)
 
 # The committed meshes load, and the generator still writes them exactly.
-trail_add_test(test_assets SOURCES assets/test_meshes.cpp LIBS trail::sim)
+trail_add_test(test_assets SOURCES assets/test_meshes.cpp LIBS trail::render trail::worlds)
 add_test(NAME assets_generator_reproduces_committed_files
          COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:trailbed-assets>
                  -DMESH_DIR=${PROJECT_SOURCE_DIR}/assets/meshes -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/assets_out
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/assets/generator_reproduces.cmake)
 set_tests_properties(assets_generator_reproduces_committed_files PROPERTIES LABELS "unit")
+
+# The layers' dependency rules (docs/architecture.md) reject a forbidden
+# include or link: a copy of the sources with one planted fails the check.
+add_test(NAME layers_reject_a_forbidden_dependency
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmake/test_layers.sh ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/layers ${CMAKE_COMMAND})
+set_tests_properties(layers_reject_a_forbidden_dependency PROPERTIES LABELS "unit")
 
 # The suite runner: a crash and a hang are errors, junit.xml validates, -j 1,
 # -j 2 and merged shards agree, a killed suite resumes.
@@ -82,9 +100,8 @@ add_test(NAME reports_render_in_chromium
                  ${CMAKE_CURRENT_BINARY_DIR}/reports)
 set_tests_properties(reports_render_in_chromium PROPERTIES LABELS "integration" TIMEOUT 600)
 
-# A sweep as a Slurm job array on a single-node Slurm started for the test
-# (skipped where it cannot be started).
+# A sweep as a Slurm job array on a single-node Slurm started for the test.
 add_test(NAME sweep_on_slurm
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/suite/test_slurm.sh $<TARGET_FILE:trailbed>
                  ${CMAKE_CURRENT_BINARY_DIR}/slurm ${PROJECT_SOURCE_DIR})
-set_tests_properties(sweep_on_slurm PROPERTIES LABELS "integration" TIMEOUT 600 SKIP_RETURN_CODE 77)
+set_tests_properties(sweep_on_slurm PROPERTIES LABELS "integration" TIMEOUT 600)

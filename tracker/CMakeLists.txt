@@ -18,8 +18,8 @@ add_library(trail_tracker
 add_library(trail::tracker ALIAS trail_tracker)
 trail_target_defaults(trail_tracker)
 target_include_directories(trail_tracker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(trail_tracker PUBLIC opencv_core opencv_imgproc opencv_calib3d Eigen3::Eigen)
-# PCL (seed 002's normals) only in src/kinect_normals.cpp; its OpenMP
+target_link_libraries(trail_tracker PUBLIC trail::common opencv_core opencv_imgproc opencv_calib3d Eigen3::Eigen)
+# PCL (the Kinect paper's normals) only in src/kinect_normals.cpp; its OpenMP
 # estimator needs OpenMP.
 target_include_directories(trail_tracker SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(trail_tracker PRIVATE ${PCL_DEFINITIONS})

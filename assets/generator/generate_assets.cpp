@@ -26,12 +26,12 @@
 #include <vector>
 
 #include "trail/worlds/objects.hpp"
-#include "trail/worlds/random.hpp"
+#include "trail/common/random.hpp"
 
 namespace {
 
 using Eigen::Vector3d;
-using trail::worlds::Rng;
+using trail::common::Rng;
 constexpr double kPi = std::numbers::pi;
 
 struct MaterialDef {
@@ -250,7 +250,7 @@ const trail::worlds::AssetInfo& Info(const std::string& name) {
   return trail::worlds::BuiltinAssets()[*trail::worlds::FindBuiltinAsset(name)];
 }
 
-Rng RngFor(const std::string& name) { return Rng(trail::worlds::StreamSeed(2026, name)); }
+Rng RngFor(const std::string& name) { return Rng(trail::common::StreamSeed(2026, name)); }
 
 // A spruce: a tapered trunk and stacked, drooping cones of needles.
 Mesh Spruce(const std::string& name, int tiers, int sides) {

@@ -1,5 +1,5 @@
 # The rig every regression scenario shares (scenarios/regression/*.yaml
-# include it and override what they are about): seed 000's IROS09 robot,
+# include it and override what they are about): the robot of Rasmussen et al. 2009,
 # a forward 320x240 camera at 10 Hz tracked at 80x60 by the triangle
 # tracker, a SICK LMS 291 and a Hokuyo URG-04LX, at walking pace. Each run
 # goes with restarts (as the papers' live runs) to the end of a trail at

@@ -1,5 +1,5 @@
 # A forest trail covered in leaf litter: the tread's colour close to the
-# forest floor's, the low-contrast case of seed 000.
+# forest floor's, the low-contrast case of Rasmussen et al. 2009.
 include: ../include/regression_rig.yaml
 seed: 31
 world:

@@ -1,4 +1,4 @@
-# A park trail with a 60 m wooden bridge over a gully (seed 001's park).
+# A park trail with a 60 m wooden bridge over a gully (Rasmussen et al. 2011's park).
 include: ../include/regression_rig.yaml
 seed: 26
 world:

@@ -1,4 +1,4 @@
-# Dusk (seed 002): the sun 2 degrees up, the camera near its exposure
+# Dusk (the Kinect paper): the sun 2 degrees up, the camera near its exposure
 # limit, both Kinects measuring (their depth is valid again as the sun
 # fades).
 include: ../include/regression_rig.yaml
@@ -9,7 +9,7 @@ kinects:
   - {side: right}
 tracker:
   kind: kinect
-# Seed 002's tracker steers, colour and structure about evenly weighed.
+# the Kinect tracker steers, colour and structure about evenly weighed.
 # Expected of it, with a margin (measured on this build: 309.0 m to the
 # first failure, 309.0 m on its own in all, 0.0 interventions per km, median
 # overlap 0.876, structure weight 0.428; on the build before, whose ground's

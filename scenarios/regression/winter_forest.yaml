@@ -1,4 +1,4 @@
-# Late winter (seed 000's 810 m runs): dormant vegetation, snow on the
+# Late winter (Rasmussen et al. 2009's 810 m runs): dormant vegetation, snow on the
 # tread, a mixed stretch into forest under a low sun.
 include: ../include/regression_rig.yaml
 seed: 24

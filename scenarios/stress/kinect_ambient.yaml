@@ -1,5 +1,5 @@
 # The Kinects' valid depth against ambient light: the sun's irradiance from
-# none to a clear noon's (seed 002: sunlight washes the projector's pattern
+# none to a clear noon's (the Kinect paper: sunlight washes the projector's pattern
 # out), at twilight's sun position, two seeds a point.
 scenario: ../regression/twilight_kinects.yaml
 metric: kinect_valid_depth_fraction

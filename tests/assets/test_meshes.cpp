@@ -5,10 +5,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "trail/sim/mesh_library.hpp"
+#include "trail/render/mesh_library.hpp"
 #include "trail/worlds/objects.hpp"
 
-namespace trail::sim {
+namespace trail::render {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -88,4 +89,4 @@ TEST(Meshes, BadFilesAreClearErrors) {
 }
 
 }  // namespace
-}  // namespace trail::sim
+}  // namespace trail::render

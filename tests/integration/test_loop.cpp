@@ -5,11 +5,16 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "trail/sim/bed.hpp"
-#include "trail/sim/eval.hpp"
-#include "trail/sim/replay.hpp"
+#include "trail/loop/closed_loop.hpp"
+#include "trail/loop/eval.hpp"
+#include "trail/loop/replay.hpp"
+#include "trail/scenario/load.hpp"
 
-namespace trail::sim {
+namespace trail::loop {
+using namespace trail::specs;
+using namespace trail::scenario;
+using namespace trail::report;
+
 namespace {
 namespace fs = std::filesystem;
 
@@ -64,13 +69,13 @@ TEST(Loop, RunningTwiceGivesABitIdenticalTrace) {
   EXPECT_EQ(ta, tb);
 }
 
-// seed 001's winter run that ended at a fallen branch below the SICK plane:
+// Rasmussen et al. 2011's winter run that ended at a fallen branch below the SICK plane:
 // the camera-only robot drives into it, and the report says so.
 TEST(Loop, FallenBranchScenarioEndsInACollisionWithTheBranch) {
   const Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/fallen_branch.yaml");
   const fs::path out = OutDir("fallen_branch");
   const RunResult r = RunScenario(s, out.string());
-  EXPECT_EQ(r.failure_reason, "collision");
+  EXPECT_EQ(r.failure_reason, FailureReason::kCollision);
   EXPECT_EQ(r.collision_with, "branch");
   // The branch lies across the trail 16 m along; the run began at 1 m.
   EXPECT_GT(r.autonomous_distance_m, 11.0);
@@ -85,14 +90,14 @@ TEST(Loop, FallenBranchScenarioEndsInACollisionWithTheBranch) {
 // covers the route in segments that the report lists.
 TEST(Loop, WithRestartsTheRobotIsPutBackPastEachFailureAndCoversItsRoute) {
   Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/fallen_branch.yaml");
-  s.run.mode = "fixed_distance";
+  s.run.mode = RunMode::kFixedDistance;
   s.run.distance_m = 70;
   s.run.overlay_every_s = 0;
-  s.expect.bounds = {{"interventions", std::nullopt, 0.0}};  // missed on purpose: the branch is in the way
+  s.expect.bounds = {{Metric::kInterventions, std::nullopt, 0.0}};  // missed on purpose: the branch is in the way
   const fs::path out = OutDir("restarts");
   const RunResult r = RunScenario(s, out.string());
   ASSERT_GE(r.segments.size(), 2u);
-  EXPECT_EQ(r.segments[0].reason, "collision");
+  EXPECT_EQ(r.segments[0].reason, FailureReason::kCollision);
   EXPECT_EQ(r.segments[0].collision_with, "branch");
   EXPECT_NEAR(r.autonomous_distance_m, r.segments[0].distance_m(), 1e-12);
   EXPECT_EQ(r.interventions, static_cast<int>(r.segments.size()) - 1);
@@ -101,11 +106,11 @@ TEST(Loop, WithRestartsTheRobotIsPutBackPastEachFailureAndCoversItsRoute) {
     EXPECT_NEAR(r.segments[i].start_s_m, r.segments[i - 1].end_s_m + s.run.restart_advance_m, 1e-9);
     EXPECT_GE(r.segments[i].start_t_s, r.segments[i - 1].end_t_s);
   }
-  EXPECT_EQ(r.failure_reason, "end_of_trail");
+  EXPECT_EQ(r.failure_reason, FailureReason::kEndOfTrail);
   // The route is covered: the last segment reached its end, or failed so
   // near it that the next restart would have been past it.
   const Segment& last = r.segments.back();
-  EXPECT_GE(last.end_s_m + (last.reason == "end_of_trail" ? 0.0 : s.run.restart_advance_m),
+  EXPECT_GE(last.end_s_m + (last.reason == FailureReason::kEndOfTrail ? 0.0 : s.run.restart_advance_m),
             s.run.start_s_m + s.run.distance_m);
   EXPECT_GT(r.total_autonomous_distance_m, r.autonomous_distance_m);
   EXPECT_NEAR(r.interventions_per_km, 1000.0 * r.interventions / r.total_autonomous_distance_m, 1e-9);
@@ -122,8 +127,10 @@ TEST(Loop, WithRestartsTheRobotIsPutBackPastEachFailureAndCoversItsRoute) {
   EXPECT_FALSE(report["passed"].get<bool>());
 }
 
-// The columns `names` of a CSV file, row by row, as text.
-std::vector<std::vector<std::string>> Columns(const fs::path& file, const std::vector<std::string>& names) {
+// The columns `names` of a CSV file, row by row, as text, of the rows
+// whose column `only` (when given) is 1. Every column must be there.
+std::vector<std::vector<std::string>> Columns(const fs::path& file, const std::vector<std::string>& names,
+                                              const std::string& only = "") {
   std::istringstream in(Slurp(file));
   std::string line;
   std::getline(in, line);
@@ -134,11 +141,18 @@ std::vector<std::vector<std::string>> Columns(const fs::path& file, const std::v
     return cells;
   };
   const std::vector<std::string> header = split(line);
+  auto column = [&](const std::string& n) {
+    const auto it = std::find(header.begin(), header.end(), n);
+    EXPECT_NE(it, header.end()) << file << " has no column " << n;
+    return static_cast<size_t>(it - header.begin());
+  };
   std::vector<size_t> index;
-  for (const std::string& n : names) index.push_back(static_cast<size_t>(std::find(header.begin(), header.end(), n) - header.begin()));
+  for (const std::string& n : names) index.push_back(column(n));
+  const size_t filter = only.empty() ? 0 : column(only);
   std::vector<std::vector<std::string>> rows;
   while (std::getline(in, line)) {
     const auto cells = split(line);
+    if (!only.empty() && (filter >= cells.size() || cells[filter] != "1")) continue;
     std::vector<std::string> row;
     for (size_t i : index) row.push_back(i < cells.size() ? cells[i] : "?");
     rows.push_back(row);
@@ -147,7 +161,10 @@ std::vector<std::vector<std::string>> Columns(const fs::path& file, const std::v
 }
 
 // A recorded run replayed open-loop gives the closed loop's estimates and
-// commands bit for bit: the log holds everything the robot's software saw.
+// commands bit for bit: the log holds everything the robot's software saw,
+// the lidars' scans included (the arc tracker weighs their obstacles and
+// its planner avoids them here), also across restarts (the Kinect run is
+// put back every time a footprint corner leaves the tread).
 TEST(Replay, ARecordedRunReplaysToTheSameEstimatesAndCommands) {
   Scenario tri = DefaultScenario();
   tri.world.sections = {{worlds::SectionType::kField, 40.0, std::nullopt}};
@@ -162,49 +179,63 @@ TEST(Replay, ARecordedRunReplaysToTheSameEstimatesAndCommands) {
   arc.run.max_time_s = 5;
   arc.run.record = true;
   arc.run.overlay_every_s = 0;
+  arc.arc_tracker.lidar_weight = 0.5;
+  arc.planner.avoid_lidar_obstacles = true;
   Scenario kinect = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/kinect_dusk.yaml");
   kinect.world.sections = {{worlds::SectionType::kField, 40.0, std::nullopt}};
   kinect.world.trail.length_m = 40;
-  kinect.run.max_time_s = 5;
+  kinect.run.max_time_s = 8;
   kinect.run.record = true;
   kinect.run.overlay_every_s = 0;
-  const std::vector<std::string> triangle_columns{"x_top", "y_top", "x_left", "x_right", "cue", "likelihood",
-                                                  "trail", "v_mps", "omega_radps"};
-  const std::vector<std::string> arc_columns{"est_w_m", "est_kappa_per_m", "est_dx_m", "est_theta_rad", "cue",
-                                             "likelihood", "trail", "v_mps", "omega_radps"};
-  for (const auto& [s, columns] :
-       {std::pair{tri, triangle_columns}, std::pair{arc, arc_columns}, std::pair{kinect, arc_columns}}) {
-    const fs::path out = OutDir("replay_" + s.tracker_kind);
+  kinect.run.mode = RunMode::kRestarts;
+  kinect.run.off_trail_margin_m = 0;
+  kinect.lidars = {SickLms291(), HokuyoUrg04lx()};
+  kinect.planner.avoid_lidar_obstacles = true;
+  for (const Scenario& s : {tri, arc, kinect}) {
+    const std::string kind(Name(s.tracker_kind));
+    const fs::path out = OutDir("replay_" + kind);
     const RunResult run = RunScenario(s, out.string());
     const ReplayResult replay = ReplayLog((out / "log").string(), s, (out / "replayed").string());
-    EXPECT_EQ(replay.frames, static_cast<int>(run.frames.size())) << s.tracker_kind;
-    const auto closed = Columns(out / "trace.csv", columns), open = Columns(out / "replayed" / "replay.csv", columns);
-    ASSERT_EQ(closed.size(), open.size()) << s.tracker_kind;
-    ASSERT_GT(closed.size(), 30u) << s.tracker_kind;
-    EXPECT_EQ(closed, open) << s.tracker_kind;
-    EXPECT_GT(replay.median_overlap, 0.5) << s.tracker_kind;  // scored against the recorded truth
+    EXPECT_EQ(replay.frames, static_cast<int>(run.frames.size())) << kind;
+    std::vector<std::string> columns = run.software_columns;
+    for (const char* c : {"cue", "likelihood", "trail", "v_mps", "omega_radps", "overlap"}) columns.emplace_back(c);
+    ASSERT_GE(columns.size(), 10u) << kind;
+    const auto closed = Columns(out / "trace.csv", columns);
+    const auto open = Columns(out / "replayed" / "replay.csv", columns, "applied");
+    ASSERT_EQ(closed.size(), open.size()) << kind;
+    ASSERT_GT(closed.size(), 30u) << kind;
+    EXPECT_EQ(closed, open) << kind;
+    EXPECT_GT(replay.median_overlap, 0.5) << kind;  // scored against the recorded truth
+    if (s.tracker_kind == TrackerKind::kKinect) EXPECT_GE(run.interventions, 2) << "no restarts to replay across";
+    if (s.tracker_kind != TrackerKind::kTriangle) {
+      // The software got the lidars' scans, and the log kept them.
+      EXPECT_TRUE(fs::is_regular_file(out / "log" / "scans_sick.csv")) << kind;
+      EXPECT_GT(std::count(Slurp(out / "log" / "scans_sick.csv").begin(), Slurp(out / "log" / "scans_sick.csv").end(), '\n'),
+                20)
+          << kind;
+    }
   }
 }
 
-// Seed 001's arc tracker steering on its own rig: the omni_rig scenario
+// the arc tracker steering on its own rig: the omni_rig scenario
 // cut to the first 70 m of its park path (bridge included), the tracker
 // calibrated from the bed's fisheye_left.yaml.
 TEST(Loop, Seed001sArcTrackerSteersTheOmniRigAlongThePark) {
   Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/omni_rig.yaml");
-  ASSERT_EQ(s.tracker_kind, "arc");
+  ASSERT_EQ(s.tracker_kind, TrackerKind::kArc);
   s.world.trail.length_m = 80;
   s.world.sections.front().length_m = 80;
   s.world.bridge.length_m = 20;
   const fs::path out = OutDir("omni_arc");
   const RunResult r = RunScenario(s, out.string());
-  EXPECT_EQ(r.failure_reason, "end_of_trail");
+  EXPECT_EQ(r.failure_reason, FailureReason::kEndOfTrail);
   EXPECT_GT(r.autonomous_distance_m, 65.0);
   EXPECT_GT(r.median_overlap, 0.8);
   EXPECT_GT(r.trail_reported_fraction, 0.95);
   EXPECT_TRUE(fs::exists(out / "fisheye_left.yaml"));
   // The state estimate is in the trace, near the truth.
   int near = 0;
-  for (const FrameRecord& f : r.frames) near += std::abs(f.arc.dx - f.trail_dx_m) < 0.25;
+  for (const FrameRecord& f : r.frames) near += f.estimate && std::abs(f.estimate->dx_m - f.trail_dx_m) < 0.25;
   EXPECT_GT(near, static_cast<int>(0.9 * static_cast<double>(r.frames.size())));
 }
 
@@ -223,7 +254,7 @@ double BlindDistance(const Scenario& s) {
   return trail.length() - s0;
 }
 
-// Seed 002's tracker on its own rig: kinect_dusk's pair on 70 m of field
+// the Kinect tracker on its own rig: kinect_dusk's pair on 70 m of field
 // trail at night (starlight and the robot's headlights), where the colour
 // camera sees little and the depth is nearly all there; the tread worn
 // smooth between rough borders (world.trail.border_roughness_m), the
@@ -242,34 +273,34 @@ double BlindDistance(const Scenario& s) {
 // on all four builds (so did 4, 5, 8 and 15).
 TEST(Loop, Seed002sKinectTrackerSteersAtNightOnStructure) {
   Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/kinect_dusk.yaml");
-  ASSERT_EQ(s.tracker_kind, "kinect");
+  ASSERT_EQ(s.tracker_kind, TrackerKind::kKinect);
   s.seed = 2;
   s.world.sections = {{worlds::SectionType::kField, 70.0, std::nullopt}};
   s.world.trail.length_m = 70;
   s.world.trail.border_roughness_m = 0.05;
   s.light = LightSpec{};
-  s.light.sky_model = "preetham";
+  s.light.sky_model = specs::SkyModel::kPreetham;
   s.light.solar_time_h = 23;
   s.light.headlights = true;
   s.run.overlay_every_s = 20;
   const fs::path out = OutDir("kinect_night");
   const RunResult r = RunScenario(s, out.string());
-  EXPECT_EQ(r.failure_reason, "end_of_trail");
+  EXPECT_EQ(r.failure_reason, FailureReason::kEndOfTrail);
   EXPECT_GT(r.autonomous_distance_m, 55.0);
   EXPECT_GT(r.autonomous_distance_m, BlindDistance(s) + 20.0);
   EXPECT_GT(r.median_overlap, 0.6);
   EXPECT_GT(r.trail_reported_fraction, 0.9);
   // The weighting leaned on structure, and the calibrations were written.
-  ASSERT_GT(r.kinect_tracked_frames, 0);
-  EXPECT_GT(r.kinect_structure_weight_sum / static_cast<double>(r.kinect_tracked_frames), 0.7);
+  ASSERT_TRUE(MetricValue(r, Metric::kKinectStructureWeightMean).has_value());
+  EXPECT_GT(*MetricValue(r, Metric::kKinectStructureWeightMean), 0.7);
   EXPECT_TRUE(fs::exists(out / "kinect_left.yaml"));
   EXPECT_TRUE(fs::exists(out / "kinect_right.yaml"));
   const nlohmann::json report = nlohmann::json::parse(Slurp(out / "report.json"));
   EXPECT_GT(report.at("kinect_structure_weight_mean").get<double>(), 0.7);
 }
 
-// Seed 001's planner (after its ref. [14]) with lidar obstacles: a big rock
-// on the tread of a bare field trail, seed 002's rig with the SICK and the
+// Rasmussen et al. 2011's planner (after its ref. [14]) with lidar obstacles: a big rock
+// on the tread of a bare field trail, the Kinect tracker's rig with the SICK and the
 // Hokuyo, in sun (the tracker on its colour map). With
 // planner.avoid_lidar_obstacles the robot stops short of the rock and
 // stays stopped (the run ends in no_progress); without, it drives into it.
@@ -292,7 +323,7 @@ TEST(Loop, ThePlannerStopsForAnObstacleOnTheTread) {
   s.run.overlay_every_s = 0;
   s.planner.avoid_lidar_obstacles = true;
   const RunResult stopped = RunScenario(s, OutDir("planner_stops").string());
-  EXPECT_EQ(stopped.failure_reason, "no_progress");
+  EXPECT_EQ(stopped.failure_reason, FailureReason::kNoProgress);
   EXPECT_TRUE(stopped.collision_with.empty()) << stopped.collision_with;
   const double front = stopped.frames.back().s_m + 0.5 * s.robot.footprint_m.x();
   EXPECT_LT(front, rock.s_m - 0.4) << "stopped with its front at " << front << " m";
@@ -300,11 +331,11 @@ TEST(Loop, ThePlannerStopsForAnObstacleOnTheTread) {
   EXPECT_EQ(stopped.frames.back().v_mps, 0.0);
   s.planner.avoid_lidar_obstacles = false;
   const RunResult hit = RunScenario(s, OutDir("planner_drives_on").string());
-  EXPECT_EQ(hit.failure_reason, "collision");
+  EXPECT_EQ(hit.failure_reason, FailureReason::kCollision);
   EXPECT_NE(hit.collision_with.find("rock"), std::string::npos) << hit.collision_with;
 }
 
-// Seed 001's Table I, a short stretch of it: rows per section and cue set,
+// Rasmussen et al. 2011's Table I, a short stretch of it: rows per section and cue set,
 // the appearance cue on the default field trail close to the truth.
 TEST(Eval, TheArcTrackersTableHasEveryCueSetAndTracksOnAppearance) {
   ArcEvalOptions o;
@@ -313,22 +344,31 @@ TEST(Eval, TheArcTrackersTableHasEveryCueSetAndTracksOnAppearance) {
   const ArcEvalResult r = EvaluateArcTracker(DefaultScenario(), o);
   EXPECT_GE(r.frames, 28);  // 8 m every 0.2 m, less the first 10
   ASSERT_EQ(r.rows.size(), 6u);  // field and all, three cue sets each
+  auto row_of = [&r](const std::string& section, const std::string& cues) {
+    for (const ArcEvalRow& x : r.rows)
+      if (x.section == section && x.cues == cues) return x;
+    ADD_FAILURE() << "no row " << section << " " << cues;
+    return ArcEvalRow{};
+  };
   for (const ArcEvalRow& row : r.rows) {
     EXPECT_EQ(row.frames, r.frames);
-    EXPECT_GE(row.median_overlap, 0.0);
-    EXPECT_LE(row.median_overlap, 1.0);
+    // The default trail is one field section: its rows are the whole table's.
+    EXPECT_EQ(row.median_overlap, row_of(row.section == "all" ? "field" : "all", row.cues).median_overlap);
     if (row.cues == "L_appear") {
       EXPECT_GT(row.median_overlap, 0.8) << row.section;
       EXPECT_LT(row.median_dx_error_m, 0.1) << row.section;
       EXPECT_LT(row.median_theta_error_deg, 5.0) << row.section;
     }
   }
+  // The cue sets are different trackers: height alone tracks this flat,
+  // bare-bordered field trail far worse than its colours.
+  EXPECT_LT(row_of("all", "L_structure").median_overlap, row_of("all", "L_appear").median_overlap - 0.1);
   // Same scenario, same build: the same table.
   const ArcEvalResult again = EvaluateArcTracker(DefaultScenario(), o);
   for (size_t i = 0; i < r.rows.size(); ++i) EXPECT_EQ(again.rows[i].median_overlap, r.rows[i].median_overlap);
 }
 
-// Seed 002's Kinect tracker offline: its three cue sets on the same frames.
+// the Kinect tracker offline: its three cue sets on the same frames.
 // In the default scenario's sun the Kinects' depth is washed out: colour
 // carries the tracker, structure nothing, and the automatic weighting puts
 // it all on colour. By starlight alone (no headlights) the pictures are
@@ -354,7 +394,7 @@ TEST(Eval, TheKinectTrackersTableWeighsColourInSunAndStructureAtNight) {
   EXPECT_NEAR(row(sun, "weighted").median_overlap, row(sun, "L_colour").median_overlap, 0.05);
   EXPECT_LT(row(sun, "L_structure").median_overlap, row(sun, "L_colour").median_overlap - 0.2);
   Scenario night = DefaultScenario();
-  night.light.sky_model = "preetham";
+  night.light.sky_model = specs::SkyModel::kPreetham;
   night.light.solar_time_h = 23;
   night.light.headlights = false;
   const ArcEvalResult dark = EvaluateKinectTracker(night, o);
@@ -364,11 +404,11 @@ TEST(Eval, TheKinectTrackersTableWeighsColourInSunAndStructureAtNight) {
   // Same scenario, same build: the same table.
   const ArcEvalResult again = EvaluateKinectTracker(DefaultScenario(), o);
   for (size_t i = 0; i < sun.rows.size(); ++i) EXPECT_EQ(again.rows[i].median_overlap, sun.rows[i].median_overlap);
-  // Seed 002's tracker takes a pair.
+  // the Kinect tracker takes a pair.
   Scenario one = DefaultScenario();
   one.kinects = {KinectLeft()};
-  EXPECT_THROW(EvaluateKinectTracker(one, o), std::invalid_argument);
+  EXPECT_THROW(EvaluateKinectTracker(one, o), common::InputError);
 }
 
 }  // namespace
-}  // namespace trail::sim
+}  // namespace trail::loop

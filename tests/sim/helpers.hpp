@@ -10,7 +10,7 @@
 
 #include "trail/worlds/world.hpp"
 
-namespace trail::sim::testing {
+namespace trail::testing {
 
 // Makes `spec` flat, bare ground along a straight trail: nothing but what
 // a test adds.
@@ -71,4 +71,4 @@ inline void WriteMarkerObj(const std::filesystem::path& path, double r, double h
     }
 }
 
-}  // namespace trail::sim::testing
+}  // namespace trail::testing

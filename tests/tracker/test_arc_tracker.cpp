@@ -13,7 +13,7 @@
 namespace trail::tracker {
 namespace {
 
-// Seed 001's left lens as the bed calibrates it: 185-degree equidistant,
+// Rasmussen et al. 2011's left lens as the bed calibrates it: 185-degree equidistant,
 // 640x480, 1.15 m up looking down, image x along travel.
 FisheyeModel DownwardFisheye() {
   FisheyeModel m;
@@ -179,7 +179,7 @@ TEST(ArcTracker, TheBucketedClassificationCountsExactlyWhatTheFullOneDoes) {
   const BucketedPoints buckets(g.points(), 0.5);
   std::vector<std::uint8_t> labels(g.points().size());
   for (size_t i = 0; i < labels.size(); ++i) labels[i] = static_cast<std::uint8_t>((i * 7919) % 10);
-  Random rng(5);
+  common::Rng rng(5);
   const TrailStateLimits l;
   for (int k = 0; k < 300; ++k) {
     const TrailState x{rng.Uniform(l.w_min, l.w_max), rng.Uniform(-l.kappa_max, l.kappa_max),
@@ -221,7 +221,7 @@ TEST(ArcTracker, TheAppearanceLikelihoodPeaksAtTheTrueStateAndIsFlatWithoutContr
 
 TEST(ArcTracker, FollowsACurvingTrailWithOdometry) {
   // The robot drives 12 m along a trail curving at 0.12 1/m, weaving 0.3 m
-  // about its centreline, 0.075 m a frame (seed 001's 0.75 m/s at 10 Hz);
+  // about its centreline, 0.075 m a frame (Rasmussen et al. 2011's 0.75 m/s at 10 Hz);
   // odometry is the true motion. After 15 frames to converge the estimate
   // follows the state (measured: median errors dx 0.03 m, theta 0.03 rad,
   // w 0.03 m; dx at most 0.09 m).
@@ -374,7 +374,7 @@ TEST(ArcTracker, BadOptionsNameTheirKey) {
     o.Validate();
     ADD_FAILURE() << "d_min above d_max was accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("tracker.arc.d_min"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("d_min = "), std::string::npos) << e.what();
   }
   o = {};
   o.limits.kappa_max = 0.6;

@@ -1,6 +1,6 @@
-// Seed 002's Kinect tracker on synthetic RGB-D frames: a height field and
+// the Kinect tracker on synthetic RGB-D frames: a height field and
 // a colour field ray-cast through two calibrated pinhole cameras mounted as
-// on seed 002's robot, so the true trail state is known exactly.
+// on the Kinect paper's robot, so the true trail state is known exactly.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,7 +13,7 @@
 namespace trail::tracker {
 namespace {
 
-// Seed 002's mounts: 1.2 m up, yawed 30 degrees out, pitched 45 down, a
+// the Kinect paper's mounts: 1.2 m up, yawed 30 degrees out, pitched 45 down, a
 // 57-degree view at 320x240.
 // (The tests' frames are cast at the tracker's processing size, 160x120,
 // except where the sampling down from 320x240 is what is tested.)
@@ -260,7 +260,7 @@ TEST(KinectCues, StructureIsFlatWhereTheGroundIsAllAlike) {
 }
 
 TEST(KinectCues, ColourPeaksAtTheTruthFromTheGroundPlaneWhenSunlightLeavesNoDepth) {
-  // Seed 002 Fig. 5: a bright scene without depth; the labels are put on
+  // The Kinect paper Fig. 5: a bright scene without depth; the labels are put on
   // the ground plane.
   const Scene scene{[](double, double) { return 0.0; },
                     [](double x, double y) {
@@ -345,7 +345,7 @@ TEST(KinectTracker, BadOptionsAndFramesAreNamed) {
     KinectTracker t(Pair(), o);
     FAIL() << "accepted cell_m 0";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("tracker.kinect.map.cell_m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("map.cell_m = "), std::string::npos) << e.what();
   }
   o = {};
   o.textons.k = 1;

@@ -158,7 +158,7 @@ TEST(Objects, PlacedObstaclesAreWhereAndWhatTheSpecSays) {
   EXPECT_EQ(branch.type, ObstacleType::kBranch);
   EXPECT_TRUE(branch.placed);
   EXPECT_TRUE(branch.on_trail);
-  // Below a SICK LMS 291's scan plane 0.5 m up: invisible to it (seed 001).
+  // Below a SICK LMS 291's scan plane 0.5 m up: invisible to it (Rasmussen et al. 2011).
   EXPECT_NEAR(branch.bottom_m, 0.3, 1e-9);
   EXPECT_LT(branch.top_m, 0.5);
   const Eigen::Vector2d c = w.trail().PointAt(40);
@@ -239,7 +239,7 @@ TEST(Objects, ParkBridgeSpansAGullyWithRailingsOnPosts) {
     EXPECT_NEAR(w.SurfaceHeightAt(q.x(), q.y()), b.DeckHeightAt(s), 0.08) << s;
   }
   // Posts every 2 m on both sides, two rails between each pair; the SICK
-  // plane (0.5 m) meets the posts but not the rails (seed 001, forest 4890).
+  // plane (0.5 m) meets the posts but not the rails (Rasmussen et al. 2011, forest 4890).
   EXPECT_EQ(Count(w, "bridge_post"), 2 * 31);
   EXPECT_EQ(Count(w, "bridge_rail"), 2 * 2 * 30);
   // Between two posts (they stand every 2 m from the deck's start).
@@ -393,23 +393,23 @@ TEST(WorldSpec, BadObjectKeysNameKeyAndValue) {
   };
   WorldSpec spec;
   spec.vegetation.forest.trees_per_ha = 1e5;  // one tree per 0.1 m^2: impossible
-  EXPECT_NE(message(spec).find("world.vegetation.forest.trees_per_ha = 100000"), std::string::npos) << message(spec);
+  EXPECT_NE(message(spec).find("vegetation.forest.trees_per_ha = 100000"), std::string::npos) << message(spec);
   EXPECT_NE(message(spec).find("at most one tree per 4 m^2"), std::string::npos);
   spec = {};
   spec.vegetation.field.grass_tufts_per_m2 = -1;
-  EXPECT_NE(message(spec).find("world.vegetation.field.grass_tufts_per_m2 = -1"), std::string::npos);
+  EXPECT_NE(message(spec).find("vegetation.field.grass_tufts_per_m2 = -1"), std::string::npos);
   spec = {};
   spec.obstacles = {{ObstacleType::kLog, 400, 0, 90, -1, 1}};  // beyond the 250 m trail
-  EXPECT_NE(message(spec).find("world.obstacles[0].s_m = 400"), std::string::npos) << message(spec);
+  EXPECT_NE(message(spec).find("obstacles[0].s_m = 400"), std::string::npos) << message(spec);
   spec = {};
   spec.bridge.width_m = 0.2;
-  EXPECT_NE(message(spec).find("world.bridge.width_m = 0.2"), std::string::npos);
+  EXPECT_NE(message(spec).find("bridge.width_m = 0.2"), std::string::npos);
   spec = {};
   spec.trail.sharp_turn_radius_m = 1;
-  EXPECT_NE(message(spec).find("world.trail.sharp_turn_radius_m = 1"), std::string::npos);
+  EXPECT_NE(message(spec).find("trail.sharp_turn_radius_m = 1"), std::string::npos);
   spec = {};
   spec.props = {PropSpec{}};
-  EXPECT_NE(message(spec).find("world.props[0].mesh is empty"), std::string::npos);
+  EXPECT_NE(message(spec).find("props[0].mesh = '' is invalid: must name a mesh file"), std::string::npos);
   EXPECT_FALSE(ParseObstacleType("boulder").has_value());
   EXPECT_EQ(AllowedNames<ObstacleType>(), "rock, log, branch, split_log");
 }

@@ -142,7 +142,7 @@ TEST(WorldSpec, ValidationNamesTheKey) {
     spec.Validate();
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("world.trail.width_mean_m"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("trail.width_mean_m"), std::string::npos);
   }
 }
 
@@ -333,7 +333,7 @@ TEST(WorldSpec, BadSectionsAndTrailKeysNameKeyAndValue) {
     spec.Validate();
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("world.sections[0].length_m = -3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sections[0].length_m = -3"), std::string::npos) << e.what();
   }
   spec = {};
   spec.trail.border_raggedness_m = 0.4;  // more than a quarter of the narrowest width

@@ -1,5 +1,7 @@
 #include "trail/tracker/appearance.hpp"
 
+#include "trail/common/validation.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -25,16 +27,10 @@ double AppearanceFromChi2(double chi2_left, double chi2_right, double chi2_sides
 }
 
 void AppearanceOptions::Validate() const {
-  if (!(min_neighbour_fraction >= 0 && min_neighbour_fraction <= 10))
-    throw std::invalid_argument("tracker.appearance.min_neighbour_fraction = " +
-                                std::to_string(min_neighbour_fraction) +
-                                " is invalid: must be in [0, 10]");
-  if (min_neighbour_pixels < 1)
-    throw std::invalid_argument("tracker.appearance.min_neighbour_pixels = " +
-                                std::to_string(min_neighbour_pixels) + " is invalid: must be >= 1");
-  if (min_trail_pixels < 1)
-    throw std::invalid_argument("tracker.appearance.min_trail_pixels = " +
-                                std::to_string(min_trail_pixels) + " is invalid: must be >= 1");
+  common::Require(min_neighbour_fraction >= 0 && min_neighbour_fraction <= 10, "min_neighbour_fraction",
+                  min_neighbour_fraction, "must be in [0, 10]");
+  common::Require(min_neighbour_pixels >= 1, "min_neighbour_pixels", min_neighbour_pixels, "must be >= 1");
+  common::Require(min_trail_pixels >= 1, "min_trail_pixels", min_trail_pixels, "must be >= 1");
 }
 
 LabelIntegral::LabelIntegral(const cv::Mat& labels, int label_count)

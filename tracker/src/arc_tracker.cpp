@@ -7,22 +7,21 @@
 #include <opencv2/imgproc.hpp>
 
 #include "arc_regions.hpp"
+#include "trail/common/validation.hpp"
 #include "trail/tracker/appearance.hpp"
 
 namespace trail::tracker {
 namespace {
 
-void Require(bool ok, const std::string& key, double value, const char* rule) {
-  if (!ok) throw std::invalid_argument("tracker.arc." + key + " = " + std::to_string(value) + ": " + rule);
-}
+using common::Require;
 
 }  // namespace
 
 void GroundLookupOptions::Validate() const {
-  Require(max_range_m > 0 && max_range_m <= 100, "ground.max_range_m", max_range_m, "must be in (0, 100]");
+  Require(max_range_m > 0 && max_range_m <= 100, "max_range_m", max_range_m, "must be in (0, 100]");
   for (int a = 0; a < 3; ++a) {
-    Require(std::isfinite(body_min[a]), "ground.body_min", body_min[a], "must be finite");
-    Require(body_max[a] >= body_min[a], "ground.body_max", body_max[a], "must not be below body_min on any axis");
+    Require(std::isfinite(body_min[a]), "body_min", body_min[a], "must be finite");
+    Require(body_max[a] >= body_min[a], "body_max", body_max[a], "must not be below body_min on any axis");
   }
 }
 
@@ -54,7 +53,7 @@ void ArcTrackerOptions::Validate() const {
   Require(d_max <= 30, "d_max", d_max, "must be at most 30 m");
   Require(neighbour_width_factor > 0 && neighbour_width_factor <= 3, "neighbour_width_factor", neighbour_width_factor,
           "must be in (0, 3]");
-  limits.Validate();
+  common::Within("limits", [&] { limits.Validate(); });
   // kappa d must stay within (-pi, pi) over the region for ToArc.
   Require(limits.kappa_max * d_max < 3.0, "limits.kappa_max", limits.kappa_max, "times d_max must be below 3 rad");
   for (int i = 0; i < 4; ++i) Require(diffusion[i] >= 0, "diffusion", diffusion[i], "must be >= 0");
@@ -77,18 +76,10 @@ void ArcTrackerOptions::Validate() const {
   Require(lidar_weight >= 0 && lidar_weight <= 10, "lidar_weight", lidar_weight, "must be in [0, 10]");
   Require(obstacle_radius_m >= 0.01 && obstacle_radius_m <= 2, "obstacle_radius_m", obstacle_radius_m,
           "must be in [0.01, 2]");
-  stereo.Validate();
-  structure.Validate();
-  try {
-    textons.Validate();
-  } catch (const std::invalid_argument& e) {
-    // The same rules as the triangle tracker's textons, under this key.
-    std::string what = e.what();
-    const std::string from = "tracker.textons.";
-    if (what.rfind(from, 0) == 0) what = "tracker.arc.textons." + what.substr(from.size());
-    throw std::invalid_argument(what);
-  }
-  ground.Validate();
+  common::Within("stereo", [&] { stereo.Validate(); });
+  common::Within("structure", [&] { structure.Validate(); });
+  common::Within("textons", [&] { textons.Validate(); });
+  common::Within("ground", [&] { ground.Validate(); });
 }
 
 std::array<int, 3> ArcHistograms(const TrailState& x, double d_min, double d_max, double neighbour_width,
@@ -218,7 +209,7 @@ Command PlanAlongArc(const ArcEstimate& estimate, const PlannerOptions& options,
 }
 
 void AdvanceParticles(std::vector<ArcParticle>& particles, const std::vector<double>& weights,
-                      const PlanarMotion& motion, const ArcDynamics& dynamics, Random& rng) {
+                      const PlanarMotion& motion, const ArcDynamics& dynamics, common::Rng& rng) {
   const auto n = static_cast<size_t>(dynamics.particles);
   const TrailStateLimits& l = dynamics.limits;
   auto sample_limits = [&] {
@@ -237,7 +228,7 @@ void AdvanceParticles(std::vector<ArcParticle>& particles, const std::vector<dou
     return;
   }
   // Resample by the last weights (systematic), predict each survivor by
-  // the odometry's motion (seed 001: "a prior p(X_t | X_t-1) ... derived
+  // the odometry's motion (Rasmussen et al. 2011: "a prior p(X_t | X_t-1) ... derived
   // from the robot's dynamics") plus a random walk, let its cue change now
   // and then, and redraw a few from the limits.
   double total = 0;
@@ -261,10 +252,10 @@ void AdvanceParticles(std::vector<ArcParticle>& particles, const std::vector<dou
   const Eigen::Vector4d& sd = dynamics.diffusion;
   for (ArcParticle& p : next) {
     TrailState x = Predict(p.state, motion);
-    x.w += sd[0] * rng.Gaussian();
-    x.kappa += sd[1] * rng.Gaussian();
-    x.dx += sd[2] * rng.Gaussian();
-    x.theta += sd[3] * rng.Gaussian();
+    x.w += sd[0] * rng.NormalPolar();
+    x.kappa += sd[1] * rng.NormalPolar();
+    x.dx += sd[2] * rng.NormalPolar();
+    x.theta += sd[3] * rng.NormalPolar();
     p.state = l.Clamp(x);
     if (rng.Uniform() < dynamics.cue_switch_probability) p.cue = random_cue();
   }
@@ -384,7 +375,7 @@ ArcEstimate ArcTracker::Update(const cv::Mat& bgr, const cv::Mat& right_bgr, con
       best = i;
     }
   }
-  // The estimate is the heaviest particle (as the seed-000 tracker reports:
+  // The estimate is the heaviest particle (as the triangle tracker reports:
   // a weighted mean would blur two modes into a state fitting neither).
   ArcEstimate e;
   e.state = particles_[best].state;

@@ -9,13 +9,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "arc_regions.hpp"
+#include "trail/common/validation.hpp"
 
 namespace trail::tracker {
 namespace {
 
-void Require(bool ok, const std::string& key, double value, const char* rule) {
-  if (!ok) throw std::invalid_argument("tracker.kinect." + key + " = " + std::to_string(value) + ": " + rule);
-}
+using common::Require;
 
 // Median absolute deviation of v (reordered): median |v - median(v)|.
 float Mad(std::vector<float>& v) {
@@ -33,39 +32,38 @@ double Ramp(double x, double lo, double hi) { return std::clamp((x - lo) / (hi -
 }  // namespace
 
 void KinectMapOptions::Validate() const {
-  Require(cell_m >= 0.02 && cell_m <= 1, "map.cell_m", cell_m, "must be in [0.02, 1]");
-  Require(x_max_m <= 20, "map.x_max_m", x_max_m, "must be at most 20");
-  Require(std::isfinite(x_min_m) && x_min_m < x_max_m, "map.x_min_m", x_min_m, "must be below map.x_max_m");
-  Require(y_max_m > 0 && y_max_m <= 20, "map.y_max_m", y_max_m, "must be in (0, 20]");
-  Require(processing_size.width >= 16 && processing_size.height >= 12, "map.processing_size", processing_size.width,
+  Require(cell_m >= 0.02 && cell_m <= 1, "cell_m", cell_m, "must be in [0.02, 1]");
+  Require(x_max_m <= 20, "x_max_m", x_max_m, "must be at most 20");
+  Require(std::isfinite(x_min_m) && x_min_m < x_max_m, "x_min_m", x_min_m, "must be below map.x_max_m");
+  Require(y_max_m > 0 && y_max_m <= 20, "y_max_m", y_max_m, "must be in (0, 20]");
+  Require(processing_size.width >= 16 && processing_size.height >= 12, "processing_size", processing_size.width,
           "must be at least 16x12");
-  Require(height_window_m >= cell_m && height_window_m <= 3, "map.height_window_m", height_window_m,
+  Require(height_window_m >= cell_m && height_window_m <= 3, "height_window_m", height_window_m,
           "must be in [map.cell_m, 3]");
-  Require(normal_window_m >= cell_m && normal_window_m <= 3, "map.normal_window_m", normal_window_m,
+  Require(normal_window_m >= cell_m && normal_window_m <= 3, "normal_window_m", normal_window_m,
           "must be in [map.cell_m, 3]");
-  Require(normal_neighbours >= 3 && normal_neighbours <= 200, "map.normal_neighbours", normal_neighbours,
+  Require(normal_neighbours >= 3 && normal_neighbours <= 200, "normal_neighbours", normal_neighbours,
           "must be in [3, 200]");
   if (normal_search != "window" && normal_search != "pcl")
-    throw std::invalid_argument("tracker.kinect.map.normal_search = '" + normal_search +
-                                "': must be one of: window, pcl");
-  Require(normal_window_px >= 3 && normal_window_px <= 31 && normal_window_px % 2 == 1, "map.normal_window_px",
+    throw common::ValidationError("normal_search", "'" + normal_search + "'", "must be one of: window, pcl");
+  Require(normal_window_px >= 3 && normal_window_px <= 31 && normal_window_px % 2 == 1, "normal_window_px",
           normal_window_px, "must be odd, in [3, 31]");
-  Require(normal_window_px * normal_window_px >= normal_neighbours, "map.normal_window_px", normal_window_px,
+  Require(normal_window_px * normal_window_px >= normal_neighbours, "normal_window_px", normal_window_px,
           "squared must hold map.normal_neighbours");
-  Require(min_window_points >= 1, "map.min_window_points", min_window_points, "must be >= 1");
-  Require(max_height_m > 0 && max_height_m <= 10, "map.max_height_m", max_height_m, "must be in (0, 10]");
-  Require(threads >= 1 && threads <= 64, "map.threads", threads, "must be in [1, 64]");
-  Require(bright_level >= 1 && bright_level <= 255, "map.bright_level", bright_level, "must be in [1, 255]");
-  Require(dark_level >= 0 && dark_level < bright_level, "map.dark_level", dark_level,
+  Require(min_window_points >= 1, "min_window_points", min_window_points, "must be >= 1");
+  Require(max_height_m > 0 && max_height_m <= 10, "max_height_m", max_height_m, "must be in (0, 10]");
+  Require(threads >= 1 && threads <= 64, "threads", threads, "must be in [1, 64]");
+  Require(bright_level >= 1 && bright_level <= 255, "bright_level", bright_level, "must be in [1, 255]");
+  Require(dark_level >= 0 && dark_level < bright_level, "dark_level", dark_level,
           "must be in [0, map.bright_level)");
 }
 
 void CueWeightingOptions::Validate() const {
-  Require(depth_high > 0 && depth_high <= 1, "weighting.depth_high", depth_high, "must be in (0, 1]");
-  Require(depth_low >= 0 && depth_low < depth_high, "weighting.depth_low", depth_low,
+  Require(depth_high > 0 && depth_high <= 1, "depth_high", depth_high, "must be in (0, 1]");
+  Require(depth_low >= 0 && depth_low < depth_high, "depth_low", depth_low,
           "must be in [0, weighting.depth_high)");
-  Require(exposed_high > 0 && exposed_high <= 1, "weighting.exposed_high", exposed_high, "must be in (0, 1]");
-  Require(exposed_low >= 0 && exposed_low < exposed_high, "weighting.exposed_low", exposed_low,
+  Require(exposed_high > 0 && exposed_high <= 1, "exposed_high", exposed_high, "must be in (0, 1]");
+  Require(exposed_low >= 0 && exposed_low < exposed_high, "exposed_low", exposed_low,
           "must be in [0, weighting.exposed_high)");
 }
 
@@ -75,15 +73,7 @@ void KinectTrackerOptions::Validate() const {
   Require(d_min >= 0 && d_min < d_max, "d_min", d_min, "must be in [0, d_max)");
   Require(neighbour_width_factor > 0 && neighbour_width_factor <= 3, "neighbour_width_factor", neighbour_width_factor,
           "must be in (0, 3]");
-  try {
-    limits.Validate();
-  } catch (const std::invalid_argument& e) {
-    // The same rules as the arc tracker's limits, under this key.
-    std::string what = e.what();
-    const std::string from = "tracker.arc.limits.";
-    if (what.rfind(from, 0) == 0) what = "tracker.kinect.limits." + what.substr(from.size());
-    throw std::invalid_argument(what);
-  }
+  common::Within("limits", [&] { limits.Validate(); });
   Require(limits.kappa_max * d_max < 3.0, "limits.kappa_max", limits.kappa_max, "times d_max must be below 3 rad");
   for (int i = 0; i < 4; ++i) Require(diffusion[i] >= 0, "diffusion", diffusion[i], "must be >= 0");
   Require(reinit_fraction >= 0 && reinit_fraction <= 1, "reinit_fraction", reinit_fraction, "must be in [0, 1]");
@@ -98,26 +88,19 @@ void KinectTrackerOptions::Validate() const {
   Require(structure_weight >= 0 && structure_weight <= 10, "structure_weight", structure_weight, "must be in [0, 10]");
   Require(appearance_weight + structure_weight > 0, "appearance_weight", appearance_weight,
           "plus structure_weight must be above 0");
-  weighting.Validate();
+  common::Within("weighting", [&] { weighting.Validate(); });
   Require(weight_exponent >= 1 && weight_exponent <= 64, "weight_exponent", weight_exponent, "must be in [1, 64]");
   Require(min_region_cells >= 1, "min_region_cells", min_region_cells, "must be >= 1");
   Require(min_visible_fraction >= 0 && min_visible_fraction <= 1, "min_visible_fraction", min_visible_fraction,
           "must be in [0, 1]");
   Require(confidence_threshold >= 0 && confidence_threshold <= 1, "confidence_threshold", confidence_threshold,
           "must be in [0, 1]");
-  try {
-    textons.Validate();
-  } catch (const std::invalid_argument& e) {
-    std::string what = e.what();
-    const std::string from = "tracker.textons.";
-    if (what.rfind(from, 0) == 0) what = "tracker.kinect.textons." + what.substr(from.size());
-    throw std::invalid_argument(what);
-  }
-  map.Validate();
+  common::Within("textons", [&] { textons.Validate(); });
+  common::Within("map", [&] { map.Validate(); });
 }
 
 CueWeights WeighCues(double valid_depth_fraction, double well_exposed_fraction, const CueWeightingOptions& o) {
-  // Seed 002 III: "Thresholds on the number of 'good' depth pixels in an
+  // The Kinect paper III: "Thresholds on the number of 'good' depth pixels in an
   // image vs. the number of well-exposed ... RGB pixels may be used as
   // absolute bounds, but there is still a light range in between where the
   // relative efficacy of these cues must be estimated": the ramps are the
@@ -200,7 +183,7 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
   maps.label_count = textonizer_.label_count();
 
   // Every pixel's place in V: through its depth where it has one, else
-  // where its ray meets the ground plane (seed 002 II-C: "by assuming that
+  // where its ray meets the ground plane (the Kinect paper, II-C: "by assuming that
   // all pixels lie on the ground plane ... we can simply intersect pixel
   // rays with the ground plane"). Pixels that land outside the map are
   // left out of the clustering too.
@@ -275,7 +258,7 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
                  ? WeighCues(maps.valid_depth_fraction, maps.well_exposed_fraction, options_.weighting)
                  : CueWeights{1.0, 1.0};
 
-  // Colour: both pictures' pixels clustered together (seed 002 II-C: "a
+  // Colour: both pictures' pixels clustered together (the Kinect paper, II-C: "a
   // small set of exemplar colors for both Kinect RGB images jointly (after
   // post-processing to try to match their separate exposures)"). The
   // exposures are matched where the cameras see the same ground: for the
@@ -338,7 +321,7 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
     pixel_labels.assign(labels.ptr<std::uint8_t>(0), labels.ptr<std::uint8_t>(0) + colours.size());
   }
 
-  // The label map: each cell's mode label (seed 002 Fig. 4b).
+  // The label map: each cell's mode label (the Kinect paper, Fig. 4b).
   const int bins = maps.label_count;
   std::vector<int> histogram(static_cast<size_t>(cells) * bins, 0);
   maps.point_labels.assign(maps.points.size(), 0);
@@ -359,7 +342,7 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
   // Structure, from the depth points alone: the points bucketed by cell,
   // then for each cell the median absolute deviation of their heights over
   // the height window and of their normals' vertical component over the
-  // normal window (seed 002 II-D).
+  // normal window (the Kinect paper, II-D).
   std::vector<float> vertical(maps.points.size(), 0.0f);
   for (size_t c = 0; c < grids.size(); ++c) {
     const std::vector<float> v =
@@ -443,7 +426,7 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
 
 KinectCues KinectTracker::Cues(const TrailState& x) const {
   KinectCues cues = RawCues(x);
-  // Seed 000's minimum visible area, for regions on a map: a hypothesis
+  // Rasmussen et al. 2009's minimum visible area, for regions on a map: a hypothesis
   // whose regions the cameras mostly do not see (a wide region reaching
   // past the view, its neighbours the few rough cells at the view's edge)
   // scores nothing.
@@ -484,7 +467,7 @@ KinectCues KinectTracker::RawCues(const TrailState& x) const {
                                        });
     const std::array<int, 3>& n = cues.structure_cells;
     if (n[0] >= options_.min_region_cells && n[1] >= options_.min_region_cells && n[2] >= options_.min_region_cells) {
-      // Seed 002: "a weighted sum of the badnesses of the neighboring
+      // The Kinect paper: "a weighted sum of the badnesses of the neighboring
       // regions (which we want to be high) minus that of the central region"
       // (equal weights on the two sides).
       cues.height = 0.5 * (height[0] / n[0] + height[2] / n[2]) - height[1] / n[1];
@@ -506,7 +489,7 @@ double KinectTracker::Likelihood(const TrailState& x) const {
 
 KinectEstimate KinectTracker::Update(const std::vector<KinectImage>& frames, const PlanarMotion& motion) {
   Prepare(frames);
-  // Seed 002 names no cue variable: every particle is weighed on the one
+  // The Kinect paper names no cue variable: every particle is weighed on the one
   // set of maps (the cue stays LAB, the clustering's).
   AdvanceParticles(particles_, particle_weights_, motion,
                    {options_.particles, options_.limits, options_.diffusion, 0.0, options_.reinit_fraction, 1}, rng_);

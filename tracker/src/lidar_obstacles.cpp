@@ -4,7 +4,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "trail/tracker/random.hpp"
+#include "trail/common/random.hpp"
+#include "trail/common/validation.hpp"
 
 namespace trail::tracker {
 
@@ -21,7 +22,7 @@ std::vector<Eigen::Vector3d> ScanPoints(const PlanarScan& scan, const Eigen::Iso
 
 void GroundstrikeOptions::Validate() const {
   auto fail = [](const char* key, double v, const char* rule) {
-    throw std::invalid_argument(std::string("tracker.groundstrike.") + key + " = " + std::to_string(v) + ": " + rule);
+    throw common::ValidationError(key, common::ValueText(v), rule);
   };
   if (!(above_robot_m > 0)) fail("above_robot_m", above_robot_m, "must be > 0");
   if (!(inlier_m > 0 && inlier_m <= 1)) fail("inlier_m", inlier_m, "must be in (0, 1]");
@@ -41,7 +42,7 @@ std::optional<GroundLine> FitGroundProfile(const PlanarScan& hokuyo, const Eigen
   for (const Eigen::Vector3d& q : ScanPoints(hokuyo, X_VH))
     if (q.x() >= x_min && q.z() < options.above_robot_m) p.emplace_back(q.x(), q.z());
   if (static_cast<int>(p.size()) < options.min_inliers) return std::nullopt;
-  Random rng(options.seed);
+  common::Rng rng(options.seed);
   auto count = [&](double z0, double slope, std::vector<size_t>* in) {
     int n = 0;
     const double norm = std::sqrt(1 + slope * slope);

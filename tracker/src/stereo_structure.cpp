@@ -9,12 +9,12 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "trail/common/validation.hpp"
+
 namespace trail::tracker {
 namespace {
 
-void Require(bool ok, const std::string& key, double value, const char* rule) {
-  if (!ok) throw std::invalid_argument(key + " = " + std::to_string(value) + ": " + rule);
-}
+using common::Require;
 
 
 double Median(std::vector<double>& v) {
@@ -43,7 +43,7 @@ bool SegmentMeetsBox(const Eigen::Vector3d& o, const Eigen::Vector3d& r, const E
 }
 
 void StereoOptions::Validate() const {
-  const std::string k = "tracker.arc.stereo.";
+  const std::string k;
   Require(rectified_size.width >= 32 && rectified_size.height >= 32, k + "rectified_size", rectified_size.width,
           "must be at least 32x32");
   Require(hfov_deg > 10 && hfov_deg < 170, k + "hfov_deg", hfov_deg, "must be in (10, 170)");
@@ -78,7 +78,7 @@ StereoRig::StereoRig(const FisheyeModel& left, const FisheyeModel& right, Stereo
   const Eigen::Vector3d b = right.X_VC.translation() - t_left_;
   baseline_ = b.norm();
   if (baseline_ < 1e-3) throw std::invalid_argument("StereoRig: the two calibrations' cameras coincide");
-  // The rectified pair (seed 001 IV-A, after its refs. [19]-[21]): both
+  // The rectified pair (Rasmussen et al. 2011, IV-A, after its refs. [19]-[21]): both
   // virtual cameras share one orientation whose x runs from the left
   // camera to the right one, so epipolar lines are image rows; its optical
   // axis looks ahead, pitch_deg below the horizon.
@@ -171,10 +171,10 @@ StereoRig::Result StereoRig::Compute(const cv::Mat& left_bgr, const cv::Mat& rig
 }
 
 void StructureOptions::Validate() const {
-  Require(intervals >= 3 && intervals <= 100, "tracker.arc.structure.intervals", intervals, "must be in [3, 100]");
-  Require(edge_offset_m > 0 && edge_offset_m <= 1, "tracker.arc.structure.edge_offset_m", edge_offset_m,
+  Require(intervals >= 3 && intervals <= 100, "intervals", intervals, "must be in [3, 100]");
+  Require(edge_offset_m > 0 && edge_offset_m <= 1, "edge_offset_m", edge_offset_m,
           "must be in (0, 1]");
-  Require(min_valid_fraction >= 0 && min_valid_fraction <= 1, "tracker.arc.structure.min_valid_fraction",
+  Require(min_valid_fraction >= 0 && min_valid_fraction <= 1, "min_valid_fraction",
           min_valid_fraction, "must be in [0, 1]");
 }
 
@@ -184,7 +184,7 @@ double HeightSnakes(const HeightMap& heights, const TrailState& x, double d_min,
   double total = 0;
   for (const double side : {1.0, -1.0}) {  // left edge, right edge
     // At each depth interval a short segment across the edge: a point just
-    // inside the region and one just outside (seed 001 IV-B).
+    // inside the region and one just outside (Rasmussen et al. 2011, IV-B).
     std::vector<std::optional<float>> inside(static_cast<size_t>(n)), outside(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) {
       const double d = d_min + (d_max - d_min) * (i + 0.5) / n;

@@ -6,7 +6,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "trail/tracker/random.hpp"
+#include "trail/common/random.hpp"
+#include "trail/common/validation.hpp"
 
 namespace trail::tracker {
 namespace {
@@ -59,7 +60,7 @@ void Assign(const cv::Mat& data, const cv::Mat& centres, cv::Mat& labels) {
 }
 
 // k-means++ seeding (Arthur & Vassilvitskii 2007) from our own stream.
-cv::Mat SeedCentres(const cv::Mat& data, int k, Random& rng) {
+cv::Mat SeedCentres(const cv::Mat& data, int k, common::Rng& rng) {
   cv::Mat centres(k, data.cols, CV_32F);
   std::vector<double> d2(static_cast<size_t>(data.rows), std::numeric_limits<double>::max());
   int pick = static_cast<int>(rng.Uniform() * data.rows);
@@ -100,9 +101,8 @@ std::string_view CueName(Cue cue) {
 }
 
 void TextonOptions::Validate() const {
-  auto fail = [](const std::string& key, double v, const char* rule) {
-    throw std::invalid_argument("tracker.textons." + key + " = " + std::to_string(v) +
-                                " is invalid: must be " + rule);
+  auto fail = [](const std::string& key, double v, const std::string& rule) {
+    throw common::ValidationError(key, common::ValueText(v), "must be " + rule);
   };
   if (k < 2 || k > 32) fail("k", k, "in [2, 32]");
   if (over_saturated < 1 || over_saturated > 255) fail("over_saturated", over_saturated, "in [1, 255]");
@@ -151,7 +151,7 @@ cv::Mat Textonizer::Label(const LabImage& image, Cue cue) {
 
   cv::Mat& centres = centres_[static_cast<int>(cue)];
   if (centres.empty()) {
-    Random rng(0x7e47011u + static_cast<unsigned>(cue));
+    common::Rng rng(0x7e47011u + static_cast<unsigned>(cue));
     centres = SeedCentres(data, k, rng);
   }
   cv::Mat assignment;

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "trail/common/validation.hpp"
+
 namespace trail::tracker {
 namespace {
 
@@ -24,9 +26,7 @@ void RunOf(double kappa, double d, double* along, double* across) {
   *across = (1.0 - std::cos(kappa * d)) / kappa;
 }
 
-void Require(bool ok, const char* key, double value, const char* rule) {
-  if (!ok) throw std::invalid_argument(std::string("tracker.arc.limits.") + key + " = " + std::to_string(value) + ": " + rule);
-}
+using common::Require;
 
 }  // namespace
 

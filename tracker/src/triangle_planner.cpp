@@ -5,13 +5,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "trail/common/validation.hpp"
+
 namespace trail::tracker {
 
 void PlannerOptions::Validate() const {
-  auto check = [](bool ok, const char* key, double v, const char* rule) {
-    if (!ok)
-      throw std::invalid_argument(std::string("planner.") + key + " = " + std::to_string(v) +
-                                  " is invalid: must be " + rule);
+  auto check = [](bool ok, const char* key, double v, const std::string& rule) {
+    common::Require(ok, key, v, "must be " + rule);
   };
   check(speed_mps >= 0 && speed_mps <= 8, "speed_mps", speed_mps, "in [0, 8]");
   check(lookahead_m >= 0.2 && lookahead_m <= 50, "lookahead_m", lookahead_m, "in [0.2, 50]");

@@ -7,17 +7,18 @@
 #include <stdexcept>
 #include <string>
 
+#include "trail/common/validation.hpp"
+
 namespace trail::tracker {
 namespace {
 
-void Fail(const std::string& key, double value, const char* rule) {
-  throw std::invalid_argument("tracker." + key + " = " + std::to_string(value) +
-                              " is invalid: must be " + rule);
+[[noreturn]] void Fail(const std::string& key, double value, const std::string& rule) {
+  throw common::ValidationError(key, common::ValueText(value), "must be " + rule);
 }
 
 // Systematic resampling: one uniform draw, N evenly spaced pointers.
 void Resample(std::vector<Triangle>& particles, const std::vector<double>& weights,
-              double total, Random& rng) {
+              double total, common::Rng& rng) {
   const size_t n = particles.size();
   std::vector<Triangle> out(n);
   const double step = total / static_cast<double>(n);
@@ -56,11 +57,10 @@ TrianglePrior TrianglePrior::Learn(const std::vector<Triangle>& examples, cv::Si
 
 void TrianglePrior::Validate() const {
   if (kind == Kind::kUniform) return;
-  if (!mean.allFinite()) throw std::invalid_argument("tracker.prior.mean must be finite");
+  if (!mean.allFinite()) throw common::ValidationError("mean", "", "must be finite");
   Eigen::LLT<Eigen::Matrix4d> llt(covariance);
   if (llt.info() != Eigen::Success || !covariance.isApprox(covariance.transpose()))
-    throw std::invalid_argument(
-        "tracker.prior.covariance is invalid: must be symmetric positive definite");
+    throw common::ValidationError("covariance", "", "must be symmetric positive definite");
 }
 
 void TriangleTrackerOptions::Validate() const {
@@ -79,9 +79,9 @@ void TriangleTrackerOptions::Validate() const {
     if (!(diffusion[i] >= 0 && diffusion[i] <= 1)) Fail("diffusion", diffusion[i], "in [0, 1]");
   if (!(reinit_fraction >= 0 && reinit_fraction <= 1))
     Fail("reinit_fraction", reinit_fraction, "in [0, 1]");
-  textons.Validate();
-  appearance.Validate();
-  prior.Validate();
+  common::Within("textons", [&] { textons.Validate(); });
+  common::Within("appearance", [&] { appearance.Validate(); });
+  common::Within("prior", [&] { prior.Validate(); });
 }
 
 TriangleTracker::TriangleTracker(TriangleTrackerOptions options)
@@ -92,7 +92,7 @@ TriangleTracker::TriangleTracker(TriangleTrackerOptions options)
 
 void TriangleTracker::Reset() {
   textonizer_.Reset();
-  rng_ = Random(options_.seed);
+  rng_ = common::Rng(options_.seed);
   particles_.clear();
   weights_.clear();
 }
@@ -127,7 +127,7 @@ Triangle TriangleTracker::SamplePrior() {
   Eigen::Vector4d f;
   if (options_.prior.kind == TrianglePrior::Kind::kGaussian) {
     Eigen::Vector4d z;
-    for (int i = 0; i < 4; ++i) z[i] = rng_.Gaussian();
+    for (int i = 0; i < 4; ++i) z[i] = rng_.NormalPolar();
     f = options_.prior.mean + prior_cholesky_ * z;
   } else {
     // Uniform: apex anywhere in the image, bottom corners anywhere from half
@@ -158,8 +158,8 @@ Cue TriangleTracker::RunGeneration(int iterations, Best& best) {
     for (int it = 0; it < iterations; ++it) {
       // Predict: random walk in image space.
       for (auto& t : clone)
-        t = Clamp({t.x_top + sd[0] * rng_.Gaussian(), t.y_top + sd[1] * rng_.Gaussian(),
-                   t.x_left + sd[2] * rng_.Gaussian(), t.x_right + sd[3] * rng_.Gaussian()});
+        t = Clamp({t.x_top + sd[0] * rng_.NormalPolar(), t.y_top + sd[1] * rng_.NormalPolar(),
+                   t.x_left + sd[2] * rng_.NormalPolar(), t.x_right + sd[3] * rng_.NormalPolar()});
       // Weigh by the appearance likelihood.
       double total = 0;
       for (size_t i = 0; i < n; ++i) {
@@ -242,7 +242,7 @@ TriangleEstimate TriangleTracker::Track(const cv::Mat& bgr) {
   }
   Best best;
   const Cue cue = RunGeneration(options_.sequence_iterations, best);
-  // The estimate is taken directly from the filter state (seed 000 II): the
+  // The estimate is taken directly from the filter state (Rasmussen et al. 2009, II): the
   // heaviest particle of the kept clone's last weighted set. Its weighted
   // mean would blur a multi-modal set into a triangle that fits neither mode.
   const auto heaviest = std::max_element(weights_.begin(), weights_.end());

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "trail/worlds/random.hpp"
+#include "trail/common/random.hpp"
 #include "trail/worlds/world.hpp"
 
 namespace trail::worlds {
@@ -52,7 +52,7 @@ constexpr ObstacleType kObstacleTypes[] = {ObstacleType::kRock, ObstacleType::kL
 
 // Poisson-distributed count of mean `mean` (Knuth's method; a rounded
 // normal above 60, where the difference does not matter here).
-int Poisson(Rng& rng, double mean) {
+int Poisson(common::Rng& rng, double mean) {
   if (mean <= 0) return 0;
   if (mean > 60) return std::max(0, static_cast<int>(std::lround(mean + std::sqrt(mean) * rng.Normal())));
   const double limit = std::exp(-mean);
@@ -63,7 +63,7 @@ int Poisson(Rng& rng, double mean) {
 
 // Picks an index by weights.
 template <size_t N>
-int Pick(Rng& rng, const std::array<double, N>& weights) {
+int Pick(common::Rng& rng, const std::array<double, N>& weights) {
   double total = 0;
   for (double w : weights) total += w;
   double u = rng.Uniform() * total;
@@ -345,7 +345,7 @@ class ObjectPlacer {
 
   // Puddles and mud patches on the tread, never on asphalt, snow or the bridge.
   void Patches() {
-    Rng rng(StreamSeed(spec_.seed, "tread_patches"));
+    common::Rng rng(common::StreamSeed(spec_.seed, "tread_patches"));
     const double length = w_.trail_.length();
     for (int kind = 0; kind < 2; ++kind) {
       const double per_km = kind == 0 ? spec_.trail.puddles_per_km : spec_.trail.mud_patches_per_km;
@@ -371,7 +371,7 @@ class ObjectPlacer {
 
   // The tree each sharp turn winds around, on its inside at the apex.
   void TurnTrees() {
-    Rng rng(StreamSeed(spec_.seed, "turn_trees"));
+    common::Rng rng(common::StreamSeed(spec_.seed, "turn_trees"));
     for (SharpTurn& turn : w_.turns_) {
       const double s = 0.5 * (turn.s_begin + turn.s_end);
       const SectionType type = w_.SectionAt(s).type;
@@ -386,7 +386,7 @@ class ObjectPlacer {
 
   // Deck pieces, posts either side every post_spacing_m, a top and a middle
   // rail between them (both above the SICK plane, which sees only the posts,
-  // as in seed 001's forest 4890).
+  // as in Rasmussen et al. 2011's forest 4890).
   void BridgeParts() {
     if (!w_.bridge_) return;
     const Bridge& b = *w_.bridge_;
@@ -449,7 +449,7 @@ class ObjectPlacer {
 
   // One obstacle: its instance, its solid, its record.
   void AddObstacle(ObstacleType type, double s, double lateral, double yaw_rel, double height, double scale,
-                   bool placed, Rng& rng) {
+                   bool placed, common::Rng& rng) {
     const double heading = w_.trail_.HeadingAt(s);
     const double yaw = heading + yaw_rel;
     const Eigen::Vector2d p = AtTrail(s, lateral);
@@ -525,7 +525,7 @@ class ObjectPlacer {
   }
 
   void Obstacles() {
-    Rng rng(StreamSeed(spec_.seed, "obstacles"));
+    common::Rng rng(common::StreamSeed(spec_.seed, "obstacles"));
     for (const ObstacleSpec& o : spec_.obstacles)
       AddObstacle(o.type, o.s_m, o.lateral_m, o.yaw_deg * kPi / 180.0, o.height_m, o.scale, true, rng);
     const ObstacleScatterSpec& sc = spec_.obstacle_scatter;
@@ -584,7 +584,7 @@ class ObjectPlacer {
 
   // Tall yellow grass right beside the tread, both sides.
   void TallGrass() {
-    Rng rng(StreamSeed(spec_.seed, "tall_grass"));
+    common::Rng rng(common::StreamSeed(spec_.seed, "tall_grass"));
     const int asset = Asset("tall_grass");
     const double ds = 1.0, length = w_.trail_.length();
     for (double s0 = 0; s0 < length; s0 += ds) {
@@ -628,7 +628,7 @@ class ObjectPlacer {
   // depend on the order of the others).
   void Scatter() {
     const VegetationSpecs& veg = spec_.vegetation;
-    const std::uint64_t seed = StreamSeed(spec_.seed, "vegetation");
+    const std::uint64_t seed = common::StreamSeed(spec_.seed, "vegetation");
     const Heightfield& hf = w_.terrain_;
     constexpr double kBlock = 4.0;
     const int bx = static_cast<int>((hf.nx() - 1) * hf.cell() / kBlock);
@@ -655,10 +655,10 @@ class ObjectPlacer {
         const Eigen::Vector2d centre = corner + Eigen::Vector2d::Constant(0.5 * kBlock);
         const auto near = index_.Nearest(centre, veg.tree_band_m + kBlock);
         if (!near) continue;
-        Rng rng(StreamSeed(seed ^ (static_cast<std::uint64_t>(j) << 32 | static_cast<std::uint32_t>(i)), "block"));
+        common::Rng rng(common::StreamSeed(seed ^ (static_cast<std::uint64_t>(j) << 32 | static_cast<std::uint32_t>(i)), "block"));
         const SectionType type = w_.SectionAt(near->s).type;
         VegetationSpec v = veg.For(type);
-        // Sun to shade near the bridge (seed 001's park): past its far end
+        // Sun to shade near the bridge (Rasmussen et al. 2011's park): past its far end
         // the park is wooded like a forest.
         if (type == SectionType::kPark && w_.bridge_ && near->s > w_.bridge_->s_end)
           v.trees_per_ha = std::max(v.trees_per_ha, veg.forest.trees_per_ha);

@@ -9,18 +9,18 @@
 #include <tuple>
 #include <stdexcept>
 
-#include "trail/worlds/random.hpp"
+#include "trail/common/random.hpp"
+#include "trail/common/validation.hpp"
 
 namespace trail::worlds {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-void Require(bool ok, const char* key, double value, const char* rule) {
-  if (ok) return;
-  std::ostringstream msg;
-  msg << "world." << key << " = " << value << " is invalid: must be " << rule;
-  throw std::invalid_argument(msg.str());
+// The rules of WorldSpec, keys relative to it (the scenario puts "world."
+// in front).
+void Require(bool ok, const std::string& key, double value, const std::string& rule) {
+  common::Require(ok, key, value, "must be " + rule);
 }
 
 bool In(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
@@ -29,7 +29,7 @@ bool In(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && 
 // sinusoids with wavelengths spread around `wavelength`. Values in [-1, 1].
 class SmoothProcess {
  public:
-  SmoothProcess(Rng& rng, double wavelength) {
+  SmoothProcess(common::Rng& rng, double wavelength) {
     for (auto& term : terms_) {
       const double lambda = wavelength * std::exp2(rng.Uniform(-1.0, 1.0));
       term = {2.0 * kPi / lambda, rng.Uniform(0.0, 2.0 * kPi), rng.Uniform(0.5, 1.0)};
@@ -112,7 +112,7 @@ struct StraightZone {
 
 // Sharp turns around a tree: where they begin, spaced at least 30 m apart,
 // clear of the start, the end and any straight zone.
-std::vector<SharpTurn> PlanSharpTurns(const TrailSpec& spec, const std::vector<StraightZone>& zones, Rng& rng) {
+std::vector<SharpTurn> PlanSharpTurns(const TrailSpec& spec, const std::vector<StraightZone>& zones, common::Rng& rng) {
   std::vector<SharpTurn> turns;
   if (spec.sharp_turns_per_km <= 0) return turns;
   const double arc = spec.sharp_turn_radius_m * spec.sharp_turn_angle_deg * kPi / 180.0;
@@ -132,7 +132,7 @@ std::vector<SharpTurn> PlanSharpTurns(const TrailSpec& spec, const std::vector<S
   return turns;
 }
 
-Trail MakeTrail(const TrailSpec& spec, Rng& rng, const std::vector<StraightZone>& zones,
+Trail MakeTrail(const TrailSpec& spec, common::Rng& rng, const std::vector<StraightZone>& zones,
                 const std::vector<SharpTurn>& turns) {
   const SmoothProcess curvature(rng, spec.curvature_wavelength_m);
   const SmoothProcess width(rng, spec.width_wavelength_m);
@@ -253,7 +253,7 @@ void ShapeAlongTrail(const TerrainSpec& spec, const Trail& trail, std::uint64_t 
     for (int j = 0; j < hf.ny(); ++j)
       for (int i = 0; i < hf.nx(); ++i) hf.at(i, j) = static_cast<float>(mean + (hf.at(i, j) - mean) * scale);
   }
-  Rng rng(seed);
+  common::Rng rng(seed);
   // Crest positions: spaced crest_length_m at least, Poisson-like in between.
   std::vector<std::pair<double, double>> crests;  // (s, height)
   if (spec.crests_per_km > 0 && spec.crest_height_m > 0) {
@@ -300,7 +300,7 @@ void ShapeAlongTrail(const TerrainSpec& spec, const Trail& trail, std::uint64_t 
 }
 
 // Sections from the spec, or a random sequence of field, mixed and forest.
-std::vector<SectionRun> MakeSections(const WorldSpec& spec, double length, Rng& rng) {
+std::vector<SectionRun> MakeSections(const WorldSpec& spec, double length, common::Rng& rng) {
   std::vector<SectionRun> runs;
   double s = 0;
   if (!spec.sections.empty()) {
@@ -367,8 +367,8 @@ Heightfield MakeTerrain(const TerrainSpec& spec, const Trail& trail, std::uint64
   const int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell)) + 1;
   const int ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / cell)) + 1;
   Heightfield hf(lo, cell, nx, ny);
-  const std::uint64_t long_seed = StreamSeed(seed, "undulation");
-  const std::uint64_t rough_seed = StreamSeed(seed, "roughness");
+  const std::uint64_t long_seed = common::StreamSeed(seed, "undulation");
+  const std::uint64_t rough_seed = common::StreamSeed(seed, "roughness");
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       const double x = lo.x() + i * cell, y = lo.y() + j * cell;
@@ -433,7 +433,7 @@ Material DefaultMaterial(SectionType type, Season season) {
   switch (type) {
     case SectionType::kCampus: return Material::kAsphalt;
     case SectionType::kPark: return Material::kGravel;
-    // Leaf fall covers forest trails in winter (seed 001).
+    // Leaf fall covers forest trails in winter (Rasmussen et al. 2011).
     case SectionType::kForest: return season == Season::kWinter ? Material::kLeafLitter : Material::kDirt;
     default: return Material::kDirt;
   }
@@ -535,7 +535,7 @@ void WorldSpec::Validate() const {
           "in [5, 20000]");
   for (size_t i = 0; i < sections.size(); ++i) {
     const std::string key = "sections[" + std::to_string(i) + "].length_m";
-    Require(In(sections[i].length_m, 1e-3, 20000), key.c_str(), sections[i].length_m, "in (0, 20000]");
+    Require(In(sections[i].length_m, 1e-3, 20000), key, sections[i].length_m, "in (0, 20000]");
   }
   Require(In(trail.sharp_turns_per_km, 0, 50), "trail.sharp_turns_per_km", trail.sharp_turns_per_km, "in [0, 50]");
   Require(In(trail.straight_runs_per_km, 0, 50), "trail.straight_runs_per_km", trail.straight_runs_per_km, "in [0, 50]");
@@ -552,14 +552,14 @@ void WorldSpec::Validate() const {
       {"campus", &vegetation.campus}, {"park", &vegetation.park}};
   for (const auto& [name, v] : veg) {
     const std::string k = std::string("vegetation.") + name + ".";
-    Require(In(v->trees_per_ha, 0, 2500), (k + "trees_per_ha").c_str(), v->trees_per_ha,
+    Require(In(v->trees_per_ha, 0, 2500), (k + "trees_per_ha"), v->trees_per_ha,
             "in [0, 2500] (at most one tree per 4 m^2)");
-    Require(In(v->bushes_per_ha, 0, 10000), (k + "bushes_per_ha").c_str(), v->bushes_per_ha,
+    Require(In(v->bushes_per_ha, 0, 10000), (k + "bushes_per_ha"), v->bushes_per_ha,
             "in [0, 10000] (at most one bush per m^2)");
-    Require(In(v->grass_tufts_per_m2, 0, 30), (k + "grass_tufts_per_m2").c_str(), v->grass_tufts_per_m2, "in [0, 30]");
-    Require(In(v->tall_grass_per_m, 0, 50), (k + "tall_grass_per_m").c_str(), v->tall_grass_per_m, "in [0, 50]");
-    Require(In(v->tree_clearance_m, 0, 50), (k + "tree_clearance_m").c_str(), v->tree_clearance_m, "in [0, 50]");
-    Require(In(v->bush_clearance_m, 0, 50), (k + "bush_clearance_m").c_str(), v->bush_clearance_m, "in [0, 50]");
+    Require(In(v->grass_tufts_per_m2, 0, 30), (k + "grass_tufts_per_m2"), v->grass_tufts_per_m2, "in [0, 30]");
+    Require(In(v->tall_grass_per_m, 0, 50), (k + "tall_grass_per_m"), v->tall_grass_per_m, "in [0, 50]");
+    Require(In(v->tree_clearance_m, 0, 50), (k + "tree_clearance_m"), v->tree_clearance_m, "in [0, 50]");
+    Require(In(v->bush_clearance_m, 0, 50), (k + "bush_clearance_m"), v->bush_clearance_m, "in [0, 50]");
   }
   Require(In(vegetation.tree_band_m, 5, 500), "vegetation.tree_band_m", vegetation.tree_band_m, "in [5, 500]");
   Require(In(vegetation.grass_band_m, 1, 100), "vegetation.grass_band_m", vegetation.grass_band_m, "in [1, 100]");
@@ -578,29 +578,29 @@ void WorldSpec::Validate() const {
   for (size_t i = 0; i < obstacles.size(); ++i) {
     const ObstacleSpec& o = obstacles[i];
     const std::string k = "obstacles[" + std::to_string(i) + "].";
-    Require(In(o.s_m, 0, trail.length_m), (k + "s_m").c_str(), o.s_m, "in [0, trail.length_m]");
-    Require(In(o.lateral_m, -50, 50), (k + "lateral_m").c_str(), o.lateral_m, "in [-50, 50]");
-    Require(In(o.yaw_deg, -360, 360), (k + "yaw_deg").c_str(), o.yaw_deg, "in [-360, 360]");
-    Require(In(o.height_m, -1, 2), (k + "height_m").c_str(), o.height_m, "in [-1, 2] (negative: the type's default)");
-    Require(In(o.scale, 0.2, 5), (k + "scale").c_str(), o.scale, "in [0.2, 5]");
+    Require(In(o.s_m, 0, trail.length_m), (k + "s_m"), o.s_m, "in [0, trail.length_m]");
+    Require(In(o.lateral_m, -50, 50), (k + "lateral_m"), o.lateral_m, "in [-50, 50]");
+    Require(In(o.yaw_deg, -360, 360), (k + "yaw_deg"), o.yaw_deg, "in [-360, 360]");
+    Require(In(o.height_m, -1, 2), (k + "height_m"), o.height_m, "in [-1, 2] (negative: the type's default)");
+    Require(In(o.scale, 0.2, 5), (k + "scale"), o.scale, "in [0.2, 5]");
   }
   for (size_t i = 0; i < props.size(); ++i) {
     const PropSpec& p = props[i];
     const std::string k = "props[" + std::to_string(i) + "].";
-    if (p.mesh.empty()) throw std::invalid_argument("world." + k + "mesh is empty: must name a mesh file");
-    Require(In(p.s_m, 0, trail.length_m), (k + "s_m").c_str(), p.s_m, "in [0, trail.length_m]");
-    Require(In(p.lateral_m, -100, 100), (k + "lateral_m").c_str(), p.lateral_m, "in [-100, 100]");
-    Require(In(p.yaw_deg, -360, 360), (k + "yaw_deg").c_str(), p.yaw_deg, "in [-360, 360]");
-    Require(In(p.scale, 1e-6, 100), (k + "scale").c_str(), p.scale, "in (0, 100]");
-    Require(In(p.solid_radius_m, 0, 50), (k + "solid_radius_m").c_str(), p.solid_radius_m, "in [0, 50]");
-    Require(In(p.solid_height_m, 0, 50), (k + "solid_height_m").c_str(), p.solid_height_m, "in [0, 50]");
+    common::Require(!p.mesh.empty(), k + "mesh", p.mesh, "must name a mesh file");
+    Require(In(p.s_m, 0, trail.length_m), (k + "s_m"), p.s_m, "in [0, trail.length_m]");
+    Require(In(p.lateral_m, -100, 100), (k + "lateral_m"), p.lateral_m, "in [-100, 100]");
+    Require(In(p.yaw_deg, -360, 360), (k + "yaw_deg"), p.yaw_deg, "in [-360, 360]");
+    Require(In(p.scale, 1e-6, 100), (k + "scale"), p.scale, "in (0, 100]");
+    Require(In(p.solid_radius_m, 0, 50), (k + "solid_radius_m"), p.solid_radius_m, "in [0, 50]");
+    Require(In(p.solid_height_m, 0, 50), (k + "solid_height_m"), p.solid_height_m, "in [0, 50]");
     for (int a = 0; a < 3; ++a)
-      Require(In(p.solid_box_m[a], 0, 50), (k + "solid_box_m").c_str(), p.solid_box_m[a], "each in [0, 50]");
+      Require(In(p.solid_box_m[a], 0, 50), (k + "solid_box_m"), p.solid_box_m[a], "each in [0, 50]");
     const bool box = p.solid_box_m.maxCoeff() > 0;
     if (box && p.solid_box_m.minCoeff() <= 0)
-      throw std::invalid_argument("world." + k + "solid_box_m has a zero side: give all three sizes or none");
+      throw common::ValidationError(k + "solid_box_m", "", "has a zero side: give all three sizes or none");
     if (box && p.solid_radius_m > 0)
-      throw std::invalid_argument("world." + k + "solid_box_m and solid_radius_m are both set: a prop has one solid");
+      throw common::ValidationError(k + "solid_box_m", "", "and solid_radius_m are both set: a prop has one solid");
   }
 }
 
@@ -657,6 +657,16 @@ Trail::Trail(std::vector<Eigen::Vector2d> points, std::vector<double> widths, do
   if (ragged_right_.empty()) ragged_right_.assign(points_.size(), 0.0);
   if (ragged_left_.size() != points_.size() || ragged_right_.size() != points_.size())
     throw std::invalid_argument("Trail: needs one border offset per point on each side");
+}
+
+Trail::LocalState Trail::StateSeenFrom(const TrailPoint& here, double yaw_rad) const {
+  const double a = std::max(0.0, here.s - 0.5), b = std::min(length(), here.s + 0.5);
+  LocalState x;
+  x.w_m = here.width;
+  x.kappa_per_m = b > a ? std::remainder(HeadingAt(b) - HeadingAt(a), 2 * kPi) / (b - a) : 0.0;
+  x.dx_m = -here.lateral;
+  x.theta_rad = -std::remainder(yaw_rad - here.heading, 2 * kPi);
+  return x;
 }
 
 std::pair<double, double> Trail::EdgesAt(double s) const {
@@ -792,14 +802,14 @@ World World::Generate(const WorldSpec& spec) {
   spec.Validate();
   // Sections depend only on the trail's length, so they come first: the
   // bridge they hold keeps the trail straight under its deck.
-  Rng section_rng(StreamSeed(spec.seed, "sections"));
+  common::Rng section_rng(common::StreamSeed(spec.seed, "sections"));
   std::vector<SectionRun> sections = MakeSections(spec, spec.trail.length_m, section_rng);
   const auto span = BridgeSpan(spec, sections);
   std::vector<StraightZone> zones;
   if (span) zones.push_back({span->first - 3, span->second + 3, 8});
   // Straight runs, spaced like the sharp turns, clear of the bridge.
   if (spec.trail.straight_runs_per_km > 0) {
-    Rng run_rng(StreamSeed(spec.seed, "straight_runs"));
+    common::Rng run_rng(common::StreamSeed(spec.seed, "straight_runs"));
     const double mean_gap = 1000.0 / spec.trail.straight_runs_per_km;
     const double run = spec.trail.straight_run_length_m;
     for (double s = spec.trail.straight_start_m + 20 + mean_gap * run_rng.Uniform();
@@ -808,13 +818,13 @@ World World::Generate(const WorldSpec& spec) {
       if (clear) zones.push_back({s, s + run, 8});
     }
   }
-  Rng turn_rng(StreamSeed(spec.seed, "sharp_turns"));
+  common::Rng turn_rng(common::StreamSeed(spec.seed, "sharp_turns"));
   std::vector<SharpTurn> turns = PlanSharpTurns(spec.trail, zones, turn_rng);
-  Rng trail_rng(StreamSeed(spec.seed, "trail"));
+  common::Rng trail_rng(common::StreamSeed(spec.seed, "trail"));
   Trail trail = MakeTrail(spec.trail, trail_rng, zones, turns);
   if (span) trail.SetStraightWidth(span->first, span->second, spec.bridge.width_m);
-  Heightfield terrain = MakeTerrain(spec.terrain, trail, StreamSeed(spec.seed, "terrain"));
-  ShapeAlongTrail(spec.terrain, trail, StreamSeed(spec.seed, "shape"), terrain);
+  Heightfield terrain = MakeTerrain(spec.terrain, trail, common::StreamSeed(spec.seed, "terrain"));
+  ShapeAlongTrail(spec.terrain, trail, common::StreamSeed(spec.seed, "shape"), terrain);
   // The tread is worn a few centimetres into the ground; the trough's sides
   // slope over ~25 cm across the border.
   // Beside it, the ground cover's bumps (border_roughness_m), fading in
@@ -822,7 +832,7 @@ World World::Generate(const WorldSpec& spec) {
   if (spec.trail.trough_depth_m > 0 || spec.trail.border_roughness_m > 0) {
     // (Beyond the field's reach every vertex counts as 1 m off the tread.)
     const TrailField field = FieldOf(terrain, trail, std::max(1.0, 0.5 * spec.trail.width_max_m + 0.5));
-    const std::uint64_t bump_seed = StreamSeed(spec.seed, "border_roughness");
+    const std::uint64_t bump_seed = common::StreamSeed(spec.seed, "border_roughness");
     for (int j = 0; j < terrain.ny(); ++j)
       for (int i = 0; i < terrain.nx(); ++i) {
         const double d = field.edge_distance_m[static_cast<size_t>(j) * terrain.nx() + i];

@@ -1,5 +1,5 @@
 #pragma once
-/// Appearance likelihood of seed 000 (II-A): label histograms of the trail
+/// Appearance likelihood of Rasmussen et al. 2009 (II-A): label histograms of the trail
 /// triangle and its two neighbours, chi-squared contrast and symmetry, eq. (1).
 
 #include <opencv2/core.hpp>
@@ -18,7 +18,7 @@ double ChiSquared(const int* counts_a, const int* counts_b, int bins);
 double AppearanceFromChi2(double chi2_left, double chi2_right, double chi2_sides);
 
 struct AppearanceOptions {
-  /// A neighbour's histogram counts (seed 000: "minimum visible area") only if
+  /// A neighbour's histogram counts (Rasmussen et al. 2009: "minimum visible area") only if
   /// its visible area is at least this fraction of the trail triangle's
   /// visible area. In [0, 10].
   double min_neighbour_fraction{0.3};
@@ -55,7 +55,7 @@ class LabelIntegral {
 
 /// L_appear of triangle `t` (eq. 1) on the labelled image behind `integral`:
 /// 0 when the triangle or either neighbour is too small to be significant
-/// (seed 000 IV: "our appearance likelihood function requires that both the
+/// (Rasmussen et al. 2009, IV: "our appearance likelihood function requires that both the
 /// left and right neighboring regions be at least partially visible").
 double AppearanceLikelihood(const Triangle& t, const LabelIntegral& integral,
                             const AppearanceOptions& options);

@@ -1,14 +1,14 @@
 #pragma once
-/// Seed 001's trail tracker on a downward fisheye (III): particles over the
+/// the arc tracker on a downward fisheye (III): particles over the
 /// trail state X = (w, kappa, dx, theta) and a discrete cue (LAB / AB / L,
-/// the characteristic histogrammed, as seed 001 describes after its ref.
+/// the characteristic histogrammed, as Rasmussen et al. 2011 describes after its ref.
 /// [14]), predicted by odometry, weighed by the appearance likelihood of the
 /// arc region and its neighbours projected into the image through the
 /// camera's calibration.
 ///
 /// The image is searched where the calibrated rays meet the ground plane:
 /// every processing pixel's ray is intersected once with z = 0 in vehicle
-/// coordinates (only the forward half, as seed 001 does for efficiency;
+/// coordinates (only the forward half, as Rasmussen et al. 2011 does for efficiency;
 /// rays through the robot's own body masked), and a hypothesis' regions are
 /// the pixels whose ground points fall in its arc.
 
@@ -20,7 +20,7 @@
 #include <opencv2/core.hpp>
 
 #include "trail/tracker/fisheye_model.hpp"
-#include "trail/tracker/random.hpp"
+#include "trail/common/random.hpp"
 #include "trail/tracker/stereo_structure.hpp"
 #include "trail/tracker/textons.hpp"
 #include "trail/tracker/trail_state.hpp"
@@ -34,11 +34,11 @@ struct GroundLookupOptions {
   /// Ground points farther than this from the vehicle origin are not
   /// searched (m). In (0, 100].
   double max_range_m{10.0};
-  /// Only rays pointing forward (+x of the vehicle; seed 001: "we currently
+  /// Only rays pointing forward (+x of the vehicle; Rasmussen et al. 2011: "we currently
   /// only search in the forward half of each omnidirectional image").
   bool forward_half_only{true};
   /// The robot's body (chassis, wheels) as a box in vehicle coordinates
-  /// (m): rays that meet it before the ground are masked (seed 001 masks
+  /// (m): rays that meet it before the ground are masked (Rasmussen et al. 2011 mask
   /// "the robot chassis, sensor mast"). The RMP 400 with its wheels.
   Eigen::Vector3d body_min{-0.56, -0.42, 0.0}, body_max{0.56, 0.42, 0.6};
   void Validate() const;
@@ -64,7 +64,7 @@ class GroundLookup {
 
 struct ArcTrackerOptions {
   int particles{200};
-  /// The region's arc range (m; seed 001's defaults 0.5-6, 2 for its Table I).
+  /// The region's arc range (m; Rasmussen et al. 2011's defaults 0.5-6, 2 for its Table I).
   double d_min{0.5}, d_max{6.0};
   /// Width of each neighbouring region as a fraction of the trail's (seed
   /// 000: neighbours as wide as the trail). In (0, 3].
@@ -79,8 +79,8 @@ struct ArcTrackerOptions {
   double reinit_fraction{0.05};
   /// L_appear = (1 - h) contrast + h homogeneity, contrast the mean chi^2
   /// distance to the neighbours, homogeneity 1 - the region's label entropy
-  /// over log(labels) (seed 001 III: "a weighted combination of contrast
-  /// ... and homogeneity"; seed 000 found homogeneity biases toward small
+  /// over log(labels) (Rasmussen et al. 2011, III: "a weighted combination of contrast
+  /// ... and homogeneity"; Rasmussen et al. 2009 found homogeneity biases toward small
   /// regions, hence a small weight). In [0, 1].
   double homogeneity_weight{0.2};
   /// Particle weight = L^weight_exponent. In [1, 64].
@@ -90,20 +90,20 @@ struct ArcTrackerOptions {
   /// The estimate is reported as trail when its likelihood reaches this.
   double confidence_threshold{0.15};
   cv::Size processing_size{160, 120};
-  /// The likelihood as seed 001 combines its cues (IV: "a linear
+  /// The likelihood as Rasmussen et al. 2011 combines its cues (IV: "a linear
   /// combination of its appearance and structure likelihood"):
   /// appearance_weight L_appear + structure_weight L_structure / structure_scale_m,
   /// floored at 0. Structure needs the right lens (Update with both
-  /// pictures); weight 0 leaves it out (the live robot's setting: seed 001
+  /// pictures); weight 0 leaves it out (the live robot's setting: Rasmussen et al. 2011
   /// could not run both at 8 Hz). Weights in [0, 10]; scale in (0, 1] m.
   double appearance_weight{1.0};
   double structure_weight{0.0};
   double structure_scale_m{0.1};
-  /// Lidar obstacles in the likelihood (seed 000 III: hypotheses "that
+  /// Lidar obstacles in the likelihood (Rasmussen et al. 2009, III: hypotheses "that
   /// stray into obstacle regions" are penalised; it draws each hit as a
   /// circle in the image): each hit is a disc of obstacle_radius_m on the
   /// ground, and a hypothesis loses lidar_weight times the fraction of its
-  /// trail region's pixels the discs cover. 0 by default, as on seed 001's
+  /// trail region's pixels the discs cover. 0 by default, as on Rasmussen et al. 2011's
   /// robot, where "only ladar-detected obstacles are used to modify the
   /// default trail centerline-following behavior" (the planner's).
   /// Weight in [0, 10], radius in [0.01, 2].
@@ -132,22 +132,22 @@ std::array<int, 3> ArcHistograms(const TrailState& x, double d_min, double d_max
                                  int label_count, int* left, int* trail, int* right,
                                  const std::uint8_t* flags = nullptr, int* flagged_in_trail = nullptr);
 
-/// Seed 001's L_appear from the three histograms: (1 - h) (chi2(H, H_L) +
+/// Rasmussen et al. 2011's L_appear from the three histograms: (1 - h) (chi2(H, H_L) +
 /// chi2(H, H_R)) / 2 + h (1 - entropy(H) / log(bins)); 0 when a region has
 /// fewer than min_pixels.
 double ArcAppearance(const int* left, const int* trail, const int* right, int label_count,
                      const std::array<int, 3>& pixels, double homogeneity_weight, int min_pixels);
 
-/// Seed 001's overlap of two hypotheses' trail regions as the camera sees
+/// Rasmussen et al. 2011's overlap of two hypotheses' trail regions as the camera sees
 /// them, A(R1 n R2)^2 / (A(R1) A(R2)), the areas counted in ground pixels
-/// of `ground` (seed 001 compares the estimate with the ground truth's state
+/// of `ground` (Rasmussen et al. 2011 compare the estimate with the ground truth's state
 /// reprojected over the same [d_min, d_max]). 0 when either is empty.
 double RegionOverlap(const GroundLookup& ground, const TrailState& a, const TrailState& b, double d_min, double d_max);
 /// The same over any set of ground points (e.g. a map's cells).
 double RegionOverlap(const std::vector<GroundLookup::Point>& points, const TrailState& a, const TrailState& b,
                      double d_min, double d_max);
 
-/// Seed 001's planner (after its ref. [14]) for the arc estimate: pure
+/// Rasmussen et al. 2011's planner (after its ref. [14]) for the arc estimate: pure
 /// pursuit of the estimated centreline's point `lookahead_m` along it, at
 /// the cruise speed scaled down with confidence as the triangle planner
 /// does, a stop when no trail is reported. Lidar obstacles (vehicle frame)
@@ -176,14 +176,14 @@ struct ArcDynamics {
   int cues{kCueCount};
 };
 
-/// Seed 001's particle prior, one frame: with no particles yet (or no
+/// Rasmussen et al. 2011's particle prior, one frame: with no particles yet (or no
 /// weights for them), `dynamics.particles` drawn uniformly within the
 /// limits; otherwise systematic resampling by `weights`, each survivor
 /// predicted by the odometry's motion (Predict), a Gaussian random walk,
 /// clamped to the limits, its cue changed now and then, and a fraction
 /// redrawn from the limits (recovery).
 void AdvanceParticles(std::vector<ArcParticle>& particles, const std::vector<double>& weights,
-                      const PlanarMotion& motion, const ArcDynamics& dynamics, Random& rng);
+                      const PlanarMotion& motion, const ArcDynamics& dynamics, common::Rng& rng);
 
 class ArcTracker {
  public:
@@ -224,7 +224,7 @@ class ArcTracker {
   bool any_obstacle_{false};
   std::vector<std::uint8_t> unlabelled_;  // all 0, one per ground point
   Textonizer textonizer_;
-  Random rng_;
+  common::Rng rng_;
   // Per cue, the label of each ground point (in ground_.points() order).
   std::array<std::vector<std::uint8_t>, kCueCount> labels_;
   std::vector<Particle> particles_;

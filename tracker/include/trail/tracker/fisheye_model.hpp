@@ -1,5 +1,5 @@
 #pragma once
-/// A calibrated fisheye camera as the robot knows it (seed 001's
+/// A calibrated fisheye camera as the robot knows it (Rasmussen et al. 2011's
 /// omnidirectional lenses): read from a calibration file, with either of
 /// the two models such files carry —
 ///   kannala_brandt (OpenCV fisheye): theta_d = theta (1 + k1 theta^2 +

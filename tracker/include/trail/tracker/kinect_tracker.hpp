@@ -1,12 +1,12 @@
 #pragma once
-/// Seed 002's trail tracker on two Kinect-style RGB-D cameras (II): both
+/// the Kinect tracker on two Kinect-style RGB-D cameras (II): both
 /// colour pictures clustered jointly into k-means labels; every pixel put in
 /// the vehicle frame (through its depth, or on the ground plane where depth
 /// is missing, II-C) and rasterised into a 0.1 m grid, each cell holding its
 /// mode label; from the depth points alone, the median absolute deviation of
 /// height over robot-sized windows (II-D: "height traversability") and of the
 /// vertical component of PCL's k = 25 normals ("normal variance"). A
-/// hypothesis of seed 001's arc state is scored on the maps: L_colour is seed
+/// hypothesis of Rasmussen et al. 2011's arc state is scored on the maps: L_colour is seed
 /// 001's appearance likelihood on the cells' labels, L_height and L_normal
 /// the neighbours' mean badness minus the trail region's. How much the
 /// structural cues count against colour follows the light (III): the share of
@@ -14,7 +14,7 @@
 ///
 /// Frames: each camera's calibration (PinholeCamera) is OpenCV's camera frame
 /// with its pose on the vehicle; the vehicle frame V has x forward, y left,
-/// z up (seed 002's "Y" is our z).
+/// z up (the Kinect paper's "Y" is our z).
 
 #include <Eigen/Core>
 #include <array>
@@ -25,7 +25,7 @@
 
 #include "trail/tracker/arc_tracker.hpp"
 #include "trail/tracker/pinhole_camera.hpp"
-#include "trail/tracker/random.hpp"
+#include "trail/common/random.hpp"
 #include "trail/tracker/textons.hpp"
 #include "trail/tracker/trail_state.hpp"
 
@@ -39,25 +39,25 @@ struct KinectImage {
 };
 
 struct KinectMapOptions {
-  /// Grid cell side (m; seed 002: 0.1). In [0.02, 1].
+  /// Grid cell side (m; the Kinect paper: 0.1). In [0.02, 1].
   double cell_m{0.1};
   /// The mapped area in the vehicle frame (m): x in [x_min_m, x_max_m],
   /// y in [-y_max_m, y_max_m]. The pair at 1.2 m pitched 45 degrees down
   /// sees the ground from about 0.5 to 2.8 m ahead. x_min < x_max <= 20,
   /// y_max in (0, 20].
   double x_min_m{0.0}, x_max_m{4.0}, y_max_m{3.0};
-  /// Both images are processed at this size (seed 002: depth downsampled to
+  /// Both images are processed at this size (the Kinect paper: depth downsampled to
   /// 160x120 for point-cloud processing). At least 16x12.
   cv::Size processing_size{160, 120};
   /// Side of the window (m) over which height's median absolute deviation is
-  /// taken around each cell (seed 002: "robot-sized bins"; a window of the
+  /// taken around each cell (the Kinect paper: "robot-sized bins"; a window of the
   /// RMP 400's half width, so that a window on a 1 m tread stays on it).
   /// In [cell_m, 3].
   double height_window_m{0.5};
-  /// The same for the normals' vertical component (seed 002 bins it on the
+  /// The same for the normals' vertical component (the Kinect paper bins it on the
   /// map; a 3x3-cell window keeps a few dozen points in each). In [cell_m, 3].
   double normal_window_m{0.3};
-  /// Neighbours for each point's normal (seed 002: PCL, k = 25). In [3, 200].
+  /// Neighbours for each point's normal (the Kinect paper: PCL, k = 25). In [3, 200].
   int normal_neighbours{25};
   /// How the neighbours are found in each camera's organised cloud:
   /// "window", the k nearest among the normal_window_px^2 pixels around
@@ -75,7 +75,7 @@ struct KinectMapOptions {
   /// Threads for the normals (PCL's OpenMP estimator; the result does not
   /// depend on it). In [1, 64].
   int threads{2};
-  /// A colour pixel is "well-exposed" (seed 002 III: "neither under- nor
+  /// A colour pixel is "well-exposed" (the Kinect paper, III: "neither under- nor
   /// over-saturated") when its luma (BT.601, 8-bit) is above dark_level and
   /// its brightest channel below bright_level. The dark level sits ~2.5
   /// stops under mid-grey: a night picture at the camera's highest gain is
@@ -103,11 +103,11 @@ struct KinectMaps {
   std::vector<std::uint8_t> point_labels;
   int label_count{0};
   /// Of all pixels of both cameras: the share with depth and the share of
-  /// well-exposed colour (seed 002 III's two counts).
+  /// well-exposed colour (the Kinect paper, III's two counts).
   double valid_depth_fraction{0}, well_exposed_fraction{0};
 };
 
-/// Seed 002 III's weighting of the structural cues against colour: each
+/// The Kinect paper III's weighting of the structural cues against colour: each
 /// cue's share ramps from 0 at its lower bound to 1 at its upper bound
 /// (the "absolute bounds"), and between them the two count fractions weigh
 /// each other (the scene-dependent part). The weights sum to 1, or are both
@@ -126,7 +126,7 @@ CueWeights WeighCues(double valid_depth_fraction, double well_exposed_fraction, 
 
 /// The three cues of one hypothesis (before weighting).
 struct KinectCues {
-  double colour{0};  ///< seed 001's L_appear on the map's labels, in [0, 1]
+  double colour{0};  ///< Rasmussen et al. 2011's L_appear on the map's labels, in [0, 1]
   double height{0};  ///< neighbours' mean height MAD minus the trail's (m)
   double normal{0};  ///< the same for the normals' vertical component
   /// Cells of each region with colour and with structure {left, trail, right}.
@@ -146,11 +146,11 @@ struct KinectTrackerOptions {
   /// tracker's.
   Eigen::Vector4d diffusion{0.05, 0.02, 0.06, 0.04};
   double reinit_fraction{0.05};
-  /// L_colour = (1 - h) contrast + h homogeneity, as seed 001's. In [0, 1].
+  /// L_colour = (1 - h) contrast + h homogeneity, as Rasmussen et al. 2011's. In [0, 1].
   double homogeneity_weight{0.2};
   /// The structural likelihood, (height_weight L_height / height_scale_m +
   /// normal_weight L_normal / normal_scale) / (height_weight +
-  /// normal_weight): seed 002 found the normals the more decisive (Fig. 8).
+  /// normal_weight): the Kinect paper found the normals the more decisive (Fig. 8).
   /// Weights in [0, 10] (not both 0); scales in (0, 1].
   double height_weight{0.5};
   double normal_weight{1.0};
@@ -168,13 +168,13 @@ struct KinectTrackerOptions {
   /// A region needs this many cells for its cue to count. >= 1.
   int min_region_cells{12};
   /// Every region must be seen over this share of its area, or the
-  /// hypothesis scores 0 (seed 000's minimum visible area). Off by default:
+  /// hypothesis scores 0 (Rasmussen et al. 2009's minimum visible area). Off by default:
   /// at night 0.6 took one world's run from 26 m to the end of its trail
   /// and another's from the end to 7 m (see README). In [0, 1].
   double min_visible_fraction{0.0};
   /// The estimate is reported as trail when its likelihood reaches this.
   double confidence_threshold{0.15};
-  /// k-means over both pictures jointly (seed 002: k = 8 in CIE-Lab).
+  /// k-means over both pictures jointly (the Kinect paper: k = 8 in CIE-Lab).
   TextonOptions textons;
   KinectMapOptions map;
   std::uint64_t seed{1};
@@ -205,7 +205,7 @@ class KinectTracker {
   double Likelihood(const TrailState& x) const;
   const KinectMaps& maps() const { return maps_; }
   const CueWeights& weights() const { return weights_; }
-  /// The map's ground cells the cameras see (for seed 001's overlap).
+  /// The map's ground cells the cameras see (for Rasmussen et al. 2011's overlap).
   const std::vector<GroundLookup::Point>& ground_cells() const { return ground_cells_; }
   const std::vector<ArcParticle>& particles() const { return particles_; }
   const std::vector<PinholeCamera>& cameras() const { return cameras_; }
@@ -222,7 +222,7 @@ class KinectTracker {
   std::vector<std::vector<int>> ground_cell_;
   std::vector<GroundLookup::Point> ground_cells_;
   Textonizer textonizer_;
-  Random rng_;
+  common::Rng rng_;
   KinectMaps maps_;
   CueWeights weights_;
   std::vector<ArcParticle> particles_;
@@ -230,7 +230,7 @@ class KinectTracker {
 };
 
 /// The vertical component |n_z| of each point's normal, PCL's k-nearest-
-/// neighbour estimate (seed 002: "computed for each 3-D point using the
+/// neighbour estimate (the Kinect paper: "computed for each 3-D point using the
 /// Point Cloud Library with k-nearest neighborhoods (k = 25)"); 0 where PCL
 /// finds no normal.
 std::vector<float> NormalVerticals(const std::vector<Eigen::Vector3f>& points, int k, int threads);

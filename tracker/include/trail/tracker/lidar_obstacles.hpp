@@ -1,5 +1,5 @@
 #pragma once
-/// Seed 000's lidar processing (III): a horizontal SICK finds obstacles, but
+/// Rasmussen et al. 2009's lidar processing (III): a horizontal SICK finds obstacles, but
 /// on an incline its plane meets the ground ahead ("groundstrike"). The
 /// sagittal Hokuyo's profile of the ground ahead is cleaned of points above
 /// the robot, a line is fitted to it by RANSAC, and where that line rises to

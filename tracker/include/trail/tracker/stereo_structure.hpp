@@ -1,5 +1,5 @@
 #pragma once
-/// Seed 001's structure cue (IV): the forward part of each fisheye image
+/// Rasmussen et al. 2011's structure cue (IV): the forward part of each fisheye image
 /// rectified into a virtual perspective pair whose epipolar lines are rows
 /// (chassis and periphery masked), OpenCV's semi-global block matching
 /// (StereoSGBM; StereoBM as an option), every disparity reprojected to
@@ -17,12 +17,12 @@
 namespace trail::tracker {
 
 struct StereoOptions {
-  /// The virtual perspective pair (seed 001: 480x320 covering about 114 x
+  /// The virtual perspective pair (Rasmussen et al. 2011: 480x320 covering about 114 x
   /// 91 degrees), its optical axis pitched this far below the horizon.
   cv::Size rectified_size{480, 320};
   double hfov_deg{114.0};
   double pitch_deg{50.0};
-  /// Semi-global matching (seed 001's choice); false: OpenCV's StereoBM.
+  /// Semi-global matching (Rasmussen et al. 2011's choice); false: OpenCV's StereoBM.
   bool use_sgbm{true};
   int num_disparities{64};  ///< a multiple of 16
   int block_size{5};        ///< odd
@@ -75,7 +75,7 @@ bool SegmentMeetsBox(const Eigen::Vector3d& o, const Eigen::Vector3d& r, const E
                      const Eigen::Vector3d& hi, double t_max);
 
 struct StructureOptions {
-  /// Depth intervals along each edge (seed 001: "discretized into n depth
+  /// Depth intervals along each edge (Rasmussen et al. 2011: "discretized into n depth
   /// intervals"). In [3, 100].
   int intervals{12};
   /// How far inside and outside the edge the height pair is taken (m).
@@ -85,7 +85,7 @@ struct StructureOptions {
   void Validate() const;
 };
 
-/// Seed 001 eq. (IV-B): Med(dy_lat(R_L)) - Med(dy_dist(R_L)) + Med(dy_lat(R_R))
+/// Rasmussen et al. 2011 eq. (IV-B): Med(dy_lat(R_L)) - Med(dy_dist(R_L)) + Med(dy_lat(R_R))
 /// - Med(dy_dist(R_R)) in metres; 0 when an edge has too few heights.
 double HeightSnakes(const HeightMap& heights, const TrailState& x, double d_min, double d_max,
                     const StructureOptions& options);

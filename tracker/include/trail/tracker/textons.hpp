@@ -1,5 +1,5 @@
 #pragma once
-/// Colour textons of seed 000 (II-A): CIE-Lab pixels, saturated pixels set
+/// Colour textons of Rasmussen et al. 2009 (II-A): CIE-Lab pixels, saturated pixels set
 /// aside, k-means over the rest for one of three feature sets (cues).
 
 #include <array>
@@ -15,7 +15,7 @@ inline constexpr int kCueCount = 3;
 std::string_view CueName(Cue cue);
 
 struct TextonOptions {
-  /// Number of k-means clusters; the label count is k + 2 (seed 000: k = 8).
+  /// Number of k-means clusters; the label count is k + 2 (Rasmussen et al. 2009: k = 8).
   /// In [2, 32].
   int k{8};
   /// A pixel whose brightest channel is at or above this 8-bit value is

@@ -1,5 +1,5 @@
 #pragma once
-/// Seed 001's trail state (III, after its ref. [14]): the approaching trail
+/// Rasmussen et al. 2011's trail state (III, after its ref. [14]): the approaching trail
 /// as a constant-width arc of a circle in vehicle coordinates,
 ///   X = (w, kappa, dx, theta):
 /// width w (m), curvature kappa (1/m, + turning left), dx the centreline's
@@ -11,7 +11,7 @@
 /// robot; the region lies on the ground plane z = 0. The centreline's point
 /// nearest the robot is c0 = dx (-sin theta, cos theta); arc length d is
 /// measured along the centreline from there, and the region covers
-/// d in [d_min, d_max] (seed 001: "a fixed arc range").
+/// d in [d_min, d_max] (Rasmussen et al. 2011: "a fixed arc range").
 
 #include <Eigen/Core>
 #include <array>
@@ -29,7 +29,7 @@ struct PlanarMotion {
   double x{0}, y{0}, yaw{0};
 };
 
-/// Absolute limits on the state (seed 001: "absolute limits are also set on
+/// Absolute limits on the state (Rasmussen et al. 2011: "absolute limits are also set on
 /// w and kappa based on any knowledge of the trail properties, as well as on
 /// dx and theta under the assumption that the robot is on or close to the
 /// trail").

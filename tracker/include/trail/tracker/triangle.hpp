@@ -1,5 +1,5 @@
 #pragma once
-/// The trail triangle of seed 000 (II): apex (x_top, y_top) and two bottom
+/// The trail triangle of Rasmussen et al. 2009 (II): apex (x_top, y_top) and two bottom
 /// vertices on the image's last row, t = (x_top, y_top, x_left, x_right).
 /// Pixel (x, y) has its centre at (x, y); the bottom row is y = height - 1.
 
@@ -29,7 +29,7 @@ cv::Mat TriangleMask(const Triangle& t, cv::Size size);
 /// rasterising the triangle into an image; the same pixels as TriangleMask.
 double TriangleOverlap(const Triangle& t, const cv::Mat& mask);
 
-/// Seed 001's region overlap A(R1 n R2)^2 / (A(R1) A(R2)) of two binary masks
+/// Rasmussen et al. 2011's region overlap A(R1 n R2)^2 / (A(R1) A(R2)) of two binary masks
 /// (non-zero = inside); 0 when either is empty.
 double Overlap(const cv::Mat& mask_a, const cv::Mat& mask_b);
 

@@ -1,5 +1,5 @@
 #pragma once
-/// Seed 000's trail-triangle finder and tracker: a particle filter over
+/// Rasmussen et al. 2009's trail-triangle finder and tracker: a particle filter over
 /// t = (x_top, y_top, x_left, x_right) on a downsampled image, run in
 /// generations; each generation clones the particles once per cue (LAB, AB,
 /// L), and only the clone of the cue that saw the highest appearance
@@ -12,13 +12,13 @@
 #include <vector>
 
 #include "trail/tracker/appearance.hpp"
-#include "trail/tracker/random.hpp"
+#include "trail/common/random.hpp"
 #include "trail/tracker/textons.hpp"
 #include "trail/tracker/triangle.hpp"
 
 namespace trail::tracker {
 
-/// The distribution that particles are drawn from (seed 000's "deformation
+/// The distribution that particles are drawn from (Rasmussen et al. 2009's "deformation
 /// distribution"): uniform over the image, or a Gaussian learned from
 /// labelled triangles. State in image fractions: (x_top / w, y_top / h,
 /// x_left / w, x_right / w), with pixel centres at (x + 0.5) / w.
@@ -38,19 +38,19 @@ struct TrianglePrior {
 };
 
 struct TriangleTrackerOptions {
-  /// Size of the image the filter works on (seed 000: 80 x 60).
+  /// Size of the image the filter works on (Rasmussen et al. 2009: 80 x 60).
   cv::Size processing_size{80, 60};
   /// Particles per cue clone. In [1, 100000].
   int particles{100};
-  /// Filter iterations in one generation (seed 000: "a block of, say, 10").
+  /// Filter iterations in one generation (Rasmussen et al. 2009: "a block of, say, 10").
   int iterations_per_generation{10};
-  /// Single-image mode: iterations in all (seed 000 IV: 100).
+  /// Single-image mode: iterations in all (Rasmussen et al. 2009, IV: 100).
   int single_image_iterations{100};
   /// Sequence mode: iterations per frame, run as one generation.
   int sequence_iterations{3};
-  /// L_appear at or above which a trail is reported present (seed 000 II-B).
+  /// L_appear at or above which a trail is reported present (Rasmussen et al. 2009, II-B).
   double confidence_threshold{0.6};
-  /// Particle weight = L_appear ^ weight_exponent. Seed 000 weights by L
+  /// Particle weight = L_appear ^ weight_exponent. Rasmussen et al. 2009 weights by L
   /// itself (exponent 1); larger exponents select harder.
   double weight_exponent{1.0};
   /// Random-walk standard deviation per iteration of (x_top, y_top, x_left,
@@ -118,7 +118,7 @@ class TriangleTracker {
 
   TriangleTrackerOptions options_;
   Textonizer textonizer_;
-  Random rng_;
+  common::Rng rng_;
   Eigen::Matrix4d prior_cholesky_;
   std::array<cv::Mat, kCueCount> labels_;
   std::array<LabelIntegral, kCueCount> integrals_;

@@ -144,7 +144,7 @@ struct VegetationSpec {
   /// Short grass tufts per m^2. In [0, 30].
   double grass_tufts_per_m2{0};
   /// Tall (yellow, dirt-coloured) grass clumps per metre of trail on each
-  /// side, right beside the tread (seed 001's field sections). In [0, 50].
+  /// side, right beside the tread (Rasmussen et al. 2011's field sections). In [0, 50].
   double tall_grass_per_m{0};
   /// No tree trunk closer than this (m) to the trail's edge. In [0, 50].
   double tree_clearance_m{1.2};
@@ -174,7 +174,7 @@ struct VegetationSpecs {
   const VegetationSpec& For(SectionType type) const;
 };
 
-/// The park's wooden bridge (seed 001): a straight deck of planks across a
+/// The park's wooden bridge (Rasmussen et al. 2011): a straight deck of planks across a
 /// gully, railings on vertical supports either side.
 struct BridgeSpec {
   /// Length (m) of the deck; 0: no bridge. The bridge is built in the first

@@ -16,7 +16,7 @@
 
 namespace trail::worlds {
 
-/// Kinds of trail section: seed 001's field, mixed and forest, and the live
+/// Kinds of trail section: Rasmussen et al. 2011's field, mixed and forest, and the live
 /// runs' campus (asphalt path through lawn) and park (gravel path).
 enum class SectionType { kField, kMixed, kForest, kCampus, kPark };
 /// Tread materials.
@@ -56,7 +56,7 @@ struct MaterialTexture {
 MaterialTexture TextureOf(Material material);
 /// Albedo of the ground beside the trail: green grass or moss in summer,
 /// dormant straw-coloured grass and leaf fall in winter (low contrast with
-/// dirt, as in seed 001's winter runs).
+/// dirt, as in Rasmussen et al. 2011's winter runs).
 Eigen::Vector3d BorderAlbedo(SectionType type, Season season);
 
 /// Terrain shape. Heights are in metres above the world origin's datum.
@@ -78,7 +78,7 @@ struct TerrainSpec {
   double max_grade{0.12};
   /// Crests across the trail per km: a raised-cosine hump that gives the
   /// incline ahead where a horizontal lidar 0.5 m up strikes the ground
-  /// (seed 000 III-A) and the crest beyond it. In [0, 100].
+  /// (Rasmussen et al. 2009, III-A) and the crest beyond it. In [0, 100].
   double crests_per_km{6.0};
   /// Height (m) and length along the trail (m) of a crest. Height in [0, 5],
   /// length in [2, 200].
@@ -116,13 +116,13 @@ struct TrailSpec {
   double curvature_wavelength_m{50.0};
   /// Straight run (m) at the start, where the robot is placed. In [0, length_m].
   double straight_start_m{8.0};
-  /// Depth (m) of the tread below its borders (seed 001: trails are worn a
+  /// Depth (m) of the tread below its borders (Rasmussen et al. 2011: trails are worn a
   /// few centimetres into the ground). In [0, 0.5].
   double trough_depth_m{0.04};
   /// Amplitude (m) of the bumps of the ground cover beside a tread worn
   /// smooth (clumps, tussocks, roots): zero-mean, at the terrain grid's
   /// finest scale (~0.5 m), so the borders stand as high as the tread on
-  /// average and differ from it in roughness only (seed 002's normal cue).
+  /// average and differ from it in roughness only (the Kinect paper's normal cue).
   /// None on the tread, all of it 0.25 m beyond its edge. In [0, 0.2].
   double border_roughness_m{0.0};
   /// Amplitude (m) of each border's wander about its nominal line (ragged,
@@ -293,6 +293,15 @@ class Trail {
   TrailPoint Nearest(const Eigen::Vector2d& p) const;
   /// Nearest centreline point to p among arc lengths [s_lo, s_hi].
   TrailPoint Nearest(const Eigen::Vector2d& p, double s_lo, double s_hi) const;
+  /// The trail as a robot at `here` heading `yaw_rad` sees it (Rasmussen et
+  /// al. 2011's state, the bed's ground truth): its width, its curvature
+  /// over s +- 0.5 m (+ turning left), the centreline's offset left of the
+  /// robot and its direction relative to the robot's heading
+  /// (counter-clockwise).
+  struct LocalState {
+    double w_m{0}, kappa_per_m{0}, dx_m{0}, theta_rad{0};
+  };
+  LocalState StateSeenFrom(const TrailPoint& here, double yaw_rad) const;
   /// True when p is within half the local width of the centreline and its
   /// nearest point is not beyond either end of the trail.
   bool IsOnTrail(const Eigen::Vector2d& p) const;

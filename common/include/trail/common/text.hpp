@@ -1,0 +1,19 @@
+#pragma once
+/// Numbers and lists as the bed prints them.
+
+#include <string>
+#include <vector>
+
+namespace trail::common {
+
+/// Shortest text that reads back as the same double ("%.17g"): traces,
+/// logs and CSV files, so that they compare bit for bit.
+std::string Exact(double value);
+
+/// A number as a person reads it in a message: up to 4 significant digits.
+std::string Short(double value);
+
+/// "a, b, c".
+std::string Join(const std::vector<std::string>& items, const std::string& separator = ", ");
+
+}  // namespace trail::common

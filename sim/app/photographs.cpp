@@ -1,0 +1,73 @@
+// trailbed find-trail | eval-images: the triangle tracker on photographs.
+
+#include <cstdio>
+#include <memory>
+
+#include "commands.hpp"
+#include "trail/common/files.hpp"
+#include "trail/loop/photographs.hpp"
+
+namespace trail::app {
+
+namespace {
+
+void AddPhotoOptions(CLI::App* cli, loop::PhotoOptions& o) {
+  cli->add_option("--iterations", o.iterations, "Particle filter iterations per image")->check(CLI::Range(1, 100000));
+  cli->add_option("--seed", o.seed, "Seed of the particle stream");
+}
+
+}  // namespace
+
+Command AddFindTrail(CLI::App& app) {
+  struct Options {
+    std::vector<std::string> images;
+    std::string json;
+    loop::PhotoOptions photo;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cli = app.add_subcommand("find-trail", "Find the trail triangle in photographs (single-image mode)");
+  cli->add_option("images", o->images, "JPEG/PNG files")->required();
+  cli->add_option("--json", o->json, "Output JSON file")->required();
+  AddPhotoOptions(cli, o->photo);
+  return {cli, [o] {
+            const std::vector<loop::PhotoEstimate> found = loop::FindTrail(o->images, o->photo);
+            for (const loop::PhotoEstimate& e : found)
+              std::printf("%s: %s L=%.3f trail=%s\n", e.file.c_str(), e.cue.c_str(), e.likelihood, e.trail ? "yes" : "no");
+            common::WriteFileAtomically(o->json, loop::PhotoJson(found));
+            std::printf("wrote %s\n", o->json.c_str());
+            return 0;
+          }};
+}
+
+Command AddEvalImages(CLI::App& app) {
+  struct Options {
+    std::string images, masks, json;
+    loop::PhotoOptions photo;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cli = app.add_subcommand("eval-images", "Median overlap of single-image triangles with trail masks");
+  cli->add_option("--images", o->images, "Directory of photographs")->required();
+  cli->add_option("--masks", o->masks, "Directory of masks <stem>.png, trail = RGB 170,170,170")->required();
+  cli->add_option("--json", o->json, "Also write per-image results to this JSON file");
+  cli->add_option("--overlays", o->photo.overlay_dir, "Write overlay PNGs into this directory");
+  AddPhotoOptions(cli, o->photo);
+  return {cli, [o] {
+            const loop::PhotoEvaluation r = loop::EvaluatePhotographs(o->images, o->masks, o->photo);
+            for (const loop::PhotoEstimate& e : r.images) {
+              if (e.overlap)
+                std::printf("%-24s overlap %.3f  %-3s L=%.3f trail=%s\n", e.file.c_str(), *e.overlap, e.cue.c_str(),
+                            e.likelihood, e.trail ? "yes" : "no");
+              else
+                std::printf("%-24s (no trail in mask)  %-3s L=%.3f trail=%s\n", e.file.c_str(), e.cue.c_str(),
+                            e.likelihood, e.trail ? "yes" : "no");
+            }
+            std::printf("\nimages with trail: %d   median overlap: %.3f   (fixed centre-bottom triangle: %.3f)\n",
+                        r.trail_images, r.median_overlap, r.median_overlap_fixed_triangle);
+            std::printf("trail reported on %d of %d trail images; 'no trail' on %d of %d images without trail\n",
+                        r.trail_reported, r.trail_images, r.no_trail_correct, r.no_trail_images);
+            if (!o->json.empty()) common::WriteFileAtomically(o->json, loop::PhotoJson(r));
+            return 0;
+          }};
+}
+
+}  // namespace trail::app

@@ -1,0 +1,57 @@
+#include "trail/batch/check.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "trail/batch/sweep.hpp"
+#include "trail/batch/tune.hpp"
+#include "trail/scenario/load.hpp"
+
+namespace trail::batch {
+namespace fs = std::filesystem;
+
+FileKind KindOf(const std::string& path) {
+  std::ifstream in(path);
+  bool parameters = false, scenario = false, scenarios = false;
+  for (std::string line; std::getline(in, line);) {
+    parameters = parameters || line.rfind("parameters:", 0) == 0;
+    scenario = scenario || line.rfind("scenario:", 0) == 0;
+    scenarios = scenarios || line.rfind("scenarios:", 0) == 0;
+  }
+  return !parameters ? FileKind::kScenario : scenarios ? FileKind::kTuning : scenario ? FileKind::kSweep : FileKind::kScenario;
+}
+
+std::string CheckFile(const std::string& path) {
+  const FileKind kind = fs::is_regular_file(path) ? KindOf(path) : FileKind::kScenario;
+  if (kind == FileKind::kScenario) {
+    const specs::Scenario s = scenario::LoadScenario(path);
+    return "scenario '" + s.name + "'" +
+           (s.files.size() > 1 ? ", with " + std::to_string(s.files.size() - 1) + " included" : std::string());
+  }
+  // Every scenario it generates, written and read in a scratch folder.
+  const fs::path scratch = fs::temp_directory_path() / ("trailbed_check_" + std::to_string(getpid()));
+  fs::remove_all(scratch);
+  size_t n = 0;
+  try {
+    if (kind == FileKind::kSweep) {
+      const SweepSpec spec = LoadSweep(path);
+      n = WriteSweepScenarios(spec, PlanSweep(spec), scratch.string()).size();
+    } else {
+      const TuneSpec spec = LoadTune(path);
+      std::vector<std::pair<std::string, std::string>> keys;
+      for (const auto& p : spec.parameters) keys.emplace_back(p.key, std::to_string(p.start));
+      for (const std::string& s : spec.scenarios)
+        WriteOverrideScenario(s, scratch.string(), "start_" + std::to_string(n++), std::nullopt, keys, spec.overrides,
+                              path, "a check of " + path);
+    }
+  } catch (...) {
+    fs::remove_all(scratch);
+    throw;
+  }
+  fs::remove_all(scratch);
+  return std::string(kind == FileKind::kSweep ? "sweep" : "tuning") + " of " + std::to_string(n) + " scenarios";
+}
+
+}  // namespace trail::batch

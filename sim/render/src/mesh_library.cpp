@@ -1,0 +1,96 @@
+#include "trail/render/mesh_library.hpp"
+
+#include <assimp/Importer.hpp>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#ifndef TRAIL_BUILTIN_MESH_DIR
+#error "TRAIL_BUILTIN_MESH_DIR must be defined by the build"
+#endif
+
+namespace trail::render {
+namespace {
+
+SurfaceRole RoleOf(const std::string& material) {
+  auto starts = [&](const char* prefix) { return material.rfind(prefix, 0) == 0; };
+  if (starts("foliage_conifer")) return SurfaceRole::kFoliageConifer;
+  if (starts("foliage_")) return SurfaceRole::kFoliageBroadleaf;
+  if (starts("grass_")) return SurfaceRole::kGrass;
+  if (starts("deck_")) return SurfaceRole::kTread;
+  return SurfaceRole::kPlain;
+}
+
+Eigen::Vector3f ColourOf(const aiMaterial* material) {
+  aiColor4D c(0.5f, 0.5f, 0.5f, 1.0f);
+  if (material->Get(AI_MATKEY_BASE_COLOR, c) != AI_SUCCESS) material->Get(AI_MATKEY_COLOR_DIFFUSE, c);
+  return Eigen::Vector3f(c.r, c.g, c.b).cwiseMax(0.0f).cwiseMin(1.0f);
+}
+
+}  // namespace
+
+std::string BuiltinMeshDirectory() {
+  if (const char* env = std::getenv("TRAILBED_ASSETS"); env && *env) return env;
+  return TRAIL_BUILTIN_MESH_DIR;
+}
+
+MeshData LoadMesh(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw MeshError(path + ": mesh file not found");
+  Assimp::Importer importer;
+  // Points and lines are dropped: only triangles are drawn.
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene = importer.ReadFile(
+      path, aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_JoinIdenticalVertices |
+                aiProcess_PreTransformVertices | aiProcess_SortByPType);
+  if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
+    throw MeshError(path + ": cannot read mesh: " + importer.GetErrorString());
+  if (scene->mNumMeshes == 0) throw MeshError(path + ": the file holds no triangle mesh");
+  const std::string ext = std::filesystem::path(path).extension().string();
+  const bool y_up = ext == ".gltf" || ext == ".glb";
+  MeshData out;
+  out.path = path;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[m];
+    if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+    if (!mesh->HasNormals()) throw MeshError(path + ": mesh " + std::to_string(m) + " has no normals");
+    const aiMaterial* material = scene->mMaterials[mesh->mMaterialIndex];
+    const SurfaceRole role = RoleOf(material->GetName().C_Str());
+    const Eigen::Vector3f colour = ColourOf(material);
+    const auto base = static_cast<std::uint32_t>(out.positions.size());
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+      Eigen::Vector3f p(mesh->mVertices[v].x, mesh->mVertices[v].y, mesh->mVertices[v].z);
+      Eigen::Vector3f n(mesh->mNormals[v].x, mesh->mNormals[v].y, mesh->mNormals[v].z);
+      if (y_up) {
+        p = Eigen::Vector3f(p.x(), -p.z(), p.y());
+        n = Eigen::Vector3f(n.x(), -n.z(), n.y());
+      }
+      out.positions.push_back(p);
+      out.normals.push_back(n.norm() > 0 ? n.normalized() : Eigen::Vector3f::UnitZ());
+      Eigen::Vector3f albedo = colour;
+      if (mesh->HasVertexColors(0)) {
+        const aiColor4D& c = mesh->mColors[0][v];
+        albedo = Eigen::Vector3f(c.r, c.g, c.b).cwiseMax(0.0f).cwiseMin(1.0f);
+      }
+      out.albedos.push_back(albedo);
+      out.roles.push_back(role);
+      out.bounds.extend(p);
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      for (int k = 0; k < 3; ++k) out.indices.push_back(base + face.mIndices[k]);
+    }
+  }
+  if (out.indices.empty()) throw MeshError(path + ": the file holds no triangles");
+  const Eigen::Vector3f size = out.bounds.sizes();
+  if (!size.allFinite() || size.maxCoeff() > 1000.0f || !out.bounds.min().allFinite())
+    throw MeshError(path + ": mesh extents are not finite or larger than 1 km");
+  return out;
+}
+
+}  // namespace trail::render

@@ -1,0 +1,180 @@
+// The sun's place and the daylight: solar geometry, the Preetham, Shirley
+// and Smits (1999) sky, Kasten-Young air mass, twilight.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "trail/render/renderer.hpp"
+
+namespace trail::render {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180.0;
+
+// The manual model's colours (per unit of sky intensity 0.45).
+const Eigen::Vector3d kSunBase(1.0, 0.96, 0.88);
+const Eigen::Vector3d kAmbientBase(0.55, 0.68, 0.95);
+const Eigen::Vector3d kZenithBase(0.16, 0.32, 0.70);
+const Eigen::Vector3d kHorizonBase(0.62, 0.72, 0.85);
+
+double Luminance(const Eigen::Vector3d& c) { return 0.2126 * c.x() + 0.7152 * c.y() + 0.0722 * c.z(); }
+
+// Kasten and Young (1989) relative air mass at elevation el (deg).
+double AirMass(double el_deg) {
+  const double el = std::max(el_deg, 0.0);
+  return 1.0 / (std::sin(el * kDeg) + 0.50572 * std::pow(el + 6.07995, -1.6364));
+}
+
+// Direct normal irradiance through `am` air masses (Meinel's fit), and per
+// colour channel the reddening of a low sun (Rayleigh scattering grows as
+// the inverse fourth power of wavelength: blue goes first).
+double DirectNormal(double am) { return std::pow(0.7, std::pow(am, 0.678)); }
+
+struct Perez {
+  double A, B, C, D, E;
+  double F(double cos_theta, double gamma) const {
+    return (1 + A * std::exp(B / std::max(cos_theta, 0.01))) * (1 + C * std::exp(D * gamma) + E * std::cos(gamma) * std::cos(gamma));
+  }
+};
+
+Eigen::Vector3d XyYToRgb(double x, double y, double Y) {
+  if (y <= 0) return Eigen::Vector3d::Zero();
+  const double X = x * Y / y, Z = (1 - x - y) * Y / y;
+  return Eigen::Vector3d(3.2406 * X - 1.5372 * Y - 0.4986 * Z, -0.9689 * X + 1.8758 * Y + 0.0415 * Z,
+                         0.0557 * X - 0.2040 * Y + 1.0570 * Z)
+      .cwiseMax(0.0);
+}
+
+// The Preetham sky of turbidity T with the sun theta_s from the zenith:
+// Perez coefficients and zenith values (the paper's fits).
+struct Preetham {
+  Perez Y, x, y;
+  double Yz, xz, yz, theta_s;
+  Preetham(double T, double theta_s_in) : theta_s(std::min(theta_s_in, 0.5 * kPi - 1e-3)) {
+    Y = {0.1787 * T - 1.4630, -0.3554 * T + 0.4275, -0.0227 * T + 5.3251, 0.1206 * T - 2.5771, -0.0670 * T + 0.3703};
+    x = {-0.0193 * T - 0.2592, -0.0665 * T + 0.0008, -0.0004 * T + 0.2125, -0.0641 * T - 0.8989, -0.0033 * T + 0.0452};
+    y = {-0.0167 * T - 0.2608, -0.0950 * T + 0.0092, -0.0079 * T + 0.2102, -0.0441 * T - 1.6537, -0.0109 * T + 0.0529};
+    const double ts = theta_s, t2 = ts * ts, t3 = t2 * ts;
+    const double chi = (4.0 / 9.0 - T / 120.0) * (kPi - 2 * ts);
+    Yz = (4.0453 * T - 4.9710) * std::tan(chi) - 0.2155 * T + 2.4192;
+    xz = T * T * (0.00166 * t3 - 0.00375 * t2 + 0.00209 * ts) + T * (-0.02903 * t3 + 0.06377 * t2 - 0.03202 * ts + 0.00394) +
+         (0.11693 * t3 - 0.21196 * t2 + 0.06052 * ts + 0.25886);
+    yz = T * T * (0.00275 * t3 - 0.00610 * t2 + 0.00317 * ts) + T * (-0.04214 * t3 + 0.08970 * t2 - 0.04153 * ts + 0.00516) +
+         (0.15346 * t3 - 0.26756 * t2 + 0.06670 * ts + 0.26688);
+  }
+  // Linear RGB (relative) towards d, the sun towards s.
+  Eigen::Vector3d Rgb(const Eigen::Vector3d& d, const Eigen::Vector3d& s) const {
+    const double cos_theta = std::max(d.z(), 0.0);
+    const double gamma = std::acos(std::clamp(d.dot(s), -1.0, 1.0));
+    const double lum = Yz * Y.F(cos_theta, gamma) / Y.F(1.0, theta_s);
+    const double cx = xz * x.F(cos_theta, gamma) / x.F(1.0, theta_s);
+    const double cy = yz * y.F(cos_theta, gamma) / y.F(1.0, theta_s);
+    return XyYToRgb(cx, cy, lum);
+  }
+};
+
+// Cosine-weighted mean of the sky over the upper hemisphere (the light on
+// an upward surface, over pi).
+Eigen::Vector3d HemisphereMean(const Preetham& p, const Eigen::Vector3d& s) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double weight = 0;
+  for (int i = 0; i < 12; ++i)
+    for (int j = 0; j < 24; ++j) {
+      const double el = (i + 0.5) / 12.0 * 0.5 * kPi, az = (j + 0.5) / 24.0 * 2 * kPi;
+      const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      const double w = std::sin(el) * std::cos(el);  // cos(theta) dOmega
+      sum += w * p.Rgb(d, s);
+      weight += w;
+    }
+  return sum / weight;
+}
+
+}  // namespace
+
+SkyLight ResolveLight(const LightSpec& light) {
+  SkyLight out;
+  out.sun_dir = light.SunDirection();
+  const double el = light.SunAzimuthElevation().second;
+  // The sun fades out over its last ~11 degrees (the manual model's ramp).
+  const double fade = std::clamp(5.0 * out.sun_dir.z(), 0.0, 1.0);
+  if (light.sky_model == specs::SkyModel::kManual) {
+    out.sun_intensity = light.sun_intensity;
+    out.sky_intensity = light.sky_intensity;
+    out.sun_rgb = kSunBase * light.sun_intensity * fade;
+    out.ambient_rgb = kAmbientBase * light.sky_intensity;
+    out.zenith_rgb = kZenithBase * (light.sky_intensity / 0.45);
+    out.horizon_rgb = kHorizonBase * (light.sky_intensity / 0.45);
+    return out;
+  }
+  out.preetham = true;
+  const double T = light.turbidity, c = light.cloud_cover;
+  // The reference: a clear sky (T = 3) with the sun 50 degrees up is the
+  // manual model's default (sun 1, sky 0.45).
+  const Eigen::Vector3d s_ref(0, std::cos(50 * kDeg), std::sin(50 * kDeg));
+  const Preetham ref(3.0, 40 * kDeg);
+  const double ref_lum = Luminance(HemisphereMean(ref, s_ref));
+  out.sky_scale = Luminance(kAmbientBase) * 0.45 / ref_lum;
+  // The sky's shape is the model's with the sun at the horizon at most;
+  // below, it dims a decade per 3 degrees (civil twilight ends at -6:
+  // 1 %; nautical at -12: 1e-4) and turns blue, down to starlight.
+  Eigen::Vector3d s_model = out.sun_dir;
+  if (s_model.z() < 0.02) s_model = Eigen::Vector3d(s_model.x(), s_model.y(), 0.0).normalized() * std::sqrt(1 - 0.02 * 0.02) + Eigen::Vector3d(0, 0, 0.02);
+  const Preetham sky(T, std::acos(std::clamp(s_model.z(), -1.0, 1.0)));
+  const double twilight = el >= 0 ? 1.0 : std::max(std::pow(10.0, el / 3.0), 1e-5);
+  out.twilight_rgb = (el >= 0 ? Eigen::Vector3d(1, 1, 1)
+                              : Eigen::Vector3d(1, 1, 1).cwiseProduct(Eigen::Vector3d(0.75, 0.85, 1.25))) *
+                     twilight;
+  // Clouds: the direct beam goes; the sky first brightens, then darkens
+  // and greys (a full overcast passes about a third of a clear day's light).
+  const double cloud_sky = 1.0 + 0.4 * c - 0.6 * c * c;
+  out.cloud = c;
+  out.sky_scale *= cloud_sky;
+  const Eigen::Vector3d mean = HemisphereMean(sky, s_model);
+  const Eigen::Vector3d grey = Eigen::Vector3d::Constant(Luminance(mean));
+  out.ambient_rgb = ((1 - c) * mean + c * grey).cwiseProduct(out.twilight_rgb) * out.sky_scale;
+  out.perez_Y = {sky.Y.A, sky.Y.B, sky.Y.C, sky.Y.D, sky.Y.E};
+  out.perez_x = {sky.x.A, sky.x.B, sky.x.C, sky.x.D, sky.x.E};
+  out.perez_y = {sky.y.A, sky.y.B, sky.y.C, sky.y.D, sky.y.E};
+  out.zenith_xyY = Eigen::Vector3d(sky.xz / sky.x.F(1.0, sky.theta_s), sky.yz / sky.y.F(1.0, sky.theta_s),
+                                   sky.Yz / sky.Y.F(1.0, sky.theta_s));
+  out.zenith_rgb = SkyRadiance(out, Eigen::Vector3d::UnitZ());
+  const Eigen::Vector3d away(-out.sun_dir.x(), -out.sun_dir.y(), 0.0);
+  const Eigen::Vector3d side = away.norm() > 1e-6 ? Eigen::Vector3d(away.normalized() * std::cos(4 * kDeg) + Eigen::Vector3d(0, 0, std::sin(4 * kDeg)))
+                                                   : Eigen::Vector3d(std::cos(4 * kDeg), 0, std::sin(4 * kDeg));
+  out.horizon_rgb = SkyRadiance(out, side);
+  out.sky_intensity = Luminance(out.ambient_rgb) / Luminance(kAmbientBase);
+  // The sun: air mass, reddening, clouds, relative to the reference's 50 degrees.
+  if (el > -1.0) {
+    const double am = AirMass(el), am_ref = AirMass(50.0);
+    const Eigen::Vector3d tau = Eigen::Vector3d(0.04, 0.08, 0.16) * (T / 3.0);
+    const Eigen::Vector3d redden((-tau.x() * (am - am_ref)), (-tau.y() * (am - am_ref)), (-tau.z() * (am - am_ref)));
+    const double direct = DirectNormal(am) / DirectNormal(am_ref) * (1.0 - 0.95 * c);
+    out.sun_rgb = kSunBase.cwiseProduct(redden.array().exp().matrix()) * direct * fade;
+    out.sun_intensity = direct * fade;
+  }
+  return out;
+}
+
+Eigen::Vector3d SkyRadiance(const SkyLight& sky, const Eigen::Vector3d& d) {
+  if (!sky.preetham) {
+    const double up = std::clamp(d.z(), 0.0, 1.0);
+    return sky.horizon_rgb + (sky.zenith_rgb - sky.horizon_rgb) * std::pow(up, 0.6);
+  }
+  const Perez Y{sky.perez_Y[0], sky.perez_Y[1], sky.perez_Y[2], sky.perez_Y[3], sky.perez_Y[4]};
+  const Perez x{sky.perez_x[0], sky.perez_x[1], sky.perez_x[2], sky.perez_x[3], sky.perez_x[4]};
+  const Perez y{sky.perez_y[0], sky.perez_y[1], sky.perez_y[2], sky.perez_y[3], sky.perez_y[4]};
+  Eigen::Vector3d s = sky.sun_dir;
+  if (s.z() < 0.02) s = Eigen::Vector3d(s.x(), s.y(), 0.0).normalized() * std::sqrt(1 - 0.02 * 0.02) + Eigen::Vector3d(0, 0, 0.02);
+  const double cos_theta = std::max(d.z(), 0.0);
+  const double gamma = std::acos(std::clamp(d.dot(s), -1.0, 1.0));
+  const Eigen::Vector3d rgb =
+      XyYToRgb(sky.zenith_xyY.x() * x.F(cos_theta, gamma), sky.zenith_xyY.y() * y.F(cos_theta, gamma),
+               sky.zenith_xyY.z() * Y.F(cos_theta, gamma));
+  const Eigen::Vector3d grey = Eigen::Vector3d::Constant(Luminance(rgb));
+  return ((1 - sky.cloud) * rgb + sky.cloud * grey).cwiseProduct(sky.twilight_rgb) * sky.sky_scale;
+}
+
+}  // namespace trail::render

@@ -1,0 +1,232 @@
+#include "trail/scenario/load.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <vector>
+
+#include "keys.hpp"
+#include "reader.hpp"
+#include "trail/common/random.hpp"
+
+namespace trail::scenario {
+
+// Defined in the generated default_scenario.cpp (scenarios/default.yaml).
+extern const char* const kDefaultScenarioYaml;
+
+using namespace detail;
+
+namespace {
+
+// One file of a scenario: its own keys, before its includes are merged in.
+struct Document {
+  YAML::Node root;
+  std::string source;
+};
+
+YAML::Node LoadYaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                        ": YAML syntax error: " + e.msg);
+  }
+  if (root && !root.IsNull() && !root.IsMap()) throw InputError(source + ": a scenario must be a map of keys to values");
+  return root;
+}
+
+std::string ReadText(const std::string& path, const std::string& what) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(what + " not found");
+  std::ifstream in(path);
+  if (!in) throw InputError(what + " cannot be read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// `over` on top of `base`: maps merge key by key, anything else replaces.
+YAML::Node Merge(const YAML::Node& base, const YAML::Node& over) {
+  if (!base || base.IsNull()) return over;
+  if (!over || over.IsNull()) return base;
+  if (!base.IsMap() || !over.IsMap()) return over;
+  YAML::Node merged(YAML::NodeType::Map);
+  for (const auto& kv : base) merged[kv.first.as<std::string>()] = kv.second;
+  for (const auto& kv : over) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& lookup = merged;  // a const lookup never inserts
+    const YAML::Node existing = lookup[key];
+    merged[key] = existing ? Merge(existing, kv.second) : kv.second;
+  }
+  return merged;
+}
+
+// The keys of one document read into a scenario (types and names checked,
+// nothing validated yet).
+Scenario ReadKeys(const YAML::Node& root, const std::string& source) {
+  Scenario s;
+  Reader top(root, "", source);
+  DescribeScenario(top, s);
+  top.Finish();
+  return s;
+}
+
+// The document's own keys without `include`.
+YAML::Node WithoutInclude(const YAML::Node& root) {
+  if (!root || !root.IsMap() || !root["include"]) return root;
+  YAML::Node own(YAML::NodeType::Map);
+  for (const auto& kv : root)
+    if (kv.first.as<std::string>() != "include") own[kv.first.as<std::string>()] = kv.second;
+  return own;
+}
+
+// `root` (read from `source`) with its includes merged under it; every file
+// read is checked on its own first, so that an error names its own file and
+// line, and is appended to `docs`.
+YAML::Node Resolve(const YAML::Node& root, const std::string& source, std::vector<std::string>& chain,
+                   std::vector<Document>& docs) {
+  const YAML::Node own = WithoutInclude(root);
+  ReadKeys(own, source);
+  docs.push_back({own, source});
+  // A prop's mesh is named relative to the file that names it.
+  const std::filesystem::path folder = std::filesystem::path(source).parent_path();
+  if (const YAML::Node props = own && own.IsMap() && own["world"] && own["world"].IsMap() ? own["world"]["props"] : YAML::Node();
+      props && props.IsSequence())
+    for (YAML::Node prop : props)
+      if (prop.IsMap() && prop["mesh"] && std::filesystem::path(prop["mesh"].Scalar()).is_relative())
+        prop["mesh"] = (folder / prop["mesh"].Scalar()).lexically_normal().string();
+  const YAML::Node& lookup = root;
+  const YAML::Node include = root && root.IsMap() ? lookup["include"] : YAML::Node(YAML::NodeType::Undefined);
+  if (!include) return own;
+  std::vector<YAML::Node> names;
+  if (include.IsScalar())
+    names.push_back(include);
+  else if (include.IsSequence())
+    for (const auto& n : include) names.push_back(n);
+  if (names.empty() || std::any_of(names.begin(), names.end(), [](const YAML::Node& n) { return !n.IsScalar(); }))
+    throw InputError(Where(source, include) + ": key 'include' must be a scenario file or a list of them");
+  YAML::Node merged;
+  for (const YAML::Node& name : names) {
+    const std::string path = (folder / name.Scalar()).lexically_normal().string();
+    if (std::find(chain.begin(), chain.end(), path) != chain.end())
+      throw InputError(Where(source, name) + ": key 'include': '" + name.Scalar() + "' includes itself (through " +
+                          Join(chain) + ")");
+    const std::string what = Where(source, name) + ": key 'include': scenario file '" + name.Scalar() + "'";
+    if (!std::filesystem::is_regular_file(path)) throw InputError(what + " not found (looked for " + path + ")");
+    const std::string text = ReadText(path, what);
+    chain.push_back(path);
+    merged = Merge(merged, Resolve(LoadYaml(text, path), path, chain, docs));
+    chain.pop_back();
+  }
+  return Merge(merged, own);
+}
+
+// Where the key path of a validation error ("camera.width",
+// "lidars[1].rate_hz") is set: the nearest file that sets it, with its
+// line; `fallback` when no file does.
+std::string KeyLocation(const std::string& path, const std::vector<Document>& docs, const std::string& fallback) {
+  for (const Document& doc : docs) {
+    YAML::Node node = doc.root;
+    bool found = true;
+    size_t i = 0;
+    while (found && i < path.size()) {
+      if (path[i] == '.') {
+        ++i;
+        continue;
+      }
+      if (path[i] == '[') {
+        const size_t close = path.find(']', i);
+        if (close == std::string::npos || !node.IsSequence()) {
+          found = false;
+          break;
+        }
+        const size_t index = std::strtoul(path.c_str() + i + 1, nullptr, 10);
+        if (index >= node.size()) found = false;
+        else node = YAML::Node(node[index]);
+        i = close + 1;
+        continue;
+      }
+      const size_t end = path.find_first_of(".[", i);
+      const std::string key = path.substr(i, end == std::string::npos ? std::string::npos : end - i);
+      const YAML::Node& lookup = node;
+      if (!node.IsMap() || !lookup[key]) found = false;
+      else node = YAML::Node(lookup[key]);
+      i = end == std::string::npos ? path.size() : end;
+    }
+    if (found && node) return Where(doc.source, node);
+  }
+  return fallback;
+}
+
+Scenario ParseDocument(const YAML::Node& root, const std::string& source, bool name_from_file) {
+  std::vector<std::string> chain{std::filesystem::path(source).lexically_normal().string()};
+  std::vector<Document> docs;
+  const YAML::Node merged = Resolve(root, source, chain, docs);
+  Scenario s = ReadKeys(merged, source);
+  for (const Document& d : docs) s.files.push_back(d.source);
+  if (name_from_file && !(root && root.IsMap() && root["name"])) s.name = std::filesystem::path(source).stem().string();
+  // Streams not given a seed of their own derive theirs from the scenario's.
+  auto has = [&merged](std::initializer_list<const char*> keys) {
+    YAML::Node n = merged;
+    for (const char* k : keys) {
+      const YAML::Node& lookup = n;
+      if (!n || !n.IsMap() || !lookup[k]) return false;
+      n = YAML::Node(lookup[k]);
+    }
+    return true;
+  };
+  if (!has({"world", "seed"})) s.world.seed = s.seed;
+  if (!has({"tracker", "seed"})) s.tracker.seed = common::StreamSeed(s.seed, "tracker");
+  if (!has({"tracker", "arc", "seed"})) s.arc_tracker.seed = common::StreamSeed(s.seed, "tracker/arc");
+  if (!has({"tracker", "kinect", "seed"})) s.kinect_tracker.seed = common::StreamSeed(s.seed, "tracker/kinect");
+  try {
+    s.Validate();
+  } catch (const common::ValidationError& e) {
+    throw InputError(KeyLocation(e.key(), docs, source) + ": " + e.what());
+  }
+  return s;
+}
+
+}  // namespace
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source) {
+  return ParseDocument(LoadYaml(yaml_text, source), source, false);
+}
+
+std::string ResolvedScenarioYaml(const std::string& path) {
+  const std::string text = ReadText(path, path + ": scenario file");
+  std::vector<std::string> chain{std::filesystem::path(path).lexically_normal().string()};
+  std::vector<Document> docs;
+  YAML::Node merged = Resolve(LoadYaml(text, path), path, chain, docs);
+  if (merged && merged.IsMap() && merged["world"] && merged["world"].IsMap() && merged["world"]["props"] &&
+      merged["world"]["props"].IsSequence())
+    for (YAML::Node prop : merged["world"]["props"])
+      if (prop.IsMap() && prop["mesh"]) prop["mesh"] = std::filesystem::absolute(prop["mesh"].Scalar()).string();
+  YAML::Emitter e;
+  e << merged;
+  return e.c_str();
+}
+
+Scenario LoadScenario(const std::string& path) {
+  const std::string text = ReadText(path, path + ": scenario file");
+  Scenario s = ParseDocument(LoadYaml(text, path), path, true);
+  // A prop's mesh (named relative to the file that names it) must exist.
+  for (size_t i = 0; i < s.world.props.size(); ++i)
+    if (!std::filesystem::is_regular_file(s.world.props[i].mesh))
+      throw InputError(path + ": key 'world.props[" + std::to_string(i) + "].mesh': mesh file '" +
+                          s.world.props[i].mesh + "' not found");
+  return s;
+}
+
+const std::string& DefaultScenarioText() {
+  static const std::string text(kDefaultScenarioYaml);
+  return text;
+}
+
+Scenario DefaultScenario() { return ParseScenario(DefaultScenarioText(), "<embedded scenarios/default.yaml>"); }
+
+}  // namespace trail::scenario
