@@ -199,7 +199,7 @@ BENCHMARK(BM_FisheyePair)
 
 namespace {
 
-// the Kinect paper's Kinect pair: both colour views with depth read back, the depth
+// The Kinect paper's Kinect pair: both colour views with depth read back, the depth
 // stages (range, projector shadows, wash-out, interference, noise,
 // disparity steps) and the colour camera effects, at 320x240 (what the Kinect paper
 // recorded; the default) and 640x480 (the device's own), along the trail at

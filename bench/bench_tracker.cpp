@@ -55,7 +55,7 @@ void BM_TrackerSingleImage100Iterations(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackerSingleImage100Iterations)->Unit(benchmark::kMillisecond);
 
-// the arc tracker: one frame (resize to 160x120, Lab and k-means of
+// The arc tracker: one frame (resize to 160x120, Lab and k-means of
 // the forward half's ground pixels for the three cues, 200 particles
 // predicted by odometry and weighed) on the left fisheye's rendered views
 // along the default world's trail, calibrated from the file the bed writes.
@@ -138,7 +138,7 @@ BENCHMARK(BM_StereoStructure)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmar
 
 namespace {
 
-// the Kinect paper's pair at dusk along the default trail (both Kinects' colour and
+// The Kinect paper's pair at dusk along the default trail (both Kinects' colour and
 // measured depth, 320x240), and their calibrations as the bed writes them.
 struct KinectSequence {
   std::vector<std::vector<trail::tracker::KinectImage>> frames;
@@ -170,7 +170,7 @@ const KinectSequence& DuskKinectFrames() {
 
 }  // namespace
 
-// the Kinect paper's maps of one pair: joint k-means of both pictures at 160x120,
+// The Kinect paper's maps of one pair: joint k-means of both pictures at 160x120,
 // every pixel placed in the 0.1 m grid, PCL's k = 25 normals of the depth
 // points (two threads), height and normal MAD windows.
 void BM_KinectMaps(benchmark::State& state) {
@@ -254,7 +254,7 @@ void BM_KinectNormalsWindow(benchmark::State& state) {
 }
 BENCHMARK(BM_KinectNormalsWindow)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// the arc tracker with every cue at once (Rasmussen et al. 2011 could not run
+// The arc tracker with every cue at once (Rasmussen et al. 2011 could not run
 // appearance and stereo together at 8 Hz): appearance on the left lens,
 // stereo structure on the pair, the lidar penalty for a few obstacle hits;
 // one whole frame on two threads (SGBM's), on rendered pairs along the

@@ -1,7 +1,7 @@
-# the Kinect paper's Kinect rig at dusk on a field trail: two Kinect-style RGB-D
+# The Kinect paper's rig at dusk on a field trail: two Kinect-style RGB-D
 # cameras 1.2 m up, yawed 30 degrees out, tilted 45 degrees down. The sun
 # is 4 degrees up and weak: depth survives in shade and where the low sun
-# grazes, and the colour camera runs at high gain (noisier). the Kinect paper's
+# grazes, and the colour camera runs at high gain (noisier). The Kinect paper's
 # tracker steers on the pair: colour, height and normal maps, the cues
 # weighed by how much depth and how much well-exposed colour there is.
 name: kinect_dusk

@@ -1,7 +1,7 @@
 # Rasmussen et al. 2011's whole sensor rig on its park path: the downward fisheye stereo
 # pair (185-degree equidistant lenses, 1.15 m up, 0.2 m apart, 640x480 at
 # 10 Hz), the SICK LMS 291 and the Hokuyo URG-04LX, beside the forward
-# camera the triangle tracker would steer with. the arc tracker
+# camera the triangle tracker would steer with. The arc tracker
 # steers here (tracker.kind: arc): its frames are the left fisheye's
 # pictures, so the forward camera is not rendered.
 name: omni_rig

@@ -39,7 +39,7 @@ set_tests_properties(cli_bad_input PROPERTIES LABELS "integration")
 # count (llvmpipe's LP_NUM_THREADS) and however the tracker thread is timed.
 add_test(NAME determinism_across_threads
          COMMAND ${CMAKE_COMMAND} -DTRAILBED=$<TARGET_FILE:trailbed>
-                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/determinism
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/determinism -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/determinism_across_threads.cmake)
 set_tests_properties(determinism_across_threads PROPERTIES LABELS "integration;scenario" TIMEOUT 600)
 
@@ -100,8 +100,16 @@ add_test(NAME reports_render_in_chromium
                  ${CMAKE_CURRENT_BINARY_DIR}/reports)
 set_tests_properties(reports_render_in_chromium PROPERTIES LABELS "integration" TIMEOUT 600)
 
-# A sweep as a Slurm job array on a single-node Slurm started for the test.
-add_test(NAME sweep_on_slurm
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/suite/test_slurm.sh $<TARGET_FILE:trailbed>
-                 ${CMAKE_CURRENT_BINARY_DIR}/slurm ${PROJECT_SOURCE_DIR})
-set_tests_properties(sweep_on_slurm PROPERTIES LABELS "integration" TIMEOUT 600)
+# A sweep as a Slurm job array on a single-node Slurm started for the test
+# (where slurm-wlm and munge are installed: ./bed deps installs them).
+find_program(TRAIL_SBATCH sbatch)
+find_program(TRAIL_SLURMCTLD slurmctld PATHS /usr/sbin)
+find_program(TRAIL_MUNGED munged PATHS /usr/sbin)
+if(TRAIL_SBATCH AND TRAIL_SLURMCTLD AND TRAIL_MUNGED)
+  add_test(NAME sweep_on_slurm
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/suite/test_slurm.sh $<TARGET_FILE:trailbed>
+                   ${CMAKE_CURRENT_BINARY_DIR}/slurm ${PROJECT_SOURCE_DIR})
+  set_tests_properties(sweep_on_slurm PROPERTIES LABELS "integration" TIMEOUT 600)
+else()
+  message(STATUS "slurm-wlm or munge not installed: the test sweep_on_slurm is not registered")
+endif()

@@ -430,8 +430,8 @@ Mesh Deck() {
 
 Mesh Robot() {
   const int body = MaterialIndex("robot_body"), tyre = MaterialIndex("robot_tyre"), metal = MaterialIndex("robot_metal");
-  // Segway RMP 400: ~1.2 x 0.76 m footprint, 0.27 m wheel radius (DESIGN.md
-  // rig), a mast carrying the cameras.
+  // Segway RMP 400: ~1.2 x 0.76 m footprint, 0.27 m wheel radius (the
+  // papers' robot), a mast carrying the cameras.
   Mesh m = Box({-0.55, -0.26, 0.18}, {0.55, 0.26, 0.5}, body);
   m.Append(Box({-0.5, -0.24, 0.5}, {0.5, 0.24, 0.56}, metal));
   for (double x : {-0.3, 0.3})

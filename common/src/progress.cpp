@@ -48,8 +48,11 @@ std::string Duration(double seconds) {
 
 std::string Bar(double fraction, int width) {
   const int filled = static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * width));
-  return "[" + std::string(static_cast<size_t>(filled), '#') + std::string(static_cast<size_t>(width - filled), '-') +
-         "]";
+  std::string bar(static_cast<size_t>(width) + 2, '-');
+  bar.front() = '[';
+  bar.back() = ']';
+  std::fill(bar.begin() + 1, bar.begin() + 1 + filled, '#');
+  return bar;
 }
 
 }  // namespace trail::common

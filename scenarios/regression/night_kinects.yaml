@@ -13,7 +13,7 @@ kinects:
   - {side: right}
 tracker:
   kind: kinect
-# the Kinect tracker steers, on structure mostly (its weighting gives the
+# The Kinect tracker steers, on structure mostly (its weighting gives the
 # structural cues 0.87 here). Expected of it, with a margin (measured on
 # this build: 53.2 m to the first failure, 301.0 m on its own in all, 13.3
 # interventions per km (4), longest 103.6 m, median overlap 0.714, structure

@@ -9,7 +9,7 @@ kinects:
   - {side: right}
 tracker:
   kind: kinect
-# the Kinect tracker steers, colour and structure about evenly weighed.
+# The Kinect tracker steers, colour and structure about evenly weighed.
 # Expected of it, with a margin (measured on this build: 309.0 m to the
 # first failure, 309.0 m on its own in all, 0.0 interventions per km, median
 # overlap 0.876, structure weight 0.428; on the build before, whose ground's

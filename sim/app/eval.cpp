@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "trail/common/files.hpp"
+#include "trail/common/validation.hpp"
 #include "trail/loop/eval.hpp"
 
 namespace trail::app {
@@ -39,8 +40,14 @@ Command AddEval(CLI::App& app) {
             const bool kinect = o->tracker == "kinect";
             std::printf("trailbed: evaluating the %s tracker on '%s' (frames every %.3g m)\n", kinect ? "Kinect" : "arc",
                         scenario.name.c_str(), options.step_m);
-            const loop::ArcEvalResult r =
-                kinect ? loop::EvaluateKinectTracker(scenario, options) : loop::EvaluateArcTracker(scenario, options);
+            loop::ArcEvalResult r;
+            try {
+              r = kinect ? loop::EvaluateKinectTracker(scenario, options) : loop::EvaluateArcTracker(scenario, options);
+            } catch (const common::InputError& e) {
+              // A scenario the evaluation cannot use: name its file.
+              throw common::InputError((o->scenario.empty() ? std::string("the default scenario") : o->scenario) + ": " +
+                                       e.what());
+            }
             std::printf("%-8s %-22s %7s %8s %10s %8s %8s\n", "section", "cues", "frames", "overlap", "theta deg", "dx m",
                         "w m");
             for (const loop::ArcEvalRow& row : r.rows)

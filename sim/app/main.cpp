@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "commands.hpp"
 #include "trail/common/validation.hpp"
@@ -23,20 +24,25 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
+  // Errors are prefixed with the subcommand that met them.
+  std::string who = "trailbed";
   try {
     for (const Command& c : commands)
-      if (*c.cli) return c.run();
+      if (*c.cli) {
+        who += " " + c.cli->get_name();
+        return c.run();
+      }
   } catch (const trail::common::InputError& e) {
-    std::fprintf(stderr, "trailbed: %s\n", e.what());
+    std::fprintf(stderr, "%s: %s\n", who.c_str(), e.what());
     return 2;
   } catch (const trail::common::ValidationError& e) {
-    std::fprintf(stderr, "trailbed: %s\n", e.what());
+    std::fprintf(stderr, "%s: %s\n", who.c_str(), e.what());
     return 2;
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "trailbed: %s\n", e.what());
+    std::fprintf(stderr, "%s: %s\n", who.c_str(), e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "trailbed: error: %s\n", e.what());
+    std::fprintf(stderr, "%s: error: %s\n", who.c_str(), e.what());
     return 1;
   }
   return 0;

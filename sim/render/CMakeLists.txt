@@ -1,7 +1,8 @@
 # trail::render: the OSMesa renderer (terrain, meshes, sky, shade and shadow
 # maps) and the meshes it draws (assimp). Knows nothing of sensors, physics
 # or the loop.
-add_library(trail_render src/gl_context.cpp src/mesh_layer.cpp src/mesh_library.cpp src/renderer.cpp src/sky.cpp)
+add_library(trail_render src/gl_context.cpp src/ground_textures.cpp src/mesh_layer.cpp src/mesh_library.cpp src/renderer.cpp
+                         src/shaders.cpp src/shadows.cpp src/sky.cpp src/terrain.cpp)
 add_library(trail::render ALIAS trail_render)
 trail_target_defaults(trail_render)
 target_include_directories(trail_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -64,7 +64,7 @@ TEST(Meshes, SizesMatchTheCatalogue) {
 }
 
 TEST(Meshes, BadFilesAreClearErrors) {
-  const fs::path dir = fs::temp_directory_path() / "trailbed_test_meshes";
+  const fs::path dir = fs::path(TRAIL_BINARY_DIR) / "test_out" / "trailbed_test_meshes";
   fs::create_directories(dir);
   auto expect_error = [](const std::string& path, const std::string& part) {
     try {

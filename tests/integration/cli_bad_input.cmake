@@ -1,12 +1,12 @@
-# Bad input at the command line: non-zero exit, a message naming the file and
+# Bad input at the command line: exit status 2, a message naming the file and
 # the key, and nothing left in --out.
 file(REMOVE_RECURSE "${WORK_DIR}")
 file(MAKE_DIRECTORY "${WORK_DIR}")
 
 function(expect_failure name expect_text)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(rc EQUAL 0)
-    message(FATAL_ERROR "${name}: expected a non-zero exit, got 0\n${out}${err}")
+  if(NOT rc EQUAL 2)
+    message(FATAL_ERROR "${name}: expected exit status 2 (bad input), got ${rc}\n${out}${err}")
   endif()
   string(FIND "${err}" "${expect_text}" at)
   if(at EQUAL -1)
@@ -28,7 +28,7 @@ expect_failure(missing_file "scenario file not found" ${TRAILBED} run "${WORK_DI
 file(WRITE "${WORK_DIR}/not_an_image.jpg" "this is text")
 expect_failure(bad_image "cannot decode image" ${TRAILBED} find-trail "${WORK_DIR}/not_an_image.jpg" --json "${WORK_DIR}/out.json")
 expect_failure(bad_option "" ${TRAILBED} run --no-such-option)
-expect_failure(eval_bad_step "eval --step = 0" ${TRAILBED} eval --step 0 --out "${WORK_DIR}/out_eval")
+expect_failure(eval_bad_step "trailbed eval: --step = 0" ${TRAILBED} eval --step 0 --out "${WORK_DIR}/out_eval")
 expect_failure(eval_bad_tracker "--tracker: foo not in {arc,kinect}" ${TRAILBED} eval --tracker foo --out "${WORK_DIR}/out_eval")
 file(WRITE "${WORK_DIR}/one_kinect.yaml" "kinects:\n  - {side: left}\n")
 expect_failure(eval_one_kinect "one_kinect.yaml: eval --tracker kinect: the scenario's kinects list has 1 entries"

@@ -163,8 +163,8 @@ std::vector<std::vector<std::string>> Columns(const fs::path& file, const std::v
 // A recorded run replayed open-loop gives the closed loop's estimates and
 // commands bit for bit: the log holds everything the robot's software saw,
 // the lidars' scans included (the arc tracker weighs their obstacles and
-// its planner avoids them here), also across restarts (the Kinect run is
-// put back every time a footprint corner leaves the tread).
+// its planner avoids them here), also across restarts (the Kinect run meets
+// rocks on the tread and is put back past them).
 TEST(Replay, ARecordedRunReplaysToTheSameEstimatesAndCommands) {
   Scenario tri = DefaultScenario();
   tri.world.sections = {{worlds::SectionType::kField, 40.0, std::nullopt}};
@@ -187,10 +187,19 @@ TEST(Replay, ARecordedRunReplaysToTheSameEstimatesAndCommands) {
   kinect.run.max_time_s = 8;
   kinect.run.record = true;
   kinect.run.overlay_every_s = 0;
+  // Rocks on the tread end segments (the robot runs into them, or is put
+  // back on one): the replay must reset its tracker where the run did.
   kinect.run.mode = RunMode::kRestarts;
-  kinect.run.off_trail_margin_m = 0;
+  kinect.run.max_time_s = 10;
+  for (double at : {3.0, 7.0}) {
+    worlds::ObstacleSpec rock;
+    rock.type = worlds::ObstacleType::kRock;
+    rock.s_m = at;
+    rock.lateral_m = 0;
+    rock.scale = 1.5;
+    kinect.world.obstacles.push_back(rock);
+  }
   kinect.lidars = {SickLms291(), HokuyoUrg04lx()};
-  kinect.planner.avoid_lidar_obstacles = true;
   for (const Scenario& s : {tri, arc, kinect}) {
     const std::string kind(Name(s.tracker_kind));
     const fs::path out = OutDir("replay_" + kind);
@@ -206,21 +215,22 @@ TEST(Replay, ARecordedRunReplaysToTheSameEstimatesAndCommands) {
     ASSERT_GT(closed.size(), 30u) << kind;
     EXPECT_EQ(closed, open) << kind;
     EXPECT_GT(replay.median_overlap, 0.5) << kind;  // scored against the recorded truth
-    if (s.tracker_kind == TrackerKind::kKinect) EXPECT_GE(run.interventions, 2) << "no restarts to replay across";
+    if (s.tracker_kind == TrackerKind::kKinect) {
+      EXPECT_GE(run.interventions, 2) << "no restarts to replay across";
+    }
     if (s.tracker_kind != TrackerKind::kTriangle) {
       // The software got the lidars' scans, and the log kept them.
       EXPECT_TRUE(fs::is_regular_file(out / "log" / "scans_sick.csv")) << kind;
-      EXPECT_GT(std::count(Slurp(out / "log" / "scans_sick.csv").begin(), Slurp(out / "log" / "scans_sick.csv").end(), '\n'),
-                20)
-          << kind;
+      const std::string scans = Slurp(out / "log" / "scans_sick.csv");
+      EXPECT_GT(std::count(scans.begin(), scans.end(), '\n'), 20) << kind;
     }
   }
 }
 
-// the arc tracker steering on its own rig: the omni_rig scenario
+// The arc tracker steering on its own rig: the omni_rig scenario
 // cut to the first 70 m of its park path (bridge included), the tracker
 // calibrated from the bed's fisheye_left.yaml.
-TEST(Loop, Seed001sArcTrackerSteersTheOmniRigAlongThePark) {
+TEST(Loop, TheArcTrackerSteersTheOmniRigAlongThePark) {
   Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/omni_rig.yaml");
   ASSERT_EQ(s.tracker_kind, TrackerKind::kArc);
   s.world.trail.length_m = 80;
@@ -254,24 +264,19 @@ double BlindDistance(const Scenario& s) {
   return trail.length() - s0;
 }
 
-// the Kinect tracker on its own rig: kinect_dusk's pair on 70 m of field
+// The Kinect tracker on its own rig: kinect_dusk's pair on 70 m of field
 // trail at night (starlight and the robot's headlights), where the colour
 // camera sees little and the depth is nearly all there; the tread worn
 // smooth between rough borders (world.trail.border_roughness_m), the
 // structure the tracker's height and normal maps look for. It steers to
 // the end, well past where a robot that did not steer would leave the
 // trail. Not every run goes so well: over the run seeds 1-17 (the world
-// stays kinect_dusk's, seeded at load; the sensors' streams change) it
-// reached the end in 11, the others failing at 6.7-24.2 m (see README).
-// Which seeds fail moves with any change of the image: with the grain read
-// from an atlas of its mip levels instead of array layers (images within
-// 2 of 255) it was 11 of 17 instead of 13, seeds 1, 10, 11 and 16 reaching
-// the end and 3, 7, 12, 13, 14 and 17 no longer; with the near crowns'
-// grain on one plane per triangle, the same eleven; with the ground's grain
-// down to the texel and stones on the tread, 15 (all but 6 and 9, which
-// left the trail at 7.4 and 24.3 m). The test runs seed 2, which reached it
-// on all four builds (so did 4, 5, 8 and 15).
-TEST(Loop, Seed002sKinectTrackerSteersAtNightOnStructure) {
+// stays kinect_dusk's, seeded at load; the sensors' streams change) 15
+// reached the end, seeds 6 and 9 leaving the trail at 7.4 and 24.3 m, and
+// which seeds fail moves with any change of the image. This test runs one
+// of them, seed 2; a population with a threshold replaces it with the
+// population runs (docs/validation.md).
+TEST(Loop, TheKinectTrackerSteersAtNightOnStructure) {
   Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/kinect_dusk.yaml");
   ASSERT_EQ(s.tracker_kind, TrackerKind::kKinect);
   s.seed = 2;
@@ -368,14 +373,14 @@ TEST(Eval, TheArcTrackersTableHasEveryCueSetAndTracksOnAppearance) {
   for (size_t i = 0; i < r.rows.size(); ++i) EXPECT_EQ(again.rows[i].median_overlap, r.rows[i].median_overlap);
 }
 
-// the Kinect tracker offline: its three cue sets on the same frames.
+// The Kinect tracker offline: its three cue sets on the same frames.
 // In the default scenario's sun the Kinects' depth is washed out: colour
 // carries the tracker, structure nothing, and the automatic weighting puts
 // it all on colour. By starlight alone (no headlights) the pictures are
 // black: structure carries it, and the weighting puts it all there. (With
 // headlights colour still tracks best: the weighting, which counts the
 // well-exposed pixels, gives structure 0.87 there and loses ~0.06 of
-// overlap; README.)
+// overlap; docs/validation.md.)
 TEST(Eval, TheKinectTrackersTableWeighsColourInSunAndStructureAtNight) {
   ArcEvalOptions o;
   o.length_m = 8;
@@ -404,7 +409,7 @@ TEST(Eval, TheKinectTrackersTableWeighsColourInSunAndStructureAtNight) {
   // Same scenario, same build: the same table.
   const ArcEvalResult again = EvaluateKinectTracker(DefaultScenario(), o);
   for (size_t i = 0; i < sun.rows.size(); ++i) EXPECT_EQ(again.rows[i].median_overlap, sun.rows[i].median_overlap);
-  // the Kinect tracker takes a pair.
+  // The Kinect tracker takes a pair.
   Scenario one = DefaultScenario();
   one.kinects = {KinectLeft()};
   EXPECT_THROW(EvaluateKinectTracker(one, o), common::InputError);

@@ -358,9 +358,22 @@ TEST(ArcTracker, LidarObstaclesInARegionLowerItsLikelihood) {
   tracker.SetObstacles(rock);
   const double blocked = tracker.Likelihood(truth, Cue::kLab);
   EXPECT_LT(blocked, clear - 0.05);
-  // A hypothesis beside it (to the right) keeps more of its likelihood than
-  // the one straight through it... both lose nothing from the rock's hits
-  // in the grass two metres to the left.
+  // A hypothesis half a metre to the right has part of the rock on its tread
+  // and loses less; one 1.2 m to the right has it beside the tread and loses
+  // nothing.
+  auto loss = [&](const TrailState& x) {
+    tracker.SetObstacles({});
+    const double free = tracker.Likelihood(x, Cue::kLab);
+    tracker.SetObstacles(rock);
+    const double hit = tracker.Likelihood(x, Cue::kLab);
+    EXPECT_GT(free, 0.0) << "a likelihood clamped at zero shows no loss";
+    return free - hit;
+  };
+  const double through = clear - blocked;
+  EXPECT_GT(loss({1.4, 0.0, -0.5, 0.0}), 0.0);
+  EXPECT_LT(loss({1.4, 0.0, -0.5, 0.0}), through);
+  EXPECT_DOUBLE_EQ(loss({1.4, 0.0, -1.2, 0.0}), 0.0);
+  // Nobody loses from the rock's hits in the grass two metres to the left.
   tracker.SetObstacles({{1.5, 2.0}, {2.5, 2.1}});
   EXPECT_DOUBLE_EQ(tracker.Likelihood(truth, Cue::kLab), clear);
   tracker.SetObstacles({});

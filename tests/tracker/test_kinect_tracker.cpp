@@ -1,4 +1,4 @@
-// the Kinect tracker on synthetic RGB-D frames: a height field and
+// The Kinect tracker on synthetic RGB-D frames: a height field and
 // a colour field ray-cast through two calibrated pinhole cameras mounted as
 // on the Kinect paper's robot, so the true trail state is known exactly.
 #include <gtest/gtest.h>
@@ -13,7 +13,7 @@
 namespace trail::tracker {
 namespace {
 
-// the Kinect paper's mounts: 1.2 m up, yawed 30 degrees out, pitched 45 down, a
+// The Kinect paper's mounts: 1.2 m up, yawed 30 degrees out, pitched 45 down, a
 // 57-degree view at 320x240.
 // (The tests' frames are cast at the tracker's processing size, 160x120,
 // except where the sampling down from 320x240 is what is tested.)
@@ -281,47 +281,39 @@ TEST(KinectCues, ColourPeaksAtTheTruthFromTheGroundPlaneWhenSunlightLeavesNoDept
 }
 
 TEST(KinectTracker, FollowsACurvingTrailThroughASequenceWithOdometry) {
-  // A trail of curvature 0.15 in the world; the robot drives along its
-  // centreline at 0.1 m a frame, so in each frame the truth is the same arc
-  // seen from further on: dx = 0, theta = 0 (the robot on it), and the
-  // odometry says how it moved.
+  // A trail of curvature 0.15 bending left from the start; the robot drives
+  // straight on at 0.2 m a frame, so the trail drifts in the robot's frame:
+  // from the robot at (s, 0) the circle (centre (0, 1 / kappa)) lies
+  // sqrt(s^2 + 1 / kappa^2) - 1 / kappa to the left, turned atan(kappa s).
+  // The odometry says how the robot moved; the tracker must follow.
   const double kappa = 0.15;
-  const double step = 0.1;
+  const double step = 0.2;
   KinectTrackerOptions options;
   options.particles = 150;
   KinectTracker tracker(Pair(), options);
   int good = 0;
+  TrailState truth;
   for (int frame = 0; frame < 12; ++frame) {
-    // The world trail: a circle of radius 1/kappa through the start, seen
-    // from the robot's pose on it after frame * step of arc.
     const double s = frame * step;
-    const double a = kappa * s;
-    const Eigen::Vector2d robot(std::sin(a) / kappa, (1 - std::cos(a)) / kappa);
-    const double yaw = a;
-    auto world_of = [&](double x, double y) {
-      return Eigen::Vector2d(robot.x() + std::cos(yaw) * x - std::sin(yaw) * y,
-                             robot.y() + std::sin(yaw) * x + std::cos(yaw) * y);
-    };
     const Eigen::Vector2d centre(0, 1 / kappa);
-    auto on_trail = [&](double x, double y) { return std::abs((world_of(x, y) - centre).norm() - 1 / kappa) <= 0.6; };
-    const Scene scene{[&](double x, double y) {
-                        const Eigen::Vector2d w = world_of(x, y);
-                        return on_trail(x, y) ? 0.0 : 0.025 * ValueNoise(w.x(), w.y(), 0.06, 13);
-                      },
-                      [&](double x, double y) {
-                        const Eigen::Vector2d w = world_of(x, y);
-                        return Grey(w.x(), w.y());
-                      }};
-    const PlanarMotion motion = frame == 0 ? PlanarMotion{}
-                                           : PlanarMotion{std::sin(kappa * step) / kappa,
-                                                          (1 - std::cos(kappa * step)) / kappa, kappa * step};
+    auto on_trail = [&](double x, double y) {
+      return std::abs((Eigen::Vector2d(s + x, y) - centre).norm() - 1 / kappa) <= 0.6;
+    };
+    const Scene scene{[&](double x, double y) { return on_trail(x, y) ? 0.0 : 0.025 * ValueNoise(s + x, y, 0.06, 13); },
+                      [&](double x, double y) { return Grey(s + x, y); }};
+    const PlanarMotion motion = frame == 0 ? PlanarMotion{} : PlanarMotion{step, 0, 0};
     const KinectEstimate e = tracker.Update(Capture(tracker.cameras(), scene), motion);
+    truth = TrailState{1.2, kappa, std::hypot(s, 1 / kappa) - 1 / kappa, std::atan(kappa * s)};
     if (frame < 4) continue;  // settling
-    const TrailState truth{1.2, kappa, 0.0, 0.0};
     EXPECT_TRUE(e.arc.trail) << frame;
     EXPECT_GT(e.weights.structure, 0.4);  // depth nearly everywhere, the grey well exposed: both count
     good += RegionOverlap(tracker.ground_cells(), e.arc.state, truth, options.d_min, options.d_max) > 0.6;
   }
+  // The trail moved in the robot's frame: an estimate left where it started
+  // would overlap the last frame's truth by far less than 0.6.
+  EXPECT_GT(truth.dx, 0.3);
+  EXPECT_GT(truth.theta, 0.3);
+  EXPECT_LT(RegionOverlap(tracker.ground_cells(), TrailState{1.2, kappa, 0, 0}, truth, options.d_min, options.d_max), 0.3);
   EXPECT_GE(good, 7) << "of 8 frames";
 }
 

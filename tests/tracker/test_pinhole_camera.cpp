@@ -9,7 +9,7 @@ namespace trail::tracker {
 namespace {
 
 std::string TempPath(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "trailbed_test_pinhole";
+  const auto dir = std::filesystem::path(TRAIL_BINARY_DIR) / "test_out" / "trailbed_test_pinhole";
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }

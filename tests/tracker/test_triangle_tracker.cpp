@@ -121,12 +121,37 @@ TEST(TrianglePrior, LearnsMeanAndCovarianceFromLabelledTriangles) {
   EXPECT_NEAR(prior.mean[1], 20.0 / 60.0, 0.01);
   EXPECT_GT(prior.covariance(0, 0), 0);
   EXPECT_NO_THROW(prior.Validate());
-  // A tracker sampling from this prior finds the trail where the prior says.
+}
+
+// Two trails in one picture: a faint one where the prior says trails are
+// and a plain one elsewhere. Searching uniformly the tracker takes the plain
+// one; drawing its particles from the prior, the faint one.
+TEST(TrianglePrior, ATrackerSamplingFromThePriorFindsTheTrailWhereThePriorSays) {
+  const Triangle faint{70, 110, 10, 130}, plain{250, 110, 190, 310};
+  const cv::Mat img = TriangleImage(kSize, plain, {70, 110, 150}, {50, 130, 60}, 12, 5);
+  {
+    // The faint trail: a tread colour nearer the border's.
+    cv::Mat tread(img.size(), img.type(), cv::Scalar(55, 124, 80));
+    cv::Mat noise(img.size(), CV_16SC3);
+    cv::randn(noise, 0, 12);
+    cv::Mat noisy;
+    tread.convertTo(noisy, CV_16SC3);
+    noisy += noise;
+    noisy.convertTo(tread, CV_8UC3);
+    tread.copyTo(img, TriangleMask(faint, img.size()));
+  }
+  // Labelled triangles about the faint one (the tracker's 80x60 pixels).
+  std::vector<Triangle> examples;
+  for (int i = 0; i < 50; ++i)
+    examples.push_back({17.5 + 0.5 * (i % 5 - 2), 27.5 + 0.5 * (i % 3 - 1), 2.5 + 0.5 * (i % 7 - 3), 32.5 + 0.5 * (i % 4)});
   TriangleTrackerOptions options;
-  options.prior = prior;
-  const Triangle truth{200, 80, 40, 300};
-  const cv::Mat img = TriangleImage(kSize, truth, {70, 110, 150}, {50, 130, 60}, 12, 5);
-  EXPECT_GE(OverlapWith(TriangleTracker(options).FindInImage(img), truth), 0.8);
+  const TriangleEstimate uniform = TriangleTracker(options).FindInImage(img);
+  options.prior = TrianglePrior::Learn(examples, {80, 60});
+  const TriangleEstimate with_prior = TriangleTracker(options).FindInImage(img);
+  EXPECT_GE(OverlapWith(uniform, plain), 0.6) << "the control: searching uniformly finds the plain trail";
+  EXPECT_LT(OverlapWith(uniform, faint), 0.2);
+  EXPECT_GE(OverlapWith(with_prior, faint), 0.6);
+  EXPECT_LT(OverlapWith(with_prior, plain), 0.2);
 }
 
 TEST(TriangleTrackerOptions, RejectsBadValues) {

@@ -19,33 +19,19 @@
 #include <stdexcept>
 #include <thread>
 
+#include "trail/common/files.hpp"
+#include "trail/common/progress.hpp"
 #include "trail/report/markup.hpp"
 #include "trail/scenario/load.hpp"
 #include "trail/specs/metrics.hpp"
 
 namespace trail::batch {
 namespace fs = std::filesystem;
+using common::Duration;
+using common::ReadFile;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-void WriteAtomically(const fs::path& path, const std::string& text) {
-  if (path.has_parent_path()) fs::create_directories(path.parent_path());
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error(path.string() + ": cannot write");
-  }
-  fs::rename(tmp, path);
-}
 
 // FNV-1a, 64 bits: a digest of a scenario's input files (not a security hash).
 std::uint64_t Digest(const std::vector<std::string>& files) {
@@ -123,17 +109,6 @@ std::string Xml(const std::string& text) { return report::markup::Escape(text); 
 std::string Seconds(double s) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f", s);
-  return buf;
-}
-
-std::string Duration(double s) {
-  if (s < 0) return "--";
-  const long total = std::lround(s);
-  char buf[32];
-  if (total >= 3600)
-    std::snprintf(buf, sizeof buf, "%ldh%02ldm", total / 3600, total / 60 % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%ldm%02lds", total / 60, total % 60);
   return buf;
 }
 
@@ -327,10 +302,7 @@ std::vector<std::string> SuiteFiles(const std::vector<std::string>& inputs) {
 
 std::string ProgressLine(const SuiteProgress& p, int bar_width) {
   const double fraction = p.total > 0 ? static_cast<double>(p.done) / static_cast<double>(p.total) : 1.0;
-  const int filled = static_cast<int>(std::lround(fraction * bar_width));
-  std::string line = bar_width > 0 ? "[" + std::string(static_cast<size_t>(filled), '#') +
-                                         std::string(static_cast<size_t>(bar_width - filled), '-') + "] "
-                                   : "";
+  std::string line = bar_width > 0 ? common::Bar(fraction, bar_width) + " " : std::string();
   char buf[160];
   std::snprintf(buf, sizeof buf, "%zu/%zu  %zu passed, %zu failed, %zu errors, %zu running  elapsed %s  ETA %s", p.done,
                 p.total, p.passed, p.failed, p.errors, p.running, Duration(p.elapsed_s).c_str(),
@@ -354,9 +326,9 @@ void WriteSuiteReports(const std::vector<SuiteCase>& cases, const std::string& o
                                               {"failed", totals["failed"]},
                                               {"errors", totals["error"]}}},
                                   {"wall_time_s", {{"suite", wall_time_s}, {"runs", timing}}}};
-  WriteAtomically(out / "junit.xml", Junit(cases, wall_time_s));
-  WriteAtomically(out / "summary.html", Html(cases, wall_time_s));
-  WriteAtomically(out / "summary.json", summary.dump(2) + "\n");
+  common::WriteFileAtomically(out / "junit.xml", Junit(cases, wall_time_s));
+  common::WriteFileAtomically(out / "summary.html", Html(cases, wall_time_s));
+  common::WriteFileAtomically(out / "summary.json", summary.dump(2) + "\n");
 }
 
 std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function<void(const SuiteProgress&)>& progress) {
@@ -453,7 +425,7 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
       SuiteCase& c = cases[it->index];
       c.wall_time_s = elapsed;
       Finish(c, out / c.name, status, it->timed_out, options.timeout_s);
-      WriteAtomically(out / c.name / "result.json", ToJson(c).dump(2) + "\n");
+      common::WriteFileAtomically(out / c.name / "result.json", ToJson(c).dump(2) + "\n");
       count(c);
       done_weight += c.weight;
       done_wall += elapsed;

@@ -21,7 +21,7 @@ constexpr int kPlaceholderSize = 16;
 GlContext::GlContext() : placeholder_(kPlaceholderSize * kPlaceholderSize * 4) {
   // llvmpipe allocates and frees large buffers every frame; glibc's default
   // trim threshold returns them to the kernel each time and makes rendering
-  // about 3x slower (DESIGN.md, measured facts).
+  // about 3x slower (measured; docs/performance.md).
   // Setting the trim threshold also freezes glibc's adaptive mmap threshold
   // at 128 kB, which would send every frame-sized buffer to mmap/munmap and
   // page-fault it anew: raise that too.

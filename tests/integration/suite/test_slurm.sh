@@ -2,18 +2,17 @@
 # A sweep run as a Slurm job array (tools/slurm_shards.sh, one shard a
 # task) on a single-node Slurm started here — munged, slurmctld and slurmd
 # with a throw-away configuration — and merged: the same sweep.json as a
-# local run. Skipped (exit 77) where Slurm cannot be started (not root, or
-# no slurm-wlm / munge installed).
+# local run. Registered only where slurm-wlm and munge are installed; there
+# a Slurm that does not start is a failure (a broken install, not a skip).
 #   test_slurm.sh TRAILBED WORK_DIR SOURCE_DIR
 set -euo pipefail
 trailbed="$1"
 work="$2"
 source_dir="$3"
 fail() { echo "FAIL: $*" >&2; exit 1; }
-skip() { echo "SKIP: $*"; exit 77; }
-[[ $(id -u) -eq 0 ]] || skip "starting slurmctld and slurmd needs root"
+[[ $(id -u) -eq 0 ]] || fail "starting slurmctld and slurmd needs root"
 for tool in munged slurmctld slurmd sbatch scontrol sinfo; do
-  command -v "$tool" >/dev/null || skip "no $tool (Debian packages slurm-wlm and munge)"
+  command -v "$tool" >/dev/null || fail "no $tool (Debian packages slurm-wlm and munge)"
 done
 rm -rf "$work"
 mkdir -p "$work/state" "$work/spool" "$work/log"
@@ -45,7 +44,7 @@ started_munge=0
 if ! pgrep -x munged >/dev/null; then
   mkdir -p /run/munge
   chown munge:munge /run/munge 2>/dev/null || true
-  munged --force >/dev/null 2>&1 || skip "munged does not start"
+  munged --force >/dev/null 2>&1 || fail "munged does not start"
   started_munge=1
 fi
 stop() {
@@ -56,13 +55,13 @@ stop() {
   [[ $started_munge -eq 1 ]] && pkill -x munged || true
 }
 trap stop EXIT
-slurmctld -f "$SLURM_CONF" || skip "slurmctld does not start"
-slurmd -f "$SLURM_CONF" || skip "slurmd does not start"
+slurmctld -f "$SLURM_CONF" || fail "slurmctld does not start"
+slurmd -f "$SLURM_CONF" || fail "slurmd does not start"
 for _ in $(seq 1 30); do
   sinfo -h -o %T 2>/dev/null | grep -q idle && break
   sleep 1
 done
-sinfo -h -o %T | grep -q idle || skip "the Slurm node did not come up: $(sinfo 2>&1 | tail -1)"
+sinfo -h -o %T | grep -q idle || fail "the Slurm node did not come up: $(sinfo 2>&1 | tail -1)"
 
 cat >"$work/tiny.yaml" <<'YAML'
 world:

@@ -449,7 +449,7 @@ TEST(Renderer, MeshBatchesAndFineTilesAreFreedBehindTheCamera) {
 }
 
 TEST(Renderer, AUsersPropIsDrawn) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_prop_render";
+  const std::filesystem::path dir = std::filesystem::path(TRAIL_BINARY_DIR) / "test_out" / "trailbed_prop_render";
   std::filesystem::create_directories(dir);
   // A 1 m red box, as a user's OBJ with its own material.
   std::ofstream(dir / "box.mtl") << "newmtl red\nKd 0.6 0.05 0.05\n";
@@ -492,7 +492,7 @@ TEST(Renderer, AUsersPropIsDrawn) {
 // interpolated unrelated coordinates, and near bushes and crowns came out
 // in fine stripes (0.29 and 0.31 here).
 TEST(Renderer, AMeshsGrainIsSmoothFromPixelToPixel) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_grain_render";
+  const std::filesystem::path dir = std::filesystem::path(TRAIL_BINARY_DIR) / "test_out" / "trailbed_grain_render";
   std::filesystem::create_directories(dir);
   testing::WriteMarkerObj(dir / "sphere.obj", 1.0, 1.0);
   Scenario sc = RendererScenario();
@@ -566,10 +566,10 @@ double Quantile(std::vector<double> v, double q) {
 // The near tread is as textured as real trails are: the fine and middle
 // parts of its texture (TreadTextureOf) at three places of the default trail
 // lie between the 10th and 90th percentiles of the Freiburg Forest
-// photographs' trails (Valada et al., ISER 2016; read from ../shared, or
-// TRAIL_FREIBURG_DIR; skipped where neither is). Until this test the
-// ground's grain stopped at 2.5 cm and the near tread measured 0.4 % and
-// 1.6 %, the photographs 2.1-4.8 % and 3.2-7.4 %.
+// photographs' trails (Valada et al., ISER 2016; TRAIL_FREIBURG_DIR, by
+// default the dev set in shared/data beside the checkout; skipped where
+// neither is). A ground smooth below 2.5 cm measures 0.4 % and 1.6 % and
+// fails; the photographs span 2.1-4.8 % and 3.2-7.4 %.
 TEST(Renderer, TheNearTreadIsAsTexturedAsRealTrailPhotographs) {
   const char* env = std::getenv("TRAIL_FREIBURG_DIR");
   const std::filesystem::path data =
@@ -635,7 +635,7 @@ void FlattenAndClear(Scenario& sc) {
 }
 
 TEST(Renderer, APoleCastsItsShadowOnTheGround) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_pole";
+  const std::filesystem::path dir = std::filesystem::path(TRAIL_BINARY_DIR) / "test_out" / "trailbed_pole";
   std::filesystem::create_directories(dir);
   // A 2 m-wide, 6 m tall pillar: its shadow is wider than the terrain's
   // vertex spacing at this distance (shade is cast per vertex).
@@ -679,7 +679,7 @@ TEST(Renderer, APoleCastsItsShadowOnTheGround) {
 }
 
 TEST(Renderer, AShadowDarkensByTheSkysShareAndMovesWithTheSun) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_pole2";
+  const std::filesystem::path dir = std::filesystem::path(TRAIL_BINARY_DIR) / "test_out" / "trailbed_pole2";
   std::filesystem::create_directories(dir);
   testing::WriteBoxObj(dir / "pole.obj", 2.0, 2.0, 6.0);
   Scenario sc = RendererScenario();
@@ -739,7 +739,7 @@ TEST(Renderer, AShadowDarkensByTheSkysShareAndMovesWithTheSun) {
 }
 
 TEST(Renderer, AThinPoleCastsASharpShadowMapShadowWithoutAcne) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_thin_pole";
+  const std::filesystem::path dir = std::filesystem::path(TRAIL_BINARY_DIR) / "test_out" / "trailbed_thin_pole";
   std::filesystem::create_directories(dir);
   // A 5 cm square pole, 3 m tall: far thinner than the terrain's 0.25 m
   // vertices, so only the shadow map can show its shadow.

@@ -177,7 +177,7 @@ TEST(Scenario, BadObjectKeysAreNamedWithAllowedValues) {
 }
 
 TEST(Scenario, PropMeshesResolveAgainstTheScenarioFile) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "trailbed_props";
+  const std::filesystem::path dir = std::filesystem::path(TRAIL_BINARY_DIR) / "test_out" / "trailbed_props";
   std::filesystem::create_directories(dir / "meshes");
   std::ofstream(dir / "meshes" / "cairn.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 1\nf 1 2 3\n";
   std::ofstream(dir / "ok.yaml") << "world:\n  props:\n    - {mesh: meshes/cairn.obj, s_m: 20, lateral_m: 2}\n";
@@ -254,7 +254,7 @@ namespace {
 class ScenarioFiles {
  public:
   explicit ScenarioFiles(const std::string& test)
-      : dir_(std::filesystem::temp_directory_path() / ("trailbed_scenario_" + test)) {
+      : dir_(std::filesystem::path(TRAIL_BINARY_DIR) / "test_out" / ("trailbed_scenario_" + test)) {
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_ / "base");
   }

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "trail/sensors/camera.hpp"
+#include "trail/common/validation.hpp"
 #include "trail/sensors/camera_effects.hpp"
 #include "trail/render/renderer.hpp"
 

@@ -229,7 +229,8 @@ TEST(FisheyeRender, TheRobotsChassisIsInTheRearHalf) {
 // SaveFisheyeCalibration, loaded by tracker::FisheyeModel.
 std::pair<tracker::FisheyeModel, tracker::FisheyeModel> CalibratedPair(const FisheyeRigSpec& rig) {
   // Named after the test: tests run in parallel processes.
-  const auto dir = std::filesystem::temp_directory_path();
+  const auto dir = std::filesystem::path(TRAIL_BINARY_DIR) / "test_out";
+  std::filesystem::create_directories(dir);
   const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
   std::array<tracker::FisheyeModel, 2> m;
   for (int side = 0; side < 2; ++side) {
@@ -302,7 +303,7 @@ TEST(FisheyeRender, StereoHeightsShowTheTreadBelowTheGrassBesideIt) {
   }
 }
 
-// the arc tracker on the bed's own fisheye views, calibrated from the
+// The arc tracker on the bed's own fisheye views, calibrated from the
 // files the bed writes: the default world's field trail, the robot weaving
 // 0.25 m about the centreline at 0.075 m a frame (0.75 m/s at 10 Hz) for
 // 9 m, odometry the true motion. Median absolute errors of dx, theta, w

@@ -248,7 +248,7 @@ TEST(Kinect, BadSpecsAreNamed) {
   }
 }
 
-// the Kinect tracker on the bed's own Kinect pair, on the default field
+// The Kinect tracker on the bed's own Kinect pair, on the default field
 // trail (a tread between grass and tufts): frames after the colour cameras'
 // exposure has settled, the tracker calibrated from the files the bed writes.
 class KinectTrackerOnRenderedFrames : public ::testing::Test {
@@ -377,7 +377,7 @@ TEST_F(KinectTrackerOnRenderedFrames, StructureCarriesNothingWhereTheGroundIsBar
 }
 
 TEST_F(KinectTrackerOnRenderedFrames, NormalsPeakOnASmoothTreadBetweenEqualHeightRoughBorders) {
-  // the Kinect paper's favourable case for its normal cue: no trough, no
+  // The Kinect paper's favourable case for its normal cue: no trough, no
   // vegetation, no terrain roughness; beside the tread tussocky ground
   // (trail.border_roughness_m 0.1 m), as high as the tread on average.
   // Starlight and headlights. The terrain grid (0.25 m) carries bumps of

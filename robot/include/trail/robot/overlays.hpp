@@ -24,7 +24,7 @@ cv::Mat DrawOverlay(const cv::Mat& bgr, const cv::Mat& trail_mask,
 cv::Mat DrawArcOverlay(const cv::Mat& bgr, const tracker::FisheyeModel& camera, const tracker::TrailState& truth,
                        const tracker::ArcEstimate& estimate, double d_min, double d_max, const std::string& caption);
 
-/// the Kinect paper's view of one frame: the Kinects' pictures side by side with the
+/// The Kinect paper's view of one frame: the Kinects' pictures side by side with the
 /// estimated (red; thick when reported as trail) and true (yellow) regions
 /// over [d_min, d_max] projected through their calibrations, and under them
 /// the tracker's three vehicle-coordinate maps (mode label, height MAD,

@@ -1,5 +1,5 @@
 #pragma once
-/// the arc tracker on a downward fisheye (III): particles over the
+/// The arc tracker on a downward fisheye (III): particles over the
 /// trail state X = (w, kappa, dx, theta) and a discrete cue (LAB / AB / L,
 /// the characteristic histogrammed, as Rasmussen et al. 2011 describes after its ref.
 /// [14]), predicted by odometry, weighed by the appearance likelihood of the

@@ -1,5 +1,5 @@
 #pragma once
-/// the Kinect tracker on two Kinect-style RGB-D cameras (II): both
+/// The Kinect tracker on two Kinect-style RGB-D cameras (II): both
 /// colour pictures clustered jointly into k-means labels; every pixel put in
 /// the vehicle frame (through its depth, or on the ground plane where depth
 /// is missing, II-C) and rasterised into a 0.1 m grid, each cell holding its
@@ -170,7 +170,7 @@ struct KinectTrackerOptions {
   /// Every region must be seen over this share of its area, or the
   /// hypothesis scores 0 (Rasmussen et al. 2009's minimum visible area). Off by default:
   /// at night 0.6 took one world's run from 26 m to the end of its trail
-  /// and another's from the end to 7 m (see README). In [0, 1].
+  /// and another's from the end to 7 m (docs/trackers.md). In [0, 1].
   double min_visible_fraction{0.0};
   /// The estimate is reported as trail when its likelihood reaches this.
   double confidence_threshold{0.15};

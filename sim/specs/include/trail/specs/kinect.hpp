@@ -55,7 +55,7 @@ struct KinectSpec {
   Eigen::Isometry3d Mount() const;
 };
 
-/// the Kinect paper's pair: left (+y, yawed +30 deg) and right.
+/// The Kinect paper's pair: left (+y, yawed +30 deg) and right.
 KinectSpec KinectLeft();
 
 KinectSpec KinectRight();
