@@ -10,6 +10,12 @@ function(trail_target_defaults target)
   if(TRAIL_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
+  if(TRAIL_UNITY_BUILD)
+    # In a unity batch each source is #included, so GCC takes a class in it
+    # (a pimpl's Impl) that holds a type from the file's anonymous namespace
+    # for a header's: a false alarm there.
+    target_compile_options(${target} PRIVATE -Wno-subobject-linkage)
+  endif()
 endfunction()
 
 # trail_add_test(NAME SOURCES... [LIBS libs...] [LABELS labels...])

@@ -5,10 +5,9 @@ seed: 25
 world:
   sections: [{type: campus, length_m: 320, material: asphalt}]
 light: {sun_azimuth_deg: 240, sun_elevation_deg: 20}
-# Expected of the current trackers, with a margin (measured on this build:
-# 309.0 m to the first failure (the end), 309.0 m on its own in all, 0.0
-# interventions per km, median overlap 0.919; on the build before, whose
-# ground's grain stopped at 2.5 cm: 309.0 m, 309.0 m, 0.0, 0.918).
+# Expected of the current trackers with the suite's margins (docs/batch-runs.md);
+# measured: 309.0 m to the first failure (the end), 309.0 m on its own in all,
+# 0 interventions (0.0 per km), median overlap 0.919.
 expect:
   autonomous_distance_m: {min: 245}
   total_autonomous_distance_m: {min: 280}

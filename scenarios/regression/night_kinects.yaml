@@ -13,15 +13,14 @@ kinects:
   - {side: right}
 tracker:
   kind: kinect
-# The Kinect tracker steers, on structure mostly (its weighting gives the
-# structural cues 0.87 here). Expected of it, with a margin (measured on
-# this build: 53.2 m to the first failure, 301.0 m on its own in all, 13.3
-# interventions per km (4), longest 103.6 m, median overlap 0.714, structure
-# weight 0.875; on the build before, whose ground's grain stopped at 2.5 cm:
-# 26.3 m, 307.0 m, 3.3 (1), longest 280.7 m, 0.719, 0.874; the first failure
-# has moved between 9.5 m and 53 m with the images; the triangle tracker on
-# the forward camera reached the end without a failure, with a median
-# overlap of 0.198, some builds ago).
+# The Kinect tracker steers, on structure mostly.
+# Expected of the current trackers with the suite's margins (docs/batch-runs.md);
+# measured: 53.2 m to the first failure, 301.0 m on its own in all,
+# 4 interventions (13.3 per km), median overlap 0.714, structure
+# weight 0.875.
+# The first failure has moved between 9.5 m and 53 m with the images.
+# (The triangle tracker on the forward camera reaches the end here without a
+# failure, but with its triangle mostly off the tread: overlap ~0.2.)
 expect:
   autonomous_distance_m: {min: 5}
   total_autonomous_distance_m: {min: 283}

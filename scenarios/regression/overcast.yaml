@@ -8,10 +8,9 @@ light:
   sky_model: preetham
   solar_time_h: 14
   cloud_cover: 1.0
-# Expected of the current trackers, with a margin (measured on this build:
-# 181.3 m to the first failure, 303.0 m on its own in all, 9.9 interventions
-# per km, median overlap 0.929; on the build before, whose ground's grain
-# stopped at 2.5 cm: 181.4 m, 303.0 m, 9.9, 0.928).
+# Expected of the current trackers with the suite's margins (docs/batch-runs.md);
+# measured: 181.3 m to the first failure, 303.0 m on its own in all,
+# 3 interventions (9.9 per km), median overlap 0.929.
 expect:
   autonomous_distance_m: {min: 145}
   total_autonomous_distance_m: {min: 280}

@@ -6,10 +6,9 @@ world:
   trail: {sharp_turns_per_km: 0}
   bridge: {length_m: 60}
 light: {sun_azimuth_deg: 250, sun_elevation_deg: 30}
-# Expected of the current trackers, with a margin (measured on this build:
-# 36.2 m to the first failure, 299.0 m on its own in all, 16.7 interventions
-# per km, median overlap 0.906; on the build before, whose ground's grain
-# stopped at 2.5 cm: 38.8 m, 299.0 m, 16.7, 0.906).
+# Expected of the current trackers with the suite's margins (docs/batch-runs.md);
+# measured: 36.2 m to the first failure, 299.0 m on its own in all,
+# 5 interventions (16.7 per km), median overlap 0.906.
 expect:
   autonomous_distance_m: {min: 30}
   total_autonomous_distance_m: {min: 270}

@@ -4,10 +4,9 @@ seed: 22
 world:
   sections: [{type: mixed, length_m: 320, material: gravel}]
 light: {sun_azimuth_deg: 200, sun_elevation_deg: 40}
-# Expected of the current trackers, with a margin (measured on this build:
-# 24.5 m to the first failure, 277.0 m on its own in all, 57.8 interventions
-# per km, median overlap 0.878; on the build before, whose ground's grain
-# stopped at 2.5 cm: 17.4 m, 277.0 m, 57.8, 0.871).
+# Expected of the current trackers with the suite's margins (docs/batch-runs.md);
+# measured: 24.5 m to the first failure, 277.0 m on its own in all,
+# 16 interventions (57.8 per km), median overlap 0.878.
 expect:
   autonomous_distance_m: {min: 15}
   total_autonomous_distance_m: {min: 250}

@@ -10,10 +10,10 @@ kinects:
 tracker:
   kind: kinect
 # The Kinect tracker steers, colour and structure about evenly weighed.
-# Expected of it, with a margin (measured on this build: 309.0 m to the
-# first failure, 309.0 m on its own in all, 0.0 interventions per km, median
-# overlap 0.876, structure weight 0.428; on the build before, whose ground's
-# grain stopped at 2.5 cm: the same but a median overlap of 0.878).
+# Expected of the current trackers with the suite's margins (docs/batch-runs.md);
+# measured: 309.0 m to the first failure (the end), 309.0 m on its own in all,
+# 0 interventions (0.0 per km), median overlap 0.878, structure
+# weight 0.428.
 expect:
   autonomous_distance_m: {min: 245}
   total_autonomous_distance_m: {min: 280}

@@ -10,13 +10,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "trail/common/angles.hpp"
 #include "trail/common/random.hpp"
 #include "trail/worlds/world.hpp"
 
 namespace trail::worlds {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using common::kPi;
 constexpr double kSolidCell = 4.0;  // m, side of the solids' grid cells
 
 // Sizes at scale 1; the asset generator builds its meshes to these.

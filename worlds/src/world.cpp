@@ -1,3 +1,4 @@
+#include "trail/common/angles.hpp"
 #include "trail/worlds/world.hpp"
 
 #include <algorithm>
@@ -15,7 +16,7 @@
 namespace trail::worlds {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using common::kPi;
 
 // The rules of WorldSpec, keys relative to it (the scenario puts "world."
 // in front).

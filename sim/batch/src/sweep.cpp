@@ -17,6 +17,7 @@
 #include "trail/report/markup.hpp"
 #include "trail/scenario/strict_yaml.hpp"
 #include "trail/common/random.hpp"
+#include "trail/common/text.hpp"
 
 namespace trail::batch {
 
@@ -41,12 +42,6 @@ bool IsNumber(const std::string& text, double* value = nullptr) {
   if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v)) return false;
   if (value) *value = v;
   return true;
-}
-
-std::string Number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
 }
 
 // Sets `key` (dotted) to the node `value` in the YAML map `root`.
@@ -84,7 +79,7 @@ void SetKey(YAML::Node root, const std::string& key, const std::string& value) {
   SetNode(root, key, YAML::Load(value));  // a number stays a number, a name a string
 }
 
-std::string Label(const std::string& key) { return key.substr(key.find_last_of('.') + 1); }
+std::string LastKeyPart(const std::string& key) { return key.substr(key.find_last_of('.') + 1); }
 
 }  // namespace
 
@@ -142,7 +137,7 @@ SweepSpec LoadSweep(const std::string& path) {
       if (p["steps"]) sp.steps = Scalar<int>(p["steps"], path, item + ".steps", "an integer");
       if (sp.steps < 2 || sp.steps > 1000)
         throw common::InputError(Where(path, p["steps"] ? p["steps"] : p) + ": key '" + item + ".steps' must be in [2, 1000]");
-      for (int k = 0; k < sp.steps; ++k) sp.values.push_back(Number(sp.lo + (sp.hi - sp.lo) * k / (sp.steps - 1)));
+      for (int k = 0; k < sp.steps; ++k) sp.values.push_back(common::Label(sp.lo + (sp.hi - sp.lo) * k / (sp.steps - 1)));
     } else {
       throw common::InputError(Where(path, p) + ": key '" + item + "' needs values or range");
     }
@@ -173,7 +168,7 @@ std::vector<SweepRun> PlanSweep(const SweepSpec& spec) {
       std::vector<std::string> point;
       for (const SweepParameter& p : spec.parameters) {
         if (p.has_range)
-          point.push_back(Number(rng.Uniform(p.lo, p.hi)));
+          point.push_back(common::Label(rng.Uniform(p.lo, p.hi)));
         else
           point.push_back(p.values[static_cast<size_t>(rng.Bits() % p.values.size())]);
       }
@@ -342,7 +337,7 @@ void WriteSweepReport(const std::vector<SuiteCase>& cases, const std::string& ou
         x = static_cast<double>(std::find(values.begin(), values.end(), p.values[k]) - values.begin());
       std::string label;
       for (size_t j = 0; grid && j < params.size(); ++j)
-        if (j != k) label += (label.empty() ? "" : ", ") + Label(params[j]["key"].get<std::string>()) + "=" + p.values[j];
+        if (j != k) label += (label.empty() ? "" : ", ") + LastKeyPart(params[j]["key"].get<std::string>()) + "=" + p.values[j];
       if (label.empty()) label = grid ? "mean of seeds" : "each point";
       PlotSeries& s = series[label];
       s.label = label;
@@ -396,9 +391,9 @@ void WriteSweepReport(const std::vector<SuiteCase>& cases, const std::string& ou
   for (const auto& row : rows) {
     h << "<tr><td>" << row["point"].get<int>() << "</td>";
     for (const auto& v : row["values"]) h << "<td>" << report::markup::Escape(v.get<std::string>()) << "</td>";
-    auto cell = [&row](const char* k) { return row.contains(k) ? Number(row[k].get<double>()) : std::string("-"); };
+    auto cell = [&row](const char* k) { return row.contains(k) ? common::Label(row[k].get<double>()) : std::string("-"); };
     h << "<td>" << cell("mean") << "</td><td>" << cell("min") << "</td><td>" << cell("max") << "</td><td>";
-    for (const auto& [seed, v] : row["by_seed"].items()) h << "s" << seed << ": " << Number(v.get<double>()) << " ";
+    for (const auto& [seed, v] : row["by_seed"].items()) h << "s" << seed << ": " << common::Label(v.get<double>()) << " ";
     if (row.contains("errors")) h << "(" << row["errors"].size() << " errors)";
     h << "</td></tr>\n";
   }

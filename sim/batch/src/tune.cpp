@@ -16,6 +16,7 @@
 #include "trail/scenario/strict_yaml.hpp"
 #include "trail/report/plot.hpp"
 #include "trail/batch/sweep.hpp"
+#include "trail/common/text.hpp"
 
 namespace trail::batch {
 
@@ -42,15 +43,9 @@ nlopt::algorithm AlgorithmOf(const std::string& name) {
   return nlopt::GN_DIRECT_L;
 }
 
-std::string Number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 // A parameter's value as the scenario gets it.
 std::string ValueText(const TuneParameter& p, double x) {
-  return p.integer ? std::to_string(static_cast<long long>(std::llround(x))) : Number(x);
+  return p.integer ? std::to_string(static_cast<long long>(std::llround(x))) : common::Label(x);
 }
 
 std::string StopReason(nlopt::result r) {
@@ -252,7 +247,7 @@ TuneResult RunTune(const TuneSpec& spec, SuiteOptions suite,
     tuned.push_back(WriteOverrideScenario(scenario, (out / "tuned").string(), s.name + "_tuned", std::nullopt, best,
                                           spec.overrides, spec.file,
                                           "Tuned by `trailbed tune " + spec.file + "`: mean " + objective_name + " " +
-                                              Number(result.best_value) + " (start " + Number(result.history[0].value) +
+                                              common::Label(result.best_value) + " (start " + common::Label(result.history[0].value) +
                                               ")."));
   }
   nlohmann::json history = nlohmann::json::array();
@@ -295,15 +290,15 @@ TuneResult RunTune(const TuneSpec& spec, SuiteOptions suite,
     << "</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
        "td,th{border:1px solid #bbb;padding:3px 8px}</style>\n</head>\n<body>\n<h1>tuning "
     << spec.name << "</h1>\n<p>Mean " << objective_name << " over " << spec.scenarios.size() << " scenarios x "
-    << spec.seeds.size() << " seeds: start " << Number(result.history[0].value) << ", best "
-    << Number(result.best_value) << " after " << result.history.size() << " evaluations (" << spec.algorithm << ", "
+    << spec.seeds.size() << " seeds: start " << common::Label(result.history[0].value) << ", best "
+    << common::Label(result.best_value) << " after " << result.history.size() << " evaluations (" << spec.algorithm << ", "
     << result.stopped_by << ").</p>\n<img src=\"convergence.png\" alt=\"convergence\">\n<table>\n<tr><th>evaluation</th>";
   for (const TuneParameter& p : spec.parameters) h << "<th>" << report::markup::Escape(p.key) << "</th>";
   h << "<th>objective</th></tr>\n";
   for (size_t i = 0; i < result.history.size(); ++i) {
     h << "<tr><td>" << i << "</td>";
-    for (double v : result.history[i].x) h << "<td>" << Number(v) << "</td>";
-    h << "<td>" << Number(result.history[i].value) << "</td></tr>\n";
+    for (double v : result.history[i].x) h << "<td>" << common::Label(v) << "</td>";
+    h << "<td>" << common::Label(result.history[i].value) << "</td></tr>\n";
   }
   h << "</table>\n</body>\n</html>\n";
   common::WriteFileAtomically(out / "tune.html", h.str());

@@ -73,10 +73,10 @@ std::vector<unsigned char> MakePatchNoise() {
 // The ground's fine grain (one period is 1 / kGrainCyclesPerM = 1.6 m, a
 // texel 6.3 mm): six octaves, lattice cells of 20 cm down to a texel, their
 // amplitudes falling by 0.8 an octave, a nearly flat spectrum as a
-// photograph of soil has down to its pixels (earlier builds used the
-// patches' recipe here too, four octaves down to 2.5 cm: the near tread was
-// 7 times smoother than the Freiburg Forest photographs' trails at the
-// finest scale and 3 times at 2-8 pixels; a test compares them). On top, G
+// photograph of soil has down to its pixels (the patches' recipe, four
+// octaves down to 2.5 cm, leaves the near tread 7 times smoother than the
+// Freiburg Forest photographs' trails at the finest scale and 3 times at
+// 2-8 pixels; a test compares them). On top, G
 // (the tread's) holds stones: irregular elongated blobs of 0.5-2.8 cm in
 // radius along their long axis, mostly lighter than the soil,
 // shaded from one side; R (the ground beside the trail, and the meshes'

@@ -6,13 +6,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "trail/common/angles.hpp"
 #include "trail/render/renderer.hpp"
 
 namespace trail::render {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
+using common::kPi;
+using common::kDeg;
 
 // The manual model's colours (per unit of sky intensity 0.45).
 const Eigen::Vector3d kSunBase(1.0, 0.96, 0.88);

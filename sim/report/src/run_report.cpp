@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kMapSide = 1600;
-constexpr double kDeg = 180.0 / std::numbers::pi;
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 using common::Median;
 
@@ -150,11 +150,11 @@ std::vector<SectionAccuracy> AccuracyBySection(const worlds::World& world, const
     Acc& a = by[name];
     a.overlap.push_back(f.overlap);
     a.lateral.push_back(std::abs(f.lateral_m));
-    a.heading.push_back(std::abs(f.heading_error_rad) * kDeg);
+    a.heading.push_back(std::abs(f.heading_error_rad) * kDegPerRad);
     if (arc) {
       const TrailStateValues e = f.estimate.value_or(TrailStateValues{});
       a.dx.push_back(std::abs(e.dx_m - f.trail_dx_m));
-      a.theta.push_back(std::abs(std::remainder(e.theta_rad - f.trail_theta_rad, 2 * std::numbers::pi)) * kDeg);
+      a.theta.push_back(std::abs(std::remainder(e.theta_rad - f.trail_theta_rad, 2 * std::numbers::pi)) * kDegPerRad);
       a.w.push_back(std::abs(e.w_m - f.width_m));
     }
   }

@@ -1,3 +1,4 @@
+#include "trail/common/angles.hpp"
 #include "trail/sensors/fisheye.hpp"
 
 #include <Eigen/Dense>
@@ -13,7 +14,7 @@ namespace trail::sensors {
 using render::ViewRequest;
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using common::kPi;
 
 double Poly(const std::vector<double>& c, double x) {
   double y = 0;

@@ -1,3 +1,4 @@
+#include "trail/common/angles.hpp"
 #include "trail/sensors/kinect.hpp"
 
 #include "noise.hpp"
@@ -15,7 +16,7 @@ namespace trail::sensors {
 using render::ViewRequest;
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using common::kDeg;
 
 using noise::Mix;
 using noise::Unit;

@@ -1,3 +1,4 @@
+#include "trail/common/angles.hpp"
 #include "trail/sensors/lidar.hpp"
 
 #include <algorithm>
@@ -10,7 +11,7 @@
 namespace trail::sensors {
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+using common::kDeg;
 
 Eigen::Isometry3d MountOf(const LidarSpec& s) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();

@@ -1,3 +1,4 @@
+#include "trail/common/angles.hpp"
 #include "trail/specs/kinect.hpp"
 
 #include <cmath>
@@ -7,7 +8,7 @@
 
 namespace trail::specs {
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
+using common::kDeg;
 }  // namespace
 
 void KinectSpec::Validate() const {

@@ -1,3 +1,4 @@
+#include "trail/common/angles.hpp"
 #include "trail/specs/light.hpp"
 
 #include <algorithm>
@@ -8,8 +9,8 @@
 
 namespace trail::specs {
 namespace {
-constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
+using common::kPi;
+using common::kDeg;
 }  // namespace
 
 void LightSpec::Validate() const {

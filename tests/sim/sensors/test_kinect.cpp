@@ -31,7 +31,6 @@ LightSpec Night() {
   return l;
 }
 
-Eigen::Isometry3d VehicleAt(const worlds::World& world, double s) { return testing::VehicleOnTrail(world, s); }
 
 // A Kinect looking straight ahead at 1 m, the exact depth kept.
 KinectSpec Level() {
@@ -78,7 +77,7 @@ TEST_F(KinectWall, APlaneAtAKnownDistanceReadsTrue) {
     const worlds::World world = WallAt(d);
     Renderer renderer(world, Night());
     Kinect kinect(Exact(Level()), 1);
-    const KinectFrame f = kinect.Capture(renderer, VehicleAt(world, 10.0));
+    const KinectFrame f = kinect.Capture(renderer, testing::VehicleOnTrail(world, 10.0));
     // The wall fills the middle of the view (the ground the lower rows).
     double sum = 0;
     int n = 0;
@@ -105,7 +104,7 @@ TEST_F(KinectWall, DepthNoiseFollowsTheModelAtOneTwoAndThreeMetres) {
     double sum = 0, sum2 = 0;
     long n = 0;
     for (int frame = 0; frame < 3; ++frame) {
-      const KinectFrame f = kinect.Capture(renderer, VehicleAt(world, 10.0));
+      const KinectFrame f = kinect.Capture(renderer, testing::VehicleOnTrail(world, 10.0));
       for (int y = 100; y < 240; y += 2)
         for (int x = 100; x < 540; x += 2) {
           const float z = f.depth.at<float>(y, x), zt = f.truth_depth.at<float>(y, x);
@@ -136,7 +135,7 @@ TEST_F(KinectWall, DisparityIsQuantisedSoStepsGrowWithTheSquareOfRange) {
   KinectSpec spec = Exact(Level());
   spec.disparity_step_px = 0.125;
   Kinect kinect(spec, 1);
-  const KinectFrame f = kinect.Capture(renderer, VehicleAt(world, 10.0));
+  const KinectFrame f = kinect.Capture(renderer, testing::VehicleOnTrail(world, 10.0));
   const double fb = spec.intrinsics().fx * spec.baseline_m;
   for (int y = 100; y < 240; y += 7)
     for (int x = 100; x < 540; x += 7) {
@@ -153,7 +152,7 @@ TEST_F(KinectWall, TheProjectorsShadowFallsLeftOfANearObject) {
   Renderer renderer(world, Night());
   const KinectSpec spec = Exact(Level());
   Kinect kinect(spec, 1);
-  const KinectFrame f = kinect.Capture(renderer, VehicleAt(world, 10.0));
+  const KinectFrame f = kinect.Capture(renderer, testing::VehicleOnTrail(world, 10.0));
   const int y = 150;
   // The pole's columns in the exact depth.
   int left = -1, right = -1;
@@ -189,7 +188,7 @@ TEST(Kinect, SunlightWashesOutTheDepth) {
     light.sun_elevation_deg = 50;
     Renderer renderer(world, light);
     Kinect kinect(spec, 2);
-    valid.push_back(kinect.Capture(renderer, VehicleAt(world, 10.0)).valid_fraction);
+    valid.push_back(kinect.Capture(renderer, testing::VehicleOnTrail(world, 10.0)).valid_fraction);
   }
   EXPECT_LT(valid.front(), 0.05) << "full sun";
   EXPECT_GT(valid.back(), 0.95) << "night";
@@ -208,9 +207,9 @@ TEST(Kinect, TheOtherKinectsPatternAddsDropoutsWhereTheyOverlap) {
   left.height = right.height = 480;
   left.effects.full_well_electrons = right.effects.full_well_electrons = 0;
   Kinect a(left, 1), b(right, 2);
-  const KinectFrame alone = a.Capture(renderer, VehicleAt(world, 10.0));
+  const KinectFrame alone = a.Capture(renderer, testing::VehicleOnTrail(world, 10.0));
   Kinect a2(left, 1);
-  const KinectFrame paired = a2.Capture(renderer, VehicleAt(world, 10.0), &b);
+  const KinectFrame paired = a2.Capture(renderer, testing::VehicleOnTrail(world, 10.0), &b);
   // The right part of the left Kinect's view is where the right one's pattern lands.
   auto dropped = [](const KinectFrame& f, int x0, int x1) {
     int lost = 0, all = 0;
@@ -230,8 +229,8 @@ TEST(Kinect, SameSeedSameDepth) {
   const worlds::World world = worlds::World::Generate(Flat());
   Renderer renderer(world, Night());
   Kinect a(KinectLeft(), 3), b(KinectLeft(), 3), c(KinectLeft(), 4);
-  const KinectFrame fa = a.Capture(renderer, VehicleAt(world, 10.0)), fb = b.Capture(renderer, VehicleAt(world, 10.0)),
-                    fc = c.Capture(renderer, VehicleAt(world, 10.0));
+  const KinectFrame fa = a.Capture(renderer, testing::VehicleOnTrail(world, 10.0)), fb = b.Capture(renderer, testing::VehicleOnTrail(world, 10.0)),
+                    fc = c.Capture(renderer, testing::VehicleOnTrail(world, 10.0));
   EXPECT_EQ(cv::norm(fa.depth, fb.depth, cv::NORM_INF), 0.0);
   EXPECT_GT(cv::norm(fa.depth, fc.depth, cv::NORM_L1), 0.0);
 }

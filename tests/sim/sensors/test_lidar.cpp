@@ -28,7 +28,6 @@ using testing::VehicleOnTrail;
 using testing::WriteBoxObj;
 
 worlds::WorldSpec FlatSpec() { return testing::FlatBareSpec(); }
-Eigen::Isometry3d VehicleAt(const worlds::World& world, double s) { return VehicleOnTrail(world, s); }
 
 LidarSpec Exact(LidarSpec s) {
   s.noise_sigma_m = 0;
@@ -116,7 +115,7 @@ TEST_F(LidarGeometry, RangesToABoxAndACylinderMatchAnalyticAndBullet) {
   RayScene scene(world);
   const LidarSpec spec_sick = Exact(SickLms291());
   Lidar sick(spec_sick, 1);
-  const Eigen::Isometry3d X_WV = VehicleAt(world, 5.0);
+  const Eigen::Isometry3d X_WV = testing::VehicleOnTrail(world, 5.0);
   const LaserScan scan = sick.Scan(scene, X_WV, 0.0);
   ASSERT_EQ(static_cast<int>(scan.ranges.size()), 181);
   const Physics physics(world, RobotSpec{}, world.trail().PointAt(1.0), world.trail().HeadingAt(1.0), 200);
@@ -165,7 +164,7 @@ TEST_F(LidarGeometry, NoiseHasTheConfiguredSpreadAndItsOwnStream) {
   s.resolution_m = 0;
   s.beam_divergence_mrad = 0;
   Lidar a(s, 7), b(s, 7), c(s, 8);
-  const Eigen::Isometry3d X_WV = VehicleAt(world, 5.0);
+  const Eigen::Isometry3d X_WV = testing::VehicleOnTrail(world, 5.0);
   double sum = 0, sum2 = 0;
   int n = 0;
   bool differs = false;
@@ -263,8 +262,8 @@ TEST(Lidar, GrassAndBushesReturnHits) {
   std::map<int, Eigen::AlignedBox3f> bounds;
   std::set<worlds::AssetClass> kinds;
   for (double s = 10; s < 110; s += 5) {
-    const LaserScan scan = sick.Scan(scene, VehicleAt(world, s), s);
-    const Eigen::Isometry3d X_WS = VehicleAt(world, s) * sick.mount();
+    const LaserScan scan = sick.Scan(scene, testing::VehicleOnTrail(world, s), s);
+    const Eigen::Isometry3d X_WS = testing::VehicleOnTrail(world, s) * sick.mount();
     for (size_t i = 0; i < scan.ranges.size(); ++i) {
       ++beams;
       if (scan.truth_kind[i] != HitKind::kVegetation) continue;
@@ -331,7 +330,7 @@ TEST_F(LidarGeometry, TheGroundstrikeFilterRemovesAnInclineAndKeepsAnObstacleAtT
   spec.props = {crate};
   const worlds::World flat = worlds::World::Generate(spec);
   RayScene scene(flat);
-  const Eigen::Isometry3d X_WV = VehicleAt(flat, 5.0);
+  const Eigen::Isometry3d X_WV = testing::VehicleOnTrail(flat, 5.0);
   const LaserScan s = sick.Scan(scene, X_WV, 0);
   const LaserScan h = hokuyo.Scan(scene, X_WV, 0);
   const auto line = tracker::FitGroundProfile(Planar(h), hokuyo.mount(), options);

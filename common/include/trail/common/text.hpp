@@ -13,6 +13,10 @@ std::string Exact(double value);
 /// A number as a person reads it in a message: up to 4 significant digits.
 std::string Short(double value);
 
+/// A parameter's value as file names and plot labels carry it: up to 6
+/// significant digits ("%.6g").
+std::string Label(double value);
+
 /// "a, b, c".
 std::string Join(const std::vector<std::string>& items, const std::string& separator = ", ");
 

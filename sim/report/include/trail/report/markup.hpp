@@ -1,5 +1,5 @@
 #pragma once
-// Text for HTML, SVG and XML reports. Private to sim/src.
+// Text for HTML, SVG and XML reports. Used by the report and batch layers.
 
 #include <string>
 
