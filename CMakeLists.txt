@@ -7,10 +7,22 @@ option(TRAIL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TRAIL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # Unity builds: each target's sources compiled in batches of 8, so the heavy
 # headers (OpenCV, Eigen, CLI11, PCL, nlohmann-json) are parsed once a batch,
-# not once a file: a clean build on 2 cores takes about half as long. Every
-# file still compiles on its own (TRAIL_UNITY_BUILD=OFF).
+# not once a file (docs/performance.md has the build times). Every file
+# still compiles on its own (TRAIL_UNITY_BUILD=OFF).
 option(TRAIL_UNITY_BUILD "Compile each target's sources in batches (CMake unity build)" ON)
 set(CMAKE_UNITY_BUILD ${TRAIL_UNITY_BUILD})
+
+# Sanitizers for every target of ours: "address,undefined" or "thread"
+# (`./bed sanitize address|thread` builds and tests with them;
+# docs/reliability.md). A finding stops the program.
+set(TRAIL_SANITIZE "" CACHE STRING "Sanitizers to build with: address,undefined | thread (empty: none)")
+if(TRAIL_SANITIZE)
+  if(NOT TRAIL_SANITIZE MATCHES "^(address|undefined|address,undefined|undefined,address|thread)$")
+    message(FATAL_ERROR "TRAIL_SANITIZE = '${TRAIL_SANITIZE}' is invalid: must be address,undefined or thread")
+  endif()
+  add_compile_options(-fsanitize=${TRAIL_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all -g)
+  add_link_options(-fsanitize=${TRAIL_SANITIZE})
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

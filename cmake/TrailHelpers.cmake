@@ -10,6 +10,11 @@ function(trail_target_defaults target)
   if(TRAIL_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 14)
+    # GCC 12-13 warn falsely on std::string's operator+ once it is inlined
+    # deep enough (GCC bug 105651), which a unity batch makes likely.
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
   if(TRAIL_UNITY_BUILD)
     # In a unity batch each source is #included, so GCC takes a class in it
     # (a pimpl's Impl) that holds a type from the file's anonymous namespace

@@ -3,7 +3,7 @@ include(GoogleTest)
 # One test executable per library, its tests beside the layer they test
 # (tests/ mirrors the source tree); the closed loop and the command line in
 # integration/.
-trail_add_test(test_common SOURCES common/test_common.cpp LIBS trail::common)
+trail_add_test(test_common SOURCES common/test_common.cpp common/test_output.cpp LIBS trail::common)
 
 trail_add_test(test_tracker
   SOURCES tracker/test_appearance.cpp tracker/test_triangle_tracker.cpp tracker/test_arc_tracker.cpp
@@ -64,6 +64,14 @@ add_test(NAME suite_runner
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/suite/test_suite.sh $<TARGET_FILE:trailbed>
                  ${CMAKE_CURRENT_BINARY_DIR}/suite)
 set_tests_properties(suite_runner PROPERTIES LABELS "integration" TIMEOUT 600)
+
+# The bed never deletes or overwrites what it did not make, leaves a whole
+# result or none (Ctrl-C, kill), and refuses crafted or silent-garbage input
+# with exit 2 and the file and line.
+add_test(NAME output_safety
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/output_safety.sh $<TARGET_FILE:trailbed>
+                 ${CMAKE_CURRENT_BINARY_DIR}/output_safety)
+set_tests_properties(output_safety PROPERTIES LABELS "integration" TIMEOUT 600)
 
 # Every scenario file in scenarios/ validates.
 file(GLOB_RECURSE scenario_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)

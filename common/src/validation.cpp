@@ -26,6 +26,12 @@ std::string ValueText(double value) {
   return buf;
 }
 
+bool IsSafeName(const std::string& name) {
+  return !name.empty() && name.size() <= 100 && name[0] != '.' && name[0] != '-' &&
+         name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._+=-") ==
+             std::string::npos;
+}
+
 void Require(bool ok, const std::string& key, double value, const std::string& rule) {
   if (!ok) throw ValidationError(key, ValueText(value), rule);
 }

@@ -7,6 +7,7 @@
 #include "trail/batch/check.hpp"
 #include "trail/common/files.hpp"
 #include "trail/common/validation.hpp"
+#include "trail/render/mesh_library.hpp"
 #include "trail/scenario/load.hpp"
 
 namespace trail::app {
@@ -19,13 +20,23 @@ Command AddCheck(CLI::App& app) {
             int bad = 0;
             for (const std::string& f : *files) {
               try {
-                std::printf("ok: %s (%s)\n", f.c_str(), batch::CheckFile(f).c_str());
+                const std::string what = batch::CheckFile(f);
+                // A prop's mesh is read as a run reads it.
+                if (batch::KindOf(f) == batch::FileKind::kScenario) {
+                  const specs::Scenario s = scenario::LoadScenario(f);
+                  for (size_t i = 0; i < s.world.props.size(); ++i) try {
+                      render::LoadMesh(s.world.props[i].mesh);
+                    } catch (const render::MeshError& e) {
+                      throw common::InputError(f + ": key 'world.props[" + std::to_string(i) + "].mesh': " + e.what());
+                    }
+                }
+                std::printf("ok: %s (%s)\n", f.c_str(), what.c_str());
               } catch (const common::InputError& e) {
-                std::fprintf(stderr, "trailbed: %s\n", e.what());
+                std::fprintf(stderr, "trailbed check: %s\n", e.what());
                 ++bad;
               }
             }
-            if (bad > 0) std::fprintf(stderr, "trailbed: %d of %zu scenario files are bad\n", bad, files->size());
+            if (bad > 0) std::fprintf(stderr, "trailbed check: %d of %zu files are bad\n", bad, files->size());
             return bad > 0 ? 2 : 0;
           }};
 }

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "trail/common/files.hpp"
+#include "trail/common/output.hpp"
 #include "trail/common/validation.hpp"
 #include "trail/loop/eval.hpp"
 
@@ -37,6 +38,7 @@ Command AddEval(CLI::App& app) {
             options.table1_setting = !o->scenario_ranges;
             options.Validate();
             const std::filesystem::path out = OutputDir(o->out, scenario.name, "eval");
+            common::OutputFolder folder(out, "eval");
             const bool kinect = o->tracker == "kinect";
             std::printf("trailbed: evaluating the %s tracker on '%s' (frames every %.3g m)\n", kinect ? "Kinect" : "arc",
                         scenario.name.c_str(), options.step_m);
@@ -53,7 +55,8 @@ Command AddEval(CLI::App& app) {
             for (const loop::ArcEvalRow& row : r.rows)
               std::printf("%-8s %-22s %7d %8.3f %10.2f %8.3f %8.3f\n", row.section.c_str(), row.cues.c_str(), row.frames,
                           row.median_overlap, row.median_theta_error_deg, row.median_dx_error_m, row.median_w_error_m);
-            common::WriteFileAtomically(out / "eval.json", loop::EvalJson(r, scenario.name, o->tracker, options));
+            common::WriteFileAtomically(folder.path() / "eval.json", loop::EvalJson(r, scenario.name, o->tracker, options));
+            folder.Commit();
             std::printf("%d frames over %.1f m in %.1f s; table: %s\n", r.frames, r.evaluated_m, r.wall_time_s,
                         (out / "eval.json").string().c_str());
             return 0;

@@ -2,10 +2,12 @@
 // subcommands; each is in a file of its own beside this one.
 
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <string>
 
 #include "commands.hpp"
+#include "trail/common/output.hpp"
 #include "trail/common/validation.hpp"
 
 int main(int argc, char** argv) {
@@ -24,6 +26,7 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
+  trail::common::InstallInterruptHandlers();
   // Errors are prefixed with the subcommand that met them.
   std::string who = "trailbed";
   try {
@@ -32,6 +35,10 @@ int main(int argc, char** argv) {
         who += " " + c.cli->get_name();
         return c.run();
       }
+  } catch (const trail::common::Interrupted& e) {
+    // Partial output is gone by now (the output folders' destructors).
+    std::fprintf(stderr, "%s: interrupted (%s); unfinished output removed\n", who.c_str(), strsignal(e.signal()));
+    return 128 + e.signal();
   } catch (const trail::common::InputError& e) {
     std::fprintf(stderr, "%s: %s\n", who.c_str(), e.what());
     return 2;

@@ -2,9 +2,11 @@
 
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
 #include "trail/common/files.hpp"
+#include "trail/common/output.hpp"
 #include "trail/loop/photographs.hpp"
 
 namespace trail::app {
@@ -52,7 +54,13 @@ Command AddEvalImages(CLI::App& app) {
   cli->add_option("--overlays", o->photo.overlay_dir, "Write overlay PNGs into this directory");
   AddPhotoOptions(cli, o->photo);
   return {cli, [o] {
-            const loop::PhotoEvaluation r = loop::EvaluatePhotographs(o->images, o->masks, o->photo);
+            std::optional<common::OutputFolder> overlays;
+            loop::PhotoOptions photo = o->photo;
+            if (!photo.overlay_dir.empty()) {
+              overlays.emplace(photo.overlay_dir, "eval-images");
+              photo.overlay_dir = overlays->path().string();
+            }
+            const loop::PhotoEvaluation r = loop::EvaluatePhotographs(o->images, o->masks, photo);
             for (const loop::PhotoEstimate& e : r.images) {
               if (e.overlap)
                 std::printf("%-24s overlap %.3f  %-3s L=%.3f trail=%s\n", e.file.c_str(), *e.overlap, e.cue.c_str(),
@@ -66,6 +74,7 @@ Command AddEvalImages(CLI::App& app) {
             std::printf("trail reported on %d of %d trail images; 'no trail' on %d of %d images without trail\n",
                         r.trail_reported, r.trail_images, r.no_trail_correct, r.no_trail_images);
             if (!o->json.empty()) common::WriteFileAtomically(o->json, loop::PhotoJson(r));
+            if (overlays) overlays->Commit();
             return 0;
           }};
 }

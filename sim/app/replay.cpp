@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "trail/common/output.hpp"
 #include "trail/loop/replay.hpp"
 #include "trail/scenario/load.hpp"
 
@@ -27,7 +28,9 @@ Command AddReplay(CLI::App& app) {
             if (!o->scenario.empty()) scenario = scenario::LoadScenario(o->scenario);
             else scenario.tracker_kind = loop::LogTracker(o->log);
             const std::string out = o->out.empty() ? (std::filesystem::path(o->log) / "replay").string() : o->out;
-            const loop::ReplayResult r = loop::ReplayLog(o->log, scenario, out);
+            common::OutputFolder folder(out, "replay");
+            const loop::ReplayResult r = loop::ReplayLog(o->log, scenario, folder.path().string());
+            folder.Commit();
             std::printf("replayed %d frames with the %s tracker: trail reported on %d, %.2f ms a frame\n", r.frames,
                         std::string(specs::Name(scenario.tracker_kind)).c_str(), r.reported,
                         1000 * r.tracker_s_per_frame);

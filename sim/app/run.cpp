@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "trail/common/output.hpp"
 #include "trail/common/progress.hpp"
 #include "trail/loop/closed_loop.hpp"
 
@@ -30,7 +31,8 @@ Command AddRun(CLI::App& app) {
             std::fflush(stdout);
             common::ProgressPrinter printer;
             const auto start = std::chrono::steady_clock::now();
-            const loop::RunResult r = loop::RunScenario(scenario, out, [&](const loop::RunProgress& p) {
+            common::OutputFolder folder(out, "run");
+            const loop::RunResult r = loop::RunScenario(scenario, folder.path().string(), [&](const loop::RunProgress& p) {
               const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
               const double f = p.fraction();
               char line[200];
@@ -40,6 +42,7 @@ Command AddRun(CLI::App& app) {
               printer.Update(line);
             });
             printer.Done();
+            folder.Commit();
             std::printf("autonomous distance: %.1f m (stopped by %s after %.1f s simulated)\n", r.autonomous_distance_m,
                         std::string(specs::Name(r.failure_reason)).c_str(), r.sim_time_s);
             if (scenario.run.mode != specs::RunMode::kUntilFailure)

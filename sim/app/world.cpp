@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "trail/common/files.hpp"
+#include "trail/common/output.hpp"
 #include "trail/report/world_map.hpp"
 #include "trail/sensors/snapshot.hpp"
 
@@ -35,8 +36,10 @@ Command AddWorld(CLI::App& app) {
   return {cli, [o] {
             const specs::Scenario scenario = ScenarioAt(o->scenario);
             const std::string out = OutputDir(o->out, scenario.name, "world");
+            common::OutputFolder folder(out, "world");
             const worlds::World world = worlds::World::Generate(scenario.world);
-            report::WriteWorldReport(world, out);
+            report::WriteWorldReport(world, folder.path().string());
+            folder.Commit();
             std::printf("world of '%s': %.0f m of trail in %zu sections (hash %llu)\n", scenario.name.c_str(),
                         world.trail().length(), world.sections().size(), static_cast<unsigned long long>(world.Hash()));
             std::printf("map: %s\nstatistics: %s\n", (fs::path(out) / "map.png").string().c_str(),
@@ -87,17 +90,9 @@ Command AddRender(CLI::App& app) {
             const worlds::World world = worlds::World::Generate(scenario.world);
             sensors::StandingPose(world, o->s, o->lateral);  // checks --at first
             const fs::path out = OutputDir(o->out, scenario.name, "render");
-            // Written into a temporary folder, renamed into place when complete.
-            const fs::path tmp = out.string() + ".tmp";
-            fs::remove_all(tmp);
-            try {
-              sensors::WriteSensorSnapshot(world, scenario, o->s, o->lateral, tmp.string());
-            } catch (...) {
-              fs::remove_all(tmp);
-              throw;
-            }
-            fs::remove_all(out);
-            fs::rename(tmp, out);
+            common::OutputFolder folder(out, "render");
+            sensors::WriteSensorSnapshot(world, scenario, o->s, o->lateral, folder.path().string());
+            folder.Commit();
             std::printf("sensors at s = %.1f m -> %s\n", o->s, out.string().c_str());
             return 0;
           }};

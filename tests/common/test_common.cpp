@@ -83,7 +83,9 @@ TEST(Files, AFileIsWrittenWholeAndReadBack) {
   const fs::path file = dir / "sub" / "a.txt";
   WriteFileAtomically(file, "one\ntwo\n");
   EXPECT_EQ(ReadFile(file), "one\ntwo\n");
-  EXPECT_FALSE(fs::exists(file.string() + ".tmp"));
+  size_t files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir / "sub")) ++files;
+  EXPECT_EQ(files, 1u);  // no temporary file beside it
   EXPECT_THROW(ReadFile(dir / "missing.txt"), std::runtime_error);
   // A folder cannot be written as a file; nothing is left behind.
   EXPECT_THROW(WriteFileAtomically(dir / "sub", "x"), std::exception);

@@ -68,9 +68,14 @@ void TriangleTrackerOptions::Validate() const {
       processing_size.height > 4096)
     Fail("processing_size", processing_size.width, "at least 8 x 6 and at most 4096 x 4096");
   if (particles < 1 || particles > 100000) Fail("particles", particles, "in [1, 100000]");
-  if (iterations_per_generation < 1) Fail("iterations_per_generation", iterations_per_generation, ">= 1");
-  if (single_image_iterations < 1) Fail("single_image_iterations", single_image_iterations, ">= 1");
-  if (sequence_iterations < 1) Fail("sequence_iterations", sequence_iterations, ">= 1");
+  // The iteration counts bound a frame's work (particles x iterations x
+  // pixels); the limits are 100x the paper's values.
+  if (iterations_per_generation < 1 || iterations_per_generation > 1000)
+    Fail("iterations_per_generation", iterations_per_generation, "in [1, 1000]");
+  if (single_image_iterations < 1 || single_image_iterations > 10000)
+    Fail("single_image_iterations", single_image_iterations, "in [1, 10000]");
+  if (sequence_iterations < 1 || sequence_iterations > 1000)
+    Fail("sequence_iterations", sequence_iterations, "in [1, 1000]");
   if (!(confidence_threshold >= 0 && confidence_threshold <= 1))
     Fail("confidence_threshold", confidence_threshold, "in [0, 1]");
   if (!(weight_exponent > 0 && weight_exponent <= 100))

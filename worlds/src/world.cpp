@@ -799,8 +799,18 @@ std::optional<std::pair<double, double>> BridgeSpan(const WorldSpec& spec, const
 }
 }  // namespace
 
-World World::Generate(const WorldSpec& spec) {
-  spec.Validate();
+namespace {
+
+// The trail and what shapes it, before any ground is made.
+struct TrailPlan {
+  std::vector<SectionRun> sections;
+  std::optional<std::pair<double, double>> span;
+  std::vector<StraightZone> zones;
+  std::vector<SharpTurn> turns;
+  Trail trail;
+};
+
+TrailPlan PlanTrail(const WorldSpec& spec) {
   // Sections depend only on the trail's length, so they come first: the
   // bridge they hold keeps the trail straight under its deck.
   common::Rng section_rng(common::StreamSeed(spec.seed, "sections"));
@@ -824,6 +834,52 @@ World World::Generate(const WorldSpec& spec) {
   common::Rng trail_rng(common::StreamSeed(spec.seed, "trail"));
   Trail trail = MakeTrail(spec.trail, trail_rng, zones, turns);
   if (span) trail.SetStraightWidth(span->first, span->second, spec.bridge.width_m);
+  return {std::move(sections), span, std::move(zones), std::move(turns), std::move(trail)};
+}
+
+// The ground's grid: the trail's bounding box plus the margin.
+long long CellsFor(const TerrainSpec& spec, const Trail& trail) {
+  Eigen::Vector2d lo = trail.points().front(), hi = lo;
+  for (const auto& p : trail.points()) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double nx = std::ceil((hi.x() - lo.x() + 2 * spec.margin_m) / spec.cell_size_m) + 1;
+  const double ny = std::ceil((hi.y() - lo.y() + 2 * spec.margin_m) / spec.cell_size_m) + 1;
+  return static_cast<long long>(nx * ny);
+}
+
+void RequireBoundedTerrain(const WorldSpec& spec, const Trail& trail) {
+  const long long cells = CellsFor(spec.terrain, trail);
+  if (cells > kMaxTerrainCells)
+    throw common::ValidationError(
+        "trail.length_m", common::ValueText(spec.trail.length_m),
+        "makes a ground grid of " + std::to_string(cells / 1000000) + " million cells (the trail's bounding box plus " +
+            "terrain.margin_m at terrain.cell_size_m); at most " + std::to_string(kMaxTerrainCells / 1000000) +
+            " million fit the memory a run may use: shorten the trail, or raise terrain.cell_size_m");
+}
+
+}  // namespace
+
+long long World::TerrainCells(const WorldSpec& spec) {
+  spec.Validate();
+  return CellsFor(spec.terrain, PlanTrail(spec).trail);
+}
+
+void World::RequireBoundedSize(const WorldSpec& spec) {
+  spec.Validate();
+  RequireBoundedTerrain(spec, PlanTrail(spec).trail);
+}
+
+World World::Generate(const WorldSpec& spec) {
+  spec.Validate();
+  TrailPlan plan = PlanTrail(spec);
+  RequireBoundedTerrain(spec, plan.trail);
+  std::vector<SectionRun> sections = std::move(plan.sections);
+  const auto span = plan.span;
+  std::vector<StraightZone> zones = std::move(plan.zones);
+  std::vector<SharpTurn> turns = std::move(plan.turns);
+  Trail trail = std::move(plan.trail);
   Heightfield terrain = MakeTerrain(spec.terrain, trail, common::StreamSeed(spec.seed, "terrain"));
   ShapeAlongTrail(spec.terrain, trail, common::StreamSeed(spec.seed, "shape"), terrain);
   // The tread is worn a few centimetres into the ground; the trough's sides

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "trail/batch/sweep.hpp"
+#include "trail/common/output.hpp"
 #include "trail/batch/tune.hpp"
 #include "trail/scenario/load.hpp"
 
@@ -31,10 +32,10 @@ std::string CheckFile(const std::string& path) {
            (s.files.size() > 1 ? ", with " + std::to_string(s.files.size() - 1) + " included" : std::string());
   }
   // Every scenario it generates, written and read in a scratch folder.
-  const fs::path scratch = fs::temp_directory_path() / ("trailbed_check_" + std::to_string(getpid()));
-  fs::remove_all(scratch);
+  const common::ScratchFolder folder("check");
+  const fs::path scratch = folder.path();
   size_t n = 0;
-  try {
+  {
     if (kind == FileKind::kSweep) {
       const SweepSpec spec = LoadSweep(path);
       n = WriteSweepScenarios(spec, PlanSweep(spec), scratch.string()).size();
@@ -46,11 +47,7 @@ std::string CheckFile(const std::string& path) {
         WriteOverrideScenario(s, scratch.string(), "start_" + std::to_string(n++), std::nullopt, keys, spec.overrides,
                               path, "a check of " + path);
     }
-  } catch (...) {
-    fs::remove_all(scratch);
-    throw;
   }
-  fs::remove_all(scratch);
   return std::string(kind == FileKind::kSweep ? "sweep" : "tuning") + " of " + std::to_string(n) + " scenarios";
 }
 

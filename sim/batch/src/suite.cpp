@@ -20,7 +20,9 @@
 #include <thread>
 
 #include "trail/common/files.hpp"
+#include "trail/common/output.hpp"
 #include "trail/common/progress.hpp"
+#include "trail/common/validation.hpp"
 #include "trail/report/markup.hpp"
 #include "trail/scenario/load.hpp"
 #include "trail/specs/metrics.hpp"
@@ -34,8 +36,7 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 // FNV-1a, 64 bits: a digest of a scenario's input files (not a security hash).
-std::uint64_t Digest(const std::vector<std::string>& files) {
-  std::uint64_t h = 1469598103934665603ull;
+std::uint64_t Digest(const std::vector<std::string>& files, std::uint64_t h = 1469598103934665603ull) {
   for (const std::string& f : files)
     for (unsigned char c : f + '\0' + ReadFile(f) + '\0') h = (h ^ c) * 1099511628211ull;
   return h;
@@ -87,6 +88,27 @@ SuiteCase FromJson(const nlohmann::json& j) {
   c.wall_time_s = j.at("wall_time_s").get<double>();
   c.weight = j.at("weight").get<double>();
   return c;
+}
+
+// A JSON file the bed wrote; anything else is bad input naming the file.
+nlohmann::json Json(const fs::path& file) {
+  try {
+    return nlohmann::json::parse(ReadFile(file));
+  } catch (const nlohmann::json::exception& e) {
+    throw common::InputError(file.string() + ": not valid JSON (" + e.what() + ")");
+  }
+}
+
+SuiteCase ResultAt(const fs::path& file) {
+  try {
+    return FromJson(Json(file));
+  } catch (const nlohmann::json::exception& e) {
+    throw common::InputError(file.string() + ": not a suite's result (" + e.what() + ")");
+  } catch (const common::InputError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw common::InputError(file.string() + ": " + e.what());
+  }
 }
 
 // What a case's outcome is, for summary.json: only what the run determines
@@ -193,12 +215,15 @@ struct Running {
   bool timed_out{false};
 };
 
+// Where a run's output goes while it runs (a file of the suite's own beside
+// the run's folder); moved into the folder when the run is over.
+fs::path LogWhileRunning(const fs::path& dir) { return dir.parent_path() / ("." + dir.filename().string() + ".log"); }
+
 // Starts `trailbed run FILE --out DIR` in its own process group, its output
-// into DIR/log.txt.
+// into LogWhileRunning(DIR). The run replaces DIR as a whole when it
+// finishes (common::OutputFolder), so a result from before stays until then.
 pid_t Launch(const std::string& trailbed, const std::string& file, const fs::path& dir) {
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string log = (dir / "log.txt").string();
+  const std::string log = LogWhileRunning(dir).string();
   const std::string out = dir.string();
   const pid_t parent = getpid();
   const pid_t pid = fork();
@@ -224,12 +249,19 @@ pid_t Launch(const std::string& trailbed, const std::string& file, const fs::pat
   return pid;
 }
 
-// The case's outcome from how its process ended and what it left.
+// The case's outcome from how its process ended and what it left; its
+// folder then holds the run's output (or, for an error, nothing of it),
+// log.txt and result.json.
 void Finish(SuiteCase& c, const fs::path& dir, int wait_status, bool timed_out, double timeout_s) {
-  c.log_tail = Tail(ReadFile(dir / "log.txt"), 40);
+  const fs::path log = LogWhileRunning(dir);
+  const std::string log_text = fs::is_regular_file(log) ? ReadFile(log) : std::string();
+  c.log_tail = Tail(log_text, 40);
   const fs::path report = dir / "report.json";
   const bool exited = WIFEXITED(wait_status);
   const int code = exited ? WEXITSTATUS(wait_status) : -1;
+  // A run that exits 0 or 3 has just replaced its folder with a complete one.
+  const bool complete = exited && (code == 0 || code == 3) && common::OutputCommand(dir) == "run" &&
+                        fs::is_regular_file(report);
   if (timed_out) {
     c.status = SuiteStatus::kError;
     c.message = "time limit: killed after " + Duration(timeout_s) + " of wall time";
@@ -237,7 +269,7 @@ void Finish(SuiteCase& c, const fs::path& dir, int wait_status, bool timed_out, 
     const int sig = WTERMSIG(wait_status);
     c.status = SuiteStatus::kError;
     c.message = std::string("crashed: killed by signal ") + std::to_string(sig) + " (" + strsignal(sig) + ")";
-  } else if ((code == 0 || code == 3) && fs::is_regular_file(report)) {
+  } else if (complete) {
     c.report_json = ReadFile(report);
     const nlohmann::json r = nlohmann::json::parse(c.report_json);
     c.status = r.value("passed", true) ? SuiteStatus::kPassed : SuiteStatus::kFailed;
@@ -252,9 +284,30 @@ void Finish(SuiteCase& c, const fs::path& dir, int wait_status, bool timed_out, 
     last = last.substr(last.find_last_of('\n') == std::string::npos ? 0 : last.find_last_of('\n') + 1);
     c.message = "exit code " + std::to_string(code) + (last.empty() ? "" : ": " + last);
   }
-  if (c.status != SuiteStatus::kError) return;
-  // An error leaves no report behind that could be taken for a result.
-  fs::remove(report);
+  if (c.status != SuiteStatus::kError) {
+    common::WriteFileAtomically(dir / "log.txt", log_text);
+  } else {
+    // An error leaves no report behind that could be taken for a result:
+    // the folder (an earlier result, if any) is replaced by the error's.
+    common::OutputFolder folder(dir, "run");
+    common::WriteFileAtomically(folder.path() / "log.txt", log_text);
+    folder.Commit();
+  }
+  common::WriteFileAtomically(dir / "result.json", ToJson(c).dump(2) + "\n");
+  std::error_code ignored;
+  fs::remove(log, ignored);
+}
+
+// Runs still going when the suite is interrupted: asked to stop (each
+// removes its unfinished output), waited for, their logs removed.
+void StopAll(const std::vector<Running>& running, const fs::path& out, const std::vector<SuiteCase>& cases) {
+  for (const Running& r : running) kill(-r.pid, SIGTERM);
+  for (const Running& r : running) {
+    int status = 0;
+    waitpid(r.pid, &status, 0);
+    std::error_code ignored;
+    fs::remove(LogWhileRunning(out / cases[r.index].name), ignored);
+  }
 }
 
 }  // namespace
@@ -340,6 +393,9 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
   const auto start = Clock::now();
   const std::vector<std::string> all = SuiteFiles(options.inputs);
   const fs::path out(options.out_dir);
+  common::RequireReplaceable(out, options.command);
+  // The build is part of every result's inputs.
+  const std::uint64_t build = Digest({fs::canonical(options.trailbed).string()});
 
   // Every scenario of this shard is read first: a bad file stops the suite
   // before anything runs.
@@ -355,12 +411,17 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
     SuiteCase c;
     c.name = s.name;
     c.file = all[i];
-    c.input_digest = Digest(s.files);
+    std::vector<std::string> read = s.files;
+    for (const auto& prop : s.world.props) read.push_back(prop.mesh);
+    c.input_digest = Digest(read, build);
     c.weight = std::max(1.0, s.world.trail.length_m);
     cases.push_back(c);
   }
 
-  // What an earlier suite finished (and its inputs have not changed since) is kept.
+  common::ClaimOutput(out, options.command);
+  // What an earlier suite finished (and its inputs have not changed since)
+  // is kept, when its folder is complete: the run's report for a pass or a
+  // failure, the suite's own record for an error.
   std::vector<size_t> queue;
   SuiteProgress p;
   p.total = cases.size();
@@ -376,7 +437,12 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
     if (!options.rerun && fs::is_regular_file(result)) {
       try {
         const SuiteCase earlier = FromJson(nlohmann::json::parse(ReadFile(result)));
-        if (earlier.input_digest == cases[i].input_digest && earlier.file == cases[i].file) {
+        const fs::path dir = out / cases[i].name;
+        const bool complete = common::OutputCommand(dir) == "run" &&
+                              (earlier.status == SuiteStatus::kError ||
+                               (fs::is_regular_file(dir / "report.json") &&
+                                nlohmann::json::parse(ReadFile(dir / "report.json")).is_object()));
+        if (complete && earlier.input_digest == cases[i].input_digest && earlier.file == cases[i].file) {
           cases[i] = earlier;
           count(earlier);
           continue;
@@ -404,6 +470,10 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
 
   auto last_report = Clock::now() - std::chrono::seconds(10);
   while (next < queue.size() || !running.empty()) {
+    if (const int signal = common::InterruptSignal()) {
+      StopAll(running, out, cases);
+      throw common::Interrupted(signal);
+    }
     while (next < queue.size() && static_cast<int>(running.size()) < options.jobs) {
       const size_t i = queue[next++];
       running.push_back({i, Launch(options.trailbed, cases[i].file, out / cases[i].name), Clock::now()});
@@ -425,7 +495,6 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
       SuiteCase& c = cases[it->index];
       c.wall_time_s = elapsed;
       Finish(c, out / c.name, status, it->timed_out, options.timeout_s);
-      common::WriteFileAtomically(out / c.name / "result.json", ToJson(c).dump(2) + "\n");
       count(c);
       done_weight += c.weight;
       done_wall += elapsed;
@@ -450,6 +519,7 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
 }
 
 std::vector<SuiteCase> MergeSuites(const std::vector<std::string>& shard_dirs, const std::string& out_dir) {
+  common::ClaimOutput(out_dir, "suite");
   std::vector<SuiteCase> cases;
   std::set<std::string> seen;
   double wall = 0;
@@ -457,21 +527,26 @@ std::vector<SuiteCase> MergeSuites(const std::vector<std::string>& shard_dirs, c
     const fs::path summary = fs::path(dir) / "summary.json";
     if (!fs::is_regular_file(summary))
       throw std::invalid_argument(dir + ": no summary.json (not a suite's output folder, or the suite did not finish)");
-    const nlohmann::json j = nlohmann::json::parse(ReadFile(summary));
+    const nlohmann::json j = Json(summary);
+    if (!j.is_object() || !j.contains("cases") || !j["cases"].is_array() || !j.contains("wall_time_s"))
+      throw common::InputError(summary.string() + ": not a suite's summary (no cases or wall_time_s)");
     wall = std::max(wall, j["wall_time_s"]["suite"].get<double>());
     for (const auto& o : j["cases"]) {
       const std::string name = o["name"].get<std::string>();
       if (!seen.insert(name).second)
         throw std::invalid_argument(dir + ": scenario '" + name + "' is in two of the merged folders");
+      if (!common::IsSafeName(name))
+        throw common::InputError(summary.string() + ": scenario name '" + name + "' is invalid: " + common::kSafeNameRule);
       const fs::path result = fs::path(dir) / name / "result.json";
-      if (!fs::is_regular_file(result)) throw std::invalid_argument(result.string() + ": missing");
-      cases.push_back(FromJson(nlohmann::json::parse(ReadFile(result))));
+      if (!fs::is_regular_file(result)) throw common::InputError(result.string() + ": missing");
+      cases.push_back(ResultAt(result));
       // The run's folder goes along, so that the merged summary's links work.
       const fs::path into = fs::path(out_dir) / name;
       if (fs::weakly_canonical(fs::path(dir) / name) != fs::weakly_canonical(into)) {
-        fs::remove_all(into);
-        fs::create_directories(into.parent_path());
-        fs::copy(fs::path(dir) / name, into, fs::copy_options::recursive);
+        common::OutputFolder folder(into, "run");
+        fs::copy(fs::path(dir) / name, folder.path(),
+                 fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+        folder.Commit();
       }
     }
   }

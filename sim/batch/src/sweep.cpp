@@ -16,6 +16,7 @@
 #include "trail/scenario/load.hpp"
 #include "trail/report/markup.hpp"
 #include "trail/scenario/strict_yaml.hpp"
+#include "trail/common/output.hpp"
 #include "trail/common/random.hpp"
 #include "trail/common/text.hpp"
 
@@ -88,7 +89,7 @@ SweepSpec LoadSweep(const std::string& path) {
   CheckKeys(root, path, "", {"name", "scenario", "metric", "design", "samples", "seed", "seeds", "parameters", "overrides"});
   SweepSpec spec;
   spec.file = path;
-  spec.name = root["name"] ? Scalar<std::string>(root["name"], path, "name", "a string") : fs::path(path).stem().string();
+  spec.name = scenario::strict::OutputName(root, path);
   if (!root["scenario"]) throw common::InputError(path + ": key 'scenario' is required (the base scenario file)");
   spec.scenario = scenario::strict::ScenarioPath(root["scenario"], path, "scenario");
   if (root["metric"]) spec.metric = scenario::strict::Metric(root["metric"], path, "metric");
@@ -247,6 +248,8 @@ std::vector<std::string> WriteSweepScenarios(const SweepSpec& spec, const std::v
 std::vector<SuiteCase> RunSweep(const SweepSpec& spec, SuiteOptions suite,
                                 const std::function<void(const SuiteProgress&)>& progress) {
   const std::vector<SweepRun> plan = PlanSweep(spec);
+  common::ClaimOutput(suite.out_dir, "sweep");
+  suite.command = "sweep";
   suite.inputs = WriteSweepScenarios(spec, plan, (fs::path(suite.out_dir) / "scenarios").string());
   nlohmann::json params = nlohmann::json::array();
   for (const SweepParameter& p : spec.parameters)

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <map>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 #include "trail/scenario/strict_yaml.hpp"
 #include "trail/report/plot.hpp"
 #include "trail/batch/sweep.hpp"
+#include "trail/common/output.hpp"
 #include "trail/common/text.hpp"
 
 namespace trail::batch {
@@ -69,7 +71,7 @@ TuneSpec LoadTune(const std::string& path) {
              "overrides"});
   TuneSpec spec;
   spec.file = path;
-  spec.name = root["name"] ? Scalar<std::string>(root["name"], path, "name", "a string") : fs::path(path).stem().string();
+  spec.name = scenario::strict::OutputName(root, path);
   const YAML::Node scenarios = root["scenarios"];
   if (!scenarios || !scenarios.IsSequence() || scenarios.size() == 0)
     throw common::InputError(Where(path, scenarios ? scenarios : root) + ": key 'scenarios' must be a non-empty list of scenario files");
@@ -133,6 +135,7 @@ TuneResult Maximise(const std::vector<TuneParameter>& parameters, const std::str
   // evaluated before them) is not run again.
   std::map<std::vector<double>, double> seen;
   nlopt::opt* running = nullptr;
+  std::exception_ptr failure;
   auto f = [&](const std::vector<double>& u) {
     const std::vector<double> x = to_x(u);
     if (const auto it = seen.find(x); it != seen.end()) return it->second;
@@ -140,7 +143,17 @@ TuneResult Maximise(const std::vector<TuneParameter>& parameters, const std::str
       if (running) running->force_stop();
       return result.best_value;
     }
-    TuneEvaluation e{x, objective(x), 0};
+    if (failure) return result.best_value;
+    TuneEvaluation e{x, 0, 0};
+    try {
+      e.value = objective(x);
+    } catch (...) {
+      // NLopt would swallow it (a generic failure): kept, the optimiser
+      // stopped, and thrown again below (an interrupt, a bad scenario).
+      failure = std::current_exception();
+      if (running) running->force_stop();
+      return result.best_value;
+    }
     seen[x] = e.value;
     result.history.push_back(e);
     if (result.history.size() == 1 || e.value > result.best_value) {
@@ -153,6 +166,7 @@ TuneResult Maximise(const std::vector<TuneParameter>& parameters, const std::str
   for (size_t i = 0; i < n; ++i) u[i] = (parameters[i].start - parameters[i].min) / (parameters[i].max - parameters[i].min);
   // The start first, whatever the algorithm (DIRECT begins at the centre).
   f(u);
+  if (failure) std::rethrow_exception(failure);
   if (max_evaluations > 1) {
     // BOBYQA needs at least two dimensions; one key falls back to COBYLA.
     const nlopt::algorithm a = n < 2 && algorithm == "bobyqa" ? nlopt::LN_COBYLA : AlgorithmOf(algorithm);
@@ -175,7 +189,10 @@ TuneResult Maximise(const std::vector<TuneParameter>& parameters, const std::str
       result.stopped_by = "round-off limited";
     } catch (const nlopt::forced_stop&) {
       result.stopped_by = "max_evaluations reached";
+    } catch (const std::exception&) {
+      if (!failure) throw;
     }
+    if (failure) std::rethrow_exception(failure);
     if (static_cast<int>(result.history.size()) >= max_evaluations) result.stopped_by = "max_evaluations reached";
   } else {
     result.stopped_by = "max_evaluations reached";
@@ -186,6 +203,8 @@ TuneResult Maximise(const std::vector<TuneParameter>& parameters, const std::str
 TuneResult RunTune(const TuneSpec& spec, SuiteOptions suite,
                    const std::function<void(int, const TuneEvaluation&, double)>& progress) {
   const fs::path out(suite.out_dir);
+  common::ClaimOutput(out, "tune");
+  suite.command = "tune";
   // Every scenario is checked with the start values before the optimiser
   // starts (an unknown key is an error now, not at evaluation 7).
   auto write_point = [&spec](const std::vector<double>& x, const fs::path& dir) {
@@ -214,6 +233,7 @@ TuneResult RunTune(const TuneSpec& spec, SuiteOptions suite,
     std::snprintf(name, sizeof name, "%03d", evaluation);
     const fs::path dir = out / "evals" / name;
     SuiteOptions options = suite;
+    common::ClaimOutput(dir, "tune");
     options.inputs = write_point(x, dir / "scenarios");
     options.out_dir = dir.string();
     const std::vector<SuiteCase> cases = RunSuite(options);

@@ -13,9 +13,11 @@
 #include <sstream>
 
 #include "calibration.hpp"
+#include "images.hpp"
 #include "names.hpp"
 #include "tick.hpp"
 #include "trail/common/files.hpp"
+#include "trail/common/output.hpp"
 #include "trail/common/random.hpp"
 #include "trail/common/statistics.hpp"
 #include "trail/common/text.hpp"
@@ -445,7 +447,7 @@ void ClosedLoop::Impl::RenderFisheye(long step, double t, const Eigen::Isometry3
                     if (!overlay) continue;
                     char name[64];
                     std::snprintf(name, sizeof name, "fisheye_%s_%07.1fs.png", side == 0 ? "left" : "right", t);
-                    cv::imwrite((out / "overlays" / name).string(), picture);
+                    WriteImage(out / "overlays" / name, picture);
                   }
                   return pictures;
                 }).share();
@@ -520,10 +522,10 @@ void ClosedLoop::Impl::CaptureKinects(long step, double t, const Eigen::Isometry
     if (writing && run.overlay_every_s > 0 && t >= next_kinect_overlay_t) {
       char name[96];
       std::snprintf(name, sizeof name, "%s_%07.1fs", kinects[i].spec().name.c_str(), t);
-      cv::imwrite((out / "overlays" / (std::string(name) + "_rgb.png")).string(), frame.bgr);
+      WriteImage(out / "overlays" / (std::string(name) + "_rgb.png"), frame.bgr);
       cv::Mat mm;
       frame.depth.convertTo(mm, CV_16U, 1000.0);
-      cv::imwrite((out / "overlays" / (std::string(name) + "_depth_mm.png")).string(), mm);
+      WriteImage(out / "overlays" / (std::string(name) + "_depth_mm.png"), mm);
     }
   }
   if (t >= next_kinect_overlay_t) next_kinect_overlay_t += run.overlay_every_s > 0 ? run.overlay_every_s : 1e30;
@@ -641,7 +643,7 @@ void ClosedLoop::Impl::ApplyDue(long step) {
     if (writing && run.overlay_every_s > 0 && f.t_s >= next_overlay_t && !overlay.empty()) {
       char name[64];
       std::snprintf(name, sizeof name, "frame_%07.1fs.png", f.t_s);
-      cv::imwrite((out / "overlays" / name).string(), overlay);
+      WriteImage(out / "overlays" / name, overlay);
       next_overlay_t += run.overlay_every_s;
     }
   }
@@ -649,6 +651,7 @@ void ClosedLoop::Impl::ApplyDue(long step) {
 
 RunResult ClosedLoop::Impl::Run(const std::function<void(const RunProgress&)>& progress) {
   for (long step = 0;; ++step) {
+    common::ThrowIfInterrupted();
     const double t = static_cast<double>(step) / run.physics_rate_hz;
     const Eigen::Isometry3d X_WV = physics->VehiclePose();
     const worlds::TrailPoint here = Locate(trail, X_WV.translation().head<2>(), s_now);

@@ -11,6 +11,7 @@
 #include "calibration.hpp"
 #include "names.hpp"
 #include "tick.hpp"
+#include "trail/common/output.hpp"
 #include "trail/common/random.hpp"
 #include "trail/common/statistics.hpp"
 #include "trail/common/validation.hpp"
@@ -49,6 +50,7 @@ void DriveAlongTrail(const worlds::World& world, const Scenario& scenario, const
   robot::OdometryPose last = pose(s0);
   int n = 0;
   for (double s = s0; s <= s1; s += options.step_m, ++n) {
+    common::ThrowIfInterrupted();
     const robot::OdometryPose now = pose(s);
     DrivenFrame f;
     f.X_WV = Eigen::Isometry3d::Identity();

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "images.hpp"
 #include "trail/common/files.hpp"
 #include "trail/common/text.hpp"
 #include "trail/common/validation.hpp"
@@ -83,16 +84,7 @@ struct Csv {
   }
 };
 
-cv::Mat ReadImage(const fs::path& path, int flags, const std::string& where) {
-  if (!fs::is_regular_file(path)) throw InputError(where + ": image '" + path.string() + "' not found");
-  cv::Mat img = cv::imread(path.string(), flags);
-  if (img.empty()) throw InputError(where + ": cannot decode image '" + path.string() + "'");
-  return img;
-}
-
-void WriteImage(const fs::path& path, const cv::Mat& image) {
-  if (!cv::imwrite(path.string(), image)) throw std::runtime_error(path.string() + ": cannot write");
-}
+cv::Mat ReadImage(const fs::path& path, int flags, const std::string& where) { return ReadImageFile(path, flags, where); }
 
 // Depth (m, CV_32F) as the Kinect's driver gives it: whole millimetres,
 // 16 bits, 0 = no return.
@@ -262,9 +254,10 @@ LogReader::LogReader(const std::string& dir) : impl_(std::make_unique<Impl>()) {
   if (!fs::is_directory(m.dir)) throw InputError(dir + ": no such log folder");
   const YAML::Node manifest = scenario::strict::LoadMap(where, "log");
   scenario::strict::CheckKeys(manifest, where, "", {"format", "tracker", "cameras", "lidars"});
-  if (!manifest["format"] || manifest["format"].as<std::string>() != "trailbed-log 1")
+  if (!manifest["format"] || !manifest["format"].IsScalar() || manifest["format"].Scalar() != "trailbed-log 1")
     throw InputError(where + ": key 'format' must be 'trailbed-log 1'");
-  const std::string kind = manifest["tracker"] ? manifest["tracker"].as<std::string>() : "";
+  const std::string kind =
+      manifest["tracker"] ? scenario::strict::Scalar<std::string>(manifest["tracker"], where, "tracker", "a tracker name") : "";
   const std::optional<specs::TrackerKind> parsed = specs::Parse<specs::TrackerKind>(kind);
   if (!parsed)
     throw InputError(where + ": key 'tracker': '" + kind +
@@ -273,7 +266,13 @@ LogReader::LogReader(const std::string& dir) : impl_(std::make_unique<Impl>()) {
   if (m.kind == specs::TrackerKind::kKinect) {
     if (!manifest["cameras"] || !manifest["cameras"].IsSequence() || manifest["cameras"].size() == 0)
       throw InputError(where + ": key 'cameras' must list the Kinects' names (their calibrations are <name>.yaml)");
-    for (const YAML::Node& c : manifest["cameras"]) m.cameras.push_back(c.as<std::string>());
+    for (const YAML::Node& c : manifest["cameras"]) {
+      const std::string name = scenario::strict::Scalar<std::string>(c, where, "cameras", "a camera name");
+      if (!common::IsSafeName(name))
+        throw InputError(scenario::strict::Where(where, c) + ": key 'cameras': '" + name + "' is invalid: " +
+                         common::kSafeNameRule);
+      m.cameras.push_back(name);
+    }
   }
   if (const YAML::Node lidars = manifest["lidars"]) {
     if (!lidars.IsSequence()) throw InputError(scenario::strict::Where(where, lidars) + ": key 'lidars' must be a list");

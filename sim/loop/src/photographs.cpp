@@ -1,3 +1,4 @@
+#include "images.hpp"
 #include "trail/loop/photographs.hpp"
 
 #include <algorithm>
@@ -6,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "trail/common/output.hpp"
 #include "trail/common/statistics.hpp"
 #include "trail/common/validation.hpp"
 #include "trail/robot/overlays.hpp"
@@ -47,13 +49,7 @@ nlohmann::json ToJson(const PhotoEstimate& p, bool with_overlap) {
 
 }  // namespace
 
-cv::Mat ReadPhotograph(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw common::InputError(path + ": image file not found");
-  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-  if (img.empty())
-    throw common::InputError(path + ": cannot decode image (allowed: any format OpenCV reads, e.g. JPEG, PNG)");
-  return img;
-}
+cv::Mat ReadPhotograph(const std::string& path) { return ReadImageFile(path, cv::IMREAD_COLOR); }
 
 std::vector<PhotoEstimate> FindTrail(const std::vector<std::string>& images, const PhotoOptions& options) {
   tracker::TriangleTracker tracker = MakeTracker(options);
@@ -99,6 +95,7 @@ PhotoEvaluation EvaluatePhotographs(const std::string& image_dir, const std::str
       ++r.no_trail_images;
       r.no_trail_correct += e.trail ? 0 : 1;
     }
+    common::ThrowIfInterrupted();
     if (!options.overlay_dir.empty()) {
       char caption[128];
       std::snprintf(caption, sizeof caption, "%s L=%.2f", p.cue.c_str(), e.likelihood);

@@ -8,6 +8,7 @@
 
 #include "tick.hpp"
 #include "trail/common/files.hpp"
+#include "trail/common/output.hpp"
 #include "trail/common/statistics.hpp"
 #include "trail/common/text.hpp"
 #include "trail/common/validation.hpp"
@@ -56,6 +57,7 @@ ReplayResult ReplayLog(const std::string& log_dir, const specs::Scenario& scenar
   double wall = 0;
   int segment = 0;
   for (size_t i = 0; i < log.size(); ++i) {
+    common::ThrowIfInterrupted();
     const LogFrame frame = log.Frame(i);
     // A new segment (the robot was put back): the software starts afresh.
     if (i > 0 && frame.segment != segment) software->Reset();

@@ -41,12 +41,15 @@ std::string BuiltinMeshDirectory() {
 
 MeshData LoadMesh(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw MeshError(path + ": mesh file not found");
+  if (std::filesystem::file_size(path) > kMaxMeshFileBytes)
+    throw MeshError(path + ": mesh file of " + std::to_string(std::filesystem::file_size(path) >> 20) +
+                    " MB is larger than the " + std::to_string(kMaxMeshFileBytes >> 20) + " MB allowed");
   Assimp::Importer importer;
   // Points and lines are dropped: only triangles are drawn.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_JoinIdenticalVertices |
-                aiProcess_PreTransformVertices | aiProcess_SortByPType);
+      path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_GenSmoothNormals |
+                aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices | aiProcess_SortByPType);
   if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
     throw MeshError(path + ": cannot read mesh: " + importer.GetErrorString());
   if (scene->mNumMeshes == 0) throw MeshError(path + ": the file holds no triangle mesh");
@@ -54,9 +57,21 @@ MeshData LoadMesh(const std::string& path) {
   const bool y_up = ext == ".gltf" || ext == ".glb";
   MeshData out;
   out.path = path;
+  size_t vertices = 0, triangles = 0;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    vertices += scene->mMeshes[m]->mNumVertices;
+    triangles += scene->mMeshes[m]->mNumFaces;
+  }
+  if (vertices > kMaxMeshVertices || triangles > kMaxMeshTriangles)
+    throw MeshError(path + ": " + std::to_string(vertices) + " vertices and " + std::to_string(triangles) +
+                    " faces; at most " + std::to_string(kMaxMeshVertices) + " and " + std::to_string(kMaxMeshTriangles) +
+                    " are allowed");
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* mesh = scene->mMeshes[m];
     if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+    if (mesh->mMaterialIndex >= scene->mNumMaterials)
+      throw MeshError(path + ": mesh " + std::to_string(m) + " names material " + std::to_string(mesh->mMaterialIndex) +
+                      " of " + std::to_string(scene->mNumMaterials));
     if (!mesh->HasNormals()) throw MeshError(path + ": mesh " + std::to_string(m) + " has no normals");
     const aiMaterial* material = scene->mMaterials[mesh->mMaterialIndex];
     const SurfaceRole role = RoleOf(material->GetName().C_Str());
@@ -65,6 +80,8 @@ MeshData LoadMesh(const std::string& path) {
     for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
       Eigen::Vector3f p(mesh->mVertices[v].x, mesh->mVertices[v].y, mesh->mVertices[v].z);
       Eigen::Vector3f n(mesh->mNormals[v].x, mesh->mNormals[v].y, mesh->mNormals[v].z);
+      if (!p.allFinite()) throw MeshError(path + ": mesh " + std::to_string(m) + ", vertex " + std::to_string(v) + " is not finite");
+      if (!n.allFinite()) n = Eigen::Vector3f::Zero();
       if (y_up) {
         p = Eigen::Vector3f(p.x(), -p.z(), p.y());
         n = Eigen::Vector3f(n.x(), -n.z(), n.y());
@@ -83,7 +100,12 @@ MeshData LoadMesh(const std::string& path) {
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
       if (face.mNumIndices != 3) continue;
-      for (int k = 0; k < 3; ++k) out.indices.push_back(base + face.mIndices[k]);
+      for (int k = 0; k < 3; ++k) {
+        if (face.mIndices[k] >= mesh->mNumVertices)
+          throw MeshError(path + ": mesh " + std::to_string(m) + ", face " + std::to_string(f) + " names vertex " +
+                          std::to_string(face.mIndices[k]) + " of " + std::to_string(mesh->mNumVertices));
+        out.indices.push_back(base + face.mIndices[k]);
+      }
     }
   }
   if (out.indices.empty()) throw MeshError(path + ": the file holds no triangles");

@@ -11,7 +11,9 @@
 
 #include "keys.hpp"
 #include "reader.hpp"
+#include "trail/scenario/strict_yaml.hpp"
 #include "trail/common/random.hpp"
+#include "trail/worlds/world.hpp"
 
 namespace trail::scenario {
 
@@ -29,18 +31,13 @@ struct Document {
 };
 
 YAML::Node LoadYaml(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                        ": YAML syntax error: " + e.msg);
-  }
-  if (root && !root.IsNull() && !root.IsMap()) throw InputError(source + ": a scenario must be a map of keys to values");
+  const YAML::Node root = strict::LoadDocument(text, source);
+  if (!root.IsMap()) throw InputError(source + ": a scenario must be a map of keys to values");
   return root;
 }
 
 std::string ReadText(const std::string& path, const std::string& what) {
+  if (std::filesystem::is_directory(path)) throw InputError(what + " is a folder, not a file");
   if (!std::filesystem::is_regular_file(path)) throw InputError(what + " not found");
   std::ifstream in(path);
   if (!in) throw InputError(what + " cannot be read");
@@ -125,40 +122,31 @@ YAML::Node Resolve(const YAML::Node& root, const std::string& source, std::vecto
   return Merge(merged, own);
 }
 
+// The node at `path` ("world.trail.length_m", "lidars[1].rate_hz") under
+// `node`, or an undefined one. Each step makes a new handle: assigning one
+// YAML::Node to another would rebind the tree's own node.
+YAML::Node NodeAt(const YAML::Node& node, const std::string& path, size_t i = 0) {
+  while (i < path.size() && path[i] == '.') ++i;
+  if (i >= path.size()) return node;
+  if (path[i] == '[') {
+    const size_t close = path.find(']', i);
+    if (close == std::string::npos || !node.IsSequence()) return YAML::Node(YAML::NodeType::Undefined);
+    const size_t index = std::strtoul(path.c_str() + i + 1, nullptr, 10);
+    if (index >= node.size()) return YAML::Node(YAML::NodeType::Undefined);
+    return NodeAt(node[index], path, close + 1);
+  }
+  const size_t end = path.find_first_of(".[", i);
+  const std::string key = path.substr(i, end == std::string::npos ? std::string::npos : end - i);
+  if (!node.IsMap() || !node[key]) return YAML::Node(YAML::NodeType::Undefined);
+  return NodeAt(node[key], path, end == std::string::npos ? path.size() : end);
+}
+
 // Where the key path of a validation error ("camera.width",
 // "lidars[1].rate_hz") is set: the nearest file that sets it, with its
 // line; `fallback` when no file does.
 std::string KeyLocation(const std::string& path, const std::vector<Document>& docs, const std::string& fallback) {
-  for (const Document& doc : docs) {
-    YAML::Node node = doc.root;
-    bool found = true;
-    size_t i = 0;
-    while (found && i < path.size()) {
-      if (path[i] == '.') {
-        ++i;
-        continue;
-      }
-      if (path[i] == '[') {
-        const size_t close = path.find(']', i);
-        if (close == std::string::npos || !node.IsSequence()) {
-          found = false;
-          break;
-        }
-        const size_t index = std::strtoul(path.c_str() + i + 1, nullptr, 10);
-        if (index >= node.size()) found = false;
-        else node = YAML::Node(node[index]);
-        i = close + 1;
-        continue;
-      }
-      const size_t end = path.find_first_of(".[", i);
-      const std::string key = path.substr(i, end == std::string::npos ? std::string::npos : end - i);
-      const YAML::Node& lookup = node;
-      if (!node.IsMap() || !lookup[key]) found = false;
-      else node = YAML::Node(lookup[key]);
-      i = end == std::string::npos ? path.size() : end;
-    }
-    if (found && node) return Where(doc.source, node);
-  }
+  for (const Document& doc : docs)
+    if (const YAML::Node node = NodeAt(doc.root, path); node.IsDefined()) return Where(doc.source, node);
   return fallback;
 }
 
@@ -170,21 +158,15 @@ Scenario ParseDocument(const YAML::Node& root, const std::string& source, bool n
   for (const Document& d : docs) s.files.push_back(d.source);
   if (name_from_file && !(root && root.IsMap() && root["name"])) s.name = std::filesystem::path(source).stem().string();
   // Streams not given a seed of their own derive theirs from the scenario's.
-  auto has = [&merged](std::initializer_list<const char*> keys) {
-    YAML::Node n = merged;
-    for (const char* k : keys) {
-      const YAML::Node& lookup = n;
-      if (!n || !n.IsMap() || !lookup[k]) return false;
-      n = YAML::Node(lookup[k]);
-    }
-    return true;
-  };
-  if (!has({"world", "seed"})) s.world.seed = s.seed;
-  if (!has({"tracker", "seed"})) s.tracker.seed = common::StreamSeed(s.seed, "tracker");
-  if (!has({"tracker", "arc", "seed"})) s.arc_tracker.seed = common::StreamSeed(s.seed, "tracker/arc");
-  if (!has({"tracker", "kinect", "seed"})) s.kinect_tracker.seed = common::StreamSeed(s.seed, "tracker/kinect");
+  auto has = [&merged](const std::string& key) { return NodeAt(merged, key).IsDefined(); };
+  if (!has("world.seed")) s.world.seed = s.seed;
+  if (!has("tracker.seed")) s.tracker.seed = common::StreamSeed(s.seed, "tracker");
+  if (!has("tracker.arc.seed")) s.arc_tracker.seed = common::StreamSeed(s.seed, "tracker/arc");
+  if (!has("tracker.kinect.seed")) s.kinect_tracker.seed = common::StreamSeed(s.seed, "tracker/kinect");
   try {
     s.Validate();
+    // What sizes the world's memory, found before anything runs.
+    common::Within("world", [&] { worlds::World::RequireBoundedSize(s.world); });
   } catch (const common::ValidationError& e) {
     throw InputError(KeyLocation(e.key(), docs, source) + ": " + e.what());
   }

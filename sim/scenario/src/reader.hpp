@@ -77,7 +77,10 @@ class Reader {
     return p.empty() ? "(top level)" : p.substr(0, p.size() - 1);
   }
   std::string Bad(const YAML::Node& n, const std::string& key, const char* expected) const {
-    std::string text = n.IsScalar() ? "'" + n.Scalar() + "'" : n.IsSequence() ? "a list" : "a map";
+    std::string text = n.IsScalar()     ? "'" + n.Scalar() + "'"
+                       : n.IsSequence() ? "a list"
+                       : n.IsMap()      ? "a map"
+                                        : "null (~ or nothing)";
     return Where(source_, n) + ": key '" + key + "': value " + text + " is not " + expected;
   }
   void Parse(const YAML::Node& n, const std::string& key, double& out) const {
@@ -87,6 +90,7 @@ class Reader {
     } catch (const YAML::Exception&) {
       throw InputError(Bad(n, key, "a number"));
     }
+    if (!std::isfinite(out)) throw InputError(Bad(n, key, "a finite number"));
   }
   void Parse(const YAML::Node& n, const std::string& key, int& out) const {
     double v = 0;

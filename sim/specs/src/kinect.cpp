@@ -15,7 +15,7 @@ void KinectSpec::Validate() const {
   auto check = [](bool ok, const std::string& key, double v, const std::string& rule) {
     common::Require(ok, key, v, "must be " + rule);
   };
-  common::Require(!name.empty(), "name", name, "must name the sensor");
+  common::Require(common::IsSafeName(name), "name", name, common::kSafeNameRule);
   check(position_m.allFinite() && position_m.z() > 0, "position_m.z", position_m.z(), "positive (above the ground)");
   check(yaw_deg >= -180 && yaw_deg <= 180, "yaw_deg", yaw_deg, "in [-180, 180]");
   check(pitch_deg >= -30 && pitch_deg <= 90, "pitch_deg", pitch_deg, "in [-30, 90]");

@@ -12,7 +12,7 @@ void LidarSpec::Validate() const {
   auto check = [](bool ok, const std::string& key, double v, const std::string& rule) {
     common::Require(ok, key, v, "must be " + rule);
   };
-  common::Require(!name.empty(), "name", name, "must name the sensor");
+  common::Require(common::IsSafeName(name), "name", name, common::kSafeNameRule);
   for (int a = 0; a < 3; ++a)
     check(std::isfinite(position_m[a]) && std::abs(position_m[a]) <= 10, "position_m", position_m[a],
           "within 10 m of the vehicle's origin");

@@ -20,6 +20,7 @@ bool Divides(double physics_rate_hz, double rate_hz) {
 }  // namespace
 
 void Scenario::Validate() const {
+  Require(common::IsSafeName(name), "name", name, common::kSafeNameRule);
   Within("world", [&] { world.Validate(); });
   Within("light", [&] { light.Validate(); });
   Within("camera", [&] { camera.Validate(); });

@@ -328,6 +328,49 @@ TEST(Scenario, AnOutOfRangeValueNamesItsLine) {
   EXPECT_TRUE(Contains(item, "test.yaml:3")) << item;
 }
 
+TEST(Scenario, ADeeplyNestedValueNamesItsLineAndExplicitSeedsAreKept) {
+  // Three levels down, and after the stream seeds were looked up (which
+  // once rebound the document's root to its `world` map).
+  const std::string e = ErrorOf("seed: 1\nworld:\n  trail:\n    width_min_m: -0.5\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:4")) << e;
+  const Scenario s = ParseScenario("seed: 1\nworld: {seed: 5}\ntracker: {seed: 9, arc: {seed: 11}}\n", "test.yaml");
+  EXPECT_EQ(s.world.seed, 5u);
+  EXPECT_EQ(s.tracker.seed, 9u);
+  EXPECT_EQ(s.arc_tracker.seed, 11u);
+  EXPECT_NE(s.kinect_tracker.seed, 11u);  // derived from the scenario's seed
+}
+
+TEST(Scenario, SilentGarbageIsAnErrorWithItsLine) {
+  EXPECT_TRUE(Contains(ErrorOf(""), "holds no keys"));
+  EXPECT_TRUE(Contains(ErrorOf("# only a comment\n"), "holds no keys"));
+  EXPECT_TRUE(Contains(ErrorOf("seed: 1\nseed: 2\n"), "test.yaml:2: key 'seed' is given twice"));
+  EXPECT_TRUE(Contains(ErrorOf("world:\n  seed: 1\n  seed: 2\n"), "key 'world.seed' is given twice"));
+  EXPECT_TRUE(Contains(ErrorOf("seed: 1\n---\nseed: 2\n"), "test.yaml:3: a second YAML document"));
+  EXPECT_TRUE(Contains(ErrorOf("robot:\n  footprint_m: [.inf, .inf]\n"), "test.yaml:2: key 'robot.footprint_m[0]'"));
+  EXPECT_TRUE(Contains(ErrorOf("camera:\n  position_m: [0, 0, 1e999]\n"), "not a finite number"));
+  EXPECT_TRUE(Contains(ErrorOf("expect:\n  autonomous_distance_m: {min: .nan}\n"), "test.yaml:2"));
+  EXPECT_TRUE(Contains(ErrorOf("name: caf\xe9\n"), "test.yaml:1: the text is not UTF-8"));
+  EXPECT_TRUE(Contains(ErrorOf("seed: ~\n"), "null"));
+  EXPECT_TRUE(Contains(ErrorOf("? [a, b]\n: 1\n"), "test.yaml:1: a key under '(top level)' is a list"));
+  EXPECT_TRUE(Contains(ErrorOf("world: " + std::string(100, '[') + std::string(100, ']') + "\n"), "nested"));
+  // A quoted ".inf" is text, not a number: a name may be anything safe.
+  EXPECT_TRUE(Contains(ErrorOf("name: '.inf'\n"), "name = '.inf' is invalid"));
+  EXPECT_EQ(ErrorOf("name: 'x.inf'\n"), "");
+}
+
+TEST(Scenario, NamesAreOnePlainPathComponent) {
+  for (const char* bad : {"name: ''\n", "name: /tmp/x\n", "name: ../../x\n", "name: a/b\n", "name: .\n",
+                          "lidars:\n  - {model: sick_lms291, name: ../scan}\n",
+                          "kinects:\n  - {side: left, name: a/b}\n"})
+    EXPECT_TRUE(Contains(ErrorOf(bad), "is invalid: must be 1-100 characters")) << bad;
+}
+
+TEST(Scenario, AWorldTooLargeForMemoryIsRefusedBeforeItIsMade) {
+  const std::string e = ErrorOf("world:\n  sections: [{type: mixed, length_m: 20000}]\n  trail:\n    length_m: 20000\n");
+  EXPECT_TRUE(Contains(e, "test.yaml:4: world.trail.length_m = 20000 is invalid: makes a ground grid of")) << e;
+  EXPECT_EQ(ErrorOf("world:\n  sections: [{type: mixed, length_m: 2000}]\n  trail:\n    length_m: 2000\n"), "");
+}
+
 TEST(Scenario, ExpectationsAreReadStrictly) {
   const Scenario s = ParseScenario(
       "expect:\n  autonomous_distance_m: {min: 300}\n  interventions_per_km: {max: 4}\n"

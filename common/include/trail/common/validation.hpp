@@ -38,6 +38,15 @@ void Require(bool ok, const std::string& key, double value, const std::string& r
 /// The same for a text value (shown in quotes).
 void Require(bool ok, const std::string& key, const std::string& value, const std::string& rule);
 
+/// True when `name` can be one component of an output path (a run's
+/// folder, a sensor's file): 1-100 characters of letters, digits and
+/// ._+=-, not starting with '.' or '-' (so never "", ".", ".." or a path).
+bool IsSafeName(const std::string& name);
+/// The rule IsSafeName checks, as ValidationError's `rule`.
+inline constexpr const char* kSafeNameRule =
+    "must be 1-100 characters of letters, digits and ._+=- not starting with '.' or '-' (it names output files and "
+    "folders)";
+
 /// True when lo <= v <= hi (false for NaN).
 inline bool InRange(double v, double lo, double hi) { return v >= lo && v <= hi; }
 

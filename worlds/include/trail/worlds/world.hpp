@@ -314,11 +314,23 @@ class Trail {
 };
 
 /// A generated world.
+/// The most ground-grid cells a world may have (see World::TerrainCells):
+/// a world costs about 30 bytes a cell with its vegetation (a 10 km trail
+/// about 140 million cells and 4 GB; docs/reliability.md).
+inline constexpr long long kMaxTerrainCells = 200'000'000;
+
 class World {
  public:
   /// Builds the world of `spec`; throws std::invalid_argument if the spec is
   /// invalid.
   static World Generate(const WorldSpec& spec);
+  /// The cells of the ground grid `spec` makes (the trail's bounding box
+  /// plus terrain.margin_m, at terrain.cell_size_m): what sizes a world's
+  /// memory. Plans the trail only (milliseconds).
+  static long long TerrainCells(const WorldSpec& spec);
+  /// Throws common::ValidationError (key trail.length_m) when the ground
+  /// grid would have more than kMaxTerrainCells; Generate checks it too.
+  static void RequireBoundedSize(const WorldSpec& spec);
   /// Assembles a world from given parts (hand-made worlds in tests and
   /// tools). No sections given: one field section of dirt.
   World(WorldSpec spec, Heightfield terrain, Trail trail, std::vector<SectionRun> sections = {});

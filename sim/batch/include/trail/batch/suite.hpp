@@ -37,6 +37,9 @@ struct SuiteOptions {
   std::string trailbed;
   /// Rerun scenarios that already have a result (default: keep them).
   bool rerun{false};
+  /// The command whose output out_dir is (its manifest): "suite", or the
+  /// sweep or tuning that runs this suite inside its own output.
+  std::string command{"suite"};
 };
 
 /// How a scenario of a suite came out.
@@ -58,8 +61,9 @@ struct SuiteCase {
   std::string report_json;
   /// Tail of the run's log (stdout and stderr).
   std::string log_tail;
-  /// Digest of the files the scenario was read from, so that a resumed
-  /// suite reruns a scenario that changed.
+  /// Digest of every file the run reads (the scenario, its includes, its
+  /// props' meshes) and of the trailbed executable, so that a resumed suite
+  /// reruns a scenario that changed or was built differently.
   std::uint64_t input_digest{0};
   double wall_time_s{0};
   /// Trail length (m), for the ETA.

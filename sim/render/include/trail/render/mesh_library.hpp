@@ -40,11 +40,19 @@ class MeshError : public common::InputError {
   using common::InputError::InputError;
 };
 
+/// What a mesh file may hold: a prop is one object beside a trail, and the
+/// limits keep a run's memory bounded (about 0.2 GB for the largest mesh).
+inline constexpr std::uintmax_t kMaxMeshFileBytes = std::uintmax_t{256} << 20;
+inline constexpr size_t kMaxMeshVertices = 2'000'000;
+inline constexpr size_t kMaxMeshTriangles = 4'000'000;
+
 /// Reads `path` (any format assimp reads; glTF files are turned from +y up
 /// to +z up). Triangulates, makes normals where the file has none, and
 /// takes each part's colour from its material's diffuse (or glTF base)
-/// colour. Throws MeshError for a missing, unreadable or empty file, or one
-/// with non-finite or absurd (> 1 km) extents.
+/// colour. Throws MeshError for a missing, unreadable, empty or too large
+/// file, one whose faces name vertices it lacks (assimp validates the data
+/// structure before any other step), or one with non-finite or absurd
+/// (> 1 km) extents.
 MeshData LoadMesh(const std::string& path);
 
 /// Directory of the built-in meshes: $TRAILBED_ASSETS if set, else the

@@ -31,15 +31,21 @@ inline std::string Slurp(const std::filesystem::path& p) {
   return s.str();
 }
 
-// The file as a map (a syntax error names its line).
+/// How deep a bed's YAML file may nest maps and lists.
+inline constexpr int kMaxYamlDepth = 32;
+
+/// `text` (read from `source`) as one YAML document, refusing what would
+/// otherwise be read silently or crash: text that is not UTF-8, a syntax
+/// error, a second document, an empty file, a key given twice in a map, a
+/// key that is not a name, a plain .inf/.nan (or 1e999) anywhere, nesting
+/// deeper than kMaxYamlDepth. Each error names the file and line.
+YAML::Node LoadDocument(const std::string& text, const std::string& source);
+
+/// The file as a map, read by LoadDocument.
 inline YAML::Node LoadMap(const std::string& path, const char* what) {
+  if (std::filesystem::is_directory(path)) throw common::InputError(path + ": is a folder, not a " + std::string(what) + " file");
   if (!std::filesystem::is_regular_file(path)) throw common::InputError(path + ": " + what + " file not found");
-  YAML::Node root;
-  try {
-    root = YAML::Load(Slurp(path));
-  } catch (const YAML::ParserException& e) {
-    throw common::InputError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = LoadDocument(Slurp(path), path);
   if (!root.IsMap()) throw common::InputError(path + ": a " + what + " file must be a map of keys to values");
   return root;
 }
@@ -64,6 +70,17 @@ T Scalar(const YAML::Node& n, const std::string& file, const std::string& key, c
   } catch (const YAML::Exception&) {
     throw common::InputError(Where(file, n) + ": key '" + key + "': value '" + n.Scalar() + "' is not " + what);
   }
+}
+
+// The file's `name` (or, without one, the file's own name), which names
+// output folders: one safe path component (common::IsSafeName).
+inline std::string OutputName(const YAML::Node& root, const std::string& file) {
+  const YAML::Node n = root["name"];
+  const std::string name = n ? Scalar<std::string>(n, file, "name", "a string") : std::filesystem::path(file).stem().string();
+  if (!common::IsSafeName(name))
+    throw common::InputError(Where(file, n ? n : root) + ": name = '" + name + "' is invalid: " + common::kSafeNameRule +
+                             (n ? "" : "; the file sets no name, so its own file name is used"));
+  return name;
 }
 
 // A metric of the registry (specs::Metrics), by name.
