@@ -534,6 +534,7 @@ void WorldSpec::Validate() const {
           trail.border_ragged_wavelength_m, "in [0.2, 20]");
   Require(In(section_length_mean_m, 5, 20000), "section_length_mean_m", section_length_mean_m,
           "in [5, 20000]");
+  common::Require(sections.size() <= 10000, "sections", static_cast<double>(sections.size()), "must list at most 10000 sections");
   for (size_t i = 0; i < sections.size(); ++i) {
     const std::string key = "sections[" + std::to_string(i) + "].length_m";
     Require(In(sections[i].length_m, 1e-3, 20000), key, sections[i].length_m, "in (0, 20000]");
@@ -576,6 +577,9 @@ void WorldSpec::Validate() const {
           "in [0, 20]");
   Require(In(obstacle_scatter.max_offset_m, obstacle_scatter.min_offset_m, 50), "obstacle_scatter.max_offset_m",
           obstacle_scatter.max_offset_m, "in [min_offset_m, 50]");
+  // Counts bound a world's memory and its set-up time.
+  common::Require(obstacles.size() <= 10000, "obstacles", static_cast<double>(obstacles.size()), "must list at most 10000 obstacles");
+  common::Require(props.size() <= 1000, "props", static_cast<double>(props.size()), "must list at most 1000 props");
   for (size_t i = 0; i < obstacles.size(); ++i) {
     const ObstacleSpec& o = obstacles[i];
     const std::string k = "obstacles[" + std::to_string(i) + "].";

@@ -39,6 +39,8 @@ YAML::Node LoadYaml(const std::string& text, const std::string& source) {
 std::string ReadText(const std::string& path, const std::string& what) {
   if (std::filesystem::is_directory(path)) throw InputError(what + " is a folder, not a file");
   if (!std::filesystem::is_regular_file(path)) throw InputError(what + " not found");
+  if (std::filesystem::file_size(path) > strict::kMaxYamlBytes)
+    throw InputError(what + " is larger than the " + std::to_string(strict::kMaxYamlBytes >> 20) + " MB a scenario file may be");
   std::ifstream in(path);
   if (!in) throw InputError(what + " cannot be read");
   std::ostringstream text;

@@ -88,6 +88,9 @@ void Walk(const YAML::Node& n, const std::string& source, const std::string& key
 }  // namespace
 
 YAML::Node LoadDocument(const std::string& text, const std::string& source) {
+  if (text.size() > kMaxYamlBytes)
+    throw InputError(source + ": " + std::to_string(text.size() >> 10) + " KB; a YAML file of the bed may hold at most " +
+                     std::to_string(kMaxYamlBytes >> 20) + " MB");
   if (const int line = FirstBadUtf8Line(text); line >= 0)
     throw InputError(At(source, line) + ": the text is not UTF-8");
   std::vector<YAML::Node> docs;

@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <optional>
 #include <filesystem>
 #include <fstream>
@@ -33,18 +34,25 @@ inline std::string Slurp(const std::filesystem::path& p) {
 
 /// How deep a bed's YAML file may nest maps and lists.
 inline constexpr int kMaxYamlDepth = 32;
+/// The largest YAML file the bed reads (yaml-cpp holds about 100 bytes a
+/// node: a 4 MB file stays well under 1 GB).
+inline constexpr std::uintmax_t kMaxYamlBytes = std::uintmax_t{4} << 20;
 
 /// `text` (read from `source`) as one YAML document, refusing what would
 /// otherwise be read silently or crash: text that is not UTF-8, a syntax
 /// error, a second document, an empty file, a key given twice in a map, a
 /// key that is not a name, a plain .inf/.nan (or 1e999) anywhere, nesting
 /// deeper than kMaxYamlDepth. Each error names the file and line.
+/// Also refuses text longer than kMaxYamlBytes.
 YAML::Node LoadDocument(const std::string& text, const std::string& source);
 
 /// The file as a map, read by LoadDocument.
 inline YAML::Node LoadMap(const std::string& path, const char* what) {
   if (std::filesystem::is_directory(path)) throw common::InputError(path + ": is a folder, not a " + std::string(what) + " file");
   if (!std::filesystem::is_regular_file(path)) throw common::InputError(path + ": " + what + " file not found");
+  if (std::filesystem::file_size(path) > kMaxYamlBytes)
+    throw common::InputError(path + ": a " + std::string(what) + " file may hold at most " +
+                             std::to_string(kMaxYamlBytes >> 20) + " MB");
   const YAML::Node root = LoadDocument(Slurp(path), path);
   if (!root.IsMap()) throw common::InputError(path + ": a " + what + " file must be a map of keys to values");
   return root;
