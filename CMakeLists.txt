@@ -24,6 +24,17 @@ if(TRAIL_SANITIZE)
   add_link_options(-fsanitize=${TRAIL_SANITIZE})
 endif()
 
+# libFuzzer targets (fuzz/): clang only; every target of ours instrumented
+# for coverage, with AddressSanitizer and UBSan (`./bed fuzz`).
+option(TRAIL_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(TRAIL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TRAIL_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -66,6 +77,9 @@ add_subdirectory(assets)
 trail_check_layer_includes("${PROJECT_SOURCE_DIR}")
 trail_check_layer_links()
 
+if(TRAIL_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(TRAIL_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -15,7 +15,7 @@ function(trail_target_defaults target)
     # deep enough (GCC bug 105651), which a unity batch makes likely.
     target_compile_options(${target} PRIVATE -Wno-restrict)
   endif()
-  if(TRAIL_UNITY_BUILD)
+  if(TRAIL_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     # In a unity batch each source is #included, so GCC takes a class in it
     # (a pimpl's Impl) that holds a type from the file's anonymous namespace
     # for a header's: a false alarm there.

@@ -5,4 +5,4 @@ add_library(trail_common src/files.cpp src/output.cpp src/progress.cpp src/stati
 add_library(trail::common ALIAS trail_common)
 trail_target_defaults(trail_common)
 target_include_directories(trail_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(trail_common PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(trail_common PUBLIC nlohmann_json::nlohmann_json)

@@ -159,7 +159,7 @@ expect 2 "empty.yaml: the file holds no keys" "$trailbed" check empty.yaml
 printf 'seed: 1\nseed: 2\n' >dup.yaml
 expect 2 "dup.yaml:2: key 'seed' is given twice" "$trailbed" check dup.yaml
 printf 'seed: 1\n---\nseed: 2\n' >two.yaml
-expect 2 "two.yaml:3: a second YAML document" "$trailbed" check two.yaml
+expect 2 "two.yaml:2: a second YAML document" "$trailbed" check two.yaml
 printf 'robot:\n  footprint_m: [.inf, .inf]\n' >inf.yaml
 expect 2 "inf.yaml:2: key 'robot.footprint_m[0]': value '.inf' is not a finite number" "$trailbed" check inf.yaml
 printf 'expect:\n  autonomous_distance_m: {min: .nan}\n' >nan.yaml

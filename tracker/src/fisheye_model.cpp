@@ -8,6 +8,9 @@
 #include <opencv2/core/eigen.hpp>
 #include <stdexcept>
 
+#include "opencv_matrix.hpp"
+#include "trail/common/validation.hpp"
+
 namespace trail::tracker {
 namespace {
 
@@ -19,7 +22,7 @@ double Horner(const std::vector<double>& c, double x) {
 
 cv::Mat Matrix(const cv::FileNode& node, const std::string& path, const std::string& key, int n) {
   cv::Mat m;
-  if (!node.empty()) {
+  if (!node.empty() && detail::MatrixOfSize(node, n)) {
     try {
       node >> m;
     } catch (const cv::Exception&) {
@@ -27,7 +30,7 @@ cv::Mat Matrix(const cv::FileNode& node, const std::string& path, const std::str
     }
   }
   if (m.empty() || static_cast<int>(m.total()) != n)
-    throw std::runtime_error(path + ": key '" + key + "' must be an opencv-matrix of " + std::to_string(n) + " numbers");
+    throw common::InputError(path + ": key '" + key + "' must be an opencv-matrix of " + std::to_string(n) + " numbers");
   m.convertTo(m, CV_64F);
   return m;
 }
@@ -38,26 +41,33 @@ std::vector<double> List(const cv::FileNode& node, const std::string& path, cons
     for (const auto& item : node)
       if (item.isReal() || item.isInt()) v.push_back(static_cast<double>(item));
   if (v.empty() || v.size() != node.size())
-    throw std::runtime_error(path + ": key '" + key + "' must be a list of numbers");
+    throw common::InputError(path + ": key '" + key + "' must be a list of numbers");
   return v;
 }
 
 double Number(const cv::FileNode& node, const std::string& path, const std::string& key) {
-  if (!(node.isReal() || node.isInt())) throw std::runtime_error(path + ": key '" + key + "' must be a number");
+  if (!(node.isReal() || node.isInt())) throw common::InputError(path + ": key '" + key + "' must be a number");
   return static_cast<double>(node);
 }
 
 }  // namespace
 
 FisheyeModel FisheyeModel::Load(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": calibration file not found");
+  if (!std::filesystem::is_regular_file(path)) throw common::InputError(path + ": calibration file not found");
+  detail::RequireCalibrationText(path);
   cv::FileStorage fs;
   try {
     fs.open(path, cv::FileStorage::READ);
   } catch (const cv::Exception& ex) {
-    throw std::runtime_error(path + ": not a readable calibration file (" + ex.err + ")");
+    throw common::InputError(path + ": not a readable calibration file (" + ex.err + ")");
+  } catch (const std::exception& ex) {
+    // OpenCV's parser also throws the standard library's errors (a crafted
+    // length: std::length_error).
+    throw common::InputError(path + ": not a readable calibration file (" + ex.what() + ")");
   }
-  if (!fs.isOpened()) throw std::runtime_error(path + ": not a readable calibration file");
+  if (!fs.isOpened()) throw common::InputError(path + ": not a readable calibration file");
+  // OpenCV asserts (cv::Exception) on a key looked up in what is not a map.
+  if (!fs.root().isMap()) throw common::InputError(path + ": a calibration file must be a map of keys to values");
   FisheyeModel m;
   const std::string model = fs["model"].isString() ? static_cast<std::string>(fs["model"]) : "";
   if (model == "scaramuzza") {
@@ -65,27 +75,27 @@ FisheyeModel FisheyeModel::Load(const std::string& path) {
   } else if (model == "equidistant" || model == "equisolid" || model == "kannala_brandt") {
     m.kind = Kind::kKannalaBrandt;
   } else {
-    throw std::runtime_error(path + ": key 'model' must be one of: equidistant, equisolid, kannala_brandt, scaramuzza");
+    throw common::InputError(path + ": key 'model' must be one of: equidistant, equisolid, kannala_brandt, scaramuzza");
   }
   const cv::FileNode w = fs["image_width"], h = fs["image_height"];
   if (!w.isInt() || !h.isInt() || static_cast<int>(w) <= 0 || static_cast<int>(h) <= 0)
-    throw std::runtime_error(path + ": keys 'image_width' and 'image_height' must be positive integers");
+    throw common::InputError(path + ": keys 'image_width' and 'image_height' must be positive integers");
   m.width = static_cast<int>(w);
   m.height = static_cast<int>(h);
   m.fov_deg = Number(fs["fov_deg"], path, "fov_deg");
-  if (!(m.fov_deg > 0 && m.fov_deg <= 360)) throw std::runtime_error(path + ": key 'fov_deg' must be in (0, 360]");
+  if (!(m.fov_deg > 0 && m.fov_deg <= 360)) throw common::InputError(path + ": key 'fov_deg' must be in (0, 360]");
   if (m.kind == Kind::kKannalaBrandt) {
     const cv::Mat K = Matrix(fs["camera_matrix"], path, "camera_matrix", 9);
     m.fx = K.at<double>(0);
     m.fy = K.at<double>(4);
     m.cx = K.at<double>(2);
     m.cy = K.at<double>(5);
-    if (!(m.fx > 0 && m.fy > 0)) throw std::runtime_error(path + ": key 'camera_matrix' must have positive focal lengths");
+    if (!(m.fx > 0 && m.fy > 0)) throw common::InputError(path + ": key 'camera_matrix' must have positive focal lengths");
     const cv::Mat D = Matrix(fs["distortion_coefficients"], path, "distortion_coefficients", 4);
     for (int i = 0; i < 4; ++i) m.k[i] = D.at<double>(i);
   } else {
     const cv::FileNode s = fs["scaramuzza"];
-    if (!s.isMap()) throw std::runtime_error(path + ": key 'scaramuzza' must be a map (pol, invpol, xc, yc, c, d, e)");
+    if (!s.isMap()) throw common::InputError(path + ": key 'scaramuzza' must be a map (pol, invpol, xc, yc, c, d, e)");
     m.pol = List(s["pol"], path, "scaramuzza.pol");
     m.invpol = List(s["invpol"], path, "scaramuzza.invpol");
     m.xc = Number(s["xc"], path, "scaramuzza.xc");
@@ -93,7 +103,7 @@ FisheyeModel FisheyeModel::Load(const std::string& path) {
     m.c = Number(s["c"], path, "scaramuzza.c");
     m.d = Number(s["d"], path, "scaramuzza.d");
     m.e = Number(s["e"], path, "scaramuzza.e");
-    if (std::abs(m.c - m.d * m.e) < 1e-9) throw std::runtime_error(path + ": key 'scaramuzza': the affine c - d e is 0");
+    if (std::abs(m.c - m.d * m.e) < 1e-9) throw common::InputError(path + ": key 'scaramuzza': the affine c - d e is 0");
   }
   const cv::Mat T = Matrix(fs["T_vehicle_camera"], path, "T_vehicle_camera", 16);
   Eigen::Matrix4d X;

@@ -5,6 +5,9 @@
 #include <opencv2/calib3d.hpp>
 #include <stdexcept>
 
+#include "opencv_matrix.hpp"
+#include "trail/common/validation.hpp"
+
 namespace trail::tracker {
 namespace {
 
@@ -12,16 +15,16 @@ cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const cha
                    int rows, int cols) {
   const cv::FileNode node = fs[key];
   if (node.empty())
-    throw std::runtime_error(path + ": missing key '" + key + "' (a " + std::to_string(rows) +
+    throw common::InputError(path + ": missing key '" + key + "' (a " + std::to_string(rows) +
                              "x" + std::to_string(cols) + " opencv-matrix)");
   cv::Mat m;
-  try {
-    node >> m;
-  } catch (const cv::Exception&) {
-    m.release();
-  }
+  if (detail::MatrixOfSize(node, rows * cols)) try {
+      node >> m;
+    } catch (const cv::Exception&) {
+      m.release();
+    }
   if (m.empty() || m.total() != static_cast<size_t>(rows * cols))
-    throw std::runtime_error(path + ": key '" + key + "' must be a " + std::to_string(rows) +
+    throw common::InputError(path + ": key '" + key + "' must be a " + std::to_string(rows) +
                              "x" + std::to_string(cols) + " opencv-matrix");
   m.convertTo(m, CV_64F);
   return m.reshape(1, rows);
@@ -31,18 +34,25 @@ cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const cha
 
 PinholeCamera PinholeCamera::Load(const std::string& path) {
   if (!std::filesystem::is_regular_file(path))
-    throw std::runtime_error(path + ": calibration file not found");
+    throw common::InputError(path + ": calibration file not found");
+  detail::RequireCalibrationText(path);
   cv::FileStorage fs;
   try {
     fs.open(path, cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
-    throw std::runtime_error(path + ": not a readable calibration file (" + e.err + ")");
+    throw common::InputError(path + ": not a readable calibration file (" + e.err + ")");
+  } catch (const std::exception& e) {
+    // OpenCV's parser also throws the standard library's errors (a crafted
+    // length: std::length_error).
+    throw common::InputError(path + ": not a readable calibration file (" + e.what() + ")");
   }
-  if (!fs.isOpened()) throw std::runtime_error(path + ": not a readable calibration file");
+  if (!fs.isOpened()) throw common::InputError(path + ": not a readable calibration file");
+  // OpenCV asserts (cv::Exception) on a key looked up in what is not a map.
+  if (!fs.root().isMap()) throw common::InputError(path + ": a calibration file must be a map of keys to values");
   PinholeCamera cam;
   const cv::FileNode w = fs["image_width"], h = fs["image_height"];
   if (!w.isInt() || !h.isInt() || static_cast<int>(w) <= 0 || static_cast<int>(h) <= 0)
-    throw std::runtime_error(path + ": keys 'image_width' and 'image_height' must be positive integers");
+    throw common::InputError(path + ": keys 'image_width' and 'image_height' must be positive integers");
   cam.width = static_cast<int>(w);
   cam.height = static_cast<int>(h);
   const cv::Mat k = ReadMatrix(fs, path, "camera_matrix", 3, 3);
@@ -51,7 +61,7 @@ PinholeCamera PinholeCamera::Load(const std::string& path) {
   cam.cx = k.at<double>(0, 2);
   cam.cy = k.at<double>(1, 2);
   if (!(cam.fx > 0 && cam.fy > 0))
-    throw std::runtime_error(path + ": key 'camera_matrix' must have positive focal lengths");
+    throw common::InputError(path + ": key 'camera_matrix' must have positive focal lengths");
   const cv::Mat d = ReadMatrix(fs, path, "distortion_coefficients", 5, 1);
   for (int i = 0; i < 5; ++i) cam.distortion[i] = d.at<double>(i);
   const cv::Mat t = ReadMatrix(fs, path, "T_vehicle_camera", 4, 4);
@@ -61,7 +71,7 @@ PinholeCamera PinholeCamera::Load(const std::string& path) {
   const Eigen::Matrix3d rot = m.topLeftCorner<3, 3>();
   if (!(rot.transpose() * rot).isApprox(Eigen::Matrix3d::Identity(), 1e-6) ||
       std::abs(rot.determinant() - 1.0) > 1e-6)
-    throw std::runtime_error(path + ": key 'T_vehicle_camera' must hold a rotation (orthonormal, det +1)");
+    throw common::InputError(path + ": key 'T_vehicle_camera' must hold a rotation (orthonormal, det +1)");
   cam.X_VC.linear() = rot;
   cam.X_VC.translation() = m.topRightCorner<3, 1>();
   return cam;
@@ -71,7 +81,7 @@ void PinholeCamera::Save(const std::string& path) const {
   const std::string tmp = path + ".tmp";
   {
     cv::FileStorage fs(tmp, cv::FileStorage::WRITE);
-    if (!fs.isOpened()) throw std::runtime_error(path + ": cannot write calibration file");
+    if (!fs.isOpened()) throw common::InputError(path + ": cannot write calibration file");
     fs << "image_width" << width << "image_height" << height;
     cv::Mat k = (cv::Mat_<double>(3, 3) << fx, 0, cx, 0, fy, cy, 0, 0, 1);
     fs << "camera_matrix" << k;

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "trail/common/files.hpp"
+#include "trail/common/json_text.hpp"
 #include "trail/common/output.hpp"
 #include "trail/common/progress.hpp"
 #include "trail/common/validation.hpp"
@@ -293,7 +294,7 @@ void Finish(SuiteCase& c, const fs::path& dir, int wait_status, bool timed_out, 
     common::WriteFileAtomically(folder.path() / "log.txt", log_text);
     folder.Commit();
   }
-  common::WriteFileAtomically(dir / "result.json", ToJson(c).dump(2) + "\n");
+  common::WriteFileAtomically(dir / "result.json", common::JsonText(ToJson(c)));
   std::error_code ignored;
   fs::remove(log, ignored);
 }
@@ -381,7 +382,7 @@ void WriteSuiteReports(const std::vector<SuiteCase>& cases, const std::string& o
                                   {"wall_time_s", {{"suite", wall_time_s}, {"runs", timing}}}};
   common::WriteFileAtomically(out / "junit.xml", Junit(cases, wall_time_s));
   common::WriteFileAtomically(out / "summary.html", Html(cases, wall_time_s));
-  common::WriteFileAtomically(out / "summary.json", summary.dump(2) + "\n");
+  common::WriteFileAtomically(out / "summary.json", common::JsonText(summary));
 }
 
 std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function<void(const SuiteProgress&)>& progress) {

@@ -16,6 +16,7 @@
 #include "trail/scenario/load.hpp"
 #include "trail/report/markup.hpp"
 #include "trail/scenario/strict_yaml.hpp"
+#include "trail/common/json_text.hpp"
 #include "trail/common/output.hpp"
 #include "trail/common/random.hpp"
 #include "trail/common/text.hpp"
@@ -257,10 +258,8 @@ std::vector<SuiteCase> RunSweep(const SweepSpec& spec, SuiteOptions suite,
   nlohmann::json runs = nlohmann::json::array();
   for (const SweepRun& r : plan) runs.push_back({{"name", r.name}, {"point", r.point}, {"values", r.values}, {"seed", r.seed}});
   WriteFileAtomically(fs::path(suite.out_dir) / "sweep_plan.json",
-            nlohmann::json{{"name", spec.name}, {"file", spec.file}, {"metric", std::string(specs::Info(spec.metric).name)}, {"design", spec.design},
-                           {"parameters", params}, {"runs", runs}}
-                    .dump(2) +
-                "\n");
+            common::JsonText(nlohmann::json{{"name", spec.name}, {"file", spec.file}, {"metric", std::string(specs::Info(spec.metric).name)}, {"design", spec.design},
+                           {"parameters", params}, {"runs", runs}}));
   std::vector<SuiteCase> cases = RunSuite(suite, progress);
   WriteSweepReport(cases, suite.out_dir);
   return cases;
@@ -361,7 +360,8 @@ void WriteSweepReport(const std::vector<SuiteCase>& cases, const std::string& ou
       // In x order, for the line.
       std::vector<size_t> order(s.x.size());
       for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-      std::sort(order.begin(), order.end(), [&s](size_t a, size_t b) { return s.x[a] < s.x[b]; });
+      const std::vector<double>& xs = s.x;  // (clang 14 cannot capture a structured binding)
+      std::sort(order.begin(), order.end(), [&xs](size_t a, size_t b) { return xs[a] < xs[b]; });
       PlotSeries sorted = s;
       for (size_t i = 0; i < order.size(); ++i) {
         sorted.x[i] = s.x[order[i]];
@@ -381,7 +381,7 @@ void WriteSweepReport(const std::vector<SuiteCase>& cases, const std::string& ou
   }
 
   const nlohmann::json result = {{"name", plan["name"]}, {"metric", metric}, {"parameters", params}, {"points", rows}};
-  WriteFileAtomically(out / "sweep.json", result.dump(2) + "\n");
+  WriteFileAtomically(out / "sweep.json", common::JsonText(result));
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>sweep " << plan["name"].get<std::string>()
     << "</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"

@@ -17,6 +17,7 @@
 #include "trail/scenario/strict_yaml.hpp"
 #include "trail/report/plot.hpp"
 #include "trail/batch/sweep.hpp"
+#include "trail/common/json_text.hpp"
 #include "trail/common/output.hpp"
 #include "trail/common/text.hpp"
 
@@ -304,7 +305,7 @@ TuneResult RunTune(const TuneSpec& spec, SuiteOptions suite,
                                   {"stopped_by", result.stopped_by},
                                   {"tuned_scenarios", tuned},
                                   {"history", history}};
-  common::WriteFileAtomically(out / "tune.json", summary.dump(2) + "\n");
+  common::WriteFileAtomically(out / "tune.json", common::JsonText(summary));
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>tuning " << spec.name
     << "</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"

@@ -11,6 +11,7 @@
 #include "calibration.hpp"
 #include "names.hpp"
 #include "tick.hpp"
+#include "trail/common/json_text.hpp"
 #include "trail/common/output.hpp"
 #include "trail/common/random.hpp"
 #include "trail/common/statistics.hpp"
@@ -235,7 +236,7 @@ std::string EvalJson(const ArcEvalResult& r, const std::string& scenario, const 
                             {"frames", r.frames},          {"evaluated_m", r.evaluated_m},
                             {"step_m", options.step_m},    {"table1_setting", options.table1_setting},
                             {"wall_time_s", r.wall_time_s}, {"rows", rows}};
-  return j.dump(2) + "\n";
+  return common::JsonText(j);
 }
 
 }  // namespace trail::loop

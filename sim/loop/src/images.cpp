@@ -51,7 +51,7 @@ std::string HeaderProblem(const std::string& bytes) {
     if (bytes.find("\xff\xd9", from) == std::string::npos) return "a truncated JPEG (no end-of-image marker)";
   }
   if (width == 0 || height == 0) return "an image of no pixels";
-  if (width > 0 && height > 0 && width * height > kMaxImagePixels)
+  if (width > 0 && height > 0 && static_cast<double>(width) * static_cast<double>(height) > static_cast<double>(kMaxImagePixels))
     return std::to_string(width) + " x " + std::to_string(height) + " pixels, more than the " +
            std::to_string(kMaxImagePixels) + " allowed";
   return "";

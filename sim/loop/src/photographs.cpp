@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "trail/common/json_text.hpp"
 #include "trail/common/output.hpp"
 #include "trail/common/statistics.hpp"
 #include "trail/common/validation.hpp"
@@ -114,20 +115,18 @@ PhotoEvaluation EvaluatePhotographs(const std::string& image_dir, const std::str
 std::string PhotoJson(const std::vector<PhotoEstimate>& images) {
   nlohmann::json rows = nlohmann::json::array();
   for (const PhotoEstimate& p : images) rows.push_back(ToJson(p, false));
-  return nlohmann::json{{"images", rows}}.dump(2) + "\n";
+  return common::JsonText(nlohmann::json{{"images", rows}});
 }
 
 std::string PhotoJson(const PhotoEvaluation& e) {
   nlohmann::json rows = nlohmann::json::array();
   for (const PhotoEstimate& p : e.images) rows.push_back(ToJson(p, true));
-  return nlohmann::json{{"images", rows},
+  return common::JsonText(nlohmann::json{{"images", rows},
                         {"median_overlap", e.median_overlap},
                         {"median_overlap_fixed_triangle", e.median_overlap_fixed_triangle},
                         {"trail_images", e.trail_images},
                         {"no_trail_images", e.no_trail_images},
-                        {"no_trail_correct", e.no_trail_correct}}
-             .dump(2) +
-         "\n";
+                        {"no_trail_correct", e.no_trail_correct}});
 }
 
 }  // namespace trail::loop

@@ -8,6 +8,7 @@
 
 #include "tick.hpp"
 #include "trail/common/files.hpp"
+#include "trail/common/json_text.hpp"
 #include "trail/common/output.hpp"
 #include "trail/common/statistics.hpp"
 #include "trail/common/text.hpp"
@@ -106,7 +107,7 @@ ReplayResult ReplayLog(const std::string& log_dir, const specs::Scenario& scenar
                             {"median_theta_error_deg", result.median_theta_error_deg},
                             {"median_w_error_m", result.median_w_error_m},
                             {"tracker_ms_per_frame", 1000 * result.tracker_s_per_frame}};
-  common::WriteFileAtomically(out / "replay.json", j.dump(2) + "\n");
+  common::WriteFileAtomically(out / "replay.json", common::JsonText(j));
   return result;
 }
 

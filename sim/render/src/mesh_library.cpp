@@ -8,7 +8,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cctype>
 #include <filesystem>
+#include <fstream>
+#include <regex>
 
 #ifndef TRAIL_BUILTIN_MESH_DIR
 #error "TRAIL_BUILTIN_MESH_DIR must be defined by the build"
@@ -32,6 +35,40 @@ Eigen::Vector3f ColourOf(const aiMaterial* material) {
   return Eigen::Vector3f(c.r, c.g, c.b).cwiseMax(0.0f).cwiseMin(1.0f);
 }
 
+// A PLY file's header, read before assimp sees the file: assimp 5.2's PLY
+// reader loops forever on some malformed headers (found by fuzz_mesh), so
+// the header must follow the format (Turk's PLY: "ply", one "format
+// ascii|binary_little_endian|binary_big_endian 1.0", element / property /
+// comment / obj_info lines, "end_header"). Empty when it does.
+std::string PlyHeaderProblem(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  auto next = [&] {
+    if (!std::getline(in, line)) return false;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    return true;
+  };
+  if (!next() || line != "ply") return "a PLY file must begin with the line 'ply'";
+  if (!next() || (line != "format ascii 1.0" && line != "format binary_little_endian 1.0" &&
+                  line != "format binary_big_endian 1.0"))
+    return "the PLY format line must be 'format ascii|binary_little_endian|binary_big_endian 1.0'";
+  static const std::regex kElement(R"(element [A-Za-z_][A-Za-z0-9_]* [0-9]{1,9})");
+  static const std::regex kProperty(
+      R"(property ((char|uchar|short|ushort|int|uint|float|double|int8|uint8|int16|uint16|int32|uint32|float32|float64)|list (char|uchar|short|ushort|int|uint|int8|uint8|int16|uint16|int32|uint32) (char|uchar|short|ushort|int|uint|float|double|int8|uint8|int16|uint16|int32|uint32|float32|float64)) [A-Za-z_][A-Za-z0-9_]*)");
+  bool element = false;
+  for (int n = 0; n < 10000 && next(); ++n) {
+    if (line == "end_header") return element ? "" : "a PLY header without any element";
+    if (line.rfind("comment", 0) == 0 || line.rfind("obj_info", 0) == 0) continue;
+    if (std::regex_match(line, kElement)) {
+      element = true;
+      continue;
+    }
+    if (element && std::regex_match(line, kProperty)) continue;
+    return "PLY header line '" + line.substr(0, 60) + "' is not an element, property or comment line";
+  }
+  return "a PLY header without 'end_header'";
+}
+
 }  // namespace
 
 std::string BuiltinMeshDirectory() {
@@ -44,6 +81,10 @@ MeshData LoadMesh(const std::string& path) {
   if (std::filesystem::file_size(path) > kMaxMeshFileBytes)
     throw MeshError(path + ": mesh file of " + std::to_string(std::filesystem::file_size(path) >> 20) +
                     " MB is larger than the " + std::to_string(kMaxMeshFileBytes >> 20) + " MB allowed");
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext == ".ply")
+    if (const std::string problem = PlyHeaderProblem(path); !problem.empty()) throw MeshError(path + ": " + problem);
   Assimp::Importer importer;
   // Points and lines are dropped: only triangles are drawn.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
@@ -53,7 +94,6 @@ MeshData LoadMesh(const std::string& path) {
   if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
     throw MeshError(path + ": cannot read mesh: " + importer.GetErrorString());
   if (scene->mNumMeshes == 0) throw MeshError(path + ": the file holds no triangle mesh");
-  const std::string ext = std::filesystem::path(path).extension().string();
   const bool y_up = ext == ".gltf" || ext == ".glb";
   MeshData out;
   out.path = path;

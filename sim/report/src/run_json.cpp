@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "trail/common/json_text.hpp"
+
 namespace trail::report {
 
 std::string RunJson(const RunResult& result, const specs::Scenario& scenario, const RunFacts& facts) {
@@ -55,7 +57,7 @@ std::string RunJson(const RunResult& result, const specs::Scenario& scenario, co
   for (const ExpectationOutcome& e : result.expectations)
     expectations.push_back({{"metric", e.metric}, {"passed", e.passed}, {"message", e.message}});
   j["expectations"] = expectations;
-  return j.dump(2) + "\n";
+  return common::JsonText(j);
 }
 
 }  // namespace trail::report

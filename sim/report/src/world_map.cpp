@@ -10,6 +10,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "trail/common/json_text.hpp"
+
 namespace trail::report {
 namespace {
 
@@ -276,7 +278,7 @@ void WriteWorldReport(const worlds::World& world, const std::string& dir) {
   std::vector<uchar> png;
   cv::imencode(".png", DrawWorldMap(world), png);
   WriteFile(out / "map.png", std::string(png.begin(), png.end()));
-  WriteFile(out / "world.json", WorldStatistics(world).dump(2) + "\n");
+  WriteFile(out / "world.json", common::JsonText(WorldStatistics(world)));
 }
 
 }  // namespace trail::report

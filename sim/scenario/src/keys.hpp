@@ -134,8 +134,9 @@ void Describe(V& v, worlds::WorldSpec& w) {
     const std::pair<const char*, worlds::VegetationSpec*> kinds[] = {
         {"field", &w.vegetation.field}, {"mixed", &w.vegetation.mixed}, {"forest", &w.vegetation.forest},
         {"campus", &w.vegetation.campus}, {"park", &w.vegetation.park}};
-    for (const auto& [name, spec] : kinds)
-      g.Section(name, [&](auto& k) {
+    for (const auto& kind : kinds) {
+      worlds::VegetationSpec* spec = kind.second;  // (clang 14 cannot capture a structured binding)
+      g.Section(kind.first, [&](auto& k) {
         k("trees_per_ha", spec->trees_per_ha);
         k("bushes_per_ha", spec->bushes_per_ha);
         k("grass_tufts_per_m2", spec->grass_tufts_per_m2);
@@ -143,6 +144,7 @@ void Describe(V& v, worlds::WorldSpec& w) {
         k("tree_clearance_m", spec->tree_clearance_m);
         k("bush_clearance_m", spec->bush_clearance_m);
       });
+    }
   });
   v.Section("bridge", [&](auto& b) {
     b("length_m", w.bridge.length_m);

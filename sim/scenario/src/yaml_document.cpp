@@ -1,6 +1,7 @@
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -93,19 +94,48 @@ YAML::Node LoadDocument(const std::string& text, const std::string& source) {
                      std::to_string(kMaxYamlBytes >> 20) + " MB");
   if (const int line = FirstBadUtf8Line(text); line >= 0)
     throw InputError(At(source, line) + ": the text is not UTF-8");
-  std::vector<YAML::Node> docs;
+  // One document: yaml-cpp 0.7's LoadAll loops forever on a stray ','
+  // (yaml-cpp issue 1040, fixed upstream after 0.8), so the document
+  // markers are counted here, at the start of their lines as YAML requires.
+  int markers = 0, line_no = 0, second_at = -1;
+  bool content = false, ended = false;
+  for (size_t start = 0; start < text.size(); ++line_no) {
+    const size_t end = std::min(text.find('\n', start), text.size());
+    const std::string line = text.substr(start, end - start);
+    start = end + 1;
+    const bool start_marker = line.rfind("---", 0) == 0 && (line.size() == 3 || line[3] == ' ' || line[3] == '\t' || line[3] == '\r');
+    const bool end_marker = line.rfind("...", 0) == 0 && (line.size() == 3 || line[3] == ' ' || line[3] == '\t' || line[3] == '\r');
+    const size_t first = line.find_first_not_of(" \t\r");
+    const bool blank = first == std::string::npos || line[first] == '#';
+    if (start_marker) {
+      ++markers;
+      if ((markers > 1 || content || ended) && second_at < 0) second_at = line_no;
+      content = true;
+    } else if (end_marker) {
+      ended = true;
+    } else if (!blank && line[0] != '%') {
+      if (ended && second_at < 0) second_at = line_no;
+      content = true;
+    }
+  }
+  if (second_at >= 0)
+    throw InputError(At(source, second_at) + ": a second YAML document (after '---' or '...'); a file holds one document");
+  std::vector<YAML::Node> docs(1);
   try {
-    docs = YAML::LoadAll(text);
+    docs[0] = YAML::Load(text);
   } catch (const YAML::DeepRecursion& e) {
     throw InputError(At(source, e.mark.line) + ": nested too deeply to read");
   } catch (const YAML::ParserException& e) {
     throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                      ": YAML syntax error: " + e.msg);
   }
-  if (docs.size() > 1)
-    throw InputError(At(source, docs[1].Mark().line) +
-                     ": a second YAML document (after '---'); a file holds one document");
-  if (docs.empty() || docs[0].IsNull())
+  if (docs[0].IsNull() && content && text.find_first_not_of(" \t\r\n") != std::string::npos) {
+    // Text that reads as no document at all (a stray ',') or as a null.
+    const std::string trimmed = text.substr(text.find_first_not_of(" \t\r\n"));
+    if (trimmed.rfind("~", 0) != 0 && trimmed.rfind("null", 0) != 0 && trimmed.rfind("---", 0) != 0)
+      throw InputError(source + ": YAML syntax error: no document could be read from the text");
+  }
+  if (docs[0].IsNull())
     throw InputError(source + ": the file holds no keys (an empty file is refused; write {} for all defaults)");
   Walk(docs[0], source, "", 0);
   return docs[0];

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "trail/common/files.hpp"
+#include "trail/common/json_text.hpp"
 #include "trail/common/random.hpp"
 #include "trail/common/validation.hpp"
 #include "trail/sensors/camera.hpp"
@@ -156,7 +157,7 @@ void WriteSensorSnapshot(const worlds::World& world, const specs::Scenario& scen
                     {"theta_rad", state.theta_rad},
                     {"note", "dx: trail centreline left of the robot (m); theta: trail direction relative to the "
                              "robot's heading, counter-clockwise (rad); kappa: curvature, + turning left"}};
-  common::WriteFileAtomically(out / "truth.json", truth.dump(2) + "\n");
+  common::WriteFileAtomically(out / "truth.json", common::JsonText(truth));
 }
 
 }  // namespace trail::sensors

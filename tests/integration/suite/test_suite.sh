@@ -3,7 +3,8 @@
 # runs: a crash and a hang are errors while the others pass or fail on
 # their expectations; junit.xml validates against the JUnit schema; -j 1,
 # -j 2 and two shards merged give the same results; a suite killed with
-# kill -9 resumes without rerunning what had finished.
+# kill -9 resumes without rerunning what had finished; a result whose report
+# is gone, or whose prop mesh changed, is run again.
 #   test_suite.sh TRAILBED WORK_DIR
 set -euo pipefail
 trailbed="$1"
@@ -84,4 +85,20 @@ stamp="$(stat -c %y "$first")"
 "$trailbed" suite "$work/good" -j 1 --out "$work/o_resume" >/dev/null 2>&1 || [[ $? -eq 3 ]] || fail "resumed suite"
 [[ "$(stat -c %y "$first")" == "$stamp" ]] || fail "the resumed suite reran $first"
 diff <(outcomes "$work/o_j1") <(outcomes "$work/o_resume") || fail "the resumed suite's results differ"
+# 4. Resume trusts a result only with its complete report, and reruns a run
+#    whose prop mesh changed; an unchanged run is kept.
+kept="$(stat -c %y "$work/o_j1/passes/result.json")"
+rm "$work/o_j1/misses/report.json"
+"$trailbed" suite "$work/good" -j 1 --out "$work/o_j1" >/dev/null 2>&1 || [[ $? -eq 3 ]] || fail "suite after a lost report"
+[[ -f "$work/o_j1/misses/report.json" ]] || fail "a result whose report was gone was trusted"
+[[ "$(stat -c %y "$work/o_j1/passes/result.json")" == "$kept" ]] || fail "an unchanged run was rerun"
+mkdir -p "$work/props"
+printf 'v 0 0 0\nv 0.4 0 0\nv 0 0.4 0\nv 0 0 0.4\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n' >"$work/props/cairn.obj"
+printf 'include: ../base/tiny.yaml\nworld:\n  props:\n    - {mesh: cairn.obj, s_m: 12, lateral_m: 2.5}\n' >"$work/props/with_prop.yaml"
+"$trailbed" suite "$work/props" --out "$work/o_props" >/dev/null 2>&1 || [[ $? -eq 3 ]] || fail "suite with a prop"
+before="$(stat -c %y "$work/o_props/with_prop/result.json")"
+echo "v 0 0 0.5" >>"$work/props/cairn.obj"
+sleep 1
+"$trailbed" suite "$work/props" --out "$work/o_props" >/dev/null 2>&1 || [[ $? -eq 3 ]] || fail "suite after a mesh edit"
+[[ "$(stat -c %y "$work/o_props/with_prop/result.json")" != "$before" ]] || fail "a run whose mesh changed was not rerun"
 echo "suite: all checks passed"

@@ -345,7 +345,7 @@ TEST(Scenario, SilentGarbageIsAnErrorWithItsLine) {
   EXPECT_TRUE(Contains(ErrorOf("# only a comment\n"), "holds no keys"));
   EXPECT_TRUE(Contains(ErrorOf("seed: 1\nseed: 2\n"), "test.yaml:2: key 'seed' is given twice"));
   EXPECT_TRUE(Contains(ErrorOf("world:\n  seed: 1\n  seed: 2\n"), "key 'world.seed' is given twice"));
-  EXPECT_TRUE(Contains(ErrorOf("seed: 1\n---\nseed: 2\n"), "test.yaml:3: a second YAML document"));
+  EXPECT_TRUE(Contains(ErrorOf("seed: 1\n---\nseed: 2\n"), "test.yaml:2: a second YAML document"));
   EXPECT_TRUE(Contains(ErrorOf("robot:\n  footprint_m: [.inf, .inf]\n"), "test.yaml:2: key 'robot.footprint_m[0]'"));
   EXPECT_TRUE(Contains(ErrorOf("camera:\n  position_m: [0, 0, 1e999]\n"), "not a finite number"));
   EXPECT_TRUE(Contains(ErrorOf("expect:\n  autonomous_distance_m: {min: .nan}\n"), "test.yaml:2"));

@@ -36,7 +36,7 @@ struct FisheyeModel {
   /// (equidistant, equisolid, kannala_brandt: the Kannala-Brandt keys
   /// camera_matrix and distortion_coefficients are used; scaramuzza: the
   /// `scaramuzza` map), image_width, image_height, fov_deg,
-  /// T_vehicle_camera. Throws std::runtime_error naming the file and key.
+  /// T_vehicle_camera. Throws common::InputError naming the file and key.
   static FisheyeModel Load(const std::string& path);
 
   /// Pixel of a point in camera coordinates; nullopt outside the field of view.

@@ -25,7 +25,7 @@ struct PinholeCamera {
 
   /// Reads a calibration file with keys image_width, image_height,
   /// camera_matrix (3x3), distortion_coefficients (5x1 or 1x5) and
-  /// T_vehicle_camera (4x4). Throws std::runtime_error naming the file and key.
+  /// T_vehicle_camera (4x4). Throws common::InputError naming the file and key.
   static PinholeCamera Load(const std::string& path);
   /// Writes the same keys (atomically: temporary file, then rename).
   void Save(const std::string& path) const;
