@@ -175,7 +175,14 @@ expect 2 "deep.yaml" "$trailbed" check deep.yaml
 mkdir -p a_folder.yaml
 expect 2 "is a folder" "$trailbed" check a_folder.yaml
 
-# 9. Usage errors exit 2, runtime failures 1, missed expectations 3.
+# 9. A log whose frame is not the size of its calibration is refused by replay.
+"$trailbed" run tiny.yaml --record --out rec >/dev/null 2>&1 || [[ $? -eq 3 ]] || fail "run --record"
+cp photo.png rec/log/images/000001.png  # 64 x 48, the camera is 160 x 120
+cp photo.png rec/log/images/000001_mask.png
+expect 2 "its calibration says 160 x 120" "$trailbed" replay rec/log --out replay_out
+[[ ! -e replay_out ]] || fail "a refused replay left output"
+
+# 10. Usage errors exit 2, runtime failures 1, missed expectations 3.
 expect 2 "" "$trailbed" run --no-such-option
 expect 2 "" "$trailbed" suite
 printf 'include: tiny.yaml\nexpect:\n  autonomous_distance_m: {min: 10000}\n' >miss.yaml

@@ -67,6 +67,27 @@ ReplayResult ReplayLog(const std::string& log_dir, const specs::Scenario& scenar
         frame.measurements.fisheye_right.empty())
       throw common::InputError(log.CalibrationPath("frames.csv") + ": frame " + std::to_string(i) +
                                ": the structure cue needs the right image (column image_right)");
+    // Each picture is the size its calibration says: a tracker would
+    // otherwise project with the wrong intrinsics and score silently.
+    auto require_size = [&](const cv::Mat& image, int width, int height, const std::string& what) {
+      if (!image.empty() && (image.cols != width || image.rows != height))
+        throw common::InputError(log.CalibrationPath("frames.csv") + ": frame " + std::to_string(i) + ": the " + what +
+                                 " is " + std::to_string(image.cols) + " x " + std::to_string(image.rows) +
+                                 ", its calibration says " + std::to_string(width) + " x " + std::to_string(height));
+    };
+    const robot::Measurements& seen = frame.measurements;
+    if (calibration.camera) require_size(seen.camera, calibration.camera->width, calibration.camera->height, "camera image");
+    if (calibration.fisheye_left)
+      require_size(seen.fisheye_left, calibration.fisheye_left->width, calibration.fisheye_left->height, "left fisheye image");
+    if (calibration.fisheye_right)
+      require_size(seen.fisheye_right, calibration.fisheye_right->width, calibration.fisheye_right->height,
+                   "right fisheye image");
+    for (size_t k = 0; k < seen.kinects.size() && k < calibration.kinects.size(); ++k) {
+      require_size(seen.kinects[k].bgr, calibration.kinects[k].width, calibration.kinects[k].height,
+                   "Kinect " + log.cameras()[k] + "'s colour image");
+      require_size(seen.kinects[k].depth, calibration.kinects[k].width, calibration.kinects[k].height,
+                   "Kinect " + log.cameras()[k] + "'s depth image");
+    }
     const robot::Truth truth = frame.truth.value_or(robot::Truth{});
     const detail::TickResult tick = detail::Tick(*software, frame.measurements, truth, false);
     wall += tick.wall_s;
