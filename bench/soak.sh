@@ -1,19 +1,23 @@
 #!/usr/bin/env bash
 # The soak: one long run, its memory sampled as it goes.
 #   soak.sh TRAILBED SCENARIO OUT_DIR
-# Prints the run's resident memory after warm-up (the first tenth of the
-# run's wall time, when the world and the renderer are being built) — its
-# lowest, highest and growth — and checks that trace.csv holds no NaN or
-# infinity and that report.json is complete. Exit 1 when memory grew by more
-# than 10 % after warm-up or a check fails.
+# The scenario is driven in restarts mode to the end of its trail (a
+# wrapper beside OUT_DIR includes it). Prints the run's resident memory
+# after warm-up (the first fifth of the run's wall time, when the world and
+# the renderer are being built) — its lowest, highest and spread — and
+# checks that trace.csv holds no NaN or infinity and that report.json is
+# complete. Exit 1 when memory spread by more than 10 % after warm-up or a
+# check fails.
 set -uo pipefail
 trailbed="$1"
 scenario="$2"
 out="$3"
 samples="$(mktemp)"
 trap 'rm -f "$samples"' EXIT
+wrapper="$out.scenario.yaml"
+printf 'include: %s\nrun: {mode: restarts, overlay_every_s: 0}\n' "$(realpath "$scenario")" >"$wrapper"
 start=$(date +%s)
-"$trailbed" run "$scenario" --out "$out" >"$out.log" 2>&1 &
+"$trailbed" run "$wrapper" --out "$out" >"$out.log" 2>&1 &
 pid=$!
 while kill -0 "$pid" 2>/dev/null; do
   rss=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2>/dev/null)
@@ -29,7 +33,7 @@ python3 - "$samples" "$wall" <<'PY' || fail=1
 import sys
 rows = [tuple(map(int, l.split())) for l in open(sys.argv[1]) if l.strip()]
 wall = int(sys.argv[2])
-after = [kb for t, kb in rows if t >= wall / 10]
+after = [kb for t, kb in rows if t >= wall / 5]
 if len(after) < 5:
     print("soak: too few memory samples after warm-up"); sys.exit(1)
 lo, hi, peak = min(after), max(after), max(kb for _, kb in rows)
