@@ -37,8 +37,8 @@ YAML::Node LoadYaml(const std::string& text, const std::string& source) {
 }
 
 std::string ReadText(const std::string& path, const std::string& what) {
-  if (std::filesystem::is_directory(path)) throw InputError(what + " is a folder, not a file");
-  if (!std::filesystem::is_regular_file(path)) throw InputError(what + " not found");
+  if (strict::IsFolder(path)) throw InputError(what + " is a folder, not a file");
+  if (!strict::IsFile(path)) throw InputError(what + " not found");
   if (std::filesystem::file_size(path) > strict::kMaxYamlBytes)
     throw InputError(what + " is larger than the " + std::to_string(strict::kMaxYamlBytes >> 20) + " MB a scenario file may be");
   std::ifstream in(path);
@@ -115,7 +115,7 @@ YAML::Node Resolve(const YAML::Node& root, const std::string& source, std::vecto
       throw InputError(Where(source, name) + ": key 'include': '" + name.Scalar() + "' includes itself (through " +
                           Join(chain) + ")");
     const std::string what = Where(source, name) + ": key 'include': scenario file '" + name.Scalar() + "'";
-    if (!std::filesystem::is_regular_file(path)) throw InputError(what + " not found (looked for " + path + ")");
+    if (!strict::IsFile(path)) throw InputError(what + " not found (looked for " + path + ")");
     const std::string text = ReadText(path, what);
     chain.push_back(path);
     merged = Merge(merged, Resolve(LoadYaml(text, path), path, chain, docs));
@@ -200,7 +200,7 @@ Scenario LoadScenario(const std::string& path) {
   Scenario s = ParseDocument(LoadYaml(text, path), path, true);
   // A prop's mesh (named relative to the file that names it) must exist.
   for (size_t i = 0; i < s.world.props.size(); ++i)
-    if (!std::filesystem::is_regular_file(s.world.props[i].mesh))
+    if (!strict::IsFile(s.world.props[i].mesh))
       throw InputError(path + ": key 'world.props[" + std::to_string(i) + "].mesh': mesh file '" +
                           s.world.props[i].mesh + "' not found");
   return s;

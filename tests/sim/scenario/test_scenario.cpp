@@ -353,6 +353,8 @@ TEST(Scenario, SilentGarbageIsAnErrorWithItsLine) {
   EXPECT_TRUE(Contains(ErrorOf("seed: ~\n"), "null"));
   EXPECT_TRUE(Contains(ErrorOf("? [a, b]\n: 1\n"), "test.yaml:1: a key under '(top level)' is a list"));
   EXPECT_TRUE(Contains(ErrorOf("world: " + std::string(100, '[') + std::string(100, ']') + "\n"), "nested"));
+  // An include whose name no file system can hold is a file not found (fuzz_scenario).
+  EXPECT_TRUE(Contains(ErrorOf("include: " + std::string(5000, 'a') + "\n"), "not found"));
   // A quoted ".inf" is text, not a number: a name may be anything safe.
   EXPECT_TRUE(Contains(ErrorOf("name: '.inf'\n"), "name = '.inf' is invalid"));
   EXPECT_EQ(ErrorOf("name: 'x.inf'\n"), "");

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "trail/common/files.hpp"
@@ -20,6 +21,17 @@
 #include "trail/specs/metrics.hpp"
 
 namespace trail::scenario::strict {
+
+// Whether `path` names a regular file (a folder), never throwing: a name
+// too long or otherwise impossible is simply not a file.
+inline bool IsFile(const std::string& path) {
+  std::error_code ignored;
+  return std::filesystem::is_regular_file(path, ignored);
+}
+inline bool IsFolder(const std::string& path) {
+  std::error_code ignored;
+  return std::filesystem::is_directory(path, ignored);
+}
 
 inline std::string Where(const std::string& file, const YAML::Node& n) {
   return n.Mark().line < 0 ? file : file + ":" + std::to_string(n.Mark().line + 1);
@@ -48,8 +60,8 @@ YAML::Node LoadDocument(const std::string& text, const std::string& source);
 
 /// The file as a map, read by LoadDocument.
 inline YAML::Node LoadMap(const std::string& path, const char* what) {
-  if (std::filesystem::is_directory(path)) throw common::InputError(path + ": is a folder, not a " + std::string(what) + " file");
-  if (!std::filesystem::is_regular_file(path)) throw common::InputError(path + ": " + what + " file not found");
+  if (IsFolder(path)) throw common::InputError(path + ": is a folder, not a " + std::string(what) + " file");
+  if (!IsFile(path)) throw common::InputError(path + ": " + what + " file not found");
   if (std::filesystem::file_size(path) > kMaxYamlBytes)
     throw common::InputError(path + ": a " + std::string(what) + " file may hold at most " +
                              std::to_string(kMaxYamlBytes >> 20) + " MB");
@@ -125,7 +137,7 @@ inline std::string ScenarioPath(const YAML::Node& n, const std::string& file, co
   std::string path = Scalar<std::string>(n, file, key, "a file name");
   if (std::filesystem::path(path).is_relative())
     path = (std::filesystem::path(file).parent_path() / path).lexically_normal().string();
-  if (!std::filesystem::is_regular_file(path))
+  if (!IsFile(path))
     throw common::InputError(Where(file, n) + ": key '" + key + "': file '" + path + "' not found");
   return path;
 }
