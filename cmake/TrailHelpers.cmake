@@ -31,7 +31,7 @@ function(trail_add_test name)
   add_executable(${name} ${ARG_SOURCES} ${PROJECT_SOURCE_DIR}/tests/crash_stack.cpp)
   set_target_properties(${name} PROPERTIES ENABLE_EXPORTS ON)
   trail_target_defaults(${name})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} trail::common GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     TRAIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TRAIL_BINARY_DIR="${PROJECT_BINARY_DIR}")

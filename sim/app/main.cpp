@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   trail::common::InstallInterruptHandlers();
+  trail::common::InstallCrashReporter();
   // Errors are prefixed with the subcommand that met them.
   std::string who = "trailbed";
   try {

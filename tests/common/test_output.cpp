@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -182,3 +183,33 @@ TEST(Files, ALinkIsFollowedAndADeviceOrFifoWrittenInPlace) {
 
 }  // namespace
 }  // namespace trail::common
+
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+TEST(CrashReporter, ACrashPrintsItsStackAndDiesOfItsSignal) {
+  int pipe_fds[2];
+  ASSERT_EQ(pipe(pipe_fds), 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    dup2(pipe_fds[1], STDERR_FILENO);
+    close(pipe_fds[0]);
+    trail::common::InstallCrashReporter();
+    volatile int* nowhere = nullptr;
+    *nowhere = 1;  // SIGSEGV
+    _exit(0);
+  }
+  close(pipe_fds[1]);
+  std::string text;
+  char buf[4096];
+  for (ssize_t n; (n = read(pipe_fds[0], buf, sizeof buf)) > 0;) text.append(buf, static_cast<size_t>(n));
+  close(pipe_fds[0]);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status)) << text;
+  EXPECT_EQ(WTERMSIG(status), SIGSEGV);
+  EXPECT_NE(text.find("crashed (Segmentation fault)"), std::string::npos) << text;
+  // At least the handler's and the crashing function's frames, one a line.
+  EXPECT_GE(std::count(text.begin(), text.end(), '\n'), 3) << text;
+  EXPECT_NE(text.find("test_common"), std::string::npos) << text;
+}
+#endif

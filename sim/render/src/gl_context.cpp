@@ -14,11 +14,16 @@
 #include <thread>
 
 namespace trail::render {
+namespace detail {
+bool MesaFenceGuardLinked();  // mesa_fence_guard.cpp
+}
 namespace {
 constexpr int kPlaceholderSize = 16;
 }
 
 GlContext::GlContext() : placeholder_(kPlaceholderSize * kPlaceholderSize * 4) {
+  // llvmpipe's fences need the guard against their use-after-free.
+  if (!detail::MesaFenceGuardLinked()) throw std::logic_error("OSMesa: the fence guard is not linked");
   // llvmpipe allocates and frees large buffers every frame; glibc's default
   // trim threshold returns them to the kernel each time and makes rendering
   // about 3x slower (measured; docs/performance.md).

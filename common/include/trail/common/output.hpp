@@ -81,6 +81,12 @@ class OutputFolder {
 /// line turns the Interrupted exception into exit 128 + signal after the
 /// destructors have removed partial output.
 void InstallInterruptHandlers();
+/// A crash (SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT) prints the signal and
+/// the call stack to stderr (addresses resolve with `addr2line -e BINARY
+/// -f -C ADDRESS`), then dies of the same signal, so that a rare crash in
+/// CI says where it was. Not installed under a sanitizer (its own report is
+/// better).
+void InstallCrashReporter();
 /// The signal received (SIGINT, SIGTERM) or 0.
 int InterruptSignal();
 /// Throws Interrupted when a signal was received.
