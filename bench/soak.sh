@@ -6,14 +6,15 @@
 # after warm-up (the first fifth of the run's wall time, when the world and
 # the renderer are being built) — its lowest, highest and spread — and
 # checks that trace.csv holds no NaN or infinity and that report.json is
-# complete. Exit 1 when memory spread by more than 10 % after warm-up or a
+# complete; the samples stay in OUT_DIR.rss.txt. Exit 1 when memory spread
+# by more than 10 % after warm-up or a
 # check fails.
 set -uo pipefail
 trailbed="$1"
 scenario="$2"
 out="$3"
-samples="$(mktemp)"
-trap 'rm -f "$samples"' EXIT
+samples="$out.rss.txt"  # seconds since start, resident kB
+: >"$samples"
 wrapper="$out.scenario.yaml"
 printf 'include: %s\nrun: {mode: restarts, overlay_every_s: 0}\n' "$(realpath "$scenario")" >"$wrapper"
 start=$(date +%s)

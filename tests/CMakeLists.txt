@@ -14,7 +14,7 @@ trail_add_test(test_worlds SOURCES worlds/test_world.cpp worlds/test_objects.cpp
 
 trail_add_test(test_scenario SOURCES sim/scenario/test_scenario.cpp LIBS trail::scenario trail::report)
 trail_add_test(test_render SOURCES sim/render/test_renderer.cpp sim/render/test_sky.cpp
-               LIBS trail::sensors trail::scenario opencv_imgcodecs)
+               LIBS trail::sensors trail::scenario trail::report opencv_imgcodecs)
 trail_add_test(test_sensors
   SOURCES sim/sensors/test_camera_effects.cpp sim/sensors/test_fisheye.cpp sim/sensors/test_kinect.cpp
           sim/sensors/test_lidar.cpp

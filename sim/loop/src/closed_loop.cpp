@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <future>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
@@ -150,7 +151,10 @@ struct ClosedLoop::Impl {
   FrameSource source{FrameSource::kForwardCamera};
 
   // What the run writes.
-  std::ostringstream trace;
+  // trace.csv, written row by row as the run goes (its folder is the run's
+  // staging folder, removed whole if the run fails), so that a long run
+  // does not hold it in memory.
+  std::ofstream trace;
   std::unique_ptr<report::OverlayVideo> video;
   std::unique_ptr<LogWriter> log;
   double next_overlay_t{0}, next_fisheye_overlay_t{0}, next_kinect_overlay_t{0};
@@ -290,7 +294,11 @@ ClosedLoop::Impl::Impl(const Scenario& s, const std::string& out_dir, std::uniqu
         kinects[i].Capture(renderer, X_WV0, kinects.size() == 2 ? &kinects[1 - i] : nullptr);
   }
 
-  trace << TraceHeader(result.software_columns);
+  if (writing) {
+    trace.open(out / "trace.csv", std::ios::binary);
+    if (!trace) throw std::runtime_error((out / "trace.csv").string() + ": cannot write");
+    trace << TraceHeader(result.software_columns);
+  }
   steps_per_frame = std::lround(run.physics_rate_hz / scenario.camera.rate_hz);
   steps_per_tracker = std::lround(run.physics_rate_hz / scenario.tracker_rate_hz);
   latency_steps = std::lround(run.command_latency_s * run.physics_rate_hz);
@@ -631,7 +639,7 @@ void ClosedLoop::Impl::ApplyDue(long step) {
     f.omega_radps = o.command.omega_radps;
     overlaps.push_back(f.overlap);
     reported += f.trail ? 1 : 0;
-    trace << TraceRow(f);
+    if (writing) trace << TraceRow(f);
     result.frames.push_back(f);
     if (f.trail)
       lost_since = -1;
@@ -703,7 +711,8 @@ void ClosedLoop::Impl::Finish() {
   result.expectations = report::CheckExpectations(scenario.expect, result);
   if (!writing) return;
 
-  common::WriteFileAtomically(out / "trace.csv", trace.str());
+  trace.close();
+  if (!trace) throw std::runtime_error((out / "trace.csv").string() + ": cannot write (is the disk full?)");
   if (run.record_scans)
     for (size_t l = 0; l < lidars.size(); ++l) {
       const LidarSpec& spec = lidars[l].spec();
@@ -716,7 +725,11 @@ void ClosedLoop::Impl::Finish() {
     }
   if (log) log->Close();
   const std::string codec = video ? video->Close() : std::string();
-  report::WriteRunReport(world, scenario, result, out.string(), codec);
+  // The map shades by the trail field the renderer holds, when it is the
+  // map's (not computed again: a 10 km world's is hundreds of MB).
+  const report::MapFields fields{renderer.trail_field(), renderer.arc_length()};
+  report::WriteRunReport(world, scenario, result, out.string(), codec,
+                         renderer.trail_field_radius_m() == report::kMapFieldRadius ? &fields : nullptr);
   common::WriteFileAtomically(out / "report.json",
                               report::RunJson(result, scenario, {renderer.GlVersion(), trail.length()}));
 }

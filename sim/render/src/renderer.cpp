@@ -290,6 +290,9 @@ Renderer::~Renderer() {
 }
 
 std::string Renderer::GlVersion() const { return context_->Version(); }
+const worlds::World::TrailField& Renderer::trail_field() const { return impl_->field_; }
+const std::vector<float>& Renderer::arc_length() const { return impl_->arc_length_; }
+double Renderer::trail_field_radius_m() const { return kTrailFieldRadius; }
 
 void Renderer::SetHeadlightPose(const Eigen::Isometry3d& X_WV) {
   impl_->headlight_pose = X_WV;

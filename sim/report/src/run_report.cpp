@@ -41,8 +41,8 @@ cv::Scalar SegmentColour(int segment) {
   return colours[segment % 5];
 }
 
-cv::Mat TrajectoryMap(const worlds::World& world, const RunResult& r) {
-  cv::Mat map = DrawWorldMap(world, kMapSide);
+cv::Mat TrajectoryMap(const worlds::World& world, const RunResult& r, const MapFields* fields) {
+  cv::Mat map = DrawWorldMap(world, kMapSide, fields);
   auto px = [&world](double x, double y) { return WorldMapPixel(world, kMapSide, {x, y}); };
   for (size_t i = 1; i < r.frames.size(); ++i) {
     const FrameRecord &a = r.frames[i - 1], &b = r.frames[i];
@@ -179,9 +179,9 @@ std::vector<SectionAccuracy> AccuracyBySection(const worlds::World& world, const
 }
 
 void WriteRunReport(const worlds::World& world, const specs::Scenario& scenario, const RunResult& r, const std::string& out_dir,
-                    const std::string& video_codec) {
+                    const std::string& video_codec, const MapFields* fields) {
   const fs::path out(out_dir);
-  if (!cv::imwrite((out / "map.png").string(), TrajectoryMap(world, r)))
+  if (!cv::imwrite((out / "map.png").string(), TrajectoryMap(world, r, fields)))
     throw std::runtime_error((out / "map.png").string() + ": cannot write");
   const Plot distance = DistancePlot(scenario, r);
   if (!cv::imwrite((out / "distance.png").string(), PlotPng(distance)))

@@ -74,12 +74,21 @@ cv::Point WorldMapPixel(const worlds::World& world, int max_side, const Eigen::V
                    cvRound((hf.ny() - 1 - (q.y() - hf.origin().y()) / hf.cell()) / stride));
 }
 
-cv::Mat DrawWorldMap(const worlds::World& world, int max_side) {
+cv::Mat DrawWorldMap(const worlds::World& world, int max_side, const MapFields* fields) {
   const auto& hf = world.terrain();
   const int stride = std::max(1, (std::max(hf.nx(), hf.ny()) + max_side - 1) / max_side);
   const int w = (hf.nx() + stride - 1) / stride, h = (hf.ny() + stride - 1) / stride;
-  const auto field = world.ComputeTrailField(6.0);
-  const std::vector<float> arc = world.ArcLengthEverywhere(field);
+  worlds::World::TrailField own_field;
+  std::vector<float> own_arc;
+  if (!fields) {
+    own_field = world.ComputeTrailField(kMapFieldRadius);
+    own_arc = world.ArcLengthEverywhere(own_field);
+  }
+  const worlds::World::TrailField& field = fields ? fields->field : own_field;
+  const std::vector<float>& arc = fields ? fields->arc_length : own_arc;
+  const size_t cells = static_cast<size_t>(hf.nx()) * hf.ny();
+  if (field.edge_distance_m.size() != cells || arc.size() != cells)
+    throw std::invalid_argument("DrawWorldMap: the trail field is not this world's");
   // Hill shading lit from the north-west, 45 degrees up, with slopes
   // exaggerated 5x so that gentle undulation shows.
   const Eigen::Vector3d light = Eigen::Vector3d(-1, 1, 1.41).normalized();

@@ -13,6 +13,7 @@
 
 #include "trail/sensors/camera.hpp"
 #include "trail/render/renderer.hpp"
+#include "trail/report/world_map.hpp"
 #include "trail/scenario/load.hpp"
 #include "trail/tracker/pinhole_camera.hpp"
 #include "../helpers.hpp"
@@ -54,6 +55,29 @@ TEST(Renderer, CoreProfileContext) {
   ASSERT_FALSE(version.empty());
   EXPECT_GE(std::stod(version.substr(0, 3)), 3.3) << version;
   EXPECT_NE(version.find("Core"), std::string::npos) << version;
+}
+
+// A run's report draws its map from the renderer's trail field instead of
+// computing one again: the map must be the same, pixel for pixel.
+TEST(Renderer, HoldsTheTrailFieldTheMapShadesBy) {
+  const Scenario sc = RendererScenario();
+  worlds::WorldSpec spec = sc.world;
+  spec.trail.length_m = 80;
+  const worlds::World world = worlds::World::Generate(spec);
+  const Renderer renderer(world, sc.light);
+  ASSERT_EQ(renderer.trail_field_radius_m(), report::kMapFieldRadius);
+  const report::MapFields fields{renderer.trail_field(), renderer.arc_length()};
+  for (int side : {4096, 300}) {
+    const cv::Mat own = report::DrawWorldMap(world, side);
+    const cv::Mat held = report::DrawWorldMap(world, side, &fields);
+    ASSERT_EQ(own.size(), held.size());
+    EXPECT_EQ(cv::norm(own, held, cv::NORM_INF), 0.0) << "max side " << side;
+  }
+  // A field of another world is refused, not read out of range.
+  worlds::WorldSpec other = spec;
+  other.trail.length_m = 40;
+  const worlds::World small = worlds::World::Generate(other);
+  EXPECT_THROW(report::DrawWorldMap(small, 300, &fields), std::invalid_argument);
 }
 
 TEST(Renderer, TrailMaskAgreesWithProjectedGroundTruth) {

@@ -115,6 +115,13 @@ class Renderer {
   const RenderStats& stats() const { return stats_; }
   /// GL_VERSION of the context, e.g. "4.5 (Core Profile) Mesa 22.3.6".
   std::string GlVersion() const;
+  /// The trail field the ground is shaded by (radius kTrailFieldRadius, 6 m)
+  /// and the arc length of its nearest trail point everywhere
+  /// (World::ArcLengthEverywhere), kept for the fine tiles built as the
+  /// camera moves.
+  const worlds::World::TrailField& trail_field() const;
+  const std::vector<float>& arc_length() const;
+  double trail_field_radius_m() const;
 
  private:
   // Up to Impl::kMaxFramebuffers views, each drawn into a framebuffer of

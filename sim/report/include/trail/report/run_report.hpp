@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "trail/report/run_result.hpp"
+#include "trail/report/world_map.hpp"
 #include "trail/specs/scenario.hpp"
 #include "trail/worlds/world.hpp"
 
@@ -52,8 +53,9 @@ std::vector<SectionAccuracy> AccuracyBySection(const worlds::World& world, const
 
 /// Writes map.png, distance.png / .svg and report.html into `out_dir`
 /// (video.mp4 and overlays/ are the bed's); `video_codec` as
-/// OverlayVideo::Close gave it ("" for no video).
+/// OverlayVideo::Close gave it ("" for no video); the map's trail field when
+/// the caller has it (DrawWorldMap).
 void WriteRunReport(const worlds::World& world, const specs::Scenario& scenario, const RunResult& result,
-                    const std::string& out_dir, const std::string& video_codec);
+                    const std::string& out_dir, const std::string& video_codec, const MapFields* fields = nullptr);
 
 }  // namespace trail::report
