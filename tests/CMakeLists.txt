@@ -3,7 +3,7 @@ include(GoogleTest)
 # One test executable per library, its tests beside the layer they test
 # (tests/ mirrors the source tree); the closed loop and the command line in
 # integration/.
-trail_add_test(test_common SOURCES common/test_common.cpp common/test_output.cpp LIBS trail::common)
+trail_add_test(test_common SOURCES common/test_common.cpp common/test_inference.cpp common/test_output.cpp LIBS trail::common)
 
 trail_add_test(test_tracker
   SOURCES tracker/test_appearance.cpp tracker/test_triangle_tracker.cpp tracker/test_arc_tracker.cpp
