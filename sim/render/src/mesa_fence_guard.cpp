@@ -41,24 +41,30 @@ bool CalledFromMesa(const void* caller) {
 
 }  // namespace
 
-extern "C" int pthread_mutex_destroy(pthread_mutex_t* mutex) {
-  if (CalledFromMesa(__builtin_return_address(0))) {
-    int taken = pthread_mutex_trylock(mutex);
-    if (taken == EBUSY) {
-      // Held (by a rasteriser thread finishing its signal): wait for it,
-      // but never forever (a mutex destroyed by its own holder).
-      timespec until{};
-      clock_gettime(CLOCK_REALTIME, &until);
-      until.tv_sec += 2;
-      taken = pthread_mutex_timedlock(mutex, &until);
-    }
-    if (taken == 0) pthread_mutex_unlock(mutex);
+namespace trail::render::detail {
+
+// Called by GlContext, so that every program that renders links the guard.
+bool MesaFenceGuardLinked() { return true; }
+
+int DestroyOnceReleased(pthread_mutex_t* mutex) {
+  int taken = pthread_mutex_trylock(mutex);
+  if (taken == EBUSY) {
+    // Held (by a rasteriser thread finishing its signal): wait for it, but
+    // never forever (a mutex destroyed by its own holder).
+    timespec until{};
+    clock_gettime(CLOCK_REALTIME, &until);
+    until.tv_sec += 2;
+    taken = pthread_mutex_timedlock(mutex, &until);
   }
+  if (taken == 0) pthread_mutex_unlock(mutex);
   const MutexDestroy real = RealMutexDestroy();
   return real ? real(mutex) : 0;
 }
 
-namespace trail::render::detail {
-// Called by GlContext, so that every program that renders links the guard.
-bool MesaFenceGuardLinked() { return true; }
 }  // namespace trail::render::detail
+
+extern "C" int pthread_mutex_destroy(pthread_mutex_t* mutex) {
+  if (CalledFromMesa(__builtin_return_address(0))) return trail::render::detail::DestroyOnceReleased(mutex);
+  const MutexDestroy real = RealMutexDestroy();
+  return real ? real(mutex) : 0;
+}

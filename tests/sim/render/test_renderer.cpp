@@ -1,4 +1,6 @@
+#include <dlfcn.h>
 #include <gtest/gtest.h>
+#include <pthread.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -7,6 +9,9 @@
 #include <fstream>
 #include <numbers>
 #include <optional>
+#include <atomic>
+#include <chrono>
+#include <thread>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -19,6 +24,9 @@
 #include "../helpers.hpp"
 
 namespace trail::render {
+namespace detail {
+int DestroyOnceReleased(pthread_mutex_t* mutex);  // mesa_fence_guard.cpp
+}
 using namespace trail::specs;
 using namespace trail::sensors;
 using namespace trail::scenario;
@@ -55,6 +63,36 @@ TEST(Renderer, CoreProfileContext) {
   ASSERT_FALSE(version.empty());
   EXPECT_GE(std::stod(version.substr(0, 3)), 3.3) << version;
   EXPECT_NE(version.find("Core"), std::string::npos) << version;
+}
+
+// The guard against llvmpipe's fence use-after-free (mesa_fence_guard.cpp):
+// the program's pthread_mutex_destroy is the guard's, for every library, and
+// it destroys a mutex only once its holder has let go of it.
+TEST(MesaFenceGuard, InterposesAndWaitsForTheHolder) {
+  Dl_info info;
+  const void* bound = dlsym(RTLD_DEFAULT, "pthread_mutex_destroy");
+  ASSERT_NE(bound, nullptr);
+  ASSERT_NE(dladdr(bound, &info), 0);
+  EXPECT_EQ(std::string(info.dli_fname).find("libc.so"), std::string::npos)
+      << "pthread_mutex_destroy is glibc's (" << info.dli_fname << "): the guard is not in effect";
+  // A holder that writes after the destroyer has started, then unlocks.
+  pthread_mutex_t* mutex = new pthread_mutex_t;
+  pthread_mutex_init(mutex, nullptr);
+  std::atomic<bool> held{false};
+  std::atomic<int> last_write{0};
+  std::thread holder([&] {
+    pthread_mutex_lock(mutex);
+    held = true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    last_write = 1;
+    pthread_mutex_unlock(mutex);
+  });
+  while (!held) std::this_thread::yield();
+  EXPECT_EQ(detail::DestroyOnceReleased(mutex), 0);
+  // Destroyed only after the holder's last write and unlock.
+  EXPECT_EQ(last_write.load(), 1);
+  holder.join();
+  delete mutex;
 }
 
 // A run's report draws its map from the renderer's trail field instead of
