@@ -23,4 +23,4 @@ target_link_libraries(trail_tracker PUBLIC trail::common opencv_core opencv_imgp
 # estimator needs OpenMP.
 target_include_directories(trail_tracker SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(trail_tracker PRIVATE ${PCL_DEFINITIONS})
-target_link_libraries(trail_tracker PRIVATE ${PCL_LIBRARIES} OpenMP::OpenMP_CXX)
+target_link_libraries(trail_tracker PRIVATE ${PCL_LIBRARIES} OpenMP::OpenMP_CXX yaml-cpp)

@@ -85,6 +85,18 @@ TEST(Meshes, BadFilesAreClearErrors) {
   const MeshData tri = LoadMesh((dir / "tri.obj").string());
   EXPECT_EQ(tri.triangles(), 1u);
   EXPECT_NEAR(tri.normals[0].z(), 1.0f, 1e-5f);
+  // A PLY file under another name reaches assimp's PLY reader too, which
+  // loops on a malformed header (fuzz_mesh's input, as .gltf): refused first.
+  {
+    std::ofstream ply(dir / "ply_named.gltf", std::ios::binary);
+    ply << "ply\nformat ascii 1.0\nelement verteEx 3\nproperty float x\nelement fac";
+    ply.put('\0');
+    ply << "\ne 0rty list uchar int vertex_indices\n";
+  }
+  expect_error((dir / "ply_named.gltf").string(), "PLY header");
+  // Text that merely contains "ply" is not taken for PLY.
+  std::ofstream(dir / "simply.obj") << "# simply a triangle\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  EXPECT_EQ(LoadMesh((dir / "simply.obj").string()).triangles(), 1u);
   fs::remove_all(dir);
 }
 

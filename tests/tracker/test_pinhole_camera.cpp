@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "trail/common/validation.hpp"
+#include "trail/tracker/fisheye_model.hpp"
 #include "trail/tracker/pinhole_camera.hpp"
 
 namespace trail::tracker {
@@ -61,6 +63,38 @@ TEST(PinholeCamera, BadFilesNameTheFileAndKey) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("camera_matrix"), std::string::npos);
   }
+}
+
+// Inputs on which OpenCV's FileStorage parser never returns (found by
+// fuzz_calibration): refused before OpenCV reads them, naming the file and
+// the line; a calibration as OpenCV writes it still loads.
+TEST(PinholeCamera, MalformedTextNeverReachesOpenCV) {
+  const std::string good = TempPath("good.yaml");
+  ForwardCamera().Save(good);
+  EXPECT_NO_THROW(PinholeCamera::Load(good));
+  const std::string cases[] = {
+      "%YAML:1.0\n--- m: d\n1.\n-",            // a mapping begun on the --- line
+      "%YAML:1.\xa4\n---mot: d\n1.;\n-- !!o,   :",  // the fuzzer's own input
+      "%YAML:1.0\n---\nimage_width: 640\n\x01\n",    // a control character
+  };
+  for (const std::string& text : cases) {
+    const std::string path = TempPath("hang.yaml");
+    std::ofstream(path, std::ios::binary) << text;
+    for (int kind = 0; kind < 2; ++kind) {
+      try {
+        if (kind == 0)
+          PinholeCamera::Load(path);
+        else
+          FisheyeModel::Load(path);
+        FAIL() << "expected an error for " << text;
+      } catch (const common::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      }
+    }
+  }
+  const std::string json = TempPath("bad.json");
+  std::ofstream(json) << "{\"camera_matrix\": [1, 2";
+  EXPECT_THROW(PinholeCamera::Load(json), common::InputError);
 }
 
 }  // namespace

@@ -69,6 +69,21 @@ std::string PlyHeaderProblem(const std::string& path) {
   return "a PLY header without 'end_header'";
 }
 
+// Whether the file begins as a PLY file does ("ply" after any white space),
+// whatever its name: assimp's PLY reader refuses anything else at once, so
+// only such a file can reach its looping header parser.
+bool StartsLikePly(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char c = 0;
+  int skipped = 0;
+  while (in.get(c) && std::isspace(static_cast<unsigned char>(c)) && ++skipped < 4096) {
+  }
+  char rest[2] = {};
+  if (!in || !in.read(rest, 2)) return false;
+  auto lower = [](char x) { return static_cast<char>(std::tolower(static_cast<unsigned char>(x))); };
+  return lower(c) == 'p' && lower(rest[0]) == 'l' && lower(rest[1]) == 'y';
+}
+
 }  // namespace
 
 std::string BuiltinMeshDirectory() {
@@ -83,7 +98,10 @@ MeshData LoadMesh(const std::string& path) {
                     " MB is larger than the " + std::to_string(kMaxMeshFileBytes >> 20) + " MB allowed");
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".ply")
+  // assimp picks a reader by the extension, and where none claims the file,
+  // by its content: a PLY file under another name reaches the PLY reader too
+  // (found by fuzz_mesh with a .gltf), so the content decides.
+  if (ext == ".ply" || StartsLikePly(path))
     if (const std::string problem = PlyHeaderProblem(path); !problem.empty()) throw MeshError(path + ": " + problem);
   Assimp::Importer importer;
   // Points and lines are dropped: only triangles are drawn.
