@@ -32,9 +32,12 @@ cp "$work/good/"*.yaml "$work/mixed/"
 scenario mixed aborts 4 5
 scenario mixed hangs 5 5
 
-# 1. Crash and hang are errors, the others go on.
+# 1. Crash and hang are errors, the others go on. The wall-time limit
+# stretches under a sanitizer (./bed sanitize sets TRAIL_TEST_TIME_SCALE),
+# where the passing runs take several times longer.
 set +e
-REAL_TRAILBED="$trailbed" "$trailbed" suite "$work/mixed" -j 2 --timeout 10 --out "$work/o_mixed" \
+limit=$((10 * ${TRAIL_TEST_TIME_SCALE:-1}))
+REAL_TRAILBED="$trailbed" "$trailbed" suite "$work/mixed" -j 2 --timeout "$limit" --out "$work/o_mixed" \
   --trailbed "$here/fake_trailbed.sh" >"$work/mixed.log" 2>&1
 rc=$?
 set -e
