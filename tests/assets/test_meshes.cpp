@@ -94,6 +94,12 @@ TEST(Meshes, BadFilesAreClearErrors) {
     ply << "\ne 0rty list uchar int vertex_indices\n";
   }
   expect_error((dir / "ply_named.gltf").string(), "PLY header");
+  // A face of no indices passes assimp's validation and then makes its
+  // triangulation assert (abort): refused before post-processing.
+  std::ofstream(dir / "empty_face.ply")
+      << "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+         "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 6\n";
+  expect_error((dir / "empty_face.ply").string(), "has no vertices");
   // Text that merely contains "ply" is not taken for PLY.
   std::ofstream(dir / "simply.obj") << "# simply a triangle\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
   EXPECT_EQ(LoadMesh((dir / "simply.obj").string()).triangles(), 1u);

@@ -84,6 +84,32 @@ bool StartsLikePly(const std::string& path) {
   return lower(c) == 'p' && lower(rest[0]) == 'l' && lower(rest[1]) == 'y';
 }
 
+// What assimp's post-processing must not meet in the scene as read: a face
+// of no indices, an index past its mesh's vertices, more vertices or faces
+// than a prop may have. Empty when there is none.
+std::string RawSceneProblem(const aiScene& scene) {
+  size_t vertices = 0, faces = 0;
+  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
+    const aiMesh* mesh = scene.mMeshes[m];
+    if (!mesh) return "mesh " + std::to_string(m) + " is missing";
+    vertices += mesh->mNumVertices;
+    faces += mesh->mNumFaces;
+    if (vertices > kMaxMeshVertices || faces > kMaxMeshTriangles)
+      return "more than " + std::to_string(kMaxMeshVertices) + " vertices or " + std::to_string(kMaxMeshTriangles) +
+             " faces";
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices == 0 || !face.mIndices)
+        return "mesh " + std::to_string(m) + ", face " + std::to_string(f) + " has no vertices";
+      for (unsigned k = 0; k < face.mNumIndices; ++k)
+        if (face.mIndices[k] >= mesh->mNumVertices)
+          return "mesh " + std::to_string(m) + ", face " + std::to_string(f) + " names vertex " +
+                 std::to_string(face.mIndices[k]) + " of " + std::to_string(mesh->mNumVertices);
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 std::string BuiltinMeshDirectory() {
@@ -106,11 +132,17 @@ MeshData LoadMesh(const std::string& path) {
   Assimp::Importer importer;
   // Points and lines are dropped: only triangles are drawn.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_GenSmoothNormals |
-                aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices | aiProcess_SortByPType);
-  if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
+  // Read and validated first, checked by us, and only then post-processed:
+  // assimp's own steps assert (abort the process) on faces its validation
+  // lets through, such as a PLY face of no indices (found by fuzz_mesh).
+  const aiScene* raw = importer.ReadFile(path, aiProcess_ValidateDataStructure);
+  if (!raw || (raw->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
     throw MeshError(path + ": cannot read mesh: " + importer.GetErrorString());
+  if (const std::string problem = RawSceneProblem(*raw); !problem.empty()) throw MeshError(path + ": " + problem);
+  const aiScene* scene = importer.ApplyPostProcessing(aiProcess_Triangulate | aiProcess_GenSmoothNormals |
+                                                      aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices |
+                                                      aiProcess_SortByPType);
+  if (!scene) throw MeshError(path + ": cannot read mesh: " + importer.GetErrorString());
   if (scene->mNumMeshes == 0) throw MeshError(path + ": the file holds no triangle mesh");
   const bool y_up = ext == ".gltf" || ext == ".glb";
   MeshData out;
