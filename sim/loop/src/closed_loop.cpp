@@ -407,6 +407,10 @@ bool ClosedLoop::Impl::EndSegment(FailureReason failure, double t, const Eigen::
   DrainPending();
   const Eigen::Vector2d p = trail.PointAt(s_restart);
   const double heading = trail.HeadingAt(s_restart);
+  // The old world of physics goes before the new one is built: each holds
+  // the whole terrain (hundreds of MB for a 10 km trail), and two at once
+  // would raise the run's memory at every restart.
+  physics.reset();
   physics = std::make_unique<Physics>(world, scenario.robot, p, heading, run.physics_rate_hz);
   odometry = Odometry(scenario.robot, scenario.proprioception, Pose2{p.x(), p.y(), heading});
   last_odometry.reset();
