@@ -21,5 +21,7 @@ planner:
   speed_mps: 0.75
 run:
   mode: restarts
+  # About 27 interventions a km here: room for the whole 10 km.
+  max_interventions: 1000
   max_time_s: 20000
   overlay_every_s: 0
