@@ -22,7 +22,7 @@ trail_add_test(test_sensors
 trail_add_test(test_physics SOURCES sim/physics/test_physics.cpp LIBS trail::physics)
 trail_add_test(test_report SOURCES sim/report/test_world_map.cpp sim/report/test_run_result.cpp LIBS trail::report trail::scenario
                opencv_imgcodecs nlohmann_json::nlohmann_json)
-trail_add_test(test_batch SOURCES sim/batch/test_tune.cpp LIBS trail::batch)
+trail_add_test(test_batch SOURCES sim/batch/test_tune.cpp sim/batch/test_population.cpp LIBS trail::batch)
 
 # The closed loop: long (tens of seconds), labelled so a short set can skip it.
 trail_add_test(test_loop SOURCES integration/test_loop.cpp LIBS trail::loop trail::scenario nlohmann_json::nlohmann_json
@@ -64,6 +64,13 @@ add_test(NAME suite_runner
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/suite/test_suite.sh $<TARGET_FILE:trailbed>
                  ${CMAKE_CURRENT_BINARY_DIR}/suite)
 set_tests_properties(suite_runner PROPERTIES LABELS "integration" TIMEOUT 600)
+
+# Populations of worlds: their figures, a baseline, `compare` calling an
+# invisible change "same" and a planted regression "worse", merged shards.
+add_test(NAME population_verdicts
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/suite/test_population.sh $<TARGET_FILE:trailbed>
+                 ${CMAKE_CURRENT_BINARY_DIR}/population)
+set_tests_properties(population_verdicts PROPERTIES LABELS "integration" TIMEOUT 1200)
 
 # The bed never deletes or overwrites what it did not make, leaves a whole
 # result or none (Ctrl-C, kill), and refuses crafted or silent-garbage input

@@ -21,7 +21,12 @@ double Quantile(std::vector<double> v, double q, double if_empty) {
   const double h = std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1);
   const size_t lo = static_cast<size_t>(std::floor(h));
   const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  const double t = h - static_cast<double>(lo);
+  // Exactly an order statistic, or between equal ones (two infinities
+  // included): that value, with no arithmetic on it.
+  if (t == 0 || v[lo] == v[hi]) return v[lo];
+  if (std::isinf(v[hi]) || std::isinf(v[lo])) return t < 1 && std::isinf(v[lo]) ? v[lo] : v[hi];
+  return v[lo] + t * (v[hi] - v[lo]);
 }
 
 double Mean(const std::vector<double>& v, double if_empty) {

@@ -2,14 +2,20 @@
 // `trailbed run` process.
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 
 #include "commands.hpp"
+#include "trail/batch/compare.hpp"
+#include "trail/batch/population.hpp"
 #include "trail/batch/suite.hpp"
 #include "trail/batch/sweep.hpp"
 #include "trail/batch/tune.hpp"
+#include "trail/common/files.hpp"
+#include "trail/common/json_text.hpp"
+#include "trail/common/output.hpp"
 #include "trail/common/progress.hpp"
 
 namespace trail::app {
@@ -17,19 +23,52 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The outcome lines of a suite, and its exit code: 0 all passed, 3 some
-// failed or erred.
+// The outcome lines of a suite, and its exit code: 0 every scenario passed
+// (for one of many worlds: its population did), 3 some failed or erred.
 int SuiteOutcome(const std::vector<batch::SuiteCase>& cases, const std::string& out) {
+  const std::vector<batch::PopulationSummary> populations = batch::Populations(cases);
   size_t passed = 0;
-  for (const batch::SuiteCase& c : cases) {
-    passed += c.status == batch::SuiteStatus::kPassed;
-    if (c.status != batch::SuiteStatus::kPassed)
-      std::printf("%s %s: %s\n", c.status == batch::SuiteStatus::kFailed ? "FAILED" : "ERROR ", c.name.c_str(),
-                  c.message.c_str());
+  for (const batch::PopulationSummary& p : populations) {
+    passed += p.status == "passed";
+    const bool many = p.worlds > 1;
+    if (many) std::printf("%s: %s\n", p.name.c_str(), batch::VerdictLine(p).c_str());
+    for (const batch::SuiteCase& c : cases) {
+      if (c.population != p.name && !(c.population.empty() && c.name == p.name)) continue;
+      if (c.status == batch::SuiteStatus::kPassed) continue;
+      std::printf("%s%s %s: %s\n", many ? "  " : "", c.status == batch::SuiteStatus::kFailed ? "FAILED" : "ERROR ",
+                  c.name.c_str(), c.message.c_str());
+    }
   }
-  std::printf("%zu of %zu scenarios passed; junit: %s, summary: %s\n", passed, cases.size(),
-              (fs::path(out) / "junit.xml").string().c_str(), (fs::path(out) / "summary.html").string().c_str());
-  return passed == cases.size() ? 0 : kExpectationsNotMet;
+  std::printf("%zu of %zu scenarios passed (%zu runs); junit: %s, summary: %s\n", passed, populations.size(),
+              cases.size(), (fs::path(out) / "junit.xml").string().c_str(),
+              (fs::path(out) / "summary.html").string().c_str());
+  return passed == populations.size() ? 0 : kExpectationsNotMet;
+}
+
+// What a baseline records of how it was made.
+nlohmann::json Provenance(const batch::SuiteOptions& options, const std::vector<batch::SuiteCase>& cases) {
+  char build[32];
+  std::snprintf(build, sizeof build, "%016llx", static_cast<unsigned long long>(batch::BuildDigest(options.trailbed)));
+  const std::time_t now = std::time(nullptr);
+  char date[32];
+  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  nlohmann::json worlds = nlohmann::json::object();
+  for (const batch::PopulationSummary& p : batch::Populations(cases)) {
+    std::uint64_t first = p.runs.empty() ? 0 : p.runs.front().seed;
+    worlds[p.name] = {{"worlds", p.worlds}, {"first_seed", first}};
+  }
+  return {{"build_digest", build},
+          {"created_utc", date},
+          {"command", "trailbed suite" + std::string(options.worlds > 0 ? " --worlds " + std::to_string(options.worlds) : "")},
+          {"populations", worlds}};
+}
+
+// Prints the comparison and writes its JSON and page where asked.
+void WriteComparison(const batch::Comparison& c, const std::string& base, const std::string& candidate,
+                     const std::string& json, const std::string& html) {
+  std::fputs(batch::ComparisonText(c).c_str(), stdout);
+  if (!json.empty()) common::WriteFileAtomically(json, common::JsonText(batch::ToJson(c)));
+  if (!html.empty()) common::WriteFileAtomically(html, batch::ComparisonHtml(c, base, candidate));
 }
 
 // The options of the commands that run many runs; `shard`: also --shard
@@ -66,18 +105,41 @@ std::vector<Command> AddBatch(CLI::App& app) {
   {
     struct Options {
       batch::SuiteOptions suite;
-      std::string shard;
+      std::string shard, against, rebase;
+      double alpha{0.05};
     };
     auto o = std::make_shared<Options>();
     CLI::App* cli = app.add_subcommand("suite", "Run many scenarios, each in its own process; junit.xml + summary");
     cli->add_option("inputs", o->suite.inputs, "Scenario files or folders of *.yaml")->required();
     AddRunnerOptions(cli, o->suite, "trailbed-out/suite", &o->shard);
+    cli->add_option("--worlds", o->suite.worlds,
+                    "Run every scenario on N worlds (seeds from population.first_seed; default: each file's "
+                    "population.worlds)")
+        ->check(CLI::Range(1, 1000));
+    cli->add_option("--against", o->against,
+                    "A baseline (or a suite's output) to compare with world by world: exit 4 on a significant "
+                    "regression (compare.json, compare.html in --out)");
+    cli->add_option("--rebase", o->rebase, "Write the results as a new baseline into this folder");
+    cli->add_option("--alpha", o->alpha, "Family-wise significance level of --against")->check(CLI::Range(1e-6, 0.5));
     commands.push_back({cli, [o] {
                           const batch::SuiteOptions options = Completed(o->suite, o->shard);
+                          // Both are checked before hours of runs.
+                          std::vector<batch::PopulationSummary> base;
+                          if (!o->against.empty()) base = batch::ReadPopulations(o->against);
+                          if (!o->rebase.empty()) common::RequireReplaceable(o->rebase, "baseline");
                           common::ProgressPrinter printer;
                           const auto cases = batch::RunSuite(options, Progress(printer, "suite"));
                           printer.Done();
-                          return SuiteOutcome(cases, options.out_dir);
+                          const int outcome = SuiteOutcome(cases, options.out_dir);
+                          if (!o->rebase.empty()) {
+                            batch::WriteBaseline(cases, o->rebase, Provenance(options, cases));
+                            std::printf("baseline: %s\n", (fs::path(o->rebase) / "baseline.json").string().c_str());
+                          }
+                          if (o->against.empty()) return outcome;
+                          const batch::Comparison c = batch::Compare(base, batch::Populations(cases), o->alpha);
+                          WriteComparison(c, o->against, options.out_dir, (fs::path(options.out_dir) / "compare.json").string(),
+                                          (fs::path(options.out_dir) / "compare.html").string());
+                          return c.verdict == "worse" ? kWorse : outcome;
                         }});
   }
   {
@@ -152,6 +214,26 @@ std::vector<Command> AddBatch(CLI::App& app) {
                                       (fs::path(options.out_dir) / "tune.html").string().c_str(),
                                       (fs::path(options.out_dir) / "tuned").string().c_str());
                           return 0;
+                        }});
+  }
+  {
+    struct Options {
+      std::string base, candidate, json, html;
+      double alpha{0.05};
+    };
+    auto o = std::make_shared<Options>();
+    CLI::App* cli = app.add_subcommand(
+        "compare", "Compare two suites' results world by world: better, worse or the same (exit 4 when worse)");
+    cli->add_option("base", o->base, "The base: a suite's output folder or a baseline")->required();
+    cli->add_option("candidate", o->candidate, "The candidate: a suite's output folder or a baseline")->required();
+    cli->add_option("--json", o->json, "Write the comparison as JSON here");
+    cli->add_option("--html", o->html, "Write the comparison's page here");
+    cli->add_option("--alpha", o->alpha, "Family-wise significance level")->check(CLI::Range(1e-6, 0.5));
+    commands.push_back({cli, [o] {
+                          const batch::Comparison c = batch::Compare(batch::ReadPopulations(o->base),
+                                                                     batch::ReadPopulations(o->candidate), o->alpha);
+                          WriteComparison(c, o->base, o->candidate, o->json, o->html);
+                          return c.verdict == "worse" ? kWorse : 0;
                         }});
   }
   {

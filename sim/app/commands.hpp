@@ -16,6 +16,8 @@ namespace trail::app {
 /// Exit codes: 0 done (every expectation met), 3 done but an expectation
 /// missed (or a suite's run failed or erred), 2 bad input, 1 any other error.
 constexpr int kExpectationsNotMet = 3;
+/// 4: `compare` (or `suite --against`) found the candidate significantly worse.
+constexpr int kWorse = 4;
 
 struct Command {
   CLI::App* cli{nullptr};
@@ -32,7 +34,7 @@ Command AddEvalImages(CLI::App& app);
 Command AddEval(CLI::App& app);
 Command AddCheck(CLI::App& app);
 Command AddReference(CLI::App& app);
-std::vector<Command> AddBatch(CLI::App& app);  // suite, sweep, tune, merge
+std::vector<Command> AddBatch(CLI::App& app);  // suite, sweep, tune, compare, merge
 
 /// The scenario at `path`, or the embedded default one when it is empty.
 specs::Scenario ScenarioAt(const std::string& path);

@@ -19,6 +19,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "trail/batch/population.hpp"
+#include "trail/batch/sweep.hpp"
 #include "trail/common/files.hpp"
 #include "trail/common/json_text.hpp"
 #include "trail/common/output.hpp"
@@ -40,6 +42,12 @@ namespace {
 std::uint64_t Digest(const std::vector<std::string>& files, std::uint64_t h = 1469598103934665603ull) {
   for (const std::string& f : files)
     for (unsigned char c : f + '\0' + ReadFile(f) + '\0') h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+// The digest `h` continued over `text`.
+std::uint64_t DigestText(const std::string& text, std::uint64_t h) {
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
   return h;
 }
 
@@ -74,7 +82,11 @@ nlohmann::json ToJson(const SuiteCase& c) {
           {"log_tail", c.log_tail},
           {"input_digest", c.input_digest},
           {"wall_time_s", c.wall_time_s},
-          {"weight", c.weight}};
+          {"weight", c.weight},
+          {"population", c.population},
+          {"world_seed", c.world_seed},
+          {"pass_fraction", c.pass_fraction},
+          {"run_file", c.run_file}};
 }
 
 SuiteCase FromJson(const nlohmann::json& j) {
@@ -88,6 +100,10 @@ SuiteCase FromJson(const nlohmann::json& j) {
   c.input_digest = j.at("input_digest").get<std::uint64_t>();
   c.wall_time_s = j.at("wall_time_s").get<double>();
   c.weight = j.at("weight").get<double>();
+  c.population = j.value("population", c.name);
+  c.world_seed = j.value("world_seed", std::uint64_t{0});
+  c.pass_fraction = j.value("pass_fraction", 1.0);
+  c.run_file = j.value("run_file", c.file);
   return c;
 }
 
@@ -116,6 +132,10 @@ SuiteCase ResultAt(const fs::path& file) {
 // (no wall time), so two suites of the same build compare equal.
 nlohmann::json Outcome(const SuiteCase& c) {
   nlohmann::json j = {{"name", c.name}, {"file", c.file}, {"status", std::string(Name(c.status))}, {"message", c.message}};
+  if (!c.population.empty() && c.population != c.name) {
+    j["population"] = c.population;
+    j["world_seed"] = c.world_seed;
+  }
   if (!c.report_json.empty()) {
     const nlohmann::json r = nlohmann::json::parse(c.report_json);
     // Every metric of the registry the run has, and why it ended.
@@ -135,7 +155,32 @@ std::string Seconds(double s) {
   return buf;
 }
 
-std::string Junit(const std::vector<SuiteCase>& cases, double wall_time_s) {
+// One test case per scenario: a scenario of one world is its run; one of
+// many worlds is its population's verdict, the worlds in its output.
+std::string Junit(const std::vector<SuiteCase>& all, const std::vector<PopulationSummary>& populations,
+                  double wall_time_s) {
+  std::vector<SuiteCase> cases;
+  for (const PopulationSummary& p : populations) {
+    std::vector<const SuiteCase*> worlds;
+    for (const SuiteCase& c : all)
+      if ((c.population.empty() ? c.name : c.population) == p.name) worlds.push_back(&c);
+    if (worlds.size() == 1 && worlds.front()->name == p.name) {
+      cases.push_back(*worlds.front());
+      continue;
+    }
+    SuiteCase c;
+    c.name = p.name;
+    c.file = p.file;
+    c.status = p.status == "passed" ? SuiteStatus::kPassed : p.status == "failed" ? SuiteStatus::kFailed : SuiteStatus::kError;
+    c.message = VerdictLine(p);
+    for (const SuiteCase* w : worlds) {
+      c.wall_time_s += w->wall_time_s;
+      c.log_tail += w->name + ": " + std::string(Name(w->status)) + (w->message.empty() ? "" : " (" + w->message + ")") + "\n";
+      if (w->status != SuiteStatus::kPassed)
+        c.message += "\n" + w->name + " " + std::string(Name(w->status)) + ": " + w->message;
+    }
+    cases.push_back(c);
+  }
   size_t failures = 0, errors = 0;
   for (const SuiteCase& c : cases) {
     failures += c.status == SuiteStatus::kFailed;
@@ -163,7 +208,81 @@ std::string Junit(const std::vector<SuiteCase>& cases, double wall_time_s) {
   return x.str();
 }
 
-std::string Html(const std::vector<SuiteCase>& cases, double wall_time_s) {
+// "12.3 [8.1, 20.4]", an open interval "[8.1, >]", nothing for no value.
+std::string WithInterval(const common::Interval& i, const char* format) {
+  auto one = [format](double v) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, format, v);
+    return std::string(buf);
+  };
+  std::string out = std::isfinite(i.estimate) ? one(i.estimate) : std::isinf(i.estimate) ? "beyond" : "";
+  if (std::isnan(i.lo) && std::isnan(i.hi)) return out;
+  return out + " [" + (std::isfinite(i.lo) ? one(i.lo) : "?") + ", " + (std::isfinite(i.hi) ? one(i.hi) : "&gt;") + "]";
+}
+
+// Each world's first failure (bars; a hatched bar reached the end of its
+// route without failing first).
+std::string PerWorldSvg(const PopulationSummary& p) {
+  const int width = 420, height = 160, left = 48, bottom = 30, top = 10;
+  double longest = 1;
+  for (const WorldRun& w : p.runs) longest = std::max(longest, w.has_report ? w.first_failure_m : 0.0);
+  const double pw = width - left - 10, ph = height - top - bottom;
+  const double bar = pw / static_cast<double>(std::max<size_t>(1, p.runs.size()));
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(1);
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
+    << "\" font-family=\"sans-serif\" font-size=\"11\">\n";
+  o << "<text x=\"" << left - 4 << "\" y=\"" << top + 8 << "\" text-anchor=\"end\">" << longest << "</text>\n";
+  o << "<text x=\"" << left - 4 << "\" y=\"" << top + ph << "\" text-anchor=\"end\">0</text>\n";
+  for (size_t k = 0; k < p.runs.size(); ++k) {
+    const WorldRun& w = p.runs[k];
+    const double v = w.has_report ? w.first_failure_m : 0;
+    const double h = ph * v / longest;
+    const char* colour = !w.has_report ? "#c33" : w.failed ? "#e8a33d" : "#4a9a4a";
+    o << "<rect x=\"" << left + static_cast<double>(k) * bar + 1 << "\" y=\"" << top + ph - h << "\" width=\"" << std::max(1.0, bar - 2)
+      << "\" height=\"" << h << "\" fill=\"" << colour << "\"><title>" << Xml(w.name) << ": " << v << " m, "
+      << (w.failed ? "failed" : "no failure") << "</title></rect>\n";
+  }
+  o << "<text x=\"" << left + pw / 2 << "\" y=\"" << height - 6
+    << "\" text-anchor=\"middle\">first failure (m) per world, by seed (green: none)</text>\n</svg>\n";
+  return o.str();
+}
+
+// The populations' figures (only scenarios run on more than one world).
+std::string PopulationsHtml(const std::vector<PopulationSummary>& populations) {
+  std::ostringstream h;
+  bool any = false;
+  for (const PopulationSummary& p : populations) any |= p.worlds > 1;
+  if (!any) return "";
+  h << "<h2>Populations</h2>\n<p>Each figure with its 95 % confidence interval (a bootstrap over worlds, "
+    << kBootstrapResamples << " resamples; the unaided fraction's is Wilson's).</p>\n";
+  h << "<table>\n<tr><th>scenario</th><th>status</th><th>worlds</th><th>first failure, median (m)</th>"
+       "<th>quartiles (m)</th><th>interventions per km (pooled)</th><th>km between interventions</th>"
+       "<th>driven to the end unaided</th><th>median overlap</th><th>|lateral| (m)</th><th>|heading| (deg)</th></tr>\n";
+  for (const PopulationSummary& p : populations) {
+    if (p.worlds <= 1) continue;
+    h << "<tr class=\"" << p.status << "\"><td>" << Xml(p.name) << "</td><td>" << p.status << "</td><td>"
+      << Xml(VerdictLine(p)) << "</td><td>" << WithInterval(p.first_failure_median_m, "%.1f") << "</td><td>"
+      << WithInterval(p.first_failure_q1_m, "%.1f") << " &ndash; " << WithInterval(p.first_failure_q3_m, "%.1f")
+      << "</td><td>" << WithInterval(p.interventions_per_km, "%.1f") << "</td><td>"
+      << WithInterval(p.km_between_interventions, "%.3f") << "</td><td>" << WithInterval(p.unaided_fraction, "%.2f")
+      << "</td><td>" << WithInterval(p.median_overlap, "%.3f") << "</td><td>"
+      << WithInterval(p.median_abs_lateral_m, "%.3f") << "</td><td>" << WithInterval(p.median_abs_heading_error_deg, "%.2f")
+      << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  for (const PopulationSummary& p : populations) {
+    if (p.worlds <= 1) continue;
+    h << "<h3>" << Xml(p.name) << "</h3>\n<div>"
+      << SurvivalSvg({{p.name + " (" + std::to_string(p.worlds) + " worlds)", "#2a6ebb", p.survival, p.longest_m}})
+      << PerWorldSvg(p) << "</div>\n";
+  }
+  return h.str();
+}
+
+std::string Html(const std::vector<SuiteCase>& cases, const std::vector<PopulationSummary>& populations,
+                 double wall_time_s) {
   size_t passed = 0, failed = 0, errors = 0;
   for (const SuiteCase& c : cases) {
     passed += c.status == SuiteStatus::kPassed;
@@ -176,8 +295,19 @@ std::string Html(const std::vector<SuiteCase>& cases, double wall_time_s) {
        "td,th{border:1px solid #bbb;padding:4px 8px;text-align:left;vertical-align:top}"
        ".passed{background:#d9f2d9}.failed{background:#ffe0b3}.error{background:#f8c8c8}"
        "pre{margin:0;white-space:pre-wrap}</style>\n</head>\n<body>\n";
-  h << "<h1>trailbed suite</h1>\n<p>" << cases.size() << " scenarios: " << passed << " passed, " << failed
-    << " failed, " << errors << " errors; " << Duration(wall_time_s) << " wall time.</p>\n";
+  h << "<h1>trailbed suite</h1>\n<p>";
+  if (populations.size() != cases.size()) {
+    size_t verdicts[3] = {0, 0, 0};
+    for (const PopulationSummary& p : populations) ++verdicts[p.status == "passed" ? 0 : p.status == "failed" ? 1 : 2];
+    h << populations.size() << " scenarios: " << verdicts[0] << " passed, " << verdicts[1] << " failed, " << verdicts[2]
+      << " errors. Their " << cases.size() << " runs: ";
+  } else {
+    h << cases.size() << " scenarios: ";
+  }
+  h << passed << " passed, " << failed << " failed, " << errors << " errors; " << Duration(wall_time_s)
+    << " wall time.</p>\n";
+  h << PopulationsHtml(populations);
+  if (cases.size() > populations.size()) h << "<h2>Runs</h2>\n";
   h << "<table>\n<tr><th>scenario</th><th>status</th><th>to the first failure (m)</th><th>with restarts (m)</th>"
        "<th>interventions per km</th><th>ended by</th><th>median overlap</th><th>expectations</th><th>wall time</th>"
        "<th>files</th></tr>\n";
@@ -354,6 +484,8 @@ std::vector<std::string> SuiteFiles(const std::vector<std::string>& inputs) {
   return files;
 }
 
+std::uint64_t BuildDigest(const std::string& trailbed) { return Digest({fs::canonical(trailbed).string()}); }
+
 std::string ProgressLine(const SuiteProgress& p, int bar_width) {
   const double fraction = p.total > 0 ? static_cast<double>(p.done) / static_cast<double>(p.total) : 1.0;
   std::string line = bar_width > 0 ? common::Bar(fraction, bar_width) + " " : std::string();
@@ -374,14 +506,26 @@ void WriteSuiteReports(const std::vector<SuiteCase>& cases, const std::string& o
     timing[c.name] = c.wall_time_s;
     ++totals[std::string(Name(c.status))];
   }
+  const std::vector<PopulationSummary> populations = Populations(cases);
+  nlohmann::json population_json = nlohmann::json::array();
+  std::map<std::string, int> verdicts{{"passed", 0}, {"failed", 0}, {"error", 0}};
+  for (const PopulationSummary& p : populations) {
+    population_json.push_back(ToJson(p));
+    ++verdicts[p.status];
+  }
   const nlohmann::json summary = {{"cases", outcomes},
-                                  {"totals", {{"scenarios", cases.size()},
+                                  {"populations", population_json},
+                                  {"totals", {{"scenarios", populations.size()},
+                                              {"runs", cases.size()},
                                               {"passed", totals["passed"]},
                                               {"failed", totals["failed"]},
-                                              {"errors", totals["error"]}}},
+                                              {"errors", totals["error"]},
+                                              {"scenarios_passed", verdicts["passed"]},
+                                              {"scenarios_failed", verdicts["failed"]},
+                                              {"scenarios_errors", verdicts["error"]}}},
                                   {"wall_time_s", {{"suite", wall_time_s}, {"runs", timing}}}};
-  common::WriteFileAtomically(out / "junit.xml", Junit(cases, wall_time_s));
-  common::WriteFileAtomically(out / "summary.html", Html(cases, wall_time_s));
+  common::WriteFileAtomically(out / "junit.xml", Junit(cases, populations, wall_time_s));
+  common::WriteFileAtomically(out / "summary.html", Html(cases, populations, wall_time_s));
   common::WriteFileAtomically(out / "summary.json", common::JsonText(summary));
 }
 
@@ -396,30 +540,54 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
   const fs::path out(options.out_dir);
   common::RequireReplaceable(out, options.command);
   // The build is part of every result's inputs.
-  const std::uint64_t build = Digest({fs::canonical(options.trailbed).string()});
+  const std::uint64_t build = BuildDigest(options.trailbed);
 
-  // Every scenario of this shard is read first: a bad file stops the suite
-  // before anything runs.
+  // Every scenario is read first (a bad file stops the suite before
+  // anything runs) and unrolled into its worlds; this shard takes every
+  // N-th world of the whole list.
   std::vector<SuiteCase> cases;
   std::map<std::string, std::string> names;
-  for (size_t i = 0; i < all.size(); ++i) {
-    if (!options.shard.Holds(i)) continue;
-    const specs::Scenario s = scenario::LoadScenario(all[i]);
-    if (const auto other = names.find(s.name); other != names.end())
-      throw std::invalid_argument(all[i] + ": scenario name '" + s.name + "' is also the name of " + other->second +
-                                  " (each run's folder is named after its scenario)");
-    names[s.name] = all[i];
-    SuiteCase c;
-    c.name = s.name;
-    c.file = all[i];
+  size_t position = 0;
+  for (const std::string& file : all) {
+    const specs::Scenario s = scenario::LoadScenario(file);
+    const int worlds = options.worlds > 0 ? options.worlds : s.population.worlds;
+    // A population of one on the scenario's own seed is the scenario itself.
+    const bool itself = worlds == 1 && s.population.first_seed == s.seed;
     std::vector<std::string> read = s.files;
     for (const auto& prop : s.world.props) read.push_back(prop.mesh);
-    c.input_digest = Digest(read, build);
-    c.weight = std::max(1.0, s.world.trail.length_m);
-    cases.push_back(c);
+    const std::uint64_t digest = Digest(read, build);
+    for (int k = 0; k < worlds; ++k, ++position) {
+      const std::uint64_t seed = s.population.first_seed + static_cast<std::uint64_t>(k);
+      SuiteCase c;
+      c.name = itself ? s.name : s.name + ".w" + std::to_string(seed);
+      if (!common::IsSafeName(c.name))
+        throw common::InputError(file + ": the run of world " + std::to_string(seed) + " would be named '" + c.name +
+                                 "', which is invalid: " + common::kSafeNameRule + " (shorten the scenario's name)");
+      if (const auto other = names.find(c.name); other != names.end())
+        throw std::invalid_argument(file + ": run name '" + c.name + "' is also the name of a run of " + other->second +
+                                    " (each run's folder is named after it)");
+      names[c.name] = file;
+      if (!options.shard.Holds(position)) continue;
+      c.file = file;
+      c.population = s.name;
+      c.world_seed = itself ? s.world.seed : seed;
+      c.pass_fraction = s.population.pass_fraction;
+      c.run_file = itself ? file : (out / "worlds" / (c.name + ".yaml")).string();
+      c.input_digest = itself ? digest : DigestText(c.name, digest);
+      c.weight = std::max(1.0, s.world.trail.length_m);
+      cases.push_back(c);
+    }
   }
 
   common::ClaimOutput(out, options.command);
+  // Each world's scenario: an include of its file with the world's seeds.
+  for (const SuiteCase& c : cases)
+    if (c.run_file != c.file) {
+      const std::string seed = std::to_string(c.world_seed);
+      WriteOverrideScenario(c.file, (out / "worlds").string(), c.name, c.world_seed,
+                            {{"world.seed", seed}}, "",
+                            c.file, "Written by `trailbed suite`: world " + seed + " of " + c.population + ".");
+    }
   // What an earlier suite finished (and its inputs have not changed since)
   // is kept, when its folder is complete: the run's report for a pass or a
   // failure, the suite's own record for an error.
@@ -477,7 +645,7 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
     }
     while (next < queue.size() && static_cast<int>(running.size()) < options.jobs) {
       const size_t i = queue[next++];
-      running.push_back({i, Launch(options.trailbed, cases[i].file, out / cases[i].name), Clock::now()});
+      running.push_back({i, Launch(options.trailbed, cases[i].run_file, out / cases[i].name), Clock::now()});
     }
     p.running = running.size();
     bool finished = false;
@@ -551,7 +719,9 @@ std::vector<SuiteCase> MergeSuites(const std::vector<std::string>& shard_dirs, c
       }
     }
   }
-  std::sort(cases.begin(), cases.end(), [](const SuiteCase& a, const SuiteCase& b) { return a.file < b.file; });
+  std::sort(cases.begin(), cases.end(), [](const SuiteCase& a, const SuiteCase& b) {
+    return a.file != b.file ? a.file < b.file : a.world_seed < b.world_seed;
+  });
   WriteSuiteReports(cases, out_dir, wall);
   return cases;
 }

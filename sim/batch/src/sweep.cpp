@@ -218,7 +218,13 @@ std::string WriteOverrideScenario(const std::string& base, const std::string& di
     SetNode(root, list_key, list);
   }
   root["name"] = name;
-  if (seed) root["seed"] = *seed;
+  if (seed) {
+    // One world, this seed's: a run of a sweep, a tuning or a suite's
+    // population is never a population itself.
+    root["seed"] = *seed;
+    SetKey(root, "population.worlds", "1");
+    SetKey(root, "population.first_seed", std::to_string(*seed));
+  }
   root.SetStyle(YAML::EmitterStyle::Block);  // its keys follow the include line
   YAML::Emitter e;
   e << root;

@@ -1,8 +1,11 @@
 #include "trail/report/run_result.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
+#include "trail/common/angles.hpp"
+#include "trail/common/statistics.hpp"
 #include "trail/common/text.hpp"
 
 namespace trail::report {
@@ -28,6 +31,16 @@ std::optional<double> MetricValue(const RunResult& r, specs::Metric metric) {
     case Metric::kInterventions: return r.interventions;
     case Metric::kInterventionsPerKm: return r.interventions_per_km;
     case Metric::kMedianOverlap: return r.median_overlap;
+    case Metric::kMedianAbsLateral:
+    case Metric::kMedianAbsHeadingError: {
+      if (r.frames.empty()) return std::nullopt;
+      std::vector<double> v;
+      v.reserve(r.frames.size());
+      for (const FrameRecord& f : r.frames)
+        v.push_back(metric == Metric::kMedianAbsLateral ? std::abs(f.lateral_m)
+                                                        : std::abs(f.heading_error_rad) / common::kDeg);
+      return common::Median(v);
+    }
     case Metric::kTrailReportedFraction: return r.trail_reported_fraction;
     case Metric::kOdometryDriftPerM: return r.odometry_drift_per_m;
     case Metric::kSimTime: return r.sim_time_s;

@@ -473,6 +473,11 @@ void DescribeScenario(V& top, Scenario& s) {
   });
   top.Section("planner", [&](auto& v) { Describe(v, s.planner); });
   top.Section("run", [&](auto& v) { Describe(v, s.run); });
+  top.Section("population", [&](auto& v) {
+    v("worlds", s.population.worlds);
+    v("first_seed", s.population.first_seed);
+    v("pass_fraction", s.population.pass_fraction);
+  });
   top("expect", s.expect);
 }
 

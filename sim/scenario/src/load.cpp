@@ -162,6 +162,7 @@ Scenario ParseDocument(const YAML::Node& root, const std::string& source, bool n
   // Streams not given a seed of their own derive theirs from the scenario's.
   auto has = [&merged](const std::string& key) { return NodeAt(merged, key).IsDefined(); };
   if (!has("world.seed")) s.world.seed = s.seed;
+  if (!has("population.first_seed")) s.population.first_seed = s.seed;
   if (!has("tracker.seed")) s.tracker.seed = common::StreamSeed(s.seed, "tracker");
   if (!has("tracker.arc.seed")) s.arc_tracker.seed = common::StreamSeed(s.seed, "tracker/arc");
   if (!has("tracker.kinect.seed")) s.kinect_tracker.seed = common::StreamSeed(s.seed, "tracker/kinect");

@@ -290,6 +290,8 @@ const std::pair<const char*, const char*> kSections[] = {
                 "`arc_tracker.hpp`) and the Kinect tracker's (`tracker.kinect`, `kinect_tracker.hpp`)."},
     {"planner", "The planner that turns the estimate into (v, omega) (`triangle_planner.hpp`, PlannerOptions)."},
     {"run", "Stepping, failure rules, run mode and outputs (`sim/specs/include/trail/specs/run.hpp`, RunSpec)."},
+    {"population", "The worlds a suite runs the scenario on, and the fraction of them that must pass "
+                   "(`run.hpp`, PopulationSpec; docs/validation.md)."},
     {"expect", "What the run must achieve to pass (see Expectations below)."}};
 
 }  // namespace

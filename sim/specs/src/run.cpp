@@ -31,4 +31,9 @@ void RunSpec::Validate() const {
   check(max_interventions >= 1, "max_interventions", max_interventions, ">= 1");
 }
 
+void PopulationSpec::Validate() const {
+  common::Require(worlds >= 1 && worlds <= 1000, "worlds", worlds, "in [1, 1000]");
+  common::Require(pass_fraction > 0 && pass_fraction <= 1, "pass_fraction", pass_fraction, "in (0, 1]");
+}
+
 }  // namespace trail::specs

@@ -41,6 +41,7 @@ void Scenario::Validate() const {
                   " Hz) with tracker.kind kinect: the tracker takes their frames together");
   Within("planner", [&] { planner.Validate(); });
   Within("run", [&] { run.Validate(); });
+  Within("population", [&] { population.Validate(); });
   Within("fisheye", [&] { fisheye.Validate(); });
   const std::string physics = " (" + common::ValueText(run.physics_rate_hz) + " Hz)";
   if (fisheye.enabled)

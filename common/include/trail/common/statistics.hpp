@@ -11,6 +11,7 @@ double Median(std::vector<double> values, double if_empty = 0.0);
 
 /// The q-quantile (q in [0, 1]) by linear interpolation between order
 /// statistics (type 7 of Hyndman and Fan, R's and NumPy's default);
+/// between a finite value and an infinity it is the infinity;
 /// `if_empty` for no samples.
 double Quantile(std::vector<double> values, double q, double if_empty = 0.0);
 

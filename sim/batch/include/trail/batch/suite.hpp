@@ -40,6 +40,10 @@ struct SuiteOptions {
   /// The command whose output out_dir is (its manifest): "suite", or the
   /// sweep or tuning that runs this suite inside its own output.
   std::string command{"suite"};
+  /// Worlds per scenario (`--worlds N`); 0: each file's own
+  /// `population.worlds`. A scenario of more than one world runs as
+  /// <name>.w<seed>, one run per world (PopulationSpec).
+  int worlds{0};
 };
 
 /// How a scenario of a suite came out.
@@ -68,6 +72,16 @@ struct SuiteCase {
   double wall_time_s{0};
   /// Trail length (m), for the ETA.
   double weight{1};
+  /// The scenario this run is a world of (its name), the world's seed, and
+  /// the fraction of the scenario's worlds that must pass
+  /// (population.pass_fraction). A scenario of one world is its own
+  /// population.
+  std::string population;
+  std::uint64_t world_seed{0};
+  double pass_fraction{1};
+  /// The scenario file the run runs: `file`, or the world's own (written
+  /// into <out>/worlds/, an include of `file` with its seed).
+  std::string run_file;
 };
 
 /// The scenario files `inputs` name, sorted by path (a folder contributes its
@@ -88,7 +102,9 @@ struct SuiteProgress {
 };
 
 /// Runs the suite; writes <out>/<name>/ per run (with result.json), then
-/// <out>/junit.xml, summary.json and summary.html. Every scenario is loaded
+/// <out>/junit.xml, summary.json and summary.html (each scenario's
+/// population figures, population.hpp). A shard takes every N-th run of the
+/// suite's worlds, not of its files. Every scenario is loaded
 /// (and so checked) before any run starts: a bad file is an error of the
 /// whole suite (ScenarioError). Returns the cases in SuiteFiles order.
 std::vector<SuiteCase> RunSuite(const SuiteOptions& options,
@@ -101,6 +117,9 @@ std::vector<SuiteCase> MergeSuites(const std::vector<std::string>& shard_dirs, c
 
 /// Writes junit.xml, summary.json and summary.html for `cases` into `out_dir`.
 void WriteSuiteReports(const std::vector<SuiteCase>& cases, const std::string& out_dir, double wall_time_s);
+
+/// The digest of a trailbed executable (the build every result depends on).
+std::uint64_t BuildDigest(const std::string& trailbed);
 
 /// A progress line: "[#####-----] 4/10  3 passed, 1 failed, 0 errors  ETA 2m05s".
 std::string ProgressLine(const SuiteProgress& p, int bar_width);

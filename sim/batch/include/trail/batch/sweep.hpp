@@ -76,7 +76,8 @@ std::vector<std::string> WriteSweepScenarios(const SweepSpec& spec, const std::v
 /// Writes <dir>/<name>.yaml: an include of `base` with `overrides` (YAML
 /// text of a map, may be empty), each (dotted key, scalar) of `keys` (a
 /// key `list[i].rest` copies the base's list and changes item i), the
-/// name and (when given) the seed; loads it, so that a bad key is an error
+/// name and (when given) the seed — then also one world, that seed's
+/// (`population`); loads it, so that a bad key is an error
 /// (ScenarioError naming `origin`) before anything runs. Returns its path.
 std::string WriteOverrideScenario(const std::string& base, const std::string& dir, const std::string& name,
                                   std::optional<std::uint64_t> seed,

@@ -18,6 +18,8 @@ enum class Metric {
   kInterventions,
   kInterventionsPerKm,
   kMedianOverlap,
+  kMedianAbsLateral,
+  kMedianAbsHeadingError,
   kTrailReportedFraction,
   kOdometryDriftPerM,
   kSimTime,

@@ -2,6 +2,7 @@
 /// How a run is stepped, when it fails and ends, what it writes, and what it
 /// must achieve (`run`, `expect`).
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -65,6 +66,27 @@ struct RunSpec {
   double restart_advance_m{2.0};
   /// The run ends (intervention_limit) at this many restarts. >= 1.
   int max_interventions{100};
+
+  void Validate() const;
+};
+
+/// The worlds a suite runs a scenario on (`population`; `trailbed suite
+/// --worlds N` overrides `worlds`): world k (0-based) is the scenario with
+/// `seed` and `world.seed` set to first_seed + k, everything else equal.
+/// Every stream the scenario does not seed itself (the sensors' noise, the
+/// tracker's particles) derives from that seed, so it varies with the world;
+/// a stream the file seeds explicitly is held. Every candidate compared on
+/// the same population meets the same worlds and the same noise (common
+/// random numbers). `trailbed run` runs one world: the scenario's own seed.
+struct PopulationSpec {
+  /// How many worlds. In [1, 1000].
+  int worlds{1};
+  /// The first world's seed (default: the scenario's seed, so that a
+  /// population of one is the scenario itself).
+  std::uint64_t first_seed{1};
+  /// The population passes when at least this fraction of its worlds meet
+  /// every expectation of `expect` (1: all of them). In (0, 1].
+  double pass_fraction{1.0};
 
   void Validate() const;
 };

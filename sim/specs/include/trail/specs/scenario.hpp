@@ -65,6 +65,8 @@ struct Scenario {
   tracker::KinectTrackerOptions kinect_tracker;
   tracker::PlannerOptions planner;
   RunSpec run;
+  /// The worlds a suite runs it on (`population`; one by default).
+  PopulationSpec population;
   /// What the run must achieve (`expect`; none by default).
   Expectations expect;
   /// The files this scenario was read from: itself, then what it includes,
