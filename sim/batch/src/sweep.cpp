@@ -12,6 +12,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "trail/batch/population.hpp"
+#include "trail/common/inference.hpp"
 #include "trail/report/plot.hpp"
 #include "trail/scenario/load.hpp"
 #include "trail/report/markup.hpp"
@@ -82,6 +84,23 @@ void SetKey(YAML::Node root, const std::string& key, const std::string& value) {
 }
 
 std::string LastKeyPart(const std::string& key) { return key.substr(key.find_last_of('.') + 1); }
+
+// A sweep point's mean over its seeds (its worlds) with a 95 % bootstrap
+// interval over them, from a stream of the sweep's and the point's own;
+// one seed gives the value itself as both ends.
+common::Interval MeanInterval(const std::vector<std::pair<std::uint64_t, double>>& samples, const std::string& sweep,
+                              int point) {
+  std::vector<double> v;
+  for (const auto& [seed, x] : samples) v.push_back(x);
+  return common::Bootstrap(
+      v.size(),
+      [&v](const std::vector<size_t>& idx) {
+        double sum = 0;
+        for (size_t i : idx) sum += v[i];
+        return sum / static_cast<double>(idx.size());
+      },
+      kBootstrapResamples, common::StreamSeed(common::StreamSeed(common::StreamSeed(1, "sweep"), sweep), std::to_string(point)));
+}
 
 }  // namespace
 
@@ -316,14 +335,17 @@ void WriteSweepReport(const std::vector<SuiteCase>& cases, const std::string& ou
       row["mean"] = sum / static_cast<double>(p.samples.size());
       row["min"] = lo;
       row["max"] = hi;
+      const common::Interval ci = MeanInterval(p.samples, plan["name"].get<std::string>(), index);
+      row["mean_lo"] = ci.lo;
+      row["mean_hi"] = ci.hi;
     }
     if (!p.errors.empty()) row["errors"] = p.errors;
     rows.push_back(row);
   }
 
-  // One plot per parameter: the metric's mean over seeds (bars: min-max,
-  // dots: each seed) against it; for a grid, a line per combination of
-  // the other parameters.
+  // One plot per parameter: the metric's mean over seeds (bars: its 95 %
+  // interval, dots: each seed) against it; for a grid, a line per
+  // combination of the other parameters.
   std::string figures;
   for (size_t k = 0; k < params.size(); ++k) {
     const std::string key = params[k]["key"].get<std::string>();
@@ -349,18 +371,15 @@ void WriteSweepReport(const std::vector<SuiteCase>& cases, const std::string& ou
       if (label.empty()) label = grid ? "mean of seeds" : "each point";
       PlotSeries& s = series[label];
       s.label = label;
-      double sum = 0, lo = 1e300, hi = -1e300;
       for (const auto& [seed, v] : p.samples) {
         s.sample_x.push_back(x);
         s.sample_y.push_back(v);
-        sum += v;
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
       }
+      const common::Interval ci = MeanInterval(p.samples, plan["name"].get<std::string>(), index);
       s.x.push_back(x);
-      s.y.push_back(sum / static_cast<double>(p.samples.size()));
-      s.lo.push_back(lo);
-      s.hi.push_back(hi);
+      s.y.push_back(ci.estimate);
+      s.lo.push_back(ci.lo);
+      s.hi.push_back(ci.hi);
     }
     for (auto& [label, s] : series) {
       // In x order, for the line.
@@ -396,12 +415,13 @@ void WriteSweepReport(const std::vector<SuiteCase>& cases, const std::string& ou
     << " points; every run's outcome: <a href=\"summary.html\">summary</a>.</p>\n"
     << figures << "<table>\n<tr><th>point</th>";
   for (const auto& p : params) h << "<th>" << report::markup::Escape(p["key"].get<std::string>()) << "</th>";
-  h << "<th>mean</th><th>min</th><th>max</th><th>by seed</th></tr>\n";
+  h << "<th>mean</th><th>95 % interval of the mean</th><th>min</th><th>max</th><th>by seed</th></tr>\n";
   for (const auto& row : rows) {
     h << "<tr><td>" << row["point"].get<int>() << "</td>";
     for (const auto& v : row["values"]) h << "<td>" << report::markup::Escape(v.get<std::string>()) << "</td>";
     auto cell = [&row](const char* k) { return row.contains(k) ? common::Label(row[k].get<double>()) : std::string("-"); };
-    h << "<td>" << cell("mean") << "</td><td>" << cell("min") << "</td><td>" << cell("max") << "</td><td>";
+    h << "<td>" << cell("mean") << "</td><td>" << cell("mean_lo") << " &ndash; " << cell("mean_hi") << "</td><td>"
+      << cell("min") << "</td><td>" << cell("max") << "</td><td>";
     for (const auto& [seed, v] : row["by_seed"].items()) h << "s" << seed << ": " << common::Label(v.get<double>()) << " ";
     if (row.contains("errors")) h << "(" << row["errors"].size() << " errors)";
     h << "</td></tr>\n";

@@ -183,6 +183,7 @@ TEST(Compare, TheFalseAlarmRateOfNullChangesIsAtMostItsLevel) {
     }
     alarms += Compare(a, b).verdict != "same";
   }
+  RecordProperty("alarms", alarms);
   // The nominal 0.05 with room for 200 trials' sampling error (sd 0.015).
   EXPECT_LE(alarms, static_cast<int>(0.08 * trials)) << alarms << " of " << trials;
 }
