@@ -128,3 +128,17 @@ if(TRAIL_SBATCH AND TRAIL_SLURMCTLD AND TRAIL_MUNGED)
 else()
   message(STATUS "slurm-wlm or munge not installed: the test sweep_on_slurm is not registered")
 endif()
+
+# Under a sanitizer every test runs several times slower: each test's time
+# limit stretches by the same factor as the tests' own wall-time bounds
+# (TRAIL_TEST_TIME_SCALE, which ./bed sanitize sets to 6).
+if(TRAIL_SANITIZE)
+  get_property(all_tests DIRECTORY PROPERTY TESTS)
+  foreach(t ${all_tests})
+    get_test_property(${t} TIMEOUT limit)
+    if(limit)
+      math(EXPR limit "${limit} * 6")
+      set_tests_properties(${t} PROPERTIES TIMEOUT ${limit})
+    endif()
+  endforeach()
+endif()

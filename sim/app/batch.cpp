@@ -210,9 +210,11 @@ std::vector<Command> AddBatch(CLI::App& app) {
                                       r.stopped_by.c_str());
                           for (size_t k = 0; k < spec.parameters.size(); ++k)
                             std::printf("  %s: %.6g\n", spec.parameters[k].key.c_str(), r.best_x[k]);
-                          std::printf("report: %s; tuned scenarios in %s\n",
-                                      (fs::path(options.out_dir) / "tune.html").string().c_str(),
-                                      (fs::path(options.out_dir) / "tuned").string().c_str());
+                          std::printf("%s\n", batch::HoldoutLine(spec, r).c_str());
+                          const bool tuned = !r.holdout || r.holdout->confirmed;
+                          std::printf("report: %s%s%s\n", (fs::path(options.out_dir) / "tune.html").string().c_str(),
+                                      tuned ? "; tuned scenarios in " : "",
+                                      tuned ? (fs::path(options.out_dir) / "tuned").string().c_str() : "");
                           return 0;
                         }});
   }

@@ -16,7 +16,9 @@
 #include "trail/scenario/load.hpp"
 #include "trail/scenario/strict_yaml.hpp"
 #include "trail/report/plot.hpp"
+#include "trail/batch/population.hpp"
 #include "trail/batch/sweep.hpp"
+#include "trail/common/random.hpp"
 #include "trail/common/json_text.hpp"
 #include "trail/common/output.hpp"
 #include "trail/common/text.hpp"
@@ -65,11 +67,45 @@ std::string StopReason(nlopt::result r) {
 
 }  // namespace
 
+std::string HoldoutLine(const TuneSpec& spec, const TuneResult& r) {
+  if (!r.holdout) return "Not checked on held-out worlds (no holdout_seeds): the best may fit the tuning's own worlds.";
+  const HoldoutCheck& h = *r.holdout;
+  char line[400];
+  std::snprintf(line, sizeof line,
+                "On %d held-out runs (seeds %s): start %.4g, best %.4g, difference %+.4g [%+.4g, %+.4g], signed-rank "
+                "p %.3g: %s",
+                h.pairs, [&] {
+                  std::string s;
+                  for (std::uint64_t seed : spec.holdout_seeds) s += (s.empty() ? "" : ", ") + std::to_string(seed);
+                  return s;
+                }().c_str(),
+                h.start_mean, h.best_mean, h.difference.estimate, h.difference.lo, h.difference.hi, h.p_value,
+                h.confirmed ? "confirmed, tuned scenarios written."
+                            : "not better on held-out worlds, so no tuned scenario is written.");
+  return line;
+}
+
+namespace {
+
+nlohmann::json HoldoutJson(const TuneSpec& spec, const TuneResult& r) {
+  if (!r.holdout) return nullptr;
+  const HoldoutCheck& h = *r.holdout;
+  return {{"seeds", spec.holdout_seeds},
+          {"runs", h.pairs},
+          {"start_mean", h.start_mean},
+          {"best_mean", h.best_mean},
+          {"difference", {{"estimate", h.difference.estimate}, {"lo", h.difference.lo}, {"hi", h.difference.hi}}},
+          {"p_value", h.p_value},
+          {"confirmed", h.confirmed}};
+}
+
+}  // namespace
+
 TuneSpec LoadTune(const std::string& path) {
   const YAML::Node root = scenario::strict::LoadMap(path, "tuning");
   CheckKeys(root, path, "",
-            {"name", "scenarios", "seeds", "objective", "algorithm", "max_evaluations", "tolerance", "parameters",
-             "overrides"});
+            {"name", "scenarios", "seeds", "holdout_seeds", "objective", "algorithm", "max_evaluations", "tolerance",
+             "parameters", "overrides"});
   TuneSpec spec;
   spec.file = path;
   spec.name = scenario::strict::OutputName(root, path);
@@ -79,6 +115,13 @@ TuneSpec LoadTune(const std::string& path) {
   for (size_t i = 0; i < scenarios.size(); ++i)
     spec.scenarios.push_back(scenario::strict::ScenarioPath(scenarios[i], path, "scenarios[" + std::to_string(i) + "]"));
   if (root["seeds"]) spec.seeds = scenario::strict::Seeds(root["seeds"], path);
+  if (root["holdout_seeds"]) {
+    spec.holdout_seeds = scenario::strict::Seeds(root["holdout_seeds"], path);
+    for (std::uint64_t seed : spec.holdout_seeds)
+      if (std::find(spec.seeds.begin(), spec.seeds.end(), seed) != spec.seeds.end())
+        throw common::InputError(Where(path, root["holdout_seeds"]) + ": key 'holdout_seeds': seed " +
+                                 std::to_string(seed) + " is also in 'seeds' (held-out worlds must be new to the tuning)");
+  }
   if (root["objective"]) spec.objective = scenario::strict::Metric(root["objective"], path, "objective");
   if (root["algorithm"]) {
     spec.algorithm = Scalar<std::string>(root["algorithm"], path, "algorithm", "an algorithm name");
@@ -208,18 +251,19 @@ TuneResult RunTune(const TuneSpec& spec, SuiteOptions suite,
   suite.command = "tune";
   // Every scenario is checked with the start values before the optimiser
   // starts (an unknown key is an error now, not at evaluation 7).
-  auto write_point = [&spec](const std::vector<double>& x, const fs::path& dir) {
+  auto write_seeds = [&spec](const std::vector<double>& x, const fs::path& dir, const std::vector<std::uint64_t>& seeds) {
     std::vector<std::pair<std::string, std::string>> keys;
     for (size_t i = 0; i < spec.parameters.size(); ++i) keys.emplace_back(spec.parameters[i].key, ValueText(spec.parameters[i], x[i]));
     std::vector<std::string> files;
     for (const std::string& scenario : spec.scenarios) {
       const std::string stem = fs::path(scenario).stem().string();
-      for (std::uint64_t seed : spec.seeds)
+      for (std::uint64_t seed : seeds)
         files.push_back(WriteOverrideScenario(scenario, dir.string(), stem + "_s" + std::to_string(seed), seed, keys,
                                               spec.overrides, spec.file, "Written by `trailbed tune " + spec.file + "`."));
     }
     return files;
   };
+  auto write_point = [&](const std::vector<double>& x, const fs::path& dir) { return write_seeds(x, dir, spec.seeds); };
   std::vector<double> start;
   for (const TuneParameter& p : spec.parameters) start.push_back(p.start);
   write_point(start, out / "evals" / "check");
@@ -258,12 +302,60 @@ TuneResult RunTune(const TuneSpec& spec, SuiteOptions suite,
   TuneResult result = Maximise(spec.parameters, spec.algorithm, spec.max_evaluations, spec.tolerance, objective);
   for (size_t i = 0; i < result.history.size() && i < errors.size(); ++i) result.history[i].errors = errors[i];
 
+  // The best against the start on worlds the tuning never saw.
+  if (!spec.holdout_seeds.empty()) {
+    auto run_on_holdout = [&](const std::vector<double>& x, const std::string& which) {
+      const fs::path dir = out / "holdout" / which;
+      SuiteOptions options = suite;
+      common::ClaimOutput(dir, "tune");
+      options.inputs = write_seeds(x, dir / "scenarios", spec.holdout_seeds);
+      options.out_dir = dir.string();
+      std::map<std::string, double> values;
+      for (const SuiteCase& c : RunSuite(options)) {
+        double v = 0;  // an error scores 0, as in the tuning
+        if (!c.report_json.empty()) {
+          const nlohmann::json r = nlohmann::json::parse(c.report_json);
+          if (r.contains(objective_name) && r[objective_name].is_number()) v = r[objective_name].get<double>();
+        }
+        values[c.name] = v;
+      }
+      return values;
+    };
+    const std::map<std::string, double> a = run_on_holdout(start, "start"), b = run_on_holdout(result.best_x, "best");
+    HoldoutCheck check;
+    std::vector<double> d;
+    for (const auto& [name, va] : a)
+      if (const auto it = b.find(name); it != b.end()) {
+        d.push_back(it->second - va);
+        check.start_mean += va;
+        check.best_mean += it->second;
+      }
+    check.pairs = static_cast<int>(d.size());
+    if (!d.empty()) {
+      check.start_mean /= static_cast<double>(d.size());
+      check.best_mean /= static_cast<double>(d.size());
+      check.p_value = common::SignedRankTest(d).p_value;
+      check.difference = common::Bootstrap(
+          d.size(),
+          [&d](const std::vector<size_t>& idx) {
+            double sum = 0;
+            for (size_t i : idx) sum += d[i];
+            return sum / static_cast<double>(idx.size());
+          },
+          kBootstrapResamples, common::StreamSeed(common::StreamSeed(1, "tune/holdout"), spec.name));
+      check.confirmed = check.p_value < 0.05 && check.difference.estimate > 0;
+    }
+    result.holdout = check;
+  }
+  const bool write_tuned = !result.holdout || result.holdout->confirmed;
+
   // The tuned scenarios, the history and its convergence curve.
   std::vector<std::pair<std::string, std::string>> best;
   for (size_t i = 0; i < spec.parameters.size(); ++i)
     best.emplace_back(spec.parameters[i].key, ValueText(spec.parameters[i], result.best_x[i]));
   nlohmann::json tuned = nlohmann::json::array();
   for (const std::string& scenario : spec.scenarios) {
+    if (!write_tuned) break;
     const specs::Scenario s = LoadScenario(scenario);
     tuned.push_back(WriteOverrideScenario(scenario, (out / "tuned").string(), s.name + "_tuned", std::nullopt, best,
                                           spec.overrides, spec.file,
@@ -304,6 +396,7 @@ TuneResult RunTune(const TuneSpec& spec, SuiteOptions suite,
                                   {"evaluations", result.history.size()},
                                   {"stopped_by", result.stopped_by},
                                   {"tuned_scenarios", tuned},
+                                  {"holdout", HoldoutJson(spec, result)},
                                   {"history", history}};
   common::WriteFileAtomically(out / "tune.json", common::JsonText(summary));
   std::ostringstream h;
@@ -313,7 +406,8 @@ TuneResult RunTune(const TuneSpec& spec, SuiteOptions suite,
     << spec.name << "</h1>\n<p>Mean " << objective_name << " over " << spec.scenarios.size() << " scenarios x "
     << spec.seeds.size() << " seeds: start " << common::Label(result.history[0].value) << ", best "
     << common::Label(result.best_value) << " after " << result.history.size() << " evaluations (" << spec.algorithm << ", "
-    << result.stopped_by << ").</p>\n<img src=\"convergence.png\" alt=\"convergence\">\n<table>\n<tr><th>evaluation</th>";
+    << result.stopped_by << ").</p>\n<p>" << report::markup::Escape(HoldoutLine(spec, result))
+    << "</p>\n<img src=\"convergence.png\" alt=\"convergence\">\n<table>\n<tr><th>evaluation</th>";
   for (const TuneParameter& p : spec.parameters) h << "<th>" << report::markup::Escape(p.key) << "</th>";
   h << "<th>objective</th></tr>\n";
   for (size_t i = 0; i < result.history.size(); ++i) {

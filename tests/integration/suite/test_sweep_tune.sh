@@ -7,7 +7,8 @@
 #   same sweep.json as the local run;
 # - tuning the planner's speed for distance in a fixed time does not end
 #   worse than its start, and the tuned scenario it writes reproduces the
-#   best value when run again.
+#   best value when run again;
+# - held-out worlds confirm a real gain and refuse an idle key's "best".
 #   test_sweep_tune.sh TRAILBED WORK_DIR
 set -euo pipefail
 trailbed="$1"
@@ -78,4 +79,36 @@ tuned="$work/tune/tuned/tiny_tuned.yaml"
 "$trailbed" run "$tuned" --out "$work/rerun" >/dev/null 2>&1 || fail "the tuned scenario does not run"
 again=$(value autonomous_distance_m "$work/rerun/report.json")
 awk -v a="$again" -v b="$best" 'BEGIN { exit !(a == b) }' || fail "the tuned scenario gives $again, not the best $best"
+
+# 4. Held-out worlds: a faster speed drives farther in 8 s on worlds the
+# tuning never saw (confirmed, tuned scenario written); a key that changes
+# nothing is not better there (reported, no tuned scenario).
+cat >"$work/held.yaml" <<'YAML'
+name: held
+scenarios: [tiny.yaml]
+seeds: [1]
+holdout_seeds: [2, 3, 4, 5, 6, 7]
+objective: autonomous_distance_m
+algorithm: cobyla
+max_evaluations: 3
+overrides: {run: {max_time_s: 8}}
+parameters:
+  - {key: planner.speed_mps, start: 0.4, min: 0.3, max: 1.0}
+YAML
+"$trailbed" tune "$work/held.yaml" -j 2 --out "$work/held" >"$work/held.log" 2>&1 || { cat "$work/held.log"; fail "tune with held-out seeds"; }
+grep -q "confirmed, tuned scenarios written" "$work/held.log" || { cat "$work/held.log"; fail "a real gain was not confirmed on held-out worlds"; }
+[[ -s "$work/held/tuned/tiny_tuned.yaml" ]] || fail "a confirmed tuning wrote no tuned scenario"
+grep -q '"confirmed": true' "$work/held/tune.json" || fail "tune.json does not record the confirmation"
+sed 's/planner.speed_mps, start: 0.4, min: 0.3, max: 1.0/run.overlay_every_s, start: 0, min: 0, max: 5/; s/name: held/name: idle/' \
+  "$work/held.yaml" >"$work/idle.yaml"
+"$trailbed" tune "$work/idle.yaml" -j 2 --out "$work/idle" >"$work/idle.log" 2>&1 || { cat "$work/idle.log"; fail "tune of an idle key"; }
+grep -q "not better on held-out worlds" "$work/idle.log" || { cat "$work/idle.log"; fail "an idle key was reported as tuned"; }
+[[ ! -e "$work/idle/tuned" ]] || fail "an unconfirmed tuning wrote tuned scenarios"
+printf 'scenarios: [tiny.yaml]\nseeds: [1, 2]\nholdout_seeds: [2]\nparameters: [{key: planner.speed_mps, start: 0.4, min: 0.3, max: 1}]\n' \
+  >"$work/overlap.yaml"
+set +e
+"$trailbed" check "$work/overlap.yaml" >"$work/overlap.log" 2>&1
+rc=$?
+set -e
+[[ $rc -eq 2 ]] && grep -q "holdout_seeds" "$work/overlap.log" || fail "a held-out seed that is also a tuning seed was accepted"
 echo "sweep and tune: all checks passed"
