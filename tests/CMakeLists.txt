@@ -103,6 +103,17 @@ foreach(file ${regression_files})
   set_tests_properties(scenario.${name} PROPERTIES LABELS "scenario;regression" TIMEOUT 1800)
 endforeach()
 
+# Closed loops over populations of worlds with a threshold (each file's
+# population.pass_fraction of its worlds meet its expectations): too long for
+# ./bed test, one command away: ./bed test -L population.
+file(GLOB population_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/populations/*.yaml)
+foreach(file ${population_files})
+  get_filename_component(name ${file} NAME_WE)
+  add_test(NAME population.${name}
+           COMMAND trailbed suite ${file} -j 2 --out ${CMAKE_CURRENT_BINARY_DIR}/populations/${name})
+  set_tests_properties(population.${name} PROPERTIES LABELS "population" TIMEOUT 3600)
+endforeach()
+
 # Sweeps (local, and sharded through GNU parallel + merged) and tuning.
 add_test(NAME sweep_and_tune
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/suite/test_sweep_tune.sh $<TARGET_FILE:trailbed>

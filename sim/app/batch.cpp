@@ -1,6 +1,7 @@
 // trailbed suite | sweep | tune | merge: many runs, each its own
 // `trailbed run` process.
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <cstdio>
@@ -61,6 +62,19 @@ nlohmann::json Provenance(const batch::SuiteOptions& options, const std::vector<
           {"created_utc", date},
           {"command", "trailbed suite" + std::string(options.worlds > 0 ? " --worlds " + std::to_string(options.worlds) : "")},
           {"populations", worlds}};
+}
+
+// --worlds N of a sweep or a tuning: N world seeds in place of the file's.
+void AddWorldsOption(CLI::App* cmd, int& worlds, const std::string& what) {
+  cmd->add_option("--worlds", worlds, "Run every point on N worlds: the file's " + what +
+                                          " become N seeds from its first one")
+      ->check(CLI::Range(1, 1000));
+}
+
+std::vector<std::uint64_t> Worlds(std::uint64_t first, int n) {
+  std::vector<std::uint64_t> seeds;
+  for (int k = 0; k < n; ++k) seeds.push_back(first + static_cast<std::uint64_t>(k));
+  return seeds;
 }
 
 // Prints the comparison and writes its JSON and page where asked.
@@ -146,15 +160,18 @@ std::vector<Command> AddBatch(CLI::App& app) {
     struct Options {
       std::string file, shard;
       batch::SuiteOptions suite;
+      int worlds{0};
     };
     auto o = std::make_shared<Options>();
     o->suite.out_dir.clear();
     CLI::App* cli = app.add_subcommand("sweep", "Vary scenario keys over a grid or random samples, plot the metric");
     cli->add_option("file", o->file, "Sweep YAML file")->required();
     AddRunnerOptions(cli, o->suite, "trailbed-out/sweep_<name>", &o->shard);
+    AddWorldsOption(cli, o->worlds, "seeds");
     commands.push_back({cli, [o] {
                           batch::SuiteOptions options = Completed(o->suite, o->shard);
-                          const batch::SweepSpec spec = batch::LoadSweep(o->file);
+                          batch::SweepSpec spec = batch::LoadSweep(o->file);
+                          if (o->worlds > 0) spec.seeds = Worlds(spec.seeds.front(), o->worlds);
                           if (options.out_dir.empty()) options.out_dir = OutputDir("", "sweep_" + spec.name);
                           common::ProgressPrinter printer;
                           const auto cases = batch::RunSweep(spec, options, Progress(printer, "sweep"));
@@ -171,15 +188,25 @@ std::vector<Command> AddBatch(CLI::App& app) {
     struct Options {
       std::string file;
       batch::SuiteOptions suite;
+      int worlds{0};
     };
     auto o = std::make_shared<Options>();
     o->suite.out_dir.clear();
     CLI::App* cli = app.add_subcommand("tune", "Maximise a metric over scenarios and seeds by changing keys (NLopt)");
     cli->add_option("file", o->file, "Tuning YAML file")->required();
     AddRunnerOptions(cli, o->suite, "trailbed-out/tune_<name>", nullptr);
+    AddWorldsOption(cli, o->worlds, "training seeds (seeds)");
     commands.push_back({cli, [o] {
                           batch::SuiteOptions options = Completed(o->suite, "");
-                          const batch::TuneSpec spec = batch::LoadTune(o->file);
+                          batch::TuneSpec spec = batch::LoadTune(o->file);
+                          if (o->worlds > 0) {
+                            spec.seeds = Worlds(spec.seeds.front(), o->worlds);
+                            for (std::uint64_t seed : spec.holdout_seeds)
+                              if (std::find(spec.seeds.begin(), spec.seeds.end(), seed) != spec.seeds.end())
+                                throw common::InputError("--worlds " + std::to_string(o->worlds) + ": training seed " +
+                                                         std::to_string(seed) + " is also in " + o->file +
+                                                         "'s holdout_seeds (held-out worlds must be new to the tuning)");
+                          }
                           if (options.out_dir.empty()) options.out_dir = OutputDir("", "tune_" + spec.name);
                           const std::string objective(specs::Info(spec.objective).name);
                           std::printf("trailbed: tuning '%s' (%s, at most %d evaluations of %zu runs each)\n",

@@ -249,53 +249,25 @@ TEST(Loop, TheArcTrackerSteersTheOmniRigAlongThePark) {
   EXPECT_GT(near, static_cast<int>(0.9 * static_cast<double>(r.frames.size())));
 }
 
-// How far along the trail a robot that did not steer would get: straight
-// on from the start along the trail's heading there, until it is off the
-// tread by the run's margin (as the bed's off_trail failure).
-double BlindDistance(const Scenario& s) {
-  const worlds::World world = worlds::World::Generate(s.world);
-  const worlds::Trail& trail = world.trail();
-  const double s0 = s.run.start_s_m, heading = trail.HeadingAt(s0);
-  const Eigen::Vector2d start = trail.PointAt(s0), direction(std::cos(heading), std::sin(heading));
-  for (double d = 0; d < trail.length(); d += 0.05) {
-    const worlds::TrailPoint tp = trail.Nearest(start + d * direction);
-    if (std::abs(tp.lateral) - 0.5 * tp.width > s.run.off_trail_margin_m) return tp.s - s0;
-  }
-  return trail.length() - s0;
-}
-
-// The Kinect tracker on its own rig: kinect_dusk's pair on 70 m of field
-// trail at night (starlight and the robot's headlights), where the colour
-// camera sees little and the depth is nearly all there; the tread worn
-// smooth between rough borders (world.trail.border_roughness_m), the
-// structure the tracker's height and normal maps look for. It steers to
-// the end, well past where a robot that did not steer would leave the
-// trail. Not every run goes so well: over the run seeds 1-17 (the world
-// stays kinect_dusk's, seeded at load; the sensors' streams change) 15
-// reached the end, seeds 6 and 9 leaving the trail at 7.4 and 24.3 m, and
-// which seeds fail moves with any change of the image. This test runs one
-// of them, seed 2; a population with a threshold replaces it with the
-// population runs (docs/validation.md).
-TEST(Loop, TheKinectTrackerSteersAtNightOnStructure) {
-  Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/kinect_dusk.yaml");
+// The Kinect tracker on its own rig at night: kinect_dusk's pair on 70 m of
+// field trail under starlight and the robot's headlights
+// (tests/populations/kinect_night.yaml), where the colour camera sees
+// little and the depth is nearly all there; the tread worn smooth between
+// rough borders (world.trail.border_roughness_m), the structure the
+// tracker's height and normal maps look for. Whether it steers to the end
+// is a property of the population, not of one world (which worlds fail moves
+// with any change of the image): population.kinect_night requires 70 % of
+// 17 worlds to (`./bed test -L population`). Here, on the file's own world,
+// what holds in every world: the tracker leans on structure, it reports a
+// trail, and the calibrations are written.
+TEST(Loop, TheKinectTrackerLeansOnStructureAtNight) {
+  Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/tests/populations/kinect_night.yaml");
   ASSERT_EQ(s.tracker_kind, TrackerKind::kKinect);
-  s.seed = 2;
-  s.world.sections = {{worlds::SectionType::kField, 70.0, std::nullopt}};
-  s.world.trail.length_m = 70;
-  s.world.trail.border_roughness_m = 0.05;
-  s.light = LightSpec{};
-  s.light.sky_model = specs::SkyModel::kPreetham;
-  s.light.solar_time_h = 23;
-  s.light.headlights = true;
-  s.run.overlay_every_s = 20;
+  ASSERT_TRUE(s.light.headlights);
   const fs::path out = OutDir("kinect_night");
   const RunResult r = RunScenario(s, out.string());
-  EXPECT_EQ(r.failure_reason, FailureReason::kEndOfTrail);
-  EXPECT_GT(r.autonomous_distance_m, 55.0);
-  EXPECT_GT(r.autonomous_distance_m, BlindDistance(s) + 20.0);
-  EXPECT_GT(r.median_overlap, 0.6);
+  EXPECT_GT(r.frames.size(), 50u);
   EXPECT_GT(r.trail_reported_fraction, 0.9);
-  // The weighting leaned on structure, and the calibrations were written.
   ASSERT_TRUE(MetricValue(r, Metric::kKinectStructureWeightMean).has_value());
   EXPECT_GT(*MetricValue(r, Metric::kKinectStructureWeightMean), 0.7);
   EXPECT_TRUE(fs::exists(out / "kinect_left.yaml"));

@@ -181,14 +181,7 @@ MetricComparison Paired(const PairedMetric& m, const std::vector<double>& a, con
   mc.differing = t.n;
   mc.p_value = t.p_value;
   mc.median_difference = t.median;
-  mc.mean_difference = common::Bootstrap(
-      d.size(),
-      [&d](const std::vector<size_t>& idx) {
-        double sum = 0;
-        for (size_t i : idx) sum += d[i];
-        return sum / static_cast<double>(idx.size());
-      },
-      kBootstrapResamples, seed);
+  mc.mean_difference = MeanWithInterval(d, seed);
   return mc;
 }
 

@@ -114,6 +114,17 @@ WorldRun WorldRunOf(const SuiteCase& c) {
   return w;
 }
 
+common::Interval MeanWithInterval(const std::vector<double>& values, std::uint64_t seed) {
+  return common::Bootstrap(
+      values.size(),
+      [&values](const std::vector<size_t>& idx) {
+        double sum = 0;
+        for (size_t i : idx) sum += values[i];
+        return sum / static_cast<double>(idx.size());
+      },
+      kBootstrapResamples, seed);
+}
+
 common::Interval WilsonInterval(int successes, int n, double z) {
   common::Interval out;
   if (n <= 0) return {kMissing, kMissing, kMissing, 0};

@@ -92,14 +92,7 @@ common::Interval MeanInterval(const std::vector<std::pair<std::uint64_t, double>
                               int point) {
   std::vector<double> v;
   for (const auto& [seed, x] : samples) v.push_back(x);
-  return common::Bootstrap(
-      v.size(),
-      [&v](const std::vector<size_t>& idx) {
-        double sum = 0;
-        for (size_t i : idx) sum += v[i];
-        return sum / static_cast<double>(idx.size());
-      },
-      kBootstrapResamples, common::StreamSeed(common::StreamSeed(common::StreamSeed(1, "sweep"), sweep), std::to_string(point)));
+  return MeanWithInterval(v, common::StreamSeed(common::StreamSeed(common::StreamSeed(1, "sweep"), sweep), std::to_string(point)));
 }
 
 }  // namespace

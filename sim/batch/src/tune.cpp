@@ -335,14 +335,7 @@ TuneResult RunTune(const TuneSpec& spec, SuiteOptions suite,
       check.start_mean /= static_cast<double>(d.size());
       check.best_mean /= static_cast<double>(d.size());
       check.p_value = common::SignedRankTest(d).p_value;
-      check.difference = common::Bootstrap(
-          d.size(),
-          [&d](const std::vector<size_t>& idx) {
-            double sum = 0;
-            for (size_t i : idx) sum += d[i];
-            return sum / static_cast<double>(idx.size());
-          },
-          kBootstrapResamples, common::StreamSeed(common::StreamSeed(1, "tune/holdout"), spec.name));
+      check.difference = MeanWithInterval(d, common::StreamSeed(common::StreamSeed(1, "tune/holdout"), spec.name));
       check.confirmed = check.p_value < 0.05 && check.difference.estimate > 0;
     }
     result.holdout = check;

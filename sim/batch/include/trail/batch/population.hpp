@@ -20,6 +20,9 @@ namespace trail::batch {
 
 struct SuiteCase;
 
+/// Bootstrap resamples of every interval.
+inline constexpr int kBootstrapResamples = 2000;
+
 /// What one world's run gave (read from its report.json).
 struct WorldRun {
   std::string name;        // the run's name (<scenario>.w<seed>)
@@ -58,6 +61,10 @@ const std::vector<PairedMetric>& PairedMetrics();
 /// The value of paired metric `name` for one world (NaN when it has none).
 double PairedValue(const WorldRun& w, const std::string& name);
 
+/// The mean of `values` with its 95 % percentile-bootstrap interval
+/// (kBootstrapResamples draws from a stream seeded with `seed`).
+common::Interval MeanWithInterval(const std::vector<double>& values, std::uint64_t seed);
+
 /// A proportion's 95 % interval (Wilson's score interval, 1927): unlike a
 /// bootstrap it does not collapse to a point when every world passed.
 common::Interval WilsonInterval(int successes, int n, double z = 1.959963984540054);
@@ -84,9 +91,6 @@ struct PopulationSummary {
   common::Interval median_overlap, median_abs_lateral_m, median_abs_heading_error_deg;
   std::vector<WorldRun> runs;
 };
-
-/// Bootstrap resamples of every interval.
-inline constexpr int kBootstrapResamples = 2000;
 
 /// The figures of `runs` (a scenario's worlds, in seed order). The
 /// bootstrap stream is seeded from the scenario's name.
