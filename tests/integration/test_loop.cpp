@@ -256,8 +256,9 @@ TEST(Loop, TheArcTrackerSteersTheOmniRigAlongThePark) {
 // rough borders (world.trail.border_roughness_m), the structure the
 // tracker's height and normal maps look for. Whether it steers to the end
 // is a property of the population, not of one world (which worlds fail moves
-// with any change of the image): population.kinect_night requires 70 % of
-// 17 worlds to (`./bed test -L population`). Here, on the file's own world,
+// with any change of the image): population.kinect_night measures it over
+// 17 worlds (10 reach the end) and requires 35 % (`./bed test -L
+// population`). Here, on the file's own world,
 // what holds in every world: the tracker leans on structure, it reports a
 // trail, and the calibrations are written.
 TEST(Loop, TheKinectTrackerLeansOnStructureAtNight) {

@@ -49,6 +49,12 @@ awk -v a="${means[0]}" -v b="${means[1]}" -v c="${means[2]}" 'BEGIN { exit !(a <
 [[ $(grep -c '"1": ' "$work/local/sweep.json") -eq 3 && $(grep -c '"2": ' "$work/local/sweep.json") -eq 3 ]] ||
   fail "not every point has both seeds"
 
+# --worlds N: N seeds from the file's first in place of its list.
+sed 's/values: \[3, 6, 12\]/values: [3]/' "$work/time.yaml" >"$work/one_point.yaml"
+"$trailbed" sweep "$work/one_point.yaml" --worlds 3 -j 2 --out "$work/worlds3" >/dev/null 2>&1 || fail "sweep --worlds 3"
+python3 -c "import json,sys; p=json.load(open(sys.argv[1]))['points']; sys.exit(sorted(p[0]['by_seed']) != ['1','2','3'])" \
+  "$work/worlds3/sweep.json" || fail "sweep --worlds 3 did not run seeds 1-3"
+
 # 2. Two shards through GNU parallel, merged.
 parallel --will-cite --halt now,fail=1 "$trailbed" sweep "$work/time.yaml" --shard {}/2 --out "$work/shard{}" ::: 1 2 \
   >"$work/parallel.log" 2>&1 || { cat "$work/parallel.log"; fail "the sweep's shards under GNU parallel"; }
