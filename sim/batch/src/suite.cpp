@@ -299,7 +299,7 @@ std::string Html(const std::vector<SuiteCase>& cases, const std::vector<Populati
   if (populations.size() != cases.size()) {
     size_t verdicts[3] = {0, 0, 0};
     for (const PopulationSummary& p : populations) ++verdicts[p.status == "passed" ? 0 : p.status == "failed" ? 1 : 2];
-    h << populations.size() << " scenarios: " << verdicts[0] << " passed, " << verdicts[1] << " failed, " << verdicts[2]
+    h << populations.size() << (populations.size() == 1 ? " scenario: " : " scenarios: ") << verdicts[0] << " passed, " << verdicts[1] << " failed, " << verdicts[2]
       << " errors. Their " << cases.size() << " runs: ";
   } else {
     h << cases.size() << " scenarios: ";
