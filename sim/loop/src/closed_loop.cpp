@@ -20,6 +20,7 @@
 #include "trail/common/files.hpp"
 #include "trail/common/output.hpp"
 #include "trail/common/random.hpp"
+#include "trail/common/worker.hpp"
 #include "trail/common/statistics.hpp"
 #include "trail/common/text.hpp"
 #include "trail/loop/log.hpp"
@@ -195,6 +196,10 @@ struct ClosedLoop::Impl {
   std::optional<Pending> captured;
   // The odometry at the last tick's frame (none after a start or restart).
   std::optional<robot::OdometryPose> last_odometry;
+  // The second core's threads, one job at a time each: the software's
+  // ticks, and the fisheye pair's remap. Last, so destroyed first: each
+  // finishes its queued job while everything that job uses still exists.
+  common::Worker tracker_worker, fisheye_worker;
 };
 
 ClosedLoop::Impl::Impl(const Scenario& s, const std::string& out_dir, std::unique_ptr<robot::RobotSoftware> given)
@@ -450,7 +455,7 @@ void ClosedLoop::Impl::RenderFisheye(long step, double t, const Eigen::Isometry3
                            {fisheye_effects[0].exposure(), fisheye_effects[1].exposure()});
   const bool overlay = writing && run.overlay_every_s > 0 && t >= next_fisheye_overlay_t;
   if (t >= next_fisheye_overlay_t) next_fisheye_overlay_t += run.overlay_every_s > 0 ? run.overlay_every_s : 1e30;
-  fisheye_job = std::async(std::launch::async, [this, atlas, overlay, t] {
+  fisheye_job = fisheye_worker.Submit([this, atlas, overlay, t] {
                   std::array<cv::Mat, 2> pictures;
                   for (int side = 0; side < 2; ++side) {
                     const cv::Mat raw = fisheye->Remap(atlas[static_cast<size_t>(side)]).bgr;
@@ -598,8 +603,8 @@ void ClosedLoop::Impl::TickSoftware(long step) {
   if (last_odometry) m.motion = robot::MotionBetween(*last_odometry, m.odometry);
   last_odometry = m.odometry;
   const bool overlay = video || (writing && run.overlay_every_s > 0 && frame.record.t_s >= next_overlay_t);
-  frame.result = std::async(std::launch::async, [this, m, truth = frame.truth, pictures = frame.pictures, overlay,
-                                                 s = frame.record.s_m, scans = std::move(scan_queue)]() mutable {
+  frame.result = tracker_worker.Submit([this, m, truth = frame.truth, pictures = frame.pictures, overlay,
+                                        s = frame.record.s_m, scans = std::move(scan_queue)]() mutable {
     TickOutput output;
     // The lidars' scans since the last tick, each lidar's newest for the
     // software.
