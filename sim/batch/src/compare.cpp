@@ -237,6 +237,10 @@ Comparison Compare(const std::vector<PopulationSummary>& base, const std::vector
     }
     for (const auto& [seed, w] : cand) s.unpaired.push_back(w->name + " (only in the candidate)");
     s.paired = static_cast<int>(pairs.size());
+    for (const auto& [wb, wc] : pairs) {
+      s.base_errors += wb->status == "error";
+      s.candidate_errors += wc->status == "error";
+    }
     for (size_t k = 0; k < metrics.size(); ++k) {
       std::vector<double> a, v;
       for (const auto& [wb, wc] : pairs) {
@@ -275,13 +279,15 @@ Comparison Compare(const std::vector<PopulationSummary>& base, const std::vector
   for (ScenarioComparison& s : out.scenarios)
     for (MetricComparison& m : s.metrics) tests.push_back(&m);
   out.tests = static_cast<int>(tests.size());
-  if (out.tests == 0)
+  int paired = 0;
+  for (const ScenarioComparison& s : out.scenarios) paired += s.paired;
+  if (paired == 0)
     throw common::InputError("no scenario has a world run by both the base and the candidate (nothing to compare)");
   std::vector<double> p_values;
   for (const MetricComparison* m : tests) p_values.push_back(m->p_value);
-  const std::vector<double> adjusted = common::HolmAdjust(p_values);
+  const std::vector<double> adjusted = p_values.empty() ? std::vector<double>() : common::HolmAdjust(p_values);
   // The strictest level of Holm's steps, for the detectable effect.
-  const double strictest = alpha / out.tests;
+  const double strictest = alpha / std::max(1, out.tests);
   const double z = NormalQuantile(1 - strictest / 2) + NormalQuantile(0.8);
   for (size_t k = 0; k < tests.size(); ++k) {
     MetricComparison& m = *tests[k];
@@ -308,7 +314,7 @@ Comparison Compare(const std::vector<PopulationSummary>& base, const std::vector
   };
   bool any_worse = verdict_of(out.overall) == "worse", any_better = verdict_of(out.overall) == "better";
   for (ScenarioComparison& s : out.scenarios) {
-    s.verdict = verdict_of(s.metrics);
+    s.verdict = s.candidate_errors > s.base_errors ? "worse" : verdict_of(s.metrics);
     any_worse |= s.verdict == "worse";
     any_better |= s.verdict == "better";
   }
@@ -350,6 +356,8 @@ nlohmann::json ToJson(const Comparison& c) {
                          {"unpaired", s.unpaired},
                          {"base_status", s.base_status},
                          {"candidate_status", s.candidate_status},
+                         {"base_errors", s.base_errors},
+                         {"candidate_errors", s.candidate_errors},
                          {"metrics", metrics}});
   }
   return {{"verdict", c.verdict},
@@ -403,6 +411,8 @@ std::string ComparisonText(const Comparison& c) {
   for (const ScenarioComparison& s : c.scenarios) {
     o << s.name << ": " << s.verdict << " (" << s.paired << " worlds paired";
     if (s.base_status != s.candidate_status) o << "; " << s.base_status << " -> " << s.candidate_status;
+    if (s.candidate_errors != s.base_errors)
+      o << "; runs that erred: " << s.base_errors << " -> " << s.candidate_errors;
     o << ")\n";
     for (const MetricComparison& m : s.metrics) o << MetricLine(m);
     for (const std::string& u : s.unpaired) o << "  unpaired: " << u << "\n";
@@ -430,7 +440,8 @@ std::string ComparisonHtml(const Comparison& c, const std::string& base_label, c
       << MetricTable(c.overall);
   for (const ScenarioComparison& s : c.scenarios) {
     h << "<h2 class=\"" << s.verdict << "\">" << Escaped(s.name) << ": " << s.verdict << "</h2>\n<p>" << s.paired
-      << " worlds paired; base " << s.base_status << ", candidate " << s.candidate_status << ".";
+      << " worlds paired; base " << s.base_status << ", candidate " << s.candidate_status << "; runs that erred: "
+      << s.base_errors << " and " << s.candidate_errors << ".";
     for (const std::string& u : s.unpaired) h << " Unpaired: " << Escaped(u) << ".";
     h << "</p>\n" << MetricTable(s.metrics);
     h << "<div>"

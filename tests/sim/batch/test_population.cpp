@@ -209,6 +209,28 @@ TEST(Compare, APooledShiftTooSmallForEachScenarioIsFoundOverAll) {
   for (const ScenarioComparison& s : c.scenarios) EXPECT_EQ(s.verdict, "same") << s.name << ": too few worlds alone";
 }
 
+TEST(Compare, ACandidateWhoseRunsErrIsWorse) {
+  // Its errors leave no metrics to pair; the crashes themselves are the
+  // regression. Every world erred: still a verdict, not "nothing to compare".
+  const std::vector<WorldRun> base = Scattered(12, 8);
+  std::vector<WorldRun> crashing = base;
+  for (size_t k = 0; k < crashing.size(); ++k)
+    if (k % 4 == 0) {
+      crashing[k].status = "error";
+      crashing[k].has_report = false;
+    }
+  const Comparison c = Compare({Summarise("s", "", base, 1)}, {Summarise("s", "", crashing, 1)});
+  EXPECT_EQ(c.verdict, "worse");
+  EXPECT_EQ(c.scenarios[0].candidate_errors, 3);
+  for (WorldRun& w : crashing) {
+    w.status = "error";
+    w.has_report = false;
+  }
+  EXPECT_EQ(Compare({Summarise("s", "", base, 1)}, {Summarise("s", "", crashing, 1)}).verdict, "worse");
+  // The same errors on both sides are no change.
+  EXPECT_EQ(Compare({Summarise("s", "", crashing, 1)}, {Summarise("s", "", crashing, 1)}).verdict, "same");
+}
+
 TEST(Compare, UnpairedWorldsAndScenariosAreListedNotCompared) {
   std::vector<WorldRun> base = Scattered(10, 6), cand = base;
   cand.pop_back();

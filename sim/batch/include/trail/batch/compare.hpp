@@ -56,6 +56,10 @@ struct ScenarioComparison {
   int paired{0};
   std::vector<std::string> unpaired;
   std::string base_status, candidate_status;
+  /// Paired worlds whose run erred (a crash, the time limit: no report, so
+  /// no metric to pair). A candidate that errs in more of them than the
+  /// base is worse, whatever its metrics say.
+  int base_errors{0}, candidate_errors{0};
   std::vector<MetricComparison> metrics;
   /// For the page: both populations.
   PopulationSummary base, candidate;
