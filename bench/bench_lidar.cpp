@@ -2,9 +2,12 @@
 // rays per beam) and one Hokuyo URG-04LX scan (667 beams) along a dense
 // meadow (field: tall grass beside the tread, 6 grass tufts per m^2) and a
 // forest section, the robot at 1 m/s (cells baked as they come in range
-// included); and baking the cells around a new place from scratch.
+// included) over the same 80 m in every run (6000 SICK scans; a faster
+// build does not scan other places); and baking the cells around a new
+// place from scratch.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <memory>
 
 #include "trail/sensors/lidar.hpp"
@@ -36,16 +39,17 @@ void RunScans(benchmark::State& state, const trail::specs::LidarSpec& spec) {
   const trail::worlds::World world = Section(type);
   RayScene scene(world);
   Lidar lidar(spec, 1);
-  // The robot at 1 m/s: the scanner moves 1 / rate metres between scans.
+  // The robot at 1 m/s: the scanner moves 1 / rate metres between scans,
+  // from 10 m to 90 m and round again.
   const double ds = 1.0 / spec.rate_hz;
-  double s = 10;
+  const long per_lap = std::lround(80.0 / ds);
+  long k = 0;
   long hits = 0, beams = 0;
   for (auto _ : state) {
+    const double s = 10 + static_cast<double>(k++ % per_lap) * ds;
     const auto scan = lidar.Scan(scene, VehicleAt(world, s), 0.0);
     for (float r : scan.ranges) hits += r > 0 && r < scan.range_max_m;
     beams += static_cast<long>(scan.ranges.size());
-    s += ds;
-    if (s > 280) s = 10;
   }
   state.counters["returns"] = static_cast<double>(hits) / static_cast<double>(beams);
   state.counters["rebuilds"] = scene.rebuilds();
@@ -76,11 +80,13 @@ void BM_RayCellsFromScratch(benchmark::State& state) {
 }
 
 // Argument: section type (0 field, 2 forest).
+// One lap of SICK scans per run (6000); the Hokuyo's 10 Hz covers 80 m in 800.
 BENCHMARK(BM_SickScan)->Arg(static_cast<int>(trail::worlds::SectionType::kField))
-    ->Arg(static_cast<int>(trail::worlds::SectionType::kForest))->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_SickScanOneRayPerBeam)->Arg(static_cast<int>(trail::worlds::SectionType::kField))->Unit(benchmark::kMicrosecond);
+    ->Arg(static_cast<int>(trail::worlds::SectionType::kForest))->Unit(benchmark::kMicrosecond)->Iterations(6000);
+BENCHMARK(BM_SickScanOneRayPerBeam)->Arg(static_cast<int>(trail::worlds::SectionType::kField))->Unit(benchmark::kMicrosecond)
+    ->Iterations(6000);
 BENCHMARK(BM_HokuyoScan)->Arg(static_cast<int>(trail::worlds::SectionType::kField))
-    ->Arg(static_cast<int>(trail::worlds::SectionType::kForest))->Unit(benchmark::kMicrosecond);
+    ->Arg(static_cast<int>(trail::worlds::SectionType::kForest))->Unit(benchmark::kMicrosecond)->Iterations(800);
 BENCHMARK(BM_RayCellsFromScratch)->Arg(static_cast<int>(trail::worlds::SectionType::kField))
     ->Arg(static_cast<int>(trail::worlds::SectionType::kForest))->Unit(benchmark::kMillisecond);
 

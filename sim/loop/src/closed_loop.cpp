@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <malloc.h>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
@@ -423,6 +424,13 @@ bool ClosedLoop::Impl::EndSegment(FailureReason failure, double t, const Eigen::
   software->Reset();
   ++result.interventions;
   ++segment;
+#if defined(__GLIBC__)
+  // The renderer raises glibc's trim threshold (llvmpipe's frame buffers),
+  // so what the old segment freed stays with the process; without giving
+  // it back here a 3 km soak's memory crept up 10 % while its live heap did
+  // not (heaptrack). Between segments is the one moment it costs nothing.
+  malloc_trim(0);
+#endif
   s_now = s_best = progress_mark_s = segment_s = s_restart;
   progress_mark_t = segment_t = t;
   lost_since = -1;

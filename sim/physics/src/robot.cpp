@@ -71,7 +71,6 @@ struct Physics::Impl {
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
   btDiscreteDynamicsWorld dynamics{&dispatcher, &broadphase, &solver, &config};
-  std::vector<float> heights;  // Bullet keeps a pointer: must outlive the shape
   std::unique_ptr<btHeightfieldTerrainShape> terrain_shape;
   std::unique_ptr<btRigidBody> terrain;
   std::unique_ptr<btBoxShape> chassis_box;
@@ -131,11 +130,13 @@ Physics::Physics(const worlds::World& world, const RobotSpec& robot, const Eigen
   // on 2 km); 100 would leave millimetres at about three times the cost.
   m.dynamics.getSolverInfo().m_numIterations = 30;
 
-  // Terrain: Bullet centres a heightfield on its bounding box.
+  // Terrain: Bullet centres a heightfield on its bounding box. It reads
+  // the world's own heights (it keeps the pointer; the world outlives the
+  // physics): a copy would be the largest thing in a long run's memory,
+  // made again at every restart.
   const auto& hf = world.terrain();
-  m.heights = hf.data();
   const float lo = hf.min_height(), hi = hf.max_height() + 1e-3f;
-  m.terrain_shape = std::make_unique<btHeightfieldTerrainShape>(hf.nx(), hf.ny(), m.heights.data(),
+  m.terrain_shape = std::make_unique<btHeightfieldTerrainShape>(hf.nx(), hf.ny(), hf.data().data(),
                                                                 lo, hi, 2, false);
   m.terrain_shape->setLocalScaling(btVector3(static_cast<btScalar>(hf.cell()),
                                              static_cast<btScalar>(hf.cell()), 1));

@@ -47,28 +47,45 @@ LaserScan Lidar::Scan(RayScene& scene, const Eigen::Isometry3d& X_WV, double t_s
   scan.truth_range.resize(static_cast<size_t>(n));
   const Eigen::Matrix3d R = X_WS.linear();
   const double half_div = 0.5e-3 * s.beam_divergence_mrad;
+  // Every beam's centre ray first, traced together; then the rims of the
+  // beams (below), each only as far as its centre's echo.
+  std::vector<Ray>& rays = rays_;
+  std::vector<RayHit>& hits = hits_;
+  rays.resize(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {
     const double a = scan.angle_min_rad + i * scan.angle_increment_rad;
-    const Eigen::Vector3d d = R * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
-    const RayHit centre = scene.Cast(o, d, 0.0, s.max_range_m);
+    rays[static_cast<size_t>(i)] = {o, R * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0), 0.0, s.max_range_m};
+  }
+  scene.Cast(rays, hits);
+  std::vector<double> range(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const RayHit& centre = hits[static_cast<size_t>(i)];
     scan.truth_kind[static_cast<size_t>(i)] = centre.kind;
     scan.truth_instance[static_cast<size_t>(i)] = centre.instance;
     scan.truth_range[static_cast<size_t>(i)] = centre.kind == HitKind::kNone ? scan.range_max_m : centre.range;
-    double r = centre.kind == HitKind::kNone ? std::numeric_limits<double>::infinity() : centre.range;
-    if (half_div > 0) {
-      // The beam's footprint: four rays at its rim, in and across the scan
-      // plane; the first echo wins (a twig or a leaf edge in the beam).
+    range[static_cast<size_t>(i)] = centre.kind == HitKind::kNone ? std::numeric_limits<double>::infinity() : centre.range;
+  }
+  if (half_div > 0) {
+    // The beam's footprint: four rays at its rim, in and across the scan
+    // plane; the first echo wins (a twig or a leaf edge in the beam). Only
+    // a nearer echo matters: the search stops at the range found.
+    rays.clear();
+    const Eigen::Vector3d across = R.col(2);
+    for (int i = 0; i < n; ++i) {
+      const double a = scan.angle_min_rad + i * scan.angle_increment_rad;
+      const Eigen::Vector3d d = R * Eigen::Vector3d(std::cos(a), std::sin(a), 0.0);
       const Eigen::Vector3d in_plane = R * Eigen::Vector3d(-std::sin(a), std::cos(a), 0.0);
-      const Eigen::Vector3d across = R.col(2);
-      const Eigen::Vector3d rim[4] = {(d + half_div * in_plane).normalized(), (d - half_div * in_plane).normalized(),
-                                      (d + half_div * across).normalized(), (d - half_div * across).normalized()};
-      // Only a nearer echo matters: the search stops at the range found.
-      const double t_max = std::min(r, s.max_range_m);
-      for (const Eigen::Vector3d& ray : rim) {
-        const RayHit h = scene.Cast(o, ray, 0.0, std::min(r, t_max));
-        if (h.kind != HitKind::kNone) r = std::min(r, static_cast<double>(h.range));
-      }
+      const double t_max = std::min(range[static_cast<size_t>(i)], s.max_range_m);
+      for (const Eigen::Vector3d& ray : {(d + half_div * in_plane).normalized(), (d - half_div * in_plane).normalized(),
+                                         (d + half_div * across).normalized(), (d - half_div * across).normalized()})
+        rays.push_back({o, ray, 0.0, t_max});
     }
+    scene.Cast(rays, hits);
+    for (size_t k = 0; k < hits.size(); ++k)
+      if (hits[k].kind != HitKind::kNone) range[k / 4] = std::min(range[k / 4], static_cast<double>(hits[k].range));
+  }
+  for (int i = 0; i < n; ++i) {
+    const double r = range[static_cast<size_t>(i)];
     // One draw per beam whatever it met, so the stream does not depend on the scene.
     const double noise = rng_.Normal();
     float out = scan.range_max_m;

@@ -292,6 +292,49 @@ TEST(Lidar, GrassAndBushesReturnHits) {
   EXPECT_GT(scene.rebuilds(), 1);  // the window moved along
 }
 
+TEST(RayScene, RaysTracedTogetherFindWhatEachFindsAlone) {
+  // The lidar traces its beams in packets; each ray's hit must be the one a
+  // ray of its own finds (same surface, same range to float rounding), in
+  // grass, bushes, trees and over the ground, rays ending early included.
+  worlds::WorldSpec spec;
+  spec.trail.length_m = 120;
+  spec.sections = {{worlds::SectionType::kField, 40, std::nullopt}, {worlds::SectionType::kMixed, 40, std::nullopt},
+                   {worlds::SectionType::kForest, 40, std::nullopt}};
+  spec.vegetation.field.grass_tufts_per_m2 = 6;
+  const worlds::World world = worlds::World::Generate(spec);
+  RayScene scene(world);
+  common::Rng rng(7);
+  long rays = 0, hits = 0, same = 0;
+  double worst = 0;
+  for (double s = 5; s < 115; s += 2.5) {
+    const Eigen::Isometry3d X = testing::VehicleOnTrail(world, s);
+    const Eigen::Vector3d o = X * Eigen::Vector3d(0.55, 0, 0.2 + 0.6 * rng.Uniform());
+    scene.Prepare(o, 8.5);
+    std::vector<Ray> batch;
+    for (int i = 0; i < 181; ++i) {
+      const double a = (i - 90) * std::numbers::pi / 180 + 0.002 * rng.Normal();
+      const double tilt = 0.05 * rng.Normal();
+      const Eigen::Vector3d d = (X.linear() * Eigen::Vector3d(std::cos(a), std::sin(a), tilt)).normalized();
+      batch.push_back({o, d, 0.0, i % 3 == 0 ? 8.0 : 2.0 + 6.0 * rng.Uniform()});
+    }
+    std::vector<RayHit> together;
+    scene.Cast(batch, together);
+    ASSERT_EQ(together.size(), batch.size());
+    for (size_t k = 0; k < batch.size(); ++k) {
+      const RayHit alone = scene.Cast(batch[k].origin, batch[k].dir, batch[k].t_min, batch[k].t_max);
+      ++rays;
+      hits += alone.kind != HitKind::kNone;
+      if (alone.kind == together[k].kind && alone.instance == together[k].instance) ++same;
+      if (alone.kind != HitKind::kNone && together[k].kind != HitKind::kNone)
+        worst = std::max(worst, static_cast<double>(std::abs(alone.range - together[k].range)));
+    }
+  }
+  EXPECT_GT(hits, rays / 4);
+  EXPECT_GE(same, rays - rays / 1000) << same << " of " << rays;
+  EXPECT_LT(worst, 1e-4);
+  RecordProperty("same", std::to_string(same) + " of " + std::to_string(rays) + ", worst " + std::to_string(worst));
+}
+
 tracker::PlanarScan Planar(const LaserScan& s) {
   return {s.angle_min_rad, s.angle_increment_rad, s.range_min_m, s.range_max_m, s.ranges};
 }

@@ -51,6 +51,8 @@ class Lidar {
   LidarSpec spec_;
   Eigen::Isometry3d X_VS_;
   common::Rng rng_;
+  std::vector<Ray> rays_;  // scratch of Scan(): a scan's rays and their hits
+  std::vector<RayHit> hits_;
 };
 
 /// A plot of a scan in its own plane (scanner at the centre, its x up the

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "trail/worlds/world.hpp"
 
@@ -32,6 +33,12 @@ struct RayHit {
   Eigen::Vector3f normal{0, 0, 1};
 };
 
+/// One ray of a batch: origin + t dir (dir of unit length), t in [t_min, t_max].
+struct Ray {
+  Eigen::Vector3d origin, dir;
+  double t_min{0}, t_max{0};
+};
+
 class RayScene {
  public:
   /// Loads each asset's full-detail mesh (built-in or prop, as the renderer
@@ -47,6 +54,10 @@ class RayScene {
   /// Nearest hit along origin + t dir (dir of unit length) for t in
   /// [t_min, t_max]; only geometry Prepare()d is seen.
   RayHit Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_min, double t_max) const;
+  /// The nearest hit of each ray, as Cast() finds it, traced together:
+  /// rays from one place in neighbouring directions (a scan's beams) share
+  /// their way through the scene in 16-wide packets. `hits` is resized.
+  void Cast(const std::vector<Ray>& rays, std::vector<RayHit>& hits) const;
 
   /// How often the set of cells was re-formed, and what it holds now.
   int rebuilds() const;
