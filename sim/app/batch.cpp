@@ -46,6 +46,14 @@ int SuiteOutcome(const std::vector<batch::SuiteCase>& cases, const std::string& 
   return passed == populations.size() ? 0 : kExpectationsNotMet;
 }
 
+// The suite's command line as far as it decides the results.
+std::string CommandLine(const batch::SuiteOptions& options) {
+  std::string c = "trailbed suite";
+  if (options.worlds > 0) c += " --worlds " + std::to_string(options.worlds);
+  for (const auto& [key, value] : options.set) c += " --set " + key + "=" + value;
+  return c;
+}
+
 // What a baseline records of how it was made.
 nlohmann::json Provenance(const batch::SuiteOptions& options, const std::vector<batch::SuiteCase>& cases) {
   char build[32];
@@ -60,7 +68,7 @@ nlohmann::json Provenance(const batch::SuiteOptions& options, const std::vector<
   }
   return {{"build_digest", build},
           {"created_utc", date},
-          {"command", "trailbed suite" + std::string(options.worlds > 0 ? " --worlds " + std::to_string(options.worlds) : "")},
+          {"command", CommandLine(options)},
           {"populations", worlds}};
 }
 
@@ -120,6 +128,7 @@ std::vector<Command> AddBatch(CLI::App& app) {
     struct Options {
       batch::SuiteOptions suite;
       std::string shard, against, rebase;
+      std::vector<std::string> set;
       double alpha{0.05};
     };
     auto o = std::make_shared<Options>();
@@ -134,9 +143,13 @@ std::vector<Command> AddBatch(CLI::App& app) {
                     "A baseline (or a suite's output) to compare with world by world: exit 4 on a significant "
                     "regression (compare.json, compare.html in --out)");
     cli->add_option("--rebase", o->rebase, "Write the results as a new baseline into this folder");
+    cli->add_option("--set", o->set,
+                    "KEY=VALUE: set a scenario key in every run (repeatable; e.g. tracker.particles=25), to compare "
+                    "a configuration with --against over the same worlds");
     cli->add_option("--alpha", o->alpha, "Family-wise significance level of --against")->check(CLI::Range(1e-6, 0.5));
     commands.push_back({cli, [o] {
-                          const batch::SuiteOptions options = Completed(o->suite, o->shard);
+                          batch::SuiteOptions options = Completed(o->suite, o->shard);
+                          for (const std::string& text : o->set) options.set.push_back(batch::ParseSetting(text));
                           // Both are checked before hours of runs.
                           std::vector<batch::PopulationSummary> base;
                           if (!o->against.empty()) base = batch::ReadPopulations(o->against);

@@ -529,6 +529,20 @@ void WriteSuiteReports(const std::vector<SuiteCase>& cases, const std::string& o
   common::WriteFileAtomically(out / "summary.json", common::JsonText(summary));
 }
 
+std::pair<std::string, std::string> ParseSetting(const std::string& text) {
+  const size_t eq = text.find('=');
+  const std::string key = eq == std::string::npos ? "" : text.substr(0, eq);
+  if (key.empty() || eq + 1 >= text.size())
+    throw common::InputError("--set '" + text + "' is invalid: write KEY=VALUE, e.g. --set tracker.particles=25");
+  for (const char* own : {"name", "seed", "world.seed"})
+    if (key == own)
+      throw common::InputError("--set " + key + " is invalid: a suite sets each world's name and seeds itself "
+                               "(use --worlds and population.first_seed)");
+  if (key.rfind("population.", 0) == 0 || key == "population")
+    throw common::InputError("--set " + key + " is invalid: the population is the suite's (use --worlds)");
+  return {key, text.substr(eq + 1)};
+}
+
 std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function<void(const SuiteProgress&)>& progress) {
   if (options.jobs < 1) throw std::invalid_argument("-j = " + std::to_string(options.jobs) + " is invalid: must be >= 1");
   if (!(options.timeout_s > 0))
@@ -539,8 +553,18 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
   const std::vector<std::string> all = SuiteFiles(options.inputs);
   const fs::path out(options.out_dir);
   common::RequireReplaceable(out, options.command);
-  // The build is part of every result's inputs.
+  // The build is part of every result's inputs, and so are the settings.
   const std::uint64_t build = BuildDigest(options.trailbed);
+  std::string settings;
+  for (const auto& [key, value] : options.set) settings += "\n--set " + key + "=" + value;
+  if (!options.set.empty()) {
+    // Each file with the settings, written and read in a scratch folder:
+    // a bad key or value stops the suite before anything runs.
+    const common::ScratchFolder scratch("suite");
+    for (const std::string& file : all)
+      WriteOverrideScenario(file, scratch.path().string(), scenario::LoadScenario(file).name, std::nullopt, options.set, "",
+                            file + " with --set", "a check of --set");
+  }
 
   // Every scenario is read first (a bad file stops the suite before
   // anything runs) and unrolled into its worlds; this shard takes every
@@ -551,8 +575,9 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
   for (const std::string& file : all) {
     const specs::Scenario s = scenario::LoadScenario(file);
     const int worlds = options.worlds > 0 ? options.worlds : s.population.worlds;
-    // A population of one on the scenario's own seed is the scenario itself.
-    const bool itself = worlds == 1 && s.population.first_seed == s.seed;
+    // A population of one on the scenario's own seed, nothing set, is the
+    // scenario itself.
+    const bool itself = options.set.empty() && worlds == 1 && s.population.first_seed == s.seed;
     std::vector<std::string> read = s.files;
     for (const auto& prop : s.world.props) read.push_back(prop.mesh);
     const std::uint64_t digest = Digest(read, build);
@@ -573,7 +598,7 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
       c.world_seed = itself ? s.world.seed : seed;
       c.pass_fraction = s.population.pass_fraction;
       c.run_file = itself ? file : (out / "worlds" / (c.name + ".yaml")).string();
-      c.input_digest = itself ? digest : DigestText(c.name, digest);
+      c.input_digest = itself ? digest : DigestText(c.name + settings, digest);
       c.weight = std::max(1.0, s.world.trail.length_m);
       cases.push_back(c);
     }
@@ -584,9 +609,11 @@ std::vector<SuiteCase> RunSuite(const SuiteOptions& options, const std::function
   for (const SuiteCase& c : cases)
     if (c.run_file != c.file) {
       const std::string seed = std::to_string(c.world_seed);
-      WriteOverrideScenario(c.file, (out / "worlds").string(), c.name, c.world_seed,
-                            {{"world.seed", seed}}, "",
-                            c.file, "Written by `trailbed suite`: world " + seed + " of " + c.population + ".");
+      std::vector<std::pair<std::string, std::string>> keys = options.set;
+      keys.emplace_back("world.seed", seed);
+      WriteOverrideScenario(c.file, (out / "worlds").string(), c.name, c.world_seed, keys, "", c.file,
+                            "Written by `trailbed suite`: world " + seed + " of " + c.population +
+                                (settings.empty() ? "." : ", with" + settings.substr(1) + "."));
     }
   // What an earlier suite finished (and its inputs have not changed since)
   // is kept, when its folder is complete: the run's report for a pass or a

@@ -3,7 +3,8 @@
 # over 10 worlds writes its population figures and a baseline; a build
 # that differs in an invisible way (the speed 0.75 -> 0.7501 m/s, which
 # moves single runs chaotically) is called "same" against it, a planted
-# regression (the camera pitched 10 degrees off) "worse" with exit 4;
+# regression (the camera pitched 8 degrees down, set with --set) "worse"
+# with exit 4; a bad --set is refused before anything runs;
 # shards merge to the same populations; a bad baseline is refused before
 # anything runs.
 #   test_population.sh TRAILBED WORK_DIR
@@ -26,7 +27,6 @@ expect:
   autonomous_distance_m: {min: 20}
 YAML
 printf 'include: tiny.yaml\nname: tiny\nplanner: {speed_mps: 0.7501}\n' >"$work/null.yaml"
-printf 'include: tiny.yaml\nname: tiny\ncamera: {pitch_deg: 8}\n' >"$work/pitch.yaml"
 
 # 1. A population and its baseline.
 "$trailbed" suite "$work/tiny.yaml" --worlds 10 -j 2 --out "$work/base" --rebase "$work/baseline" >"$work/base.log" 2>&1 ||
@@ -66,13 +66,16 @@ python3 -c "import json,sys; v=json.load(open(sys.argv[1]))['verdict']; sys.exit
   fail "the invisible change is not 'same'"
 [[ -f "$work/null/compare.html" ]] || fail "no compare.html"
 
-# 3. The planted regression: worse, exit 4, from both commands.
+# 3. The planted regression, a configuration set on the command line:
+# worse, exit 4, from both commands.
 set +e
-"$trailbed" suite "$work/pitch.yaml" --worlds 10 -j 2 --out "$work/pitch" --against "$work/baseline" >"$work/pitch.log" 2>&1
+"$trailbed" suite "$work/tiny.yaml" --worlds 10 -j 2 --set camera.pitch_deg=8 --out "$work/pitch" \
+  --against "$work/baseline" >"$work/pitch.log" 2>&1
 rc=$?
 set -e
 cat "$work/pitch.log"
 [[ $rc -eq 4 ]] || fail "the pitched camera's suite exited $rc against the baseline, expected 4"
+grep -q "pitch_deg: 8" "$work/pitch/worlds/tiny.w1.yaml" || fail "--set did not reach the world's scenario"
 set +e
 "$trailbed" compare "$work/base" "$work/pitch" --json "$work/cmp.json" --html "$work/cmp.html" >"$work/cmp.log" 2>&1
 rc=$?
@@ -113,4 +116,15 @@ set -e
 [[ $rc -eq 2 ]] || fail "a bad --against exited $rc, expected 2"
 grep -q "not_a_baseline" "$work/bad.log" || fail "the error does not name the folder"
 [[ ! -e "$work/refused" ]] || fail "a refused suite left an output folder"
+# 6. A bad --set (an invalid value, a key the suite owns, no '=') is
+# refused before any run, exit 2, naming the key.
+for bad in "tracker.particles=-3" "world.seed=4" "camera.pitch_deg"; do
+  set +e
+  "$trailbed" suite "$work/tiny.yaml" --worlds 2 --set "$bad" --out "$work/refused_set" >"$work/bad_set.log" 2>&1
+  rc=$?
+  set -e
+  [[ $rc -eq 2 ]] || { cat "$work/bad_set.log"; fail "--set $bad exited $rc, expected 2"; }
+  grep -q "${bad%%=*}" "$work/bad_set.log" || { cat "$work/bad_set.log"; fail "the error for --set $bad does not name the key"; }
+  [[ ! -e "$work/refused_set" ]] || fail "a refused --set left an output folder"
+done
 echo "population tests passed"

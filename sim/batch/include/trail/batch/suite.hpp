@@ -44,7 +44,15 @@ struct SuiteOptions {
   /// `population.worlds`. A scenario of more than one world runs as
   /// <name>.w<seed>, one run per world (PopulationSpec).
   int worlds{0};
+  /// `--set KEY=VALUE`: scenario keys (the sweep's syntax: `tracker.particles`,
+  /// `lidars[0].max_range_m`) set in every run, on top of each file: a
+  /// configuration compared with another over the same worlds. The world's
+  /// own keys (name, seed, world.seed, population.*) cannot be set.
+  std::vector<std::pair<std::string, std::string>> set;
 };
+
+/// `KEY=VALUE` as a --set pair; throws common::InputError naming the option.
+std::pair<std::string, std::string> ParseSetting(const std::string& text);
 
 /// How a scenario of a suite came out.
 enum class SuiteStatus {
