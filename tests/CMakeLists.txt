@@ -114,6 +114,18 @@ foreach(file ${population_files})
   set_tests_properties(population.${name} PROPERTIES LABELS "population" TIMEOUT 3600)
 endforeach()
 
+# The regression suite over its population of worlds, compared with the
+# committed baseline: fails (exit 4) only on a significant regression. 12
+# worlds a scenario is the fewest at which a signed-rank test can call one
+# scenario worse after correcting for its 55 tests (docs/batch-runs.md);
+# re-based with the one command there.
+set(TRAIL_REGRESSION_WORLDS 12)
+add_test(NAME population.regression
+         COMMAND trailbed suite ${PROJECT_SOURCE_DIR}/scenarios/regression --worlds ${TRAIL_REGRESSION_WORLDS} -j 2
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/populations/regression
+                 --against ${PROJECT_SOURCE_DIR}/baselines/regression)
+set_tests_properties(population.regression PROPERTIES LABELS "population" TIMEOUT 7200)
+
 # Sweeps (local, and sharded through GNU parallel + merged) and tuning.
 add_test(NAME sweep_and_tune
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/suite/test_sweep_tune.sh $<TARGET_FILE:trailbed>

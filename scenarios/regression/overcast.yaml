@@ -8,12 +8,8 @@ light:
   sky_model: preetham
   solar_time_h: 14
   cloud_cover: 1.0
-# Expected of the current trackers with the suite's margins (docs/batch-runs.md);
-# measured: 181.3 m to the first failure, 303.0 m on its own in all,
-# 3 interventions (9.9 per km), median overlap 0.929.
+# Hard requirements only. How far it drives on its own, how often it needs
+# help and how well it tracks are compared over a population of worlds
+# with the committed baseline (baselines/regression; docs/batch-runs.md).
 expect:
-  autonomous_distance_m: {min: 145}
-  total_autonomous_distance_m: {min: 280}
-  interventions_per_km: {max: 18}
-  median_overlap: {min: 0.85}
   failure_reason: [end_of_trail]

@@ -6,12 +6,8 @@ world:
   trail: {sharp_turns_per_km: 0}
   bridge: {length_m: 60}
 light: {sun_azimuth_deg: 250, sun_elevation_deg: 30}
-# Expected of the current trackers with the suite's margins (docs/batch-runs.md);
-# measured: 36.2 m to the first failure, 299.0 m on its own in all,
-# 5 interventions (16.7 per km), median overlap 0.906.
+# Hard requirements only. How far it drives on its own, how often it needs
+# help and how well it tracks are compared over a population of worlds
+# with the committed baseline (baselines/regression; docs/batch-runs.md).
 expect:
-  autonomous_distance_m: {min: 30}
-  total_autonomous_distance_m: {min: 270}
-  interventions_per_km: {max: 29}
-  median_overlap: {min: 0.85}
   failure_reason: [end_of_trail]

@@ -10,15 +10,10 @@ kinects:
 tracker:
   kind: kinect
 # The Kinect tracker steers, colour and structure about evenly weighed.
-# Expected of the current trackers with the suite's margins (docs/batch-runs.md);
-# measured: 309.0 m to the first failure (the end), 309.0 m on its own in all,
-# 0 interventions (0.0 per km), median overlap 0.878, structure
-# weight 0.428.
+# Hard requirements only. How far it drives on its own, how often it needs
+# help and how well it tracks are compared over a population of worlds
+# with the committed baseline (baselines/regression; docs/batch-runs.md).
 expect:
-  autonomous_distance_m: {min: 245}
-  total_autonomous_distance_m: {min: 280}
-  interventions_per_km: {max: 3}
-  median_overlap: {min: 0.82}
   kinect_valid_depth_fraction: {min: 0.70}
   kinect_structure_weight_mean: {min: 0.3, max: 0.6}
   failure_reason: [end_of_trail]

@@ -9,13 +9,9 @@ world:
     - {type: forest, length_m: 200}
   trail: {length_m: 340}
 light: {sun_elevation_deg: 25, sky_intensity: 0.6}
-# Expected of the current trackers with the suite's margins (docs/batch-runs.md);
-# measured: 11.7 m to the first failure, 245.0 m on its own in all,
-# 42 interventions (171.4 per km), median overlap 0.823.
 # The season's low-contrast tread costs the triangle tracker most here.
+# Hard requirements only. How far it drives on its own, how often it needs
+# help and how well it tracks are compared over a population of worlds
+# with the committed baseline (baselines/regression; docs/batch-runs.md).
 expect:
-  autonomous_distance_m: {min: 5}
-  total_autonomous_distance_m: {min: 220}
-  interventions_per_km: {max: 261}
-  median_overlap: {min: 0.75}
   failure_reason: [end_of_trail]
