@@ -14,7 +14,7 @@ trail_add_test(test_worlds SOURCES worlds/test_world.cpp worlds/test_objects.cpp
 
 trail_add_test(test_scenario SOURCES sim/scenario/test_scenario.cpp LIBS trail::scenario trail::report)
 trail_add_test(test_render SOURCES sim/render/test_renderer.cpp sim/render/test_sky.cpp
-               LIBS trail::sensors trail::scenario trail::report opencv_imgcodecs)
+               LIBS trail::sensors trail::scenario trail::report trail::loop opencv_imgcodecs)
 trail_add_test(test_sensors
   SOURCES sim/sensors/test_camera_effects.cpp sim/sensors/test_fisheye.cpp sim/sensors/test_kinect.cpp
           sim/sensors/test_lidar.cpp
@@ -23,6 +23,8 @@ trail_add_test(test_physics SOURCES sim/physics/test_physics.cpp LIBS trail::phy
 trail_add_test(test_report SOURCES sim/report/test_world_map.cpp sim/report/test_run_result.cpp LIBS trail::report trail::scenario
                opencv_imgcodecs nlohmann_json::nlohmann_json)
 trail_add_test(test_batch SOURCES sim/batch/test_tune.cpp sim/batch/test_population.cpp LIBS trail::batch)
+
+trail_add_test(test_realism SOURCES sim/loop/test_realism.cpp LIBS trail::loop opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 # The closed loop: long (tens of seconds), labelled so a short set can skip it.
 trail_add_test(test_loop SOURCES integration/test_loop.cpp LIBS trail::loop trail::scenario nlohmann_json::nlohmann_json

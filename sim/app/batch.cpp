@@ -87,10 +87,16 @@ std::vector<std::uint64_t> Worlds(std::uint64_t first, int n) {
 
 // Prints the comparison and writes its JSON and page where asked.
 void WriteComparison(const batch::Comparison& c, const std::string& base, const std::string& candidate,
-                     const std::string& json, const std::string& html) {
+                     const std::string& json, const std::string& html,
+                     const std::vector<batch::DetectionRate>& rates = {}) {
   std::fputs(batch::ComparisonText(c).c_str(), stdout);
-  if (!json.empty()) common::WriteFileAtomically(json, common::JsonText(batch::ToJson(c)));
-  if (!html.empty()) common::WriteFileAtomically(html, batch::ComparisonHtml(c, base, candidate));
+  if (!rates.empty()) std::fputs(batch::DetectionText(rates).c_str(), stdout);
+  if (!json.empty()) {
+    nlohmann::json j = batch::ToJson(c);
+    if (!rates.empty()) j["detection_by_population"] = batch::ToJson(rates);
+    common::WriteFileAtomically(json, common::JsonText(j));
+  }
+  if (!html.empty()) common::WriteFileAtomically(html, batch::ComparisonHtml(c, base, candidate, rates));
 }
 
 // The options of the commands that run many runs; `shard`: also --shard
@@ -262,6 +268,8 @@ std::vector<Command> AddBatch(CLI::App& app) {
     struct Options {
       std::string base, candidate, json, html;
       double alpha{0.05};
+      std::vector<int> power;
+      int draws{200};
     };
     auto o = std::make_shared<Options>();
     CLI::App* cli = app.add_subcommand(
@@ -271,10 +279,20 @@ std::vector<Command> AddBatch(CLI::App& app) {
     cli->add_option("--json", o->json, "Write the comparison as JSON here");
     cli->add_option("--html", o->html, "Write the comparison's page here");
     cli->add_option("--alpha", o->alpha, "Family-wise significance level")->check(CLI::Range(1e-6, 0.5));
+    cli->add_option("--power", o->power,
+                    "Population sizes (e.g. 4,6,8): how often that many of each scenario's worlds, drawn at random, "
+                    "reach a verdict")
+        ->delimiter(',');
+    cli->add_option("--draws", o->draws, "Random draws of worlds per size for --power")->check(CLI::Range(1, 100000));
     commands.push_back({cli, [o] {
-                          const batch::Comparison c = batch::Compare(batch::ReadPopulations(o->base),
-                                                                     batch::ReadPopulations(o->candidate), o->alpha);
-                          WriteComparison(c, o->base, o->candidate, o->json, o->html);
+                          const auto base = batch::ReadPopulations(o->base);
+                          const auto candidate = batch::ReadPopulations(o->candidate);
+                          const batch::Comparison c = batch::Compare(base, candidate, o->alpha);
+                          const std::vector<batch::DetectionRate> rates =
+                              o->power.empty() ? std::vector<batch::DetectionRate>()
+                                               : batch::DetectionByPopulation(base, candidate, o->power, o->draws,
+                                                                              o->alpha);
+                          WriteComparison(c, o->base, o->candidate, o->json, o->html, rates);
                           return c.verdict == "worse" ? kWorse : 0;
                         }});
   }

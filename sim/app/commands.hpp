@@ -31,6 +31,7 @@ Command AddView(CLI::App& app);
 Command AddRender(CLI::App& app);
 Command AddFindTrail(CLI::App& app);
 Command AddEvalImages(CLI::App& app);
+Command AddRealism(CLI::App& app);
 Command AddEval(CLI::App& app);
 Command AddCheck(CLI::App& app);
 Command AddReference(CLI::App& app);

@@ -14,9 +14,9 @@ int main(int argc, char** argv) {
   CLI::App app{"trailbed: closed-loop test bed for vision-based trail following"};
   app.require_subcommand(1);
   using namespace trail::app;
-  std::vector<Command> commands{AddRun(app),        AddReplay(app), AddWorld(app),     AddView(app),
-                                AddRender(app),     AddFindTrail(app), AddEvalImages(app), AddEval(app),
-                                AddCheck(app),      AddReference(app)};
+  std::vector<Command> commands{AddRun(app),       AddReplay(app),     AddWorld(app),   AddView(app),
+                                AddRender(app),    AddFindTrail(app),  AddEvalImages(app), AddRealism(app),
+                                AddEval(app),      AddCheck(app),      AddReference(app)};
   for (Command& c : AddBatch(app)) commands.push_back(c);
   try {
     app.parse(argc, argv);

@@ -1,6 +1,8 @@
-// trailbed find-trail | eval-images: the triangle tracker on photographs.
+// trailbed find-trail | eval-images | realism: the triangle tracker on
+// photographs, and the bed's frames beside them.
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 
@@ -8,6 +10,7 @@
 #include "trail/common/files.hpp"
 #include "trail/common/output.hpp"
 #include "trail/loop/photographs.hpp"
+#include "trail/loop/realism.hpp"
 
 namespace trail::app {
 
@@ -75,6 +78,31 @@ Command AddEvalImages(CLI::App& app) {
                         r.trail_reported, r.trail_images, r.no_trail_correct, r.no_trail_images);
             if (!o->json.empty()) common::WriteFileAtomically(o->json, loop::PhotoJson(r));
             if (overlays) overlays->Commit();
+            return 0;
+          }};
+}
+
+Command AddRealism(CLI::App& app) {
+  auto o = std::make_shared<loop::RealismOptions>();
+  CLI::App* cli = app.add_subcommand(
+      "realism", "The bed's camera frames beside real photographs: each measure's distributions and their distance");
+  cli->add_option("scenarios", o->scenarios, "Scenario files whose frames are compared");
+  cli->add_option("--real", o->real_dir, "Photographs with trail masks: DIR/rgb and DIR/masks (the Freiburg layout)")
+      ->required();
+  cli->add_option("--frames", o->synthetic_dir, "The bed's side as a folder of the same layout, instead of scenarios");
+  cli->add_option("--out", o->out_dir, "Output folder (realism.json, realism.html, images.csv)")->required();
+  cli->add_option("--worlds", o->sampling.worlds, "Worlds of each scenario (default: its population.worlds)");
+  cli->add_option("--frames-per-world", o->sampling.frames_per_world, "Places along each world's trail");
+  cli->add_option("--lateral", o->sampling.max_lateral_m, "The camera up to this far off the centreline (m)");
+  cli->add_option("--settle", o->sampling.settle_frames, "Frames the camera's exposure settles over at each place");
+  cli->add_option("--width", o->width, "Working width (px) both sets are scaled to");
+  cli->add_option("--shown", o->shown, "Images of each set shown on the page");
+  cli->add_option("--iterations", o->iterations, "The tracker's single-image iterations");
+  cli->add_option("--seed", o->seed, "Seed of the tracker's particles");
+  return {cli, [o] {
+            const loop::RealismResult r = loop::RunRealism(*o);
+            std::fputs(loop::RealismText(r).c_str(), stdout);
+            std::printf("report: %s\n", (std::filesystem::path(o->out_dir) / "realism.html").string().c_str());
             return 0;
           }};
 }

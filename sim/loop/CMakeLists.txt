@@ -1,7 +1,7 @@
 # trail::loop: the closed loop (physics, sensors and the robot software in
 # simulated time), the robot software factory, logs and their replay, and the
-# offline evaluations (Table I, the Kinect cue sets, photographs).
-add_library(trail_loop src/calibration.cpp src/closed_loop.cpp src/eval.cpp src/images.cpp src/log.cpp src/photographs.cpp src/replay.cpp
+# offline evaluations (Table I, the Kinect cue sets, photographs, realism).
+add_library(trail_loop src/calibration.cpp src/closed_loop.cpp src/eval.cpp src/images.cpp src/log.cpp src/photographs.cpp src/realism.cpp src/replay.cpp
             src/robot_software_factory.cpp)
 add_library(trail::loop ALIAS trail_loop)
 trail_target_defaults(trail_loop)

@@ -13,7 +13,7 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # A copy of the sources (code and CMake only).
 tree="$work/tree"
-(cd "$src" && find . \( -name build -o -name .git -o -name 'trailbed-out' \) -prune -o \
+(cd "$src" && find . \( -name 'build*' -o -name .git -o -name 'trailbed-out' \) -prune -o \
    \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' -o -name '*.in' -o -name '*.cmake' \) -print) |
   while read -r f; do mkdir -p "$tree/$(dirname "$f")" && cp "$src/$f" "$tree/$f"; done
 

@@ -45,7 +45,19 @@ file(WRITE "${WORK_DIR}/bad_log/camera.yaml" "%YAML:1.0\n")
 expect_failure(bad_log "odometry.csv:2: column 'x_m': 'zero' is not a number" ${TRAILBED} replay "${WORK_DIR}/bad_log" --out "${WORK_DIR}/out_replay")
 expect_failure(no_log "no such log folder" ${TRAILBED} replay "${WORK_DIR}/no_log" --out "${WORK_DIR}/out_replay")
 
-foreach(d out_replay out_unknown out_type out_negative out_broken out_missing out_eval out_eval_kinect out_arc)
+# realism: a folder that is not a labelled set, both sides given, a bad width.
+file(MAKE_DIRECTORY "${WORK_DIR}/not_labelled")
+expect_failure(realism_not_labelled "not_labelled: not a labelled image folder (it needs rgb/ and masks/"
+               ${TRAILBED} realism --real "${WORK_DIR}/not_labelled" --frames "${WORK_DIR}/not_labelled"
+               --out "${WORK_DIR}/out_realism")
+expect_failure(realism_both_sides "give either scenario files or --frames DIR"
+               ${TRAILBED} realism "${WORK_DIR}/unknown.yaml" --real "${WORK_DIR}/not_labelled"
+               --frames "${WORK_DIR}/not_labelled" --out "${WORK_DIR}/out_realism")
+expect_failure(realism_width "--width = 10" ${TRAILBED} realism --real "${WORK_DIR}/not_labelled"
+               --frames "${WORK_DIR}/not_labelled" --width 10 --out "${WORK_DIR}/out_realism")
+
+foreach(d out_replay out_unknown out_type out_negative out_broken out_missing out_eval out_eval_kinect out_arc
+          out_realism)
   if(EXISTS "${WORK_DIR}/${d}")
     message(FATAL_ERROR "bad input left output behind: ${WORK_DIR}/${d}")
   endif()

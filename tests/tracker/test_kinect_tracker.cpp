@@ -193,6 +193,21 @@ TEST(KinectNormals, TheWindowSearchGivesPCLsKNearestNormals) {
   EXPECT_GT(same_organised / n, 0.97);
   // And the threads do not change it.
   EXPECT_EQ(window, WindowNormalVerticals(grid, cam.width, cam.height, 25, 4, 1));
+  // Asked for every third pixel only: those bit for bit, the rest 0.
+  std::vector<std::uint8_t> wanted(grid.size(), 0);
+  for (size_t i = 0; i < wanted.size(); i += 3) wanted[i] = 1;
+  const std::vector<float> some = WindowNormalVerticals(grid, cam.width, cam.height, 25, 4, 2, &wanted);
+  ASSERT_EQ(some.size(), window.size());
+  int found = 0;
+  for (size_t i = 0; i < some.size(); ++i) {
+    if (wanted[i]) {
+      EXPECT_EQ(some[i], window[i]) << "pixel " << i;
+      found += some[i] != 0;
+    } else {
+      EXPECT_EQ(some[i], 0.0f) << "pixel " << i;
+    }
+  }
+  EXPECT_GT(found, 4000);
 }
 
 TEST(KinectMaps, PointsLandInTheirCellsAndTheCamerasSeeTheGroundAhead) {

@@ -343,16 +343,6 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
   // then for each cell the median absolute deviation of their heights over
   // the height window and of their normals' vertical component over the
   // normal window (the Kinect paper, II-D).
-  std::vector<float> vertical(maps.points.size(), 0.0f);
-  for (size_t c = 0; c < grids.size(); ++c) {
-    const std::vector<float> v =
-        m.normal_search == "pcl"
-            ? OrganizedNormalVerticals(grids[c], size.width, size.height, m.normal_neighbours, m.threads)
-            : WindowNormalVerticals(grids[c], size.width, size.height, m.normal_neighbours, m.normal_window_px / 2,
-                                    m.threads);
-    for (size_t i = 0; i < v.size(); ++i)
-      if (grid_points[c][i] >= 0) vertical[static_cast<size_t>(grid_points[c][i])] = v[i];
-  }
   std::vector<int> start(static_cast<size_t>(cells) + 1, 0);
   std::vector<int> cell_of(maps.points.size());
   for (size_t i = 0; i < maps.points.size(); ++i) {
@@ -374,6 +364,33 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
   // spread through its list), so that the dense cells near the cameras do
   // not outweigh a window's farther cells, nor take the time.
   constexpr int kCellSample = 16;
+  auto sampled = [&](int cell, int t) {
+    const int first = start[static_cast<size_t>(cell)], count = start[static_cast<size_t>(cell) + 1] - first;
+    return order[static_cast<size_t>(first + t * count / std::min(count, kCellSample))];
+  };
+  // The normals of the points a window samples, and only those (each
+  // depends on its own neighbourhood alone, so the rest need not be
+  // found: about a third of the points near the cameras).
+  std::vector<float> vertical(maps.points.size(), 0.0f);
+  {
+    std::vector<std::uint8_t> needed(maps.points.size(), 0);
+    for (int cell = 0; cell < cells; ++cell) {
+      const int take = std::min(start[static_cast<size_t>(cell) + 1] - start[static_cast<size_t>(cell)], kCellSample);
+      for (int t = 0; t < take; ++t) needed[static_cast<size_t>(sampled(cell, t))] = 1;
+    }
+    for (size_t c = 0; c < grids.size(); ++c) {
+      std::vector<std::uint8_t> wanted(grid_points[c].size(), 0);
+      for (size_t i = 0; i < wanted.size(); ++i)
+        wanted[i] = grid_points[c][i] >= 0 && needed[static_cast<size_t>(grid_points[c][i])];
+      const std::vector<float> v =
+          m.normal_search == "pcl"
+              ? OrganizedNormalVerticals(grids[c], size.width, size.height, m.normal_neighbours, m.threads)
+              : WindowNormalVerticals(grids[c], size.width, size.height, m.normal_neighbours, m.normal_window_px / 2,
+                                      m.threads, &wanted);
+      for (size_t i = 0; i < v.size(); ++i)
+        if (wanted[i]) vertical[static_cast<size_t>(grid_points[c][i])] = v[i];
+    }
+  }
   std::vector<float> height_mad(static_cast<size_t>(cells), -1.0f), normal_mad(static_cast<size_t>(cells), -1.0f);
   auto band = [&](int row0, int row1) {
     std::vector<float> heights, verticals;
@@ -381,11 +398,10 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
       out.clear();
       for (int r = std::max(0, row - reach); r <= std::min(rows - 1, row + reach); ++r)
         for (int c = std::max(0, col - reach); c <= std::min(cols - 1, col + reach); ++c) {
-          const auto k = static_cast<size_t>(r * cols + c);
-          const int first = start[k], count = start[k + 1] - start[k];
-          const int take = std::min(count, kCellSample);
+          const int k = r * cols + c;
+          const int take = std::min(start[static_cast<size_t>(k) + 1] - start[static_cast<size_t>(k)], kCellSample);
           for (int t = 0; t < take; ++t) {
-            const auto i = static_cast<size_t>(order[static_cast<size_t>(first + t * count / take)]);
+            const auto i = static_cast<size_t>(sampled(k, t));
             out.push_back(height ? maps.points[i].z() : vertical[i]);
           }
         }

@@ -10,7 +10,7 @@
 namespace trail::tracker {
 
 std::vector<float> WindowNormalVerticals(const std::vector<Eigen::Vector3f>& grid, int width, int height, int k,
-                                         int reach, int threads) {
+                                         int reach, int threads, const std::vector<std::uint8_t>* wanted) {
   std::vector<float> vertical(grid.size(), 0.0f);
   // One row band per thread; each point's result depends on its own
   // neighbourhood only, so the bands can be cut anywhere.
@@ -18,13 +18,15 @@ std::vector<float> WindowNormalVerticals(const std::vector<Eigen::Vector3f>& gri
     // Candidates as (squared distance's bits, index): for non-negative
     // floats the bits order as the values, so one integer comparison ranks
     // them, ties by index.
-    std::vector<std::uint64_t> candidates;
+    const size_t side = static_cast<size_t>(2 * reach + 1);
+    std::vector<std::uint64_t> buffer(side * side);
     for (int v = v0; v < v1; ++v)
       for (int u = 0; u < width; ++u) {
         const size_t i = static_cast<size_t>(v) * width + u;
         const Eigen::Vector3f& p = grid[i];
-        if (!std::isfinite(p.x())) continue;
-        candidates.clear();
+        if (!std::isfinite(p.x()) || (wanted && !(*wanted)[i])) continue;
+        std::uint64_t* candidates = buffer.data();
+        size_t found = 0;
         for (int dv = std::max(0, v - reach); dv <= std::min(height - 1, v + reach); ++dv)
           for (int du = std::max(0, u - reach); du <= std::min(width - 1, u + reach); ++du) {
             const int j = dv * width + du;
@@ -33,18 +35,18 @@ std::vector<float> WindowNormalVerticals(const std::vector<Eigen::Vector3f>& gri
             const float d2 = (q - p).squaredNorm();
             std::uint32_t bits;
             std::memcpy(&bits, &d2, sizeof bits);
-            candidates.push_back(static_cast<std::uint64_t>(bits) << 32 | static_cast<std::uint32_t>(j));
+            candidates[found++] = static_cast<std::uint64_t>(bits) << 32 | static_cast<std::uint32_t>(j);
           }
-        const int n = std::min<int>(k, static_cast<int>(candidates.size()));
+        const int n = std::min<int>(k, static_cast<int>(found));
         if (n < 3) continue;
         // The k nearest (ties broken by index, so the set is well defined).
-        std::nth_element(candidates.begin(), candidates.begin() + (n - 1), candidates.end());
+        std::nth_element(candidates, candidates + (n - 1), candidates + found);
         // Their covariance about their mean, relative to p (small numbers:
         // float is exact enough).
         Eigen::Vector3f sum = Eigen::Vector3f::Zero();
         Eigen::Matrix3f outer = Eigen::Matrix3f::Zero();
         for (int c = 0; c < n; ++c) {
-          const Eigen::Vector3f d = grid[static_cast<size_t>(candidates[static_cast<size_t>(c)] & 0xffffffffu)] - p;
+          const Eigen::Vector3f d = grid[static_cast<size_t>(candidates[c] & 0xffffffffu)] - p;
           sum += d;
           outer.noalias() += d * d.transpose();
         }

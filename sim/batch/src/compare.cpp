@@ -322,6 +322,121 @@ Comparison Compare(const std::vector<PopulationSummary>& base, const std::vector
   return out;
 }
 
+std::vector<DetectionRate> DetectionByPopulation(const std::vector<PopulationSummary>& base,
+                                                 const std::vector<PopulationSummary>& candidate,
+                                                 const std::vector<int>& sizes, int draws, double alpha) {
+  if (draws < 1) throw common::InputError("--draws = " + std::to_string(draws) + " is invalid: must be at least 1");
+  // Each scenario's paired seeds, as Compare pairs them.
+  std::map<std::string, const PopulationSummary*> by_name;
+  for (const PopulationSummary& p : candidate) by_name[p.name] = &p;
+  struct Pairing {
+    const PopulationSummary* base;
+    const PopulationSummary* candidate;
+    std::vector<std::uint64_t> seeds;
+  };
+  std::vector<Pairing> pairings;
+  size_t fewest = std::numeric_limits<size_t>::max();
+  for (const PopulationSummary& b : base) {
+    const auto it = by_name.find(b.name);
+    if (it == by_name.end()) continue;
+    Pairing p{&b, it->second, {}};
+    for (const WorldRun& w : b.runs)
+      for (const WorldRun& c : it->second->runs)
+        if (c.seed == w.seed) {
+          p.seeds.push_back(w.seed);
+          break;
+        }
+    fewest = std::min(fewest, p.seeds.size());
+    pairings.push_back(std::move(p));
+  }
+  if (pairings.empty())
+    throw common::InputError("no scenario has a world run by both the base and the candidate (nothing to compare)");
+  auto subset = [](const PopulationSummary& p, const std::vector<std::uint64_t>& seeds) {
+    PopulationSummary s;
+    s.name = p.name;
+    s.file = p.file;
+    s.status = p.status;
+    for (const WorldRun& w : p.runs)
+      if (std::find(seeds.begin(), seeds.end(), w.seed) != seeds.end()) s.runs.push_back(w);
+    s.worlds = static_cast<int>(s.runs.size());
+    return s;
+  };
+  std::vector<DetectionRate> out;
+  const std::uint64_t root = common::StreamSeed(1, "detection");
+  for (int n : sizes) {
+    if (n < 2 || static_cast<size_t>(n) > fewest)
+      throw common::InputError("--power " + std::to_string(n) + " is invalid: must be in [2, " +
+                               std::to_string(fewest) + "] (the fewest worlds any scenario pairs)");
+    DetectionRate r;
+    r.worlds = n;
+    bool every = true;
+    for (const Pairing& p : pairings) every &= p.seeds.size() == static_cast<size_t>(n);
+    r.draws = every ? 1 : draws;
+    std::vector<std::pair<int, int>> counts(pairings.size());
+    int worse = 0, better = 0;
+    for (int d = 0; d < r.draws; ++d) {
+      common::Rng rng(common::StreamSeed(common::StreamSeed(root, std::to_string(n)), std::to_string(d)));
+      std::vector<PopulationSummary> a, b;
+      for (const Pairing& p : pairings) {
+        // A partial Fisher-Yates shuffle: the first n seeds are the draw.
+        std::vector<std::uint64_t> seeds = p.seeds;
+        for (int k = 0; k < n; ++k) {
+          const size_t j = static_cast<size_t>(k) +
+                           static_cast<size_t>(rng.Uniform() * static_cast<double>(seeds.size() - static_cast<size_t>(k)));
+          std::swap(seeds[static_cast<size_t>(k)], seeds[std::min(j, seeds.size() - 1)]);
+        }
+        seeds.resize(static_cast<size_t>(n));
+        a.push_back(subset(*p.base, seeds));
+        b.push_back(subset(*p.candidate, seeds));
+      }
+      const Comparison c = Compare(a, b, alpha);
+      worse += c.verdict == "worse";
+      better += c.verdict == "better";
+      for (size_t k = 0; k < c.scenarios.size(); ++k) {
+        counts[k].first += c.scenarios[k].verdict == "worse";
+        counts[k].second += c.scenarios[k].verdict == "better";
+      }
+    }
+    r.worse = static_cast<double>(worse) / r.draws;
+    r.better = static_cast<double>(better) / r.draws;
+    for (size_t k = 0; k < pairings.size(); ++k)
+      r.scenarios.push_back({pairings[k].base->name,
+                             {static_cast<double>(counts[k].first) / r.draws,
+                              static_cast<double>(counts[k].second) / r.draws}});
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+nlohmann::json ToJson(const std::vector<DetectionRate>& rates) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const DetectionRate& r : rates) {
+    nlohmann::json scenarios = nlohmann::json::array();
+    for (const auto& [name, wb] : r.scenarios)
+      scenarios.push_back({{"name", name}, {"worse", wb.first}, {"better", wb.second}});
+    out.push_back({{"worlds", r.worlds}, {"draws", r.draws}, {"worse", r.worse}, {"better", r.better},
+                   {"scenarios", scenarios}});
+  }
+  return out;
+}
+
+std::string DetectionText(const std::vector<DetectionRate>& rates) {
+  std::ostringstream o;
+  o << "detection by population size (fraction of draws of n worlds per scenario called worse / better):\n";
+  for (const DetectionRate& r : rates) {
+    char line[160];
+    std::snprintf(line, sizeof line, "  %3d worlds (%d draws): worse %.2f, better %.2f;", r.worlds, r.draws, r.worse,
+                  r.better);
+    o << line;
+    for (const auto& [name, wb] : r.scenarios) {
+      std::snprintf(line, sizeof line, " %s %.2f/%.2f", name.c_str(), wb.first, wb.second);
+      o << line;
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
 nlohmann::json ToJson(const Comparison& c) {
   auto metric_json = [](const MetricComparison& m) -> nlohmann::json {
     return {{"metric", m.metric},
@@ -422,7 +537,8 @@ std::string ComparisonText(const Comparison& c) {
   return o.str();
 }
 
-std::string ComparisonHtml(const Comparison& c, const std::string& base_label, const std::string& candidate_label) {
+std::string ComparisonHtml(const Comparison& c, const std::string& base_label, const std::string& candidate_label,
+                           const std::vector<DetectionRate>& rates) {
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>trailbed compare</title>\n"
        "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin-bottom:1em}"
@@ -453,6 +569,21 @@ std::string ComparisonHtml(const Comparison& c, const std::string& base_label, c
     h << "<p>Not compared:";
     for (const std::string& u : c.unmatched) h << " " << Escaped(u) << ";";
     h << "</p>\n";
+  }
+  if (!rates.empty()) {
+    h << "<h2>Detection by population size</h2>\n<p>Of random choices of n of each scenario's paired worlds "
+         "(the same for both), the fraction whose comparison is called worse / better.</p>\n<table>\n<tr><th>worlds "
+         "per scenario</th><th>draws</th><th>overall</th>";
+    for (const auto& [name, wb] : rates.front().scenarios) h << "<th>" << Escaped(name) << "</th>";
+    h << "</tr>\n";
+    for (const DetectionRate& r : rates) {
+      h << "<tr><td>" << r.worlds << "</td><td>" << r.draws << "</td><td>" << Decimals(r.worse, 2) << " / "
+        << Decimals(r.better, 2) << "</td>";
+      for (const auto& [name, wb] : r.scenarios)
+        h << "<td>" << Decimals(wb.first, 2) << " / " << Decimals(wb.second, 2) << "</td>";
+      h << "</tr>\n";
+    }
+    h << "</table>\n";
   }
   h << "</body>\n</html>\n";
   return h.str();

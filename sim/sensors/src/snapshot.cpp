@@ -56,6 +56,21 @@ render::RenderedView ForwardView(const worlds::World& world, const specs::Scenar
   return view;
 }
 
+SettledView SettledForwardView(Renderer& renderer, const specs::Scenario& scenario, const Eigen::Isometry3d& X_WV,
+                               int settle_frames) {
+  const CameraSpec& cam = scenario.camera;
+  CameraEffects fx(cam.effects, common::StreamSeed(scenario.seed, "camera"));
+  PerspectiveCamera perspective(cam);
+  SettledView out;
+  for (int n = 0; n < std::max(1, settle_frames); ++n) {
+    out.view = perspective.Render(renderer, X_WV * CameraMount(cam), fx.exposure(), true);
+    out.picture = fx.Apply(out.view.bgr);
+  }
+  out.exposure = fx.exposure();
+  out.level = fx.last_level();
+  return out;
+}
+
 void WriteSensorSnapshot(const worlds::World& world, const specs::Scenario& scenario, double s_m, double lateral_m,
                          const std::string& dir) {
   const Eigen::Isometry3d X_WV = StandingPose(world, s_m, lateral_m);
@@ -71,21 +86,13 @@ void WriteSensorSnapshot(const worlds::World& world, const specs::Scenario& scen
   // The camera's exposure and white balance settle over the frames before.
   constexpr int kSettleFrames = 30;
   {
-    const CameraSpec& cam = scenario.camera;
-    CameraEffects fx(cam.effects, common::StreamSeed(scenario.seed, "camera"));
-    PerspectiveCamera perspective(cam);
-    RenderedView v;
-    cv::Mat picture;
-    for (int n = 0; n < kSettleFrames; ++n) {
-      v = perspective.Render(renderer, X_WV * CameraMount(cam), fx.exposure(), true);
-      picture = fx.Apply(v.bgr);
-    }
-    write_png("camera.png", picture);
-    write_png("camera_raw.png", v.bgr);
-    write_png("camera_mask.png", v.trail_mask);
-    write_png("camera_depth.png", FalseColour(v.depth, 30.0));
-    CalibrationOf(cam).Save((out / "camera.yaml").string());
-    truth["camera"] = {{"exposure", fx.exposure()}, {"level", fx.last_level()}};
+    const SettledView v = SettledForwardView(renderer, scenario, X_WV, kSettleFrames);
+    write_png("camera.png", v.picture);
+    write_png("camera_raw.png", v.view.bgr);
+    write_png("camera_mask.png", v.view.trail_mask);
+    write_png("camera_depth.png", FalseColour(v.view.depth, 30.0));
+    CalibrationOf(scenario.camera).Save((out / "camera.yaml").string());
+    truth["camera"] = {{"exposure", v.exposure}, {"level", v.level}};
   }
   {
     const FisheyeRigSpec& rig = scenario.fisheye;

@@ -4,7 +4,7 @@
 # that differs in an invisible way (the speed 0.75 -> 0.7501 m/s, which
 # moves single runs chaotically) is called "same" against it, a planted
 # regression (the camera pitched 8 degrees down, set with --set) "worse"
-# with exit 4; a bad --set is refused before anything runs;
+# with exit 4, and compare --power says how many worlds find it; a bad --set is refused before anything runs;
 # shards merge to the same populations; a bad baseline is refused before
 # anything runs.
 #   test_population.sh TRAILBED WORK_DIR
@@ -90,6 +90,28 @@ assert s["verdict"] == "worse" and s["worlds_paired"] == 10
 worse = [m for m in s["metrics"] if m["verdict"] == "worse"]
 assert worse and all(m["p_adjusted"] < 0.05 for m in worse), worse
 PY
+# How many of the 10 worlds it takes: the full size is the comparison
+# itself; sizes beyond the paired worlds are refused, exit 2, no file.
+set +e
+"$trailbed" compare "$work/base" "$work/pitch" --power 3,6,10 --draws 50 --json "$work/power.json" >"$work/power.log" 2>&1
+rc=$?
+set -e
+[[ $rc -eq 4 ]] || { cat "$work/power.log"; fail "compare --power exited $rc, expected 4"; }
+python3 - "$work/power.json" <<'PY' || fail "compare --power's detection rates are not as documented"
+import json, sys
+d = json.load(open(sys.argv[1]))["detection_by_population"]
+assert [r["worlds"] for r in d] == [3, 6, 10], d
+assert d[0]["worse"] == 0, "3 worlds cannot pass Holm's step over 5 tests"
+assert d[2]["draws"] == 1 and d[2]["worse"] == 1, d[2]
+assert d[0]["worse"] <= d[1]["worse"] <= d[2]["worse"], d
+PY
+set +e
+"$trailbed" compare "$work/base" "$work/pitch" --power 11 --json "$work/power11.json" >"$work/power11.log" 2>&1
+rc=$?
+set -e
+[[ $rc -eq 2 ]] || { cat "$work/power11.log"; fail "compare --power 11 of 10 worlds exited $rc, expected 2"; }
+grep -q "power 11" "$work/power11.log" || fail "the error does not name --power"
+[[ ! -e "$work/power11.json" ]] || fail "a refused compare wrote its JSON"
 "$trailbed" compare "$work/baseline" "$work/base" >"$work/self.log" || fail "the baseline against its own suite is not 'same'"
 grep -q "verdict: same" "$work/self.log" || fail "the baseline against its own suite is not 'same'"
 

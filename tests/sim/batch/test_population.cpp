@@ -245,6 +245,68 @@ TEST(Compare, UnpairedWorldsAndScenariosAreListedNotCompared) {
   EXPECT_THROW(Compare({Summarise("a", "", base, 1)}, {Summarise("b", "", base, 1)}), common::InputError);
 }
 
+TEST(Detection, APlantedRegressionIsFoundMoreOftenWithMoreWorlds) {
+  // Two scenarios of 16 worlds, every first failure 6-10 m sooner. Three
+  // worlds a scenario cannot reach any verdict: even the pooled test's six
+  // pairs give p of at least 2/2^6, above Holm's strictest step over the
+  // 15 tests (0.05 / 15). All 16 is the comparison itself: worse.
+  std::vector<PopulationSummary> a, b;
+  for (int s = 0; s < 2; ++s) {
+    const std::vector<WorldRun> base = Scattered(16, static_cast<std::uint64_t>(20 + s));
+    std::vector<WorldRun> worse = base;
+    common::Rng rng(static_cast<std::uint64_t>(40 + s));
+    for (WorldRun& w : worse) w.first_failure_m -= 6 + 4 * rng.Uniform();
+    a.push_back(Summarise("s" + std::to_string(s), "", base, 1));
+    b.push_back(Summarise("s" + std::to_string(s), "", worse, 1));
+  }
+  const std::vector<DetectionRate> r = DetectionByPopulation(a, b, {3, 6, 10, 16}, 100);
+  ASSERT_EQ(r.size(), 4u);
+  EXPECT_EQ(r[0].worse, 0.0) << "3 worlds a scenario";
+  EXPECT_EQ(r[3].draws, 1) << "every world: one choice";
+  EXPECT_EQ(r[3].worse, 1.0);
+  EXPECT_EQ(r[3].worse, Compare(a, b).verdict == "worse" ? 1.0 : 0.0);
+  for (size_t k = 1; k < r.size(); ++k) EXPECT_GE(r[k].worse, r[k - 1].worse) << r[k].worlds << " worlds";
+  EXPECT_GT(r[2].worse, 0.5) << "10 of 16 worlds mostly suffice for a shift this consistent";
+  for (const DetectionRate& d : r) EXPECT_EQ(d.better, 0.0);
+  ASSERT_EQ(r[2].scenarios.size(), 2u);
+  EXPECT_EQ(r[2].scenarios[0].first, "s0");
+  // Seeded: the same figures again.
+  const std::vector<DetectionRate> again = DetectionByPopulation(a, b, {3, 6, 10, 16}, 100);
+  for (size_t k = 0; k < r.size(); ++k) EXPECT_EQ(again[k].worse, r[k].worse);
+}
+
+TEST(Detection, NullChangesAreRarelyCalledAnythingAtAnySize) {
+  // Symmetric jitter only: the draws' false-alarm rate stays near its level.
+  std::vector<PopulationSummary> a, b;
+  for (int s = 0; s < 3; ++s) {
+    const std::vector<WorldRun> base = Scattered(14, static_cast<std::uint64_t>(60 + s));
+    std::vector<WorldRun> jittered = base;
+    common::Rng rng(static_cast<std::uint64_t>(70 + s));
+    for (WorldRun& w : jittered) {
+      w.first_failure_m += 20 * (rng.Uniform() - 0.5);
+      w.median_overlap += 0.04 * (rng.Uniform() - 0.5);
+    }
+    a.push_back(Summarise("s" + std::to_string(s), "", base, 1));
+    b.push_back(Summarise("s" + std::to_string(s), "", jittered, 1));
+  }
+  for (const DetectionRate& d : DetectionByPopulation(a, b, {6, 10, 14}, 200)) {
+    RecordProperty("alarms_at_" + std::to_string(d.worlds), std::to_string(d.worse + d.better));
+    EXPECT_LE(d.worse + d.better, 0.15) << d.worlds << " worlds";
+  }
+}
+
+TEST(Detection, ASizeBeyondThePairedWorldsIsBadInput) {
+  const std::vector<PopulationSummary> a{Summarise("s", "", Scattered(8, 1), 1)};
+  EXPECT_THROW(DetectionByPopulation(a, a, {9}, 10), common::InputError);
+  EXPECT_THROW(DetectionByPopulation(a, a, {1}, 10), common::InputError);
+  EXPECT_THROW(DetectionByPopulation(a, a, {4}, 0), common::InputError);
+  try {
+    DetectionByPopulation(a, a, {12}, 10);
+  } catch (const common::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("[2, 8]"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Compare, AFolderWithoutASummaryIsBadInputNamingIt) {
   const std::filesystem::path dir = std::filesystem::path(testing::TempDir()) / "compare_not_a_suite";
   std::filesystem::create_directories(dir);

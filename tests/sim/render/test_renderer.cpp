@@ -16,6 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "trail/loop/realism.hpp"
 #include "trail/sensors/camera.hpp"
 #include "trail/render/renderer.hpp"
 #include "trail/report/world_map.hpp"
@@ -596,28 +597,15 @@ TEST(Renderer, AMeshsGrainIsSmoothFromPixelToPixel) {
   EXPECT_GT(down / same, 0.5);
 }
 
-// How textured the near tread is, as a share of its mean grey level (%):
-// the fine part (what a Gaussian of 2 px removes) and the middle part
-// (between Gaussians of 2 and 8 px), over the trail pixels of the lower half
-// of a 640-wide image, a few pixels in from the trail's border.
+// How textured the near tread is (TextureShares: the fine and the middle
+// part, % of its mean grey level), or nothing where too little is seen.
 struct TreadTexture {
   double fine = 0, middle = 0;
 };
 std::optional<TreadTexture> TreadTextureOf(const cv::Mat& bgr, const cv::Mat& trail) {
-  cv::Mat grey, mask;
-  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-  grey.convertTo(grey, CV_32F);
-  cv::erode(trail, mask, cv::Mat::ones(7, 7, CV_8U));
-  mask.rowRange(0, mask.rows / 2).setTo(0);
-  if (cv::countNonZero(mask) < 500) return std::nullopt;
-  cv::Mat blur2, blur8;
-  cv::GaussianBlur(grey, blur2, cv::Size(0, 0), 2);
-  cv::GaussianBlur(grey, blur8, cv::Size(0, 0), 8);
-  cv::Scalar mean, sd_fine, sd_middle, unused;
-  cv::meanStdDev(grey, mean, unused, mask);
-  cv::meanStdDev(grey - blur2, unused, sd_fine, mask);
-  cv::meanStdDev(blur2 - blur8, unused, sd_middle, mask);
-  return TreadTexture{100 * sd_fine[0] / mean[0], 100 * sd_middle[0] / mean[0]};
+  const std::array<double, 2> t = loop::TextureShares(bgr, trail);
+  if (!std::isfinite(t[0])) return std::nullopt;
+  return TreadTexture{t[0], t[1]};
 }
 
 double Quantile(std::vector<double> v, double q) {

@@ -248,7 +248,9 @@ std::vector<float> OrganizedNormalVerticals(const std::vector<Eigen::Vector3f>& 
 /// always do, this is PCL's k-nearest-neighbour normal (a test compares);
 /// it costs a tenth of PCL's organised search. 0 for pixels without a
 /// point or with fewer than 3 neighbours. Deterministic for any threads.
+/// With `wanted` (one flag per pixel) only the flagged pixels' normals are
+/// found, the others left 0; each is the same as without it.
 std::vector<float> WindowNormalVerticals(const std::vector<Eigen::Vector3f>& grid, int width, int height, int k,
-                                         int reach, int threads);
+                                         int reach, int threads, const std::vector<std::uint8_t>* wanted = nullptr);
 
 }  // namespace trail::tracker

@@ -8,6 +8,7 @@
 /// or the same (no detectable difference).
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -100,11 +101,36 @@ Comparison Compare(const std::vector<PopulationSummary>& base, const std::vector
 /// what changed.
 void WriteBaseline(const std::vector<SuiteCase>& cases, const std::string& dir, const nlohmann::json& provenance);
 
+/// How often `n` worlds per scenario would have reached the comparison's
+/// verdict: for each size, `draws` seeded random choices of n of each
+/// scenario's paired worlds (without replacement; the same worlds for base
+/// and candidate), each compared as Compare does. A statement about these
+/// populations' worlds: at the full size it is the comparison itself.
+struct DetectionRate {
+  int worlds{0};
+  /// Draws made (1 where n is every paired world: there is one choice).
+  int draws{0};
+  /// Fraction of the draws whose overall verdict was worse / better.
+  double worse{0}, better{0};
+  /// Per scenario, the fraction of draws calling it worse / better.
+  std::vector<std::pair<std::string, std::pair<double, double>>> scenarios;
+};
+
+/// DetectionRate for each of `sizes` (each in [2, the fewest paired worlds
+/// of any scenario]; throws common::InputError otherwise).
+std::vector<DetectionRate> DetectionByPopulation(const std::vector<PopulationSummary>& base,
+                                                 const std::vector<PopulationSummary>& candidate,
+                                                 const std::vector<int>& sizes, int draws, double alpha = 0.05);
+nlohmann::json ToJson(const std::vector<DetectionRate>& rates);
+std::string DetectionText(const std::vector<DetectionRate>& rates);
+
 /// compare.json: {"verdict": ..., "scenarios": [...]}.
 nlohmann::json ToJson(const Comparison& c);
 /// The page: a verdict table, paired survival curves and a scatter of each
-/// world's first failure, base against candidate.
-std::string ComparisonHtml(const Comparison& c, const std::string& base_label, const std::string& candidate_label);
+/// world's first failure, base against candidate; `rates` (when given) as
+/// a table of detection by population size.
+std::string ComparisonHtml(const Comparison& c, const std::string& base_label, const std::string& candidate_label,
+                           const std::vector<DetectionRate>& rates = {});
 /// The text a person reads: one line per scenario, a line per metric that
 /// moved, the overall verdict.
 std::string ComparisonText(const Comparison& c);

@@ -24,6 +24,21 @@ Eigen::Isometry3d StandingPose(const worlds::World& world, double s_m, double la
 render::RenderedView ForwardView(const worlds::World& world, const specs::Scenario& scenario,
                                  const Eigen::Isometry3d& X_WV, render::RenderStats* stats = nullptr);
 
+/// The forward camera as the robot sees it standing at `X_WV` (the
+/// renderer's robot and headlight poses already there): its exposure and
+/// white balance settled over `settle_frames` frames at that pose, the
+/// picture after the camera effects (seeded from the scenario's seed, as
+/// the loop's), and the last raw render with its trail mask and depth
+/// (0 for the sky); the controller's exposure for the next frame and the
+/// level it last measured.
+struct SettledView {
+  cv::Mat picture;
+  render::RenderedView view;
+  double exposure{1}, level{0};
+};
+SettledView SettledForwardView(render::Renderer& renderer, const specs::Scenario& scenario,
+                               const Eigen::Isometry3d& X_WV, int settle_frames = 30);
+
 /// Writes into `dir` (a folder made for it) every sensor of the scenario's
 /// rig (the papers' rig where it lists none) standing at arc length `s_m`,
 /// `lateral_m` left of the centreline (StandingPose), each camera's
