@@ -68,6 +68,19 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(NLopt REQUIRED)  # trailbed tune's derivative-free optimisers
 find_package(Threads REQUIRED)
+# The Python client (`import trailbed`, python/): pybind11 and the system
+# python3 (Debian's, whose numpy the client hands its pictures to; a
+# python3 earlier on PATH, a pyenv's, is not the system's). The libraries
+# linked into the module are position-independent.
+option(TRAIL_PYTHON "Build the Python client (pybind11)" ON)
+if(TRAIL_PYTHON)
+  if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 add_subdirectory(common)
 add_subdirectory(tracker)
@@ -75,11 +88,39 @@ add_subdirectory(worlds)
 add_subdirectory(robot)
 add_subdirectory(sim)
 add_subdirectory(assets)
+if(TRAIL_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # Which layer may use which (docs/architecture.md): checked on every
 # source file's includes and every target's links.
 trail_check_layer_includes("${PROJECT_SOURCE_DIR}")
 trail_check_layer_links()
+
+# The installed package (`cmake --install`, docs/your-robot-software.md):
+# the trailbed command and, for a robot software plugin built out of tree
+# (`find_package(trailbed)`), the header-only interface target
+# trailbed::robot_software: RobotSoftware, its measurement types, the plugin
+# macro.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+add_library(trail_robot_software INTERFACE)
+target_include_directories(trail_robot_software INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(trail_robot_software INTERFACE opencv_core Eigen3::Eigen)
+target_compile_features(trail_robot_software INTERFACE cxx_std_20)
+set_target_properties(trail_robot_software PROPERTIES EXPORT_NAME robot_software)
+install(FILES robot/include/trail/robot/robot_software.hpp robot/include/trail/robot/measurements.hpp
+              robot/include/trail/robot/plugin.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trail/robot)
+install(FILES tracker/include/trail/tracker/types.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/trail/tracker)
+install(TARGETS trail_robot_software EXPORT trailbedTargets)
+install(TARGETS trailbed RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT trailbedTargets NAMESPACE trailbed:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trailbed)
+configure_package_config_file(cmake/trailbedConfig.cmake.in "${PROJECT_BINARY_DIR}/trailbedConfig.cmake"
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trailbed)
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/trailbedConfigVersion.cmake" COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/trailbedConfig.cmake" "${PROJECT_BINARY_DIR}/trailbedConfigVersion.cmake"
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/trailbed)
 
 if(TRAIL_FUZZ)
   add_subdirectory(fuzz)

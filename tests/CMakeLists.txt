@@ -30,6 +30,34 @@ trail_add_test(test_realism SOURCES sim/loop/test_realism.cpp LIBS trail::loop o
 trail_add_test(test_loop SOURCES integration/test_loop.cpp LIBS trail::loop trail::scenario nlohmann_json::nlohmann_json
                LABELS "integration;scenario" TIMEOUT 900)
 
+# A robot software plugin as a user builds one: the package installed, the
+# example built out of tree against it and run on a population of worlds
+# (twice: the same traces), and the loader's errors on faulty plugins.
+foreach(fault abi symbols throws)
+  add_library(test_plugin_${fault} MODULE robot/plugins/faulty.cpp)
+  target_include_directories(test_plugin_${fault} PRIVATE ${PROJECT_SOURCE_DIR}/robot/include
+                             ${PROJECT_SOURCE_DIR}/tracker/include)
+  target_link_libraries(test_plugin_${fault} PRIVATE opencv_core Eigen3::Eigen)
+  target_compile_features(test_plugin_${fault} PRIVATE cxx_std_20)
+  set_target_properties(test_plugin_${fault} PROPERTIES CXX_VISIBILITY_PRESET hidden)
+endforeach()
+target_compile_definitions(test_plugin_abi PRIVATE TRAILBED_TEST_FAULT=1)
+target_compile_definitions(test_plugin_symbols PRIVATE TRAILBED_TEST_FAULT=2)
+target_compile_definitions(test_plugin_throws PRIVATE TRAILBED_TEST_FAULT=3)
+add_test(NAME plugin_out_of_tree
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/plugin/test_plugin.sh $<TARGET_FILE:trailbed>
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plugin ${CMAKE_COMMAND}
+                 $<TARGET_FILE:test_plugin_abi> $<TARGET_FILE:test_plugin_symbols> $<TARGET_FILE:test_plugin_throws>)
+set_tests_properties(plugin_out_of_tree PROPERTIES LABELS "integration" TIMEOUT 1200)
+
+# The Python client as a user meets it (pytest, the system python3).
+if(TRAIL_PYTHON)
+  add_test(NAME python_client COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                      ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python_client PROPERTIES LABELS "integration" TIMEOUT 900
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+endif()
+
 # The command line as a user meets it: bad input, exit codes, no output left.
 add_test(NAME cli_bad_input
          COMMAND ${CMAKE_COMMAND} -DTRAILBED=$<TARGET_FILE:trailbed>

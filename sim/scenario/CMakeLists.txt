@@ -10,4 +10,4 @@ add_library(trail_scenario src/load.cpp src/reference.cpp src/yaml_document.cpp 
 add_library(trail::scenario ALIAS trail_scenario)
 trail_target_defaults(trail_scenario)
 target_include_directories(trail_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(trail_scenario PUBLIC trail::specs trail::common yaml-cpp)
+target_link_libraries(trail_scenario PUBLIC trail::specs trail::common yaml-cpp PRIVATE nlohmann_json::nlohmann_json)

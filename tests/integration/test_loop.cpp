@@ -8,6 +8,7 @@
 #include "trail/loop/closed_loop.hpp"
 #include "trail/loop/eval.hpp"
 #include "trail/loop/replay.hpp"
+#include "trail/loop/stepped_loop.hpp"
 #include "trail/scenario/load.hpp"
 
 namespace trail::loop {
@@ -315,6 +316,32 @@ TEST(Loop, ThePlannerStopsForAnObstacleOnTheTread) {
 
 // Rasmussen et al. 2011's Table I, a short stretch of it: rows per section and cue set,
 // the appearance cue on the default field trail close to the truth.
+TEST(SteppedLoop, TicksComeAtTheTrackersRateUntilTheRunEndsAndAnEndedClientStopsIt) {
+  specs::Scenario s = scenario::ParseScenario(
+      "world: {sections: [{type: field, length_m: 30}], trail: {length_m: 30}}\n"
+      "camera: {width: 160, height: 120, rate_hz: 8}\ntracker: {rate_hz: 8}\nrun: {max_time_s: 20, overlay_every_s: 0}\n",
+      "<stepped>");
+  std::vector<double> times;
+  {
+    SteppedLoop loop(s);
+    while (const std::optional<SteppedTick> t = loop.Next()) {
+      times.push_back(t->measurements.t_s);
+      EXPECT_EQ(t->measurements.camera.size(), cv::Size(160, 120));
+      EXPECT_GE(t->frame.s_m, 0.0);
+      // Straight ahead, slowly: the time limit ends it (20 s).
+      loop.Answer({{0.3, 0.0}, true, 1.0});
+    }
+    ASSERT_TRUE(loop.result().has_value());
+    EXPECT_EQ(loop.result()->failure_reason, specs::FailureReason::kTimeLimit);
+    EXPECT_THROW(loop.Answer({}), std::logic_error) << "nothing to answer after the end";
+  }
+  ASSERT_GT(times.size(), 150u);
+  for (size_t k = 1; k < times.size(); ++k) EXPECT_NEAR(times[k] - times[k - 1], 0.125, 1e-9) << k;
+  // A client that goes away mid-run ends it without waiting for the run.
+  SteppedLoop early(s);
+  ASSERT_TRUE(early.Next().has_value());
+}
+
 TEST(Eval, TheArcTrackersTableHasEveryCueSetAndTracksOnAppearance) {
   ArcEvalOptions o;
   o.length_m = 8;

@@ -373,6 +373,8 @@ std::vector<DetectionRate> DetectionByPopulation(const std::vector<PopulationSum
     for (const Pairing& p : pairings) every &= p.seeds.size() == static_cast<size_t>(n);
     r.draws = every ? 1 : draws;
     std::vector<std::pair<int, int>> counts(pairings.size());
+    const std::vector<PairedMetric>& metrics = PairedMetrics();
+    std::vector<std::pair<int, int>> by_metric(metrics.size());
     int worse = 0, better = 0;
     for (int d = 0; d < r.draws; ++d) {
       common::Rng rng(common::StreamSeed(common::StreamSeed(root, std::to_string(n)), std::to_string(d)));
@@ -396,6 +398,20 @@ std::vector<DetectionRate> DetectionByPopulation(const std::vector<PopulationSum
         counts[k].first += c.scenarios[k].verdict == "worse";
         counts[k].second += c.scenarios[k].verdict == "better";
       }
+      for (size_t k = 0; k < metrics.size(); ++k) {
+        bool is_worse = false, is_better = false;
+        auto look = [&](const std::vector<MetricComparison>& ms) {
+          for (const MetricComparison& mc : ms)
+            if (mc.metric == metrics[k].name) {
+              is_worse |= mc.verdict == "worse";
+              is_better |= mc.verdict == "better";
+            }
+        };
+        look(c.overall);
+        for (const ScenarioComparison& sc : c.scenarios) look(sc.metrics);
+        by_metric[k].first += is_worse;
+        by_metric[k].second += is_better;
+      }
     }
     r.worse = static_cast<double>(worse) / r.draws;
     r.better = static_cast<double>(better) / r.draws;
@@ -403,6 +419,10 @@ std::vector<DetectionRate> DetectionByPopulation(const std::vector<PopulationSum
       r.scenarios.push_back({pairings[k].base->name,
                              {static_cast<double>(counts[k].first) / r.draws,
                               static_cast<double>(counts[k].second) / r.draws}});
+    for (size_t k = 0; k < metrics.size(); ++k)
+      r.metrics.push_back({metrics[k].name,
+                           {static_cast<double>(by_metric[k].first) / r.draws,
+                            static_cast<double>(by_metric[k].second) / r.draws}});
     out.push_back(std::move(r));
   }
   return out;
@@ -414,8 +434,11 @@ nlohmann::json ToJson(const std::vector<DetectionRate>& rates) {
     nlohmann::json scenarios = nlohmann::json::array();
     for (const auto& [name, wb] : r.scenarios)
       scenarios.push_back({{"name", name}, {"worse", wb.first}, {"better", wb.second}});
+    nlohmann::json metrics = nlohmann::json::array();
+    for (const auto& [name, wb] : r.metrics)
+      metrics.push_back({{"name", name}, {"worse", wb.first}, {"better", wb.second}});
     out.push_back({{"worlds", r.worlds}, {"draws", r.draws}, {"worse", r.worse}, {"better", r.better},
-                   {"scenarios", scenarios}});
+                   {"scenarios", scenarios}, {"metrics", metrics}});
   }
   return out;
 }
@@ -429,6 +452,11 @@ std::string DetectionText(const std::vector<DetectionRate>& rates) {
                   r.better);
     o << line;
     for (const auto& [name, wb] : r.scenarios) {
+      std::snprintf(line, sizeof line, " %s %.2f/%.2f", name.c_str(), wb.first, wb.second);
+      o << line;
+    }
+    o << "\n      by metric:";
+    for (const auto& [name, wb] : r.metrics) {
       std::snprintf(line, sizeof line, " %s %.2f/%.2f", name.c_str(), wb.first, wb.second);
       o << line;
     }
@@ -575,11 +603,14 @@ std::string ComparisonHtml(const Comparison& c, const std::string& base_label, c
          "(the same for both), the fraction whose comparison is called worse / better.</p>\n<table>\n<tr><th>worlds "
          "per scenario</th><th>draws</th><th>overall</th>";
     for (const auto& [name, wb] : rates.front().scenarios) h << "<th>" << Escaped(name) << "</th>";
+    for (const auto& [name, wb] : rates.front().metrics) h << "<th>" << Escaped(name) << " (anywhere)</th>";
     h << "</tr>\n";
     for (const DetectionRate& r : rates) {
       h << "<tr><td>" << r.worlds << "</td><td>" << r.draws << "</td><td>" << Decimals(r.worse, 2) << " / "
         << Decimals(r.better, 2) << "</td>";
       for (const auto& [name, wb] : r.scenarios)
+        h << "<td>" << Decimals(wb.first, 2) << " / " << Decimals(wb.second, 2) << "</td>";
+      for (const auto& [name, wb] : r.metrics)
         h << "<td>" << Decimals(wb.first, 2) << " / " << Decimals(wb.second, 2) << "</td>";
       h << "</tr>\n";
     }

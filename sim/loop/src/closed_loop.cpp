@@ -77,6 +77,7 @@ struct ClosedLoop::Impl {
   Impl(const Scenario& s, const std::string& out_dir, std::unique_ptr<robot::RobotSoftware> given);
 
   RunResult Run(const std::function<void(const RunProgress&)>& progress);
+  ClosedLoop::FrameTap tap;
 
   // --- the parts of a step, in their order ---
   // The failure of this step, if any (collisions noted in the result).
@@ -612,7 +613,8 @@ void ClosedLoop::Impl::TickSoftware(long step) {
   last_odometry = m.odometry;
   const bool overlay = video || (writing && run.overlay_every_s > 0 && frame.record.t_s >= next_overlay_t);
   frame.result = tracker_worker.Submit([this, m, truth = frame.truth, pictures = frame.pictures, overlay,
-                                        s = frame.record.s_m, scans = std::move(scan_queue)]() mutable {
+                                        record = frame.record, scans = std::move(scan_queue)]() mutable {
+    const double s = record.s_m;
     TickOutput output;
     // The lidars' scans since the last tick, each lidar's newest for the
     // software.
@@ -623,6 +625,7 @@ void ClosedLoop::Impl::TickSoftware(long step) {
       m.fisheye_left = pair[0];
       m.fisheye_right = pair[1];
     }
+    if (tap) tap(record, truth);
     output.tick = detail::Tick(*software, m, truth, overlay, s);
     output.measurements = std::move(m);
     return output;
@@ -758,6 +761,8 @@ ClosedLoop::ClosedLoop(const specs::Scenario& scenario, const std::string& out_d
 ClosedLoop::~ClosedLoop() = default;
 
 RunResult ClosedLoop::Run(const std::function<void(const RunProgress&)>& progress) { return impl_->Run(progress); }
+
+void ClosedLoop::SetFrameTap(FrameTap tap) { impl_->tap = std::move(tap); }
 
 RunResult RunScenario(const specs::Scenario& scenario, const std::string& out_dir,
                       const std::function<void(const RunProgress&)>& progress) {

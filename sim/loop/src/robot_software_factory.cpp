@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "trail/loop/plugin.hpp"
 #include "trail/robot/rigs.hpp"
 
 namespace trail::loop {
@@ -16,6 +17,7 @@ robot::FrameSource FrameSourceOf(specs::TrackerKind kind) {
 }
 
 std::unique_ptr<robot::RobotSoftware> MakeRobotSoftware(const specs::Scenario& s, const RigCalibration& c) {
+  if (!s.robot_software.plugin.empty()) return LoadPlugin(s, c);
   switch (s.tracker_kind) {
     case specs::TrackerKind::kTriangle:
       if (!c.camera) throw std::invalid_argument("the triangle tracker needs the forward camera's calibration");

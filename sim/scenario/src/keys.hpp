@@ -472,6 +472,10 @@ void DescribeScenario(V& top, Scenario& s) {
     v.Section("kinect", [&](auto& k) { Describe(k, s.kinect_tracker); });
   });
   top.Section("planner", [&](auto& v) { Describe(v, s.planner); });
+  top.Section("robot_software", [&](auto& v) {
+    v("plugin", s.robot_software.plugin);
+    v("config", s.robot_software.config);
+  });
   top.Section("run", [&](auto& v) { Describe(v, s.run); });
   top.Section("population", [&](auto& v) {
     v("worlds", s.population.worlds);

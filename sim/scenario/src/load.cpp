@@ -98,6 +98,13 @@ YAML::Node Resolve(const YAML::Node& root, const std::string& source, std::vecto
     for (YAML::Node prop : props)
       if (prop.IsMap() && prop["mesh"] && std::filesystem::path(prop["mesh"].Scalar()).is_relative())
         prop["mesh"] = (folder / prop["mesh"].Scalar()).lexically_normal().string();
+  // So is a plugin.
+  if (const YAML::Node rs = own && own.IsMap() ? own["robot_software"] : YAML::Node();
+      rs && rs.IsMap() && rs["plugin"] && rs["plugin"].IsScalar() && !rs["plugin"].Scalar().empty() &&
+      std::filesystem::path(rs["plugin"].Scalar()).is_relative()) {
+    YAML::Node plugin = rs["plugin"];
+    plugin = (folder / rs["plugin"].Scalar()).lexically_normal().string();
+  }
   const YAML::Node& lookup = root;
   const YAML::Node include = root && root.IsMap() ? lookup["include"] : YAML::Node(YAML::NodeType::Undefined);
   if (!include) return own;
@@ -191,6 +198,9 @@ std::string ResolvedScenarioYaml(const std::string& path) {
       merged["world"]["props"].IsSequence())
     for (YAML::Node prop : merged["world"]["props"])
       if (prop.IsMap() && prop["mesh"]) prop["mesh"] = std::filesystem::absolute(prop["mesh"].Scalar()).string();
+  if (merged && merged.IsMap() && merged["robot_software"] && merged["robot_software"].IsMap() &&
+      merged["robot_software"]["plugin"] && !merged["robot_software"]["plugin"].Scalar().empty())
+    merged["robot_software"]["plugin"] = std::filesystem::absolute(merged["robot_software"]["plugin"].Scalar()).string();
   YAML::Emitter e;
   e << merged;
   return e.c_str();
@@ -204,6 +214,9 @@ Scenario LoadScenario(const std::string& path) {
     if (!strict::IsFile(s.world.props[i].mesh))
       throw InputError(path + ": key 'world.props[" + std::to_string(i) + "].mesh': mesh file '" +
                           s.world.props[i].mesh + "' not found");
+  if (!s.robot_software.plugin.empty() && !strict::IsFile(s.robot_software.plugin))
+    throw InputError(path + ": key 'robot_software.plugin': plugin library '" + s.robot_software.plugin +
+                     "' not found");
   return s;
 }
 

@@ -3,6 +3,7 @@
 // every error naming the file, the line, the key and what is allowed.
 // Private to trail::scenario.
 
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -122,6 +123,41 @@ class Reader {
     double v = 0;
     Parse(n, key, v);
     out = v;
+  }
+  // `robot_software.config`: any map, as JSON (numbers stay numbers, true
+  // and false booleans, null null; everything else a string).
+  static nlohmann::json AsJson(const YAML::Node& n) {
+    if (n.IsMap()) {
+      nlohmann::json j = nlohmann::json::object();
+      for (const auto& kv : n) j[kv.first.as<std::string>()] = AsJson(kv.second);
+      return j;
+    }
+    if (n.IsSequence()) {
+      nlohmann::json j = nlohmann::json::array();
+      for (const auto& item : n) j.push_back(AsJson(item));
+      return j;
+    }
+    if (!n.IsScalar() || (n.Tag() != "!" && (n.Scalar() == "~" || n.Scalar() == "null"))) return nullptr;
+    const std::string& text = n.Scalar();
+    if (n.Tag() != "!") {
+      if (text == "true") return true;
+      if (text == "false") return false;
+      try {
+        size_t used = 0;
+        const double v = std::stod(text, &used);
+        if (used == text.size() && std::isfinite(v)) {
+          if (v == std::floor(v) && std::abs(v) < 9e15 && text.find_first_of(".eE") == std::string::npos)
+            return static_cast<long long>(v);
+          return v;
+        }
+      } catch (const std::exception&) {
+      }
+    }
+    return text;
+  }
+  void Parse(const YAML::Node& n, const std::string& key, PluginConfig& out) const {
+    if (!n.IsMap()) throw InputError(Bad(n, key, "a map of settings (handed to the plugin as JSON)"));
+    out.json = AsJson(n).dump();
   }
   // `expect`: a map of metric -> {min, max}, and failure_reason -> [reasons].
   void Parse(const YAML::Node& n, const std::string& key, Expectations& out) const {

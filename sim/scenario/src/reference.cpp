@@ -150,6 +150,7 @@ class Documenter {
     return "a list of maps with the keys below";
   }
   std::string Allowed(const std::string&, Expectations&) { return "see Expectations below"; }
+  std::string Allowed(const std::string&, PluginConfig&) { return "any map (handed to the plugin as JSON)"; }
 
   static std::string TypeOf(double) { return "number"; }
   static std::string TypeOf(int) { return "integer"; }
@@ -172,6 +173,7 @@ class Documenter {
     return "list of maps";
   }
   static std::string TypeOf(const Expectations&) { return "map"; }
+  static std::string TypeOf(const PluginConfig&) { return "map"; }
   template <class T>
   static std::string TypeOf(const T&) {
     return "name";
@@ -223,6 +225,7 @@ class Documenter {
     return "none";
   }
   static std::string Show(const Expectations&) { return "none"; }
+  static std::string Show(const PluginConfig& c) { return "`" + c.json + "`"; }
 
   // A list's item keys, probed on the probe's own items (a preset each).
   template <class T>
@@ -289,6 +292,8 @@ const std::pair<const char*, const char*> kSections[] = {
                 "(`tracker/include/trail/tracker/triangle_tracker.hpp`), the arc tracker's (`tracker.arc`, "
                 "`arc_tracker.hpp`) and the Kinect tracker's (`tracker.kinect`, `kinect_tracker.hpp`)."},
     {"planner", "The planner that turns the estimate into (v, omega) (`triangle_planner.hpp`, PlannerOptions)."},
+    {"robot_software", "Your own robot software in place of the built-in tracker of `tracker.kind`, on its "
+                       "sensor: a plugin library and its settings (docs/your-robot-software.md)."},
     {"run", "Stepping, failure rules, run mode and outputs (`sim/specs/include/trail/specs/run.hpp`, RunSpec)."},
     {"population", "The worlds a suite runs the scenario on, and the fraction of them that must pass "
                    "(`run.hpp`, PopulationSpec; docs/validation.md)."},

@@ -270,6 +270,9 @@ TEST(Detection, APlantedRegressionIsFoundMoreOftenWithMoreWorlds) {
   for (const DetectionRate& d : r) EXPECT_EQ(d.better, 0.0);
   ASSERT_EQ(r[2].scenarios.size(), 2u);
   EXPECT_EQ(r[2].scenarios[0].first, "s0");
+  // The first failure carries the verdict, nothing else moved.
+  for (const auto& [metric, wb] : r[3].metrics)
+    EXPECT_EQ(wb.first, metric == "autonomous_distance_m" ? 1.0 : 0.0) << metric;
   // Seeded: the same figures again.
   const std::vector<DetectionRate> again = DetectionByPopulation(a, b, {3, 6, 10, 16}, 100);
   for (size_t k = 0; k < r.size(); ++k) EXPECT_EQ(again[k].worse, r[k].worse);

@@ -5,15 +5,15 @@
 /// units are SI.
 
 #include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
-#include "trail/tracker/kinect_tracker.hpp"
-#include "trail/tracker/lidar_obstacles.hpp"
-#include "trail/tracker/trail_state.hpp"
+#include "trail/tracker/types.hpp"
 
 namespace trail::robot {
 
@@ -25,7 +25,11 @@ struct OdometryPose {
 
 /// The motion from `from` to `to`, in `from`'s vehicle frame (what a
 /// tracker's prediction step takes).
-tracker::PlanarMotion MotionBetween(const OdometryPose& from, const OdometryPose& to);
+inline tracker::PlanarMotion MotionBetween(const OdometryPose& from, const OdometryPose& to) {
+  const double c = std::cos(from.yaw_rad), s = std::sin(from.yaw_rad);
+  const double dx = to.x_m - from.x_m, dy = to.y_m - from.y_m;
+  return {c * dx + s * dy, -s * dx + c * dy, std::remainder(to.yaw_rad - from.yaw_rad, 2 * std::numbers::pi)};
+}
 
 /// One lidar as the robot software knows it: its name, its pose in the
 /// vehicle frame, and whether it sweeps the ground ahead (sagittal, as the

@@ -16,13 +16,14 @@
 /// A deterministic software (no wall clock, its random streams seeded)
 /// gives bit-identical runs.
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "trail/robot/measurements.hpp"
-#include "trail/tracker/triangle_planner.hpp"
+#include "trail/tracker/types.hpp"
 
 namespace trail::robot {
 

@@ -28,15 +28,9 @@
 #include "trail/common/random.hpp"
 #include "trail/tracker/textons.hpp"
 #include "trail/tracker/trail_state.hpp"
+#include "trail/tracker/types.hpp"
 
 namespace trail::tracker {
-
-/// One Kinect's picture as the robot receives it: colour and the depth
-/// registered to it (the same view; any size of the same aspect).
-struct KinectImage {
-  cv::Mat bgr;    ///< CV_8UC3
-  cv::Mat depth;  ///< CV_32F metres along the optical axis, 0 = no return
-};
 
 struct KinectMapOptions {
   /// Grid cell side (m; the Kinect paper: 0.1). In [0.02, 1].

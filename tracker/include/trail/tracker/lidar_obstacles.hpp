@@ -10,17 +10,9 @@
 #include <cstdint>
 #include <optional>
 #include <vector>
+#include "trail/tracker/types.hpp"
 
 namespace trail::tracker {
-
-/// A planar scan as a scanner's driver delivers it: beam i at angle_min_rad
-/// + i angle_increment_rad in the scanner's x-y plane; a range of
-/// range_max_m or more is no return, below range_min_m too near.
-struct PlanarScan {
-  double angle_min_rad{0}, angle_increment_rad{0};
-  float range_min_m{0}, range_max_m{0};
-  std::vector<float> ranges;
-};
 
 /// The scan's returns as points in the vehicle frame (X_VL: the scanner's
 /// pose in it).

@@ -16,18 +16,9 @@
 #include <Eigen/Core>
 #include <array>
 #include <vector>
+#include "trail/tracker/types.hpp"
 
 namespace trail::tracker {
-
-struct TrailState {
-  double w{1.2}, kappa{0}, dx{0}, theta{0};
-};
-
-/// The robot's motion between two frames, from odometry: where the new
-/// vehicle frame is in the old one (x, y in m; yaw in rad).
-struct PlanarMotion {
-  double x{0}, y{0}, yaw{0};
-};
 
 /// Absolute limits on the state (Rasmussen et al. 2011: "absolute limits are also set on
 /// w and kappa based on any knowledge of the trail properties, as well as on

@@ -9,6 +9,7 @@
 
 #include "trail/tracker/pinhole_camera.hpp"
 #include "trail/tracker/triangle_tracker.hpp"
+#include "trail/tracker/types.hpp"
 
 namespace trail::tracker {
 
@@ -54,12 +55,6 @@ struct TrailLine {
   Eigen::Vector2d direction{1, 0};  ///< unit direction of the centreline
   double lateral_offset_m{0};  ///< vehicle origin's signed distance from it, + left
   double heading_rad{0};  ///< its angle from the vehicle's x axis, + left
-};
-
-/// A (v, omega) command, as the RMP 400 accepts.
-struct Command {
-  double v_mps{0};
-  double omega_radps{0};
 };
 
 /// Trail line of a triangle estimate through a calibrated camera.

@@ -114,6 +114,10 @@ struct DetectionRate {
   double worse{0}, better{0};
   /// Per scenario, the fraction of draws calling it worse / better.
   std::vector<std::pair<std::string, std::pair<double, double>>> scenarios;
+  /// Per metric, the fraction of draws in which it was called worse /
+  /// better anywhere (pooled or in a scenario): which metrics carry the
+  /// verdict.
+  std::vector<std::pair<std::string, std::pair<double, double>>> metrics;
 };
 
 /// DetectionRate for each of `sizes` (each in [2, the fewest paired worlds

@@ -45,6 +45,13 @@ class ClosedLoop {
   ClosedLoop(const ClosedLoop&) = delete;
   ClosedLoop& operator=(const ClosedLoop&) = delete;
 
+  /// Called on the software's thread right before each Step with that
+  /// frame's record (the true pose and where it is on the trail) and its
+  /// truth: what a stepped client reports beside the measurements
+  /// (SteppedLoop). It cannot change the run.
+  using FrameTap = std::function<void(const report::FrameRecord& frame, const robot::Truth& truth)>;
+  void SetFrameTap(FrameTap tap);
+
   /// Runs until the first failure (run.mode until_failure) or over the
   /// route with restarts. `progress`, when given, is called once per
   /// simulated second (it cannot change the run).

@@ -26,6 +26,22 @@
 
 namespace trail::specs {
 
+/// Free-form settings handed to a plugin (`robot_software.config`): any
+/// YAML map, kept as its JSON text.
+struct PluginConfig {
+  std::string json{"{}"};
+};
+
+/// The user's own robot software in place of the built-in tracker of
+/// `tracker.kind` (`robot_software`), on the same sensor: a shared library
+/// built against the installed trailbed package (trail/robot/plugin.hpp).
+struct RobotSoftwareSpec {
+  /// The library's path, relative to the file that names it (empty: the
+  /// built-in tracker).
+  std::string plugin;
+  PluginConfig config;
+};
+
 struct Scenario {
   /// Name used in reports. A scenario file that does not set it (itself,
   /// not through an include) is named after the file.
@@ -64,6 +80,7 @@ struct Scenario {
   /// The Kinect tracker (`tracker.kinect`).
   tracker::KinectTrackerOptions kinect_tracker;
   tracker::PlannerOptions planner;
+  RobotSoftwareSpec robot_software;
   RunSpec run;
   /// The worlds a suite runs it on (`population`; one by default).
   PopulationSpec population;

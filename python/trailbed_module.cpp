@@ -1,0 +1,175 @@
+// `import trailbed`: the bed's closed loop stepped from Python, one tick of
+// the robot software at a time (trail/loop/stepped_loop.hpp):
+//   sim = trailbed.Sim("scenario.yaml")
+//   obs = sim.reset(seed=1)
+//   obs, info = sim.step((v_mps, omega_radps))
+// Pictures reach Python as numpy arrays over the bed's own buffers, not
+// copies.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "trail/common/validation.hpp"
+#include "trail/loop/stepped_loop.hpp"
+#include "trail/scenario/load.hpp"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace {
+
+namespace fs = std::filesystem;
+using trail::loop::SteppedLoop;
+using trail::loop::SteppedTick;
+
+// A numpy view of a cv::Mat: the array keeps a reference to the Mat's
+// buffer (no pixel is copied); 8-bit pictures as H x W x C uint8, depth as
+// H x W float32.
+py::array ArrayOf(const cv::Mat& image) {
+  if (image.empty()) return py::array_t<std::uint8_t>(std::vector<py::ssize_t>{0, 0});
+  auto* owner = new cv::Mat(image);
+  py::capsule keep(owner, [](void* p) { delete static_cast<cv::Mat*>(p); });
+  const py::ssize_t rows = image.rows, cols = image.cols, channels = image.channels();
+  const py::ssize_t elem = static_cast<py::ssize_t>(image.elemSize1());
+  std::vector<py::ssize_t> shape{rows, cols}, strides{static_cast<py::ssize_t>(image.step[0]), elem * channels};
+  if (channels > 1) {
+    shape.push_back(channels);
+    strides.push_back(elem);
+  }
+  switch (image.depth()) {
+    case CV_8U: return py::array(py::dtype::of<std::uint8_t>(), shape, strides, owner->data, keep);
+    case CV_16U: return py::array(py::dtype::of<std::uint16_t>(), shape, strides, owner->data, keep);
+    case CV_32F: return py::array(py::dtype::of<float>(), shape, strides, owner->data, keep);
+    default: throw std::runtime_error("trailbed: a picture of an unexpected pixel type");
+  }
+}
+
+py::dict Observation(const SteppedTick& t) {
+  const trail::robot::Measurements& m = t.measurements;
+  py::dict obs;
+  obs["t_s"] = m.t_s;
+  obs["odometry"] = py::make_tuple(m.odometry.x_m, m.odometry.y_m, m.odometry.yaw_rad);
+  obs["motion"] = py::make_tuple(m.motion.x, m.motion.y, m.motion.yaw);
+  if (!m.camera.empty()) obs["camera"] = ArrayOf(m.camera);
+  if (!m.fisheye_left.empty()) obs["fisheye_left"] = ArrayOf(m.fisheye_left);
+  if (!m.fisheye_right.empty()) obs["fisheye_right"] = ArrayOf(m.fisheye_right);
+  if (!m.kinects.empty()) {
+    py::list colour, depth;
+    for (const trail::tracker::KinectImage& k : m.kinects) {
+      colour.append(ArrayOf(k.bgr));
+      depth.append(ArrayOf(k.depth));
+    }
+    obs["kinect_colour"] = colour;
+    obs["kinect_depth"] = depth;
+  }
+  py::list scans;
+  for (const auto& scan : m.scans) {
+    if (!scan) {
+      scans.append(py::none());
+      continue;
+    }
+    py::dict s;
+    s["angle_min_rad"] = scan->angle_min_rad;
+    s["angle_increment_rad"] = scan->angle_increment_rad;
+    s["range_max_m"] = scan->range_max_m;
+    s["ranges"] = py::array_t<float>(static_cast<py::ssize_t>(scan->ranges.size()), scan->ranges.data());
+    scans.append(s);
+  }
+  obs["lidar"] = scans;
+  return obs;
+}
+
+py::dict Info(const SteppedTick& t) {
+  py::dict info;
+  const trail::tracker::TrailState& x = t.truth.state;
+  info["trail_state"] = py::dict("w"_a = x.w, "kappa"_a = x.kappa, "dx"_a = x.dx, "theta"_a = x.theta);
+  if (!t.truth.camera_mask.empty()) info["mask"] = ArrayOf(t.truth.camera_mask);
+  info["pose"] = py::make_tuple(t.frame.x_m, t.frame.y_m, t.frame.yaw_rad);
+  info["s_m"] = t.frame.s_m;
+  info["lateral_m"] = t.frame.lateral_m;
+  info["heading_error_rad"] = t.frame.heading_error_rad;
+  info["segment"] = t.frame.segment;
+  info["done"] = false;
+  info["failure_reason"] = py::none();
+  return info;
+}
+
+class Sim {
+ public:
+  explicit Sim(std::string scenario) : path_(std::move(scenario)) {
+    if (!fs::is_regular_file(path_)) throw trail::common::InputError(path_ + ": scenario file not found");
+    trail::scenario::LoadScenario(path_);  // bad input now, not at reset
+  }
+
+  // Starts a run on world `seed` (None: the file's own seed).
+  py::dict Reset(std::optional<std::uint64_t> seed) {
+    py::gil_scoped_release unlocked;
+    loop_.reset();
+    trail::specs::Scenario s;
+    if (seed) {
+      const std::string abs = fs::absolute(path_).lexically_normal().string();
+      s = trail::scenario::ParseScenario("include: \"" + abs + "\"\nseed: " + std::to_string(*seed) +
+                                             "\nworld:\n  seed: " + std::to_string(*seed) + "\n",
+                                         (fs::path(abs).parent_path() / ("reset." + std::to_string(*seed) + ".yaml")).string());
+      s.name = trail::scenario::LoadScenario(path_).name + ".w" + std::to_string(*seed);
+    } else {
+      s = trail::scenario::LoadScenario(path_);
+    }
+    loop_ = std::make_unique<SteppedLoop>(s);
+    last_ = loop_->Next();
+    if (!last_) throw std::runtime_error(path_ + ": the run ended before its first tick");
+    py::gil_scoped_acquire locked;
+    return Observation(*last_);
+  }
+
+  // One tick: the command for the last observation; the next observation
+  // and what is true of it.
+  py::tuple Step(std::pair<double, double> action) {
+    if (!loop_) throw std::runtime_error("trailbed.Sim.step: call reset() first");
+    if (!last_) throw std::runtime_error("trailbed.Sim.step: the run is over (info['done']); call reset()");
+    std::optional<SteppedTick> next;
+    {
+      py::gil_scoped_release unlocked;
+      loop_->Answer({{action.first, action.second}, true, 1.0});
+      next = loop_->Next();
+    }
+    if (!next) {
+      py::dict info = Info(*last_);
+      info["done"] = true;
+      const auto& r = loop_->result();
+      if (r) {
+        info["failure_reason"] = std::string(trail::specs::Name(r->failure_reason));
+        info["autonomous_distance_m"] = r->autonomous_distance_m;
+      }
+      py::dict obs = Observation(*last_);
+      last_.reset();
+      return py::make_tuple(obs, info);
+    }
+    last_ = std::move(next);
+    return py::make_tuple(Observation(*last_), Info(*last_));
+  }
+
+ private:
+  std::string path_;
+  std::unique_ptr<SteppedLoop> loop_;
+  std::optional<SteppedTick> last_;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(trailbed, m) {
+  m.doc() = "trailbed: the closed-loop trail-following test bed, stepped from Python";
+  py::register_exception<trail::common::InputError>(m, "InputError", PyExc_ValueError);
+  py::class_<Sim>(m, "Sim", "A scenario's closed loop, one tick of the robot software per step")
+      .def(py::init<std::string>(), "scenario"_a)
+      .def("reset", &Sim::Reset, "seed"_a = py::none(),
+           "Start a run (on world `seed`, else the file's); returns the first observation")
+      .def("step", &Sim::Step, "action"_a,
+           "(v_mps, omega_radps) for the last observation; returns (observation, info)");
+}
