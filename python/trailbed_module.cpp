@@ -128,6 +128,11 @@ class Sim {
     return Observation(*last_);
   }
 
+  py::dict Current() const {
+    if (!last_) throw std::runtime_error("trailbed.Sim.observation: no tick (call reset(), or the run is over)");
+    return Observation(*last_);
+  }
+
   // One tick: the command for the last observation; the next observation
   // and what is true of it.
   py::tuple Step(std::pair<double, double> action) {
@@ -171,5 +176,6 @@ PYBIND11_MODULE(trailbed, m) {
       .def("reset", &Sim::Reset, "seed"_a = py::none(),
            "Start a run (on world `seed`, else the file's); returns the first observation")
       .def("step", &Sim::Step, "action"_a,
-           "(v_mps, omega_radps) for the last observation; returns (observation, info)");
+           "(v_mps, omega_radps) for the last observation; returns (observation, info)")
+      .def("observation", &Sim::Current, "The last observation again (its pictures as views, not copies)");
 }

@@ -52,6 +52,8 @@ def test_a_run_stepped_from_python_reaches_the_end_at_the_trackers_rate(scenario
     assert camera.shape == (120, 160, 3) and camera.dtype == np.uint8
     assert not camera.flags.owndata, "the picture is a view of the bed's buffer, not a copy"
     assert len(obs["odometry"]) == 3
+    again = sim.observation()
+    assert np.array_equal(again["camera"], camera) and again["t_s"] == obs["t_s"]
     times, _, info = drive(sim, seed=1)
     assert info["done"] and info["failure_reason"] == "end_of_trail", info
     assert info["autonomous_distance_m"] > 25
