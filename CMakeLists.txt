@@ -49,6 +49,7 @@ if(CCACHE_PROGRAM)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
 include(TrailHelpers)
 include(TrailLayers)
 
@@ -102,7 +103,6 @@ trail_check_layer_links()
 # (`find_package(trailbed)`), the header-only interface target
 # trailbed::robot_software: RobotSoftware, its measurement types, the plugin
 # macro.
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 add_library(trail_robot_software INTERFACE)
 target_include_directories(trail_robot_software INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

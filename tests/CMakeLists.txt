@@ -56,6 +56,10 @@ if(TRAIL_PYTHON)
                                       ${PROJECT_SOURCE_DIR}/python/tests)
   set_tests_properties(python_client PROPERTIES LABELS "integration" TIMEOUT 900
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+  add_test(NAME python_tracker_in_the_loop COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                                   ${PROJECT_SOURCE_DIR}/examples/python_tracker)
+  set_tests_properties(python_tracker_in_the_loop PROPERTIES LABELS "integration" TIMEOUT 1200
+                       ENVIRONMENT "TRAILBED=$<TARGET_FILE:trailbed>")
 endif()
 
 # The command line as a user meets it: bad input, exit codes, no output left.

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "trail/common/output.hpp"
+#include "trail/common/validation.hpp"
 #include "trail/common/progress.hpp"
 #include "trail/loop/closed_loop.hpp"
 
@@ -14,7 +15,7 @@ namespace trail::app {
 
 Command AddRun(CLI::App& app) {
   struct Options {
-    std::string scenario, out;
+    std::string scenario, out, robot;
     bool record{false};
   };
   auto o = std::make_shared<Options>();
@@ -22,9 +23,18 @@ Command AddRun(CLI::App& app) {
   cli->add_option("scenario", o->scenario, "Scenario YAML file");
   cli->add_option("--out", o->out, "Output directory (default: trailbed-out/<scenario name>)");
   cli->add_flag("--record", o->record, "Also write DIR/log: the frames, calibration and odometry trailbed replay reads");
+  cli->add_option("--robot", o->robot,
+                  "The robot software instead of the scenario's: python:module:Class (robot_software.python)");
   return {cli, [o] {
             specs::Scenario scenario = ScenarioAt(o->scenario);
             scenario.run.record = scenario.run.record || o->record;
+            if (!o->robot.empty()) {
+              if (o->robot.rfind("python:", 0) != 0)
+                throw common::InputError("--robot " + o->robot + ": must be python:module:Class");
+              scenario.robot_software.plugin.clear();
+              scenario.robot_software.python = o->robot.substr(7);
+              common::Within("robot_software", [&] { scenario.robot_software.Validate(); });
+            }
             const std::string out = OutputDir(o->out, scenario.name);
             std::printf("trailbed: running scenario '%s' (%s)\n", scenario.name.c_str(),
                         o->scenario.empty() ? "embedded default" : o->scenario.c_str());

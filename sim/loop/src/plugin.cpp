@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <stdexcept>
@@ -108,9 +109,29 @@ class PluginSoftware final : public RobotSoftware {
 
 }  // namespace
 
+namespace {
+
+// The Python bridge beside this trailbed: build/python in a build tree,
+// lib/trailbed when installed (TRAILBED_PYTHON_BRIDGE overrides).
+std::string PythonBridge() {
+  if (const char* env = std::getenv("TRAILBED_PYTHON_BRIDGE")) return env;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe").parent_path();
+  const char* name = "libtrailbed_python_bridge.so";
+  for (const std::filesystem::path& p : {exe / ".." / ".." / "python" / name, exe / ".." / "lib" / "trailbed" / name,
+                                         exe / ".." / "lib64" / "trailbed" / name})
+    if (std::filesystem::is_regular_file(p)) return p.lexically_normal().string();
+  throw InputError(std::string("robot_software.python: the bed's Python bridge (") + name +
+                   ") is not beside this trailbed: build it with TRAIL_PYTHON=ON (pybind11), or set "
+                   "TRAILBED_PYTHON_BRIDGE to it");
+}
+
+}  // namespace
+
 std::unique_ptr<RobotSoftware> LoadPlugin(const specs::Scenario& s, const RigCalibration& c) {
-  const std::string& path = s.robot_software.plugin;
-  const std::string key = path + ": robot_software.plugin: ";
+  const bool python = !s.robot_software.python.empty();
+  const std::string path = python ? PythonBridge() : s.robot_software.plugin;
+  const std::string key = python ? "robot_software.python " + s.robot_software.python + " (through " + path + "): "
+                                 : path + ": robot_software.plugin: ";
   // RTLD_LOCAL: two plugins (or a plugin and the bed) never see each
   // other's symbols; RTLD_NOW: a missing symbol is found here, not mid-run.
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
@@ -139,6 +160,7 @@ std::unique_ptr<RobotSoftware> LoadPlugin(const specs::Scenario& s, const RigCal
 
   robot::PluginContext context;
   context.config_json = s.robot_software.config.json;
+  context.entry = s.robot_software.python;
   context.scenario_name = s.name;
   context.scenario_dir = s.files.empty() ? std::string() : std::filesystem::path(s.files.front()).parent_path().string();
   context.rate_hz = s.tracker_rate_hz;

@@ -17,7 +17,7 @@ robot::FrameSource FrameSourceOf(specs::TrackerKind kind) {
 }
 
 std::unique_ptr<robot::RobotSoftware> MakeRobotSoftware(const specs::Scenario& s, const RigCalibration& c) {
-  if (!s.robot_software.plugin.empty()) return LoadPlugin(s, c);
+  if (!s.robot_software.plugin.empty() || !s.robot_software.python.empty()) return LoadPlugin(s, c);
   switch (s.tracker_kind) {
     case specs::TrackerKind::kTriangle:
       if (!c.camera) throw std::invalid_argument("the triangle tracker needs the forward camera's calibration");

@@ -474,6 +474,7 @@ void DescribeScenario(V& top, Scenario& s) {
   top.Section("planner", [&](auto& v) { Describe(v, s.planner); });
   top.Section("robot_software", [&](auto& v) {
     v("plugin", s.robot_software.plugin);
+    v("python", s.robot_software.python);
     v("config", s.robot_software.config);
   });
   top.Section("run", [&](auto& v) { Describe(v, s.run); });

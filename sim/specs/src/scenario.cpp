@@ -19,12 +19,21 @@ bool Divides(double physics_rate_hz, double rate_hz) {
 
 }  // namespace
 
+void RobotSoftwareSpec::Validate() const {
+  Require(plugin.empty() || python.empty(), "plugin", plugin, "must be empty when python is set (one or the other)");
+  const size_t colon = python.find(':');
+  Require(python.empty() || (colon != std::string::npos && colon > 0 && colon + 1 < python.size() &&
+                             python.find(':', colon + 1) == std::string::npos),
+          "python", python, "must be module:Class (e.g. my_tracker:Follower)");
+}
+
 void Scenario::Validate() const {
   Require(common::IsSafeName(name), "name", name, common::kSafeNameRule);
   Within("world", [&] { world.Validate(); });
   Within("light", [&] { light.Validate(); });
   Within("camera", [&] { camera.Validate(); });
   Within("robot", [&] { robot.Validate(); });
+  Within("robot_software", [&] { robot_software.Validate(); });
   Within("proprioception", [&] { proprioception.Validate(); });
   Within("tracker", [&] { tracker.Validate(); });
   Within("tracker.arc", [&] { arc_tracker.Validate(); });

@@ -49,6 +49,9 @@ struct CameraInfo {
 struct PluginContext {
   /// The scenario's robot_software.config as JSON text ("{}" when none).
   std::string config_json{"{}"};
+  /// What the scenario named besides the library: robot_software.python's
+  /// "module:Class" for the Python bridge (empty for a plain plugin).
+  std::string entry;
   /// The scenario's name and the folder of its file (paths in the config
   /// are best read relative to it).
   std::string scenario_name, scenario_dir;

@@ -39,7 +39,13 @@ struct RobotSoftwareSpec {
   /// The library's path, relative to the file that names it (empty: the
   /// built-in tracker).
   std::string plugin;
+  /// Or a Python class, "module:Class" (the module found beside the
+  /// scenario's file or on PYTHONPATH), run through the bed's Python bridge.
+  std::string python;
   PluginConfig config;
+
+  /// Throws common::ValidationError: not both, and python as module:Class.
+  void Validate() const;
 };
 
 struct Scenario {

@@ -1,0 +1,78 @@
+"""The Python colour follower run inside the bed's own loop (`trailbed run`
+with robot_software.python, and --robot python:module:Class): it drives
+short trails on its own, a repeat run is the same bit for bit, and a
+Python exception comes out with its traceback and the scenario named."""
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+
+import pytest
+
+HERE = pathlib.Path(__file__).resolve().parent
+TRAILBED = os.environ.get("TRAILBED", "trailbed")
+
+SHORT = """
+include: {example}
+name: short_follower
+seed: {seed}
+world:
+  sections: [{{type: field, length_m: 60}}]
+  trail: {{length_m: 60}}
+run: {{mode: restarts, max_time_s: 150, overlay_every_s: 0}}
+"""
+
+
+def run(scenario: pathlib.Path, out: pathlib.Path, *extra: str) -> subprocess.CompletedProcess:
+    return subprocess.run([TRAILBED, "run", str(scenario), "--out", str(out), *extra],
+                          capture_output=True, text=True, timeout=600)
+
+
+def short(tmp_path: pathlib.Path, seed: int) -> pathlib.Path:
+    path = tmp_path / f"short{seed}.yaml"
+    path.write_text(SHORT.format(example=HERE / "colour_follower.yaml", seed=seed))
+    shutil.copy(HERE / "colour_follower.py", tmp_path / "colour_follower.py")
+    return path
+
+
+def test_it_drives_most_of_several_short_trails_on_its_own(tmp_path):
+    longest = []
+    for seed in (1, 2, 3, 4):
+        r = run(short(tmp_path, seed), tmp_path / f"out{seed}")
+        assert r.returncode == 0, r.stderr
+        report = json.loads((tmp_path / f"out{seed}" / "report.json").read_text())
+        longest.append(report["longest_segment_m"])
+    assert sum(m >= 35 for m in longest) >= 3, longest
+
+
+def test_a_repeat_run_is_the_same_and_the_command_line_names_the_class(tmp_path):
+    scenario = short(tmp_path, 5)
+    a = run(scenario, tmp_path / "a")
+    b = run(scenario, tmp_path / "b", "--robot", "python:colour_follower:ColourFollower")
+    assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
+    assert (tmp_path / "a" / "trace.csv").read_bytes() == (tmp_path / "b" / "trace.csv").read_bytes()
+
+
+def test_a_python_exception_names_the_scenario_with_its_traceback(tmp_path):
+    (tmp_path / "broken.py").write_text(
+        "class Broken:\n"
+        "    def __init__(self, config, rig):\n"
+        "        self.n = 0\n"
+        "    def step(self, obs):\n"
+        "        self.n += 1\n"
+        "        if self.n > 5:\n"
+        "            raise KeyError('no such cue')\n"
+        "        return (0.5, 0.0)\n")
+    scenario = tmp_path / "broken.yaml"
+    scenario.write_text("name: broken_run\nrobot_software: {python: 'broken:Broken'}\n"
+                        "run: {max_time_s: 30, overlay_every_s: 0}\n")
+    r = run(scenario, tmp_path / "out")
+    assert r.returncode != 0
+    assert "scenario broken_run: broken:Broken.step raised KeyError" in r.stderr, r.stderr
+    assert "no such cue" in r.stderr and "broken.py" in r.stderr, r.stderr
+    assert not (tmp_path / "out").exists()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("robot_software: {python: 'no_colon'}\n")
+    r = run(bad, tmp_path / "out_bad")
+    assert r.returncode == 2 and "robot_software.python" in r.stderr and "module:Class" in r.stderr, r.stderr
