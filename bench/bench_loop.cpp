@@ -1,7 +1,8 @@
 // Whole-loop speed: a whole scenario (world generation, GL set-up, then
 // render + track + plan + physics + metrics until it ends): the default
 // scenario (the triangle tracker's camera, SICK and Hokuyo) and the
-// regression rig (summer_mixed, in restarts mode for a fixed 120 s).
+// regression rig (summer_mixed, in restarts mode for a fixed 120 s), and the
+// default scenario with its tracker loaded as a plugin.
 // Reports the real-time factor = simulated time / wall time, and simulated
 // seconds per core-second (the process's CPU time, every thread's): what a
 // population of runs costs on a machine kept busy.
@@ -52,7 +53,17 @@ void BM_RegressionRig(benchmark::State& state) {
   Run(state, sc);
 }
 
+// The same scenario with the same tracker as a plugin (triangle_plugin.cpp):
+// what the loader and its guarded calls cost.
+void BM_DefaultScenarioThroughAPlugin(benchmark::State& state) {
+  trail::specs::Scenario sc = trail::scenario::DefaultScenario();
+  sc.robot_software.plugin = TRAIL_TRIANGLE_PLUGIN;
+  sc.robot_software.config.json = "{\"seed\": " + std::to_string(sc.tracker.seed) + "}";
+  Run(state, sc);
+}
+
 BENCHMARK(BM_DefaultScenario)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_DefaultScenarioThroughAPlugin)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_RegressionRig)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
