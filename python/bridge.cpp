@@ -70,7 +70,10 @@ class PythonSoftware final : public trail::robot::RobotSoftware {
       const std::string module = entry_.substr(0, colon), name = entry_.substr(colon + 1);
       py::module_ sys = py::module_::import("sys");
       py::list path = sys.attr("path");
-      if (!context.scenario_dir.empty()) path.insert(0, context.scenario_dir);
+      // The scenario's folders first, nearest first (a suite's world file
+      // sits in its output; the module beside the user's file).
+      for (auto d = context.scenario_dirs.rbegin(); d != context.scenario_dirs.rend(); ++d)
+        if (!d->empty()) path.insert(0, *d);
       py::object config = py::module_::import("json").attr("loads")(context.config_json);
       py::dict rig;
       rig["scenario"] = context.scenario_name;

@@ -54,6 +54,18 @@ def test_a_repeat_run_is_the_same_and_the_command_line_names_the_class(tmp_path)
     assert (tmp_path / "a" / "trace.csv").read_bytes() == (tmp_path / "b" / "trace.csv").read_bytes()
 
 
+def test_a_suite_runs_it_on_a_population(tmp_path):
+    # The suite's world files live in its output and include the user's:
+    # the module is found beside the user's file all the same.
+    scenario = short(tmp_path, 6)
+    r = subprocess.run([TRAILBED, "suite", str(scenario), "--worlds", "2", "-j", "2", "--out", str(tmp_path / "suite")],
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode in (0, 3), r.stdout + r.stderr
+    summary = json.loads((tmp_path / "suite" / "summary.json").read_text())
+    runs = summary["populations"][0]["per_world"]
+    assert len(runs) == 2 and all(w["status"] != "error" for w in runs), runs
+
+
 def test_a_python_exception_names_the_scenario_with_its_traceback(tmp_path):
     (tmp_path / "broken.py").write_text(
         "class Broken:\n"

@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
@@ -163,6 +164,11 @@ std::unique_ptr<RobotSoftware> LoadPlugin(const specs::Scenario& s, const RigCal
   context.entry = s.robot_software.python;
   context.scenario_name = s.name;
   context.scenario_dir = s.files.empty() ? std::string() : std::filesystem::path(s.files.front()).parent_path().string();
+  for (const std::string& f : s.files) {
+    const std::string dir = std::filesystem::path(f).parent_path().string();
+    if (std::find(context.scenario_dirs.begin(), context.scenario_dirs.end(), dir) == context.scenario_dirs.end())
+      context.scenario_dirs.push_back(dir);
+  }
   context.rate_hz = s.tracker_rate_hz;
   context.seed = common::StreamSeed(s.seed, "robot_software");
   if (c.camera) context.camera = InfoOf(*c.camera);

@@ -55,6 +55,9 @@ struct PluginContext {
   /// The scenario's name and the folder of its file (paths in the config
   /// are best read relative to it).
   std::string scenario_name, scenario_dir;
+  /// The folders of every file the scenario was read from, itself first,
+  /// then what it includes (a suite's world file includes the user's).
+  std::vector<std::string> scenario_dirs;
   /// The rate (Hz) its Step is called at (tracker.rate_hz).
   double rate_hz{8};
   /// A seed for its random streams (the scenario's, split for it), so that
