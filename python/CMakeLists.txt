@@ -20,4 +20,6 @@ target_compile_definitions(trailbed_python_bridge PRIVATE TRAILBED_LIBPYTHON="${
 target_include_directories(trailbed_python_bridge PRIVATE ${PROJECT_SOURCE_DIR}/robot/include
                            ${PROJECT_SOURCE_DIR}/tracker/include)
 target_link_libraries(trailbed_python_bridge PRIVATE pybind11::embed opencv_core Eigen3::Eigen ${CMAKE_DL_LIBS})
+# Never unloaded: the interpreter it starts outlives any one run.
+target_link_options(trailbed_python_bridge PRIVATE -Wl,-z,nodelete)
 install(TARGETS trailbed_python_bridge LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/trailbed)
