@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
@@ -75,7 +76,7 @@ class PluginSoftware final : public RobotSoftware {
     return Guard("TraceColumns", [&] { return inner_->TraceColumns(); });
   }
   robot::SoftwareOutput Step(const robot::Measurements& m) override {
-    return Guard("Step at t = " + std::to_string(m.t_s) + " s", [&] { return inner_->Step(m); });
+    return Guard("Step", [&] { return inner_->Step(m); }, m.t_s);
   }
   void Reset() override {
     Guard("Reset", [&] {
@@ -91,15 +92,25 @@ class PluginSoftware final : public RobotSoftware {
   }
 
  private:
+  // The call's name (and the frame's time) are put into words only when it
+  // throws: nothing is formatted on the way of a tick.
   template <class F>
-  auto Guard(const std::string& call, F&& f) const -> decltype(f()) {
+  auto Guard(const char* call, F&& f, double t_s = -1) const -> decltype(f()) {
+    auto where = [&] {
+      std::string w = path_ + ": the robot software plugin threw in " + call;
+      if (t_s >= 0) {
+        char at[48];
+        std::snprintf(at, sizeof at, " at t = %.3f s", t_s);
+        w += at;
+      }
+      return w;
+    };
     try {
       return f();
     } catch (const std::exception& e) {
-      throw std::runtime_error(path_ + ": the robot software plugin threw in " + call + ": " + e.what());
+      throw std::runtime_error(where() + ": " + e.what());
     } catch (...) {
-      throw std::runtime_error(path_ + ": the robot software plugin threw in " + call +
-                               " (not a std::exception)");
+      throw std::runtime_error(where() + " (not a std::exception)");
     }
   }
   std::shared_ptr<void> library_;
