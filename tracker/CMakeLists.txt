@@ -3,6 +3,7 @@
 add_library(trail_tracker
   src/appearance.cpp
   src/arc_tracker.cpp
+  src/calibration_file.cpp
   src/fisheye_model.cpp
   src/kinect_normals.cpp
   src/kinect_tracker.cpp
@@ -23,4 +24,4 @@ target_link_libraries(trail_tracker PUBLIC trail::common opencv_core opencv_imgp
 # estimator needs OpenMP.
 target_include_directories(trail_tracker SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(trail_tracker PRIVATE ${PCL_DEFINITIONS})
-target_link_libraries(trail_tracker PRIVATE ${PCL_LIBRARIES} OpenMP::OpenMP_CXX yaml-cpp)
+target_link_libraries(trail_tracker PRIVATE ${PCL_LIBRARIES} OpenMP::OpenMP_CXX yaml-cpp nlohmann_json::nlohmann_json)

@@ -5,10 +5,9 @@
 #include <filesystem>
 #include <numbers>
 #include <opencv2/core.hpp>
-#include <opencv2/core/eigen.hpp>
 #include <stdexcept>
 
-#include "opencv_matrix.hpp"
+#include "calibration_file.hpp"
 #include "trail/common/validation.hpp"
 
 namespace trail::tracker {
@@ -20,56 +19,14 @@ double Horner(const std::vector<double>& c, double x) {
   return y;
 }
 
-cv::Mat Matrix(const cv::FileNode& node, const std::string& path, const std::string& key, int n) {
-  cv::Mat m;
-  if (!node.empty() && detail::MatrixOfSize(node, n)) {
-    try {
-      node >> m;
-    } catch (const cv::Exception&) {
-      m.release();
-    }
-  }
-  if (m.empty() || static_cast<int>(m.total()) != n)
-    throw common::InputError(path + ": key '" + key + "' must be an opencv-matrix of " + std::to_string(n) + " numbers");
-  m.convertTo(m, CV_64F);
-  return m;
-}
-
-std::vector<double> List(const cv::FileNode& node, const std::string& path, const std::string& key) {
-  std::vector<double> v;
-  if (node.isSeq())
-    for (const auto& item : node)
-      if (item.isReal() || item.isInt()) v.push_back(static_cast<double>(item));
-  if (v.empty() || v.size() != node.size())
-    throw common::InputError(path + ": key '" + key + "' must be a list of numbers");
-  return v;
-}
-
-double Number(const cv::FileNode& node, const std::string& path, const std::string& key) {
-  if (!(node.isReal() || node.isInt())) throw common::InputError(path + ": key '" + key + "' must be a number");
-  return static_cast<double>(node);
-}
-
 }  // namespace
 
 FisheyeModel FisheyeModel::Load(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw common::InputError(path + ": calibration file not found");
-  detail::RequireCalibrationText(path);
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& ex) {
-    throw common::InputError(path + ": not a readable calibration file (" + ex.err + ")");
-  } catch (const std::exception& ex) {
-    // OpenCV's parser also throws the standard library's errors (a crafted
-    // length: std::length_error).
-    throw common::InputError(path + ": not a readable calibration file (" + ex.what() + ")");
-  }
-  if (!fs.isOpened()) throw common::InputError(path + ": not a readable calibration file");
-  // OpenCV asserts (cv::Exception) on a key looked up in what is not a map.
-  if (!fs.root().isMap()) throw common::InputError(path + ": a calibration file must be a map of keys to values");
+  const detail::CalibrationFile file(path);
+  const nlohmann::json& root = file.root();
+  auto at = [&root](const char* key) -> const nlohmann::json& { return detail::CalibrationFile::At(root, key); };
   FisheyeModel m;
-  const std::string model = fs["model"].isString() ? static_cast<std::string>(fs["model"]) : "";
+  const std::string model = detail::CalibrationFile::Text(at("model"));
   if (model == "scaramuzza") {
     m.kind = Kind::kScaramuzza;
   } else if (model == "equidistant" || model == "equisolid" || model == "kannala_brandt") {
@@ -77,38 +34,35 @@ FisheyeModel FisheyeModel::Load(const std::string& path) {
   } else {
     throw common::InputError(path + ": key 'model' must be one of: equidistant, equisolid, kannala_brandt, scaramuzza");
   }
-  const cv::FileNode w = fs["image_width"], h = fs["image_height"];
-  if (!w.isInt() || !h.isInt() || static_cast<int>(w) <= 0 || static_cast<int>(h) <= 0)
-    throw common::InputError(path + ": keys 'image_width' and 'image_height' must be positive integers");
-  m.width = static_cast<int>(w);
-  m.height = static_cast<int>(h);
-  m.fov_deg = Number(fs["fov_deg"], path, "fov_deg");
+  m.width = file.PositiveInt(at("image_width"), "image_width");
+  m.height = file.PositiveInt(at("image_height"), "image_height");
+  m.fov_deg = file.Number(at("fov_deg"), "fov_deg");
   if (!(m.fov_deg > 0 && m.fov_deg <= 360)) throw common::InputError(path + ": key 'fov_deg' must be in (0, 360]");
   if (m.kind == Kind::kKannalaBrandt) {
-    const cv::Mat K = Matrix(fs["camera_matrix"], path, "camera_matrix", 9);
-    m.fx = K.at<double>(0);
-    m.fy = K.at<double>(4);
-    m.cx = K.at<double>(2);
-    m.cy = K.at<double>(5);
+    const std::vector<double> K = file.Matrix(at("camera_matrix"), "camera_matrix", 3, 3);
+    m.fx = K[0];
+    m.fy = K[4];
+    m.cx = K[2];
+    m.cy = K[5];
     if (!(m.fx > 0 && m.fy > 0)) throw common::InputError(path + ": key 'camera_matrix' must have positive focal lengths");
-    const cv::Mat D = Matrix(fs["distortion_coefficients"], path, "distortion_coefficients", 4);
-    for (int i = 0; i < 4; ++i) m.k[i] = D.at<double>(i);
+    const std::vector<double> D = file.Matrix(at("distortion_coefficients"), "distortion_coefficients", 4, 1);
+    for (int i = 0; i < 4; ++i) m.k[i] = D[static_cast<size_t>(i)];
   } else {
-    const cv::FileNode s = fs["scaramuzza"];
-    if (!s.isMap()) throw common::InputError(path + ": key 'scaramuzza' must be a map (pol, invpol, xc, yc, c, d, e)");
-    m.pol = List(s["pol"], path, "scaramuzza.pol");
-    m.invpol = List(s["invpol"], path, "scaramuzza.invpol");
-    m.xc = Number(s["xc"], path, "scaramuzza.xc");
-    m.yc = Number(s["yc"], path, "scaramuzza.yc");
-    m.c = Number(s["c"], path, "scaramuzza.c");
-    m.d = Number(s["d"], path, "scaramuzza.d");
-    m.e = Number(s["e"], path, "scaramuzza.e");
+    const nlohmann::json& s = at("scaramuzza");
+    if (!s.is_object()) throw common::InputError(path + ": key 'scaramuzza' must be a map (pol, invpol, xc, yc, c, d, e)");
+    auto in = [&s](const char* key) -> const nlohmann::json& { return detail::CalibrationFile::At(s, key); };
+    m.pol = file.List(in("pol"), "scaramuzza.pol");
+    m.invpol = file.List(in("invpol"), "scaramuzza.invpol");
+    m.xc = file.Number(in("xc"), "scaramuzza.xc");
+    m.yc = file.Number(in("yc"), "scaramuzza.yc");
+    m.c = file.Number(in("c"), "scaramuzza.c");
+    m.d = file.Number(in("d"), "scaramuzza.d");
+    m.e = file.Number(in("e"), "scaramuzza.e");
     if (std::abs(m.c - m.d * m.e) < 1e-9) throw common::InputError(path + ": key 'scaramuzza': the affine c - d e is 0");
   }
-  const cv::Mat T = Matrix(fs["T_vehicle_camera"], path, "T_vehicle_camera", 16);
-  Eigen::Matrix4d X;
-  cv::cv2eigen(T.reshape(1, 4), X);
-  m.X_VC.matrix() = X;
+  const std::vector<double> T = file.Matrix(at("T_vehicle_camera"), "T_vehicle_camera", 4, 4);
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m.X_VC.matrix()(r, c) = T[static_cast<size_t>(4 * r + c)];
   return m;
 }
 

@@ -5,69 +5,29 @@
 #include <opencv2/calib3d.hpp>
 #include <stdexcept>
 
-#include "opencv_matrix.hpp"
+#include "calibration_file.hpp"
 #include "trail/common/validation.hpp"
 
 namespace trail::tracker {
-namespace {
-
-cv::Mat ReadMatrix(const cv::FileStorage& fs, const std::string& path, const char* key,
-                   int rows, int cols) {
-  const cv::FileNode node = fs[key];
-  if (node.empty())
-    throw common::InputError(path + ": missing key '" + key + "' (a " + std::to_string(rows) +
-                             "x" + std::to_string(cols) + " opencv-matrix)");
-  cv::Mat m;
-  if (detail::MatrixOfSize(node, rows * cols)) try {
-      node >> m;
-    } catch (const cv::Exception&) {
-      m.release();
-    }
-  if (m.empty() || m.total() != static_cast<size_t>(rows * cols))
-    throw common::InputError(path + ": key '" + key + "' must be a " + std::to_string(rows) +
-                             "x" + std::to_string(cols) + " opencv-matrix");
-  m.convertTo(m, CV_64F);
-  return m.reshape(1, rows);
-}
-
-}  // namespace
-
 PinholeCamera PinholeCamera::Load(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path))
-    throw common::InputError(path + ": calibration file not found");
-  detail::RequireCalibrationText(path);
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    throw common::InputError(path + ": not a readable calibration file (" + e.err + ")");
-  } catch (const std::exception& e) {
-    // OpenCV's parser also throws the standard library's errors (a crafted
-    // length: std::length_error).
-    throw common::InputError(path + ": not a readable calibration file (" + e.what() + ")");
-  }
-  if (!fs.isOpened()) throw common::InputError(path + ": not a readable calibration file");
-  // OpenCV asserts (cv::Exception) on a key looked up in what is not a map.
-  if (!fs.root().isMap()) throw common::InputError(path + ": a calibration file must be a map of keys to values");
+  const detail::CalibrationFile file(path);
+  auto at = [&file](const char* key) -> const nlohmann::json& { return detail::CalibrationFile::At(file.root(), key); };
   PinholeCamera cam;
-  const cv::FileNode w = fs["image_width"], h = fs["image_height"];
-  if (!w.isInt() || !h.isInt() || static_cast<int>(w) <= 0 || static_cast<int>(h) <= 0)
-    throw common::InputError(path + ": keys 'image_width' and 'image_height' must be positive integers");
-  cam.width = static_cast<int>(w);
-  cam.height = static_cast<int>(h);
-  const cv::Mat k = ReadMatrix(fs, path, "camera_matrix", 3, 3);
-  cam.fx = k.at<double>(0, 0);
-  cam.fy = k.at<double>(1, 1);
-  cam.cx = k.at<double>(0, 2);
-  cam.cy = k.at<double>(1, 2);
+  cam.width = file.PositiveInt(at("image_width"), "image_width");
+  cam.height = file.PositiveInt(at("image_height"), "image_height");
+  const std::vector<double> k = file.Matrix(at("camera_matrix"), "camera_matrix", 3, 3);
+  cam.fx = k[0];
+  cam.fy = k[4];
+  cam.cx = k[2];
+  cam.cy = k[5];
   if (!(cam.fx > 0 && cam.fy > 0))
     throw common::InputError(path + ": key 'camera_matrix' must have positive focal lengths");
-  const cv::Mat d = ReadMatrix(fs, path, "distortion_coefficients", 5, 1);
-  for (int i = 0; i < 5; ++i) cam.distortion[i] = d.at<double>(i);
-  const cv::Mat t = ReadMatrix(fs, path, "T_vehicle_camera", 4, 4);
+  const std::vector<double> d = file.Matrix(at("distortion_coefficients"), "distortion_coefficients", 5, 1);
+  for (int i = 0; i < 5; ++i) cam.distortion[i] = d[static_cast<size_t>(i)];
+  const std::vector<double> t = file.Matrix(at("T_vehicle_camera"), "T_vehicle_camera", 4, 4);
   Eigen::Matrix4d m;
   for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) m(r, c) = t.at<double>(r, c);
+    for (int c = 0; c < 4; ++c) m(r, c) = t[static_cast<size_t>(4 * r + c)];
   const Eigen::Matrix3d rot = m.topLeftCorner<3, 3>();
   if (!(rot.transpose() * rot).isApprox(Eigen::Matrix3d::Identity(), 1e-6) ||
       std::abs(rot.determinant() - 1.0) > 1e-6)
