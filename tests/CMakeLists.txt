@@ -25,6 +25,7 @@ trail_add_test(test_report SOURCES sim/report/test_world_map.cpp sim/report/test
 trail_add_test(test_batch SOURCES sim/batch/test_tune.cpp sim/batch/test_population.cpp LIBS trail::batch)
 
 trail_add_test(test_realism SOURCES sim/loop/test_realism.cpp LIBS trail::loop opencv_imgcodecs nlohmann_json::nlohmann_json)
+trail_add_test(test_dataset SOURCES sim/loop/test_dataset.cpp LIBS trail::loop trail::scenario opencv_imgcodecs nlohmann_json::nlohmann_json)
 
 # The closed loop: long (tens of seconds), labelled so a short set can skip it.
 trail_add_test(test_loop SOURCES integration/test_loop.cpp LIBS trail::loop trail::scenario nlohmann_json::nlohmann_json
@@ -76,6 +77,12 @@ add_test(NAME determinism_across_threads
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/determinism -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/determinism_across_threads.cmake)
 set_tests_properties(determinism_across_threads PROPERTIES LABELS "integration;scenario" TIMEOUT 600)
+
+# `trailbed dataset` and `trailbed merge` at the command line: -j, resume, shards.
+add_test(NAME dataset_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/dataset_cli.sh $<TARGET_FILE:trailbed> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/dataset_cli)
+set_tests_properties(dataset_cli PROPERTIES LABELS "integration" TIMEOUT 300)
 
 # The committed meshes load, and the generator still writes them exactly.
 trail_add_test(test_assets SOURCES assets/test_meshes.cpp LIBS trail::render trail::worlds)

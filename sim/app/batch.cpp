@@ -18,6 +18,7 @@
 #include "trail/common/json_text.hpp"
 #include "trail/common/output.hpp"
 #include "trail/common/progress.hpp"
+#include "trail/loop/dataset.hpp"
 
 namespace trail::app {
 namespace fs = std::filesystem;
@@ -302,10 +303,16 @@ std::vector<Command> AddBatch(CLI::App& app) {
       std::string out;
     };
     auto o = std::make_shared<Options>();
-    CLI::App* cli = app.add_subcommand("merge", "Combine the output folders of a suite's (or a sweep's) shards");
+    CLI::App* cli = app.add_subcommand("merge", "Combine the output folders of a suite's, a sweep's or a data set's shards");
     cli->add_option("folders", o->dirs, "Shard output folders")->required();
     cli->add_option("--out", o->out, "Merged output folder")->required();
     commands.push_back({cli, [o] {
+                          if (!o->dirs.empty() && loop::IsDatasetFolder(o->dirs.front())) {
+                            const loop::DatasetSummary s = loop::MergeDatasets(o->dirs, o->out);
+                            std::printf("%d worlds, %ld frames; index: %s\n", s.worlds, s.frames,
+                                        (fs::path(o->out) / "index.csv").string().c_str());
+                            return 0;
+                          }
                           bool sweep = false;
                           const auto cases = batch::MergeShards(o->dirs, o->out, &sweep);
                           if (sweep) std::printf("sweep report: %s\n", (fs::path(o->out) / "sweep.html").string().c_str());

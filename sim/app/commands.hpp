@@ -32,6 +32,7 @@ Command AddRender(CLI::App& app);
 Command AddFindTrail(CLI::App& app);
 Command AddEvalImages(CLI::App& app);
 Command AddRealism(CLI::App& app);
+Command AddDataset(CLI::App& app);
 Command AddEval(CLI::App& app);
 Command AddCheck(CLI::App& app);
 Command AddReference(CLI::App& app);

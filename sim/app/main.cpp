@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   using namespace trail::app;
   std::vector<Command> commands{AddRun(app),       AddReplay(app),     AddWorld(app),   AddView(app),
                                 AddRender(app),    AddFindTrail(app),  AddEvalImages(app), AddRealism(app),
-                                AddEval(app),      AddCheck(app),      AddReference(app)};
+                                AddDataset(app),   AddEval(app),      AddCheck(app),      AddReference(app)};
   for (Command& c : AddBatch(app)) commands.push_back(c);
   try {
     app.parse(argc, argv);

@@ -6,7 +6,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${default_yaml}"
 file(READ "${default_yaml}" TRAIL_DEFAULT_YAML)
 configure_file(src/default_scenario.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp" @ONLY)
 
-add_library(trail_scenario src/load.cpp src/reference.cpp src/yaml_document.cpp "${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp")
+add_library(trail_scenario src/load.cpp src/overrides.cpp src/reference.cpp src/yaml_document.cpp "${CMAKE_CURRENT_BINARY_DIR}/default_scenario.cpp")
 add_library(trail::scenario ALIAS trail_scenario)
 trail_target_defaults(trail_scenario)
 target_include_directories(trail_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

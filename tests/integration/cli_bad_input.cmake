@@ -56,8 +56,21 @@ expect_failure(realism_both_sides "give either scenario files or --frames DIR"
 expect_failure(realism_width "--width = 10" ${TRAILBED} realism --real "${WORK_DIR}/not_labelled"
                --frames "${WORK_DIR}/not_labelled" --width 10 --out "${WORK_DIR}/out_realism")
 
+# dataset: a bad size, format, shard or vary key, a scenario that is not there.
+expect_failure(dataset_size "--size '640by480' must be WxH" ${TRAILBED} dataset "${WORK_DIR}/one_kinect.yaml"
+               --frames 4 --size 640by480 --out "${WORK_DIR}/out_dataset")
+expect_failure(dataset_format "--format = 'tiff' is invalid: must be one of: jpg, png" ${TRAILBED} dataset
+               "${WORK_DIR}/one_kinect.yaml" --frames 4 --format tiff --out "${WORK_DIR}/out_dataset")
+expect_failure(dataset_shard "--shard" ${TRAILBED} dataset "${WORK_DIR}/one_kinect.yaml" --frames 4 --shard 3/2
+               --out "${WORK_DIR}/out_dataset")
+expect_failure(dataset_missing "nope.yaml: scenario file not found" ${TRAILBED} dataset "${WORK_DIR}/nope.yaml"
+               --frames 4 --out "${WORK_DIR}/out_dataset")
+file(WRITE "${WORK_DIR}/vary_typo.yaml" "vary:\n  - {key: light.sun_elevation, range: [10, 40]}\n")
+expect_failure(dataset_vary_key "unknown key 'light.sun_elevation'" ${TRAILBED} dataset "${WORK_DIR}/one_kinect.yaml"
+               --frames 4 --vary "${WORK_DIR}/vary_typo.yaml" --out "${WORK_DIR}/out_dataset")
+
 foreach(d out_replay out_unknown out_type out_negative out_broken out_missing out_eval out_eval_kinect out_arc
-          out_realism)
+          out_realism out_dataset)
   if(EXISTS "${WORK_DIR}/${d}")
     message(FATAL_ERROR "bad input left output behind: ${WORK_DIR}/${d}")
   endif()

@@ -11,24 +11,14 @@
 #include <vector>
 
 #include "trail/batch/suite.hpp"
+#include "trail/scenario/overrides.hpp"
 #include "trail/specs/metrics.hpp"
 
 namespace trail::batch {
 
-/// One varied key: a list of values (numbers or names), or a numeric range
-/// sampled in `steps` even steps (grid) or uniformly (random design).
-struct SweepParameter {
-  /// Dotted scenario key, e.g. light.sun_elevation_deg, or a list item's,
-  /// e.g. lidars[1].max_range_m.
-  std::string key;
-  /// The values as YAML scalars (grid; or the range's steps).
-  std::vector<std::string> values;
-  bool has_range{false};
-  double lo{0}, hi{0};
-  int steps{5};
-  /// Every value a number (the plot's x axis is numeric).
-  bool numeric{true};
-};
+/// One varied key (scenario/overrides.hpp).
+using SweepParameter = scenario::VariedKey;
+using scenario::WriteOverrideScenario;
 
 /// A sweep file (strict YAML: unknown keys and bad values are errors naming
 /// the file, the line and the key).
@@ -72,17 +62,6 @@ std::vector<SweepRun> PlanSweep(const SweepSpec& spec);
 /// Every file is loaded, so that a bad key fails before anything runs.
 std::vector<std::string> WriteSweepScenarios(const SweepSpec& spec, const std::vector<SweepRun>& plan,
                                              const std::string& dir);
-
-/// Writes <dir>/<name>.yaml: an include of `base` with `overrides` (YAML
-/// text of a map, may be empty), each (dotted key, scalar) of `keys` (a
-/// key `list[i].rest` copies the base's list and changes item i), the
-/// name and (when given) the seed — then also one world, that seed's
-/// (`population`); loads it, so that a bad key is an error
-/// (ScenarioError naming `origin`) before anything runs. Returns its path.
-std::string WriteOverrideScenario(const std::string& base, const std::string& dir, const std::string& name,
-                                  std::optional<std::uint64_t> seed,
-                                  const std::vector<std::pair<std::string, std::string>>& keys,
-                                  const std::string& overrides, const std::string& origin, const std::string& comment);
 
 /// Runs the sweep: scenarios into <out>/scenarios, runs (a suite) into
 /// <out>, then sweep.json, sweep.html and one plot per parameter
