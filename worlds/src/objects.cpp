@@ -815,8 +815,11 @@ double World::LightTransmittance(const Eigen::Vector3d& p, const Eigen::Vector3d
   // the bridge, props); rocks darken both answers.
   bool mapped_hit = false;
   const auto builtin = BuiltinAssets();
-  // Each occluder once: a small list of those already taken.
-  std::vector<int> seen_solids, seen_foliage;
+  // Each occluder once: a small list of those already taken (the thread's
+  // own, kept between calls: a renderer asks this for every vertex it builds).
+  thread_local std::vector<int> seen_solids, seen_foliage;
+  seen_solids.clear();
+  seen_foliage.clear();
   for (int k = 0; k <= steps; ++k) {
     const Eigen::Vector2d q = p.head<2>() + d * (reach * k / steps);
     const int i = static_cast<int>(std::floor((q.x() - solid_origin_.x()) / kSolidCell));
