@@ -66,6 +66,35 @@ def test_a_suite_runs_it_on_a_population(tmp_path):
     assert len(runs) == 2 and all(w["status"] != "error" for w in runs), runs
 
 
+def test_a_sweep_and_a_tuning_vary_its_own_config(tmp_path):
+    # The Python class's config keys are scenario keys like any other: a
+    # sweep varies one, a tuning searches one; every run is a `trailbed run`.
+    scenario = short(tmp_path, 7)
+    sweep = tmp_path / "lookahead.yaml"
+    sweep.write_text(f"name: lookahead\nscenario: {scenario}\nmetric: longest_segment_m\nseeds: [7]\n"
+                     "parameters:\n  - {key: robot_software.config.lookahead_m, values: [2.0, 3.5]}\n")
+    r = subprocess.run([TRAILBED, "sweep", str(sweep), "-j", "2", "--out", str(tmp_path / "sweep")],
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode in (0, 3), r.stdout + r.stderr
+    result = json.loads((tmp_path / "sweep" / "sweep.json").read_text())
+    points = result["points"]
+    assert [p["values"] for p in points] == [["2.0"], ["3.5"]], points
+    assert all("mean" in p for p in points), points
+    # The two looks ahead are different runs of the Python class.
+    traces = sorted((tmp_path / "sweep").glob("lookahead_*/trace.csv"))
+    assert len(traces) == 2 and traces[0].read_bytes() != traces[1].read_bytes()
+    tuning = tmp_path / "speed.yaml"
+    tuning.write_text(f"scenarios: [{scenario}]\nseeds: [7]\nobjective: longest_segment_m\nalgorithm: bobyqa\n"
+                      "max_evaluations: 3\nparameters:\n"
+                      "  - {key: robot_software.config.speed_mps, start: 0.75, min: 0.5, max: 1.0}\n")
+    r = subprocess.run([TRAILBED, "tune", str(tuning), "-j", "2", "--out", str(tmp_path / "tune")],
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stdout + r.stderr
+    tuned = json.loads((tmp_path / "tune" / "tune.json").read_text())
+    assert 1 <= tuned["evaluations"] <= 3 and len(tuned["history"]) == tuned["evaluations"], tuned
+    assert "robot_software.config.speed_mps" in json.dumps(tuned["best"]), tuned["best"]
+
+
 def test_a_python_exception_names_the_scenario_with_its_traceback(tmp_path):
     (tmp_path / "broken.py").write_text(
         "class Broken:\n"
