@@ -9,6 +9,8 @@
 seed: 101
 world:
   season: winter
+  # Late-winter beech and birch crowns, mostly bare: the sky shows through.
+  appearance: {crown_openness: 0.6}
   sections:
     - {type: field, length_m: 60}
     - {type: mixed, length_m: 60}

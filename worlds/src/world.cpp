@@ -524,6 +524,8 @@ void WorldSpec::Validate() const {
   Require(In(appearance.texture_contrast, 0, 1), "appearance.texture_contrast",
           appearance.texture_contrast, "in [0, 1]");
   Require(In(appearance.tread_contrast, 0, 1), "appearance.tread_contrast", appearance.tread_contrast, "in [0, 1]");
+  Require(In(appearance.crown_openness, 0, 0.95), "appearance.crown_openness", appearance.crown_openness,
+          "in [0, 0.95]");
   Require(In(appearance.section_blend_m, 0, 100), "appearance.section_blend_m",
           appearance.section_blend_m, "in [0, 100]");
   Require(In(trail.trough_depth_m, 0, 0.5), "trail.trough_depth_m", trail.trough_depth_m, "in [0, 0.5]");

@@ -49,9 +49,17 @@ out vec4 v_grain;  // position (scaled to the grain's cycles) and mip level
 // the triangles where the choice changes, and striped them).
 flat out float v_grain_plane;
 #endif
+#ifdef CROWN_GAPS
+out vec3 v_crown;  // position in the gaps' cycles
+flat out float v_crown_on;  // 1 on a broadleaf crown
+#endif
 @TO_SRGB@
 @HEADLIGHT@
 void main() {
+#ifdef CROWN_GAPS
+  v_crown = a_pos * 1.2;
+  v_crown_on = int(a_albedo_role.a * 255.0 + 0.5) == 1 ? 1.0 : 0.0;
+#endif
   vec3 n = normalize(a_normal.xyz);
   vec3 albedo = a_albedo_role.rgb * a_albedo_role.rgb;
   float dist = length(a_pos - u_eye);
@@ -95,8 +103,39 @@ flat in float v_grain_plane;  // its plane and amplitude
 uniform sampler2DRect u_noise_atlas;  // the grain's mip levels (MakeNoiseAtlas)
 @GRAIN@
 #endif
+#ifdef CROWN_GAPS
+// Gaps in broadleaf crowns: two octaves of value noise over the position
+// (1.2 and 3.2 cycles per metre: clumps and holes of 0.3-1 m), an integer
+// hash per lattice point (exact on every machine), holes where it is below
+// the openness.
+in vec3 v_crown;
+flat in float v_crown_on;
+uniform float u_crown_openness;
+float crown_hash(ivec3 c) {
+  uint h = uint(c.x) * 0x8da6b343u ^ uint(c.y) * 0xd8163841u ^ uint(c.z) * 0xcb1ab31fu;
+  h ^= h >> 13;
+  h *= 0x5bd1e995u;
+  h ^= h >> 15;
+  return float(h >> 8) * (1.0 / 16777216.0);
+}
+float crown_value(vec3 p) {
+  vec3 i = floor(p), f = p - i;
+  f = f * f * (3.0 - 2.0 * f);
+  ivec3 c = ivec3(i);
+  float x00 = mix(crown_hash(c), crown_hash(c + ivec3(1, 0, 0)), f.x);
+  float x10 = mix(crown_hash(c + ivec3(0, 1, 0)), crown_hash(c + ivec3(1, 1, 0)), f.x);
+  float x01 = mix(crown_hash(c + ivec3(0, 0, 1)), crown_hash(c + ivec3(1, 0, 1)), f.x);
+  float x11 = mix(crown_hash(c + ivec3(0, 1, 1)), crown_hash(c + ivec3(1, 1, 1)), f.x);
+  return mix(mix(x00, x10, f.y), mix(x01, x11, f.y), f.z);
+}
+#endif
 layout(location = 0) out vec4 o_color;
 void main() {
+#ifdef CROWN_GAPS
+  if (v_crown_on > 0.5 &&
+      0.62 * crown_value(v_crown) + 0.38 * crown_value(v_crown * 2.67 + vec3(17.0, 5.0, 11.0)) < u_crown_openness)
+    discard;
+#endif
 #ifdef GRAIN_PER_VERTEX
   o_color = v_color;
 #else
@@ -107,6 +146,52 @@ void main() {
 #endif
 }
 )";
+
+// The crown gaps' noise of kMeshFs on the CPU, to turn an openness (a
+// share of the crown) into the noise's threshold: its quantile over a
+// lattice of 96^3 points (the noise's distribution is not uniform).
+float CrownHash(int x, int y, int z) {
+  std::uint32_t h = static_cast<std::uint32_t>(x) * 0x8da6b343u ^ static_cast<std::uint32_t>(y) * 0xd8163841u ^
+                    static_cast<std::uint32_t>(z) * 0xcb1ab31fu;
+  h ^= h >> 13;
+  h *= 0x5bd1e995u;
+  h ^= h >> 15;
+  return static_cast<float>(h >> 8) * (1.0f / 16777216.0f);
+}
+
+float CrownValue(float px, float py, float pz) {
+  const float ix = std::floor(px), iy = std::floor(py), iz = std::floor(pz);
+  auto fade = [](float f) { return f * f * (3.0f - 2.0f * f); };
+  const float fx = fade(px - ix), fy = fade(py - iy), fz = fade(pz - iz);
+  const int x = static_cast<int>(ix), y = static_cast<int>(iy), z = static_cast<int>(iz);
+  auto mix = [](float a, float b, float t) { return a + (b - a) * t; };
+  const float x00 = mix(CrownHash(x, y, z), CrownHash(x + 1, y, z), fx);
+  const float x10 = mix(CrownHash(x, y + 1, z), CrownHash(x + 1, y + 1, z), fx);
+  const float x01 = mix(CrownHash(x, y, z + 1), CrownHash(x + 1, y, z + 1), fx);
+  const float x11 = mix(CrownHash(x, y + 1, z + 1), CrownHash(x + 1, y + 1, z + 1), fx);
+  return mix(mix(x00, x10, fy), mix(x01, x11, fy), fz);
+}
+
+float CrownThreshold(float openness) {
+  static const std::vector<float> sorted = [] {
+    std::vector<float> v;
+    constexpr int n = 96;
+    v.reserve(static_cast<size_t>(n) * n * n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k) {
+          // Off the lattice (0.37 cycles a step): every phase of the noise.
+          const float x = 0.37f * static_cast<float>(i) + 0.11f, y = 0.37f * static_cast<float>(j) + 0.23f,
+                      z = 0.37f * static_cast<float>(k) + 0.05f;
+          v.push_back(0.62f * CrownValue(x, y, z) + 0.38f * CrownValue(x * 2.67f + 17.0f, y * 2.67f + 5.0f, z * 2.67f + 11.0f));
+        }
+    std::sort(v.begin(), v.end());
+    return v;
+  }();
+  if (openness <= 0) return -1.0f;
+  const size_t at = std::min(sorted.size() - 1, static_cast<size_t>(openness * static_cast<float>(sorted.size())));
+  return sorted[at];
+}
 
 constexpr int kLods = 4;  // three of each mesh, and for trees a merged far canopy
 constexpr float kBlockCell = 4.0f;        // m
@@ -203,7 +288,8 @@ MeshLayer::MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir,
   for (int v = 0; v < 8; ++v)
     programs_[v] = gl::Link(kMeshVs, kMeshFs,
                             (std::string(gl::ShadowDefines(v)) + (v & 4 ? "#define GRAIN_PER_VERTEX\n" : "") +
-                             (day.headlights ? "#define HEADLIGHTS\n" : ""))
+                             (day.headlights ? "#define HEADLIGHTS\n" : "") +
+                             (day.crown_openness > 0 ? "#define CROWN_GAPS\n" : ""))
                                 .c_str());
   const auto& names = world.asset_names();
   const auto builtin = worlds::BuiltinAssets();
@@ -724,6 +810,7 @@ long MeshLayer::Draw(const Eigen::Matrix4f& view_proj, const MeshLighting& light
     glUniform1f(glGetUniformLocation(program, "u_haze_dist"), light.haze_distance_m);
     glUniform1f(glGetUniformLocation(program, "u_texels_per_pixel_at_1m"), light.texels_per_pixel_at_1m);
     glUniform2fv(glGetUniformLocation(program, "u_ir"), 1, light.ir_weights.data());
+    glUniform1f(glGetUniformLocation(program, "u_crown_openness"), CrownThreshold(daylight_.crown_openness));
     glUniformMatrix4fv(glGetUniformLocation(program, "u_shadow_vp"), 1, GL_FALSE, light.shadow_vp.data());
     glUniform1i(glGetUniformLocation(program, "u_shadow"), 2);
     glUniformMatrix4fv(glGetUniformLocation(program, "u_robot_shadow_vp"), 1, GL_FALSE, light.robot_shadow_vp.data());

@@ -65,6 +65,9 @@ struct MeshDaylight {
   /// The robot's headlights can be on in this run (else the shaders leave
   /// them out: llvmpipe evaluates both sides of a branch per vertex).
   bool headlights{false};
+  /// Broadleaf crowns' openness (worlds::AppearanceSpec::crown_openness);
+  /// 0 leaves the gaps out of the shaders.
+  float crown_openness{0};
 };
 
 class MeshLayer {

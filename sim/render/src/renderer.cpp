@@ -261,6 +261,7 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   daylight.sky_rgb = impl_->sky.ambient_rgb.cast<float>();
   daylight.canopy_rgb = impl_->CanopyRgb();
   daylight.winter = impl_->winter;
+  daylight.crown_openness = static_cast<float>(world.spec().appearance.crown_openness);
   daylight.headlights = headlights;
   impl_->meshes = std::make_unique<MeshLayer>(world, impl_->sun_dir_, daylight);
   impl_->BuildCasterShade();

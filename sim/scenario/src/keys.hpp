@@ -167,6 +167,7 @@ void Describe(V& v, worlds::WorldSpec& w) {
   v.Section("appearance", [&](auto& a) {
     a("texture_contrast", w.appearance.texture_contrast);
     a("tread_contrast", w.appearance.tread_contrast);
+    a("crown_openness", w.appearance.crown_openness);
     a("section_blend_m", w.appearance.section_blend_m);
   });
 }

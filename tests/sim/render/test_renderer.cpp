@@ -483,6 +483,61 @@ TEST(Renderer, VegetationHidesTheTreadInTheMaskAndTheDeckIsTread) {
   EXPECT_GT(cv::countNonZero(bottom), 0.95 * static_cast<double>(bottom.total()));
 }
 
+// Open crowns (world.appearance.crown_openness) show what lies behind
+// their gaps: more sky and farther surfaces the more open, never nearer
+// ones (a gap removes a crown's surface, adds nothing), and the trail seen
+// only grows.
+TEST(Renderer, OpenCrownsShowTheSkyThroughTheirGaps) {
+  Scenario sc = RendererScenario();
+  sc.camera.pitch_deg = 2;
+  sc.world.trail.length_m = 120;
+  sc.world.sections = {{worlds::SectionType::kMixed, 120, std::nullopt}};
+  sc.world.season = worlds::Season::kWinter;
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const Eigen::Isometry3d X_VC = CameraMount(sc.camera);
+  std::vector<long> sky, farther, nearer, mask_lost;
+  std::vector<RenderedView> solid;
+  for (const double openness : {0.0, 0.5, 0.8}) {
+    sc.world.appearance.crown_openness = openness;
+    const worlds::World world = worlds::World::Generate(sc.world);
+    Renderer r(world, sc.light);
+    long n_sky = 0, n_farther = 0, n_nearer = 0, n_lost = 0;
+    for (int i = 0; i < 4; ++i) {
+      const RenderedView v = r.Render(PoseOnTrail(world, 20.0 + 25.0 * i) * X_VC, k, sc.camera.near_m, sc.camera.far_m, 1.6,
+                                      /*with_depth=*/true);
+      n_sky += cv::countNonZero(v.depth(cv::Rect(0, 0, k.width, k.height / 2)) <= 0);
+      if (openness == 0) {
+        solid.push_back(v);
+        continue;
+      }
+      const RenderedView& s0 = solid[static_cast<size_t>(i)];
+      for (int y = 0; y < k.height; ++y)
+        for (int x = 0; x < k.width; ++x) {
+          const float d0 = s0.depth.at<float>(y, x), d = v.depth.at<float>(y, x);
+          const bool sky0 = d0 <= 0, sky1 = d <= 0;
+          if (sky0 && !sky1) ++n_nearer;  // something where the solid crowns showed sky
+          else if (!sky0 && !sky1 && d < d0 - 0.02f * d0) ++n_nearer;
+          else if (!sky0 && (sky1 || d > d0 + 0.02f * d0)) ++n_farther;
+          if (s0.trail_mask.at<std::uint8_t>(y, x) && !v.trail_mask.at<std::uint8_t>(y, x)) ++n_lost;
+        }
+    }
+    sky.push_back(n_sky);
+    farther.push_back(n_farther);
+    nearer.push_back(n_nearer);
+    mask_lost.push_back(n_lost);
+  }
+  std::printf("sky in the upper half at openness 0 / 0.5 / 0.8: %ld / %ld / %ld px; farther %ld / %ld, nearer %ld / %ld\n",
+              sky[0], sky[1], sky[2], farther[1], farther[2], nearer[1], nearer[2]);
+  EXPECT_GT(sky[1], sky[0] + 2000) << sky[0] << " " << sky[1];
+  EXPECT_GT(sky[2], sky[1] + 2000) << sky[1] << " " << sky[2];
+  EXPECT_GT(farther[2], farther[1]);
+  // The only nearer pixels are the rasteriser's edges between surfaces.
+  EXPECT_LT(nearer[1], farther[1] / 50) << nearer[1] << " of " << farther[1];
+  EXPECT_LT(nearer[2], farther[2] / 50) << nearer[2] << " of " << farther[2];
+  EXPECT_EQ(mask_lost[1], 0);
+  EXPECT_EQ(mask_lost[2], 0);
+}
+
 TEST(Renderer, MeshBatchesAndFineTilesAreFreedBehindTheCamera) {
   Scenario sc = RendererScenario();
   sc.world.trail.length_m = 1300;

@@ -169,6 +169,12 @@ struct AppearanceSpec {
   /// material's own, 0 the border's (no colour contrast left, only texture,
   /// shade and structure). In [0, 1]. The low-contrast stress knob.
   double tread_contrast{1.0};
+  /// Share of a broadleaf crown open to what lies behind it: the gaps
+  /// between leaf clumps, a bare crown's twigs in winter (the renderer cuts
+  /// holes of 0.3-1 m where the crown's noise is below it; the crowns'
+  /// shade on the ground and the lidars' hits stay those of a solid
+  /// crown). 0: solid crowns. In [0, 0.95].
+  double crown_openness{0.0};
 };
 
 /// Everything that defines a world. Same spec -> same world, bit for bit.
