@@ -65,6 +65,9 @@ expect_failure(dataset_shard "--shard" ${TRAILBED} dataset "${WORK_DIR}/one_kine
                --out "${WORK_DIR}/out_dataset")
 expect_failure(dataset_missing "nope.yaml: scenario file not found" ${TRAILBED} dataset "${WORK_DIR}/nope.yaml"
                --frames 4 --out "${WORK_DIR}/out_dataset")
+file(WRITE "${WORK_DIR}/vary_range.yaml" "vary:\n  - {key: light.sun_elevation_deg, range: [10, 120]}\n")
+expect_failure(check_vary_range "light.sun_elevation_deg = 120 is invalid: must be in [-90, 90]" ${TRAILBED} check
+               "${WORK_DIR}/vary_range.yaml")
 file(WRITE "${WORK_DIR}/vary_typo.yaml" "vary:\n  - {key: light.sun_elevation, range: [10, 40]}\n")
 expect_failure(dataset_vary_key "unknown key 'light.sun_elevation'" ${TRAILBED} dataset "${WORK_DIR}/one_kinect.yaml"
                --frames 4 --vary "${WORK_DIR}/vary_typo.yaml" --out "${WORK_DIR}/out_dataset")

@@ -8,6 +8,7 @@
 #include "trail/batch/sweep.hpp"
 #include "trail/common/output.hpp"
 #include "trail/batch/tune.hpp"
+#include "trail/common/files.hpp"
 #include "trail/scenario/load.hpp"
 
 namespace trail::batch {
@@ -15,12 +16,14 @@ namespace fs = std::filesystem;
 
 FileKind KindOf(const std::string& path) {
   std::ifstream in(path);
-  bool parameters = false, scenario = false, scenarios = false;
+  bool parameters = false, scenario = false, scenarios = false, vary = false;
   for (std::string line; std::getline(in, line);) {
+    vary = vary || line.rfind("vary:", 0) == 0;
     parameters = parameters || line.rfind("parameters:", 0) == 0;
     scenario = scenario || line.rfind("scenario:", 0) == 0;
     scenarios = scenarios || line.rfind("scenarios:", 0) == 0;
   }
+  if (vary) return FileKind::kVary;
   return !parameters ? FileKind::kScenario : scenarios ? FileKind::kTuning : scenario ? FileKind::kSweep : FileKind::kScenario;
 }
 
@@ -35,6 +38,21 @@ std::string CheckFile(const std::string& path) {
   const common::ScratchFolder folder("check");
   const fs::path scratch = folder.path();
   size_t n = 0;
+  if (kind == FileKind::kVary) {
+    // Its keys' extremes on the embedded default scenario (a data set
+    // checks them again on its own scenarios).
+    const scenario::VaryFile vary = scenario::ReadVaryFile(path);
+    const fs::path base = scratch / "default.yaml";
+    common::WriteFileAtomically(base, scenario::DefaultScenarioText());
+    for (const auto& values : scenario::VaryCorners(vary.keys)) {
+      std::vector<std::pair<std::string, std::string>> keys;
+      for (size_t k = 0; k < vary.keys.size(); ++k) keys.emplace_back(vary.keys[k].key, values[k]);
+      WriteOverrideScenario(base.string(), scratch.string(), "corner_" + std::to_string(n++), std::nullopt, keys,
+                            vary.overrides, path, "a check of " + path);
+    }
+    return "vary file of " + std::to_string(vary.keys.size()) + " keys (" + std::to_string(n) +
+           " extremes on the default scenario)";
+  }
   {
     if (kind == FileKind::kSweep) {
       const SweepSpec spec = LoadSweep(path);

@@ -89,34 +89,9 @@ std::string HexDigest(std::uint64_t v) {
 }
 
 // The keys drawn for each world, read from the vary file.
-struct Variation {
-  std::vector<scenario::VariedKey> keys;
-  std::string overrides;  // YAML text of a map, or ""
-  std::string text;       // the file's text (the plan's)
-};
+using Variation = scenario::VaryFile;
 
-Variation ReadVariation(const std::string& path) {
-  Variation v;
-  if (path.empty()) return v;
-  const YAML::Node root = scenario::strict::LoadMap(path, "vary");
-  scenario::strict::CheckKeys(root, path, "", {"vary", "overrides"});
-  const YAML::Node list = root["vary"];
-  if (!list || !list.IsSequence() || list.size() == 0)
-    throw common::InputError(scenario::strict::Where(path, list ? list : root) +
-                             ": key 'vary' must be a non-empty list of {key, values} or {key, range}");
-  v.keys = scenario::ReadVariedKeys(list, path, "vary");
-  for (size_t i = 0; i < v.keys.size(); ++i) {
-    const std::string& key = v.keys[i].key;
-    if (key == "world.seed" || key.rfind("population", 0) == 0 || key.rfind("run.", 0) == 0 ||
-        key.rfind("expect", 0) == 0)
-      throw common::InputError(path + ": key 'vary[" + std::to_string(i) + "].key': '" + key +
-                               "' cannot be varied (the worlds' seeds come from --seed; runs and expectations "
-                               "play no part in a data set)");
-  }
-  if (root["overrides"]) v.overrides = scenario::strict::Overrides(root["overrides"], path);
-  v.text = scenario::strict::Slurp(path);
-  return v;
-}
+Variation ReadVariation(const std::string& path) { return path.empty() ? Variation{} : scenario::ReadVaryFile(path); }
 
 // World i of the set.
 struct WorldPlan {
@@ -206,20 +181,7 @@ void CheckVariation(const DatasetOptions& o, const Variation& v) {
   const common::ScratchFolder scratch("dataset");
   int n = 0;
   for (const std::string& file : o.scenarios) {
-    std::vector<std::vector<std::string>> corners;
-    std::vector<std::string> lo, hi;
-    for (const scenario::VariedKey& k : v.keys) {
-      lo.push_back(k.has_range ? common::Label(k.lo) : k.values.front());
-      hi.push_back(k.has_range ? common::Label(k.hi) : k.values.back());
-    }
-    corners.push_back(lo);
-    corners.push_back(hi);
-    for (size_t i = 0; i < v.keys.size(); ++i)
-      if (!v.keys[i].has_range)
-        for (const std::string& value : v.keys[i].values) {
-          corners.push_back(lo);
-          corners.back()[i] = value;
-        }
+    const std::vector<std::vector<std::string>> corners = scenario::VaryCorners(v.keys);
     for (const auto& values : corners) {
       const std::string name = "check_" + std::to_string(n++);
       try {

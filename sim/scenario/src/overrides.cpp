@@ -108,6 +108,44 @@ std::vector<VariedKey> ReadVariedKeys(const YAML::Node& list, const std::string&
   return keys;
 }
 
+VaryFile ReadVaryFile(const std::string& path) {
+  VaryFile v;
+  const YAML::Node root = strict::LoadMap(path, "vary");
+  CheckKeys(root, path, "", {"vary", "overrides"});
+  const YAML::Node list = root["vary"];
+  if (!list || !list.IsSequence() || list.size() == 0)
+    throw common::InputError(strict::Where(path, list ? list : root) +
+                             ": key 'vary' must be a non-empty list of {key, values} or {key, range}");
+  v.keys = ReadVariedKeys(list, path, "vary");
+  for (size_t i = 0; i < v.keys.size(); ++i) {
+    const std::string& key = v.keys[i].key;
+    if (key == "world.seed" || key.rfind("population", 0) == 0 || key.rfind("run.", 0) == 0 ||
+        key.rfind("expect", 0) == 0)
+      throw common::InputError(path + ": key 'vary[" + std::to_string(i) + "].key': '" + key +
+                               "' cannot be varied (the worlds' seeds come from --seed; runs and expectations "
+                               "play no part in a data set)");
+  }
+  if (root["overrides"]) v.overrides = strict::Overrides(root["overrides"], path);
+  v.text = strict::Slurp(path);
+  return v;
+}
+
+std::vector<std::vector<std::string>> VaryCorners(const std::vector<VariedKey>& keys) {
+  std::vector<std::string> lo, hi;
+  for (const VariedKey& k : keys) {
+    lo.push_back(k.has_range ? common::Label(k.lo) : k.values.front());
+    hi.push_back(k.has_range ? common::Label(k.hi) : k.values.back());
+  }
+  std::vector<std::vector<std::string>> corners{lo, hi};
+  for (size_t i = 0; i < keys.size(); ++i)
+    if (!keys[i].has_range)
+      for (const std::string& value : keys[i].values) {
+        corners.push_back(lo);
+        corners.back()[i] = value;
+      }
+  return corners;
+}
+
 std::vector<std::string> DrawValues(const std::vector<VariedKey>& keys, common::Rng& rng) {
   std::vector<std::string> point;
   for (const VariedKey& p : keys) {

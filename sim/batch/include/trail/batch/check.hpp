@@ -10,6 +10,7 @@ enum class FileKind {
   kScenario,  ///< a scenario (anything without `parameters`)
   kSweep,     ///< `parameters` and `scenario`
   kTuning,    ///< `parameters` and `scenarios`
+  kVary,      ///< `vary`: a data set's varied keys (`trailbed dataset --vary`)
 };
 
 /// The kind of the file at `path` (a scenario when it cannot be read).

@@ -41,6 +41,24 @@ std::vector<VariedKey> ReadVariedKeys(const YAML::Node& list, const std::string&
 /// one of the listed values with equal chance.
 std::vector<std::string> DrawValues(const std::vector<VariedKey>& keys, common::Rng& rng);
 
+/// A data set's vary file (`trailbed dataset --vary`): `vary:` a list of
+/// varied keys, and `overrides:` (keys set in every world; YAML text of a
+/// map, "" for none).
+struct VaryFile {
+  std::vector<VariedKey> keys;
+  std::string overrides;
+  std::string text;  ///< the file as read
+};
+
+/// Reads a vary file; throws common::InputError naming the file, the line
+/// and the key. Seeds, populations, runs and expectations cannot be varied.
+VaryFile ReadVaryFile(const std::string& path);
+
+/// The value sets that check a vary file's keys against a scenario: every
+/// range's low ends together, its high ends together, and each listed
+/// value in turn (the others at their low ends).
+std::vector<std::vector<std::string>> VaryCorners(const std::vector<VariedKey>& keys);
+
 /// True when `text` is a finite number (its value in `*value`).
 bool IsNumber(const std::string& text, double* value = nullptr);
 
