@@ -211,6 +211,8 @@ void DescribeEffects(V& e, CameraEffectsSpec& fx) {
   e("white_balance", fx.white_balance);
   e("white_balance_gain", fx.white_balance_gain);
   e("gamma", fx.gamma);
+  e("contrast", fx.contrast);
+  e("saturation", fx.saturation);
   e("motion_blur", fx.motion_blur);
   e("max_shutter_s", fx.max_shutter_s);
 }

@@ -32,7 +32,14 @@ CameraEffects::CameraEffects(const CameraEffectsSpec& spec, std::uint64_t seed)
   encode_.resize(kEncodeLevels + 1);
   for (int i = 0; i <= kEncodeLevels; ++i) {
     const double x = static_cast<double>(i) / kEncodeLevels;
-    const double y = spec_.gamma == 0 ? LinearToSrgb(x) : std::pow(x, 1.0 / spec_.gamma);
+    double y = spec_.gamma == 0 ? LinearToSrgb(x) : std::pow(x, 1.0 / spec_.gamma);
+    if (spec_.contrast != 1.0) {
+      // Gain `contrast` at mid-grey: linear above it up to white (the
+      // highlights clip, as a sensor's do), a power toe below it that keeps
+      // the shadows off black (y' = 0.5 (2y)^contrast: the same slope at
+      // mid-grey, 0 only at 0).
+      y = y >= 0.5 ? std::min(1.0, 0.5 + spec_.contrast * (y - 0.5)) : 0.5 * std::pow(2.0 * y, spec_.contrast);
+    }
     encode_[static_cast<size_t>(i)] = static_cast<std::uint8_t>(std::lround(255.0 * y));
   }
 }
@@ -137,6 +144,17 @@ cv::Mat CameraEffects::Apply(const cv::Mat& raw) {
     }
   }
   ++frame_;
+  if (spec_.saturation != 1.0) {
+    // About each pixel's grey (Rec. 601 luma), in the encoded values.
+    const float k = static_cast<float>(spec_.saturation);
+    for (int y = 0; y < h; ++y) {
+      std::uint8_t* o = out.ptr<std::uint8_t>(y);
+      for (int x = 0; x < w; ++x, o += 3) {
+        const float grey = 0.114f * o[0] + 0.587f * o[1] + 0.299f * o[2];
+        for (int c = 0; c < 3; ++c) o[c] = cv::saturate_cast<std::uint8_t>(grey + k * (o[c] - grey));
+      }
+    }
+  }
   return out;
 }
 

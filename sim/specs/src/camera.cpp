@@ -30,6 +30,8 @@ void CameraEffectsSpec::Validate() const {
           white_balance[static_cast<size_t>(c)], "each in [0.1, 10]");
   check(white_balance_gain > 0 && white_balance_gain <= 1, "white_balance_gain", white_balance_gain, "in (0, 1]");
   check(gamma == 0 || (gamma >= 1 && gamma <= 3), "gamma", gamma, "0 (sRGB) or in [1, 3]");
+  check(contrast >= 0.5 && contrast <= 3, "contrast", contrast, "in [0.5, 3]");
+  check(saturation >= 0 && saturation <= 3, "saturation", saturation, "in [0, 3]");
   check(max_shutter_s > 0 && max_shutter_s <= 0.5, "max_shutter_s", max_shutter_s, "in (0, 0.5]");
 }
 

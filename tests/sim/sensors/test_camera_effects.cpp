@@ -129,6 +129,39 @@ TEST(CameraEffects, GammaEncodesTheLinearLevel) {
   EXPECT_LE(cv::norm(fx.Apply(raw), raw, cv::NORM_INF), 1.0);
 }
 
+// Contrast spreads the encoded values about mid-grey and clips them;
+// saturation spreads each pixel's channels about its grey; 1 leaves both as
+// they were, to the bit.
+TEST(CameraEffects, ContrastAndSaturationActOnTheEncodedPicture) {
+  const cv::Mat raw = Raw(0.05, 0.2, 0.6, 16, 16);
+  CameraEffectsSpec s = Plain();
+  s.gamma = 0;
+  const cv::Mat plain = CameraEffects(s, 1).Apply(raw);
+  s.contrast = 1.0;
+  s.saturation = 1.0;
+  EXPECT_EQ(cv::norm(CameraEffects(s, 1).Apply(raw), plain, cv::NORM_INF), 0.0);
+  s.contrast = 2.0;
+  const cv::Vec3b c = CameraEffects(s, 1).Apply(raw).at<cv::Vec3b>(8, 8), p = plain.at<cv::Vec3b>(8, 8);
+  for (int k = 0; k < 3; ++k) {
+    const double y = p[k] / 255.0;
+    const double want = 255.0 * (y >= 0.5 ? std::min(1.0, 0.5 + 2.0 * (y - 0.5)) : 0.5 * std::pow(2.0 * y, 2.0));
+    EXPECT_NEAR(c[k], want, 2.5) << "channel " << k;
+  }
+  EXPECT_GT(c[0], 0);   // the dark blue darker, never black
+  EXPECT_LT(c[0], p[0]);
+  EXPECT_GT(c[2], p[2]);  // the bright red brighter
+  s.contrast = 1.0;
+  s.saturation = 0.0;  // grey
+  const cv::Vec3b g = CameraEffects(s, 1).Apply(raw).at<cv::Vec3b>(8, 8);
+  EXPECT_LE(std::abs(g[0] - g[2]), 1);
+  EXPECT_LE(std::abs(g[1] - g[2]), 1);
+  s.saturation = 1.5;
+  const cv::Vec3b v = CameraEffects(s, 1).Apply(raw).at<cv::Vec3b>(8, 8);
+  EXPECT_GT(v[2] - v[0], p[2] - p[0]);  // red and blue farther apart
+  s.contrast = 3.5;
+  EXPECT_THROW(s.Validate(), common::ValidationError);
+}
+
 // The sensor seeing a scene of linear radiance L at exposure E: min(1, E L).
 double StepLevel(CameraEffects& fx, double radiance) {
   const double x = std::min(1.0, fx.exposure() * radiance);

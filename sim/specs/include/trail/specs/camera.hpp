@@ -61,6 +61,14 @@ struct CameraEffectsSpec {
   double white_balance_gain{0.3};
   /// Output encoding: y = x^(1 / gamma); 0 for the sRGB curve. In {0} or [1, 3].
   double gamma{0.0};
+  /// The picture's contrast, as a camera's tone curve: the encoded values'
+  /// gain at mid-grey, linear above it up to white (highlights clip), a
+  /// power toe below it (y' = 0.5 (2y)^contrast) that keeps shadows off
+  /// black. 1: none. In [0.5, 3].
+  double contrast{1.0};
+  /// The picture's colour saturation: each encoded pixel's distance from
+  /// its grey (Rec. 601 luma) scaled, clipped. 1: none. In [0, 3].
+  double saturation{1.0};
   /// Motion blur (perspective camera): each pixel averages the scene along
   /// the path its point travels in the image while the shutter is open.
   bool motion_blur{false};
