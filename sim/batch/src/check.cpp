@@ -9,6 +9,7 @@
 #include "trail/common/output.hpp"
 #include "trail/batch/tune.hpp"
 #include "trail/common/files.hpp"
+#include "trail/common/validation.hpp"
 #include "trail/scenario/load.hpp"
 
 namespace trail::batch {
@@ -47,8 +48,15 @@ std::string CheckFile(const std::string& path) {
     for (const auto& values : scenario::VaryCorners(vary.keys)) {
       std::vector<std::pair<std::string, std::string>> keys;
       for (size_t k = 0; k < vary.keys.size(); ++k) keys.emplace_back(vary.keys[k].key, values[k]);
-      WriteOverrideScenario(base.string(), scratch.string(), "corner_" + std::to_string(n++), std::nullopt, keys,
-                            vary.overrides, path, "a check of " + path);
+      try {
+        WriteOverrideScenario(base.string(), scratch.string(), "corner_" + std::to_string(n++), std::nullopt, keys,
+                              vary.overrides, path, "a check of " + path);
+      } catch (const common::InputError& e) {
+        std::string why = e.what();
+        const size_t at = why.find(base.string());
+        if (at != std::string::npos) why.replace(at, base.string().size(), "the default scenario");
+        throw common::InputError(why);
+      }
     }
     return "vary file of " + std::to_string(vary.keys.size()) + " keys (" + std::to_string(n) +
            " extremes on the default scenario)";

@@ -184,25 +184,8 @@ void CheckVariation(const DatasetOptions& o, const Variation& v) {
     const std::vector<std::vector<std::string>> corners = scenario::VaryCorners(v.keys);
     for (const auto& values : corners) {
       const std::string name = "check_" + std::to_string(n++);
-      try {
-        scenario::WriteOverrideScenario(file, scratch.path().string(), name, 1, WorldKeys(o, v, values, 1), v.overrides,
-                                        o.vary_file.empty() ? file : o.vary_file, "a check of the data set's keys");
-      } catch (const common::InputError& e) {
-        // The scratch file's name and line say nothing to the user: the
-        // scenario and the values drawn do.
-        std::string why = e.what();
-        const std::string scratch_file = (scratch.path() / (name + ".yaml")).string();
-        const size_t at = why.find(scratch_file);
-        if (at != std::string::npos) {
-          const size_t end = why.find(": ", at + scratch_file.size());
-          why = end == std::string::npos ? why : why.substr(end + 2);
-        }
-        std::string drawn;
-        for (size_t k = 0; k < v.keys.size(); ++k) drawn += (k ? ", " : "") + v.keys[k].key + "=" + values[k];
-        throw common::InputError((o.vary_file.empty() ? std::string("--size") : o.vary_file) + ": " + file +
-                                 " with " + (drawn.empty() ? std::string("the options") : drawn) +
-                                 " is not a valid scenario: " + why);
-      }
+      scenario::WriteOverrideScenario(file, scratch.path().string(), name, 1, WorldKeys(o, v, values, 1), v.overrides,
+                                      o.vary_file.empty() ? "--size" : o.vary_file, "a check of the data set's keys");
     }
   }
 }

@@ -1,6 +1,7 @@
 #include "trail/scenario/overrides.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -204,7 +205,24 @@ std::string WriteOverrideScenario(const std::string& base, const std::string& di
   try {
     LoadScenario(file.string());
   } catch (const common::InputError& err) {
-    throw common::InputError(origin + ": " + name + " is not a valid scenario: " + err.what());
+    // The written file's name and line say nothing to the user (it may be
+    // a scratch file): the scenario it includes and the keys set do.
+    std::string why = err.what();
+    const std::string written = file.string();
+    if (why.rfind(written, 0) == 0) {
+      size_t at = written.size();
+      if (at < why.size() && why[at] == ':') {
+        ++at;
+        while (at < why.size() && std::isdigit(static_cast<unsigned char>(why[at]))) ++at;
+        if (at < why.size() && why[at] == ':') ++at;
+        while (at < why.size() && why[at] == ' ') ++at;
+      }
+      why = why.substr(at);
+    }
+    std::string set;
+    for (const auto& [key, value] : keys) set += (set.empty() ? "" : ", ") + key + "=" + value;
+    throw common::InputError(origin + ": " + base + (set.empty() ? std::string() : " with " + set) +
+                             " is not a valid scenario: " + why);
   }
   return file.string();
 }
