@@ -95,6 +95,21 @@ BENCHMARK(BM_Render)
 
 namespace {
 
+// A renderer's set-up for a world (programs, textures, the sky's cube map
+// of 6 x 256^2 texels with its clouds), without the first frame: the
+// preetham sky clear (0) or 40 % cloud (40), as a data set pays it per world.
+void BM_RendererSetUp(benchmark::State& state) {
+  trail::specs::Scenario scenario = ScenarioOf(0);
+  scenario.light.sky_model = trail::specs::SkyModel::kPreetham;
+  scenario.light.cloud_cover = static_cast<double>(state.range(0)) / 100.0;
+  const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
+  for (auto _ : state) {
+    trail::render::Renderer renderer(world, scenario.light);
+    benchmark::DoNotOptimize(&renderer);
+  }
+}
+BENCHMARK(BM_RendererSetUp)->ArgName("cloud_percent")->Arg(0)->Arg(40)->Unit(benchmark::kMillisecond);
+
 // The camera stage on a rendered frame: decode, vignetting, Poisson-Gaussian
 // noise, white balance, encoding, metering (one core).
 void BM_CameraEffects(benchmark::State& state) {

@@ -3,24 +3,32 @@
 # late winter and spring, mostly sun with clouds), for `trailbed realism`
 # against them: a near-level camera about a metre up (the photographs'
 # horizon lies about 4 degrees above their centre), their 880x487 crop of a
-# 66-degree lens (58 degrees across), field and hedge trails into the
-# forest, a March afternoon at Freiburg's latitude. Other world seeds of
-# this file stand for the same photographs.
+# 66-degree lens (58 degrees across), a March afternoon at Freiburg's
+# latitude. Their trails mostly run through open farmland along a hedge or
+# a wood's edge (one side closed, the other open field and sky) and into
+# the forest: a long field section with hedges, a wood's edge, a short
+# forest. Other world seeds of this file stand for the same photographs.
 seed: 101
 world:
-  season: winter
-  # Late-winter beech and birch crowns, mostly bare: the sky shows through.
+  # Early spring as in most of the photographs: the meadows green again,
+  # broadleaf trees and hedges bare (the sky shows through their crowns),
+  # last autumn's leaves in the wood.
+  season: spring
   appearance: {crown_openness: 0.6}
+  vegetation:
+    field: {hedge_fraction: 0.8}
+    mixed: {hedge_fraction: 0.7}
   sections:
-    - {type: field, length_m: 60}
+    - {type: field, length_m: 150}
     - {type: mixed, length_m: 60}
-    - {type: forest, length_m: 40}
-  trail: {length_m: 160}
+    - {type: forest, length_m: 30}
+  trail: {length_m: 240}
 light:
   sky_model: preetham
   solar_time_h: 14.5
   day_of_year: 80
   latitude_deg: 48
+  # Broken cloud, sunlit: brighter than the ground the camera meters for.
   cloud_cover: 0.4
 camera:
   width: 640

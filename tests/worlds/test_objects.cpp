@@ -125,6 +125,58 @@ TEST(Objects, DensitiesFollowTheSectionRules) {
               0.35 * w.spec().vegetation.forest.trees_per_ha);
 }
 
+TEST(Objects, HedgesLineOneSideOfTheTrailAndLeaveTheOtherOpen) {
+  // A mixed wood whose every stretch has a hedge (hedge_fraction 1: a
+  // wood's edge), and a field where half of them have (its own bushes are
+  // too few to look like one): per metre of trail, which side has bushes in
+  // the hedge's band (1.5-3.5 m beyond the tread's edge) within a metre
+  // along, and what stands on the other side.
+  WorldSpec spec;
+  spec.seed = 11;
+  spec.trail.length_m = 1200;
+  spec.terrain.margin_m = 20;
+  spec.trail.sharp_turns_per_km = 0;
+  for (const auto& [type, fraction] : {std::pair{SectionType::kMixed, 1.0}, std::pair{SectionType::kField, 0.5}}) {
+    SCOPED_TRACE(fraction);
+    spec.sections = {{type, 1200, std::nullopt}};
+    spec.vegetation.mixed.hedge_fraction = spec.vegetation.field.hedge_fraction = fraction;
+    const World w = World::Generate(spec);
+    const int n = static_cast<int>(w.trail().length());
+    std::vector<int> hedge_left(static_cast<size_t>(n), 0), hedge_right(static_cast<size_t>(n), 0);
+    std::vector<int> woody_left(static_cast<size_t>(n), 0), woody_right(static_cast<size_t>(n), 0);
+    for (const auto& in : w.instances()) {
+      const AssetClass c = ClassOf(in);
+      if (c != AssetClass::kTree && c != AssetClass::kBush) continue;
+      const TrailPoint tp = w.trail().Nearest(in.position.head<2>().cast<double>());
+      const auto [left, right] = w.trail().EdgesAt(tp.s);
+      const double beyond = std::abs(tp.lateral) - (tp.lateral > 0 ? left : right);
+      for (int k = static_cast<int>(tp.s) - 1; k <= static_cast<int>(tp.s) + 1; ++k) {
+        if (k < 0 || k >= n) continue;
+        auto& hedge = tp.lateral > 0 ? hedge_left : hedge_right;
+        auto& woody = tp.lateral > 0 ? woody_left : woody_right;
+        if (c == AssetClass::kBush && beyond > 1.5 && beyond < 3.5) ++hedge[static_cast<size_t>(k)];
+        if (beyond < 20) ++woody[static_cast<size_t>(k)];
+      }
+    }
+    int hedged = 0, left_hedged = 0, open_side_woody = 0;
+    for (int k = 10; k < n - 10; ++k) {
+      const bool l = hedge_left[static_cast<size_t>(k)] >= 2, r = hedge_right[static_cast<size_t>(k)] >= 2;
+      if (l == r) continue;  // no hedge here (or the trail's end)
+      ++hedged;
+      left_hedged += l;
+      // Across the trail from a hedge nothing woody stands within 20 m.
+      open_side_woody += (l ? woody_right : woody_left)[static_cast<size_t>(k)] > 0;
+    }
+    const double share = static_cast<double>(hedged) / (n - 20);
+    if (fraction == 1.0) EXPECT_GT(share, 0.9);
+    else EXPECT_NEAR(share, 0.5, 0.25);
+    // Both sides take turns, and the open side is open.
+    EXPECT_GT(left_hedged, 0.15 * hedged);
+    EXPECT_LT(left_hedged, 0.85 * hedged);
+    EXPECT_LT(open_side_woody, 0.05 * hedged);
+  }
+}
+
 TEST(Objects, EveryVegetationKindAndAssetIsProduced) {
   const World& w = TourWorld();
   for (const char* name : {"spruce_small", "spruce_large", "beech_small", "beech_large", "birch", "bush_round",

@@ -209,12 +209,30 @@ TEST(Seasons, WinterBordersContrastLessWithDirt) {
   EXPECT_EQ(DefaultMaterial(SectionType::kForest, Season::kWinter), Material::kLeafLitter);
 }
 
+TEST(Seasons, SpringGrassIsGreenAndItsForestFloorOldLeaves) {
+  // Early spring: the open ground's grass green again (green its largest
+  // channel, as in summer; the fields' winter straw is red-dominated), the
+  // forest's floor and tread last autumn's leaves.
+  for (SectionType t : {SectionType::kField, SectionType::kPark, SectionType::kCampus}) {
+    const Eigen::Vector3d spring = BorderAlbedo(t, Season::kSpring), winter = BorderAlbedo(t, Season::kWinter);
+    EXPECT_GT(spring.y(), 1.3 * spring.x()) << Name(t);
+    if (t != SectionType::kCampus) {
+      EXPECT_LT(winter.y(), winter.x()) << Name(t);
+    }
+  }
+  const Eigen::Vector3d floor = BorderAlbedo(SectionType::kForest, Season::kSpring);
+  EXPECT_GT(floor.x(), floor.y());
+  EXPECT_EQ(DefaultMaterial(SectionType::kForest, Season::kSpring), Material::kLeafLitter);
+  EXPECT_EQ(DefaultMaterial(SectionType::kField, Season::kSpring), Material::kDirt);
+}
+
 TEST(Names, RoundTripAndListAllowedValues) {
   for (const char* n : {"field", "mixed", "forest", "campus", "park"})
     EXPECT_EQ(Name(*ParseSectionType(n)), n);
   for (const char* n : {"dirt", "gravel", "asphalt", "leaf_litter", "snow"}) EXPECT_EQ(Name(*ParseMaterial(n)), n);
   EXPECT_FALSE(ParseMaterial("lava").has_value());
-  EXPECT_EQ(AllowedNames<Season>(), "summer, winter");
+  EXPECT_EQ(AllowedNames<Season>(), "summer, winter, spring");
+  for (const char* n : {"summer", "winter", "spring"}) EXPECT_EQ(Name(*ParseSeason(n)), n);
 }
 
 TEST(Trail, TroughLowersTheTreadByItsDepth) {

@@ -297,6 +297,7 @@ class ObjectPlacer {
     Props();
     if (spec_.vegetation.enabled) {
       TallGrass();
+      Hedges();
       Scatter();
     }
   }
@@ -607,6 +608,73 @@ class ObjectPlacer {
     }
   }
 
+  // Hedges (VegetationSpec::hedge_fraction): the trail cut into stretches
+  // of 30-90 m, each a hedge on one side with the section's share (taken
+  // where the stretch begins), from a stream of their own (worlds without
+  // hedges are as they were). Along a hedge, every 0.7-1.3 m a bush 1.5-3 m
+  // tall 0.4-1.6 m behind its near side, and one time in eight a tree
+  // (beech or birch, hedgerow sizes) up to 3 m behind it; the other side is
+  // kept open by Scatter.
+  struct HedgeStretch {
+    double s0, s1, side;  // side +1: left of the trail
+  };
+  std::vector<HedgeStretch> hedges_;
+
+  // The side (+1 left, -1 right) kept open at s, or 0 where no hedge runs.
+  double OpenSideAt(double s) const {
+    const auto it = std::upper_bound(hedges_.begin(), hedges_.end(), s,
+                                     [](double v, const HedgeStretch& h) { return v < h.s0; });
+    if (it == hedges_.begin()) return 0;
+    const HedgeStretch& h = *std::prev(it);
+    return s < h.s1 ? -h.side : 0;
+  }
+
+  void Hedges() {
+    const VegetationSpecs& veg = spec_.vegetation;
+    const double length = w_.trail_.length();
+    bool any = false;
+    for (SectionType t : {SectionType::kField, SectionType::kMixed, SectionType::kForest, SectionType::kCampus,
+                          SectionType::kPark})
+      any = any || veg.For(t).hedge_fraction > 0;
+    if (!any) return;
+    common::Rng rng(common::StreamSeed(spec_.seed, "hedges"));
+    for (double s0 = 0; s0 < length;) {
+      const double run = rng.Uniform(30, 90);
+      const bool on = rng.Uniform() < veg.For(w_.SectionAt(s0).type).hedge_fraction;
+      const double side = rng.Uniform() < 0.5 ? 1.0 : -1.0;
+      if (on) hedges_.push_back({s0, std::min(length, s0 + run), side});
+      s0 += run;
+    }
+    const int bushes[2] = {Asset("bush_round"), Asset("bush_wide")};
+    const int trees[3] = {Asset("beech_small"), Asset("beech_large"), Asset("birch")};
+    for (const HedgeStretch& h : hedges_) {
+      const double offset = veg.For(w_.SectionAt(h.s0).type).hedge_offset_m;
+      for (double s = h.s0 + rng.Uniform(0, 1); s < h.s1; s += rng.Uniform(0.7, 1.3)) {
+        const double depth = rng.Uniform(0.4, 1.6), scale = rng.Uniform(1.2, 2.3), yaw = rng.Uniform(0, 2 * kPi);
+        const double tint = rng.Uniform(0.85, 1.15);
+        const int pick = rng.Uniform() < 0.6 ? 0 : 1;
+        const bool tree = rng.Uniform() < 0.125;
+        const double tree_depth = rng.Uniform(0.5, 3.0), tree_scale = rng.Uniform(0.6, 1.0);
+        const int tree_pick = Pick(rng, std::array<double, 3>{0.45, 0.2, 0.35});
+        if (OnBridge(s, 3)) continue;
+        const auto [left, right] = w_.trail_.EdgesAt(s);
+        const double edge = h.side > 0 ? left : right;
+        // Not where the trail comes back near (a hairpin): the hedge keeps
+        // its distance from every part of it.
+        auto clear_of_trail = [&](const Eigen::Vector2d& p, double need) {
+          const auto hit = index_.Nearest(p, need + 5.0);
+          return !hit || hit->edge_distance >= need;
+        };
+        const Eigen::Vector2d p = AtTrail(s, h.side * (edge + offset + depth));
+        if (clear_of_trail(p, offset) && !NearTree(p, 0.4)) Add(bushes[pick], p, 0.0, yaw, {scale, scale, scale}, tint);
+        if (!tree) continue;
+        const Eigen::Vector2d q = AtTrail(s, h.side * (edge + offset + tree_depth));
+        const double r = kAssets[trees[tree_pick]].solid_radius_m * tree_scale;
+        if (clear_of_trail(q, offset + r) && !NearTree(q, r + 1.0)) AddTree(trees[tree_pick], q, yaw, tree_scale, tint);
+      }
+    }
+  }
+
   // Trunks on a 4 m grid; `gap` (m) must stay below 4 m minus a trunk radius.
   static std::int64_t TreeCell(const Eigen::Vector2d& p, int di = 0, int dj = 0) {
     const auto i = static_cast<std::int64_t>(std::floor(p.x() / 4.0)) + di;
@@ -677,7 +745,7 @@ class ObjectPlacer {
           const auto c = candidate(veg.tree_band_m, v.tree_clearance_m);
           const int pick = Pick(rng, species(type));
           const double scale = rng.Uniform(0.75, 1.25), yaw = rng.Uniform(0, 2 * kPi), tint = rng.Uniform(0.85, 1.15);
-          if (!c) continue;
+          if (!c || (!hedges_.empty() && c->second.lateral * OpenSideAt(c->second.s) > 0)) continue;
           const double r = kAssets[trees[pick]].solid_radius_m * scale;
           if (c->second.edge_distance < v.tree_clearance_m + r || NearTree(c->first, r + 1.0)) continue;
           AddTree(trees[pick], c->first, yaw, scale, tint);
@@ -687,7 +755,7 @@ class ObjectPlacer {
           const auto c = candidate(veg.tree_band_m, v.bush_clearance_m);
           const int pick = rng.Uniform() < 0.5 ? 0 : 1;
           const double scale = rng.Uniform(0.6, 1.4), yaw = rng.Uniform(0, 2 * kPi), tint = rng.Uniform(0.85, 1.15);
-          if (!c || NearTree(c->first, 0.4)) continue;
+          if (!c || NearTree(c->first, 0.4) || (!hedges_.empty() && c->second.lateral * OpenSideAt(c->second.s) > 0)) continue;
           Add(bushes[pick], c->first, 0.0, yaw, {scale, scale, scale}, tint);
         }
         if (near->distance > veg.grass_band_m + kBlock) continue;

@@ -97,7 +97,7 @@ constexpr SectionType kSectionTypes[] = {SectionType::kField, SectionType::kMixe
                                          SectionType::kCampus, SectionType::kPark};
 constexpr Material kMaterials[] = {Material::kDirt, Material::kGravel, Material::kAsphalt,
                                    Material::kLeafLitter, Material::kSnow};
-constexpr Season kSeasons[] = {Season::kSummer, Season::kWinter};
+constexpr Season kSeasons[] = {Season::kSummer, Season::kWinter, Season::kSpring};
 
 // A stretch of arc length [s0, s1] forced straight (the bridge), with
 // `ramp` metres outside it over which the curvature fades out.
@@ -408,7 +408,14 @@ std::string_view Name(Material material) {
   return "?";
 }
 
-std::string_view Name(Season season) { return season == Season::kSummer ? "summer" : "winter"; }
+std::string_view Name(Season season) {
+  switch (season) {
+    case Season::kSummer: return "summer";
+    case Season::kWinter: return "winter";
+    case Season::kSpring: return "spring";
+  }
+  return "?";
+}
 
 std::optional<SectionType> ParseSectionType(std::string_view name) { return ParseName(name, kSectionTypes); }
 std::optional<Material> ParseMaterial(std::string_view name) { return ParseName(name, kMaterials); }
@@ -434,8 +441,9 @@ Material DefaultMaterial(SectionType type, Season season) {
   switch (type) {
     case SectionType::kCampus: return Material::kAsphalt;
     case SectionType::kPark: return Material::kGravel;
-    // Leaf fall covers forest trails in winter (Rasmussen et al. 2011).
-    case SectionType::kForest: return season == Season::kWinter ? Material::kLeafLitter : Material::kDirt;
+    // Leaf fall covers forest trails in winter (Rasmussen et al. 2011) and
+    // until the spring's growth.
+    case SectionType::kForest: return season == Season::kSummer ? Material::kDirt : Material::kLeafLitter;
     default: return Material::kDirt;
   }
 }
@@ -467,6 +475,18 @@ MaterialTexture TextureOf(Material material) {
 
 Eigen::Vector3d BorderAlbedo(SectionType type, Season season) {
   const bool winter = season == Season::kWinter;
+  if (season == Season::kSpring) {
+    // New grass in the open, a touch yellower and brighter than summer's;
+    // under bare trees last autumn's leaves, with grass between them where
+    // the wood is open.
+    switch (type) {
+      case SectionType::kField:
+      case SectionType::kPark: return {0.12, 0.21, 0.06};
+      case SectionType::kMixed: return {0.12, 0.16, 0.06};
+      case SectionType::kForest: return {0.20, 0.14, 0.08};
+      case SectionType::kCampus: return {0.10, 0.21, 0.06};
+    }
+  }
   switch (type) {
     case SectionType::kField:
     case SectionType::kPark:
@@ -564,6 +584,8 @@ void WorldSpec::Validate() const {
     Require(In(v->tall_grass_per_m, 0, 50), (k + "tall_grass_per_m"), v->tall_grass_per_m, "in [0, 50]");
     Require(In(v->tree_clearance_m, 0, 50), (k + "tree_clearance_m"), v->tree_clearance_m, "in [0, 50]");
     Require(In(v->bush_clearance_m, 0, 50), (k + "bush_clearance_m"), v->bush_clearance_m, "in [0, 50]");
+    Require(In(v->hedge_fraction, 0, 1), (k + "hedge_fraction"), v->hedge_fraction, "in [0, 1]");
+    Require(In(v->hedge_offset_m, 0.3, 20), (k + "hedge_offset_m"), v->hedge_offset_m, "in [0.3, 20]");
   }
   Require(In(vegetation.tree_band_m, 5, 500), "vegetation.tree_band_m", vegetation.tree_band_m, "in [5, 500]");
   Require(In(vegetation.grass_band_m, 1, 100), "vegetation.grass_band_m", vegetation.grass_band_m, "in [1, 100]");

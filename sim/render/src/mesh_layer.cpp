@@ -503,6 +503,11 @@ void MeshLayer::Light(BakedVertex& bv, const Eigen::Vector3f& n, Eigen::Vector3f
     if (r == SurfaceRole::kFoliageConifer) albedo = albedo.cwiseProduct(Eigen::Vector3f(0.85f, 0.75f, 0.8f));
     if (r == SurfaceRole::kGrass) albedo += 0.85f * (Eigen::Vector3f(0.30f, 0.25f, 0.15f) * tint - albedo);
   }
+  if (d.spring) {
+    // Bare broadleaf crowns and bushes before leaf-out: twigs and bark, a
+    // reddish grey-brown (hawthorn, blackthorn and beech hedges in March).
+    if (r == SurfaceRole::kFoliageBroadleaf) albedo = Eigen::Vector3f(0.17f, 0.11f, 0.075f) * tint;
+  }
   const Eigen::Vector3f a = albedo.cwiseMax(0.0f).cwiseSqrt();
   bv.albedo_role[0] = Unorm(a.x());
   bv.albedo_role[1] = Unorm(a.y());

@@ -61,7 +61,9 @@ struct MeshDaylight {
   Eigen::Vector3f sun_dir{0, 0, 1}, sun_rgb{1, 1, 1}, sky_rgb{0.3f, 0.3f, 0.3f};
   /// The sky's light through a canopy (see the renderer's sky_light).
   Eigen::Vector3f canopy_rgb{0.45f, 0.45f, 0.45f};
-  bool winter{false};
+  /// Dormant (winter: straw grass, dry brown leaves) or bare (spring:
+  /// broadleaf crowns and bushes only twigs, grass green) vegetation.
+  bool winter{false}, spring{false};
   /// The robot's headlights can be on in this run (else the shaders leave
   /// them out: llvmpipe evaluates both sides of a branch per vertex).
   bool headlights{false};

@@ -119,79 +119,46 @@ void Renderer::Impl::EnsureFramebuffer(int w, int h, int slot) {
 }
 
 void Renderer::Impl::BakeSky() {
-  // 64 texels per 90 degrees: the model varies over tens of degrees (the
-  // sun's glow too); its disc is drawn per pixel.
-  constexpr int kFace = 64;
+  // The sky depends on the direction only (the sun is fixed for a run): it
+  // is computed once here (SkySeen: the model, the sun's glow, the clouds)
+  // into a cube map of linear radiance at exposure 1, the clouds'
+  // transmittance in alpha, and each frame looks it up. 192 texels per
+  // 90 degrees: the model varies over tens of degrees, the clouds' edges
+  // over about one; the sun's disc is drawn per pixel.
+  constexpr int kFace = 192;
   glGenTextures(1, &sky_cube);
   glBindTexture(GL_TEXTURE_CUBE_MAP, sky_cube);
-  for (int f = 0; f < 6; ++f)
-    glTexImage2D(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, 0, GL_RGBA16F, kFace, kFace, 0, GL_RGBA, GL_FLOAT, nullptr);
+  // Each face's direction of (a, b, 1), with a and b its texels' x and y
+  // across it in [-1, 1], rows from the first (OpenGL's cube map layout:
+  // +X, -X, +Y, -Y, +Z, -Z; matrices by columns).
+  const float faces[6][9] = {{0, 0, -1, 0, -1, 0, 1, 0, 0},  {0, 0, 1, 0, -1, 0, -1, 0, 0},
+                             {1, 0, 0, 0, 0, 1, 0, 1, 0},    {1, 0, 0, 0, 0, -1, 0, -1, 0},
+                             {1, 0, 0, 0, -1, 0, 0, 0, 1},   {-1, 0, 0, 0, -1, 0, 0, 0, -1}};
+  std::vector<float> texels(static_cast<size_t>(kFace) * kFace * 4);
+  for (int f = 0; f < 6; ++f) {
+    const Eigen::Map<const Eigen::Matrix3f> M(faces[f]);
+    for (int j = 0; j < kFace; ++j)
+      for (int i = 0; i < kFace; ++i) {
+        const Eigen::Vector3f ab((static_cast<float>(i) + 0.5f) / kFace * 2 - 1, (static_cast<float>(j) + 0.5f) / kFace * 2 - 1, 1.0f);
+        const SkySample s = SkySeen(sky, (M * ab).cast<double>().normalized());
+        float* t = &texels[(static_cast<size_t>(j) * kFace + static_cast<size_t>(i)) * 4];
+        for (int c = 0; c < 3; ++c) t[c] = static_cast<float>(s.rgb[c]);
+        t[3] = static_cast<float>(s.transmittance);
+      }
+    glTexImage2D(GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, 0, GL_RGBA16F, kFace, kFace, 0, GL_RGBA, GL_FLOAT, texels.data());
+  }
   glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
     glTexParameteri(GL_TEXTURE_CUBE_MAP, wrap, GL_CLAMP_TO_EDGE);
   glEnable(GL_TEXTURE_CUBE_MAP_SEAMLESS);
-  const GLuint program = gl::Link(kSkyBakeVs, kSkyBakeFs);
-  glUseProgram(program);
-  const SkyLight& sl = sky;
-  auto set3 = [program](const char* name, const Eigen::Vector3d& v) {
-    const Eigen::Vector3f f = v.cast<float>();
-    glUniform3fv(glGetUniformLocation(program, name), 1, f.data());
-  };
-  set3("u_sun_dir", sl.sun_dir);
-  set3("u_zenith_rgb", sl.zenith_rgb);
-  set3("u_horizon_rgb", sl.horizon_rgb);
-  set3("u_sun_rgb", sl.sun_rgb);
-  glUniform1i(glGetUniformLocation(program, "u_preetham"), sl.preetham ? 1 : 0);
-  if (sl.preetham) {
-    float perez[15];
-    for (int i = 0; i < 5; ++i) {
-      perez[i] = static_cast<float>(sl.perez_Y[static_cast<size_t>(i)]);
-      perez[5 + i] = static_cast<float>(sl.perez_x[static_cast<size_t>(i)]);
-      perez[10 + i] = static_cast<float>(sl.perez_y[static_cast<size_t>(i)]);
-    }
-    glUniform1fv(glGetUniformLocation(program, "u_perez"), 15, perez);
-    set3("u_zenith_xyY", sl.zenith_xyY);
-    // Below the horizon the model breaks down: it sees the sun just above.
-    Eigen::Vector3d model_sun = sl.sun_dir;
-    if (model_sun.z() < 0.02)
-      model_sun = Eigen::Vector3d(model_sun.x(), model_sun.y(), 0.0).normalized() * std::sqrt(1 - 0.02 * 0.02) +
-                  Eigen::Vector3d(0, 0, 0.02);
-    set3("u_model_sun", model_sun);
-    set3("u_twilight", sl.twilight_rgb);
-    glUniform1f(glGetUniformLocation(program, "u_cloud"), static_cast<float>(sl.cloud));
-    glUniform1f(glGetUniformLocation(program, "u_sky_scale"), static_cast<float>(sl.sky_scale));
-  }
-  // Each face's direction of (a, b, 1), with a and b the window's x and y
-  // across it in [-1, 1] (OpenGL's cube map layout: +X, -X, +Y, -Y, +Z, -Z).
-  const float faces[6][9] = {{0, 0, -1, 0, -1, 0, 1, 0, 0},  {0, 0, 1, 0, -1, 0, -1, 0, 0},
-                             {1, 0, 0, 0, 0, 1, 0, 1, 0},    {1, 0, 0, 0, 0, -1, 0, -1, 0},
-                             {1, 0, 0, 0, -1, 0, 0, 0, 1},   {-1, 0, 0, 0, -1, 0, 0, 0, -1}};
-  GLuint fb = 0;
-  glGenFramebuffers(1, &fb);
-  glBindFramebuffer(GL_FRAMEBUFFER, fb);
-  glViewport(0, 0, kFace, kFace);
-  glDisable(GL_DEPTH_TEST);
-  glBindVertexArray(sky_vao);
-  for (int f = 0; f < 6; ++f) {
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_CUBE_MAP_POSITIVE_X + f, sky_cube, 0);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw std::runtime_error("renderer: sky cube framebuffer incomplete");
-    glUniformMatrix3fv(glGetUniformLocation(program, "u_face"), 1, GL_FALSE, faces[f]);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-  }
-  glBindVertexArray(0);
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  glDeleteFramebuffers(1, &fb);
-  glDeleteProgram(program);
-  glEnable(GL_DEPTH_TEST);
 }
 
 Renderer::Renderer(const worlds::World& world, const LightSpec& light)
     : context_(std::make_unique<GlContext>()), impl_(std::make_unique<Impl>()) {
   light.Validate();
   impl_->light = light;
-  impl_->sky = ResolveLight(light);
+  impl_->sky = ResolveLight(light, world.spec().seed);
   impl_->appearance = world.spec().appearance;
   const bool headlights = light.headlights && light.headlight_intensity > 0;
   for (int v = 0; v < 4; ++v)
@@ -254,13 +221,14 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   }
   impl_->sun_dir_ = light.SunDirection();
   impl_->BuildTiles(world, MakePatchNoise());  // keeps the patches' noise for fine tiles
-  impl_->winter = world.spec().season == worlds::Season::kWinter;
+  impl_->leafless = world.spec().season != worlds::Season::kSummer;
   MeshDaylight daylight;
   daylight.sun_dir = impl_->sky.sun_dir.cast<float>();
   daylight.sun_rgb = impl_->sky.sun_rgb.cast<float>();
   daylight.sky_rgb = impl_->sky.ambient_rgb.cast<float>();
   daylight.canopy_rgb = impl_->CanopyRgb();
-  daylight.winter = impl_->winter;
+  daylight.winter = world.spec().season == worlds::Season::kWinter;
+  daylight.spring = world.spec().season == worlds::Season::kSpring;
   daylight.crown_openness = static_cast<float>(world.spec().appearance.crown_openness);
   daylight.headlights = headlights;
   impl_->meshes = std::make_unique<MeshLayer>(world, impl_->sun_dir_, daylight);

@@ -133,8 +133,6 @@ extern const char* const kTerrainVs;
 extern const char* const kTerrainFs;
 extern const char* const kDepthVs;
 extern const char* const kDepthFs;
-extern const char* const kSkyBakeVs;
-extern const char* const kSkyBakeFs;
 extern const char* const kSkyVs;
 extern const char* const kSkyFs;
 
@@ -235,15 +233,15 @@ struct Renderer::Impl {
   std::vector<float> arc_length_;
 
   std::unique_ptr<MeshLayer> meshes;
-  bool winter{false};
+  bool leafless{false};  // winter's dry leaves or spring's bare twigs
   Eigen::Vector3d sun_dir_{0, 0, 1};
 
   void BuildTiles(const worlds::World& world, std::vector<unsigned char> noise);
   // Light through a canopy: the sky's luminance in the colour of sunlit
   // leaves seen from below (yellow-green; in winter the dry brown of beech
-  // leaves and bark), luminance 1.
+  // leaves and bark, in spring bark), luminance 1.
   Eigen::Vector3f CanopyRgb() const {
-    const Eigen::Vector3f leaves = winter ? Eigen::Vector3f(1.05f, 1.0f, 0.92f) : Eigen::Vector3f(0.92f, 1.05f, 0.8f);
+    const Eigen::Vector3f leaves = leafless ? Eigen::Vector3f(1.05f, 1.0f, 0.92f) : Eigen::Vector3f(0.92f, 1.05f, 0.8f);
     const Eigen::Vector3f lum(0.2126f, 0.7152f, 0.0722f);
     return sky.ambient_rgb.cast<float>().dot(lum) * leaves / leaves.dot(lum);
   }

@@ -164,65 +164,6 @@ void main() {
 }
 )";
 
-// The sky depends on the direction only (the sun is fixed for a run), so
-// it is baked once into a small cube map of linear radiance at exposure 1
-// (kSkyBakeFs, one face per draw) and each frame looks it up (kSkyFs): on
-// llvmpipe the Preetham model per pixel cost ~200 instructions, a third of
-// a field frame's sky-covered pixels' time.
-const char* const kSkyBakeVs = R"(#version 330 core
-uniform mat3 u_face;  // the face's direction of (a, b, 1), a and b in [-1, 1] across it
-out vec3 v_ray;
-void main() {
-  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2)) * 2.0 - 1.0;
-  v_ray = u_face * vec3(p, 1.0);
-  gl_Position = vec4(p, 0.0, 1.0);
-}
-)";
-
-const char* const kSkyBakeFs = R"(#version 330 core
-in vec3 v_ray;
-uniform vec3 u_sun_dir;
-uniform vec3 u_zenith_rgb;
-uniform vec3 u_horizon_rgb;
-uniform vec3 u_sun_rgb;
-// The Preetham sky (u_preetham = 1): Perez coefficients A..E of Y, x and y,
-// the zenith's xyY over F(0, theta_sun), the sun the model sees, the
-// twilight tint, cloud grey and the scale to the renderer's units.
-uniform int u_preetham;
-uniform float u_perez[15];
-uniform vec3 u_zenith_xyY;
-uniform vec3 u_model_sun;
-uniform vec3 u_twilight;
-uniform float u_cloud;
-uniform float u_sky_scale;
-layout(location = 0) out vec4 o_color;
-float perez(int k, float cos_theta, float gamma) {
-  return (1.0 + u_perez[k] * exp(u_perez[k + 1] / max(cos_theta, 0.01))) *
-         (1.0 + u_perez[k + 2] * exp(u_perez[k + 3] * gamma) + u_perez[k + 4] * cos(gamma) * cos(gamma));
-}
-void main() {
-  vec3 d = normalize(v_ray);
-  float up = clamp(d.z, 0.0, 1.0);
-  vec3 sky;
-  if (u_preetham == 1) {
-    float gamma = acos(clamp(dot(d, u_model_sun), -1.0, 1.0));
-    float Y = u_zenith_xyY.z * perez(0, up, gamma);
-    float x = u_zenith_xyY.x * perez(5, up, gamma);
-    float y = u_zenith_xyY.y * perez(10, up, gamma);
-    vec3 XYZ = vec3(x * Y / y, Y, (1.0 - x - y) * Y / y);
-    vec3 rgb = max(mat3(3.2406, -0.9689, 0.0557, -1.5372, 1.8758, -0.2040, -0.4986, 0.0415, 1.0570) * XYZ, 0.0);
-    float grey = dot(rgb, vec3(0.2126, 0.7152, 0.0722));
-    sky = mix(rgb, vec3(grey), u_cloud) * u_twilight * u_sky_scale;
-  } else {
-    sky = mix(u_horizon_rgb, u_zenith_rgb, pow(up, 0.6));
-  }
-  // The glow around the sun (smooth, baked; the disc is drawn per pixel).
-  float cos_sun = max(dot(d, u_sun_dir), 0.0);
-  sky += u_sun_rgb * 0.25 * pow(cos_sun, 8.0);
-  o_color = vec4(sky, 1.0);
-}
-)";
-
 // The sky is drawn as a fan over the part of the view where it can show
 // (SkyRegion: u_corners, normalised device coordinates).
 const char* const kSkyVs = R"(#version 330 core
@@ -240,7 +181,7 @@ void main() {
 
 const char* const kSkyFs = R"(#version 330 core
 in vec3 v_ray;
-uniform samplerCube u_sky;  // linear radiance at exposure 1
+uniform samplerCube u_sky;  // linear radiance at exposure 1; the clouds' transmittance in alpha
 uniform vec3 u_sun_dir;
 uniform vec3 u_sun_rgb;     // the sun's disc, exposed
 uniform float u_exposure;
@@ -248,7 +189,8 @@ layout(location = 0) out vec4 o_color;
 @TO_SRGB@
 void main() {
   vec3 d = normalize(v_ray);
-  vec3 sky = texture(u_sky, d).rgb * u_exposure + u_sun_rgb * (4.0 * step(0.99996, dot(d, u_sun_dir)));
+  vec4 seen = texture(u_sky, d);
+  vec3 sky = seen.rgb * u_exposure + u_sun_rgb * (4.0 * seen.a * step(0.99996, dot(d, u_sun_dir)));
   o_color = vec4(to_srgb(sky), 0.0);
 }
 )";

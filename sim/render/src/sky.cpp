@@ -2,9 +2,11 @@
 // and Smits (1999) sky, Kasten-Young air mass, twilight.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "trail/common/angles.hpp"
 #include "trail/render/renderer.hpp"
@@ -77,6 +79,72 @@ struct Preetham {
   }
 };
 
+// The cloud deck: a layer 1.5 km up whose cover is fractal value noise
+// over the ground plane (five octaves, the broadest 4 km across: clouds of
+// about 1-2 km with ragged edges of tens of metres), cloud where the noise
+// exceeds the level that leaves the share `cloud_cover` of the deck covered.
+constexpr double kDeckKm = 1.5;
+constexpr double kBroadestKm = 4.0;
+constexpr int kOctaves = 5;
+// The noise above the threshold that makes a cloud opaque (its soft edge).
+constexpr double kEdge = 0.15;
+
+double CloudHash(std::int64_t x, std::int64_t y) {
+  std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9e3779b97f4a7c15ull ^ static_cast<std::uint64_t>(y) * 0xc2b2ae3d27d4eb4full;
+  h ^= h >> 31;
+  h *= 0xbf58476d1ce4e5b9ull;
+  h ^= h >> 29;
+  return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
+}
+
+double ValueNoise(double px, double py) {
+  const double ix = std::floor(px), iy = std::floor(py);
+  auto fade = [](double f) { return f * f * (3 - 2 * f); };
+  const double fx = fade(px - ix), fy = fade(py - iy);
+  const auto x = static_cast<std::int64_t>(ix), y = static_cast<std::int64_t>(iy);
+  const double a = CloudHash(x, y) + (CloudHash(x + 1, y) - CloudHash(x, y)) * fx;
+  const double b = CloudHash(x, y + 1) + (CloudHash(x + 1, y + 1) - CloudHash(x, y + 1)) * fx;
+  return a + (b - a) * fy;
+}
+
+// The deck's noise at p (in cycles of the broadest octave), octaves whose
+// wavelength is below four times `footprint` (cycles) faded to their mean (the cube
+// map's texels would alias them); in [0, 1], mean 0.5.
+double DeckNoise(Eigen::Vector2d p, double footprint) {
+  // Each octave turned by 37 degrees against the last, the first by 17
+  // against the world's axes (no lattice rows along the trail's grid).
+  const double c = std::cos(37 * kDeg), s = std::sin(37 * kDeg);
+  p = Eigen::Vector2d(std::cos(17 * kDeg) * p.x() - std::sin(17 * kDeg) * p.y(),
+                      std::sin(17 * kDeg) * p.x() + std::cos(17 * kDeg) * p.y());
+  double sum = 0, norm = 0, amplitude = 1, wavelength = 1;
+  for (int k = 0; k < kOctaves; ++k) {
+    const double keep = std::clamp(2.0 - 4.0 * footprint / wavelength, 0.0, 1.0);
+    sum += amplitude * (0.5 + keep * (ValueNoise(p.x(), p.y()) - 0.5));
+    norm += amplitude;
+    p = Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y()) * 2.0 + Eigen::Vector2d(13.7, 5.3);
+    amplitude *= 0.5;
+    wavelength *= 0.5;
+  }
+  return sum / norm;
+}
+
+// The noise level above which the share `cover` of the deck is cloud: its
+// quantile over a lattice of 256^2 places off the noise's own lattice.
+double CloudThreshold(double cover) {
+  static const std::vector<double> sorted = [] {
+    std::vector<double> v;
+    constexpr int n = 256;
+    v.reserve(n * n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) v.push_back(DeckNoise(Eigen::Vector2d(0.37 * i + 0.11, 0.37 * j + 0.23), 0.0));
+    std::sort(v.begin(), v.end());
+    return v;
+  }();
+  if (cover <= 0) return 2.0;
+  if (cover >= 1) return -1.0;
+  return sorted[std::min(sorted.size() - 1, static_cast<size_t>((1 - cover) * static_cast<double>(sorted.size())))];
+}
+
 // Cosine-weighted mean of the sky over the upper hemisphere (the light on
 // an upward surface, over pi).
 Eigen::Vector3d HemisphereMean(const Preetham& p, const Eigen::Vector3d& s) {
@@ -95,7 +163,7 @@ Eigen::Vector3d HemisphereMean(const Preetham& p, const Eigen::Vector3d& s) {
 
 }  // namespace
 
-SkyLight ResolveLight(const LightSpec& light) {
+SkyLight ResolveLight(const LightSpec& light, std::uint64_t seed) {
   SkyLight out;
   out.sun_dir = light.SunDirection();
   const double el = light.SunAzimuthElevation().second;
@@ -155,7 +223,11 @@ SkyLight ResolveLight(const LightSpec& light) {
     const double direct = DirectNormal(am) / DirectNormal(am_ref) * (1.0 - 0.95 * c);
     out.sun_rgb = kSunBase.cwiseProduct(redden.array().exp().matrix()) * direct * fade;
     out.sun_intensity = direct * fade;
+    out.sun_above_clouds_rgb = kSunBase.cwiseProduct(redden.array().exp().matrix()) * (DirectNormal(am) / DirectNormal(am_ref)) * fade;
   }
+  out.cloud_threshold = CloudThreshold(c);
+  // Where the pattern starts: anywhere in a 1000 km square, by the seed.
+  out.cloud_offset_km = Eigen::Vector2d(CloudHash(static_cast<std::int64_t>(seed), 1), CloudHash(static_cast<std::int64_t>(seed), 2)) * 1000.0;
   return out;
 }
 
@@ -176,6 +248,48 @@ Eigen::Vector3d SkyRadiance(const SkyLight& sky, const Eigen::Vector3d& d) {
                sky.zenith_xyY.z() * Y.F(cos_theta, gamma));
   const Eigen::Vector3d grey = Eigen::Vector3d::Constant(Luminance(rgb));
   return ((1 - sky.cloud) * rgb + sky.cloud * grey).cwiseProduct(sky.twilight_rgb) * sky.sky_scale;
+}
+
+SkySample SkySeen(const SkyLight& sky, const Eigen::Vector3d& d) {
+  SkySample out;
+  const Eigen::Vector3d clear = SkyRadiance(sky, d);
+  // The glow around the sun (smooth; its disc is drawn per pixel).
+  const double cos_sun = std::max(d.dot(sky.sun_dir), 0.0);
+  const Eigen::Vector3d glow = sky.sun_rgb * 0.25 * std::pow(cos_sun, 8.0);
+  out.rgb = clear + glow;
+  if (!sky.preetham || sky.cloud <= 0 || d.z() <= 0) return out;
+  const double c = sky.cloud;
+  // The deck's point along d, and the footprint there of the cube map's
+  // texel (0.47 degrees; stretched by 1 / sin(elevation) along the ray).
+  const double up = std::max(d.z(), 1e-3);
+  const double range_km = kDeckKm / up;
+  const Eigen::Vector2d at = d.head<2>() * range_km + sky.cloud_offset_km;
+  const double footprint = range_km * 0.0082 / up / kBroadestKm;
+  const double n = DeckNoise(at / kBroadestKm, footprint);
+  // Optical depth: soft edges, cores the thicker the more of the sky is covered.
+  const double density = std::clamp((n - sky.cloud_threshold) / kEdge, 0.0, 1.0);
+  const double tau_near = (6.0 + 14.0 * c) * std::pow(density, 1.5);
+  // A cloud lit by the sun above it: thin parts white, thick cores grey,
+  // thin parts near the sun brighter still (forward scattering: the
+  // silver lining); the sky's light on it besides. As the cover closes the
+  // deck becomes the model's overcast, the grey sky the light assumes.
+  auto lit = [&](double tau) -> Eigen::Vector3d {
+    const double body = 0.45 + 0.35 * std::exp(-0.2 * tau);
+    const double forward = 1.2 * std::pow(cos_sun, 16.0) * std::exp(-0.35 * tau);
+    const Eigen::Vector3d sunlit = sky.sun_above_clouds_rgb * (body + forward) + 0.6 * sky.ambient_rgb;
+    return sunlit + (clear - sunlit) * std::clamp((c - 0.6) / 0.4, 0.0, 1.0);
+  };
+  const double t_near = std::exp(-tau_near);
+  const Eigen::Vector3d near = out.rgb * t_near + lit(tau_near) * (1 - t_near);
+  // Far off (where the texels cover the broadest clouds) the deck is seen
+  // as its mean: the share c of it cloud of middling depth.
+  const double far_weight = std::clamp(footprint - 0.5, 0.0, 1.0);
+  const double tau_mean = 0.5 * (6.0 + 14.0 * c);
+  const double t_mean = 1 - c * (1 - std::exp(-tau_mean));
+  const Eigen::Vector3d far = out.rgb * t_mean + lit(tau_mean) * (1 - t_mean);
+  out.rgb = near + (far - near) * far_weight;
+  out.transmittance = t_near + (t_mean - t_near) * far_weight;
+  return out;
 }
 
 }  // namespace trail::render

@@ -143,6 +143,8 @@ void Describe(V& v, worlds::WorldSpec& w) {
         k("tall_grass_per_m", spec->tall_grass_per_m);
         k("tree_clearance_m", spec->tree_clearance_m);
         k("bush_clearance_m", spec->bush_clearance_m);
+        k("hedge_fraction", spec->hedge_fraction);
+        k("hedge_offset_m", spec->hedge_offset_m);
       });
     }
   });

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <numbers>
 #include <optional>
@@ -189,74 +190,89 @@ TEST(Renderer, ImageLooksLikeSunlitGroundAndSky) {
   EXPECT_GT(grass_sd[1], 3.0);
 }
 
-TEST(Renderer, TheSkyIsThePreethamModelInEveryDirection) {
-  // The sky is baked once into a cube map and looked up per pixel: what a
-  // camera sees must be the model (SkyRadiance, plus the renderer's glow
-  // around the sun) wherever it looks, so every face is oriented right.
-  Scenario sc = RendererScenario();
-  sc.world.trail.length_m = 40;
-  testing::FlattenAndClear(sc.world);
-  sc.light.sky_model = specs::SkyModel::kPreetham;
-  sc.light.sun_azimuth_deg = 30;
-  sc.light.sun_elevation_deg = 35;
-  const worlds::World world = worlds::World::Generate(sc.world);
-  Renderer renderer(world, sc.light);
-  const SkyLight sky = ResolveLight(sc.light);
-  const Intrinsics k = IntrinsicsOf(sc.camera);
-  const Eigen::Vector3d eye = PoseOnTrail(world, 20).translation() + Eigen::Vector3d(0, 0, 1.5);
-  // Four views 30 degrees up around the compass and one straight up: each
-  // of the five upper faces seen.
-  std::vector<Eigen::Matrix3d> views;
-  for (double az : {0.0, 90.0, 180.0, 270.0}) {
-    const double a = az * std::numbers::pi / 180, e = 30 * std::numbers::pi / 180;
-    const Eigen::Vector3d forward(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
-    const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
-    Eigen::Matrix3d R;  // OpenCV camera: x right, y down, z forward
-    R.col(0) = right;
-    R.col(1) = forward.cross(right);
-    R.col(2) = forward;
-    views.push_back(R);
-  }
-  Eigen::Matrix3d up;
-  up.col(0) = -Eigen::Vector3d::UnitY();
-  up.col(1) = Eigen::Vector3d::UnitX();
-  up.col(2) = Eigen::Vector3d::UnitZ();
-  views.push_back(up);
-  auto ray = [&k](const Eigen::Matrix3d& R, int u, int v) -> Eigen::Vector3d {
-    return (R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0)).normalized();
-  };
-  auto expected = [&sky](const Eigen::Vector3d& d) -> Eigen::Vector3d {
-    return SkyRadiance(sky, d) + sky.sun_rgb * 0.25 * std::pow(std::max(d.dot(sky.sun_dir), 0.0), 8.0);
-  };
-  // An exposure that keeps the brightest direction seen below full scale.
-  double brightest = 0;
-  for (const auto& R : views)
-    for (int v = 0; v < k.height; v += 40)
-      for (int u = 0; u < k.width; u += 40) brightest = std::max(brightest, expected(ray(R, u, v)).maxCoeff());
-  const double exposure = 0.8 / brightest;
-  auto encode = [](double x) {
-    x = std::clamp(x, 0.0, 1.0);
-    return 255.0 * (x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055);
-  };
-  for (size_t i = 0; i < views.size(); ++i) {
-    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-    X_WC.linear() = views[i];
-    X_WC.translation() = eye;
-    const RenderedView view = renderer.Render(X_WC, k, 0.05, 400, exposure, true);
-    int checked = 0;
-    double worst = 0;
-    for (int v = 4; v < k.height; v += 20)
-      for (int u = 4; u < k.width; u += 20) {
-        const Eigen::Vector3d d = ray(views[i], u, v);
-        // Sky only, away from the sun's disc (drawn per pixel).
-        if (view.depth.at<float>(v, u) != 0 || d.dot(sky.sun_dir) > std::cos(5 * std::numbers::pi / 180)) continue;
-        const Eigen::Vector3d want = expected(d) * exposure;
-        const cv::Vec3b got = view.bgr.at<cv::Vec3b>(v, u);
-        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(got[2 - c] - encode(want[c])));
-        ++checked;
-      }
-    EXPECT_GT(checked, 300) << "view " << i;
-    EXPECT_LE(worst, 2.5) << "view " << i << ": the rendered sky departs from the model by " << worst << " counts";
+TEST(Renderer, TheSkyIsThePreethamModelAndItsCloudsInEveryDirection) {
+  // The sky is computed once into a cube map and looked up per pixel: what
+  // a camera sees must be the model (SkySeen: the sky, the glow around the
+  // sun, the clouds) wherever it looks, so every face is oriented right, a
+  // clear sky and a cloudy one alike.
+  for (double cover : {0.0, 0.5}) {
+    SCOPED_TRACE(cover);
+    Scenario sc = RendererScenario();
+    sc.world.trail.length_m = 40;
+    testing::FlattenAndClear(sc.world);
+    sc.light.sky_model = specs::SkyModel::kPreetham;
+    sc.light.sun_azimuth_deg = 30;
+    sc.light.sun_elevation_deg = 35;
+    sc.light.cloud_cover = cover;
+    const worlds::World world = worlds::World::Generate(sc.world);
+    Renderer renderer(world, sc.light);
+    const SkyLight sky = ResolveLight(sc.light, sc.world.seed);
+    const Intrinsics k = IntrinsicsOf(sc.camera);
+    const Eigen::Vector3d eye = PoseOnTrail(world, 20).translation() + Eigen::Vector3d(0, 0, 1.5);
+    // Four views 30 degrees up around the compass and one straight up: each
+    // of the five upper faces seen.
+    std::vector<Eigen::Matrix3d> views;
+    for (double az : {0.0, 90.0, 180.0, 270.0}) {
+      const double a = az * std::numbers::pi / 180, e = 30 * std::numbers::pi / 180;
+      const Eigen::Vector3d forward(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+      const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+      Eigen::Matrix3d R;  // OpenCV camera: x right, y down, z forward
+      R.col(0) = right;
+      R.col(1) = forward.cross(right);
+      R.col(2) = forward;
+      views.push_back(R);
+    }
+    Eigen::Matrix3d up;
+    up.col(0) = -Eigen::Vector3d::UnitY();
+    up.col(1) = Eigen::Vector3d::UnitX();
+    up.col(2) = Eigen::Vector3d::UnitZ();
+    views.push_back(up);
+    auto ray = [&k](const Eigen::Matrix3d& R, int u, int v) -> Eigen::Vector3d {
+      return (R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0)).normalized();
+    };
+    // An exposure that keeps the brightest direction seen below full scale.
+    double brightest = 0;
+    for (const auto& R : views)
+      for (int v = 0; v < k.height; v += 40)
+        for (int u = 0; u < k.width; u += 40) brightest = std::max(brightest, SkySeen(sky, ray(R, u, v)).rgb.maxCoeff());
+    const double exposure = 0.8 / brightest;
+    auto encode = [](double x) {
+      x = std::clamp(x, 0.0, 1.0);
+      return 255.0 * (x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055);
+    };
+    double cloud_seen = 0, clear_seen = 0;
+    for (size_t i = 0; i < views.size(); ++i) {
+      Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+      X_WC.linear() = views[i];
+      X_WC.translation() = eye;
+      const RenderedView view = renderer.Render(X_WC, k, 0.05, 400, exposure, true);
+      std::vector<double> error;
+      for (int v = 4; v < k.height; v += 20)
+        for (int u = 4; u < k.width; u += 20) {
+          const Eigen::Vector3d d = ray(views[i], u, v);
+          // Sky only, away from the sun's disc (drawn per pixel).
+          if (view.depth.at<float>(v, u) != 0 || d.dot(sky.sun_dir) > std::cos(5 * std::numbers::pi / 180)) continue;
+          const SkySample want = SkySeen(sky, d);
+          (want.transmittance < 0.5 ? cloud_seen : clear_seen) += 1;
+          const cv::Vec3b got = view.bgr.at<cv::Vec3b>(v, u);
+          double worst = 0;
+          for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(got[2 - c] - encode(want.rgb[c] * exposure)));
+          error.push_back(worst);
+        }
+      ASSERT_GT(error.size(), 300u) << "view " << i;
+      std::sort(error.begin(), error.end());
+      // The cube map's texels are 0.47 degrees: a cloud's edge between two
+      // of them is interpolated (a face turned wrong would miss most
+      // pixels by tens of counts), the clear sky only rounded.
+      const double p90 = error[error.size() * 90 / 100];
+      EXPECT_LE(cover == 0 ? error.back() : p90, 2.5)
+          << "view " << i << ": the rendered sky departs from the model by " << p90 << " (90 %), " << error.back() << " counts";
+    }
+    // The cloudy sky shows both clouds and gaps.
+    if (cover > 0) {
+      EXPECT_GT(cloud_seen, 0.2 * (cloud_seen + clear_seen));
+      EXPECT_GT(clear_seen, 0.2 * (cloud_seen + clear_seen));
+    }
   }
 }
 
@@ -304,6 +320,55 @@ TEST(Renderer, TheSunsDiscIsHalfADegreeWhereTheSunIs) {
     for (int u = 0; u < k.width; ++u)
       if (std::hypot(u - k.cx, v - k.cy) > radius_px + 2) outside = std::max<double>(outside, grey.at<std::uint8_t>(v, u));
   EXPECT_LT(outside, 220);
+}
+
+TEST(Renderer, ACloudInFrontOfTheSunHidesItsDisc) {
+  // Under broken cloud the disc shows through a gap and not through a
+  // cloud: of the worlds 1-40, the first whose clouds cover the sun and the
+  // first whose clouds leave it clear (SkySeen says which), each seen by a
+  // narrow camera aimed at the sun.
+  Scenario sc = RendererScenario();
+  sc.world.trail.length_m = 40;
+  testing::FlattenAndClear(sc.world);
+  sc.light.sky_model = specs::SkyModel::kPreetham;
+  sc.light.sun_azimuth_deg = 120;
+  sc.light.sun_elevation_deg = 40;
+  sc.light.cloud_cover = 0.5;
+  std::optional<std::uint64_t> covered, clear;
+  for (std::uint64_t seed = 1; seed <= 40 && !(covered && clear); ++seed) {
+    const SkyLight sky = ResolveLight(sc.light, seed);
+    const double t = SkySeen(sky, sky.sun_dir).transmittance;
+    if (t < 0.01 && !covered) covered = seed;
+    if (t > 0.99 && !clear) clear = seed;
+  }
+  ASSERT_TRUE(covered && clear);
+  Intrinsics k;
+  k.width = k.height = 160;
+  k.fx = k.fy = 3000;
+  k.cx = k.cy = 79.5;
+  for (std::uint64_t seed : {*covered, *clear}) {
+    sc.world.seed = seed;
+    const worlds::World world = worlds::World::Generate(sc.world);
+    Renderer renderer(world, sc.light);
+    const SkyLight sky = ResolveLight(sc.light, seed);
+    const Eigen::Vector3d forward = sky.sun_dir.normalized();
+    const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+    Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+    X_WC.linear().col(0) = right;
+    X_WC.linear().col(1) = forward.cross(right);
+    X_WC.linear().col(2) = forward;
+    X_WC.translation() = PoseOnTrail(world, 20).translation() + Eigen::Vector3d(0, 0, 1.5);
+    // The sky there at half scale: the disc (4x the sun over it) clips.
+    const double exposure = 0.5 / SkySeen(sky, sky.sun_dir).rgb.maxCoeff();
+    const RenderedView view = renderer.Render(X_WC, k, 0.05, 400, exposure, false);
+    cv::Mat grey;
+    cv::cvtColor(view.bgr, grey, cv::COLOR_BGR2GRAY);
+    const int clipped = cv::countNonZero(grey >= 250);
+    if (seed == *covered)
+      EXPECT_EQ(clipped, 0) << "world " << seed;
+    else
+      EXPECT_GT(clipped, 40) << "world " << seed;
+  }
 }
 
 TEST(Renderer, NoCracksBetweenLevelsOfDetail) {
@@ -481,6 +546,54 @@ TEST(Renderer, VegetationHidesTheTreadInTheMaskAndTheDeckIsTread) {
   const RenderedView deck = r_with.Render(X_WV * X_VC, k, sc.camera.near_m, sc.camera.far_m);
   const cv::Mat bottom = deck.trail_mask(cv::Rect(k.width / 4, k.height - 40, k.width / 2, 30));
   EXPECT_GT(cv::countNonZero(bottom), 0.95 * static_cast<double>(bottom.total()));
+}
+
+// The seasons as the camera sees them, the same mixed wood in each: the
+// crowns (the upper half's surfaces, conifers and trunks among them) redder
+// than summer's in winter (dry beech leaves) and spring (bare twigs); the
+// ground beside the tread (the lower quarter off the trail) greener in
+// summer and spring than winter's straw.
+TEST(Renderer, TheSeasonsColourTheCrownsAndTheGrass) {
+  Scenario sc = RendererScenario();
+  sc.camera.pitch_deg = 2;
+  sc.world.trail.length_m = 120;
+  sc.world.sections = {{worlds::SectionType::kMixed, 120, std::nullopt}};
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const Eigen::Isometry3d X_VC = CameraMount(sc.camera);
+  std::map<worlds::Season, double> crown_red_over_green, ground_green_over_red;
+  for (const worlds::Season season : {worlds::Season::kSummer, worlds::Season::kWinter, worlds::Season::kSpring}) {
+    SCOPED_TRACE(std::string(worlds::Name(season)));
+    sc.world.season = season;
+    const worlds::World world = worlds::World::Generate(sc.world);
+    Renderer r(world, sc.light);
+    cv::Scalar crowns(0, 0, 0), ground(0, 0, 0);
+    double n_crowns = 0, n_ground = 0;
+    for (int i = 0; i < 4; ++i) {
+      const RenderedView v =
+          r.Render(PoseOnTrail(world, 20.0 + 25.0 * i) * X_VC, k, sc.camera.near_m, sc.camera.far_m, 1.6, true);
+      for (int y = 0; y < k.height; ++y)
+        for (int x = 0; x < k.width; ++x) {
+          const cv::Vec3b c = v.bgr.at<cv::Vec3b>(y, x);
+          if (y < k.height / 2 && v.depth.at<float>(y, x) > 0) {
+            crowns += cv::Scalar(c[0], c[1], c[2]);
+            ++n_crowns;
+          } else if (y > 3 * k.height / 4 && !v.trail_mask.at<std::uint8_t>(y, x)) {
+            ground += cv::Scalar(c[0], c[1], c[2]);
+            ++n_ground;
+          }
+        }
+    }
+    ASSERT_GT(n_crowns, 1000);
+    ASSERT_GT(n_ground, 1000);
+    // B, G, R.
+    crown_red_over_green[season] = crowns[2] / crowns[1];
+    ground_green_over_red[season] = ground[1] / ground[2];
+  }
+  using worlds::Season;
+  EXPECT_GT(crown_red_over_green[Season::kWinter], 1.1 * crown_red_over_green[Season::kSummer]);
+  EXPECT_GT(crown_red_over_green[Season::kSpring], 1.1 * crown_red_over_green[Season::kSummer]);
+  EXPECT_GT(ground_green_over_red[Season::kSummer], 1.1 * ground_green_over_red[Season::kWinter]);
+  EXPECT_GT(ground_green_over_red[Season::kSpring], 1.1 * ground_green_over_red[Season::kWinter]);
 }
 
 // Open crowns (world.appearance.crown_openness) show what lies behind

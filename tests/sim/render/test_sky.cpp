@@ -89,6 +89,89 @@ TEST(Light, TheSkyIsBrightestTowardsTheSunAndGreyUnderCloud) {
   EXPECT_LT(overcast.sky_intensity, clear.sky_intensity);
 }
 
+Eigen::Vector3d Direction(double az_deg, double el_deg) {
+  return Eigen::Vector3d(std::sin(az_deg * M_PI / 180) * std::cos(el_deg * M_PI / 180),
+                         std::cos(az_deg * M_PI / 180) * std::cos(el_deg * M_PI / 180), std::sin(el_deg * M_PI / 180));
+}
+
+// The share of the sky from 25 to 90 degrees up that is cloud (it passes
+// less than half the light behind), over a lattice of directions.
+double CloudShare(const SkyLight& sky) {
+  int cloud = 0, all = 0;
+  for (double el = 25; el < 90; el += 2.5)
+    for (double az = 0; az < 360; az += 2.5 / std::cos(el * M_PI / 180)) {
+      cloud += SkySeen(sky, Direction(az, el)).transmittance < 0.5;
+      ++all;
+    }
+  return static_cast<double>(cloud) / all;
+}
+
+TEST(Light, CloudsCoverTheShareOfTheSkyTheSpecSaysAndMoveWithTheSeed) {
+  LightSpec l;
+  l.sky_model = SkyModel::kPreetham;
+  l.sun_azimuth_deg = 200;
+  l.sun_elevation_deg = 35;
+  for (double cover : {0.2, 0.5, 0.8}) {
+    l.cloud_cover = cover;
+    double mean = 0;
+    for (std::uint64_t seed = 1; seed <= 8; ++seed) mean += CloudShare(ResolveLight(l, seed)) / 8;
+    EXPECT_NEAR(mean, cover, 0.1) << cover;
+  }
+  l.cloud_cover = 0.5;
+  const SkyLight a = ResolveLight(l, 1), b = ResolveLight(l, 2), a2 = ResolveLight(l, 1);
+  int differ = 0, same = 0;
+  for (double az = 0; az < 360; az += 10)
+    for (double el = 20; el < 90; el += 10) {
+      const Eigen::Vector3d d = Direction(az, el);
+      differ += std::abs(SkySeen(a, d).transmittance - SkySeen(b, d).transmittance) > 0.3;
+      same += SkySeen(a, d).rgb == SkySeen(a2, d).rgb;
+    }
+  EXPECT_GT(differ, 30);       // another seed, other clouds
+  EXPECT_EQ(same, 36 * 7);     // the same seed, the same sky to the bit
+  // No cloud without cover, and a clear sky seen is the model and its glow.
+  l.cloud_cover = 0;
+  const SkyLight clear = ResolveLight(l, 1);
+  EXPECT_EQ(CloudShare(clear), 0.0);
+  const Eigen::Vector3d d = Direction(10, 40);
+  const Eigen::Vector3d glow = clear.sun_rgb * 0.25 * std::pow(std::max(d.dot(clear.sun_dir), 0.0), 8.0);
+  EXPECT_LT((SkySeen(clear, d).rgb - SkyRadiance(clear, d) - glow).norm(), 1e-12);
+}
+
+TEST(Light, SunlitCloudsAreBrighterThanTheGapsAndAnOvercastIsTheModelsGrey) {
+  LightSpec l;
+  l.sky_model = SkyModel::kPreetham;
+  l.sun_azimuth_deg = 200;
+  l.sun_elevation_deg = 35;
+  l.cloud_cover = 0.4;
+  // Broken cloud: the clouds' luminance well above the blue between them
+  // (a camera metering for the ground clips them, as in photographs of
+  // trails under such skies), and brightest near the sun.
+  double cloud = 0, gap = 0;
+  int n_cloud = 0, n_gap = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const SkyLight sky = ResolveLight(l, seed);
+    for (double az = 0; az < 360; az += 5)
+      for (double el = 25; el < 80; el += 5) {
+        const SkySample s = SkySeen(sky, Direction(az, el));
+        if (s.transmittance < 0.1) cloud += Lum(s.rgb), ++n_cloud;
+        if (s.transmittance > 0.99) gap += Lum(s.rgb), ++n_gap;
+      }
+  }
+  ASSERT_GT(n_cloud, 50);
+  ASSERT_GT(n_gap, 50);
+  EXPECT_GT(cloud / n_cloud, 1.5 * gap / n_gap);
+  // A full overcast is one deck: the model's grey sky, no glow, no sun.
+  l.cloud_cover = 1.0;
+  const SkyLight overcast = ResolveLight(l, 3);
+  for (double az : {0.0, 120.0, 200.0})
+    for (double el : {10.0, 35.0, 80.0}) {
+      const Eigen::Vector3d d = Direction(az, el);
+      const SkySample s = SkySeen(overcast, d);
+      EXPECT_LT((s.rgb - SkyRadiance(overcast, d)).norm(), 1e-6 * SkyRadiance(overcast, d).norm());
+      EXPECT_LT(s.transmittance, 1e-6);
+    }
+}
+
 TEST(Light, BadLightIsNamed) {
   try {
     scenario::ParseScenario("light:\n  sky_model: hosek\n", "light.yaml");

@@ -112,7 +112,7 @@ TEST(Scenario, SectionsSeasonAndMaterials) {
   EXPECT_TRUE(Contains(ErrorOf("world:\n  sections:\n    - {length_m: 5}\n"), "type' is required"));
   EXPECT_TRUE(Contains(ErrorOf("world:\n  sections:\n    - {type: field, lenght_m: 5}\n"),
                        "unknown key 'world.sections[0].lenght_m'"));
-  EXPECT_TRUE(Contains(ErrorOf("world: {season: spring}\n"), "one of: summer, winter"));
+  EXPECT_TRUE(Contains(ErrorOf("world: {season: autumn}\n"), "one of: summer, winter, spring"));
 }
 
 TEST(Scenario, BrokenYamlAndMissingFile) {

@@ -150,6 +150,16 @@ struct VegetationSpec {
   double tree_clearance_m{1.2};
   /// No bush centre closer than this (m) to the trail's edge. In [0, 50].
   double bush_clearance_m{0.6};
+  /// Share of the section's length where one side of the trail is a hedge —
+  /// a dense line of bushes 1.5-3 m tall with a tree every 8 m or so,
+  /// hedge_offset_m beyond the tread's edge — and the other side open (no
+  /// trees or bushes there): field trails along hedgerows, and with the
+  /// mixed section's trees behind the hedge a wood's edge, as in most of
+  /// the Freiburg Forest photographs. Stretches of 30-90 m, each on or off
+  /// and its side drawn from the world's seed. In [0, 1].
+  double hedge_fraction{0};
+  /// Distance (m) from the tread's edge to the hedge's near side. In [0.3, 20].
+  double hedge_offset_m{1.5};
 };
 
 /// Vegetation rules of every section type; how far from the trail they reach.

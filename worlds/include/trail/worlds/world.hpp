@@ -21,8 +21,11 @@ namespace trail::worlds {
 enum class SectionType { kField, kMixed, kForest, kCampus, kPark };
 /// Tread materials.
 enum class Material { kDirt, kGravel, kAsphalt, kLeafLitter, kSnow };
-/// Seasons of the papers' runs: late summer, late winter (dormant vegetation).
-enum class Season { kSummer, kWinter };
+/// Seasons: the papers' late summer and late winter (dormant vegetation:
+/// straw grass, dry leaves on beech and oak, leaf fall on forest trails),
+/// and early spring as in central Europe's lowlands (grass green again,
+/// broadleaf trees and hedges bare, last autumn's leaves on the forest floor).
+enum class Season { kSummer, kWinter, kSpring };
 
 std::string_view Name(SectionType type);
 std::string_view Name(Material material);
@@ -56,7 +59,8 @@ struct MaterialTexture {
 MaterialTexture TextureOf(Material material);
 /// Albedo of the ground beside the trail: green grass or moss in summer,
 /// dormant straw-coloured grass and leaf fall in winter (low contrast with
-/// dirt, as in Rasmussen et al. 2011's winter runs).
+/// dirt, as in Rasmussen et al. 2011's winter runs), new grass in the open
+/// and old leaves in the wood in spring.
 Eigen::Vector3d BorderAlbedo(SectionType type, Season season);
 
 /// Terrain shape. Heights are in metres above the world origin's datum.

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -42,10 +43,29 @@ struct SkyLight {
   /// the cloud cover that greys it.
   Eigen::Vector3d twilight_rgb{1, 1, 1};
   double cloud{0};
+  /// The clouds (preetham, cloud > 0): the sun above them (horizon fade and
+  /// reddening, no cloud dimming), the noise level above which the deck is
+  /// cloud (the share `cloud` of it), and where the pattern starts (km, from
+  /// the seed).
+  Eigen::Vector3d sun_above_clouds_rgb{0, 0, 0};
+  double cloud_threshold{1};
+  Eigen::Vector2d cloud_offset_km{0, 0};
 };
-SkyLight ResolveLight(const LightSpec& light);
-/// The preetham sky's linear RGB (renderer units) in direction d (unit, z up).
+/// `seed` places the clouds (the renderer passes the world's seed).
+SkyLight ResolveLight(const LightSpec& light, std::uint64_t seed = 0);
+/// The model's clear sky, greyed by the cloud cover: linear RGB (renderer
+/// units) in direction d (unit, z up); the haze takes its colour.
 Eigen::Vector3d SkyRadiance(const SkyLight& sky, const Eigen::Vector3d& d);
+
+/// What a camera sees of the sky in direction d (unit, z up), the sun's
+/// disc aside: the model's sky, the glow around the sun and the clouds in
+/// front of them (linear RGB, renderer units), and the share of the light
+/// behind that the clouds pass (the sun's disc is dimmed by it).
+struct SkySample {
+  Eigen::Vector3d rgb{0, 0, 0};
+  double transmittance{1};
+};
+SkySample SkySeen(const SkyLight& sky, const Eigen::Vector3d& d);
 
 /// One rendered view.
 struct RenderedView {
