@@ -226,6 +226,39 @@ TEST(Seasons, SpringGrassIsGreenAndItsForestFloorOldLeaves) {
   EXPECT_EQ(DefaultMaterial(SectionType::kField, Season::kSpring), Material::kDirt);
 }
 
+TEST(Seasons, AVergeOfYellowGrassBesideTheTreadSharesTheDirtsColour) {
+  // A field with a verge 1 m wide on average: right beside the tread the
+  // ground is about the tread's colour, beyond the verge the field's green;
+  // its width wanders between 0.6 and 1.4 m along the trail, and a field
+  // without one is its border everywhere.
+  WorldSpec spec;
+  spec.seed = 5;
+  spec.trail.length_m = 200;
+  spec.terrain.margin_m = 10;
+  spec.sections = {{SectionType::kField, 200, std::nullopt}};
+  spec.vegetation.field.verge_width_m = 1.0;
+  const World w = World::Generate(spec);
+  double narrowest = 10, widest = 0;
+  for (double s = 10; s < 190; s += 0.5) {
+    const Eigen::Vector3d tread = w.TreadAlbedoAt(s), border = w.BorderAlbedoAt(s);
+    EXPECT_LT((w.GroundAlbedoAt(s, 0.05) - tread).norm(), 0.3 * (border - tread).norm()) << s;
+    EXPECT_EQ(w.GroundAlbedoAt(s, 1.5), border) << s;
+    EXPECT_EQ(w.GroundAlbedoAt(s, -0.1), border) << s;  // on the tread: not the ground's to say
+    // Where the verge ends: the first 5 cm step at which the ground is the border.
+    double d = 0;
+    while (d < 2 && w.GroundAlbedoAt(s, d) != border) d += 0.05;
+    narrowest = std::min(narrowest, d);
+    widest = std::max(widest, d);
+  }
+  EXPECT_GT(narrowest, 0.55);
+  EXPECT_LT(narrowest, 0.8);
+  EXPECT_GT(widest, 1.2);
+  EXPECT_LT(widest, 1.45);
+  spec.vegetation.field.verge_width_m = 0;
+  const World plain = World::Generate(spec);
+  for (double s = 10; s < 190; s += 7) EXPECT_EQ(plain.GroundAlbedoAt(s, 0.1), plain.BorderAlbedoAt(s));
+}
+
 TEST(Names, RoundTripAndListAllowedValues) {
   for (const char* n : {"field", "mixed", "forest", "campus", "park"})
     EXPECT_EQ(Name(*ParseSectionType(n)), n);

@@ -586,6 +586,7 @@ void WorldSpec::Validate() const {
     Require(In(v->bush_clearance_m, 0, 50), (k + "bush_clearance_m"), v->bush_clearance_m, "in [0, 50]");
     Require(In(v->hedge_fraction, 0, 1), (k + "hedge_fraction"), v->hedge_fraction, "in [0, 1]");
     Require(In(v->hedge_offset_m, 0.3, 20), (k + "hedge_offset_m"), v->hedge_offset_m, "in [0.3, 20]");
+    Require(In(v->verge_width_m, 0, 5), (k + "verge_width_m"), v->verge_width_m, "in [0, 5]");
   }
   Require(In(vegetation.tree_band_m, 5, 500), "vegetation.tree_band_m", vegetation.tree_band_m, "in [5, 500]");
   Require(In(vegetation.grass_band_m, 1, 100), "vegetation.grass_band_m", vegetation.grass_band_m, "in [1, 100]");
@@ -998,6 +999,32 @@ Eigen::Vector3d World::BorderAlbedoAt(double s) const {
   const Season season = spec_.season;
   return Blend(sections_, *this, s, spec_.appearance.section_blend_m,
                [season](const SectionRun& r) { return BorderAlbedo(r.type, season); });
+}
+
+Eigen::Vector3d World::GroundAlbedoAt(double s, double edge_distance_m) const {
+  const Eigen::Vector3d border = BorderAlbedoAt(s);
+  if (edge_distance_m < 0) return border;
+  const VegetationSpecs& veg = spec_.vegetation;
+  const double mean = Blend(sections_, *this, s, spec_.appearance.section_blend_m, [&veg](const SectionRun& r) {
+                        return Eigen::Vector3d::Constant(veg.For(r.type).verge_width_m);
+                      }).x();
+  if (mean <= 0) return border;
+  // The verge's width wanders along the trail (value noise over 2 m steps,
+  // from the world's seed), 0.6-1.4 times its mean.
+  const std::uint64_t seed = common::StreamSeed(spec_.seed, "verge");
+  auto at = [seed](std::int64_t k) {
+    std::uint64_t z = seed ^ (static_cast<std::uint64_t>(k) * 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
+  };
+  const double u = s / 2.0, k = std::floor(u), f = u - k, fade = f * f * (3 - 2 * f);
+  const double n = at(static_cast<std::int64_t>(k)) + (at(static_cast<std::int64_t>(k) + 1) - at(static_cast<std::int64_t>(k))) * fade;
+  const double width = mean * (0.6 + 0.8 * n);
+  const double w = std::clamp((width - edge_distance_m) / (width / 3.0), 0.0, 1.0);
+  // Dry yellow grass: the tread's own colour, a little yellower.
+  const Eigen::Vector3d straw = TreadAlbedoAt(s).cwiseProduct(Eigen::Vector3d(1.0, 1.08, 0.85));
+  return border + w * (straw - border);
 }
 
 Eigen::Vector3d World::GroundAt(const Eigen::Vector2d& p) const {

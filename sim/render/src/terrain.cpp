@@ -86,7 +86,8 @@ Vertex Renderer::Impl::VertexAt(int i, int j) const {
   const worlds::MaterialTexture texture = world.TreadTextureAt(s);
   v.surface[1] = static_cast<float>(texture.stones);
   v.surface[2] = static_cast<float>(texture.amplitude);
-  const Eigen::Vector3d border = world.BorderAlbedoAt(s);
+  const Eigen::Vector3d border =
+      field_.s_m[idx] >= 0 ? world.GroundAlbedoAt(s, field_.edge_distance_m[idx]) : world.BorderAlbedoAt(s);
   // Mud darkens the tread; a puddle shows its dark bottom through the
   // water and, in the shader, the sky's reflection.
   if (field_.s_m[idx] >= 0 && std::abs(field_.lateral_m[idx]) < 3.0f && !world.tread_patches().empty()) {

@@ -145,6 +145,7 @@ void Describe(V& v, worlds::WorldSpec& w) {
         k("bush_clearance_m", spec->bush_clearance_m);
         k("hedge_fraction", spec->hedge_fraction);
         k("hedge_offset_m", spec->hedge_offset_m);
+        k("verge_width_m", spec->verge_width_m);
       });
     }
   });

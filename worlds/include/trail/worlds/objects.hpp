@@ -160,6 +160,14 @@ struct VegetationSpec {
   double hedge_fraction{0};
   /// Distance (m) from the tread's edge to the hedge's near side. In [0.3, 20].
   double hedge_offset_m{1.5};
+  /// A verge of yellow, dry grass this wide (m, on average; it wanders
+  /// between 0.6 and 1.4 times it along the trail) on each side of the
+  /// tread, its colour the tread's own a little yellower, beyond it the
+  /// section's ground: the late-summer field of Rasmussen et al. 2011,
+  /// whose "yellow grass growing beside the trail" the k-means clustering
+  /// grouped with the trail's dirt. With the tall grass (tall_grass_per_m)
+  /// standing in it. In [0, 5]; 0: none.
+  double verge_width_m{0};
 };
 
 /// Vegetation rules of every section type; how far from the trail they reach.

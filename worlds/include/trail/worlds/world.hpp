@@ -355,6 +355,11 @@ class World {
   /// appearance.section_blend_m across section boundaries.
   Eigen::Vector3d TreadAlbedoAt(double s) const;
   Eigen::Vector3d BorderAlbedoAt(double s) const;
+  /// Albedo of the ground `edge_distance_m` beyond the tread's edge at s:
+  /// the border's, or within a section's verge (VegetationSpec::
+  /// verge_width_m) its yellow grass (the tread's albedo x (1, 1.08, 0.85)),
+  /// fading out over the verge's outer third. On the tread (< 0): the border's.
+  Eigen::Vector3d GroundAlbedoAt(double s, double edge_distance_m) const;
   /// The tread's material texture at s, blended the same way.
   MaterialTexture TreadTextureAt(double s) const;
 
