@@ -611,7 +611,7 @@ class ObjectPlacer {
   // Hedges (VegetationSpec::hedge_fraction): the trail cut into stretches
   // of 30-90 m, each a hedge on one side with the section's share (taken
   // where the stretch begins), from a stream of their own (worlds without
-  // hedges are as they were). Along a hedge, every 0.7-1.3 m a bush 1.5-3 m
+  // hedges are as they were). Along a hedge, every 0.7-1.3 m a bush 1-3 m
   // tall 0.4-1.6 m behind its near side, and one time in eight a tree
   // (beech or birch, hedgerow sizes) up to 3 m behind it; the other side is
   // kept open by Scatter.

@@ -1011,16 +1011,7 @@ Eigen::Vector3d World::GroundAlbedoAt(double s, double edge_distance_m) const {
   if (mean <= 0) return border;
   // The verge's width wanders along the trail (value noise over 2 m steps,
   // from the world's seed), 0.6-1.4 times its mean.
-  const std::uint64_t seed = common::StreamSeed(spec_.seed, "verge");
-  auto at = [seed](std::int64_t k) {
-    std::uint64_t z = seed ^ (static_cast<std::uint64_t>(k) * 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return static_cast<double>((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
-  };
-  const double u = s / 2.0, k = std::floor(u), f = u - k, fade = f * f * (3 - 2 * f);
-  const double n = at(static_cast<std::int64_t>(k)) + (at(static_cast<std::int64_t>(k) + 1) - at(static_cast<std::int64_t>(k))) * fade;
-  const double width = mean * (0.6 + 0.8 * n);
+  const double width = mean * (1.0 + 0.4 * ValueNoise(common::StreamSeed(spec_.seed, "verge"), s / 2.0, 0.5));
   const double w = std::clamp((width - edge_distance_m) / (width / 3.0), 0.0, 1.0);
   // Dry yellow grass: the tread's own colour, a little yellower.
   const Eigen::Vector3d straw = TreadAlbedoAt(s).cwiseProduct(Eigen::Vector3d(1.0, 1.08, 0.85));

@@ -125,7 +125,7 @@ void Renderer::Impl::BakeSky() {
   // transmittance in alpha, and each frame looks it up. 192 texels per
   // 90 degrees: the model varies over tens of degrees, the clouds' edges
   // over about one; the sun's disc is drawn per pixel.
-  constexpr int kFace = 192;
+  constexpr int kFace = kSkyCubeTexels;
   glGenTextures(1, &sky_cube);
   glBindTexture(GL_TEXTURE_CUBE_MAP, sky_cube);
   // Each face's direction of (a, b, 1), with a and b its texels' x and y

@@ -88,6 +88,11 @@ constexpr double kBroadestKm = 4.0;
 constexpr int kOctaves = 5;
 // The noise above the threshold that makes a cloud opaque (its soft edge).
 constexpr double kEdge = 0.15;
+// A cube map texel's angle at a face's centre (rad): 90 degrees over its
+// texels, rounded.
+constexpr double kTexelRad = 0.0082;
+static_assert(kTexelRad - 0.5 * std::numbers::pi / kSkyCubeTexels < 1e-4 &&
+              0.5 * std::numbers::pi / kSkyCubeTexels - kTexelRad < 1e-4);
 
 double CloudHash(std::int64_t x, std::int64_t y) {
   std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9e3779b97f4a7c15ull ^ static_cast<std::uint64_t>(y) * 0xc2b2ae3d27d4eb4full;
@@ -220,10 +225,12 @@ SkyLight ResolveLight(const LightSpec& light, std::uint64_t seed) {
     const double am = AirMass(el), am_ref = AirMass(50.0);
     const Eigen::Vector3d tau = Eigen::Vector3d(0.04, 0.08, 0.16) * (T / 3.0);
     const Eigen::Vector3d redden((-tau.x() * (am - am_ref)), (-tau.y() * (am - am_ref)), (-tau.z() * (am - am_ref)));
-    const double direct = DirectNormal(am) / DirectNormal(am_ref) * (1.0 - 0.95 * c);
-    out.sun_rgb = kSunBase.cwiseProduct(redden.array().exp().matrix()) * direct * fade;
+    const double above_clouds = DirectNormal(am) / DirectNormal(am_ref);
+    const double direct = above_clouds * (1.0 - 0.95 * c);
+    const Eigen::Vector3d colour = kSunBase.cwiseProduct(redden.array().exp().matrix());
+    out.sun_rgb = colour * direct * fade;
     out.sun_intensity = direct * fade;
-    out.sun_above_clouds_rgb = kSunBase.cwiseProduct(redden.array().exp().matrix()) * (DirectNormal(am) / DirectNormal(am_ref)) * fade;
+    out.sun_above_clouds_rgb = colour * above_clouds * fade;
   }
   out.cloud_threshold = CloudThreshold(c);
   // Where the pattern starts: anywhere in a 1000 km square, by the seed.
@@ -260,11 +267,11 @@ SkySample SkySeen(const SkyLight& sky, const Eigen::Vector3d& d) {
   if (!sky.preetham || sky.cloud <= 0 || d.z() <= 0) return out;
   const double c = sky.cloud;
   // The deck's point along d, and the footprint there of the cube map's
-  // texel (0.47 degrees; stretched by 1 / sin(elevation) along the ray).
+  // texel (stretched by 1 / sin(elevation) along the ray).
   const double up = std::max(d.z(), 1e-3);
   const double range_km = kDeckKm / up;
   const Eigen::Vector2d at = d.head<2>() * range_km + sky.cloud_offset_km;
-  const double footprint = range_km * 0.0082 / up / kBroadestKm;
+  const double footprint = range_km * kTexelRad / up / kBroadestKm;
   const double n = DeckNoise(at / kBroadestKm, footprint);
   // Optical depth: soft edges, cores the thicker the more of the sky is covered.
   const double density = std::clamp((n - sky.cloud_threshold) / kEdge, 0.0, 1.0);

@@ -48,6 +48,17 @@ Scenario RendererScenario() {
   return sc;
 }
 
+// An OpenCV camera's axes (x right, y down, z forward) looking along the
+// unit `forward` (not straight up or down), its x axis level.
+Eigen::Matrix3d Facing(const Eigen::Vector3d& forward) {
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+  Eigen::Matrix3d R;
+  R.col(0) = right;
+  R.col(1) = forward.cross(right);
+  R.col(2) = forward;
+  return R;
+}
+
 Eigen::Isometry3d PoseOnTrail(const worlds::World& world, double s) {
   Eigen::Isometry3d X_WV = Eigen::Isometry3d::Identity();
   X_WV.translation() = world.GroundAt(world.trail().PointAt(s));
@@ -214,13 +225,7 @@ TEST(Renderer, TheSkyIsThePreethamModelAndItsCloudsInEveryDirection) {
     std::vector<Eigen::Matrix3d> views;
     for (double az : {0.0, 90.0, 180.0, 270.0}) {
       const double a = az * std::numbers::pi / 180, e = 30 * std::numbers::pi / 180;
-      const Eigen::Vector3d forward(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
-      const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
-      Eigen::Matrix3d R;  // OpenCV camera: x right, y down, z forward
-      R.col(0) = right;
-      R.col(1) = forward.cross(right);
-      R.col(2) = forward;
-      views.push_back(R);
+      views.push_back(Facing(Eigen::Vector3d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e))));
     }
     Eigen::Matrix3d up;
     up.col(0) = -Eigen::Vector3d::UnitY();
@@ -294,12 +299,8 @@ TEST(Renderer, TheSunsDiscIsHalfADegreeWhereTheSunIs) {
   k.fx = k.fy = 3000;  // 0.02 degrees a pixel
   k.cx = 159.5;
   k.cy = 119.5;
-  const Eigen::Vector3d forward = sky.sun_dir.normalized();
-  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-  X_WC.linear().col(0) = right;
-  X_WC.linear().col(1) = forward.cross(right);
-  X_WC.linear().col(2) = forward;
+  X_WC.linear() = Facing(sky.sun_dir.normalized());
   X_WC.translation() = PoseOnTrail(world, 20).translation() + Eigen::Vector3d(0, 0, 1.5);
   // The sky around the sun at half scale: the disc (4x the sun over it) clips.
   const double exposure = 0.5 / (SkyRadiance(sky, sky.sun_dir) + 0.25 * sky.sun_rgb).maxCoeff();
@@ -351,12 +352,8 @@ TEST(Renderer, ACloudInFrontOfTheSunHidesItsDisc) {
     const worlds::World world = worlds::World::Generate(sc.world);
     Renderer renderer(world, sc.light);
     const SkyLight sky = ResolveLight(sc.light, seed);
-    const Eigen::Vector3d forward = sky.sun_dir.normalized();
-    const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
     Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-    X_WC.linear().col(0) = right;
-    X_WC.linear().col(1) = forward.cross(right);
-    X_WC.linear().col(2) = forward;
+    X_WC.linear() = Facing(sky.sun_dir.normalized());
     X_WC.translation() = PoseOnTrail(world, 20).translation() + Eigen::Vector3d(0, 0, 1.5);
     // The sky there at half scale: the disc (4x the sun over it) clips.
     const double exposure = 0.5 / SkySeen(sky, sky.sun_dir).rgb.maxCoeff();

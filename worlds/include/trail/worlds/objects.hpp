@@ -151,7 +151,7 @@ struct VegetationSpec {
   /// No bush centre closer than this (m) to the trail's edge. In [0, 50].
   double bush_clearance_m{0.6};
   /// Share of the section's length where one side of the trail is a hedge —
-  /// a dense line of bushes 1.5-3 m tall with a tree every 8 m or so,
+  /// a dense line of bushes 1-3 m tall with a tree every 8 m or so,
   /// hedge_offset_m beyond the tread's edge — and the other side open (no
   /// trees or bushes there): field trails along hedgerows, and with the
   /// mixed section's trees behind the hedge a wood's edge, as in most of
