@@ -2,7 +2,8 @@
 // render + track + plan + physics + metrics until it ends): the default
 // scenario (the triangle tracker's camera, SICK and Hokuyo) and the
 // regression rig (summer_mixed, in restarts mode for a fixed 120 s), and the
-// default scenario with its tracker loaded as a plugin.
+// default scenario with its tracker loaded as a plugin; and the Kinect rig
+// (night_kinects, 120 s).
 // Reports the real-time factor = simulated time / wall time, and simulated
 // seconds per core-second (the process's CPU time, every thread's): what a
 // population of runs costs on a machine kept busy.
@@ -53,6 +54,16 @@ void BM_RegressionRig(benchmark::State& state) {
   Run(state, sc);
 }
 
+// The regression suite's Kinect rig (night_kinects: the Kinect pair at
+// 10 Hz, the Kinect tracker steering at 8 Hz, restarts, a fixed 120 s): its
+// two Kinect scenarios take about half of the regression population's time.
+void BM_KinectRig(benchmark::State& state) {
+  trail::specs::Scenario sc = trail::scenario::LoadScenario(TRAIL_SOURCE_DIR "/scenarios/regression/night_kinects.yaml");
+  sc.run.max_time_s = 120;
+  sc.run.overlay_every_s = 0;
+  Run(state, sc);
+}
+
 // The same scenario with the same tracker as a plugin (triangle_plugin.cpp):
 // what the loader and its guarded calls cost.
 void BM_DefaultScenarioThroughAPlugin(benchmark::State& state) {
@@ -65,5 +76,6 @@ void BM_DefaultScenarioThroughAPlugin(benchmark::State& state) {
 BENCHMARK(BM_DefaultScenario)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_DefaultScenarioThroughAPlugin)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_RegressionRig)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_KinectRig)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace

@@ -3,6 +3,8 @@
 // its trees, bushes and grass.
 #include <benchmark/benchmark.h>
 
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <vector>
 
@@ -232,13 +234,27 @@ void BM_KinectPair(benchmark::State& state) {
   const std::vector<Eigen::Isometry3d> poses = VehiclePoses(world);
   size_t i = 0;
   double valid = 0;
+  // FNV-1a over every 20th pair's measured depth: a change meant to be pure
+  // speed must leave it as it was (--benchmark_format=json reads it whole).
+  std::uint64_t digest = 0xcbf29ce484222325ull;
   for (auto _ : state) {
     const Eigen::Isometry3d& X_WV = poses[i++ % poses.size()];
     renderer.SetRobotPose(X_WV);
     const auto frames = trail::sensors::Kinect::CaptureTogether(renderer, X_WV, {&left, &right}, {&right, &left});
     valid += frames[0].valid_fraction + frames[1].valid_fraction;
+    if (i % 20 == 1)
+      for (const auto& frame : frames)
+        for (int y = 0; y < frame.depth.rows; ++y) {
+          const float* row = frame.depth.ptr<float>(y);
+          for (int x = 0; x < frame.depth.cols; ++x) {
+            std::uint32_t bits;
+            std::memcpy(&bits, &row[x], sizeof bits);
+            digest = (digest ^ bits) * 0x100000001b3ull;
+          }
+        }
   }
   state.counters["valid"] = valid / (2.0 * static_cast<double>(state.iterations()));
+  state.counters["depth_digest"] = static_cast<double>(digest & 0xffffffu);
   state.SetLabel(state.range(0) == 0 ? "field (default)" : "forest");
 }
 BENCHMARK(BM_KinectPair)

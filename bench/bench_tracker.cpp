@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <array>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 
@@ -185,6 +186,24 @@ void BM_KinectMaps(benchmark::State& state) {
     points += static_cast<double>(tracker.maps().points.size());
   }
   state.counters["depth_points"] = points / static_cast<double>(state.iterations());
+  // FNV-1a over the structure maps' bits of the first 20 pairs: a change
+  // meant to be pure speed must leave it as it was (read it with
+  // --benchmark_format=json).
+  std::uint64_t digest = 0xcbf29ce484222325ull;
+  auto fold = [&digest](const std::vector<float>& values) {
+    for (float v : values) {
+      std::uint32_t bits;
+      std::memcpy(&bits, &v, sizeof bits);
+      digest = (digest ^ bits) * 0x100000001b3ull;
+    }
+  };
+  trail::tracker::KinectTracker fresh(seq.cameras, options);
+  for (size_t f = 0; f < 20; ++f) {
+    fresh.Prepare(seq.frames[f]);
+    fold(fresh.maps().height_mad);
+    fold(fresh.maps().normal_mad);
+  }
+  state.counters["maps_digest"] = static_cast<double>(digest & 0xffffffu);
 }
 BENCHMARK(BM_KinectMaps)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -3,12 +3,17 @@
 // on the Kinect paper's robot, so the true trail state is known exactly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <numbers>
+#include <utility>
+
+#include <Eigen/Eigenvalues>
 
 #include "trail/tracker/kinect_tracker.hpp"
+#include "../../tracker/src/select_nth.hpp"  // the maps' private selection, tested here
 
 namespace trail::tracker {
 namespace {
@@ -208,6 +213,106 @@ TEST(KinectNormals, TheWindowSearchGivesPCLsKNearestNormals) {
     }
   }
   EXPECT_GT(found, 4000);
+}
+
+TEST(KinectMaps, SelectionGivesStdNthElementsValue) {
+  // Heights with many ties (a flat stretch, points stacked on one value)
+  // and distinct keys, every rank of every length up to 300.
+  std::uint64_t state = 7;
+  auto next = [&state] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return state >> 33;
+  };
+  int checked = 0;
+  for (int n = 1; n <= 300; n += (n < 40 ? 1 : 13))
+    for (int kind = 0; kind < 3; ++kind) {
+      std::vector<float> values(static_cast<size_t>(n));
+      for (float& v : values)
+        v = kind == 0   ? static_cast<float>(next() % 1000) * 1e-3f
+            : kind == 1 ? static_cast<float>(next() % 4)  // four values
+                        : (next() % 3 == 0 ? 0.0f : static_cast<float>(next() % 100000) * 1e-5f - 0.5f);
+      std::vector<std::uint64_t> keys(static_cast<size_t>(n));
+      for (size_t i = 0; i < keys.size(); ++i) keys[i] = (next() % 5000) << 32 | i;
+      for (int k = 0; k < n; ++k) {
+        std::vector<float> a = values, b = values;
+        std::nth_element(b.begin(), b.begin() + k, b.end());
+        ASSERT_EQ(SelectNth(a.data(), n, k), b[static_cast<size_t>(k)]) << "n " << n << " k " << k << " kind " << kind;
+        std::vector<std::uint64_t> c = keys, d = keys;
+        std::nth_element(d.begin(), d.begin() + k, d.end());
+        ASSERT_EQ(SelectNth(c.data(), n, k), d[static_cast<size_t>(k)]) << "n " << n << " k " << k;
+        ++checked;
+      }
+    }
+  EXPECT_GT(checked, 10000);
+}
+
+// The window search's normal by its definition: every point of the window
+// ranked by (squared distance, pixel), the first k summed in pixel order.
+float WindowNormalByDefinition(const std::vector<Eigen::Vector3f>& grid, int width, int height, int k, int reach,
+                               int u, int v) {
+  const Eigen::Vector3f& p = grid[static_cast<size_t>(v * width + u)];
+  std::vector<std::pair<float, int>> all;
+  for (int dv = std::max(0, v - reach); dv <= std::min(height - 1, v + reach); ++dv)
+    for (int du = std::max(0, u - reach); du <= std::min(width - 1, u + reach); ++du) {
+      const int j = dv * width + du;
+      if (std::isfinite(grid[static_cast<size_t>(j)].x())) all.emplace_back((grid[static_cast<size_t>(j)] - p).squaredNorm(), j);
+    }
+  const size_t n = std::min(all.size(), static_cast<size_t>(k));
+  if (n < 3) return 0;
+  std::sort(all.begin(), all.end());
+  std::vector<int> nearest;
+  for (size_t c = 0; c < n; ++c) nearest.push_back(all[c].second);
+  std::sort(nearest.begin(), nearest.end());
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  Eigen::Matrix3f outer = Eigen::Matrix3f::Zero();
+  for (int j : nearest) {
+    const Eigen::Vector3f d = grid[static_cast<size_t>(j)] - p;
+    sum += d;
+    outer.noalias() += d * d.transpose();
+  }
+  const Eigen::Vector3f mean = sum / static_cast<float>(n);
+  const Eigen::Matrix3f cov = outer / static_cast<float>(n) - mean * mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
+  eig.computeDirect(cov);
+  return std::abs(eig.eigenvectors()(2, 0));
+}
+
+TEST(KinectNormals, TheWindowSearchTakesExactlyTheKNearestOfItsWindow) {
+  // A rough cloud with holes (a pixel in seven has no depth, and a band of
+  // rows none), so that windows have fewer points than k and central blocks
+  // fewer than k.
+  const PinholeCamera cam = Kinect(30, 96);
+  const Scene scene{[](double x, double y) {
+                      return (OnTrail(kTruth, x, y) ? 0.0 : 0.1) + 0.03 * ValueNoise(x, y, 0.05, 7);
+                    },
+                    Grey};
+  const KinectImage frame = Capture({cam}, scene)[0];
+  std::vector<Eigen::Vector3f> grid(static_cast<size_t>(cam.width * cam.height),
+                                    Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  int points = 0;
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) {
+      const float z = frame.depth.at<float>(v, u);
+      if (z <= 0 || (v * cam.width + u) % 7 == 3 || (v >= 30 && v < 33)) continue;
+      const Eigen::Vector3d r = cam.Ray({static_cast<double>(u), static_cast<double>(v)});
+      grid[static_cast<size_t>(v * cam.width + u)] = (cam.X_VC * (r / r.z() * z)).cast<float>();
+      ++points;
+    }
+  ASSERT_GT(points, 4000);
+  for (const auto& [k, reach] : {std::pair{25, 4}, std::pair{3, 1}, std::pair{9, 1}, std::pair{30, 3}, std::pair{81, 4}}) {
+    const std::vector<float> window = WindowNormalVerticals(grid, cam.width, cam.height, k, reach, 2);
+    int differ = 0, found = 0;
+    for (int v = 0; v < cam.height; ++v)
+      for (int u = 0; u < cam.width; ++u) {
+        const size_t i = static_cast<size_t>(v * cam.width + u);
+        if (!std::isfinite(grid[i].x())) continue;
+        const float expected = WindowNormalByDefinition(grid, cam.width, cam.height, k, reach, u, v);
+        differ += window[i] != expected;  // bit for bit
+        found += expected != 0;
+      }
+    EXPECT_EQ(differ, 0) << "k " << k << ", reach " << reach;
+    EXPECT_GT(found, points / 2) << "k " << k << ", reach " << reach;
+  }
 }
 
 TEST(KinectMaps, PointsLandInTheirCellsAndTheCamerasSeeTheGroundAhead) {

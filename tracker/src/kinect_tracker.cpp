@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "arc_regions.hpp"
+#include "select_nth.hpp"
 #include "trail/common/validation.hpp"
 
 namespace trail::tracker {
@@ -16,14 +17,13 @@ namespace {
 
 using common::Require;
 
-// Median absolute deviation of v (reordered): median |v - median(v)|.
+// Median absolute deviation of v (reordered): median |v - median(v)|, each
+// median the upper one of an even count.
 float Mad(std::vector<float>& v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  const float m = *mid;
+  const int n = static_cast<int>(v.size());
+  const float m = SelectNth(v.data(), n, n / 2);
   for (float& x : v) x = std::abs(x - m);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
+  return SelectNth(v.data(), n, n / 2);
 }
 
 // 0 below lo, 1 above hi, linear between.
@@ -391,20 +391,28 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
         if (wanted[i]) vertical[static_cast<size_t>(grid_points[c][i])] = v[i];
     }
   }
+  // Each cell's sampled heights and verticals, side by side in cell order.
+  std::vector<int> sample_start(static_cast<size_t>(cells) + 1, 0);
+  for (int cell = 0; cell < cells; ++cell)
+    sample_start[static_cast<size_t>(cell) + 1] =
+        sample_start[static_cast<size_t>(cell)] +
+        std::min(start[static_cast<size_t>(cell) + 1] - start[static_cast<size_t>(cell)], kCellSample);
+  std::vector<float> sample_height(static_cast<size_t>(sample_start.back())), sample_vertical(sample_height.size());
+  for (int cell = 0; cell < cells; ++cell)
+    for (int t = 0, o = sample_start[static_cast<size_t>(cell)]; o < sample_start[static_cast<size_t>(cell) + 1]; ++t, ++o) {
+      const auto i = static_cast<size_t>(sampled(cell, t));
+      sample_height[static_cast<size_t>(o)] = maps.points[i].z();
+      sample_vertical[static_cast<size_t>(o)] = vertical[i];
+    }
   std::vector<float> height_mad(static_cast<size_t>(cells), -1.0f), normal_mad(static_cast<size_t>(cells), -1.0f);
   auto band = [&](int row0, int row1) {
     std::vector<float> heights, verticals;
-    auto gather = [&](int row, int col, int reach, bool height, std::vector<float>& out) {
+    auto gather = [&](int row, int col, int reach, const std::vector<float>& samples, std::vector<float>& out) {
       out.clear();
+      const int c0 = std::max(0, col - reach), c1 = std::min(cols - 1, col + reach);
       for (int r = std::max(0, row - reach); r <= std::min(rows - 1, row + reach); ++r)
-        for (int c = std::max(0, col - reach); c <= std::min(cols - 1, col + reach); ++c) {
-          const int k = r * cols + c;
-          const int take = std::min(start[static_cast<size_t>(k) + 1] - start[static_cast<size_t>(k)], kCellSample);
-          for (int t = 0; t < take; ++t) {
-            const auto i = static_cast<size_t>(sampled(k, t));
-            out.push_back(height ? maps.points[i].z() : vertical[i]);
-          }
-        }
+        out.insert(out.end(), samples.begin() + sample_start[static_cast<size_t>(r * cols + c0)],
+                   samples.begin() + sample_start[static_cast<size_t>(r * cols + c1) + 1]);
     };
     for (int row = row0; row < row1; ++row)
       for (int col = 0; col < cols; ++col) {
@@ -412,8 +420,8 @@ void KinectTracker::Prepare(const std::vector<KinectImage>& frames) {
         // A cell counts only if a point of its own is there (its window
         // alone would smear the map past what the cameras saw).
         if (start[static_cast<size_t>(cell) + 1] == start[static_cast<size_t>(cell)]) continue;
-        gather(row, col, height_reach, true, heights);
-        gather(row, col, normal_reach, false, verticals);
+        gather(row, col, height_reach, sample_height, heights);
+        gather(row, col, normal_reach, sample_vertical, verticals);
         if (static_cast<int>(heights.size()) < m.min_window_points ||
             static_cast<int>(verticals.size()) < m.min_window_points)
           continue;
