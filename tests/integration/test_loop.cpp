@@ -85,6 +85,54 @@ TEST(Loop, FallenBranchScenarioEndsInACollisionWithTheBranch) {
   EXPECT_EQ(report["collision_with"], "branch");
 }
 
+// With run.settle_s the robot stands at its start and after each restart
+// while its software runs on the frames, then drives: the branch still
+// stops it, and the restart past it starts with the same wait.
+TEST(Loop, ASettlingRobotStandsAtEachStartWhileItsSoftwareRuns) {
+  Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/fallen_branch.yaml");
+  s.run.mode = RunMode::kFixedDistance;
+  s.run.distance_m = 70;
+  s.run.overlay_every_s = 0;
+  s.run.settle_s = 2.0;
+  s.expect.bounds.clear();
+  const RunResult r = RunScenario(s, "");
+  ASSERT_GE(r.segments.size(), 2u);
+  EXPECT_EQ(r.segments[0].reason, FailureReason::kCollision);
+  int moving = 0;
+  for (size_t k = 0; k < r.segments.size(); ++k) {
+    const Segment& seg = r.segments[k];
+    int standing = 0;
+    for (const FrameRecord& f : r.frames) {
+      if (f.segment != static_cast<int>(k)) continue;
+      if (f.t_s < seg.start_t_s + s.run.settle_s) {
+        // (Only the suspension settles: a few centimetres at most.)
+        EXPECT_NEAR(f.s_m, seg.start_s_m, 0.05) << "segment " << k << " at " << f.t_s << " s";
+        ++standing;
+      } else if (f.s_m > seg.start_s_m + 0.5) {
+        ++moving;
+      }
+    }
+    // The software's ticks (8 Hz) go on while it stands.
+    EXPECT_GE(standing, 12) << "segment " << k;
+    // Nothing fails while it stands (a lost tracker counts from then).
+    EXPECT_GT(seg.end_t_s, seg.start_t_s + s.run.settle_s) << "segment " << k;
+  }
+  // Then it drives: into the branch first, and over the route.
+  EXPECT_GT(r.segments[0].distance_m(), 10.0);
+  EXPECT_GT(moving, 100);
+  EXPECT_EQ(r.failure_reason, FailureReason::kEndOfTrail);
+  // And it is the run's own key, with its range named.
+  Scenario bad = s;
+  bad.run.settle_s = 31;
+  try {
+    bad.Validate();
+    ADD_FAILURE() << "settle_s 31 accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("settle_s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("[0, 30]"), std::string::npos) << e.what();
+  }
+}
+
 // The papers' live runs: after each failure a person puts the robot back
 // past where it got to, and it goes on. Over the first 70 m of the fallen
 // branch's trail it runs into the branch, is restarted past it, and

@@ -171,6 +171,9 @@ struct ClosedLoop::Impl {
   std::string last_collision_with;
   double progress_mark_s, progress_mark_t{0};
   double lost_since{-1};
+  // The robot stands still with its software running until this time (the
+  // segment's settle, run.settle_s).
+  double settle_until{0};
   std::vector<double> overlaps;
   int reported{0};
   std::array<Eigen::Vector2d, 4> corners;
@@ -311,6 +314,7 @@ ClosedLoop::Impl::Impl(const Scenario& s, const std::string& out_dir, std::uniqu
   latency_steps = std::lround(run.command_latency_s * run.physics_rate_hz);
   s_end = run.distance_m > 0 ? s0 + run.distance_m : trail.length() - run.end_margin_m;
   s_now = s_best = segment_s = progress_mark_s = s0;
+  settle_until = run.settle_s;
   const Eigen::Vector2d half = 0.5 * scenario.robot.footprint_m;
   corners = {Eigen::Vector2d(half.x(), half.y()), Eigen::Vector2d(half.x(), -half.y()),
              Eigen::Vector2d(-half.x(), half.y()), Eigen::Vector2d(-half.x(), -half.y())};
@@ -381,6 +385,12 @@ FailureReason ClosedLoop::Impl::CheckFailure(double t, const Eigen::Isometry3d& 
     return FailureReason::kCollision;
   }
   if (s_now >= s_end) return FailureReason::kEndOfTrail;
+  if (t < settle_until) {
+    // Standing while its software finds the trail: nothing to fail yet.
+    progress_mark_t = t;
+    lost_since = -1;
+    return FailureReason::kNone;
+  }
   if (s_best - progress_mark_s >= run.no_progress_distance_m) {
     progress_mark_s = s_best;
     progress_mark_t = t;
@@ -435,6 +445,7 @@ bool ClosedLoop::Impl::EndSegment(FailureReason failure, double t, const Eigen::
   s_now = s_best = progress_mark_s = segment_s = s_restart;
   progress_mark_t = segment_t = t;
   lost_since = -1;
+  settle_until = t + run.settle_s;
   return true;
 }
 
@@ -647,7 +658,11 @@ void ClosedLoop::Impl::ApplyDue(long step) {
     result.stages.lidar_s += output.lidar_wall_s;
     result.scans += output.scans;
     const robot::SoftwareOutput& o = output.tick.output;
-    physics->SetCommand(o.command.v_mps, o.command.omega_radps);
+    // Held while the robot settles (the command still goes in the trace).
+    if (static_cast<double>(step) / run.physics_rate_hz < settle_until)
+      physics->SetCommand(0.0, 0.0);
+    else
+      physics->SetCommand(o.command.v_mps, o.command.omega_radps);
     FrameRecord& f = frame.record;
     f.cue = o.cue;
     f.likelihood = o.likelihood;
@@ -661,7 +676,7 @@ void ClosedLoop::Impl::ApplyDue(long step) {
     reported += f.trail ? 1 : 0;
     if (writing) trace << TraceRow(f);
     result.frames.push_back(f);
-    if (f.trail)
+    if (f.trail || f.t_s < settle_until)
       lost_since = -1;
     else if (lost_since < 0)
       lost_since = f.t_s;

@@ -452,6 +452,7 @@ void Describe(V& v, RunSpec& r) {
   v("distance_m", r.distance_m);
   v("restart_advance_m", r.restart_advance_m);
   v("max_interventions", r.max_interventions);
+  v("settle_s", r.settle_s);
 }
 
 // Every key of a scenario file (`include` is read before).

@@ -29,6 +29,7 @@ void RunSpec::Validate() const {
   if (mode == RunMode::kFixedDistance) check(distance_m > 0, "distance_m", distance_m, "> 0 with mode fixed_distance");
   check(restart_advance_m >= 0 && restart_advance_m <= 50, "restart_advance_m", restart_advance_m, "in [0, 50]");
   check(max_interventions >= 1, "max_interventions", max_interventions, ">= 1");
+  check(settle_s >= 0 && settle_s <= 30, "settle_s", settle_s, "in [0, 30]");
 }
 
 void PopulationSpec::Validate() const {

@@ -235,9 +235,10 @@ std::vector<float> OrganizedNormalVerticals(const std::vector<Eigen::Vector3f>& 
                                             int threads);
 
 /// The same normals found without a search structure: each point's k
-/// nearest (in 3-D) among the points of the (2 reach + 1)^2 pixels around
-/// it, the plane through them by their covariance's smallest eigenvector
-/// (PCL's computePointNormal). Where the k nearest of the whole cloud lie
+/// nearest (in 3-D, ties by pixel index) among the points of the
+/// (2 reach + 1)^2 pixels around it, the plane through them by their
+/// covariance's smallest eigenvector (PCL's computePointNormal), the
+/// covariance summed in pixel order. Where the k nearest of the whole cloud lie
 /// within the window, as on the surfaces a depth camera sees they nearly
 /// always do, this is PCL's k-nearest-neighbour normal (a test compares);
 /// it costs a tenth of PCL's organised search. 0 for pixels without a

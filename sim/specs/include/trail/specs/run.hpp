@@ -66,6 +66,13 @@ struct RunSpec {
   double restart_advance_m{2.0};
   /// The run ends (intervention_limit) at this many restarts. >= 1.
   int max_interventions{100};
+  /// How long (s) the robot stands at its start and after each restart with
+  /// its software running on the sensors before its commands move it, as an
+  /// operator waits for the tracker to find the trail before letting the
+  /// robot go (0: it drives on the software's first command, cold). The
+  /// software's frames then are in the trace; no failure is counted while
+  /// it stands. In [0, 30].
+  double settle_s{0.0};
 
   void Validate() const;
 };
