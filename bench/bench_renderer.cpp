@@ -27,6 +27,14 @@ trail::specs::Scenario ScenarioOf(int kind) {
   if (kind == 1) {
     scenario.world.sections = {{trail::worlds::SectionType::kForest, 250, std::nullopt}};
   }
+  if (kind >= 2) {
+    // A spring mixed wood with open crowns (as scenarios/realism/freiburg.yaml
+    // has them): bare crowns and bushes as twig masses (2) or as holed shells (3).
+    scenario.world.sections = {{trail::worlds::SectionType::kMixed, 250, std::nullopt}};
+    scenario.world.season = trail::worlds::Season::kSpring;
+    scenario.world.appearance.crown_openness = 0.6;
+    scenario.world.appearance.bare_twigs = kind == 2;
+  }
   return scenario;
 }
 
@@ -78,16 +86,21 @@ void BM_Render(benchmark::State& state) {
   state.counters["terrain_tris"] = static_cast<double>(triangles) / static_cast<double>(state.iterations());
   state.counters["tiles"] = static_cast<double>(tiles) / static_cast<double>(state.iterations());
   state.counters["mesh_tris"] = static_cast<double>(mesh_triangles) / static_cast<double>(state.iterations());
-  state.SetLabel(state.range(2) == 0 ? "field (default)" : "forest");
+  static const char* const kLabels[] = {"field (default)", "forest", "spring mixed wood, twigs",
+                                        "spring mixed wood, shells"};
+  state.SetLabel(kLabels[state.range(2)]);
 }
 // Arguments: image width, height (the figure is 640x480), world
-// (0: the default field scenario, 1: the same trail as one forest section).
+// (0: the default field scenario, 1: the same trail as one forest section,
+// 2 / 3: a spring mixed wood, open crowns with and without twigs).
 BENCHMARK(BM_Render)
     ->ArgNames({"w", "h", "world"})
     ->Args({640, 480, 0})
     ->Args({320, 240, 0})
     ->Args({640, 480, 1})
     ->Args({320, 240, 1})
+    ->Args({640, 480, 2})
+    ->Args({640, 480, 3})
     ->Iterations(kWalkFrames)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()

@@ -53,6 +53,10 @@ flat out float v_grain_plane;
 out vec3 v_crown;  // position in the gaps' cycles
 flat out float v_crown_on;  // 1 on a broadleaf crown
 #endif
+#ifdef BARE_TWIGS
+out float v_facing;  // |cos| of the surface's angle to the line of sight
+out float v_pixel_m;  // the width a pixel spans there (m)
+#endif
 @TO_SRGB@
 @HEADLIGHT@
 void main() {
@@ -63,6 +67,10 @@ void main() {
   vec3 n = normalize(a_normal.xyz);
   vec3 albedo = a_albedo_role.rgb * a_albedo_role.rgb;
   float dist = length(a_pos - u_eye);
+#ifdef BARE_TWIGS
+  v_facing = abs(dot(n, normalize(u_eye - a_pos)));
+  v_pixel_m = dist * u_texels_per_pixel_at_1m / 256.0;  // u_...: kNoiseSize / focal length
+#endif
   float haze = exp(-dist / u_haze_dist);
   vec3 colour = to_srgb((a_radiance + albedo * headlight(a_pos, n)) * (u_exposure * haze) + (1.0 - haze) * u_haze_rgb);
 #ifdef ANY_SHADOW
@@ -110,7 +118,14 @@ uniform sampler2DRect u_noise_atlas;  // the grain's mip levels (MakeNoiseAtlas)
 // the openness.
 in vec3 v_crown;
 flat in float v_crown_on;
+#ifdef BARE_TWIGS
+in float v_facing;
+in float v_pixel_m;
+#endif
 uniform float u_crown_openness;
+#ifdef BARE_TWIGS
+uniform vec3 u_eye;
+#endif
 float crown_hash(ivec3 c) {
   uint h = uint(c.x) * 0x8da6b343u ^ uint(c.y) * 0xd8163841u ^ uint(c.z) * 0xcb1ab31fu;
   h ^= h >> 13;
@@ -132,9 +147,50 @@ float crown_value(vec3 p) {
 layout(location = 0) out vec4 o_color;
 void main() {
 #ifdef CROWN_GAPS
-  if (v_crown_on > 0.5 &&
-      0.62 * crown_value(v_crown) + 0.38 * crown_value(v_crown * 2.67 + vec3(17.0, 5.0, 11.0)) < u_crown_openness)
-    discard;
+  float mass_shade = 1.0;
+  if (v_crown_on > 0.5) {
+    float depth = 0.62 * crown_value(v_crown) + 0.38 * crown_value(v_crown * 2.67 + vec3(17.0, 5.0, 11.0)) - u_crown_openness;
+#ifdef BARE_TWIGS
+    // A bare crown as a mass of twigs (Freiburg's March hedges: a dark
+    // tangle with the sky through its rims). The twigs are the isobands
+    // about 0.5 of three octaves of the same noise, 10.8, 23 and 48 cycles
+    // per metre across and 2.5 times coarser upward (they grow up and out):
+    // lines of 0.5-1.5 cm, 2-9 cm apart, a fifth of the surface. On a twig
+    // the crown's own light. Between twigs the eye meets the mass 0.25 m
+    // deeper: a twig there (two octaves) in partial shade (0.6 of the
+    // encoded colour), or the mass's deep shade (0.25, about 5 % of the
+    // light); or nothing, in the gaps' margin and where the surface turns
+    // edge-on (the line of sight crosses little of the mass there). Twigs
+    // reach 0.08 of the noise into the gaps.
+    vec3 tp = v_crown * vec3(9.0, 9.0, 3.6);
+    float twig = min(min(2.0 * abs(crown_value(tp + vec3(3.0, 7.0, 1.0)) - 0.5),
+                         2.5 * abs(crown_value(tp * 2.1 + vec3(9.0, 2.0, 5.0)) - 0.5)),
+                     2.5 * abs(crown_value(tp * 4.4 + vec3(1.0, 4.0, 8.0)) - 0.5));
+    bool keep = twig < 0.04 ? depth >= -0.08 : depth >= 0.06 && v_facing >= 0.25;
+    float shade = 1.0;
+    if (twig >= 0.04) {
+      vec3 p = v_crown / 1.2;
+      vec3 q = (p + 0.25 * normalize(p - u_eye)) * 1.2 * vec3(9.0, 9.0, 3.6);
+      float deeper = min(2.0 * abs(crown_value(q + vec3(3.0, 7.0, 1.0)) - 0.5),
+                         2.5 * abs(crown_value(q * 2.1 + vec3(9.0, 2.0, 5.0)) - 0.5));
+      shade = deeper < 0.04 ? 0.6 : 0.25;
+    }
+    // Where a pixel spans more than 1 cm (6 m away at 640 across and 58
+    // degrees) the twigs grow finer than the pixels and would sparkle: a
+    // camera's pixel averages them. From 1 to 3 cm the fragments go over,
+    // dithered by a hash of their place, to that average: the mass without
+    // its margin, at the mean light of its twigs and shade (0.55 encoded).
+    float far = clamp((v_pixel_m - 0.01) * 50.0, 0.0, 1.0);
+    if (far > 0.0 && crown_hash(ivec3(floor(v_crown * 40.0))) < far) {
+      keep = depth >= 0.0;
+      shade = 0.55;
+    }
+    if (!keep) discard;
+    mass_shade = shade;
+#else
+    if (depth < 0.0) discard;
+#endif
+  }
 #endif
 #ifdef GRAIN_PER_VERTEX
   o_color = v_color;
@@ -143,6 +199,9 @@ void main() {
   vec2 plane = v_grain_plane < 1.0 ? p.xy : v_grain_plane < 2.0 ? p.yz : p.xz;
   float fine = grain_at(u_noise_atlas, vec3(plane, v_grain.w)).r * 2.0 - 1.0;
   o_color = vec4(v_color.rgb * (1.0 + fract(v_grain_plane) * fine), v_color.a);
+#endif
+#ifdef CROWN_GAPS
+  o_color.rgb *= mass_shade;
 #endif
 }
 )";
@@ -289,7 +348,8 @@ MeshLayer::MeshLayer(const worlds::World& world, const Eigen::Vector3d& sun_dir,
     programs_[v] = gl::Link(kMeshVs, kMeshFs,
                             (std::string(gl::ShadowDefines(v)) + (v & 4 ? "#define GRAIN_PER_VERTEX\n" : "") +
                              (day.headlights ? "#define HEADLIGHTS\n" : "") +
-                             (day.crown_openness > 0 ? "#define CROWN_GAPS\n" : ""))
+                             (day.crown_openness > 0 || day.twigs ? "#define CROWN_GAPS\n" : "") +
+                             (day.twigs ? "#define BARE_TWIGS\n" : ""))
                                 .c_str());
   const auto& names = world.asset_names();
   const auto builtin = worlds::BuiltinAssets();

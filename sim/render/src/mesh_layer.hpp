@@ -68,8 +68,11 @@ struct MeshDaylight {
   /// them out: llvmpipe evaluates both sides of a branch per vertex).
   bool headlights{false};
   /// Broadleaf crowns' openness (worlds::AppearanceSpec::crown_openness);
-  /// 0 leaves the gaps out of the shaders.
+  /// 0 leaves the gaps out of the shaders (unless twigs).
   float crown_openness{0};
+  /// Bare crowns drawn as twig masses (worlds::AppearanceSpec::bare_twigs,
+  /// in spring only).
+  bool twigs{false};
 };
 
 class MeshLayer {

@@ -171,6 +171,7 @@ void Describe(V& v, worlds::WorldSpec& w) {
     a("texture_contrast", w.appearance.texture_contrast);
     a("tread_contrast", w.appearance.tread_contrast);
     a("crown_openness", w.appearance.crown_openness);
+    a("bare_twigs", w.appearance.bare_twigs);
     a("section_blend_m", w.appearance.section_blend_m);
   });
 }

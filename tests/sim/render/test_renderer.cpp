@@ -651,6 +651,73 @@ TEST(Renderer, OpenCrownsShowTheSkyThroughTheirGaps) {
   EXPECT_EQ(mask_lost[2], 0);
 }
 
+// Bare spring crowns drawn as twig masses (world.appearance.bare_twigs):
+// against the same crowns as holed shells, the picture's upper half (a
+// mixed wood's crowns and bushes, a level camera) holds more deep shade
+// and more fine structure, and the sky still shows through; in winter,
+// whose crowns keep their dry leaves, the key changes no pixel.
+TEST(Renderer, BareTwigsDarkenAndRoughenSpringCrownsAndNothingElse) {
+  Scenario sc = RendererScenario();
+  sc.camera.pitch_deg = 2;
+  sc.world.trail.length_m = 120;
+  sc.world.sections = {{worlds::SectionType::kMixed, 120, std::nullopt}};
+  sc.world.appearance.crown_openness = 0.6;
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const Eigen::Isometry3d X_VC = CameraMount(sc.camera);
+  const cv::Rect upper(0, 0, k.width, k.height / 2);
+  struct Upper {
+    long solid = 0, dark = 0, sky = 0;
+    double fine = 0;  // mean |Laplacian| of the luma over the solid pixels
+  };
+  auto measure = [&](worlds::Season season, bool twigs, std::vector<cv::Mat>* frames) {
+    sc.world.season = season;
+    sc.world.appearance.bare_twigs = twigs;
+    const worlds::World world = worlds::World::Generate(sc.world);
+    Renderer r(world, sc.light);
+    Upper u;
+    for (int i = 0; i < 4; ++i) {
+      const RenderedView v = r.Render(PoseOnTrail(world, 20.0 + 25.0 * i) * X_VC, k, sc.camera.near_m, sc.camera.far_m,
+                                      1.6, /*with_depth=*/true);
+      if (frames) frames->push_back(v.bgr.clone());
+      cv::Mat grey, lap;
+      cv::cvtColor(v.bgr(upper), grey, cv::COLOR_BGR2GRAY);
+      cv::Laplacian(grey, lap, CV_32F);
+      const cv::Mat depth = v.depth(upper);
+      for (int y = 1; y + 1 < upper.height; ++y)
+        for (int x = 1; x + 1 < upper.width; ++x) {
+          if (depth.at<float>(y, x) <= 0) {
+            ++u.sky;
+            continue;
+          }
+          ++u.solid;
+          u.dark += grey.at<std::uint8_t>(y, x) < 40;
+          u.fine += std::abs(lap.at<float>(y, x));
+        }
+    }
+    u.fine /= static_cast<double>(std::max(u.solid, 1L));
+    return u;
+  };
+  const Upper shells = measure(worlds::Season::kSpring, false, nullptr);
+  const Upper twigs = measure(worlds::Season::kSpring, true, nullptr);
+  std::printf("spring crowns, shells / twigs: dark %.3f / %.3f of the solid upper half, fine %.2f / %.2f, sky %ld / %ld px\n",
+              static_cast<double>(shells.dark) / static_cast<double>(shells.solid),
+              static_cast<double>(twigs.dark) / static_cast<double>(twigs.solid), shells.fine, twigs.fine, shells.sky,
+              twigs.sky);
+  EXPECT_GT(static_cast<double>(twigs.dark) / static_cast<double>(twigs.solid),
+            5.0 * static_cast<double>(shells.dark) / static_cast<double>(shells.solid));
+  EXPECT_GT(twigs.fine, 1.4 * shells.fine);
+  EXPECT_GT(twigs.sky, shells.sky / 2);
+  std::vector<cv::Mat> winter_on, winter_off;
+  measure(worlds::Season::kWinter, true, &winter_on);
+  measure(worlds::Season::kWinter, false, &winter_off);
+  ASSERT_EQ(winter_on.size(), winter_off.size());
+  for (size_t i = 0; i < winter_on.size(); ++i) {
+    cv::Mat diff;
+    cv::absdiff(winter_on[i], winter_off[i], diff);
+    EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << "winter frame " << i;
+  }
+}
+
 TEST(Renderer, MeshBatchesAndFineTilesAreFreedBehindTheCamera) {
   Scenario sc = RendererScenario();
   sc.world.trail.length_m = 1300;

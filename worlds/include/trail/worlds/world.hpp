@@ -186,6 +186,13 @@ struct AppearanceSpec {
   /// shade on the ground and the lidars' hits stay those of a solid
   /// crown). 0: solid crowns. In [0, 0.95].
   double crown_openness{0.0};
+  /// Bare broadleaf crowns and bushes (season spring) drawn as masses of
+  /// twigs: fine twigs against the sky at the crowns' gaps and rims, the
+  /// deeper twigs between them in the mass's own shade (the renderer's
+  /// fragments; the shade on the ground and the lidars' hits stay those of
+  /// solid crowns). false: bare crowns are shells of their twigs' colour,
+  /// holed only by crown_openness. No effect in summer or winter.
+  bool bare_twigs{true};
 };
 
 /// Everything that defines a world. Same spec -> same world, bit for bit.
