@@ -11,9 +11,9 @@
 seed: 101
 world:
   # Early spring as in most of the photographs: last year's olive grass with
-  # new green coming through, broadleaf trees and hedges bare (the sky shows
-  # through their crowns), last autumn's leaves in the wood; sandy farm
-  # tracks.
+  # new green coming through, broadleaf trees and hedges bare (masses of
+  # twigs, world.appearance.bare_twigs; the sky shows through their crowns),
+  # last autumn's leaves in the wood; sandy farm tracks.
   season: spring
   appearance: {crown_openness: 0.6}
   vegetation:
