@@ -22,7 +22,7 @@ using trail::sensors::RayScene;
 trail::worlds::World Section(trail::worlds::SectionType type) {
   trail::specs::Scenario scenario = trail::scenario::DefaultScenario();
   scenario.world.trail.length_m = 300;
-  scenario.world.sections = {{type, 300, std::nullopt}};
+  scenario.world.sections = {{type, 300, std::nullopt, std::nullopt}};
   if (type == trail::worlds::SectionType::kField) scenario.world.vegetation.field.grass_tufts_per_m2 = 6;  // dense meadow
   return trail::worlds::World::Generate(scenario.world);
 }

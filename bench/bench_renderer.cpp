@@ -25,12 +25,12 @@ namespace {
 trail::specs::Scenario ScenarioOf(int kind) {
   trail::specs::Scenario scenario = trail::scenario::DefaultScenario();
   if (kind == 1) {
-    scenario.world.sections = {{trail::worlds::SectionType::kForest, 250, std::nullopt}};
+    scenario.world.sections = {{trail::worlds::SectionType::kForest, 250, std::nullopt, std::nullopt}};
   }
   if (kind >= 2) {
     // A spring mixed wood with open crowns (as scenarios/realism/freiburg.yaml
     // has them): bare crowns and bushes as twig masses (2) or as holed shells (3).
-    scenario.world.sections = {{trail::worlds::SectionType::kMixed, 250, std::nullopt}};
+    scenario.world.sections = {{trail::worlds::SectionType::kMixed, 250, std::nullopt, std::nullopt}};
     scenario.world.season = trail::worlds::Season::kSpring;
     scenario.world.appearance.crown_openness = 0.6;
     scenario.world.appearance.bare_twigs = kind == 2;

@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   trail::specs::Scenario scenario = trail::scenario::DefaultScenario();
-  if (world_name == "forest") scenario.world.sections = {{trail::worlds::SectionType::kForest, 250, std::nullopt}};
+  if (world_name == "forest") scenario.world.sections = {{trail::worlds::SectionType::kForest, 250, std::nullopt, std::nullopt}};
   const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
   trail::render::Renderer renderer(world, scenario.light);
   trail::specs::CameraSpec camera = scenario.camera;

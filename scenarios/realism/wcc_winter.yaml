@@ -10,6 +10,10 @@ name: wcc_winter
 seed: 11
 world:
   season: winter
+  # "Dormant vegetation along the field and mixed sections and significant
+  # leaf-fall on the forest section": the broadleaf crowns and bushes bare,
+  # masses of twigs with the sky through them (world.appearance.bare_twigs).
+  appearance: {crown_openness: 0.6}
   sections:
     - {type: field, length_m: 300}
     - {type: mixed, length_m: 220}

@@ -216,13 +216,13 @@ std::vector<std::vector<std::string>> Columns(const fs::path& file, const std::v
 // rocks on the tread and is put back past them).
 TEST(Replay, ARecordedRunReplaysToTheSameEstimatesAndCommands) {
   Scenario tri = DefaultScenario();
-  tri.world.sections = {{worlds::SectionType::kField, 40.0, std::nullopt}};
+  tri.world.sections = {{worlds::SectionType::kField, 40.0, std::nullopt, std::nullopt}};
   tri.world.trail.length_m = 40;
   tri.run.max_time_s = 8;
   tri.run.record = true;
   tri.run.overlay_every_s = 0;
   Scenario arc = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/omni_rig.yaml");
-  arc.world.sections = {{worlds::SectionType::kPark, 40.0, std::nullopt}};
+  arc.world.sections = {{worlds::SectionType::kPark, 40.0, std::nullopt, std::nullopt}};
   arc.world.trail.length_m = 40;
   arc.world.bridge.length_m = 0;
   arc.run.max_time_s = 5;
@@ -231,7 +231,7 @@ TEST(Replay, ARecordedRunReplaysToTheSameEstimatesAndCommands) {
   arc.arc_tracker.lidar_weight = 0.5;
   arc.planner.avoid_lidar_obstacles = true;
   Scenario kinect = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/kinect_dusk.yaml");
-  kinect.world.sections = {{worlds::SectionType::kField, 40.0, std::nullopt}};
+  kinect.world.sections = {{worlds::SectionType::kField, 40.0, std::nullopt, std::nullopt}};
   kinect.world.trail.length_m = 40;
   kinect.run.max_time_s = 8;
   kinect.run.record = true;
@@ -333,7 +333,7 @@ TEST(Loop, TheKinectTrackerLeansOnStructureAtNight) {
 // stays stopped (the run ends in no_progress); without, it drives into it.
 TEST(Loop, ThePlannerStopsForAnObstacleOnTheTread) {
   Scenario s = LoadScenario(std::string(TRAIL_SOURCE_DIR) + "/scenarios/kinect_dusk.yaml");
-  s.world.sections = {{worlds::SectionType::kField, 40.0, std::nullopt}};
+  s.world.sections = {{worlds::SectionType::kField, 40.0, std::nullopt, std::nullopt}};
   s.world.trail.length_m = 40;
   s.world.vegetation.enabled = false;
   s.world.obstacle_scatter.per_km = 0;

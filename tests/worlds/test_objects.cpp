@@ -22,9 +22,9 @@ WorldSpec Tour() {
   spec.seed = 7;
   spec.trail.length_m = 600;
   spec.terrain.margin_m = 20;
-  spec.sections = {{SectionType::kField, 120, std::nullopt},  {SectionType::kMixed, 120, std::nullopt},
-                   {SectionType::kForest, 120, std::nullopt}, {SectionType::kPark, 120, std::nullopt},
-                   {SectionType::kCampus, 120, std::nullopt}};
+  spec.sections = {{SectionType::kField, 120, std::nullopt, std::nullopt},  {SectionType::kMixed, 120, std::nullopt, std::nullopt},
+                   {SectionType::kForest, 120, std::nullopt, std::nullopt}, {SectionType::kPark, 120, std::nullopt, std::nullopt},
+                   {SectionType::kCampus, 120, std::nullopt, std::nullopt}};
   return spec;
 }
 
@@ -138,7 +138,7 @@ TEST(Objects, HedgesLineOneSideOfTheTrailAndLeaveTheOtherOpen) {
   spec.trail.sharp_turns_per_km = 0;
   for (const auto& [type, fraction] : {std::pair{SectionType::kMixed, 1.0}, std::pair{SectionType::kField, 0.5}}) {
     SCOPED_TRACE(fraction);
-    spec.sections = {{type, 1200, std::nullopt}};
+    spec.sections = {{type, 1200, std::nullopt, std::nullopt}};
     spec.vegetation.mixed.hedge_fraction = spec.vegetation.field.hedge_fraction = fraction;
     const World w = World::Generate(spec);
     const int n = static_cast<int>(w.trail().length());
@@ -270,7 +270,7 @@ TEST(Objects, ScatteredObstaclesLieBesideTheTrail) {
 TEST(Objects, ParkBridgeSpansAGullyWithRailingsOnPosts) {
   WorldSpec spec;
   spec.trail.length_m = 200;
-  spec.sections = {{SectionType::kField, 40, std::nullopt}, {SectionType::kPark, 160, std::nullopt}};
+  spec.sections = {{SectionType::kField, 40, std::nullopt, std::nullopt}, {SectionType::kPark, 160, std::nullopt, std::nullopt}};
   const World w = World::Generate(spec);
   ASSERT_TRUE(w.bridge().has_value());
   const Bridge& b = *w.bridge();
@@ -304,7 +304,7 @@ TEST(Objects, ParkBridgeSpansAGullyWithRailingsOnPosts) {
                            deck + spec.bridge.railing_height_m - 0.03));  // the top rail
   EXPECT_FALSE(w.IsOccupied(side.x(), side.y(), deck + 0.45, deck + 0.5));  // between rails, between posts
   // No park bridge when the park is too short for it.
-  spec.sections = {{SectionType::kField, 150, std::nullopt}, {SectionType::kPark, 50, std::nullopt}};
+  spec.sections = {{SectionType::kField, 150, std::nullopt, std::nullopt}, {SectionType::kPark, 50, std::nullopt, std::nullopt}};
   EXPECT_FALSE(World::Generate(spec).bridge().has_value());
 }
 
@@ -357,7 +357,7 @@ TEST(Objects, PuddlesAndMudOnlyOnSoftTreads) {
   spec.vegetation.enabled = false;
   spec.trail.puddles_per_km = 30;
   spec.trail.mud_patches_per_km = 30;
-  spec.sections = {{SectionType::kField, 500, std::nullopt}, {SectionType::kCampus, 500, std::nullopt}};
+  spec.sections = {{SectionType::kField, 500, std::nullopt, std::nullopt}, {SectionType::kCampus, 500, std::nullopt, std::nullopt}};
   const World w = World::Generate(spec);
   int puddles = 0, mud = 0;
   for (const TreadPatch& p : w.tread_patches()) {
@@ -381,7 +381,7 @@ TEST(Objects, AHandPlacedPatchIsMudWhereItLiesAndChecksItsSize) {
   spec.vegetation.enabled = false;
   spec.trail.puddles_per_km = 0;
   spec.trail.mud_patches_per_km = 0;
-  spec.sections = {{SectionType::kField, 60, Material::kDirt}};
+  spec.sections = {{SectionType::kField, 60, Material::kDirt, std::nullopt}};
   World w = World::Generate(spec);
   const std::uint64_t bare = w.Hash();
   TreadPatch p;
@@ -524,7 +524,7 @@ TEST(Light, CrownsShadeTrunksBlockOpenGroundIsLit) {
   // sun comes through in patches.
   WorldSpec forest;
   forest.trail.length_m = 120;
-  forest.sections = {{SectionType::kForest, 120, std::nullopt}};
+  forest.sections = {{SectionType::kForest, 120, std::nullopt, std::nullopt}};
   const World f = World::Generate(forest);
   double sky = 0, sun_sum = 0;
   int n = 0, dark = 0, bright = 0;
@@ -553,7 +553,7 @@ namespace {
 TEST(Surfaces, WhatAWheelRollsOn) {
   WorldSpec spec;
   spec.trail.length_m = 200;
-  spec.sections = {{SectionType::kForest, 60, std::nullopt}, {SectionType::kPark, 140, std::nullopt}};
+  spec.sections = {{SectionType::kForest, 60, std::nullopt, std::nullopt}, {SectionType::kPark, 140, std::nullopt, std::nullopt}};
   spec.bridge.s_m = 100;
   spec.bridge.length_m = 30;
   spec.trail.mud_patches_per_km = 40;

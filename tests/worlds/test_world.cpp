@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numeric>
 #include <numbers>
 
+#include "trail/common/validation.hpp"
 #include "trail/worlds/world.hpp"
 
 namespace trail::worlds {
@@ -152,13 +154,70 @@ TEST(WorldSpec, ValidationNamesTheKey) {
 namespace trail::worlds {
 namespace {
 
+// A section's width_m narrows the trail there: its widths and borders'
+// raggedness are the same world's without it, scaled by width_m / the
+// trail's mean, blended over section_blend_m; the other sections keep
+// theirs to the bit; a width outside [0.2, trail.width_mean_m] is an error
+// naming the section's key.
+TEST(Sections, ASectionsWidthNarrowsTheTrailThere) {
+  WorldSpec spec;
+  spec.trail.length_m = 300;
+  spec.sections = {{SectionType::kField, 100, std::nullopt, std::nullopt},
+                   {SectionType::kMixed, 100, std::nullopt, std::nullopt},
+                   {SectionType::kForest, 100, std::nullopt, std::nullopt}};
+  const World wide = World::Generate(spec);
+  spec.sections[1].width_m = 0.4;
+  const World narrow = World::Generate(spec);
+  const double k = 0.4 / spec.trail.width_mean_m;
+  const double blend = spec.appearance.section_blend_m;
+  std::vector<double> inside;
+  for (double s = 0; s <= 300; s += 0.5) {
+    const double w0 = wide.trail().WidthAt(s), w1 = narrow.trail().WidthAt(s);
+    const auto [l0, r0] = wide.trail().EdgesAt(s);
+    const auto [l1, r1] = narrow.trail().EdgesAt(s);
+    if (s < 100 - blend / 2 || s > 200 + blend / 2) {
+      EXPECT_EQ(w1, w0) << "s = " << s;
+      EXPECT_EQ(l1, l0) << "s = " << s;
+      EXPECT_EQ(r1, r0) << "s = " << s;
+    } else if (s > 100 + blend / 2 && s < 200 - blend / 2) {
+      EXPECT_NEAR(w1, k * w0, 1e-9) << "s = " << s;
+      EXPECT_NEAR(l1, k * l0, 1e-9) << "s = " << s;
+      EXPECT_NEAR(r1, k * r0, 1e-9) << "s = " << s;
+      inside.push_back(w1);
+    } else {
+      EXPECT_LT(w1, w0 + 1e-12) << "s = " << s;
+      EXPECT_GT(w1, k * w0 - 1e-12) << "s = " << s;
+    }
+  }
+  ASSERT_FALSE(inside.empty());
+  const double mean = std::accumulate(inside.begin(), inside.end(), 0.0) / static_cast<double>(inside.size());
+  EXPECT_NEAR(mean, 0.4, 0.1);
+  // What is on the trail follows: a point 0.3 m off the centreline
+  // mid-section is on the wide trail (at least 0.8 m wide) and off the
+  // narrowed one (at most 1.6 k).
+  const Eigen::Vector2d p = wide.trail().PointAt(150);
+  const double h = wide.trail().HeadingAt(150);
+  const Eigen::Vector2d off = p + 0.3 * Eigen::Vector2d(-std::sin(h), std::cos(h));
+  EXPECT_TRUE(wide.trail().IsOnTrail(off));
+  EXPECT_FALSE(narrow.trail().IsOnTrail(off));
+  for (const double bad : {0.1, spec.trail.width_mean_m + 0.1}) {
+    spec.sections[1].width_m = bad;
+    try {
+      spec.Validate();
+      ADD_FAILURE() << "width_m " << bad << " accepted";
+    } catch (const common::ValidationError& e) {
+      EXPECT_EQ(e.key(), "sections[1].width_m");
+    }
+  }
+}
+
 TEST(Sections, ExplicitSectionsAndDefaultMaterials) {
   WorldSpec spec;
   spec.trail.length_m = 200;
-  spec.sections = {{SectionType::kField, 40, std::nullopt},
-                   {SectionType::kCampus, 40, std::nullopt},
-                   {SectionType::kPark, 40, Material::kSnow},
-                   {SectionType::kForest, 1, std::nullopt}};  // the last runs to the end
+  spec.sections = {{SectionType::kField, 40, std::nullopt, std::nullopt},
+                   {SectionType::kCampus, 40, std::nullopt, std::nullopt},
+                   {SectionType::kPark, 40, Material::kSnow, std::nullopt},
+                   {SectionType::kForest, 1, std::nullopt, std::nullopt}};  // the last runs to the end
   const World w = World::Generate(spec);
   ASSERT_EQ(w.sections().size(), 4u);
   EXPECT_EQ(w.SectionAt(10).type, SectionType::kField);
@@ -231,7 +290,7 @@ TEST(Seasons, SpringGrassIsDormantOliveWithNewGreenInPatches) {
   spec.season = Season::kSpring;
   spec.trail.length_m = 120;
   spec.terrain.margin_m = 10;
-  spec.sections = {{SectionType::kField, 80, std::nullopt}, {SectionType::kForest, 40, std::nullopt}};
+  spec.sections = {{SectionType::kField, 80, std::nullopt, std::nullopt}, {SectionType::kForest, 40, std::nullopt, std::nullopt}};
   spec.appearance.section_blend_m = 0;
   const World w = World::Generate(spec);
   const Eigen::Vector3d dormant = BorderAlbedo(SectionType::kField, Season::kSpring);
@@ -277,7 +336,7 @@ TEST(Seasons, AVergeOfYellowGrassBesideTheTreadSharesTheDirtsColour) {
   spec.seed = 5;
   spec.trail.length_m = 200;
   spec.terrain.margin_m = 10;
-  spec.sections = {{SectionType::kField, 200, std::nullopt}};
+  spec.sections = {{SectionType::kField, 200, std::nullopt, std::nullopt}};
   spec.vegetation.field.verge_width_m = 1.0;
   const World w = World::Generate(spec);
   double narrowest = 10, widest = 0;
@@ -314,7 +373,7 @@ TEST(Materials, ASandyTrackIsOchreWithGreyGritInPatches) {
   spec.seed = 4;
   spec.trail.length_m = 200;
   spec.terrain.margin_m = 10;
-  spec.sections = {{SectionType::kField, 100, Material::kSand}, {SectionType::kField, 100, Material::kDirt}};
+  spec.sections = {{SectionType::kField, 100, Material::kSand, std::nullopt}, {SectionType::kField, 100, Material::kDirt, std::nullopt}};
   spec.appearance.section_blend_m = 0;
   const World w = World::Generate(spec);
   const double luma = sand.dot(Eigen::Vector3d(0.2126, 0.7152, 0.0722));
@@ -455,7 +514,7 @@ TEST(World, OneKilometreMatchesItsSpec) {
 
 TEST(WorldSpec, BadSectionsAndTrailKeysNameKeyAndValue) {
   WorldSpec spec;
-  spec.sections = {{SectionType::kField, -3, std::nullopt}};
+  spec.sections = {{SectionType::kField, -3, std::nullopt, std::nullopt}};
   try {
     spec.Validate();
     FAIL();

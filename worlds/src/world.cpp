@@ -308,7 +308,8 @@ std::vector<SectionRun> MakeSections(const WorldSpec& spec, double length, commo
     for (size_t i = 0; i < spec.sections.size() && s < length; ++i) {
       const SectionSpec& sec = spec.sections[i];
       const double end = i + 1 == spec.sections.size() ? length : std::min(length, s + sec.length_m);
-      runs.push_back({s, end, sec.type, sec.material.value_or(DefaultMaterial(sec.type, spec.season))});
+      runs.push_back({s, end, sec.type, sec.material.value_or(DefaultMaterial(sec.type, spec.season)),
+                      sec.width_m ? *sec.width_m / spec.trail.width_mean_m : 1.0});
       s = end;
     }
     return runs;
@@ -567,6 +568,9 @@ void WorldSpec::Validate() const {
   for (size_t i = 0; i < sections.size(); ++i) {
     const std::string key = "sections[" + std::to_string(i) + "].length_m";
     Require(In(sections[i].length_m, 1e-3, 20000), key, sections[i].length_m, "in (0, 20000]");
+    if (sections[i].width_m)
+      Require(In(*sections[i].width_m, 0.2, trail.width_mean_m), "sections[" + std::to_string(i) + "].width_m",
+              *sections[i].width_m, "in [0.2, trail.width_mean_m]");
   }
   Require(In(trail.sharp_turns_per_km, 0, 50), "trail.sharp_turns_per_km", trail.sharp_turns_per_km, "in [0, 50]");
   Require(In(trail.straight_runs_per_km, 0, 50), "trail.straight_runs_per_km", trail.straight_runs_per_km, "in [0, 50]");
@@ -756,6 +760,15 @@ std::vector<Eigen::Vector2d> Trail::Polygon(double s0, double s1, double step) c
   return polygon;
 }
 
+void Trail::ScaleWidths(const std::function<double(double)>& scale_at) {
+  for (size_t i = 0; i < points_.size(); ++i) {
+    const double k = scale_at(static_cast<double>(i) * spacing_);
+    widths_[i] *= k;
+    ragged_left_[i] *= k;
+    ragged_right_[i] *= k;
+  }
+}
+
 void Trail::SetStraightWidth(double s0, double s1, double width) {
   for (size_t i = 0; i < points_.size(); ++i) {
     const double s = static_cast<double>(i) * spacing_;
@@ -815,7 +828,7 @@ bool Trail::IsOnTrail(const Eigen::Vector2d& p) const {
 World::World(WorldSpec spec, Heightfield terrain, Trail trail, std::vector<SectionRun> sections)
     : spec_(std::move(spec)), terrain_(std::move(terrain)), trail_(std::move(trail)),
       sections_(std::move(sections)) {
-  if (sections_.empty()) sections_.push_back({0.0, trail_.length(), SectionType::kField, Material::kDirt});
+  if (sections_.empty()) sections_.push_back({0.0, trail_.length(), SectionType::kField, Material::kDirt, 1.0});
   for (const auto& a : BuiltinAssets()) asset_names_.emplace_back(a.name);
   for (const auto& prop : spec_.props) asset_names_.push_back(prop.mesh);
 }
@@ -846,6 +859,24 @@ struct TrailPlan {
   Trail trail;
 };
 
+// The sections' width scale at s, blended linearly over `blend` metres
+// centred on each boundary (as the albedos are).
+double SectionBlend(const std::vector<SectionRun>& runs, double s, double blend) {
+  const auto it = std::upper_bound(runs.begin(), runs.end(), s, [](double v, const SectionRun& r) { return v < r.s_end; });
+  const size_t i = it == runs.end() ? runs.size() - 1 : static_cast<size_t>(it - runs.begin());
+  const double a = runs[i].width_scale;
+  if (blend <= 0) return a;
+  if (i + 1 < runs.size() && s > runs[i].s_end - 0.5 * blend) {
+    const double u = (s - (runs[i].s_end - 0.5 * blend)) / blend;
+    return (1 - u) * a + u * runs[i + 1].width_scale;
+  }
+  if (i > 0 && s < runs[i].s_begin + 0.5 * blend) {
+    const double u = ((runs[i].s_begin + 0.5 * blend) - s) / blend;
+    return (1 - u) * a + u * runs[i - 1].width_scale;
+  }
+  return a;
+}
+
 TrailPlan PlanTrail(const WorldSpec& spec) {
   // Sections depend only on the trail's length, so they come first: the
   // bridge they hold keeps the trail straight under its deck.
@@ -869,6 +900,10 @@ TrailPlan PlanTrail(const WorldSpec& spec) {
   std::vector<SharpTurn> turns = PlanSharpTurns(spec.trail, zones, turn_rng);
   common::Rng trail_rng(common::StreamSeed(spec.seed, "trail"));
   Trail trail = MakeTrail(spec.trail, trail_rng, zones, turns);
+  // Narrower sections: the width profile and the borders' raggedness
+  // scaled there, blended over the section boundaries as the albedos are.
+  if (std::any_of(sections.begin(), sections.end(), [](const SectionRun& r) { return r.width_scale != 1.0; }))
+    trail.ScaleWidths([&](double s) { return SectionBlend(sections, s, spec.appearance.section_blend_m); });
   if (span) trail.SetStraightWidth(span->first, span->second, spec.bridge.width_m);
   return {std::move(sections), span, std::move(zones), std::move(turns), std::move(trail)};
 }

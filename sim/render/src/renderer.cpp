@@ -230,7 +230,9 @@ Renderer::Renderer(const worlds::World& world, const LightSpec& light)
   daylight.winter = world.spec().season == worlds::Season::kWinter;
   daylight.spring = world.spec().season == worlds::Season::kSpring;
   daylight.crown_openness = static_cast<float>(world.spec().appearance.crown_openness);
-  daylight.twigs = daylight.spring && world.spec().appearance.bare_twigs;
+  // Bare crowns: spring's, and winter's where they are open (its solid
+  // crowns keep their dry leaves).
+  daylight.twigs = world.spec().appearance.bare_twigs && (daylight.spring || (daylight.winter && daylight.crown_openness > 0));
   daylight.headlights = headlights;
   impl_->meshes = std::make_unique<MeshLayer>(world, impl_->sun_dir_, daylight);
   impl_->BuildCasterShade();

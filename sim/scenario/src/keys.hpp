@@ -20,6 +20,7 @@ void DescribeItem(V& r, worlds::SectionSpec& sec) {
   r("type", sec.type);
   r("length_m", sec.length_m);
   r("material", sec.material);
+  r("width_m", sec.width_m);
 }
 template <class V>
 void DescribeItem(V& r, worlds::ObstacleSpec& o) {

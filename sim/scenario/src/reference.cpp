@@ -130,6 +130,9 @@ class Documenter {
   std::string Allowed(const std::string&, worlds::SectionType&) {
     return "one of: " + worlds::AllowedNames<worlds::SectionType>();
   }
+  std::string Allowed(const std::string& path, std::optional<double>& v) {
+    return OrAny(Rejection(path, v, std::optional<double>(std::numeric_limits<double>::quiet_NaN())), "any number");
+  }
   std::string Allowed(const std::string&, std::optional<worlds::Material>&) {
     return "one of: " + worlds::AllowedNames<worlds::Material>();
   }
@@ -174,6 +177,7 @@ class Documenter {
   }
   static std::string TypeOf(const Expectations&) { return "map"; }
   static std::string TypeOf(const PluginConfig&) { return "map"; }
+  static std::string TypeOf(const std::optional<double>&) { return "number"; }
   template <class T>
   static std::string TypeOf(const T&) {
     return "name";
@@ -212,6 +216,7 @@ class Documenter {
   static std::string Show(const std::optional<worlds::Material>& v) {
     return v ? "`" + std::string(worlds::Name(*v)) + "`" : "the section type's";
   }
+  static std::string Show(const std::optional<double>& v) { return v ? Format(*v) : "none"; }
   static std::string Show(worlds::ObstacleType v) { return "`" + std::string(worlds::Name(v)) + "`"; }
   static std::string Show(LensModel v) { return "`" + std::string(Name(v)) + "`"; }
   static std::string Show(TrackerKind v) { return "`" + std::string(Name(v)) + "`"; }

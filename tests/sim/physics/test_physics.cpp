@@ -133,7 +133,7 @@ TEST(Physics, DrivingIntoALogAcrossTheTrailIsACollision) {
 TEST(Physics, TheRobotCrossesTheBridgeOnItsDeck) {
   worlds::WorldSpec spec;
   spec.trail.length_m = 120;
-  spec.sections = {{worlds::SectionType::kPark, 120, std::nullopt}};
+  spec.sections = {{worlds::SectionType::kPark, 120, std::nullopt, std::nullopt}};
   spec.bridge.length_m = 30;
   spec.bridge.s_m = 20;
   spec.vegetation.enabled = false;

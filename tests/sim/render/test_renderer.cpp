@@ -515,7 +515,7 @@ namespace {
 TEST(Renderer, VegetationHidesTheTreadInTheMaskAndTheDeckIsTread) {
   Scenario sc = RendererScenario();
   sc.world.trail.length_m = 200;
-  sc.world.sections = {{worlds::SectionType::kField, 60, std::nullopt}, {worlds::SectionType::kPark, 140, std::nullopt}};
+  sc.world.sections = {{worlds::SectionType::kField, 60, std::nullopt, std::nullopt}, {worlds::SectionType::kPark, 140, std::nullopt, std::nullopt}};
   sc.world.obstacle_scatter.per_km = 0;
   const worlds::World with = worlds::World::Generate(sc.world);
   sc.world.vegetation.enabled = false;
@@ -555,7 +555,7 @@ TEST(Renderer, TheSeasonsColourTheCrownsAndTheGrass) {
   Scenario sc = RendererScenario();
   sc.camera.pitch_deg = 2;
   sc.world.trail.length_m = 120;
-  sc.world.sections = {{worlds::SectionType::kMixed, 120, std::nullopt}};
+  sc.world.sections = {{worlds::SectionType::kMixed, 120, std::nullopt, std::nullopt}};
   const Intrinsics k = IntrinsicsOf(sc.camera);
   const Eigen::Isometry3d X_VC = CameraMount(sc.camera);
   std::map<worlds::Season, double> crown_red_over_green, ground_green_over_red, ground_level;
@@ -604,7 +604,7 @@ TEST(Renderer, OpenCrownsShowTheSkyThroughTheirGaps) {
   Scenario sc = RendererScenario();
   sc.camera.pitch_deg = 2;
   sc.world.trail.length_m = 120;
-  sc.world.sections = {{worlds::SectionType::kMixed, 120, std::nullopt}};
+  sc.world.sections = {{worlds::SectionType::kMixed, 120, std::nullopt, std::nullopt}};
   sc.world.season = worlds::Season::kWinter;
   const Intrinsics k = IntrinsicsOf(sc.camera);
   const Eigen::Isometry3d X_VC = CameraMount(sc.camera);
@@ -651,16 +651,17 @@ TEST(Renderer, OpenCrownsShowTheSkyThroughTheirGaps) {
   EXPECT_EQ(mask_lost[2], 0);
 }
 
-// Bare spring crowns drawn as twig masses (world.appearance.bare_twigs):
-// against the same crowns as holed shells, the picture's upper half (a
+// Bare crowns drawn as twig masses (world.appearance.bare_twigs): against
+// the same open spring crowns as holed shells, the picture's upper half (a
 // mixed wood's crowns and bushes, a level camera) holds more deep shade
-// and more fine structure, and the sky still shows through; in winter,
-// whose crowns keep their dry leaves, the key changes no pixel.
+// and more fine structure, and the sky still shows through; winter's open
+// crowns darken as well; summer's crowns and winter's solid ones (their
+// leaves kept) do not change by a pixel.
 TEST(Renderer, BareTwigsDarkenAndRoughenSpringCrownsAndNothingElse) {
   Scenario sc = RendererScenario();
   sc.camera.pitch_deg = 2;
   sc.world.trail.length_m = 120;
-  sc.world.sections = {{worlds::SectionType::kMixed, 120, std::nullopt}};
+  sc.world.sections = {{worlds::SectionType::kMixed, 120, std::nullopt, std::nullopt}};
   sc.world.appearance.crown_openness = 0.6;
   const Intrinsics k = IntrinsicsOf(sc.camera);
   const Eigen::Isometry3d X_VC = CameraMount(sc.camera);
@@ -707,15 +708,30 @@ TEST(Renderer, BareTwigsDarkenAndRoughenSpringCrownsAndNothingElse) {
             5.0 * static_cast<double>(shells.dark) / static_cast<double>(shells.solid));
   EXPECT_GT(twigs.fine, 1.4 * shells.fine);
   EXPECT_GT(twigs.sky, shells.sky / 2);
-  std::vector<cv::Mat> winter_on, winter_off;
-  measure(worlds::Season::kWinter, true, &winter_on);
-  measure(worlds::Season::kWinter, false, &winter_off);
-  ASSERT_EQ(winter_on.size(), winter_off.size());
-  for (size_t i = 0; i < winter_on.size(); ++i) {
-    cv::Mat diff;
-    cv::absdiff(winter_on[i], winter_off[i], diff);
-    EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << "winter frame " << i;
-  }
+  // Winter's open crowns are bare too; summer's keep their leaves, and so
+  // do winter's solid ones: there the key changes no pixel.
+  const Upper winter_shells = measure(worlds::Season::kWinter, false, nullptr);
+  const Upper winter_twigs = measure(worlds::Season::kWinter, true, nullptr);
+  std::printf("winter's open crowns, shells / twigs: dark %.3f / %.3f\n",
+              static_cast<double>(winter_shells.dark) / static_cast<double>(winter_shells.solid),
+              static_cast<double>(winter_twigs.dark) / static_cast<double>(winter_twigs.solid));
+  EXPECT_GT(static_cast<double>(winter_twigs.dark) / static_cast<double>(winter_twigs.solid),
+            3.0 * static_cast<double>(winter_shells.dark) / static_cast<double>(winter_shells.solid));
+  auto pixels_changed = [&](worlds::Season season, double openness) {
+    sc.world.appearance.crown_openness = openness;
+    std::vector<cv::Mat> on, off;
+    measure(season, true, &on);
+    measure(season, false, &off);
+    long changed = 0;
+    for (size_t i = 0; i < on.size(); ++i) {
+      cv::Mat diff;
+      cv::absdiff(on[i], off[i], diff);
+      changed += cv::countNonZero(diff.reshape(1));
+    }
+    return changed;
+  };
+  EXPECT_EQ(pixels_changed(worlds::Season::kSummer, 0.6), 0);
+  EXPECT_EQ(pixels_changed(worlds::Season::kWinter, 0.0), 0);
 }
 
 TEST(Renderer, MeshBatchesAndFineTilesAreFreedBehindTheCamera) {
@@ -723,7 +739,7 @@ TEST(Renderer, MeshBatchesAndFineTilesAreFreedBehindTheCamera) {
   sc.world.trail.length_m = 1300;
   sc.world.trail.curvature_max_per_m = 0.005;  // nearly straight: the far end lies > 700 m away
   sc.world.trail.sharp_turns_per_km = 0;
-  sc.world.sections = {{worlds::SectionType::kField, 1300, std::nullopt}};
+  sc.world.sections = {{worlds::SectionType::kField, 1300, std::nullopt, std::nullopt}};
   sc.world.terrain.margin_m = 10;
   const worlds::World world = worlds::World::Generate(sc.world);
   ASSERT_GT((world.trail().PointAt(1250) - world.trail().PointAt(5)).norm(), 700);
@@ -1038,7 +1054,7 @@ TEST(Renderer, AThinPoleCastsASharpShadowMapShadowWithoutAcne) {
     f << "f 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\nf 5 6 7 8\n";
   }
   Scenario sc = RendererScenario();
-  sc.world.sections = {{worlds::SectionType::kCampus, 60, std::nullopt}};
+  sc.world.sections = {{worlds::SectionType::kCampus, 60, std::nullopt, std::nullopt}};
   sc.world.trail.length_m = 60;
   sc.world.trail.curvature_max_per_m = 0;
   FlattenAndClear(sc);
@@ -1159,7 +1175,7 @@ TEST(Renderer, TreeTrunksCastSharpShadowsAcrossTheGround) {
   // degrees up: each trunk's shadow runs south from its foot, and the crown's
   // falls farther out.
   Scenario sc = RendererScenario();
-  sc.world.sections = {{worlds::SectionType::kCampus, 250, std::nullopt}};
+  sc.world.sections = {{worlds::SectionType::kCampus, 250, std::nullopt, std::nullopt}};
   sc.world.trail.length_m = 250;
   FlattenAndClear(sc);
   sc.world.vegetation.enabled = true;

@@ -13,7 +13,7 @@ namespace {
 worlds::World SectionedWorld() {
   worlds::WorldSpec spec;
   spec.trail.length_m = 120;
-  spec.sections = {{worlds::SectionType::kCampus, 60, std::nullopt}, {worlds::SectionType::kPark, 60, std::nullopt}};
+  spec.sections = {{worlds::SectionType::kCampus, 60, std::nullopt, std::nullopt}, {worlds::SectionType::kPark, 60, std::nullopt, std::nullopt}};
   return worlds::World::Generate(spec);
 }
 

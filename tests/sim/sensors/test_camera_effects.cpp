@@ -316,7 +316,7 @@ TEST(MotionBlur, SmearsAlongTheFlowAndKeepsTheLight) {
 TEST(CameraEffects, EnteringTheForestUnderExposesUntilTheExposureCatchesUp) {
   worlds::WorldSpec spec;
   spec.trail.length_m = 120;
-  spec.sections = {{worlds::SectionType::kField, 60, std::nullopt}, {worlds::SectionType::kForest, 60, std::nullopt}};
+  spec.sections = {{worlds::SectionType::kField, 60, std::nullopt, std::nullopt}, {worlds::SectionType::kForest, 60, std::nullopt, std::nullopt}};
   spec.vegetation.forest.trees_per_ha = 1500;
   const worlds::World world = worlds::World::Generate(spec);
   LightSpec light;

@@ -254,7 +254,7 @@ TEST(Lidar, TheSagittalHokuyoSeesTheGroundProfile) {
 TEST(Lidar, GrassAndBushesReturnHits) {
   worlds::WorldSpec spec;
   spec.trail.length_m = 120;
-  spec.sections = {{worlds::SectionType::kMixed, 120, std::nullopt}};
+  spec.sections = {{worlds::SectionType::kMixed, 120, std::nullopt, std::nullopt}};
   const worlds::World world = worlds::World::Generate(spec);
   RayScene scene(world);
   Lidar sick(Exact(SickLms291()), 1);
@@ -298,8 +298,8 @@ TEST(RayScene, RaysTracedTogetherFindWhatEachFindsAlone) {
   // grass, bushes, trees and over the ground, rays ending early included.
   worlds::WorldSpec spec;
   spec.trail.length_m = 120;
-  spec.sections = {{worlds::SectionType::kField, 40, std::nullopt}, {worlds::SectionType::kMixed, 40, std::nullopt},
-                   {worlds::SectionType::kForest, 40, std::nullopt}};
+  spec.sections = {{worlds::SectionType::kField, 40, std::nullopt, std::nullopt}, {worlds::SectionType::kMixed, 40, std::nullopt, std::nullopt},
+                   {worlds::SectionType::kForest, 40, std::nullopt, std::nullopt}};
   spec.vegetation.field.grass_tufts_per_m2 = 6;
   const worlds::World world = worlds::World::Generate(spec);
   RayScene scene(world);

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -168,6 +169,14 @@ struct SectionSpec {
   double length_m{100.0};
   /// Tread material; the section type's default when not given.
   std::optional<Material> material;
+  /// Mean trail width (m) in this section: the trail's width profile and
+  /// its borders' raggedness scaled by width_m / trail.width_mean_m there,
+  /// blended over appearance.section_blend_m at the section's ends (a field
+  /// singletrack, a wide forest road in a narrower trail's width). Not
+  /// given: the trail's own. In [0.2, trail.width_mean_m]: a section
+  /// narrows the trail (for a wider one, widen the trail and narrow the
+  /// rest).
+  std::optional<double> width_m;
 };
 
 /// Surface albedos (linear RGB in [0, 1]).
@@ -186,12 +195,13 @@ struct AppearanceSpec {
   /// shade on the ground and the lidars' hits stay those of a solid
   /// crown). 0: solid crowns. In [0, 0.95].
   double crown_openness{0.0};
-  /// Bare broadleaf crowns and bushes (season spring) drawn as masses of
-  /// twigs: fine twigs against the sky at the crowns' gaps and rims, the
-  /// deeper twigs between them in the mass's own shade (the renderer's
-  /// fragments; the shade on the ground and the lidars' hits stay those of
-  /// solid crowns). false: bare crowns are shells of their twigs' colour,
-  /// holed only by crown_openness. No effect in summer or winter.
+  /// Bare broadleaf crowns and bushes drawn as masses of twigs: fine twigs
+  /// against the sky at the crowns' gaps and rims, the deeper twigs between
+  /// them in the mass's own shade (the renderer's fragments; the shade on
+  /// the ground and the lidars' hits stay those of solid crowns). Bare are
+  /// spring's crowns, and winter's where crown_openness > 0 (solid winter
+  /// crowns keep dry leaves). false: bare crowns are shells of their
+  /// twigs' colour, holed only by crown_openness. No effect in summer.
   bool bare_twigs{true};
 };
 
@@ -280,6 +290,8 @@ struct SectionRun {
   double s_begin{0}, s_end{0};
   SectionType type{SectionType::kField};
   Material material{Material::kDirt};
+  /// The trail's width there as a share of its own (SectionSpec::width_m).
+  double width_scale{1.0};
 };
 
 /// A trail centreline sampled at equal arc-length steps, with its width.
@@ -313,6 +325,9 @@ class Trail {
   /// Sets the width to `width` and straightens both borders over [s0, s1]
   /// (a bridge deck), blending back over 1 m at each end.
   void SetStraightWidth(double s0, double s1, double width);
+  /// Multiplies the width and both borders' raggedness at each sample by
+  /// scale_at(s) (the sections' widths).
+  void ScaleWidths(const std::function<double(double)>& scale_at);
   /// Nearest centreline point to p over the whole trail.
   TrailPoint Nearest(const Eigen::Vector2d& p) const;
   /// Nearest centreline point to p among arc lengths [s_lo, s_hi].
