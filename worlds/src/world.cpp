@@ -859,20 +859,27 @@ struct TrailPlan {
   Trail trail;
 };
 
-// The sections' width scale at s, blended linearly over `blend` metres
-// centred on each boundary (as the albedos are).
-double SectionBlend(const std::vector<SectionRun>& runs, double s, double blend) {
+// The section holding s (the last for s at or past the end).
+size_t SectionIndex(const std::vector<SectionRun>& runs, double s) {
   const auto it = std::upper_bound(runs.begin(), runs.end(), s, [](double v, const SectionRun& r) { return v < r.s_end; });
-  const size_t i = it == runs.end() ? runs.size() - 1 : static_cast<size_t>(it - runs.begin());
-  const double a = runs[i].width_scale;
+  return it == runs.end() ? runs.size() - 1 : static_cast<size_t>(it - runs.begin());
+}
+
+// `of(section)` at s, blended linearly with the neighbouring section over
+// `blend` metres centred on each boundary.
+template <class F>
+Eigen::Vector3d Blend(const std::vector<SectionRun>& runs, double s, double blend, F of) {
+  const size_t i = SectionIndex(runs, s);
+  const SectionRun& here = runs[i];
+  const Eigen::Vector3d a = of(here);
   if (blend <= 0) return a;
-  if (i + 1 < runs.size() && s > runs[i].s_end - 0.5 * blend) {
-    const double u = (s - (runs[i].s_end - 0.5 * blend)) / blend;
-    return (1 - u) * a + u * runs[i + 1].width_scale;
+  if (i + 1 < runs.size() && s > here.s_end - 0.5 * blend) {
+    const double u = (s - (here.s_end - 0.5 * blend)) / blend;
+    return (1 - u) * a + u * of(runs[i + 1]);
   }
-  if (i > 0 && s < runs[i].s_begin + 0.5 * blend) {
-    const double u = ((runs[i].s_begin + 0.5 * blend) - s) / blend;
-    return (1 - u) * a + u * runs[i - 1].width_scale;
+  if (i > 0 && s < here.s_begin + 0.5 * blend) {
+    const double u = ((here.s_begin + 0.5 * blend) - s) / blend;
+    return (1 - u) * a + u * of(runs[i - 1]);
   }
   return a;
 }
@@ -903,7 +910,11 @@ TrailPlan PlanTrail(const WorldSpec& spec) {
   // Narrower sections: the width profile and the borders' raggedness
   // scaled there, blended over the section boundaries as the albedos are.
   if (std::any_of(sections.begin(), sections.end(), [](const SectionRun& r) { return r.width_scale != 1.0; }))
-    trail.ScaleWidths([&](double s) { return SectionBlend(sections, s, spec.appearance.section_blend_m); });
+    trail.ScaleWidths([&](double s) {
+      return Blend(sections, s, spec.appearance.section_blend_m,
+                   [](const SectionRun& r) { return Eigen::Vector3d::Constant(r.width_scale); })
+          .x();
+    });
   if (span) trail.SetStraightWidth(span->first, span->second, spec.bridge.width_m);
   return {std::move(sections), span, std::move(zones), std::move(turns), std::move(trail)};
 }
@@ -993,35 +1004,10 @@ World World::Generate(const WorldSpec& spec) {
   return world;
 }
 
-const SectionRun& World::SectionAt(double s) const {
-  const auto it = std::upper_bound(sections_.begin(), sections_.end(), s,
-                                   [](double v, const SectionRun& r) { return v < r.s_end; });
-  return it == sections_.end() ? sections_.back() : *it;
-}
-
-namespace {
-// Albedo of `of(section)` at s, blended linearly with the neighbouring
-// section over `blend` metres centred on each boundary.
-template <class F>
-Eigen::Vector3d Blend(const std::vector<SectionRun>& runs, const World& world, double s, double blend, F of) {
-  const SectionRun& here = world.SectionAt(s);
-  const Eigen::Vector3d a = of(here);
-  if (blend <= 0) return a;
-  const size_t i = static_cast<size_t>(&here - runs.data());
-  if (i + 1 < runs.size() && s > here.s_end - 0.5 * blend) {
-    const double u = (s - (here.s_end - 0.5 * blend)) / blend;
-    return (1 - u) * a + u * of(runs[i + 1]);
-  }
-  if (i > 0 && s < here.s_begin + 0.5 * blend) {
-    const double u = ((here.s_begin + 0.5 * blend) - s) / blend;
-    return (1 - u) * a + u * of(runs[i - 1]);
-  }
-  return a;
-}
-}  // namespace
+const SectionRun& World::SectionAt(double s) const { return sections_[SectionIndex(sections_, s)]; }
 
 Eigen::Vector3d World::TreadAlbedoAt(double s) const {
-  const Eigen::Vector3d tread = Blend(sections_, *this, s, spec_.appearance.section_blend_m,
+  const Eigen::Vector3d tread = Blend(sections_, s, spec_.appearance.section_blend_m,
                                       [](const SectionRun& r) { return MaterialAlbedo(r.material); });
   const double contrast = spec_.appearance.tread_contrast;
   if (contrast == 1.0) return tread;  // exactly the material's
@@ -1030,7 +1016,7 @@ Eigen::Vector3d World::TreadAlbedoAt(double s) const {
 }
 
 MaterialTexture World::TreadTextureAt(double s) const {
-  const Eigen::Vector3d t = Blend(sections_, *this, s, spec_.appearance.section_blend_m, [](const SectionRun& r) {
+  const Eigen::Vector3d t = Blend(sections_, s, spec_.appearance.section_blend_m, [](const SectionRun& r) {
     const MaterialTexture m = TextureOf(r.material);
     return Eigen::Vector3d(m.stones, m.amplitude, m.grit);
   });
@@ -1039,7 +1025,7 @@ MaterialTexture World::TreadTextureAt(double s) const {
 
 Eigen::Vector3d World::BorderAlbedoAt(double s) const {
   const Season season = spec_.season;
-  return Blend(sections_, *this, s, spec_.appearance.section_blend_m,
+  return Blend(sections_, s, spec_.appearance.section_blend_m,
                [season](const SectionRun& r) { return BorderAlbedo(r.type, season); });
 }
 
@@ -1047,7 +1033,7 @@ Eigen::Vector3d World::GroundAlbedoAt(double s, double edge_distance_m) const {
   const Eigen::Vector3d border = BorderAlbedoAt(s);
   if (edge_distance_m < 0) return border;
   const VegetationSpecs& veg = spec_.vegetation;
-  const double mean = Blend(sections_, *this, s, spec_.appearance.section_blend_m, [&veg](const SectionRun& r) {
+  const double mean = Blend(sections_, s, spec_.appearance.section_blend_m, [&veg](const SectionRun& r) {
                         return Eigen::Vector3d::Constant(veg.For(r.type).verge_width_m);
                       }).x();
   if (mean <= 0) return border;
