@@ -70,8 +70,8 @@ struct MeshDaylight {
   /// Broadleaf crowns' openness (worlds::AppearanceSpec::crown_openness);
   /// 0 leaves the gaps out of the shaders (unless twigs).
   float crown_openness{0};
-  /// Bare crowns drawn as twig masses (worlds::AppearanceSpec::bare_twigs,
-  /// in spring only).
+  /// Bare crowns drawn as twig masses (worlds::AppearanceSpec::bare_twigs:
+  /// spring's crowns, and winter's open ones).
   bool twigs{false};
 };
 

@@ -657,7 +657,7 @@ TEST(Renderer, OpenCrownsShowTheSkyThroughTheirGaps) {
 // and more fine structure, and the sky still shows through; winter's open
 // crowns darken as well; summer's crowns and winter's solid ones (their
 // leaves kept) do not change by a pixel.
-TEST(Renderer, BareTwigsDarkenAndRoughenSpringCrownsAndNothingElse) {
+TEST(Renderer, BareTwigsDarkenAndRoughenBareCrownsAndNothingElse) {
   Scenario sc = RendererScenario();
   sc.camera.pitch_deg = 2;
   sc.world.trail.length_m = 120;

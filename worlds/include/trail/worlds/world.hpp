@@ -172,8 +172,7 @@ struct SectionSpec {
   /// Mean trail width (m) in this section: the trail's width profile and
   /// its borders' raggedness scaled by width_m / trail.width_mean_m there,
   /// blended over appearance.section_blend_m at the section's ends (a field
-  /// singletrack, a wide forest road in a narrower trail's width). Not
-  /// given: the trail's own. In [0.2, trail.width_mean_m]: a section
+  /// singletrack). Not given: the trail's own. In [0.2, trail.width_mean_m]: a section
   /// narrows the trail (for a wider one, widen the trail and narrow the
   /// rest).
   std::optional<double> width_m;
