@@ -229,15 +229,33 @@ BENCHMARK(BM_FisheyePair)
 
 namespace {
 
+// A world of ScenarioOf at dusk (the Kinects' light).
+trail::specs::Scenario DuskOf(int kind) {
+  trail::specs::Scenario scenario = ScenarioOf(kind);
+  scenario.light.sun_intensity = 0.05;
+  scenario.light.sky_intensity = 0.1;
+  return scenario;
+}
+
+// FNV-1a over a depth image's bits.
+void DigestDepth(const cv::Mat& depth, std::uint64_t& digest) {
+  for (int y = 0; y < depth.rows; ++y) {
+    const float* row = depth.ptr<float>(y);
+    for (int x = 0; x < depth.cols; ++x) {
+      std::uint32_t bits;
+      std::memcpy(&bits, &row[x], sizeof bits);
+      digest = (digest ^ bits) * 0x100000001b3ull;
+    }
+  }
+}
+
 // The Kinect paper's Kinect pair: both colour views with depth read back, the depth
 // stages (range, projector shadows, wash-out, interference, noise,
 // disparity steps) and the colour camera effects, at 320x240 (what the Kinect paper
 // recorded; the default) and 640x480 (the device's own), along the trail at
 // dusk (the Kinects' light).
 void BM_KinectPair(benchmark::State& state) {
-  trail::specs::Scenario scenario = ScenarioOf(static_cast<int>(state.range(0)));
-  scenario.light.sun_intensity = 0.05;
-  scenario.light.sky_intensity = 0.1;
+  const trail::specs::Scenario scenario = DuskOf(static_cast<int>(state.range(0)));
   const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
   trail::render::Renderer renderer(world, scenario.light);
   trail::specs::KinectSpec ls = trail::specs::KinectLeft(), rs = trail::specs::KinectRight();
@@ -256,15 +274,7 @@ void BM_KinectPair(benchmark::State& state) {
     const auto frames = trail::sensors::Kinect::CaptureTogether(renderer, X_WV, {&left, &right}, {&right, &left});
     valid += frames[0].valid_fraction + frames[1].valid_fraction;
     if (i % 20 == 1)
-      for (const auto& frame : frames)
-        for (int y = 0; y < frame.depth.rows; ++y) {
-          const float* row = frame.depth.ptr<float>(y);
-          for (int x = 0; x < frame.depth.cols; ++x) {
-            std::uint32_t bits;
-            std::memcpy(&bits, &row[x], sizeof bits);
-            digest = (digest ^ bits) * 0x100000001b3ull;
-          }
-        }
+      for (const auto& frame : frames) DigestDepth(frame.depth, digest);
   }
   state.counters["valid"] = valid / (2.0 * static_cast<double>(state.iterations()));
   state.counters["depth_digest"] = static_cast<double>(digest & 0xffffffu);
@@ -279,6 +289,41 @@ BENCHMARK(BM_KinectPair)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MeasureProcessCPUTime();
+
+// The depth stage alone (`Kinect::MeasureDepth`: range, projector shadows,
+// wash-out, the other Kinect's interference, noise, disparity steps) on the
+// left Kinect's views of 40 places of the dusk walk above (rendered before
+// the clock starts), the right one interfering; one depth image an
+// iteration. `depth_digest` as above, over every image.
+void BM_KinectDepth(benchmark::State& state) {
+  const trail::specs::Scenario scenario = DuskOf(static_cast<int>(state.range(0)));
+  const trail::worlds::World world = trail::worlds::World::Generate(scenario.world);
+  trail::render::Renderer renderer(world, scenario.light);
+  const trail::specs::KinectSpec ls = trail::specs::KinectLeft(), rs = trail::specs::KinectRight();
+  trail::sensors::Kinect left(ls, 1);
+  const Eigen::Isometry3d X_CO = ls.Mount().inverse() * rs.Mount();
+  const std::vector<Eigen::Isometry3d> poses = VehiclePoses(world);
+  std::vector<trail::render::RenderedView> views;
+  for (int i = 0; i < kWalkFrames; i += kWalkFrames / 40) {
+    renderer.SetRobotPose(poses[static_cast<size_t>(i)]);
+    trail::render::ViewRequest view;
+    view.X_WC = poses[static_cast<size_t>(i)] * ls.Mount();
+    view.k = ls.intrinsics();
+    view.near_m = 0.05;
+    view.far_m = 30.0;
+    view.with_depth = true;
+    views.push_back(renderer.Render({view}).front());
+  }
+  size_t i = 0;
+  std::uint64_t digest = 0xcbf29ce484222325ull;
+  for (auto _ : state) {
+    const trail::render::RenderedView& v = views[i++ % views.size()];
+    DigestDepth(left.MeasureDepth(v.depth, v.sun_ir, &X_CO, &rs), digest);
+  }
+  state.counters["depth_digest"] = static_cast<double>(digest & 0xffffffu);
+  state.SetLabel(state.range(0) == 0 ? "field (default)" : "forest");
+}
+BENCHMARK(BM_KinectDepth)->ArgName("world")->Arg(0)->Arg(1)->Iterations(2000)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
