@@ -391,7 +391,8 @@ TEST(FisheyeRender, TheArcTrackerFollowsTheTrailOnStereoStructureAlone) {
   options.seed = 3;
   options.appearance_weight = 0;
   options.structure_weight = 1;
-  options.confidence_threshold = 0.05;
+  // L_structure / structure_scale_m (0.5 m): a 5 mm height step.
+  options.confidence_threshold = 0.01;
   const FollowErrors e = FollowTheRenderedTrail(options, true);
   ASSERT_GT(e.frames, 90);
   EXPECT_LT(e.dx, 0.2);

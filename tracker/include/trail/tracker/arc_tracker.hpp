@@ -96,9 +96,16 @@ struct ArcTrackerOptions {
   /// floored at 0. Structure needs the right lens (Update with both
   /// pictures); weight 0 leaves it out (the live robot's setting: Rasmussen et al. 2011
   /// could not run both at 8 Hz). Weights in [0, 10]; scale in (0, 1] m.
+  /// The paper gives no scale. Its appearance term is at most 1 (a tread
+  /// unlike both flanks); its height snakes sum the steps at both edges,
+  /// about 2 x 0.25 m for a tread between knee-high grass or bushes, so
+  /// 0.5 m puts the two cues on the same footing, as a linear combination
+  /// of two likelihoods the authors weighed alike would. (At 0.1 m the
+  /// structure term ruled wherever the flanks stood tall, and the
+  /// combination in a mixed wood fell below either cue alone; docs/validation.md.)
   double appearance_weight{1.0};
   double structure_weight{0.0};
-  double structure_scale_m{0.1};
+  double structure_scale_m{0.5};
   /// Lidar obstacles in the likelihood (Rasmussen et al. 2009, III: hypotheses "that
   /// stray into obstacle regions" are penalised; it draws each hit as a
   /// circle in the image): each hit is a disc of obstacle_radius_m on the
