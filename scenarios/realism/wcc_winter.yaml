@@ -4,7 +4,9 @@
 # segments (longest 120, 130 and 310 m), one stop for a fallen branch below
 # the SICK's scan plane. The same course here at 900 m (the paper's sections
 # 0.6 / 0.4 / 0.7 km, shortened in their order), in restarts mode, with a
-# branch 0.3 m up across the trail near the forest's end.
+# branch 0.3 m up across the trail near the forest's end. From the course
+# (table1.yaml): tall grass at the mixed wood's trail edges, and the arc
+# tracker's width limit at the WCC trails' 2 m.
 include: ../table1.yaml
 name: wcc_winter
 seed: 11
