@@ -21,17 +21,6 @@ using common::kDeg;
 using noise::Mix;
 using noise::Unit;
 
-}  // namespace
-
-tracker::PinholeCamera CalibrationOf(const KinectSpec& spec) { return CalibrationOf(spec.intrinsics(), spec.Mount()); }
-
-Kinect::Kinect(const KinectSpec& spec, std::uint64_t seed)
-    : spec_(spec), seed_(seed), effects_(spec.effects, Mix(seed ^ 0x6b696e656374ull)) {
-  spec_.Validate();
-}
-
-namespace {
-
 // std::lround of a float of magnitude below 2^23 (every column here),
 // branch-free and inlined: trunc, then the exact remainder's half.
 inline int RoundColumn(float v) {
@@ -61,6 +50,13 @@ inline __m128 Sum3(__m128 x0, __m128 x1, __m128 x2) { return _mm_add_ps(x0, _mm_
 #endif
 
 }  // namespace
+
+tracker::PinholeCamera CalibrationOf(const KinectSpec& spec) { return CalibrationOf(spec.intrinsics(), spec.Mount()); }
+
+Kinect::Kinect(const KinectSpec& spec, std::uint64_t seed)
+    : spec_(spec), seed_(seed), effects_(spec.effects, Mix(seed ^ 0x6b696e656374ull)) {
+  spec_.Validate();
+}
 
 cv::Mat Kinect::MeasureDepth(const cv::Mat& truth, const cv::Mat& sun_ir, const Eigen::Isometry3d* other_X_CO,
                              const KinectSpec* other_spec) {
