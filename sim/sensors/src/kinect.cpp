@@ -110,7 +110,7 @@ cv::Mat Kinect::MeasureDepth(const cv::Mat& truth, const cv::Mat& sun_ir, const 
   std::vector<float> above_row(static_cast<size_t>(padded), 0.0f), below_row(static_cast<size_t>(padded), 0.0f);
   std::vector<float> projector(static_cast<size_t>(w)), column(static_cast<size_t>(w));
   std::vector<float> sigma(static_cast<size_t>(padded)), seen(static_cast<size_t>(padded));
-  std::vector<float> zn_row(static_cast<size_t>(padded));
+  std::vector<float> zn_row(static_cast<size_t>(padded)), disparity(static_cast<size_t>(padded));
   std::vector<int> kept;
   kept.reserve(static_cast<size_t>(w));
   auto copy_row = [&](int y, std::vector<float>& row) {
@@ -254,7 +254,7 @@ cv::Mat Kinect::MeasureDepth(const cv::Mat& truth, const cv::Mat& sun_ir, const 
         const __m128 d = _mm_mul_ps(Round4(_mm_div_ps(_mm_div_ps(_mm_set1_ps(fb), zn), _mm_set1_ps(step))), _mm_set1_ps(step));
         const __m128 zq = _mm_div_ps(_mm_set1_ps(fb), d);
         _mm_storeu_ps(&zn_row[j], zq);
-        _mm_storeu_ps(&sigma[j], d);  // the buffer is free now
+        _mm_storeu_ps(&disparity[j], d);
       }
     }
 #endif
@@ -263,7 +263,7 @@ cv::Mat Kinect::MeasureDepth(const cv::Mat& truth, const cv::Mat& sun_ir, const 
       if (stepped) {
         float d;
         if (t < j) {
-          d = sigma[t];
+          d = disparity[t];
         } else {
           d = std::round(fb / zn / step) * step;
           zn = fb / d;
