@@ -60,11 +60,7 @@ class Sim {
     loop_.reset();
     trail::specs::Scenario s;
     if (seed) {
-      const std::string abs = fs::absolute(path_).lexically_normal().string();
-      s = trail::scenario::ParseScenario("include: \"" + abs + "\"\nseed: " + std::to_string(*seed) +
-                                             "\nworld:\n  seed: " + std::to_string(*seed) + "\n",
-                                         (fs::path(abs).parent_path() / ("reset." + std::to_string(*seed) + ".yaml")).string());
-      s.name = trail::scenario::LoadScenario(path_).name + ".w" + std::to_string(*seed);
+      s = trail::scenario::LoadPopulationWorld(path_, *seed);
     } else {
       s = trail::scenario::LoadScenario(path_);
     }

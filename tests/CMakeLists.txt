@@ -84,6 +84,12 @@ add_test(NAME dataset_cli
                  ${CMAKE_CURRENT_BINARY_DIR}/dataset_cli)
 set_tests_properties(dataset_cli PROPERTIES LABELS "integration" TIMEOUT 300)
 
+# `trailbed eval` over a population: -j, and a world as its own file.
+add_test(NAME eval_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/eval_cli.sh $<TARGET_FILE:trailbed> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/eval_cli)
+set_tests_properties(eval_cli PROPERTIES LABELS "integration" TIMEOUT 300)
+
 # The committed meshes load, and the generator still writes them exactly.
 trail_add_test(test_assets SOURCES assets/test_meshes.cpp LIBS trail::render trail::worlds)
 add_test(NAME assets_generator_reproduces_committed_files

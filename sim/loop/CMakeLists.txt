@@ -1,7 +1,7 @@
 # trail::loop: the closed loop (physics, sensors and the robot software in
 # simulated time), the robot software factory, logs and their replay, and the
 # offline evaluations (Table I, the Kinect cue sets, photographs, realism).
-add_library(trail_loop src/calibration.cpp src/closed_loop.cpp src/eval.cpp src/images.cpp src/log.cpp src/dataset.cpp src/png_encoder.cpp src/photographs.cpp src/plugin.cpp src/realism.cpp src/replay.cpp src/stepped_loop.cpp
+add_library(trail_loop src/calibration.cpp src/closed_loop.cpp src/eval.cpp src/images.cpp src/log.cpp src/dataset.cpp src/workers.cpp src/png_encoder.cpp src/photographs.cpp src/plugin.cpp src/realism.cpp src/replay.cpp src/stepped_loop.cpp
             src/robot_software_factory.cpp)
 add_library(trail::loop ALIAS trail_loop)
 trail_target_defaults(trail_loop)

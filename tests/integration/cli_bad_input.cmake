@@ -33,6 +33,9 @@ expect_failure(eval_bad_tracker "--tracker: foo not in {arc,kinect}" ${TRAILBED}
 file(WRITE "${WORK_DIR}/one_kinect.yaml" "kinects:\n  - {side: left}\n")
 expect_failure(eval_one_kinect "one_kinect.yaml: eval --tracker kinect: the scenario's kinects list has 1 entries"
                ${TRAILBED} eval "${WORK_DIR}/one_kinect.yaml" --tracker kinect --out "${WORK_DIR}/out_eval_kinect")
+expect_failure(eval_worlds_of_default "--worlds 3: give a scenario file" ${TRAILBED} eval --worlds 3 --out "${WORK_DIR}/out_eval")
+expect_failure(eval_bad_worlds "--worlds = -2 is invalid: must be in [0, 1000]"
+               ${TRAILBED} eval "${WORK_DIR}/one_kinect.yaml" --worlds -2 --out "${WORK_DIR}/out_eval")
 file(WRITE "${WORK_DIR}/arc_no_lens.yaml" "tracker:\n  kind: arc\n")
 expect_failure(arc_without_fisheye "fisheye.enabled" ${TRAILBED} run "${WORK_DIR}/arc_no_lens.yaml" --out "${WORK_DIR}/out_arc")
 

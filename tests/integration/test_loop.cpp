@@ -1,10 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "trail/common/output.hpp"
+#include "trail/common/statistics.hpp"
 #include "trail/loop/closed_loop.hpp"
 #include "trail/loop/eval.hpp"
 #include "trail/loop/replay.hpp"
@@ -461,6 +464,84 @@ TEST(Eval, TheKinectTrackersTableWeighsColourInSunAndStructureAtNight) {
   Scenario one = DefaultScenario();
   one.kinects = {KinectLeft()};
   EXPECT_THROW(EvaluateKinectTracker(one, o), common::InputError);
+}
+
+// Pooling worlds: the median of all their frames, an interval from
+// resampling whole worlds, each world's own median beside it.
+TEST(Eval, PooledRowsAreTheMedianOfEveryWorldsFramesWithAnIntervalOverWorlds) {
+  auto world = [](const std::string& name, const std::vector<double>& overlaps, bool with_forest) {
+    EvalWorld w;
+    w.name = name;
+    ArcEvalRow row;
+    row.section = "field";
+    row.cues = "L_appear";
+    row.overlap = overlaps;
+    row.theta_error_deg = row.dx_error_m = row.w_error_m = overlaps;
+    row.frames = static_cast<int>(overlaps.size());
+    row.median_overlap = common::Median(overlaps);
+    w.result.rows.push_back(row);
+    if (with_forest) {
+      row.section = "forest";
+      w.result.rows.push_back(row);
+    }
+    return w;
+  };
+  const std::vector<EvalWorld> worlds{world("a", {0.125, 0.25, 0.375}, false),
+                                      world("b", {0.75, 0.875, 0.625, 1.0}, true),
+                                      world("c", {0.5, 0.625}, false)};
+  const std::vector<EvalPooledRow> rows = PoolEvalRows(worlds);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].section, "field");
+  EXPECT_EQ(rows[0].worlds, 3);
+  EXPECT_EQ(rows[0].frames, 9);
+  EXPECT_EQ(rows[0].median_overlap.estimate, 0.625);  // of the nine frames
+  EXPECT_EQ(rows[0].median_dx_error_m, 0.625);
+  EXPECT_EQ(rows[0].world_median_overlap, (std::vector<double>{0.25, 0.8125, 0.5625}));
+  // Drawing worlds: from all of a's frames (0.25) to all of b's (0.8125).
+  EXPECT_LT(rows[0].median_overlap.lo, 0.625);
+  EXPECT_GT(rows[0].median_overlap.hi, 0.625);
+  EXPECT_GE(rows[0].median_overlap.lo, 0.25);
+  EXPECT_LE(rows[0].median_overlap.hi, 0.8125);
+  // A section only one world has: that world's figures, no spread.
+  EXPECT_EQ(rows[1].section, "forest");
+  EXPECT_EQ(rows[1].worlds, 1);
+  EXPECT_EQ(rows[1].median_overlap.estimate, 0.8125);
+  EXPECT_EQ(rows[1].median_overlap.lo, 0.8125);
+  EXPECT_EQ(rows[1].median_overlap.hi, 0.8125);
+  EXPECT_TRUE(std::isnan(rows[1].world_median_overlap[0]));
+  // Seeded: the same intervals again.
+  EXPECT_EQ(PoolEvalRows(worlds)[0].median_overlap.lo, rows[0].median_overlap.lo);
+}
+
+// A population's worlds are the suite's: world 8 of the WCC summer course
+// pooled alone is the file with its seeds set to 8, evaluated directly.
+TEST(Eval, APopulationsWorldIsTheScenarioWithItsSeeds) {
+  const std::string file = std::string(TRAIL_SOURCE_DIR) + "/scenarios/realism/wcc_summer.yaml";
+  EvalPopulationOptions o;
+  o.eval.length_m = 3;
+  o.eval.step_m = 0.25;
+  o.worlds = 2;
+  common::ScratchFolder scratch("eval_test");
+  const EvalPopulationResult r = EvaluatePopulation(file, o, (scratch.path() / "worlds").string());
+  ASSERT_EQ(r.worlds.size(), 2u);
+  const std::uint64_t first = LoadScenario(file).population.first_seed;
+  EXPECT_EQ(r.worlds[1].seed, first + 1);
+  EXPECT_EQ(r.worlds[1].name, "wcc_summer.w" + std::to_string(first + 1));
+  Scenario direct = LoadPopulationWorld(file, first + 1);
+  EXPECT_EQ(direct.world.seed, first + 1);
+  EXPECT_EQ(direct.population.worlds, 1);
+  const ArcEvalResult alone = EvaluateArcTracker(direct, o.eval);
+  ASSERT_EQ(alone.rows.size(), r.worlds[1].result.rows.size());
+  for (size_t i = 0; i < alone.rows.size(); ++i) {
+    EXPECT_EQ(alone.rows[i].overlap, r.worlds[1].result.rows[i].overlap) << i;
+    EXPECT_EQ(alone.rows[i].dx_error_m, r.worlds[1].result.rows[i].dx_error_m) << i;
+  }
+  EXPECT_EQ(r.frames, r.worlds[0].result.frames + r.worlds[1].result.frames);
+  // Different worlds, different frames.
+  EXPECT_NE(r.worlds[0].result.rows[0].overlap, r.worlds[1].result.rows[0].overlap);
+  // Bad options name themselves.
+  o.worlds = -1;
+  EXPECT_THROW(EvaluatePopulation(file, o, scratch.path().string()), common::ValidationError);
 }
 
 }  // namespace

@@ -19,16 +19,8 @@
 #include <sstream>
 #include <thread>
 
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
-
 #include "png_encoder.hpp"
+#include "workers.hpp"
 #include "trail/common/files.hpp"
 #include "trail/common/json_text.hpp"
 #include "trail/common/output.hpp"
@@ -494,13 +486,6 @@ void PlaceScenario(const fs::path& from, const fs::path& to) {
   common::WriteFileAtomically(to, text);
 }
 
-// The threads this process runs (Linux: /proc/self/task).
-int ThreadsOfThisProcess() {
-  std::error_code e;
-  int n = 0;
-  for (fs::directory_iterator it("/proc/self/task", e), end; !e && it != end; it.increment(e)) ++n;
-  return n > 0 ? n : 1;
-}
 
 // A world of this shard: its plan, its scenario in the set, the digest of
 // what makes its frames, and whether an earlier run finished it.
@@ -546,81 +531,6 @@ void MakeWorlds(const DatasetOptions& o, const fs::path& out, const Variation& v
     common::WriteFileAtomically(out / "parts" / (t.plan.name + ".json"), common::JsonText(record));
     if (world_done) world_done();
   }
-}
-
-// Runs `work(job, frame_done, world_done)` for jobs 0..jobs-1, each in a
-// process of its own (a renderer's GL context is one thread's, and most of
-// a frame's work is on that thread): forked before any thread or GL
-// context exists, reporting frames and worlds through a pipe. Each world
-// is made by one process from its own seeds alone, so the files are the
-// same whatever the number of jobs. Throws when a worker failed (its error
-// is on standard error) or on an interrupt (passed on to the workers).
-void RunWorkers(int jobs,
-                const std::function<void(int, const std::function<void()>&, const std::function<void()>&)>& work,
-                const std::function<void()>& frame_done, const std::function<void()>& world_done) {
-  int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("dataset: pipe: ") + std::strerror(errno));
-  std::fflush(nullptr);
-  std::vector<pid_t> pids;
-  for (int j = 0; j < jobs; ++j) {
-    const pid_t pid = ::fork();
-    if (pid < 0) {
-      for (pid_t p : pids) ::kill(p, SIGTERM);
-      throw std::runtime_error(std::string("dataset: fork: ") + std::strerror(errno));
-    }
-    if (pid == 0) {
-      ::close(fds[0]);
-      const int fd = fds[1];
-      auto say = [fd](char c) {
-        while (::write(fd, &c, 1) < 0 && errno == EINTR) {
-        }
-      };
-      int code = 0;
-      try {
-        work(j, [&] { say('f'); }, [&] { say('w'); });
-      } catch (const common::Interrupted& e) {
-        code = 128 + e.signal();
-      } catch (const common::InputError& e) {
-        std::fprintf(stderr, "trailbed dataset: %s\n", e.what());
-        code = 2;
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "trailbed dataset: error: %s\n", e.what());
-        code = 1;
-      }
-      std::fflush(nullptr);
-      ::_exit(code);
-    }
-    pids.push_back(pid);
-  }
-  ::close(fds[1]);
-  bool forwarded = false;
-  for (;;) {
-    pollfd p{fds[0], POLLIN, 0};
-    const int ready = ::poll(&p, 1, 250);
-    if (common::InterruptSignal() != 0 && !forwarded) {
-      for (pid_t pid : pids) ::kill(pid, common::InterruptSignal());
-      forwarded = true;
-    }
-    if (ready <= 0) continue;
-    char buf[256];
-    const ssize_t n = ::read(fds[0], buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;  // every worker has closed its end
-    for (ssize_t i = 0; i < n; ++i) (buf[i] == 'f' ? frame_done : world_done)();
-  }
-  ::close(fds[0]);
-  int failed = 0;
-  for (pid_t pid : pids) {
-    int status = 0;
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failed;
-  }
-  common::ThrowIfInterrupted();
-  if (failed > 0)
-    throw std::runtime_error(std::to_string(failed) + " of " + std::to_string(jobs) +
-                             " worker processes failed (their errors above); the worlds finished are kept: the same "
-                             "command again resumes");
 }
 
 }  // namespace
@@ -728,16 +638,21 @@ DatasetSummary WriteDataset(const DatasetOptions& given, const std::function<voi
   // A process with threads of its own (a renderer made earlier leaves
   // llvmpipe's) cannot fork safely: a lock one of them holds stays held in
   // the child. It makes the worlds itself, the same files.
-  if (jobs > 1 && ThreadsOfThisProcess() > 1) jobs = 1;
+  if (jobs > 1 && detail::ThreadsOfThisProcess() > 1) jobs = 1;
   summary.processes = std::max(1, jobs);
   if (jobs <= 1) {
     MakeWorlds(o, out, variation, todo, order, [&] { ++made; report(); }, [&] { ++state.worlds_done; report(); });
   } else {
-    RunWorkers(jobs, [&](int job, const std::function<void()>& frame_done, const std::function<void()>& world_done) {
-      std::vector<size_t> stripe;
-      for (size_t n = static_cast<size_t>(job); n < order.size(); n += static_cast<size_t>(jobs)) stripe.push_back(order[n]);
-      MakeWorlds(o, out, variation, todo, stripe, frame_done, world_done);
-    }, [&] { ++made; report(); }, [&] { ++state.worlds_done; report(); });
+    detail::RunWorkers(
+        jobs, "dataset",
+        [&](int job, const std::function<void()>& frame_done, const std::function<void()>& world_done) {
+          std::vector<size_t> stripe;
+          for (size_t n = static_cast<size_t>(job); n < order.size(); n += static_cast<size_t>(jobs))
+            stripe.push_back(order[n]);
+          MakeWorlds(o, out, variation, todo, stripe, frame_done, world_done);
+        },
+        [&] { ++made; report(); }, [&] { ++state.worlds_done; report(); },
+        "; the worlds finished are kept: the same command again resumes");
   }
   summary.frames_made = made.load();
 

@@ -334,15 +334,11 @@ std::vector<LabelledImage> SampleScenarioFrames(const std::vector<std::string>& 
   for (const std::string& path : scenario_files) files.push_back(scenario::LoadScenario(path));
   std::vector<LabelledImage> out;
   for (size_t f = 0; f < files.size(); ++f) {
-    const std::string path = fs::absolute(scenario_files[f]).lexically_normal().string();
     const int worlds = sampling.worlds > 0 ? sampling.worlds : files[f].population.worlds;
     for (int w = 0; w < worlds; ++w) {
       const std::uint64_t seed = files[f].population.first_seed + static_cast<std::uint64_t>(w);
       // World w as the suite makes it: the file with its seeds set.
-      const std::string world_name = files[f].name + ".w" + std::to_string(seed);
-      const specs::Scenario sc = scenario::ParseScenario(
-          "include: \"" + path + "\"\nseed: " + std::to_string(seed) + "\nworld:\n  seed: " + std::to_string(seed) + "\n",
-          (fs::path(path).parent_path() / (world_name + ".yaml")).string());
+      const specs::Scenario sc = scenario::LoadPopulationWorld(scenario_files[f], seed);
       const worlds::World world = worlds::World::Generate(sc.world);
       render::Renderer renderer(world, sc.light);
       common::Rng rng(common::StreamSeed(seed, "realism/places"));
@@ -360,7 +356,7 @@ std::vector<LabelledImage> SampleScenarioFrames(const std::vector<std::string>& 
         LabelledImage im;
         char at[32];
         std::snprintf(at, sizeof at, " s=%.1f", s);
-        im.name = world_name + at;
+        im.name = sc.name + at;
         const cv::Size size(width, std::max(1, static_cast<int>(std::lround(static_cast<double>(v.picture.rows) * width /
                                                                             v.picture.cols))));
         const int interpolation = size.width < v.picture.cols ? cv::INTER_AREA : cv::INTER_LINEAR;

@@ -206,6 +206,21 @@ std::string ResolvedScenarioYaml(const std::string& path) {
   return e.c_str();
 }
 
+Scenario LoadPopulationWorld(const std::string& path, std::uint64_t seed) {
+  const std::string name = LoadScenario(path).name + ".w" + std::to_string(seed);
+  const std::filesystem::path file = std::filesystem::absolute(path).lexically_normal();
+  YAML::Node root(YAML::NodeType::Map);
+  root["include"] = file.string();
+  root["name"] = name;
+  root["seed"] = seed;
+  root["world"]["seed"] = seed;
+  root["population"]["worlds"] = 1;
+  root["population"]["first_seed"] = seed;
+  YAML::Emitter e;
+  e << root;
+  return ParseScenario(e.c_str(), (file.parent_path() / (name + ".yaml")).string());
+}
+
 Scenario LoadScenario(const std::string& path) {
   const std::string text = ReadText(path, path + ": scenario file");
   Scenario s = ParseDocument(LoadYaml(text, path), path, true);

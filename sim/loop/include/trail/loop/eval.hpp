@@ -11,9 +11,12 @@
 /// the robot software the closed loop runs (trail::robot's rigs), ticked the
 /// same way.
 
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "trail/common/inference.hpp"
 #include "trail/specs/scenario.hpp"
 
 namespace trail::loop {
@@ -44,6 +47,9 @@ struct ArcEvalRow {
   int frames{0};
   double median_overlap{0};
   double median_theta_error_deg{0}, median_dx_error_m{0}, median_w_error_m{0};
+  /// Every counted frame's overlap and absolute errors, in the drive's
+  /// order: what the medians are of.
+  std::vector<double> overlap, theta_error_deg, dx_error_m, w_error_m;
 };
 
 struct ArcEvalResult {
@@ -55,7 +61,9 @@ struct ArcEvalResult {
 
 /// Runs the evaluation on the scenario's world, light and fisheye rig (the
 /// pair is used whether or not the scenario enables it).
-ArcEvalResult EvaluateArcTracker(const specs::Scenario& scenario, const ArcEvalOptions& options);
+/// `frame_done` (optional) is called after every frame.
+ArcEvalResult EvaluateArcTracker(const specs::Scenario& scenario, const ArcEvalOptions& options,
+                                 const std::function<void()>& frame_done = {});
 
 /// The same drive for the Kinect tracker on the scenario's Kinect pair (the
 /// paper's mounts when it lists none), three trackers on the same
@@ -64,10 +72,77 @@ ArcEvalResult EvaluateArcTracker(const specs::Scenario& scenario, const ArcEvalO
 /// steers); overlap over the map cells the pair sees. The tracker's own
 /// arc range (table1_setting does not apply). Throws common::InputError when
 /// the scenario lists other than two Kinects.
-ArcEvalResult EvaluateKinectTracker(const specs::Scenario& scenario, const ArcEvalOptions& options);
+ArcEvalResult EvaluateKinectTracker(const specs::Scenario& scenario, const ArcEvalOptions& options,
+                                    const std::function<void()>& frame_done = {});
 
-/// eval.json: the table with what produced it (`tracker`: "arc" or "kinect").
-std::string EvalJson(const ArcEvalResult& result, const std::string& scenario, const std::string& tracker,
-                     const ArcEvalOptions& options);
+/// The evaluation over a population of worlds: the same drive on each
+/// world (its scenario as a suite runs it, scenario::LoadPopulationWorld),
+/// the frames of every world pooled per section and cue set.
+struct EvalPopulationOptions {
+  ArcEvalOptions eval;
+  /// "arc" (Table I) or "kinect" (the Kinect tracker's cue sets).
+  std::string tracker{"arc"};
+  /// Worlds from the file's population.first_seed (`--worlds`); 0: the
+  /// file's population.worlds. A population of one world at the file's own
+  /// seed is the file itself. In [0, 1000].
+  int worlds{0};
+  /// Worlds evaluated at the same time, each in a process of its own
+  /// (`-j`); the results are the same whatever the number. In [1, 64].
+  int jobs{1};
+  /// Throws common::ValidationError naming the option.
+  void Validate() const;
+};
+
+/// One world's evaluation.
+struct EvalWorld {
+  std::string name;        // the scenario's name for the world (NAME.wSEED, or the file's own)
+  std::uint64_t seed{0};   // its world seed
+  ArcEvalResult result;
+};
+
+/// A section and cue set over the population.
+struct EvalPooledRow {
+  std::string section, cues;
+  int worlds{0};  // worlds with frames in the section
+  int frames{0};
+  /// The median overlap of all the worlds' frames together (Table I's
+  /// statistic over a larger set of images), with its 95 % interval: a
+  /// percentile bootstrap over worlds (a world's frames are not
+  /// independent of each other), seeded by the section and cue set.
+  common::Interval median_overlap;
+  /// Pooled medians of the absolute errors.
+  double median_theta_error_deg{0}, median_dx_error_m{0}, median_w_error_m{0};
+  /// Each world's own median overlap, in seed order (NaN: no frames there).
+  std::vector<double> world_median_overlap;
+};
+
+struct EvalPopulationResult {
+  std::string scenario;  // the file's scenario name
+  std::vector<EvalWorld> worlds;
+  std::vector<EvalPooledRow> rows;
+  int frames{0};
+  double evaluated_m{0};  // over all worlds
+  double wall_time_s{0};
+};
+
+/// Evaluates the worlds of `file` (`world_done(done, total)` after each).
+/// Every world is run before any output is written; a world's per-frame
+/// values go to `scratch_dir`/NAME.json (the workers' way back to this
+/// process). Throws common::InputError for a bad file,
+/// common::ValidationError for a bad option.
+EvalPopulationResult EvaluatePopulation(const std::string& file, const EvalPopulationOptions& options,
+                                        const std::string& scratch_dir,
+                                        const std::function<void(int, int)>& world_done = {});
+
+/// The rows of `worlds` pooled (rows in the first world's order, then any
+/// section only later worlds have).
+std::vector<EvalPooledRow> PoolEvalRows(const std::vector<EvalWorld>& worlds);
+
+/// eval.json: what produced it (`tracker`: "arc" or "kinect"), `rows`
+/// pooled over the worlds (median_overlap with its median_overlap_lo /
+/// _hi), and `worlds`, each with its own rows.
+std::string EvalPopulationJson(const EvalPopulationResult& result, const EvalPopulationOptions& options);
+/// The pooled table as the command prints it.
+std::string EvalPopulationText(const EvalPopulationResult& result);
 
 }  // namespace trail::loop

@@ -4,6 +4,7 @@
 /// values), includes, the embedded default scenario and the generated
 /// reference of every key.
 
+#include <cstdint>
 #include <string>
 
 #include "trail/common/validation.hpp"
@@ -25,6 +26,11 @@ Scenario LoadScenario(const std::string& path);
 /// as absolute paths): what a generated override needs to change one item
 /// of a list it inherits. Throws common::InputError like LoadScenario.
 std::string ResolvedScenarioYaml(const std::string& path);
+/// World `seed` of the file's population as a suite runs it: the file with
+/// `seed`, `world.seed` and `population.first_seed` set to `seed` (a
+/// population of one), named NAME.wSEED. Throws common::InputError like
+/// LoadScenario.
+Scenario LoadPopulationWorld(const std::string& path, std::uint64_t seed);
 
 /// docs/scenario-reference.md: every key with its type, default, unit and
 /// allowed values, generated from the structs and their validation.
