@@ -360,6 +360,51 @@ TEST(Seasons, AVergeOfYellowGrassBesideTheTreadSharesTheDirtsColour) {
   for (double s = 10; s < 190; s += 7) EXPECT_EQ(plain.GroundAlbedoAt(s, 0.1), plain.BorderAlbedoAt(s));
 }
 
+TEST(Seasons, ASummerForestFloorUnderLeafLitterInPatchesOfItsShare) {
+  // leaf_litter_fraction: about that share of the ground beside the trail
+  // is last autumn's leaves (the spring forest floor's brown), the rest the
+  // season's own floor, in patches of a few metres from the world's seed;
+  // the other sections and a world without it unchanged.
+  const Eigen::Vector3d leaves = BorderAlbedo(SectionType::kForest, Season::kSpring);
+  const Eigen::Vector3d herbs = BorderAlbedo(SectionType::kForest, Season::kSummer);
+  WorldSpec spec;
+  spec.seed = 12;
+  spec.trail.length_m = 300;
+  spec.terrain.margin_m = 10;
+  spec.sections = {{SectionType::kField, 40, std::nullopt, std::nullopt},
+                   {SectionType::kForest, 260, std::nullopt, std::nullopt}};
+  spec.appearance.section_blend_m = 0;
+  const World plain = World::Generate(spec);
+  for (double share : {0.3, 0.7}) {
+    spec.vegetation.forest.leaf_litter_fraction = share;
+    const World w = World::Generate(spec);
+    int points = 0, litter = 0;
+    for (double s = 45; s < 295; s += 0.9)
+      for (double lateral : {1.5, 3.0, 6.0}) {
+        const Eigen::Vector2d p = w.trail().PointAt(s) + lateral * LeftOfTrail(w, s);
+        const Eigen::Vector3d a = w.GroundAlbedoAt(s, lateral - 0.6, p);
+        // Between the herbs and the leaves, never beyond.
+        const double u = (a - herbs).dot(leaves - herbs) / (leaves - herbs).squaredNorm();
+        EXPECT_GE(u, -1e-9);
+        EXPECT_LE(u, 1 + 1e-9);
+        EXPECT_LT((a - (herbs + u * (leaves - herbs))).norm(), 1e-9);
+        ++points;
+        litter += u > 0.5;
+      }
+    EXPECT_NEAR(static_cast<double>(litter) / points, share, 0.15) << litter << " of " << points;
+    // The field keeps its ground.
+    for (double s = 3; s < 37; s += 3.3) {
+      const Eigen::Vector2d p = w.trail().PointAt(s) + 2.0 * LeftOfTrail(w, s);
+      EXPECT_EQ(w.GroundAlbedoAt(s, 1.4, p), plain.GroundAlbedoAt(s, 1.4, p)) << s;
+    }
+  }
+  spec.vegetation.forest.leaf_litter_fraction = 1;
+  const World all = World::Generate(spec);
+  const Eigen::Vector2d p = all.trail().PointAt(200) + 2.0 * LeftOfTrail(all, 200);
+  EXPECT_LT((all.GroundAlbedoAt(200, 1.4, p) - leaves).norm(), 1e-12);
+  EXPECT_EQ(plain.GroundAlbedoAt(200, 1.4, p), herbs);
+}
+
 TEST(Materials, ASandyTrackIsOchreWithGreyGritInPatches) {
   // Sand: red over blue several times (ochre loam); grey grit (a warm grey
   // of the loam's luminance) in patches covering about the material's

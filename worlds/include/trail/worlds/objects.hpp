@@ -168,6 +168,13 @@ struct VegetationSpec {
   /// grouped with the trail's dirt. With the tall grass (tall_grass_per_m)
   /// standing in it. In [0, 5]; 0: none.
   double verge_width_m{0};
+  /// Share of the ground beside the trail under last autumn's leaves, in
+  /// patches of a few metres (value noise from the world's seed), the rest
+  /// the season's own ground: a broadleaf forest's floor in summer, where
+  /// the herbs cover only part of it. The leaves are the spring forest
+  /// floor's brown (BorderAlbedo); spring's and winter's forests are all
+  /// leaves already. In [0, 1]; 0: none.
+  double leaf_litter_fraction{0};
 };
 
 /// Vegetation rules of every section type; how far from the trail they reach.

@@ -392,7 +392,8 @@ class World {
   /// there: on the tread its material's grit (MaterialTexture::grit: grey
   /// of the same luminance, a little brighter), beside it in spring's open
   /// sections the new grass coming through the dormant (BorderAlbedo), in
-  /// patches of a few metres. Both from the world's seed.
+  /// patches of a few metres, and a section's leaf litter
+  /// (VegetationSpec::leaf_litter_fraction). All from the world's seed.
   Eigen::Vector3d TreadAlbedoAt(double s, const Eigen::Vector2d& p) const;
   Eigen::Vector3d GroundAlbedoAt(double s, double edge_distance_m, const Eigen::Vector2d& p) const;
   /// The tread's material texture at s, blended the same way.
