@@ -22,9 +22,10 @@ world:
     field: {verge_width_m: 0.3, tall_grass_per_m: 15}
     # "Proper forest with relatively sparse understory foliage": a floor of
     # last autumn's leaves with herbs over a third of it (the bed's summer
-    # forest floor is all herbs), grass at the trail's edges, 2 clumps a
-    # metre (none by default).
-    forest: {leaf_litter_fraction: 0.7, tall_grass_per_m: 2}
+    # forest floor is all herbs), the leaves reaching 0.3 m onto the tread
+    # where feet and wheels do not sweep it, grass at the trail's edges, 2
+    # clumps a metre (none by default).
+    forest: {leaf_litter_fraction: 0.7, tread_litter_m: 0.3, tall_grass_per_m: 2}
 tracker:
   arc:
     # What the authors would set from the trails they knew: a singletrack

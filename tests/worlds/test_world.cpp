@@ -405,6 +405,49 @@ TEST(Seasons, ASummerForestFloorUnderLeafLitterInPatchesOfItsShare) {
   EXPECT_EQ(plain.GroundAlbedoAt(200, 1.4, p), herbs);
 }
 
+TEST(Seasons, TheFloorsLeavesReachOntoTheTreadsEdgesWhereTheFloorIsUnderLeaves) {
+  // tread_litter_m: within that depth of the tread's edge its albedo goes
+  // toward the leaves, linearly from all of the floor's cover at the edge
+  // to none at that depth; deeper in, off the tread, or where the floor is
+  // bare beside it, the tread is its own.
+  const Eigen::Vector3d leaves = BorderAlbedo(SectionType::kForest, Season::kSpring);
+  WorldSpec spec;
+  spec.seed = 13;
+  spec.trail.length_m = 200;
+  spec.terrain.margin_m = 10;
+  spec.sections = {{SectionType::kForest, 200, std::nullopt, std::nullopt}};
+  spec.vegetation.forest.leaf_litter_fraction = 1;
+  spec.vegetation.forest.tread_litter_m = 0.4;
+  const World w = World::Generate(spec);
+  for (double s = 10; s < 190; s += 13.7) {
+    const Eigen::Vector2d p = w.trail().PointAt(s);
+    const Eigen::Vector3d own = w.TreadAlbedoAt(s, p);
+    EXPECT_LT((w.TreadAlbedoAt(s, -0.1, p) - (own + 0.75 * (leaves - own))).norm(), 1e-12) << s;
+    EXPECT_LT((w.TreadAlbedoAt(s, -0.3, p) - (own + 0.25 * (leaves - own))).norm(), 1e-12) << s;
+    EXPECT_EQ(w.TreadAlbedoAt(s, -0.5, p), own) << s;
+    EXPECT_EQ(w.TreadAlbedoAt(s, 0.2, p), own) << s;
+  }
+  // Half the floor under leaves: the spill follows its patches.
+  spec.vegetation.forest.leaf_litter_fraction = 0.5;
+  const World half = World::Generate(spec);
+  int clean = 0, covered = 0;
+  for (double s = 5; s < 195; s += 0.7) {
+    const Eigen::Vector2d p = half.trail().PointAt(s);
+    const Eigen::Vector3d own = half.TreadAlbedoAt(s, p), edge = half.TreadAlbedoAt(s, -0.05, p);
+    const double litter = half.LeafLitterAt(s, p);
+    EXPECT_LT((edge - (own + (1 - 0.05 / 0.4) * litter * (leaves - own))).norm(), 1e-12) << s;
+    clean += litter == 0;
+    covered += litter == 1;
+  }
+  EXPECT_GT(clean, 30);
+  EXPECT_GT(covered, 30);
+  // No leaves on the floor, none on the tread.
+  spec.vegetation.forest.leaf_litter_fraction = 0;
+  const World bare = World::Generate(spec);
+  const Eigen::Vector2d p = bare.trail().PointAt(100);
+  EXPECT_EQ(bare.TreadAlbedoAt(100, -0.05, p), bare.TreadAlbedoAt(100, p));
+}
+
 TEST(Materials, ASandyTrackIsOchreWithGreyGritInPatches) {
   // Sand: red over blue several times (ochre loam); grey grit (a warm grey
   // of the loam's luminance) in patches covering about the material's

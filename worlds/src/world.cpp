@@ -599,6 +599,7 @@ void WorldSpec::Validate() const {
     Require(In(v->hedge_offset_m, 0.3, 20), (k + "hedge_offset_m"), v->hedge_offset_m, "in [0.3, 20]");
     Require(In(v->verge_width_m, 0, 5), (k + "verge_width_m"), v->verge_width_m, "in [0, 5]");
     Require(In(v->leaf_litter_fraction, 0, 1), (k + "leaf_litter_fraction"), v->leaf_litter_fraction, "in [0, 1]");
+    Require(In(v->tread_litter_m, 0, 1), (k + "tread_litter_m"), v->tread_litter_m, "in [0, 1]");
   }
   Require(In(vegetation.tree_band_m, 5, 500), "vegetation.tree_band_m", vegetation.tree_band_m, "in [5, 500]");
   Require(In(vegetation.grass_band_m, 1, 100), "vegetation.grass_band_m", vegetation.grass_band_m, "in [1, 100]");
@@ -1070,20 +1071,35 @@ Eigen::Vector3d World::TreadAlbedoAt(double s, const Eigen::Vector2d& p) const {
   return tread + w * (1.15 * luma * Eigen::Vector3d(1.08, 1.0, 0.85) - tread);
 }
 
+double World::LeafLitterAt(double s, const Eigen::Vector2d& p) const {
+  const VegetationSpecs& veg = spec_.vegetation;
+  const double share = Blend(sections_, s, spec_.appearance.section_blend_m, [&veg](const SectionRun& r) {
+                         return Eigen::Vector3d::Constant(veg.For(r.type).leaf_litter_fraction);
+                       }).x();
+  if (share <= 0) return 0;
+  if (share >= 1) return 1;
+  // Patches of a few metres (value noise at 3 m) over the share, soft at
+  // their edges, as the tread's grit.
+  const double n = ValueNoise(common::StreamSeed(spec_.seed, "leaf_litter"), p.x() / 3.0, p.y() / 3.0);
+  const double threshold = 1.0 - 2.0 * share;
+  return Smooth(n, threshold - 0.15, threshold + 0.15);
+}
+
+Eigen::Vector3d World::TreadAlbedoAt(double s, double edge_distance_m, const Eigen::Vector2d& p) const {
+  const Eigen::Vector3d tread = TreadAlbedoAt(s, p);
+  const VegetationSpecs& veg = spec_.vegetation;
+  const double reach = Blend(sections_, s, spec_.appearance.section_blend_m, [&veg](const SectionRun& r) {
+                         return Eigen::Vector3d::Constant(veg.For(r.type).tread_litter_m);
+                       }).x();
+  if (reach <= 0 || edge_distance_m >= 0 || -edge_distance_m >= reach) return tread;
+  const double w = (1.0 + edge_distance_m / reach) * LeafLitterAt(s, p);
+  return tread + w * (BorderAlbedo(SectionType::kForest, Season::kSpring) - tread);
+}
+
 Eigen::Vector3d World::GroundAlbedoAt(double s, double edge_distance_m, const Eigen::Vector2d& p) const {
   Eigen::Vector3d ground = GroundAlbedoAt(s, edge_distance_m);
-  const VegetationSpecs& veg = spec_.vegetation;
-  const double litter = Blend(sections_, s, spec_.appearance.section_blend_m, [&veg](const SectionRun& r) {
-                          return Eigen::Vector3d::Constant(veg.For(r.type).leaf_litter_fraction);
-                        }).x();
-  if (litter > 0) {
-    // Patches of a few metres (value noise at 3 m) over the share, soft at
-    // their edges, as the tread's grit.
-    const double n = ValueNoise(common::StreamSeed(spec_.seed, "leaf_litter"), p.x() / 3.0, p.y() / 3.0);
-    const double threshold = 1.0 - 2.0 * litter;
-    const double w = litter >= 1 ? 1.0 : Smooth(n, threshold - 0.15, threshold + 0.15);
-    ground += w * (BorderAlbedo(SectionType::kForest, Season::kSpring) - ground);
-  }
+  const double litter = LeafLitterAt(s, p);
+  if (litter > 0) ground += litter * (BorderAlbedo(SectionType::kForest, Season::kSpring) - ground);
   if (spec_.season != Season::kSpring) return ground;
   const SectionType type = SectionAt(s).type;
   if (type == SectionType::kForest) return ground;

@@ -82,7 +82,8 @@ Vertex Renderer::Impl::VertexAt(int i, int j) const {
   const auto patch = SampleNoise(noise_, p.x() * kPatchCyclesPerM, p.y() * kPatchCyclesPerM);
   for (int c = 0; c < 3; ++c) v.patch[c] = patch[c];
   const float s = arc_length_[idx];
-  Eigen::Vector3d tread = world.TreadAlbedoAt(s, p.head<2>());
+  Eigen::Vector3d tread = field_.s_m[idx] >= 0 ? world.TreadAlbedoAt(s, field_.edge_distance_m[idx], p.head<2>())
+                                                : world.TreadAlbedoAt(s, p.head<2>());
   const worlds::MaterialTexture texture = world.TreadTextureAt(s);
   v.surface[1] = static_cast<float>(texture.stones);
   v.surface[2] = static_cast<float>(texture.amplitude);

@@ -148,6 +148,7 @@ void Describe(V& v, worlds::WorldSpec& w) {
         k("hedge_offset_m", spec->hedge_offset_m);
         k("verge_width_m", spec->verge_width_m);
         k("leaf_litter_fraction", spec->leaf_litter_fraction);
+        k("tread_litter_m", spec->tread_litter_m);
       });
     }
   });

@@ -180,6 +180,50 @@ TEST(Renderer, TrailMaskAgreesWithProjectedGroundTruth) {
   EXPECT_LE(worst, 1.0) << "a trail edge is farther than 1 px from the rendered mask's edge";
 }
 
+TEST(Renderer, LeavesOnTheTreadsEdgesChangeItsColourNotItsMask) {
+  // A forest floor all under leaves, reaching 0.4 m onto the tread: the
+  // mask is the tread's to the pixel, and the tread's pixels near its edges
+  // are nearer the floor's colour than without the spill.
+  Scenario sc = RendererScenario();
+  sc.world.sections = {{worlds::SectionType::kForest, sc.world.trail.length_m, std::nullopt, std::nullopt}};
+  sc.world.vegetation.enabled = false;
+  sc.world.obstacle_scatter.per_km = 0;
+  sc.world.vegetation.forest.leaf_litter_fraction = 1;
+  auto render = [&](double reach) {
+    sc.world.vegetation.forest.tread_litter_m = reach;
+    const worlds::World world = worlds::World::Generate(sc.world);
+    Renderer renderer(world, sc.light);
+    return renderer.Render(PoseOnTrail(world, 30) * CameraMount(sc.camera), IntrinsicsOf(sc.camera), 0.05, 400);
+  };
+  const RenderedView clean = render(0), spilled = render(0.4);
+  ASSERT_GT(cv::countNonZero(clean.trail_mask), 10000);
+  EXPECT_EQ(cv::countNonZero(clean.trail_mask != spilled.trail_mask), 0);
+  // The tread's rim in the lower half (within 6 px of its edge) and the
+  // floor beside it.
+  cv::Mat inner, rim, floor;
+  cv::erode(clean.trail_mask, inner, cv::Mat(), cv::Point(-1, -1), 6);
+  rim = clean.trail_mask - inner;
+  cv::dilate(clean.trail_mask, floor, cv::Mat(), cv::Point(-1, -1), 12);
+  floor -= clean.trail_mask;
+  const cv::Rect lower(0, 240, 640, 240);
+  const cv::Scalar ground = cv::mean(clean.bgr(lower), floor(lower));
+  auto distance = [&](const RenderedView& v) {
+    const cv::Scalar m = cv::mean(v.bgr(lower), rim(lower));
+    return std::hypot(m[0] - ground[0], m[1] - ground[1], m[2] - ground[2]);
+  };
+  EXPECT_LT(distance(spilled), 0.8 * distance(clean));
+  // Deeper on the tread it changes less (the albedo is per terrain vertex,
+  // 0.25 m apart, so a little of the rim's reaches in).
+  cv::Mat centre;
+  cv::erode(clean.trail_mask, centre, cv::Mat(), cv::Point(-1, -1), 40);
+  ASSERT_GT(cv::countNonZero(centre(lower)), 500);
+  auto change = [&](const cv::Mat& where) {
+    const cv::Scalar a = cv::mean(clean.bgr(lower), where(lower)), b = cv::mean(spilled.bgr(lower), where(lower));
+    return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+  };
+  EXPECT_LT(change(centre), 0.5 * change(rim));
+}
+
 TEST(Renderer, ImageLooksLikeSunlitGroundAndSky) {
   const Scenario sc = RendererScenario();
   const worlds::World world = worlds::World::Generate(sc.world);

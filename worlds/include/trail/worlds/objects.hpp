@@ -175,6 +175,12 @@ struct VegetationSpec {
   /// floor's brown (BorderAlbedo); spring's and winter's forests are all
   /// leaves already. In [0, 1]; 0: none.
   double leaf_litter_fraction{0};
+  /// How far (m) the floor's leaves reach onto the tread from each edge,
+  /// fading to none there, where the floor beside it is under leaves
+  /// (leaf_litter_fraction's patches): a forest trail's edges, which feet
+  /// and wheels do not sweep. The trail's mask stays the tread's. In
+  /// [0, 1]; 0: none.
+  double tread_litter_m{0};
 };
 
 /// Vegetation rules of every section type; how far from the trail they reach.

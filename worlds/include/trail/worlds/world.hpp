@@ -396,6 +396,13 @@ class World {
   /// (VegetationSpec::leaf_litter_fraction). All from the world's seed.
   Eigen::Vector3d TreadAlbedoAt(double s, const Eigen::Vector2d& p) const;
   Eigen::Vector3d GroundAlbedoAt(double s, double edge_distance_m, const Eigen::Vector2d& p) const;
+  /// The tread at p, `edge_distance_m` (< 0) from its edge: TreadAlbedoAt(s,
+  /// p) with the floor's leaves reaching onto it (VegetationSpec::
+  /// tread_litter_m), linearly to none at that depth.
+  Eigen::Vector3d TreadAlbedoAt(double s, double edge_distance_m, const Eigen::Vector2d& p) const;
+  /// How much of the ground at p is under leaves (VegetationSpec::
+  /// leaf_litter_fraction's patches): 0-1.
+  double LeafLitterAt(double s, const Eigen::Vector2d& p) const;
   /// The tread's material texture at s, blended the same way.
   MaterialTexture TreadTextureAt(double s) const;
 
