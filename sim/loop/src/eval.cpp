@@ -43,7 +43,7 @@ struct DrivenFrame {
 // called on each.
 template <class Frame>
 void DriveAlongTrail(const worlds::World& world, const Scenario& scenario, const ArcEvalOptions& options,
-                     ArcEvalResult& result, const std::function<void()>& frame_done, Frame&& frame) {
+                     ArcEvalResult& result, Frame&& frame) {
   const worlds::Trail& trail = world.trail();
   const double s0 = scenario.run.start_s_m;
   const double s1 = options.length_m > 0 ? std::min(trail.length() - 1.0, s0 + options.length_m)
@@ -73,7 +73,6 @@ void DriveAlongTrail(const worlds::World& world, const Scenario& scenario, const
     f.counted = n >= options.converge_frames;
     frame(f);
     if (f.counted) ++result.frames;
-    if (frame_done) frame_done();
   }
   result.evaluated_m = s1 - s0;
 }
@@ -135,8 +134,7 @@ void ArcEvalOptions::Validate() const {
   Require(converge_frames >= 0, "--converge-frames", converge_frames, "must be >= 0");
 }
 
-ArcEvalResult EvaluateArcTracker(const Scenario& scenario, const ArcEvalOptions& options,
-                                 const std::function<void()>& frame_done) {
+ArcEvalResult EvaluateArcTracker(const Scenario& scenario, const ArcEvalOptions& options) {
   scenario.Validate();
   options.Validate();
   const auto wall0 = std::chrono::steady_clock::now();
@@ -167,7 +165,7 @@ ArcEvalResult EvaluateArcTracker(const Scenario& scenario, const ArcEvalOptions&
   }
   ErrorTable errors;
   ArcEvalResult result;
-  DriveAlongTrail(world, scenario, options, result, frame_done, [&](const DrivenFrame& f) {
+  DriveAlongTrail(world, scenario, options, result, [&](const DrivenFrame& f) {
     renderer.SetRobotPose(f.X_WV);
     renderer.SetHeadlightPose(f.X_WV);
     const std::vector<RenderedView> atlases = lens.RenderFaces(
@@ -184,8 +182,7 @@ ArcEvalResult EvaluateArcTracker(const Scenario& scenario, const ArcEvalOptions&
   return result;
 }
 
-ArcEvalResult EvaluateKinectTracker(const Scenario& scenario, const ArcEvalOptions& options,
-                                    const std::function<void()>& frame_done) {
+ArcEvalResult EvaluateKinectTracker(const Scenario& scenario, const ArcEvalOptions& options) {
   scenario.Validate();
   options.Validate();
   const auto wall0 = std::chrono::steady_clock::now();
@@ -220,7 +217,7 @@ ArcEvalResult EvaluateKinectTracker(const Scenario& scenario, const ArcEvalOptio
   }
   ErrorTable errors;
   ArcEvalResult result;
-  DriveAlongTrail(world, scenario, options, result, frame_done, [&](const DrivenFrame& f) {
+  DriveAlongTrail(world, scenario, options, result, [&](const DrivenFrame& f) {
     renderer.SetRobotPose(f.X_WV);
     renderer.SetHeadlightPose(f.X_WV);
     const std::vector<KinectFrame> pair =

@@ -61,9 +61,7 @@ struct ArcEvalResult {
 
 /// Runs the evaluation on the scenario's world, light and fisheye rig (the
 /// pair is used whether or not the scenario enables it).
-/// `frame_done` (optional) is called after every frame.
-ArcEvalResult EvaluateArcTracker(const specs::Scenario& scenario, const ArcEvalOptions& options,
-                                 const std::function<void()>& frame_done = {});
+ArcEvalResult EvaluateArcTracker(const specs::Scenario& scenario, const ArcEvalOptions& options);
 
 /// The same drive for the Kinect tracker on the scenario's Kinect pair (the
 /// paper's mounts when it lists none), three trackers on the same
@@ -72,8 +70,7 @@ ArcEvalResult EvaluateArcTracker(const specs::Scenario& scenario, const ArcEvalO
 /// steers); overlap over the map cells the pair sees. The tracker's own
 /// arc range (table1_setting does not apply). Throws common::InputError when
 /// the scenario lists other than two Kinects.
-ArcEvalResult EvaluateKinectTracker(const specs::Scenario& scenario, const ArcEvalOptions& options,
-                                    const std::function<void()>& frame_done = {});
+ArcEvalResult EvaluateKinectTracker(const specs::Scenario& scenario, const ArcEvalOptions& options);
 
 /// The evaluation over a population of worlds: the same drive on each
 /// world (its scenario as a suite runs it, scenario::LoadPopulationWorld),
