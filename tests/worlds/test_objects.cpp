@@ -125,6 +125,44 @@ TEST(Objects, DensitiesFollowTheSectionRules) {
               0.35 * w.spec().vegetation.forest.trees_per_ha);
 }
 
+// vegetation.<type>.conifer_fraction: about that share of a section's trees
+// are spruces, the rest beech and birch; by default each type's own mix
+// (the forest's 0.65, the field's 0.2); none, and no spruce at a sharp
+// turn, where it is 0.
+TEST(Objects, ASectionsConiferShareIsItsConiferFraction) {
+  WorldSpec spec;
+  spec.seed = 11;
+  spec.trail.length_m = 300;
+  spec.terrain.margin_m = 20;
+  spec.sections = {{SectionType::kForest, 150, std::nullopt, std::nullopt},
+                   {SectionType::kField, 150, std::nullopt, std::nullopt}};
+  spec.vegetation.field.trees_per_ha = 300;  // enough field trees to count
+  std::map<double, double> forest_share;
+  for (const double fraction : {-1.0, 0.0, 0.5, 1.0}) {  // -1: the default
+    SCOPED_TRACE(fraction);
+    if (fraction >= 0) spec.vegetation.forest.conifer_fraction = fraction;
+    const World w = World::Generate(spec);
+    std::map<SectionType, int> trees, spruces;
+    for (const auto& in : w.instances()) {
+      if (ClassOf(in) != AssetClass::kTree) continue;
+      const TrailPoint tp = w.trail().Nearest(in.position.head<2>().cast<double>());
+      if (tp.s < 5 || tp.s > w.trail().length() - 5 || std::abs(tp.s - 150) < 10) continue;
+      const SectionType t = w.SectionAt(tp.s).type;
+      ++trees[t];
+      if (w.asset_names()[in.asset].rfind("spruce", 0) == 0) ++spruces[t];
+    }
+    ASSERT_GT(trees[SectionType::kForest], 300);
+    ASSERT_GT(trees[SectionType::kField], 100);
+    forest_share[fraction] = static_cast<double>(spruces[SectionType::kForest]) / trees[SectionType::kForest];
+    // The other section keeps its own mix.
+    EXPECT_NEAR(static_cast<double>(spruces[SectionType::kField]) / trees[SectionType::kField], 0.2, 0.08);
+  }
+  EXPECT_NEAR(forest_share[-1], 0.65, 0.07);
+  EXPECT_EQ(forest_share[0], 0.0);
+  EXPECT_NEAR(forest_share[0.5], 0.5, 0.07);
+  EXPECT_EQ(forest_share[1], 1.0);
+}
+
 TEST(Objects, HedgesLineOneSideOfTheTrailAndLeaveTheOtherOpen) {
   // A mixed wood whose every stretch has a hedge (hedge_fraction 1: a
   // wood's edge), and a field where half of them have (its own bushes are
@@ -447,6 +485,9 @@ TEST(WorldSpec, BadObjectKeysNameKeyAndValue) {
   spec.vegetation.forest.trees_per_ha = 1e5;  // one tree per 0.1 m^2: impossible
   EXPECT_NE(message(spec).find("vegetation.forest.trees_per_ha = 100000"), std::string::npos) << message(spec);
   EXPECT_NE(message(spec).find("at most one tree per 4 m^2"), std::string::npos);
+  spec = {};
+  spec.vegetation.mixed.conifer_fraction = 1.5;
+  EXPECT_NE(message(spec).find("vegetation.mixed.conifer_fraction = 1.5"), std::string::npos) << message(spec);
   spec = {};
   spec.vegetation.field.grass_tufts_per_m2 = -1;
   EXPECT_NE(message(spec).find("vegetation.field.grass_tufts_per_m2 = -1"), std::string::npos);

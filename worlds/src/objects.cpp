@@ -371,13 +371,16 @@ class ObjectPlacer {
     std::sort(w_.patches_.begin(), w_.patches_.end(), [](const TreadPatch& a, const TreadPatch& b) { return a.s < b.s; });
   }
 
-  // The tree each sharp turn winds around, on its inside at the apex.
+  // The tree each sharp turn winds around, on its inside at the apex: a
+  // spruce in the woods (a beech where they have no conifers).
   void TurnTrees() {
     common::Rng rng(common::StreamSeed(spec_.seed, "turn_trees"));
     for (SharpTurn& turn : w_.turns_) {
       const double s = 0.5 * (turn.s_begin + turn.s_end);
       const SectionType type = w_.SectionAt(s).type;
-      const int asset = Asset(type == SectionType::kForest || type == SectionType::kMixed ? "spruce_large" : "beech_large");
+      const bool woods = type == SectionType::kForest || type == SectionType::kMixed;
+      const int asset =
+          Asset(woods && spec_.vegetation.For(type).conifer_fraction > 0 ? "spruce_large" : "beech_large");
       const double scale = rng.Uniform(0.8, 1.1);
       const auto [left, right] = w_.trail_.EdgesAt(s);
       const double side = turn.curvature > 0 ? 1.0 : -1.0;
@@ -706,16 +709,28 @@ class ObjectPlacer {
     const int bushes[2] = {Asset("bush_round"), Asset("bush_wide")};
     const int trees[5] = {Asset("spruce_small"), Asset("spruce_large"), Asset("beech_small"), Asset("beech_large"),
                           Asset("birch")};
-    // Species mix per section type: spruce small/large, beech small/large, birch.
-    auto species = [](SectionType t) -> std::array<double, 5> {
+    // Species mix per section type: spruce small/large, beech small/large,
+    // birch; its conifers rescaled to the section's conifer_fraction (the
+    // type's own share leaves the mix as it is).
+    auto species = [](SectionType t, double conifer) -> std::array<double, 5> {
+      std::array<double, 5> w{0.2, 0.2, 0.2, 0.2, 0.2};
       switch (t) {
-        case SectionType::kForest: return {0.2, 0.45, 0.1, 0.2, 0.05};
-        case SectionType::kMixed: return {0.25, 0.05, 0.35, 0.1, 0.25};
-        case SectionType::kField: return {0.05, 0.15, 0.1, 0.4, 0.3};
-        case SectionType::kCampus: return {0, 0, 0.1, 0.5, 0.4};
-        case SectionType::kPark: return {0.1, 0.3, 0.1, 0.3, 0.2};
+        case SectionType::kForest: w = {0.2, 0.45, 0.1, 0.2, 0.05}; break;
+        case SectionType::kMixed: w = {0.25, 0.05, 0.35, 0.1, 0.25}; break;
+        case SectionType::kField: w = {0.05, 0.15, 0.1, 0.4, 0.3}; break;
+        case SectionType::kCampus: w = {0, 0, 0.1, 0.5, 0.4}; break;
+        case SectionType::kPark: w = {0.1, 0.3, 0.1, 0.3, 0.2}; break;
       }
-      return {0.2, 0.2, 0.2, 0.2, 0.2};
+      const double own = w[0] + w[1];
+      if (std::abs(conifer - own) < 1e-9) return w;
+      // A type without conifers of its own gets small and large spruce as
+      // the forest has them (0.3 / 0.7).
+      const double small = own > 0 ? w[0] / own : 0.3;
+      w[0] = conifer * small;
+      w[1] = conifer * (1 - small);
+      const double broad = w[2] + w[3] + w[4];
+      for (int i = 2; i < 5; ++i) w[static_cast<size_t>(i)] *= (1 - conifer) / broad;
+      return w;
     };
     std::vector<std::pair<Eigen::Vector2d, int>> bush_spots;
     for (int j = 0; j < by; ++j) {
@@ -743,7 +758,7 @@ class ObjectPlacer {
         const int n_trees = Poisson(rng, v.trees_per_ha * area / 1e4);
         for (int k = 0; k < n_trees; ++k) {
           const auto c = candidate(veg.tree_band_m, v.tree_clearance_m);
-          const int pick = Pick(rng, species(type));
+          const int pick = Pick(rng, species(type, v.conifer_fraction));
           const double scale = rng.Uniform(0.75, 1.25), yaw = rng.Uniform(0, 2 * kPi), tint = rng.Uniform(0.85, 1.15);
           if (!c || (!hedges_.empty() && c->second.lateral * OpenSideAt(c->second.s) > 0)) continue;
           const double r = kAssets[trees[pick]].solid_radius_m * scale;

@@ -600,6 +600,7 @@ void WorldSpec::Validate() const {
     Require(In(v->verge_width_m, 0, 5), (k + "verge_width_m"), v->verge_width_m, "in [0, 5]");
     Require(In(v->leaf_litter_fraction, 0, 1), (k + "leaf_litter_fraction"), v->leaf_litter_fraction, "in [0, 1]");
     Require(In(v->tread_litter_m, 0, 1), (k + "tread_litter_m"), v->tread_litter_m, "in [0, 1]");
+    Require(In(v->conifer_fraction, 0, 1), (k + "conifer_fraction"), v->conifer_fraction, "in [0, 1]");
   }
   Require(In(vegetation.tree_band_m, 5, 500), "vegetation.tree_band_m", vegetation.tree_band_m, "in [5, 500]");
   Require(In(vegetation.grass_band_m, 1, 100), "vegetation.grass_band_m", vegetation.grass_band_m, "in [1, 100]");

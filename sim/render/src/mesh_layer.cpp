@@ -470,13 +470,24 @@ MeshLayer::~MeshLayer() {
 // The far canopy of a cell of trees: their crowns' box as one icosahedron
 // (each vertex pushed out to the box, so the outline keeps the crowns'
 // extent), in the crowns' mean colour; each trunk a three-sided prism up to
-// its crown. ~30 triangles for a cell instead of ~25 per tree.
+// its crown. ~30 triangles for a cell instead of ~25 per tree. Where the
+// season treats broadleaf and conifer crowns apart (spring's and winter's
+// bare or brown broadleaf crowns beside green conifers; gaps in broadleaf
+// crowns only), a cell's crowns of each kind merge into a canopy of their
+// own: one canopy in the role of whichever crown came last drew a mixed
+// cell's bare beeches as green lumps.
 void MeshLayer::BuildFarCanopy(const Batch& batch, const std::vector<InstanceLight>& lights,
                                std::vector<BakedVertex>& verts, std::vector<std::uint32_t>& idx) const {
-  Eigen::AlignedBox3f crowns;
-  Eigen::Vector3f foliage = Eigen::Vector3f::Zero();
-  float tint = 0;
-  std::uint8_t role = static_cast<std::uint8_t>(SurfaceRole::kFoliageBroadleaf);
+  const bool by_role = daylight_.spring || daylight_.winter || daylight_.crown_openness > 0 || daylight_.twigs;
+  struct Canopy {
+    Eigen::AlignedBox3f crowns;
+    Eigen::Vector3f foliage = Eigen::Vector3f::Zero();
+    float tint = 0;
+    int count = 0;
+    std::uint8_t role = static_cast<std::uint8_t>(SurfaceRole::kFoliageBroadleaf);
+  };
+  // [0]: every crown, or the broadleaf ones; [1]: the conifers when by role.
+  Canopy canopies[2];
   // Lit as the trees' own meshes are: trunks with the light at their feet,
   // the canopy with that near their tops (the cell's means). A fixed
   // sunlit top (0.8 of the sun, 0.9 of the sky) showed merged canopies
@@ -506,17 +517,20 @@ void MeshLayer::BuildFarCanopy(const Batch& batch, const std::vector<InstanceLig
   for (int k : batch.instances) {
     const worlds::Instance& in = world_.instances()[k];
     const CrownInfo& info = crowns_[in.asset];
+    const bool conifer = by_role && info.role == static_cast<std::uint8_t>(SurfaceRole::kFoliageConifer);
+    Canopy& canopy = canopies[conifer ? 1 : 0];
     const Eigen::Vector3f lo = in.position + info.box.min().cwiseProduct(in.scale);
     const Eigen::Vector3f hi = in.position + info.box.max().cwiseProduct(in.scale);
     // The crown box is taken about the trunk, so yaw does not matter much:
     // widen x and y to the larger half extent.
     const float r = 0.5f * std::max(hi.x() - lo.x(), hi.y() - lo.y());
     const Eigen::Vector3f mid = 0.5f * (lo + hi);
-    crowns.extend(Eigen::Vector3f(mid.x() - r, mid.y() - r, lo.z()));
-    crowns.extend(Eigen::Vector3f(mid.x() + r, mid.y() + r, hi.z()));
-    foliage += info.foliage;
-    tint += in.tint;
-    role = info.role;
+    canopy.crowns.extend(Eigen::Vector3f(mid.x() - r, mid.y() - r, lo.z()));
+    canopy.crowns.extend(Eigen::Vector3f(mid.x() + r, mid.y() + r, hi.z()));
+    canopy.foliage += info.foliage;
+    canopy.tint += in.tint;
+    canopy.role = info.role;
+    ++canopy.count;
     // Trunk prism.
     const float tr = info.trunk_radius * in.scale.x();
     const auto base = static_cast<std::uint32_t>(verts.size());
@@ -532,24 +546,27 @@ void MeshLayer::BuildFarCanopy(const Batch& batch, const std::vector<InstanceLig
       idx.insert(idx.end(), {a0, b0, b1, a0, b1, a1});
     }
   }
-  const float n = static_cast<float>(batch.instances.size());
-  foliage /= n;
-  tint /= n;
   light_sun = top_sun / count;
   light_sky = top_sky / count;
   static const Icosahedron ico;
-  const Eigen::Vector3f centre = crowns.center(), half = 0.5f * crowns.sizes();
-  const auto base = static_cast<std::uint32_t>(verts.size());
-  for (const auto& u : ico.v) {
-    // Push each direction out to the box's surface, then halfway back to
-    // the inscribed ellipsoid: between the two in volume.
-    const Eigen::Vector3f on_box = u / u.cwiseAbs().maxCoeff();
-    const Eigen::Vector3f p = centre + (0.5f * (on_box + u)).cwiseProduct(half);
-    vertex(p, u.cwiseQuotient(half.cwiseMax(Eigen::Vector3f::Constant(0.1f))), foliage * tint, role, tint);
+  for (const Canopy& canopy : canopies) {
+    if (canopy.count == 0) continue;
+    const float n = static_cast<float>(canopy.count);
+    const Eigen::Vector3f foliage = canopy.foliage / n;
+    const float tint = canopy.tint / n;
+    const Eigen::Vector3f centre = canopy.crowns.center(), half = 0.5f * canopy.crowns.sizes();
+    const auto base = static_cast<std::uint32_t>(verts.size());
+    for (const auto& u : ico.v) {
+      // Push each direction out to the box's surface, then halfway back to
+      // the inscribed ellipsoid: between the two in volume.
+      const Eigen::Vector3f on_box = u / u.cwiseAbs().maxCoeff();
+      const Eigen::Vector3f p = centre + (0.5f * (on_box + u)).cwiseProduct(half);
+      vertex(p, u.cwiseQuotient(half.cwiseMax(Eigen::Vector3f::Constant(0.1f))), foliage * tint, canopy.role, tint);
+    }
+    for (const auto& f : ico.f)
+      idx.insert(idx.end(), {base + static_cast<std::uint32_t>(f[0]), base + static_cast<std::uint32_t>(f[1]),
+                             base + static_cast<std::uint32_t>(f[2])});
   }
-  for (const auto& f : ico.f)
-    idx.insert(idx.end(), {base + static_cast<std::uint32_t>(f[0]), base + static_cast<std::uint32_t>(f[1]),
-                           base + static_cast<std::uint32_t>(f[2])});
 }
 
 void MeshLayer::Light(BakedVertex& bv, const Eigen::Vector3f& n, Eigen::Vector3f albedo, std::uint8_t role,

@@ -149,6 +149,7 @@ void Describe(V& v, worlds::WorldSpec& w) {
         k("verge_width_m", spec->verge_width_m);
         k("leaf_litter_fraction", spec->leaf_litter_fraction);
         k("tread_litter_m", spec->tread_litter_m);
+        k("conifer_fraction", spec->conifer_fraction);
       });
     }
   });

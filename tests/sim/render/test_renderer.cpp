@@ -695,6 +695,61 @@ TEST(Renderer, OpenCrownsShowTheSkyThroughTheirGaps) {
   EXPECT_EQ(mask_lost[2], 0);
 }
 
+// Beyond 25 m a cell's crowns merge into one far canopy. In spring a mixed
+// wood's beeches and birches are bare and its spruces green: the crowns of
+// each kind merge apart, so a far pixel of the wood is green where spruces
+// stand and a bare crown's colour where broadleaf trees do, as the trees'
+// own meshes are nearer. Each far pixel of a crown (depth 30-90 m, the
+// picture's upper half) is put back into the world and given the kind of
+// the tree whose trunk is nearest it across the ground.
+TEST(Renderer, AFarCanopyKeepsItsCrownsKindsApart) {
+  Scenario sc = RendererScenario();
+  sc.camera.pitch_deg = 2;
+  sc.world.trail.length_m = 160;
+  sc.world.sections = {{worlds::SectionType::kMixed, 160, std::nullopt, std::nullopt}};
+  sc.world.season = worlds::Season::kSpring;
+  sc.world.vegetation.mixed.conifer_fraction = 0.4;
+  const worlds::World world = worlds::World::Generate(sc.world);
+  Renderer r(world, sc.light);
+  const Intrinsics k = IntrinsicsOf(sc.camera);
+  const Eigen::Isometry3d X_VC = CameraMount(sc.camera);
+  std::vector<std::pair<Eigen::Vector2d, bool>> trunks;  // position, conifer
+  for (const worlds::Instance& in : world.instances()) {
+    const std::string& name = world.asset_names()[in.asset];
+    if (name.rfind("spruce", 0) == 0 || name.rfind("beech", 0) == 0 || name == "birch")
+      trunks.emplace_back(in.position.head<2>().cast<double>(), name.rfind("spruce", 0) == 0);
+  }
+  long green[2] = {0, 0}, counted[2] = {0, 0};  // [0]: nearest a broadleaf tree, [1]: a conifer
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Isometry3d X_WC = PoseOnTrail(world, 15.0 + 30.0 * i) * X_VC;
+    const RenderedView v = r.Render(X_WC, k, sc.camera.near_m, sc.camera.far_m, 1.6, true);
+    for (int y = 0; y < k.height / 2; y += 2)
+      for (int x = 0; x < k.width; x += 2) {
+        const float z = v.depth.at<float>(y, x);
+        if (z < 30 || z > 90) continue;
+        const Eigen::Vector3d p = X_WC * Eigen::Vector3d((x - k.cx) / k.fx * z, (y - k.cy) / k.fy * z, z);
+        double best = 1e9;
+        bool conifer = false;
+        for (const auto& [t, c] : trunks) {
+          const double d = (t - p.head<2>()).squaredNorm();
+          if (d < best) best = d, conifer = c;
+        }
+        if (best > 16.0) continue;  // not in a crown
+        const cv::Vec3b c = v.bgr.at<cv::Vec3b>(y, x);
+        ++counted[conifer];
+        if (c[1] > c[2] + 4) ++green[conifer];  // G above R: foliage, not twigs and bark
+      }
+  }
+  ASSERT_GT(counted[0], 2000);
+  ASSERT_GT(counted[1], 500);
+  const double broadleaf_green = static_cast<double>(green[0]) / static_cast<double>(counted[0]);
+  const double conifer_green = static_cast<double>(green[1]) / static_cast<double>(counted[1]);
+  std::printf("far crown pixels green: %.3f of %ld nearest a broadleaf tree, %.3f of %ld nearest a conifer\n",
+              broadleaf_green, counted[0], conifer_green, counted[1]);
+  EXPECT_LT(broadleaf_green, 0.15);
+  EXPECT_GT(conifer_green, 2.0 * broadleaf_green);
+}
+
 // Bare crowns drawn as twig masses (world.appearance.bare_twigs): against
 // the same open spring crowns as holed shells, the picture's upper half (a
 // mixed wood's crowns and bushes, a level camera) holds more deep shade

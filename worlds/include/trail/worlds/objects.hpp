@@ -181,19 +181,26 @@ struct VegetationSpec {
   /// and wheels do not sweep. The trail's mask stays the tread's. In
   /// [0, 1]; 0: none.
   double tread_litter_m{0};
+  /// Share of the section's trees that are conifers (spruce; the rest
+  /// beech and birch, in the section type's own proportions): the default
+  /// is the type's own mix (field 0.2, mixed wood 0.3, forest 0.65, campus
+  /// 0, park 0.4); Freiburg's hedgerows and woods' edges are broadleaf. In
+  /// [0, 1].
+  double conifer_fraction{0.2};
 };
 
 /// Vegetation rules of every section type; how far from the trail they reach.
 struct VegetationSpecs {
   VegetationSpec field{.trees_per_ha = 4, .bushes_per_ha = 40, .grass_tufts_per_m2 = 2.0, .tall_grass_per_m = 5.0};
   VegetationSpec mixed{.trees_per_ha = 250, .bushes_per_ha = 1200, .grass_tufts_per_m2 = 0.8,
-                       .tall_grass_per_m = 0.5, .tree_clearance_m = 0.8, .bush_clearance_m = 0.4};
+                       .tall_grass_per_m = 0.5, .tree_clearance_m = 0.8, .bush_clearance_m = 0.4,
+                       .conifer_fraction = 0.3};
   VegetationSpec forest{.trees_per_ha = 700, .bushes_per_ha = 150, .grass_tufts_per_m2 = 0.2,
-                        .tall_grass_per_m = 0, .tree_clearance_m = 1.0};
+                        .tall_grass_per_m = 0, .tree_clearance_m = 1.0, .conifer_fraction = 0.65};
   VegetationSpec campus{.trees_per_ha = 25, .bushes_per_ha = 30, .grass_tufts_per_m2 = 0, .tall_grass_per_m = 0,
-                        .tree_clearance_m = 2.0, .bush_clearance_m = 1.5};
+                        .tree_clearance_m = 2.0, .bush_clearance_m = 1.5, .conifer_fraction = 0};
   VegetationSpec park{.trees_per_ha = 60, .bushes_per_ha = 200, .grass_tufts_per_m2 = 0.6, .tall_grass_per_m = 1.0,
-                      .tree_clearance_m = 1.5};
+                      .tree_clearance_m = 1.5, .conifer_fraction = 0.4};
   /// Trees and bushes grow within this distance (m) of the centreline. In [5, 500].
   double tree_band_m{45.0};
   /// Grass tufts are placed within this distance (m); beyond, the ground's
