@@ -4,10 +4,13 @@
 # against them: a near-level camera about a metre up (the photographs'
 # horizon lies about 4 degrees above their centre), their 880x487 crop of a
 # 66-degree lens (58 degrees across), a March afternoon at Freiburg's
-# latitude. Their trails mostly run through open farmland along a hedge or
-# a wood's edge (one side closed, the other open field and sky) and into
-# the forest: a long field section with hedges, a wood's edge, a short
-# forest. Other world seeds of this file stand for the same photographs.
+# latitude. Their trails run through open farmland along a hedge or a
+# wood's edge (one side closed, the other open field and sky): a long field
+# section with hedges, then a wood's edge. None of the 200 dev photographs
+# is under a closed canopy (every one shows sky, the least 7.7 % of the
+# picture), so the trail does not enter a forest; their trees are bare
+# broadleaf ones (a conifer in one of 48 looked through). Other world
+# seeds of this file stand for the same photographs.
 seed: 101
 world:
   # Early spring as in most of the photographs: last year's olive grass with
@@ -18,12 +21,11 @@ world:
   appearance: {crown_openness: 0.6}
   vegetation:
     # A strip of dry grass along the tracks, as in the photographs.
-    field: {hedge_fraction: 0.8, verge_width_m: 0.5}
-    mixed: {hedge_fraction: 0.7, verge_width_m: 0.5}
+    field: {hedge_fraction: 0.8, verge_width_m: 0.5, conifer_fraction: 0.05}
+    mixed: {hedge_fraction: 0.7, verge_width_m: 0.5, conifer_fraction: 0.05}
   sections:
     - {type: field, length_m: 150, material: sand}
-    - {type: mixed, length_m: 60, material: sand}
-    - {type: forest, length_m: 30}
+    - {type: mixed, length_m: 90, material: sand}
   trail: {length_m: 240}
 light:
   sky_model: preetham
