@@ -20,9 +20,10 @@ world:
   season: spring
   appearance: {crown_openness: 0.6}
   vegetation:
-    # A strip of dry grass along the tracks, as in the photographs.
-    field: {hedge_fraction: 0.8, verge_width_m: 0.5, conifer_fraction: 0.05}
-    mixed: {hedge_fraction: 0.7, verge_width_m: 0.5, conifer_fraction: 0.05}
+    # A narrow strip of dry grass along the tracks and the lawn up to it, as
+    # in the photographs (mown in March: no tall clumps at the tread's edge).
+    field: {hedge_fraction: 0.8, verge_width_m: 0.2, tall_grass_per_m: 0, conifer_fraction: 0.05}
+    mixed: {hedge_fraction: 0.7, verge_width_m: 0.2, tall_grass_per_m: 0, conifer_fraction: 0.05}
   sections:
     - {type: field, length_m: 150, material: sand}
     - {type: mixed, length_m: 90, material: sand}
