@@ -723,8 +723,8 @@ class ObjectPlacer {
       }
       const double own = w[0] + w[1];
       if (std::abs(conifer - own) < 1e-9) return w;
-      // A type without conifers of its own gets small and large spruce as
-      // the forest has them (0.3 / 0.7).
+      // A type without conifers of its own gets small and large spruce
+      // about as the forest has them (0.3 / 0.7).
       const double small = own > 0 ? w[0] / own : 0.3;
       w[0] = conifer * small;
       w[1] = conifer * (1 - small);
