@@ -137,6 +137,7 @@ TEST(Objects, ASectionsConiferShareIsItsConiferFraction) {
   spec.sections = {{SectionType::kForest, 150, std::nullopt, std::nullopt},
                    {SectionType::kField, 150, std::nullopt, std::nullopt}};
   spec.vegetation.field.trees_per_ha = 300;  // enough field trees to count
+  spec.trail.sharp_turns_per_km = 15;          // turns in the forest too
   std::map<double, double> forest_share;
   for (const double fraction : {-1.0, 0.0, 0.5, 1.0}) {  // -1: the default
     SCOPED_TRACE(fraction);
@@ -154,13 +155,24 @@ TEST(Objects, ASectionsConiferShareIsItsConiferFraction) {
     ASSERT_GT(trees[SectionType::kForest], 300);
     ASSERT_GT(trees[SectionType::kField], 100);
     forest_share[fraction] = static_cast<double>(spruces[SectionType::kForest]) / trees[SectionType::kForest];
+    // A forest's sharp turn winds around a spruce unless it has no conifers.
+    int forest_turns = 0;
+    for (const SharpTurn& turn : w.sharp_turns()) {
+      if (w.SectionAt(0.5 * (turn.s_begin + turn.s_end)).type != SectionType::kForest) continue;
+      ++forest_turns;
+      const std::string& tree = w.asset_names()[w.instances()[static_cast<size_t>(turn.tree_instance)].asset];
+      EXPECT_EQ(tree, fraction == 0 ? "beech_large" : "spruce_large");
+    }
+    EXPECT_GT(forest_turns, 0);
     // The other section keeps its own mix.
     EXPECT_NEAR(static_cast<double>(spruces[SectionType::kField]) / trees[SectionType::kField], 0.2, 0.08);
   }
   EXPECT_NEAR(forest_share[-1], 0.65, 0.07);
-  EXPECT_EQ(forest_share[0], 0.0);
+  // A field tree near a winding trail can lie nearest the forest's part of
+  // it: a stray one in a few hundred.
+  EXPECT_LT(forest_share[0], 0.01);
   EXPECT_NEAR(forest_share[0.5], 0.5, 0.07);
-  EXPECT_EQ(forest_share[1], 1.0);
+  EXPECT_GT(forest_share[1], 0.99);
 }
 
 TEST(Objects, HedgesLineOneSideOfTheTrailAndLeaveTheOtherOpen) {

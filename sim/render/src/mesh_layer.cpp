@@ -478,7 +478,7 @@ MeshLayer::~MeshLayer() {
 // cell's bare beeches as green lumps.
 void MeshLayer::BuildFarCanopy(const Batch& batch, const std::vector<InstanceLight>& lights,
                                std::vector<BakedVertex>& verts, std::vector<std::uint32_t>& idx) const {
-  const bool by_role = daylight_.spring || daylight_.winter || daylight_.crown_openness > 0 || daylight_.twigs;
+  const bool by_role = daylight_.spring || daylight_.winter || daylight_.crown_openness > 0;
   struct Canopy {
     Eigen::AlignedBox3f crowns;
     Eigen::Vector3f foliage = Eigen::Vector3f::Zero();
